@@ -1,0 +1,1 @@
+"""Helpers of build_fmu.py: the variable table, modelDescription.xml and the FMU's documentation."""

@@ -1,0 +1,189 @@
+"""Write modelDescription.xml for FMI 2.0 and FMI 3.0 from the one variable table."""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+
+from .variable_table import Variable
+
+MODEL_NAME = "SlingshotWeb"
+MODEL_IDENTIFIER = "SlingshotWeb"
+DESCRIPTION = ("Slingshot spider web: 2-D coupled damped piecewise oscillator "
+               "(Challita, Alexander et al.; silk only pulls)")
+LOG_CATEGORIES = {
+    "logEvents": "Informational messages",
+    "logStatusWarning": "Warnings (always reported)",
+    "logStatusError": "Errors: bad input or call sequence (always reported)",
+}
+DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "stepSize": "0.0001"}
+
+# SI base-unit exponents of every unit the table uses
+UNITS = {
+    "1": {}, "s": {"s": 1}, "m": {"m": 1}, "kg": {"kg": 1}, "N": {"kg": 1, "m": 1, "s": -2},
+    "N/m": {"kg": 1, "s": -2}, "kg/s": {"kg": 1, "s": -1}, "kg/m": {"kg": 1, "m": -1},
+    "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s": {"kg": 1, "m": -1, "s": -1},
+    "kg/m3": {"kg": 1, "m": -3}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
+    "J": {"kg": 1, "m": 2, "s": -2}, "W": {"kg": 1, "m": 2, "s": -3},
+}
+
+CAUSALITY = {"PARAMETER": "parameter", "CALCULATED": "calculatedParameter", "INPUT": "input",
+             "OUTPUT": "output", "LOCAL": "local", "INDEPENDENT": "independent"}
+VARIABILITY = {"FIXED": "fixed", "TUNABLE": "tunable", "CONTINUOUS": "continuous",
+               "DISCRETE": "discrete"}
+INITIAL = {"EXACT": "exact", "CALCULATED": "calculated", "NONE": None}
+
+
+def _attrs(pairs: dict) -> str:
+    return "".join(f" {k}={quoteattr(str(v))}" for k, v in pairs.items() if v is not None)
+
+
+def _unit_definitions(variables: list[Variable]) -> list[str]:
+    used = sorted({v.unit for v in variables if v.unit})
+    unknown = [u for u in used if u not in UNITS]
+    if unknown:
+        raise ValueError(f"units without a definition in buildtools/model_description.py: {unknown}")
+    lines = ["  <UnitDefinitions>"]
+    for unit in used:
+        lines.append(f"    <Unit name={quoteattr(unit)}><BaseUnit{_attrs(UNITS[unit])}/></Unit>")
+    lines.append("  </UnitDefinitions>")
+    return lines
+
+
+def _log_categories() -> list[str]:
+    lines = ["  <LogCategories>"]
+    for name, text in LOG_CATEGORIES.items():
+        lines.append(f"    <Category{_attrs({'name': name, 'description': text})}/>")
+    lines.append("  </LogCategories>")
+    return lines
+
+
+def _start(v: Variable) -> str | None:
+    """The start attribute, where the FMI rules require or allow one."""
+    if v.causality not in ("PARAMETER", "INPUT"):
+        return None
+    if v.type == "BOOLEAN":
+        return "false" if v.start in ("0", "false") else "true"
+    return v.start
+
+
+def _type_attrs(v: Variable, derivative_index: str | None) -> dict:
+    attrs: dict = {"start": _start(v)}
+    if v.has_range:
+        attrs["min"] = v.min
+        attrs["max"] = v.max
+    if v.type == "REAL" and v.unit:
+        attrs["unit"] = v.unit
+    if derivative_index is not None:
+        attrs["derivative"] = derivative_index
+    return attrs
+
+
+def _derivatives(variables: list[Variable]) -> list[Variable]:
+    return [v for v in variables if v.derivative_of]
+
+
+def _dependencies(derivative: Variable, variables: list[Variable]) -> list[Variable]:
+    """Knowns a state derivative depends on: der(position) on its velocity; the rest on the
+    position, the velocity and, for accelerations, the inputs."""
+    by_name = {v.name: v for v in variables}
+    state = derivative.derivative_of
+    if state.startswith("position."):
+        return [by_name["velocity." + state.split(".", 1)[1]]]
+    moving = [by_name[n] for n in ("position.x", "velocity.x", "position.y", "velocity.y")]
+    if state.startswith("velocity."):
+        return moving + [v for v in variables if v.causality == "INPUT"]
+    return moving
+
+
+def _initial_unknowns(variables: list[Variable]) -> list[Variable]:
+    return [v for v in variables
+            if v.causality in ("OUTPUT", "CALCULATED") or (v.derivative_of and v.initial != "EXACT")]
+
+
+def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
+                           version: str) -> str:
+    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation)."""
+    index = {v.name: i for i, v in enumerate(variables, start=1)}
+    source_files = ["      <SourceFiles>"] + [f"        <File name={quoteattr(s)}/>" for s in sources] + ["      </SourceFiles>"]
+    common = {"modelIdentifier": MODEL_IDENTIFIER, "canGetAndSetFMUstate": "true",
+              "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"}
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
+           "<fmiModelDescription" + _attrs({
+               "fmiVersion": "2.0", "modelName": MODEL_NAME, "guid": guid,
+               "description": DESCRIPTION, "generationTool": "slingshot-web build_fmu.py",
+               "version": version, "variableNamingConvention": "structured",
+               "numberOfEventIndicators": 3}) + ">",
+           "  <ModelExchange" + _attrs(common) + ">", *source_files, "  </ModelExchange>",
+           "  <CoSimulation" + _attrs({**common, "canHandleVariableCommunicationStepSize": "true"})
+           + ">", *source_files, "  </CoSimulation>",
+           *_unit_definitions(variables), *_log_categories(),
+           "  <DefaultExperiment" + _attrs(DEFAULT_EXPERIMENT) + "/>",
+           "  <ModelVariables>"]
+    for i, v in enumerate(variables, start=1):
+        out.append(f"    <!-- {i} -->")
+        out.append("    <ScalarVariable" + _attrs({
+            "name": v.name, "valueReference": v.vr, "description": v.description,
+            "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
+            "initial": INITIAL[v.initial]}) + ">")
+        derivative = str(index[v.derivative_of]) if v.derivative_of else None
+        tag = {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"}[v.type]
+        out.append(f"      <{tag}{_attrs(_type_attrs(v, derivative))}/>")
+        out.append("    </ScalarVariable>")
+    out += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
+    out += [f'      <Unknown index="{index[v.name]}"/>' for v in variables if v.causality == "OUTPUT"]
+    out += ["    </Outputs>", "    <Derivatives>"]
+    for d in _derivatives(variables):
+        deps = " ".join(str(index[k.name]) for k in _dependencies(d, variables))
+        out.append(f'      <Unknown index="{index[d.name]}" dependencies="{deps}"/>')
+    out += ["    </Derivatives>", "    <InitialUnknowns>"]
+    out += [f'      <Unknown index="{index[v.name]}"/>' for v in _initial_unknowns(variables)]
+    out += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(out)
+
+
+def fmi3_model_description(variables: list[Variable], token: str, version: str) -> str:
+    """modelDescription.xml for FMI 3.0 (Model Exchange and Co-Simulation)."""
+    by_name = {v.name: v for v in variables}
+    common = {"modelIdentifier": MODEL_IDENTIFIER, "canGetAndSetFMUState": "true",
+              "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true"}
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
+           "<fmiModelDescription" + _attrs({
+               "fmiVersion": "3.0", "modelName": MODEL_NAME, "instantiationToken": token,
+               "description": DESCRIPTION, "generationTool": "slingshot-web build_fmu.py",
+               "version": version, "variableNamingConvention": "structured"}) + ">",
+           "  <ModelExchange" + _attrs({**common, "needsCompletedIntegratorStep": "false"}) + "/>",
+           "  <CoSimulation" + _attrs({**common, "canHandleVariableCommunicationStepSize": "true",
+                                        "hasEventMode": "false"}) + "/>",
+           *_unit_definitions(variables), *_log_categories(),
+           "  <DefaultExperiment" + _attrs(DEFAULT_EXPERIMENT) + "/>",
+           "  <ModelVariables>"]
+    for v in variables:
+        tag = {"REAL": "Float64", "INTEGER": "Int32", "BOOLEAN": "Boolean"}[v.type]
+        derivative = str(by_name[v.derivative_of].vr) if v.derivative_of else None
+        attrs = {"name": v.name, "valueReference": v.vr, "description": v.description,
+                 "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
+                 "initial": INITIAL[v.initial], **_type_attrs(v, derivative)}
+        out.append(f"    <{tag}{_attrs(attrs)}/>")
+    out += ["  </ModelVariables>", "  <ModelStructure>"]
+    out += [f'    <Output valueReference="{v.vr}"/>' for v in variables if v.causality == "OUTPUT"]
+    for d in _derivatives(variables):
+        deps = " ".join(str(k.vr) for k in _dependencies(d, variables))
+        out.append(f'    <ContinuousStateDerivative valueReference="{d.vr}" dependencies="{deps}"/>')
+    out += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in _initial_unknowns(variables)]
+    out += [f'    <EventIndicator valueReference="{v.vr}"/>'
+            for v in variables if v.name.startswith("stretch.")]
+    out += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(out)
+
+
+def fmi3_build_description(sources: list[str]) -> str:
+    """sources/buildDescription.xml for FMI 3.0 importers that compile the source FMU."""
+    files = "\n".join(f"      <SourceFile name={quoteattr(s)}/>" for s in sources)
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n'
+            '<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
+            '    <SourceFileSet language="C99">\n'
+            f"{files}\n"
+            "    </SourceFileSet>\n"
+            "  </BuildConfiguration>\n"
+            "</fmiBuildDescription>\n")

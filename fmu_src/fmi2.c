@@ -1,0 +1,435 @@
+/* FMI 2.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. */
+#include <math.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "instance.h"
+
+#include "guid.h"
+
+#define INSTANCE(c) ((Instance *)(c))
+
+/* Every entry point starts here: a NULL instance is an error, never a crash. */
+#define ENTER(function, modes)                                                                  \
+    Instance *inst = INSTANCE(c);                                                               \
+    if (!inst) return fmi2Error;                                                                \
+    if (!instance_allowed(inst, function, modes)) return fmi2Error
+
+static fmi2Status to_fmi2(Status s) { return (fmi2Status)s; }
+
+static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
+                 const char *category, const char *message) {
+    const fmi2CallbackLogger logger = (fmi2CallbackLogger)loggerFunction;
+    logger(environment, instanceName, (fmi2Status)status, category, message);
+}
+
+/* The FMI 2 allocator (calloc-like) and deallocator, or NULL for the C library's. */
+static void *(*allocator_of(const fmi2CallbackFunctions *f))(size_t, size_t) {
+    return f ? f->allocateMemory : NULL;
+}
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean loggingOn) {
+    void *logger = functions ? (void *)functions->logger : NULL;
+    void *env = functions ? functions->componentEnvironment : NULL;
+    Instance *inst;
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (functions && functions->logger && !instanceName) {
+        functions->logger(env, "", fmi2Error, "logStatusError",
+                          "fmi2Instantiate: instanceName must not be NULL");
+        return NULL;
+    }
+    if (fmuGUID == NULL || strcmp(fmuGUID, MODEL_GUID) != 0) {
+        if (logger)
+            functions->logger(env, instanceName ? instanceName : "", fmi2Error, "logStatusError",
+                              "fmi2Instantiate: the GUID does not match this FMU's "
+                              "modelDescription.xml (" MODEL_GUID ")");
+        return NULL;
+    }
+    if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) {
+        if (logger)
+            functions->logger(env, instanceName, fmi2Error, "logStatusError",
+                              "fmi2Instantiate: unknown fmuType");
+        return NULL;
+    }
+    inst = instance_new(instanceName, fmuType == fmi2CoSimulation ? KIND_COSIMULATION
+                                                                  : KIND_MODEL_EXCHANGE,
+                        loggingOn != fmi2False, allocator_of(functions),
+                        functions ? functions->freeMemory : NULL, emit, env, logger);
+    if (!inst && logger)
+        functions->logger(env, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: out of memory, or only one of allocateMemory and "
+                          "freeMemory given");
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c) { instance_free(INSTANCE(c)); }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    static const char *known[] = {"logEvents", "logStatusWarning", "logStatusError"};
+    ENTER("fmi2SetDebugLogging", MODES_ANY_BUT_BROKEN);
+    for (size_t i = 0; i < nCategories; i++) {
+        bool found = false;
+        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
+            if (categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
+        if (!found) {
+            instance_log(inst, STATUS_ERROR, "logStatusError",
+                         "fmi2SetDebugLogging: unknown log category '%s' (known: logEvents "
+                         "logStatusWarning logStatusError)",
+                         categories[i] ? categories[i] : "(null)");
+            return fmi2Error;
+        }
+    }
+    inst->loggingOn = loggingOn != fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
+                               fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    ENTER("fmi2SetupExperiment", MODE_INSTANTIATED);
+    (void)stopTimeDefined;
+    (void)stopTime;
+    return to_fmi2(instance_setup_experiment(inst, startTime, toleranceDefined != fmi2False,
+                                             tolerance));
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    ENTER("fmi2EnterInitializationMode", MODE_INSTANTIATED);
+    return to_fmi2(instance_enter_initialization(inst));
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    ENTER("fmi2ExitInitializationMode", MODE_INITIALIZATION);
+    return to_fmi2(instance_exit_initialization(inst));
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    ENTER("fmi2Terminate", MODE_STEP | MODE_EVENT | MODE_CONTINUOUS);
+    return to_fmi2(instance_terminate(inst));
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    Instance *inst = INSTANCE(c);
+    if (!inst || inst->mode == MODE_FATAL) return fmi2Error;
+    return to_fmi2(instance_reset(inst));
+}
+
+/* Get/set: loop over the value references, stop at the first failure. */
+#define ARRAY_ACCESS(function, modes, call)                                                     \
+    ENTER(function, modes);                                                                     \
+    if (nvr > 0 && (!vr || !value)) {                                                           \
+        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
+                     function ": the value reference or value array is NULL");                  \
+        return fmi2Error;                                                                       \
+    }                                                                                           \
+    for (size_t i = 0; i < nvr; i++) {                                                          \
+        const Status st = call;                                                                 \
+        if (st != STATUS_OK) return to_fmi2(st);                                                \
+    }                                                                                           \
+    return fmi2OK
+
+#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED)
+#define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       fmi2Real value[]) {
+    ARRAY_ACCESS("fmi2GetReal", GET_MODES, instance_get_real(inst, vr[i], &value[i]));
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Integer value[]) {
+    ARRAY_ACCESS("fmi2GetInteger", GET_MODES, instance_get_integer(inst, vr[i], &value[i]));
+}
+
+static Status get_boolean(Instance *inst, unsigned vr, fmi2Boolean *value) {
+    bool b = false;
+    const Status st = instance_get_boolean(inst, vr, &b);
+    *value = b ? fmi2True : fmi2False;
+    return st;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Boolean value[]) {
+    ARRAY_ACCESS("fmi2GetBoolean", GET_MODES, get_boolean(inst, vr[i], &value[i]));
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         fmi2String value[]) {
+    ENTER("fmi2GetString", GET_MODES);
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "fmi2GetString: this FMU has no String variables (value reference %u)",
+                 vr ? vr[0] : 0u);
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       const fmi2Real value[]) {
+    ARRAY_ACCESS("fmi2SetReal", SET_MODES, instance_set_real(inst, vr[i], value[i]));
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[]) {
+    ARRAY_ACCESS("fmi2SetInteger", SET_MODES, instance_set_integer(inst, vr[i], value[i]));
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Boolean value[]) {
+    ARRAY_ACCESS("fmi2SetBoolean", SET_MODES,
+                 instance_set_boolean(inst, vr[i], value[i] != fmi2False));
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         const fmi2String value[]) {
+    ENTER("fmi2SetString", SET_MODES);
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "fmi2SetString: this FMU has no String variables (value reference %u)",
+                 vr ? vr[0] : 0u);
+    return fmi2Error;
+}
+
+/* ---- FMU state ---------------------------------------------------------------------------- */
+
+#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED)
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    ENTER("fmi2GetFMUstate", STATE_MODES);
+    if (!state) return fmi2Error;
+    return to_fmi2(instance_get_state(inst, state));
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    ENTER("fmi2SetFMUstate", STATE_MODES);
+    return to_fmi2(instance_set_state(inst, state));
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    ENTER("fmi2FreeFMUstate", STATE_MODES | MODE_ERROR);
+    return to_fmi2(instance_free_state(inst, state));
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    ENTER("fmi2SerializedFMUstateSize", STATE_MODES);
+    (void)state;
+    if (!size) return fmi2Error;
+    *size = instance_serialized_size();
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte buffer[],
+                                 size_t size) {
+    ENTER("fmi2SerializeFMUstate", STATE_MODES);
+    return to_fmi2(instance_serialize(inst, state, buffer, size));
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte buffer[], size_t size,
+                                   fmi2FMUstate *state) {
+    ENTER("fmi2DeSerializeFMUstate", STATE_MODES);
+    return to_fmi2(instance_deserialize(inst, buffer, size, state));
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown[],
+                                        size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[]) {
+    ENTER("fmi2GetDirectionalDerivative", MODE_INITIALIZATION | MODES_INITIALIZED);
+    if ((nUnknown && (!vUnknown || !dvUnknown)) || (nKnown && (!vKnown || !dvKnown))) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "fmi2GetDirectionalDerivative: an array argument is NULL");
+        return fmi2Error;
+    }
+    return to_fmi2(instance_directional_derivative(inst, vUnknown, nUnknown, vKnown, nKnown,
+                                                   dvKnown, dvUnknown));
+}
+
+/* ---- Co-Simulation ------------------------------------------------------------------------ */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t nvr, const fmi2Integer order[],
+                                       const fmi2Real value[]) {
+    ENTER("fmi2SetRealInputDerivatives", MODE_INITIALIZATION | MODE_STEP);
+    (void)vr;
+    (void)order;
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "fmi2SetRealInputDerivatives: inputs are held over a step "
+                 "(canInterpolateInputs is false)");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t nvr, const fmi2Integer order[],
+                                        fmi2Real value[]) {
+    ENTER("fmi2GetRealOutputDerivatives", MODE_STEP | MODE_TERMINATED);
+    (void)vr;
+    (void)order;
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder is 0)");
+    return fmi2Error;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    ENTER("fmi2DoStep", MODE_STEP);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (inst->kind != KIND_COSIMULATION) return fmi2Error;
+    return to_fmi2(instance_do_step(inst, currentCommunicationPoint, communicationStepSize));
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    ENTER("fmi2CancelStep", MODE_STEP);
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "fmi2CancelStep: doStep always completes synchronously");
+    return fmi2Error;
+}
+
+static fmi2Status no_status(Instance *inst, const char *function) {
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "%s: doStep never returns fmi2Pending, so there is no status to ask for",
+                 function);
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    ENTER("fmi2GetStatus", MODE_STEP | MODE_TERMINATED);
+    (void)s;
+    (void)value;
+    return no_status(inst, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    ENTER("fmi2GetRealStatus", MODE_STEP | MODE_TERMINATED);
+    if (s == fmi2LastSuccessfulTime && value) {
+        *value = inst->data.time;
+        return fmi2OK;
+    }
+    return no_status(inst, "fmi2GetRealStatus");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    ENTER("fmi2GetIntegerStatus", MODE_STEP | MODE_TERMINATED);
+    (void)s;
+    (void)value;
+    return no_status(inst, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    ENTER("fmi2GetBooleanStatus", MODE_STEP | MODE_TERMINATED);
+    if (s == fmi2Terminated && value) {
+        *value = fmi2False;
+        return fmi2OK;
+    }
+    return no_status(inst, "fmi2GetBooleanStatus");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    ENTER("fmi2GetStringStatus", MODE_STEP | MODE_TERMINATED);
+    (void)s;
+    (void)value;
+    return no_status(inst, "fmi2GetStringStatus");
+}
+
+/* ---- Model Exchange ------------------------------------------------------------------------- */
+
+#define ME_ONLY(function)                                                                       \
+    if (inst->kind != KIND_MODEL_EXCHANGE) {                                                    \
+        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
+                     function ": the instance was created for Co-Simulation");                  \
+        return fmi2Error;                                                                       \
+    }
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    ENTER("fmi2EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
+    ME_ONLY("fmi2EnterEventMode");
+    inst->mode = MODE_EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    double next = 0.0;
+    ENTER("fmi2NewDiscreteStates", MODE_EVENT);
+    ME_ONLY("fmi2NewDiscreteStates");
+    if (!info) return fmi2Error;
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = instance_next_time_event(inst, &next) ? fmi2True : fmi2False;
+    info->nextEventTime = next;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    ENTER("fmi2EnterContinuousTimeMode", MODE_EVENT);
+    ME_ONLY("fmi2EnterContinuousTimeMode");
+    inst->mode = MODE_CONTINUOUS;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    ENTER("fmi2CompletedIntegratorStep", MODE_CONTINUOUS);
+    ME_ONLY("fmi2CompletedIntegratorStep");
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!enterEventMode || !terminateSimulation) return fmi2Error;
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    ENTER("fmi2SetTime", MODE_EVENT | MODE_CONTINUOUS);
+    ME_ONLY("fmi2SetTime");
+    return to_fmi2(instance_set_time(inst, time));
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    ENTER("fmi2SetContinuousStates", MODE_CONTINUOUS);
+    ME_ONLY("fmi2SetContinuousStates");
+    if (!x) return fmi2Error;
+    return to_fmi2(instance_set_states(inst, x, nx));
+}
+
+#define ME_QUERY_MODES (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    ENTER("fmi2GetDerivatives", ME_QUERY_MODES);
+    ME_ONLY("fmi2GetDerivatives");
+    if (!derivatives) return fmi2Error;
+    return to_fmi2(instance_get_derivatives(inst, derivatives, nx));
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    ENTER("fmi2GetEventIndicators", ME_QUERY_MODES);
+    ME_ONLY("fmi2GetEventIndicators");
+    if (!eventIndicators) return fmi2Error;
+    return to_fmi2(instance_get_event_indicators(inst, eventIndicators, ni));
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    ENTER("fmi2GetContinuousStates", ME_QUERY_MODES);
+    ME_ONLY("fmi2GetContinuousStates");
+    if (!x) return fmi2Error;
+    return to_fmi2(instance_get_states(inst, x, nx));
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    ENTER("fmi2GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN);
+    ME_ONLY("fmi2GetNominalsOfContinuousStates");
+    if (!x_nominal) return fmi2Error;
+    return to_fmi2(instance_get_nominals(inst, x_nominal, nx));
+}

@@ -1,0 +1,121 @@
+/* An FMU instance independent of the FMI version: variables, call sequence, stepping, state.
+ *
+ * fmi2.c and fmi3.c translate their API onto these functions. Each function returns a Status and
+ * logs through the instance's logger; none of them aborts or leaves a NaN in the outputs.
+ */
+#ifndef SLINGSHOT_INSTANCE_H
+#define SLINGSHOT_INSTANCE_H
+
+#include <stddef.h>
+
+#include "model.h"
+#include "solver.h"
+
+typedef enum { STATUS_OK = 0, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_FATAL } Status;
+
+typedef enum { KIND_COSIMULATION, KIND_MODEL_EXCHANGE } InstanceKind;
+
+/* Call-sequence states; each API function names the states it is allowed in. */
+typedef enum {
+    MODE_INSTANTIATED = 1 << 0,
+    MODE_INITIALIZATION = 1 << 1,
+    MODE_STEP = 1 << 2,            /* co-simulation: step mode */
+    MODE_EVENT = 1 << 3,           /* model exchange: event mode */
+    MODE_CONTINUOUS = 1 << 4,      /* model exchange: continuous-time mode */
+    MODE_TERMINATED = 1 << 5,
+    MODE_ERROR = 1 << 6,
+    MODE_FATAL = 1 << 7
+} Mode;
+
+#define MODES_ANY_BUT_BROKEN                                                                    \
+    (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS |       \
+     MODE_TERMINATED)
+#define MODES_INITIALIZED (MODE_STEP | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
+
+typedef void (*InstanceLogger)(void *environment, void *loggerFunction, const char *instanceName,
+                               Status status, const char *category, const char *message);
+
+/* The part of an instance that an FMU state saves: plain values only. */
+typedef struct {
+    ModelParameters p;
+    ModelDerived d;
+    ModelInputs u;
+    double s[N_STATES];
+    double time, startTime;
+    double absTol[N_STATES];
+    SolverMemory solver;
+    ModelOutputs o;
+    bool outputsValid;
+} InstanceData;
+
+typedef struct {
+    InstanceData data;
+    Mode mode;
+    InstanceKind kind;
+    bool loggingOn;
+    char *instanceName;
+    void *loggerEnvironment;
+    void *loggerFunction;
+    InstanceLogger emit;
+    void *(*allocate)(size_t, size_t);
+    void (*freeMemory)(void *);
+} Instance;
+
+/* Creation and destruction. allocate/freeMemory may be NULL (calloc/free are used). */
+Instance *instance_new(const char *instanceName, InstanceKind kind, bool loggingOn,
+                       void *(*allocate)(size_t, size_t), void (*freeMemory)(void *),
+                       InstanceLogger emit, void *loggerEnvironment, void *loggerFunction);
+void instance_free(Instance *inst);
+
+/* Logging: messages never contain '%', so loggers that treat them as a format are safe. */
+void instance_log(Instance *inst, Status status, const char *category, const char *format, ...);
+
+/* Call-sequence guard: logs and returns false (and the error status) when the current mode is
+ * not in allowedModes. */
+bool instance_allowed(Instance *inst, const char *function, int allowedModes);
+
+/* Life cycle. */
+Status instance_reset(Instance *inst);
+/* Start time and, when the importer defines one, the solver tolerance (it replaces
+ * solver.tolerance). */
+Status instance_setup_experiment(Instance *inst, double startTime, bool toleranceDefined,
+                                 double tolerance);
+Status instance_enter_initialization(Instance *inst);
+Status instance_exit_initialization(Instance *inst);
+Status instance_terminate(Instance *inst);
+
+/* Variables by value reference. */
+Status instance_get_real(Instance *inst, unsigned vr, double *value);
+Status instance_set_real(Instance *inst, unsigned vr, double value);
+Status instance_get_integer(Instance *inst, unsigned vr, int *value);
+Status instance_set_integer(Instance *inst, unsigned vr, int value);
+Status instance_get_boolean(Instance *inst, unsigned vr, bool *value);
+Status instance_set_boolean(Instance *inst, unsigned vr, bool value);
+
+/* Co-simulation. */
+Status instance_do_step(Instance *inst, double currentTime, double stepSize);
+
+/* Model exchange. */
+Status instance_set_time(Instance *inst, double time);
+Status instance_set_states(Instance *inst, const double *states, size_t n);
+Status instance_get_states(Instance *inst, double *states, size_t n);
+Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n);
+Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n);
+Status instance_get_nominals(Instance *inst, double *nominals, size_t n);
+/* Next time event: the release, while it lies ahead. */
+bool instance_next_time_event(const Instance *inst, double *time);
+
+/* Directional derivatives of derivatives/outputs with respect to states and inputs. */
+Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
+                                       const unsigned *knowns, size_t nKnown,
+                                       const double *seed, double *sensitivity);
+
+/* FMU state: a heap copy of InstanceData, and its serialised form. */
+Status instance_get_state(Instance *inst, void **state);
+Status instance_set_state(Instance *inst, const void *state);
+Status instance_free_state(Instance *inst, void **state);
+size_t instance_serialized_size(void);
+Status instance_serialize(Instance *inst, const void *state, char *buffer, size_t size);
+Status instance_deserialize(Instance *inst, const char *buffer, size_t size, void **state);
+
+#endif

@@ -1,0 +1,39 @@
+/* Adaptive Dormand-Prince 5(4) integrator with location of the silk lines' slack/taut switches.
+ *
+ * The right-hand side is autonomous between communication points (inputs are held), so the
+ * integrator needs no time argument. Each step where a line's stretch changes sign is cut back
+ * to end on the switch, so no step integrates across a kink of the force law.
+ */
+#ifndef SLINGSHOT_SOLVER_H
+#define SLINGSHOT_SOLVER_H
+
+#include "model.h"
+
+typedef void (*SolverRhs)(void *context, const double s[N_STATES], double ds[N_STATES]);
+typedef void (*SolverEvents)(void *context, const double s[N_STATES], double g[N_LINES]);
+
+typedef struct {
+    SolverRhs rhs;
+    SolverEvents events;
+    void *context;
+    double relTol;
+    double absTol[N_STATES]; /* per state: relTol times the state's nominal value */
+} SolverProblem;
+
+/* What the integrator carries from one call to the next (plain values, copyable). */
+typedef struct {
+    double hNext; /* proposed size of the next step; 0 before the first step */
+    long steps, rejectedSteps, rhsCalls, switches;
+} SolverMemory;
+
+typedef enum {
+    SOLVER_OK = 0,
+    SOLVER_STEP_TOO_SMALL, /* the error test cannot be met: stiff or singular right-hand side */
+    SOLVER_NOT_FINITE      /* the state or its derivative became NaN or infinite */
+} SolverStatus;
+
+/* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd. */
+SolverStatus solver_advance(const SolverProblem *problem, SolverMemory *memory, double *t,
+                            double s[N_STATES], double tEnd);
+
+#endif

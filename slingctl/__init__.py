@@ -1,0 +1,1 @@
+"""slingctl: simulate a slingshot spider's web launch through an FMU and report step-response metrics."""

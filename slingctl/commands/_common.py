@@ -1,0 +1,78 @@
+"""Options shared by the subcommands that run a launch, and their output helpers."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from ..errors import SlingctlError
+from ..fileio import write_text
+from ..parameters import PRESETS
+from ..simulator import Simulator
+
+
+def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True) -> None:
+    """--preset, --set, --fmu, --fmi-version, --interface, --stop-time, --output-interval."""
+    group = parser.add_argument_group("launch")
+    group.add_argument("--preset", default="sim1", choices=list(PRESETS),
+                       help="starting parameter set (default: sim1)")
+    group.add_argument("--set", dest="assignments", action="append", default=[],
+                       metavar="NAME=VALUE",
+                       help="set a parameter, with an optional unit, e.g. radial.E=4.5GPa "
+                            "or release.x0=-1.8mm (repeatable)")
+    group.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
+    group.add_argument("--fmi-version", choices=["2", "3"], default="2",
+                       help="which built FMU to use when --fmu is not given (default: 2)")
+    group.add_argument("--interface", choices=["cs", "me"], default="cs",
+                       help="co-simulation (FMU's own solver) or model exchange (CVode)")
+    group.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (default 0.2)")
+    group.add_argument("--output-interval", type=float, default=1e-4,
+                       help="output spacing in s (default 1e-4)")
+    if json_output:
+        group.add_argument("--json", action="store_true", help="print machine-readable JSON")
+
+
+def simulator(args: argparse.Namespace) -> Simulator:
+    """The Simulator the options ask for."""
+    return Simulator(fmu=args.fmu, fmi_version=args.fmi_version, interface=args.interface)
+
+
+def launch(args: argparse.Namespace, sim: Simulator | None = None):
+    """Run the launch the options describe; returns (simulator, trajectory)."""
+    sim = sim or simulator(args)
+    values = sim.resolve(args.preset, None, args.assignments)
+    return sim, sim.launch(values, stop_time=args.stop_time, output_interval=args.output_interval)
+
+
+def jsonable(value):
+    """Plain-JSON version of numbers, arrays and dataclass dicts (NaN becomes null)."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "tolist"):
+        return jsonable(value.tolist())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    return value
+
+
+def print_json(data) -> None:
+    """Print `data` as indented JSON on stdout."""
+    json.dump(jsonable(data), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def write_json(path: Path, data) -> Path:
+    """Write `data` as JSON atomically."""
+    return write_text(path, json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
+
+
+def require_file(path: Path, what: str) -> Path:
+    """Fail with a clear message if an input file is missing."""
+    if not Path(path).is_file():
+        raise SlingctlError(f"{what} not found: {path}")
+    return Path(path)

@@ -1,0 +1,31 @@
+"""`slingctl launch`: run one launch and write every output as CSV."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import _common
+
+
+def run(args: argparse.Namespace) -> int:
+    _, trajectory = _common.launch(args)
+    path = trajectory.to_csv(args.output)
+    if args.json:
+        _common.print_json({"csv": str(path), "samples": len(trajectory.time),
+                            "outputs": trajectory.names, "parameters": trajectory.parameters})
+    else:
+        print(f"wrote {path} ({len(trajectory.time)} samples x {len(trajectory.names)} outputs)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("launch", help="run one launch and write its outputs as CSV",
+                            description="Run one launch and write time and every FMU output as "
+                            "CSV.", epilog="example: slingctl launch --preset sim2 "
+                            "--set radial.E=3.5GPa -o sim2.csv",
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common.add_launch_options(parser)
+    parser.add_argument("-o", "--output", type=Path, default=Path("launch.csv"),
+                        help="CSV file to write (default: launch.csv)")
+    parser.set_defaults(run=run)

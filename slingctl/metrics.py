@@ -1,0 +1,508 @@
+"""Step-response metrics of a sampled response.
+
+The launch is read as a step response of ``y(t) - y(0)`` that settles at a
+final value ``y_eq`` (MODEL.md section 5).  :func:`step_metrics` computes the
+classical metrics (rise time, peak, overshoot, settling time as MATLAB
+``stepinfo`` and python-control ``step_info`` define them) and the paper's
+settling rule (the first local extremum after the main peak that lies within
+a band about ``y_eq``), in one of two conventions:
+
+``"on-sample"``
+    Every time and value is that of a recorded sample, as ``stepinfo`` and
+    ``control.step_info`` read them.  The paper's Table 2 field column uses
+    this convention.
+``"interpolated"``
+    Level crossings are interpolated linearly between the two samples that
+    bracket them, and extrema are refined by the vertex of the parabola
+    through the extremal sample and its two neighbours.
+
+Metrics that do not exist for a response (it never reaches 90 %, never
+settles, has no extremum after its peak) are NaN, and
+:attr:`StepMetrics.reasons` says why.  The module also holds the analytic
+second-order relations used to read the metrics as an equivalent damping
+ratio.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+CONVENTIONS = ("on-sample", "interpolated")
+
+# Metrics that are undefined when the response has no step (y_eq == y(0)).
+_STEP_DEPENDENT = (
+    "rise_time",
+    "rise_start_time",
+    "rise_end_time",
+    "peak",
+    "peak_time",
+    "overshoot",
+    "undershoot",
+    "settling_time_relative",
+    "settling_time_absolute",
+    "settling_time_paper",
+)
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Step-response metrics of one response.
+
+    Times are in the unit of ``t`` measured from ``t0`` (the release);
+    ``peak``, ``final_value``, ``initial_value`` and ``step`` in the unit of
+    ``y``.
+
+    Attributes
+    ----------
+    rise_time : float
+        ``rise_end_time - rise_start_time``.
+    rise_start_time, rise_end_time : float
+        Times of the first crossing of the lower and upper rise limits
+        (10 % and 90 % of the step by default).
+    peak : float
+        Peak displacement from the initial value, ``y_peak - y(0)``, where
+        ``y_peak`` is the extreme of the response in the direction of the
+        step (the maximum for a positive step).  Signed like ``step``.
+    peak_time : float
+        Time of the peak (the first one if the maximum repeats).
+    overshoot : float
+        ``(y_peak - y_eq) / step`` as a fraction, 0 if the response never
+        passes ``y_eq``.
+    undershoot : float
+        How far the response goes the wrong way, as a fraction of ``step``
+        (0 if it never does).
+    settling_time_relative : float
+        Classical settling time for a band of ``settling_band * |step|``.
+    settling_time_absolute : float
+        Classical settling time for the absolute band ``absolute_band``.
+    settling_time_paper : float
+        Time of the first local extremum after the main peak that lies
+        within ``absolute_band`` of ``y_eq`` (the paper's rule).
+    final_value : float
+        ``y_eq``, the value the response settles at (absolute).
+    initial_value : float
+        ``y(0)``, the first sample (absolute).
+    step : float
+        ``final_value - initial_value``.
+    convention : str
+        ``"on-sample"`` or ``"interpolated"``.
+    reasons : Mapping[str, str]
+        For every field that is NaN, a human-readable reason.
+    """
+
+    rise_time: float
+    rise_start_time: float
+    rise_end_time: float
+    peak: float
+    peak_time: float
+    overshoot: float
+    undershoot: float
+    settling_time_relative: float
+    settling_time_absolute: float
+    settling_time_paper: float
+    final_value: float
+    initial_value: float
+    step: float
+    convention: str
+    reasons: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "reasons", MappingProxyType(dict(self.reasons)))
+
+    @property
+    def overshoot_percent(self) -> float:
+        """Overshoot in percent."""
+        return 100.0 * self.overshoot
+
+    @property
+    def undershoot_percent(self) -> float:
+        """Undershoot in percent."""
+        return 100.0 * self.undershoot
+
+    def to_dict(self) -> dict:
+        """Return the metrics as a plain dict.
+
+        Returns
+        -------
+        dict
+            Every field (``reasons`` as a plain dict) plus
+            ``overshoot_percent`` and ``undershoot_percent``.
+        """
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["reasons"] = dict(self.reasons)
+        out["overshoot_percent"] = self.overshoot_percent
+        out["undershoot_percent"] = self.undershoot_percent
+        return out
+
+
+def step_metrics(
+    t,
+    y,
+    *,
+    final_value=None,
+    rise_limits=(0.1, 0.9),
+    settling_band=0.02,
+    absolute_band=1.75e-3,
+    convention="interpolated",
+    t0=None,
+) -> StepMetrics:
+    """Step-response metrics of a sampled response.
+
+    The response is normalised as ``r = (y - y(0)) / step`` with
+    ``step = y_eq - y(0)``, so it starts at 0 and settles at 1 whatever the
+    sign of the step.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times, 1-D, strictly increasing, at least 3 samples.
+    y : array_like
+        Response samples, 1-D, same length as ``t``; ``y[0]`` is the value
+        at release.
+    final_value : float, optional
+        ``y_eq`` as an absolute value of ``y`` (e.g. 0, the rest point, for
+        a model run released at ``y0 = -0.012``).  Default: the last sample.
+    rise_limits : tuple of float, optional
+        Lower and upper rise limits as fractions of the step,
+        ``0 <= low < high <= 1``.
+    settling_band : float, optional
+        Half-width of the band for ``settling_time_relative``, as a fraction
+        of ``|step|`` (default 2 %).
+    absolute_band : float, optional
+        Half-width, in the unit of ``y``, of the band for
+        ``settling_time_absolute`` and ``settling_time_paper`` (default one
+        body length, 1.75e-3 m).
+    convention : {"interpolated", "on-sample"}, optional
+        How times and values are read from the samples; see Notes.
+    t0 : float, optional
+        Time origin of the reported times (the release).  Default ``t[0]``.
+        It only shifts the times; the initial value is always ``y[0]``.
+
+    Returns
+    -------
+    StepMetrics
+        The metrics; metrics that do not exist are NaN with a reason.
+
+    Raises
+    ------
+    ValueError
+        If the inputs are malformed (shapes, non-finite values,
+        non-increasing time, unknown convention, bad limits or bands).
+
+    Notes
+    -----
+    A sample is *outside* a band of half-width ``b`` when
+    ``|y - y_eq| >= b`` (as in ``control.step_info``), and inside otherwise.
+
+    On-sample convention (reproduces ``control.step_info`` and MATLAB
+    ``stepinfo`` on the same samples, and the paper's field column):
+
+    * rise limit crossing: time of the first sample at or above the limit;
+    * peak: the extremal sample (the first if it repeats);
+    * settling time: time of the first sample after the last sample outside
+      the band, i.e. the sample from which the response stays inside
+      (``step_info``'s rule); ``t[0]`` if no sample is outside, NaN if the last
+      sample is outside;
+    * paper's settling time: time of the first local-extremum sample after
+      the main peak whose value lies inside the band.
+
+    Interpolated convention:
+
+    * rise limit crossing: linear interpolation between the last sample
+      below the limit and the first at or above it;
+    * peak, undershoot and each candidate extremum of the paper's rule:
+      vertex of the parabola through the extremal sample and its two
+      neighbours (the sample itself at either end of the record); the
+      paper's band test uses the refined value;
+    * settling time: linear interpolation of the crossing of the band edge
+      between the last sample outside and the next one.
+
+    Local extrema are the samples where the sign of the slope changes
+    (first sample of a plateau), so measurement jitter counts as extrema;
+    this is the paper's rule taken literally.
+
+    For the field launch (final value = last sample, band 1 BL) the
+    on-sample convention gives the paper's rise 9.46 ms, peak 14.58 mm at
+    20.81 ms, overshoot 17.93 %, settling 37.84 ms (paper's rule) and
+    23.65 ms (classical, +-1 BL); the interpolated one rise 9.84 ms, peak
+    14.587 mm at 20.52 ms and the settling extremum at 37.85 ms.
+    """
+    t, y = _validated_samples(t, y)
+    if convention not in CONVENTIONS:
+        raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
+    low, high = (float(v) for v in rise_limits)
+    if not 0.0 <= low < high <= 1.0:
+        raise ValueError(f"rise_limits must satisfy 0 <= low < high <= 1, got {rise_limits!r}")
+    for name, band in (("settling_band", settling_band), ("absolute_band", absolute_band)):
+        if not (math.isfinite(band) and band > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {band!r}")
+    t0 = float(t[0]) if t0 is None else float(t0)
+    y0 = float(y[0])
+    y_eq = float(y[-1]) if final_value is None else float(final_value)
+    if not math.isfinite(y_eq):
+        raise ValueError(f"final_value must be finite, got {final_value!r}")
+    step = y_eq - y0
+    interpolate = convention == "interpolated"
+
+    values = dict.fromkeys(_STEP_DEPENDENT, math.nan)
+    reasons = {}
+    if step == 0.0:
+        for name in _STEP_DEPENDENT:
+            reasons[name] = "zero step: the final value equals the initial value y(0)"
+    else:
+        r = (y - y0) / step
+        _rise(t, r, low, high, interpolate, values, reasons)
+        _peak(t, r, step, interpolate, values)
+        values["settling_time_relative"] = _settling(
+            t, r, settling_band, interpolate, "settling_time_relative",
+            f"{settling_band:.1%} of the step", reasons)
+        values["settling_time_absolute"] = _settling(
+            t, r, absolute_band / abs(step), interpolate, "settling_time_absolute",
+            f"+-{absolute_band:g} about the final value", reasons)
+        values["settling_time_paper"] = _first_extremum_in_band(
+            t, r, absolute_band / abs(step), absolute_band, interpolate, reasons)
+
+    for name in ("rise_start_time", "rise_end_time", "peak_time", "settling_time_relative",
+                 "settling_time_absolute", "settling_time_paper"):
+        values[name] -= t0
+    return StepMetrics(**values, final_value=y_eq, initial_value=y0, step=step,
+                       convention=convention, reasons=reasons)
+
+
+def _validated_samples(t, y):
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:
+        raise ValueError(f"t and y must be 1-D arrays of the same length, got shapes "
+                         f"{t.shape} and {y.shape}")
+    if t.size < 3:
+        raise ValueError(f"need at least 3 samples, got {t.size}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        raise ValueError("t and y must be finite (no NaN or inf)")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
+        raise ValueError(f"t must be strictly increasing; t[{k}] = {t[k]!r} follows "
+                         f"t[{k - 1}] = {t[k - 1]!r}")
+    return t, y
+
+
+def _crossing(t, r, level, interpolate):
+    """Time of the first upward crossing of ``level``, or None if never."""
+    above = np.flatnonzero(r >= level)
+    if above.size == 0:
+        return None
+    k = int(above[0])
+    if not interpolate or k == 0:
+        return float(t[k])
+    frac = (level - r[k - 1]) / (r[k] - r[k - 1])
+    return float(t[k - 1] + frac * (t[k] - t[k - 1]))
+
+
+def _rise(t, r, low, high, interpolate, values, reasons):
+    start = _crossing(t, r, low, interpolate)
+    end = _crossing(t, r, high, interpolate)
+    if end is not None:  # reaching the upper limit implies reaching the lower one
+        values.update(rise_start_time=start, rise_end_time=end, rise_time=end - start)
+        return
+
+    def never(level):
+        return (f"the response never reaches {level:.0%} of the step "
+                f"(it reaches {r.max():.1%} at most)")
+
+    if start is None:
+        reasons["rise_start_time"] = never(low)
+    else:
+        values["rise_start_time"] = start
+    reasons["rise_end_time"] = never(high)
+    reasons["rise_time"] = never(low if start is None else high)
+
+
+def _extremum(t, r, i, interpolate):
+    """Time and value of the extremum at sample ``i``, parabola-refined if asked."""
+    if not interpolate or i == 0 or i == len(r) - 1:
+        return float(t[i]), float(r[i])
+    u = t[i - 1:i + 2] - t[i]
+    a, b, c = np.polyfit(u, r[i - 1:i + 2], 2)
+    if a == 0.0:
+        return float(t[i]), float(r[i])
+    vertex = -b / (2.0 * a)
+    return float(t[i] + vertex), float(c - b * b / (4.0 * a))
+
+
+def _peak(t, r, step, interpolate, values):
+    peak_time, r_peak = _extremum(t, r, int(np.argmax(r)), interpolate)
+    _, r_min = _extremum(t, r, int(np.argmin(r)), interpolate)
+    values["peak"] = r_peak * step
+    values["peak_time"] = peak_time
+    values["overshoot"] = max(0.0, r_peak - 1.0)
+    values["undershoot"] = max(0.0, -r_min)
+
+
+def _settling(t, r, band, interpolate, name, band_text, reasons):
+    """Time from which ``|r - 1| < band`` holds to the end, or NaN."""
+    error = r - 1.0
+    outside = np.flatnonzero(np.abs(error) >= band)
+    if outside.size == 0:
+        return float(t[0])
+    k = int(outside[-1])
+    if k == len(r) - 1:
+        reasons[name] = (f"never settles: the response is still outside the band "
+                         f"({band_text}) at the end of the record")
+        return math.nan
+    if not interpolate:
+        return float(t[k + 1])
+    edge = math.copysign(band, error[k])
+    frac = (edge - error[k]) / (error[k + 1] - error[k])
+    return float(t[k] + frac * (t[k + 1] - t[k]))
+
+
+def _local_extrema(r):
+    """Indices of interior local extrema (first sample of a plateau)."""
+    slope = np.sign(np.diff(r))
+    moving = np.flatnonzero(slope)
+    turns = slope[moving[1:]] != slope[moving[:-1]]
+    return moving[:-1][turns] + 1
+
+
+def _first_extremum_in_band(t, r, band, absolute_band, interpolate, reasons):
+    name = "settling_time_paper"
+    i_peak = int(np.argmax(r))
+    after = [int(i) for i in _local_extrema(r) if i > i_peak]
+    if not after:
+        reasons[name] = (f"no local extremum after the main peak at t = {t[i_peak]:g}: "
+                         "the response does not turn back within the record")
+        return math.nan
+    for i in after:
+        time, value = _extremum(t, r, i, interpolate)
+        if abs(value - 1.0) < band:
+            return time
+    reasons[name] = (f"none of the {len(after)} local extrema after the main peak lies "
+                     f"within +-{absolute_band:g} of the final value")
+    return math.nan
+
+
+def second_order_overshoot(zeta):
+    """Fractional overshoot of a standard second-order step response.
+
+    ``OS = exp(-pi zeta / sqrt(1 - zeta**2))`` for ``0 <= zeta < 1`` and 0
+    for ``zeta >= 1``, for ``wn**2 / (s**2 + 2 zeta wn s + wn**2)``.
+
+    Parameters
+    ----------
+    zeta : float or array_like
+        Damping ratio, ``>= 0``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Overshoot as a fraction (0.163 for ``zeta = 0.5``).
+    """
+    z = _damping_ratio(zeta)
+    under = z < 1.0
+    zu = np.where(under, z, 0.0)
+    result = np.where(under, np.exp(-np.pi * zu / np.sqrt(1.0 - zu**2)), 0.0)
+    return _scalar_or_array(result)
+
+
+def second_order_peak_time(zeta, wn):
+    """Peak time of a standard second-order step response.
+
+    ``tp = pi / (wn sqrt(1 - zeta**2))`` for ``0 <= zeta < 1``; ``inf`` for
+    ``zeta >= 1`` (the response approaches its final value monotonically).
+
+    Parameters
+    ----------
+    zeta : float or array_like
+        Damping ratio, ``>= 0``.
+    wn : float or array_like
+        Natural frequency in rad per unit time, ``> 0``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Time of the first peak.
+    """
+    z = _damping_ratio(zeta)
+    wn = np.asarray(wn, dtype=float)
+    if np.any(~(wn > 0)):
+        raise ValueError(f"wn must be positive, got {wn!r}")
+    under = z < 1.0
+    zu = np.where(under, z, 0.0)
+    result = np.where(under, np.pi / (wn * np.sqrt(1.0 - zu**2)), np.inf)
+    return _scalar_or_array(result)
+
+
+def zeta_from_overshoot(overshoot):
+    """Damping ratio of the second-order system with a given overshoot.
+
+    ``zeta = -ln(OS) / sqrt(pi**2 + ln(OS)**2)``, the inverse of
+    :func:`second_order_overshoot`; ``OS = 0`` gives 1 (the least damping
+    without overshoot).
+
+    Parameters
+    ----------
+    overshoot : float or array_like
+        Overshoot as a fraction, ``0 <= OS < 1``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Damping ratio (about 0.48 for the field launch's 0.1793).
+    """
+    os_ = np.asarray(overshoot, dtype=float)
+    if np.any(~((os_ >= 0) & (os_ < 1))):
+        raise ValueError(f"overshoot must be a fraction in [0, 1), got {overshoot!r}")
+    positive = os_ > 0
+    log_os = np.log(np.where(positive, os_, 1.0))
+    result = np.where(positive, -log_os / np.sqrt(np.pi**2 + log_os**2), 1.0)
+    return _scalar_or_array(result)
+
+
+def log_decrement_zeta(peaks, *, half_period=False):
+    """Damping ratio from the logarithmic decrement of successive peaks.
+
+    With amplitudes ``a_0 .. a_n`` of successive peaks about the final value,
+    ``delta = ln(a_0 / a_n) / n`` and ``zeta = delta / sqrt(4 pi**2 + delta**2)``
+    (peaks one period apart, i.e. successive maxima).  With
+    ``half_period=True`` the amplitudes are of successive extrema (maxima and
+    minima alternately, half a period apart) and
+    ``zeta = delta / sqrt(pi**2 + delta**2)``.  A growing oscillation gives a
+    negative ``zeta``.
+
+    Parameters
+    ----------
+    peaks : array_like
+        Amplitudes ``|y_peak - y_eq|`` of at least two successive peaks, all
+        positive.
+    half_period : bool, optional
+        Whether the peaks are half a period apart (default: a full period).
+
+    Returns
+    -------
+    float
+        Damping ratio.
+    """
+    a = np.asarray(peaks, dtype=float)
+    if a.ndim != 1 or a.size < 2:
+        raise ValueError(f"need a 1-D sequence of at least 2 peak amplitudes, got {peaks!r}")
+    if np.any(~(a > 0)) or not np.all(np.isfinite(a)):
+        raise ValueError(f"peak amplitudes must be positive and finite, got {peaks!r}")
+    delta = math.log(a[0] / a[-1]) / (a.size - 1)
+    cycle = math.pi if half_period else 2.0 * math.pi
+    return delta / math.sqrt(cycle**2 + delta**2)
+
+
+def _damping_ratio(zeta):
+    z = np.asarray(zeta, dtype=float)
+    if np.any(~(z >= 0)):
+        raise ValueError(f"zeta must be >= 0 (a stable second-order system), got {zeta!r}")
+    return z
+
+
+def _scalar_or_array(result):
+    return float(result) if result.ndim == 0 else result

@@ -1,0 +1,76 @@
+"""What the FMU declares about its variables: value reference, type, unit, range, start."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from fmpy import read_model_description
+
+from .errors import SlingctlError
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_PATHS = {"2": ROOT / "build" / "SlingshotWeb.fmu", "3": ROOT / "build" / "SlingshotWeb3.fmu"}
+
+
+@dataclass(frozen=True)
+class VariableInfo:
+    """One model variable as modelDescription.xml declares it."""
+
+    name: str
+    vr: int
+    type: str  # "Real", "Integer" or "Boolean"
+    causality: str
+    unit: str
+    start: float | None
+    min: float | None
+    max: float | None
+    description: str
+
+
+def default_fmu_path(fmi_version: str = "2") -> Path:
+    """Path of the FMU built by build_fmu.py for FMI version "2" or "3"."""
+    if fmi_version not in FMU_PATHS:
+        raise SlingctlError(f"FMI version must be 2 or 3, not {fmi_version!r}")
+    return FMU_PATHS[fmi_version]
+
+
+def _type_name(variable) -> str:
+    return {"Float64": "Real", "Int32": "Integer"}.get(variable.type, variable.type)
+
+
+def _number(text) -> float | None:
+    if text is None:
+        return None
+    if isinstance(text, str) and text.lower() in ("true", "false"):
+        return float(text.lower() == "true")
+    return float(text)
+
+
+@lru_cache(maxsize=8)
+def _read(path: str, mtime: float) -> tuple:
+    md = read_model_description(path)
+    infos = tuple(VariableInfo(
+        name=v.name, vr=v.valueReference, type=_type_name(v), causality=v.causality,
+        unit=v.unit or (v.declaredType.unit if v.declaredType is not None else "") or "",
+        start=_number(v.start), min=_number(v.min), max=_number(v.max),
+        description=v.description or "") for v in md.modelVariables)
+    return md, infos
+
+
+def model_description(fmu: Path):
+    """fmpy's ModelDescription of an FMU (cached while the file is unchanged)."""
+    return _read(str(fmu), _mtime(fmu))[0]
+
+
+def variables(fmu: Path) -> dict[str, VariableInfo]:
+    """Every variable of the FMU by name."""
+    return {v.name: v for v in _read(str(fmu), _mtime(fmu))[1]}
+
+
+def _mtime(fmu: Path) -> float:
+    if not Path(fmu).exists():
+        raise SlingctlError(f"FMU not found: {fmu}. Build it with `python build_fmu.py` "
+                            "(or pass the path of an existing FMU)")
+    return Path(fmu).stat().st_mtime

@@ -1,0 +1,108 @@
+"""Presets and parameter assignments, checked against what the FMU declares."""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from pathlib import Path
+from typing import Mapping
+
+from .errors import SlingctlError
+from .modeldesc import VariableInfo, variables
+from .units import to_declared_unit
+
+Value = float | int | bool
+
+#: Named starting points (MODEL.md sections 3 and 4); everything else keeps the FMU's defaults.
+PRESETS: dict[str, dict[str, Value]] = {
+    "sim1": {},
+    "sim2": {"release.x0": -1.8e-3},
+    "consistent": {"formulation.trueTensionDirection": True,
+                   "formulation.dragOpposesVelocity": True,
+                   "formulation.signedQuadraticDrag": True,
+                   "radial.xFactor": 1.0},
+    "1d": {"release.x0": 0.0},
+}
+
+PRESET_DESCRIPTIONS = {
+    "sim1": "Simulation 1 of the paper: the reference formulation, x0 = -0.45 mm",
+    "sim2": "Simulation 2: as sim1 with x0 = -1.8 mm (4 x Simulation 1)",
+    "consistent": "the physically consistent formulation (MODEL.md section 4) at Simulation 1",
+    "1d": "the paper's 1-D limiting case: x0 = 0",
+}
+
+_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def settable(fmu: Path) -> dict[str, VariableInfo]:
+    """Parameters and inputs of the FMU, by name."""
+    return {n: v for n, v in variables(fmu).items() if v.causality in ("parameter", "input")}
+
+
+def _unknown(name: str, known: Mapping[str, VariableInfo]) -> SlingctlError:
+    close = difflib.get_close_matches(name, list(known), n=3)
+    hint = f" (did you mean {', '.join(close)}?)" if close else " (`slingctl params` lists them)"
+    return SlingctlError(f"unknown parameter '{name}'{hint}")
+
+
+def check_value(info: VariableInfo, value: Value) -> Value:
+    """Return `value` converted to the variable's type, or raise naming the valid range."""
+    if info.type == "Boolean":
+        if not isinstance(value, (bool, int)) or value not in (0, 1, True, False):
+            raise SlingctlError(f"{info.name} is a switch: give true or false, not {value!r}")
+        return bool(value)
+    if info.type == "Integer":
+        if isinstance(value, bool) or float(value) != int(value):
+            raise SlingctlError(f"{info.name} is a whole number: {value!r} is not")
+        value = int(value)
+    else:
+        value = float(value)
+    unit = f" {info.unit}" if info.unit and info.unit != "1" else ""
+    if not math.isfinite(value) or (info.min is not None and value < info.min) or (
+            info.max is not None and value > info.max):
+        raise SlingctlError(f"{info.name} = {value!r}{unit} is outside its valid range "
+                            f"[{info.min:g}, {info.max:g}]{unit}")
+    return value
+
+
+def parse_assignment(text: str, fmu: Path) -> tuple[str, Value]:
+    """Parse ``NAME=VALUE [UNIT]`` (e.g. ``radial.E=4.5 GPa``, ``release.x0=-1.8 mm``)."""
+    if "=" not in text:
+        raise SlingctlError(f"'{text}' is not NAME=VALUE (e.g. radial.E=4.5GPa)")
+    name, raw = (part.strip() for part in text.split("=", 1))
+    known = settable(fmu)
+    if name not in known:
+        raise _unknown(name, known)
+    info = known[name]
+    if info.type == "Boolean":
+        lowered = raw.lower()
+        if lowered not in ("true", "false", "1", "0", "on", "off", "yes", "no"):
+            raise SlingctlError(f"{name} is a switch: give true or false, not '{raw}'")
+        return name, lowered in ("true", "1", "on", "yes")
+    match = _NUMBER_WITH_UNIT.match(raw)
+    if not match:
+        raise SlingctlError(f"{name}: '{raw}' is not a number (with an optional unit)")
+    number = float(match.group(1))
+    converted = to_declared_unit(number, match.group(2), info.unit, name)
+    return name, check_value(info, converted)
+
+
+def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,
+            assignments: list[str] | tuple[str, ...] = ()) -> dict[str, Value]:
+    """The parameter values of a launch: a preset, then overrides, then NAME=VALUE strings.
+
+    Every value is checked against the FMU's declared type and range before any launch.
+    """
+    if preset not in PRESETS:
+        raise SlingctlError(f"unknown preset '{preset}' (choose from {', '.join(PRESETS)})")
+    known = settable(fmu)
+    values: dict[str, Value] = {}
+    for name, value in {**PRESETS[preset], **(overrides or {})}.items():
+        if name not in known:
+            raise _unknown(name, known)
+        values[name] = check_value(known[name], value)
+    for text in assignments:
+        name, value = parse_assignment(text, fmu)
+        values[name] = value
+    return values

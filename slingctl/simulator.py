@@ -1,0 +1,301 @@
+"""Run launches through the FMU with fmpy: load and instantiate once, reset between launches."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from ctypes import c_bool, c_double, c_int, c_size_t, c_void_p
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from fmpy import extract, simulate_fmu
+from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Model, FMU3Slave
+
+from . import parameters as params
+from .errors import SlingctlError
+from .modeldesc import default_fmu_path, model_description, variables
+from .trajectory import Trajectory
+
+try:  # fmpy's C allocator, for the FMI 2 callbacks
+    from fmpy import calloc, free
+except ImportError:  # pragma: no cover - fmpy always exports them
+    calloc = free = None
+
+INTERFACES = ("cs", "me")
+
+
+class _LogBuffer:
+    """Collects the FMU's log messages so errors can quote them."""
+
+    def __init__(self) -> None:
+        self.messages: list[str] = []
+
+    def add(self, message: bytes | str | None) -> None:
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        self.messages = (self.messages + [text])[-20:]
+
+    def last(self) -> str:
+        return self.messages[-1] if self.messages else "no message from the FMU"
+
+    def fmi2_callbacks(self) -> fmi2CallbackFunctions:
+        def log(env, name, status, category, message):
+            self.add(message)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        return callbacks
+
+    def fmi3_logger(self):
+        def log(env, status, category, message):
+            self.add(message)
+        return log
+
+
+def _output_names(fmu: Path) -> tuple[list[str], list[str]]:
+    """Real and Boolean outputs of the FMU, in declaration order."""
+    outputs = [v for v in variables(fmu).values() if v.causality == "output"]
+    return ([v.name for v in outputs if v.type == "Real"],
+            [v.name for v in outputs if v.type == "Boolean"])
+
+
+def time_grid(stop_time: float, output_interval: float) -> np.ndarray:
+    """Sample times 0, h, 2h, ... stop_time; stop_time must be a whole number of intervals."""
+    if not (math.isfinite(stop_time) and stop_time > 0):
+        raise SlingctlError(f"stop time must be a positive number of seconds, not {stop_time!r}")
+    if not (math.isfinite(output_interval) and 0 < output_interval <= stop_time):
+        raise SlingctlError(f"output interval must be in (0, stop time], not {output_interval!r}")
+    steps = round(stop_time / output_interval)
+    if abs(steps * output_interval - stop_time) > 1e-9 * stop_time:
+        raise SlingctlError(f"stop time {stop_time} s is not a whole number of output intervals "
+                            f"of {output_interval} s")
+    return np.arange(steps + 1) * (stop_time / steps)
+
+
+class _CoSimulationLoop:
+    """The time loop of one Co-Simulation instance, calling the FMU's C functions directly."""
+
+    def __init__(self, slave, version: str, real_vrs: list[int], bool_vrs: list[int]) -> None:
+        dll, self.instance = slave.dll, slave.component
+        self.version = version
+        self.n_real, self.n_bool = len(real_vrs), len(bool_vrs)
+        self.real_vrs = (ctypes.c_uint * len(real_vrs))(*real_vrs)
+        self.bool_vrs = (ctypes.c_uint * len(bool_vrs))(*bool_vrs)
+        prefix = "fmi2" if version == "2" else "fmi3"
+        self.do_step = dll[f"{prefix}DoStep"]
+        self.get_real = dll[f"{prefix}GetReal" if version == "2" else "fmi3GetFloat64"]
+        self.get_bool = dll[f"{prefix}GetBoolean"]
+        if version == "2":
+            self.do_step.argtypes = [c_void_p, c_double, c_double, c_int]
+            self.get_real.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p]
+            self.get_bool.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p]
+            self.bool_dtype = np.int32
+        else:
+            self.flags = (c_bool * 3)()
+            self.last_time = c_double()
+            self.do_step.argtypes = [c_void_p, c_double, c_double, c_bool, c_void_p, c_void_p,
+                                     c_void_p, c_void_p]
+            self.get_real.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p, c_size_t]
+            self.get_bool.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p, c_size_t]
+            self.bool_dtype = np.bool_
+        for f in (self.do_step, self.get_real, self.get_bool):
+            f.restype = c_int
+
+    def _sample(self, real_row: int, bool_row: int) -> int:
+        """Read the outputs into the rows at the given addresses; returns the worst status."""
+        if self.version == "2":
+            status = self.get_real(self.instance, self.real_vrs, self.n_real, real_row)
+            if self.n_bool:
+                status = max(status, self.get_bool(self.instance, self.bool_vrs, self.n_bool, bool_row))
+        else:
+            status = self.get_real(self.instance, self.real_vrs, self.n_real, real_row, self.n_real)
+            if self.n_bool:
+                status = max(status, self.get_bool(self.instance, self.bool_vrs, self.n_bool,
+                                                   bool_row, self.n_bool))
+        return status
+
+    def run(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, str | None]:
+        """Step through `times`; returns the samples and the failing call, if any."""
+        reals = np.empty((len(times), self.n_real))
+        bools = np.zeros((len(times), self.n_bool), dtype=self.bool_dtype)
+        real_base, real_stride = reals.ctypes.data, reals.strides[0]
+        bool_base, bool_stride = bools.ctypes.data, bools.strides[0]
+        if self._sample(real_base, bool_base) > 1:
+            return reals[:0], bools[:0], "reading the outputs"
+        do_step, instance, version = self.do_step, self.instance, self.version
+        if version == "3":
+            flags = [ctypes.byref(self.flags, i) for i in range(3)] + [ctypes.byref(self.last_time)]
+        starts, sizes = times[:-1].tolist(), np.diff(times).tolist()
+        for k in range(1, len(times)):
+            t, h = starts[k - 1], sizes[k - 1]
+            if version == "2":
+                status = do_step(instance, t, h, 1)
+            else:
+                status = do_step(instance, t, h, True, *flags)
+            if status > 1 or self._sample(real_base + k * real_stride,
+                                          bool_base + k * bool_stride) > 1:
+                return reals[:k], bools[:k], f"doStep at t = {t:.6g} s"
+        return reals, bools, None
+
+
+class Simulator:
+    """Launches of the slingshot web through one loaded FMU.
+
+    Parameters
+    ----------
+    fmu : path, optional
+        The FMU; default the one `build_fmu.py` wrote for `fmi_version`.
+    fmi_version : {"2", "3"}
+        Which FMI version's FMU to use (ignored when `fmu` is given; read from the file).
+    interface : {"cs", "me"}
+        Co-Simulation (the FMU's own adaptive solver; default) or Model Exchange (fmpy's CVode).
+
+    Examples
+    --------
+    >>> with Simulator() as sim:                                   # doctest: +SKIP
+    ...     trajectory = sim.launch(preset="sim2", overrides={"radial.E": 3.5e9})
+    """
+
+    def __init__(self, fmu: str | Path | None = None, fmi_version: str = "2",
+                 interface: str = "cs") -> None:
+        if interface not in INTERFACES:
+            raise SlingctlError(f"interface must be 'cs' or 'me', not {interface!r}")
+        self.fmu = Path(fmu) if fmu is not None else default_fmu_path(fmi_version)
+        self.model_description = model_description(self.fmu)
+        self.fmi_version = self.model_description.fmiVersion[0]
+        self.interface = interface
+        self.variables = variables(self.fmu)
+        self.real_outputs, self.bool_outputs = _output_names(self.fmu)
+        self._log = _LogBuffer()
+        self._unzipped = extract(str(self.fmu))
+        self._instance = self._instantiate()
+        self._initialized = False
+        self._loop = None
+
+    # -- life cycle -----------------------------------------------------------------------------
+
+    def _instantiate(self):
+        md = self.model_description
+        kinds = {("2", "cs"): FMU2Slave, ("2", "me"): FMU2Model,
+                 ("3", "cs"): FMU3Slave, ("3", "me"): FMU3Model}
+        unit = md.coSimulation if self.interface == "cs" else md.modelExchange
+        instance = kinds[(self.fmi_version, self.interface)](
+            guid=md.guid, unzipDirectory=self._unzipped, modelIdentifier=unit.modelIdentifier,
+            instanceName="slingctl")
+        if self.fmi_version == "2":
+            self._callbacks = self._log.fmi2_callbacks()  # kept alive with the instance
+            instance.instantiate(callbacks=self._callbacks)
+        else:
+            instance.instantiate(logMessage=self._log.fmi3_logger())
+        return instance
+
+    def close(self) -> None:
+        """Free the FMU instance and unload it."""
+        if self._instance is not None:
+            self._instance.freeInstance()
+            self._instance = None
+
+    def __enter__(self) -> "Simulator":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover - best effort at interpreter exit
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -- launches -------------------------------------------------------------------------------
+
+    def resolve(self, preset: str = "sim1", overrides: Mapping | None = None,
+                assignments: Sequence[str] = ()) -> dict:
+        """Checked parameter values for a preset plus overrides (see `parameters.resolve`)."""
+        return params.resolve(self.fmu, preset, overrides, assignments)
+
+    def _apply(self, values: Mapping) -> None:
+        inst = self._instance
+        if self.fmi_version == "2":
+            setters = {"Real": inst.setReal, "Integer": inst.setInteger, "Boolean": inst.setBoolean}
+        else:
+            setters = {"Real": inst.setFloat64, "Integer": inst.setInt32, "Boolean": inst.setBoolean}
+        for name, value in values.items():
+            info = self.variables[name]
+            self._call(lambda: setters[info.type]([info.vr], [value]), f"setting {name}")
+
+    def _call(self, action, what: str):
+        try:
+            return action()
+        except Exception as exc:  # fmpy raises FMICallException on an error status
+            raise SlingctlError(f"the FMU refused {what}: {self._log.last()}") from exc
+
+    def _start(self, values: Mapping) -> None:
+        inst = self._instance
+        self._call(inst.reset, "reset")  # allowed in every state: no terminate needed
+        self._initialized = False
+        self._apply(values)
+        if self.fmi_version == "2":
+            self._call(lambda: inst.setupExperiment(startTime=0.0), "setupExperiment")
+            self._call(inst.enterInitializationMode, "enterInitializationMode")
+        else:
+            self._call(lambda: inst.enterInitializationMode(startTime=0.0),
+                       "enterInitializationMode")
+        self._call(inst.exitInitializationMode, "the parameters")
+        self._initialized = True
+
+    def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
+               overrides: Mapping | None = None, assignments: Sequence[str] = (),
+               stop_time: float = 0.2, output_interval: float = 1e-4) -> Trajectory:
+        """Run one launch and return every output on the grid 0, h, ..., stop_time.
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Already resolved parameter values (from `resolve`); if given, preset, overrides and
+            assignments are ignored.
+        preset, overrides, assignments
+            See `parameters.resolve`.
+        stop_time, output_interval : float
+            Horizon and output spacing in s.
+        """
+        if values is None:
+            values = self.resolve(preset, overrides, assignments)
+        times = time_grid(stop_time, output_interval)
+        if self.interface == "me":
+            return self._launch_me(values, times, stop_time, output_interval)
+        self._start(values)
+        if self._loop is None:
+            real_vrs = [self.variables[n].vr for n in self.real_outputs]
+            bool_vrs = [self.variables[n].vr for n in self.bool_outputs]
+            self._loop = _CoSimulationLoop(self._instance, self.fmi_version, real_vrs, bool_vrs)
+        reals, bools, failure = self._loop.run(times)
+        if failure:
+            raise SlingctlError(f"the launch failed at {failure}: {self._log.last()}")
+        return self._trajectory(times, reals, bools.astype(bool), values)
+
+    def _launch_me(self, values, times, stop_time, output_interval) -> Trajectory:
+        self._call(self._instance.reset, "reset")
+        self._initialized = False
+        names = self.real_outputs + self.bool_outputs
+        result = self._call(lambda: simulate_fmu(
+            str(self.fmu), fmi_type="ModelExchange", fmu_instance=self._instance,
+            model_description=self.model_description, start_values=dict(values),
+            stop_time=stop_time, output_interval=output_interval, output=names,
+            relative_tolerance=1e-10, terminate=False, initialize=True), "the launch")
+        self._initialized = True
+        sampled = {n: np.interp(times, result["time"], result[n]) for n in self.real_outputs}
+        reals = np.column_stack([sampled[n] for n in self.real_outputs])
+        bools = np.column_stack([np.interp(times, result["time"], result[n].astype(float)) > 0.5
+                                 for n in self.bool_outputs])
+        return self._trajectory(times, reals, bools, values)
+
+    def _trajectory(self, times, reals, bools, values) -> Trajectory:
+        columns = {n: reals[:, i] for i, n in enumerate(self.real_outputs)}
+        columns.update({n: bools[:, i] for i, n in enumerate(self.bool_outputs)})
+        release = float(values.get("release.time", self.variables["release.time"].start or 0.0))
+        return Trajectory(time=times, values=columns, parameters=dict(values),
+                          release_time=release)

@@ -173,7 +173,7 @@ class Simulator:
         self._unzipped = extract(str(self.fmu))
         self._instance = self._instantiate()
         self._initialized = False
-        self._loop = None
+        self._loops: dict[tuple, _CoSimulationLoop] = {}
 
     # -- life cycle -----------------------------------------------------------------------------
 
@@ -249,7 +249,8 @@ class Simulator:
 
     def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
                overrides: Mapping | None = None, assignments: Sequence[str] = (),
-               stop_time: float = 0.2, output_interval: float = 1e-4) -> Trajectory:
+               stop_time: float = 0.2, output_interval: float = 1e-4,
+               outputs: Sequence[str] | None = None) -> Trajectory:
         """Run one launch and return every output on the grid 0, h, ..., stop_time.
 
         Parameters
@@ -261,41 +262,58 @@ class Simulator:
             See `parameters.resolve`.
         stop_time, output_interval : float
             Horizon and output spacing in s.
+        outputs : sequence of str, optional
+            Record only these outputs (faster); default every output of the FMU.
         """
         if values is None:
             values = self.resolve(preset, overrides, assignments)
         times = time_grid(stop_time, output_interval)
+        reals_wanted, bools_wanted = self._select(outputs)
         if self.interface == "me":
-            return self._launch_me(values, times, stop_time, output_interval)
+            return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
+                                   bools_wanted)
         self._start(values)
-        if self._loop is None:
-            real_vrs = [self.variables[n].vr for n in self.real_outputs]
-            bool_vrs = [self.variables[n].vr for n in self.bool_outputs]
-            self._loop = _CoSimulationLoop(self._instance, self.fmi_version, real_vrs, bool_vrs)
-        reals, bools, failure = self._loop.run(times)
+        key = (tuple(reals_wanted), tuple(bools_wanted))
+        if key not in self._loops:
+            self._loops[key] = _CoSimulationLoop(
+                self._instance, self.fmi_version, [self.variables[n].vr for n in reals_wanted],
+                [self.variables[n].vr for n in bools_wanted])
+        reals, bools, failure = self._loops[key].run(times)
         if failure:
             raise SlingctlError(f"the launch failed at {failure}: {self._log.last()}")
-        return self._trajectory(times, reals, bools.astype(bool), values)
+        return self._trajectory(times, reals, bools.astype(bool), values, reals_wanted,
+                                bools_wanted)
 
-    def _launch_me(self, values, times, stop_time, output_interval) -> Trajectory:
+    def _select(self, outputs: Sequence[str] | None) -> tuple[list[str], list[str]]:
+        if outputs is None:
+            return self.real_outputs, self.bool_outputs
+        unknown = [n for n in outputs if n not in self.real_outputs + self.bool_outputs]
+        if unknown:
+            raise SlingctlError(f"not outputs of the FMU: {', '.join(unknown)} "
+                                f"(outputs are: {', '.join(self.real_outputs + self.bool_outputs)})")
+        return ([n for n in self.real_outputs if n in outputs],
+                [n for n in self.bool_outputs if n in outputs])
+
+    def _launch_me(self, values, times, stop_time, output_interval, real_names,
+                   bool_names) -> Trajectory:
         self._call(self._instance.reset, "reset")
         self._initialized = False
-        names = self.real_outputs + self.bool_outputs
+        names = real_names + bool_names
         result = self._call(lambda: simulate_fmu(
             str(self.fmu), fmi_type="ModelExchange", fmu_instance=self._instance,
             model_description=self.model_description, start_values=dict(values),
             stop_time=stop_time, output_interval=output_interval, output=names,
             relative_tolerance=1e-10, terminate=False, initialize=True), "the launch")
         self._initialized = True
-        sampled = {n: np.interp(times, result["time"], result[n]) for n in self.real_outputs}
-        reals = np.column_stack([sampled[n] for n in self.real_outputs])
+        reals = np.column_stack([np.interp(times, result["time"], result[n]) for n in real_names]
+                                + [np.empty((len(times), 0))])
         bools = np.column_stack([np.interp(times, result["time"], result[n].astype(float)) > 0.5
-                                 for n in self.bool_outputs])
-        return self._trajectory(times, reals, bools, values)
+                                 for n in bool_names] + [np.empty((len(times), 0), bool)])
+        return self._trajectory(times, reals, bools, values, real_names, bool_names)
 
-    def _trajectory(self, times, reals, bools, values) -> Trajectory:
-        columns = {n: reals[:, i] for i, n in enumerate(self.real_outputs)}
-        columns.update({n: bools[:, i] for i, n in enumerate(self.bool_outputs)})
+    def _trajectory(self, times, reals, bools, values, real_names, bool_names) -> Trajectory:
+        columns = {n: reals[:, i] for i, n in enumerate(real_names)}
+        columns.update({n: bools[:, i] for i, n in enumerate(bool_names)})
         release = float(values.get("release.time", self.variables["release.time"].start or 0.0))
         return Trajectory(time=times, values=columns, parameters=dict(values),
                           release_time=release)

@@ -17,6 +17,14 @@ LOG_CATEGORIES = {
 }
 DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "stepSize": "0.0001"}
 
+# quantity (FMI 3 declared type) of every unit the table uses
+QUANTITIES = {
+    "1": "Ratio", "s": "Time", "m": "Length", "kg": "Mass", "N": "Force", "N/m": "Stiffness",
+    "kg/s": "LinearDamping", "kg/m": "QuadraticDamping", "Pa": "Pressure",
+    "Pa.s": "DynamicViscosity", "kg/m3": "Density", "m/s": "Velocity", "m/s2": "Acceleration",
+    "J": "Energy", "W": "Power",
+}
+
 # SI base-unit exponents of every unit the table uses
 UNITS = {
     "1": {}, "s": {"s": 1}, "m": {"m": 1}, "kg": {"kg": 1}, "N": {"kg": 1, "m": 1, "s": -2},
@@ -49,6 +57,16 @@ def _unit_definitions(variables: list[Variable]) -> list[str]:
     return lines
 
 
+def _fmi3_type_definitions(variables: list[Variable]) -> list[str]:
+    """One Float64Type per quantity, carrying the unit (FMI 3 declared types)."""
+    used = sorted({v.unit for v in variables if v.unit and v.type == "REAL"})
+    lines = ["  <TypeDefinitions>"]
+    lines += [f"    <Float64Type{_attrs({'name': QUANTITIES[u], 'quantity': QUANTITIES[u], 'unit': u})}/>"
+              for u in used]
+    lines.append("  </TypeDefinitions>")
+    return lines
+
+
 def _log_categories() -> list[str]:
     lines = ["  <LogCategories>"]
     for name, text in LOG_CATEGORIES.items():
@@ -66,13 +84,17 @@ def _start(v: Variable) -> str | None:
     return v.start
 
 
-def _type_attrs(v: Variable, derivative_index: str | None) -> dict:
+def _type_attrs(v: Variable, derivative_index: str | None, declared_types: bool) -> dict:
+    """Attributes of the type element; FMI 3 gives units through declared types."""
     attrs: dict = {"start": _start(v)}
     if v.has_range:
         attrs["min"] = v.min
         attrs["max"] = v.max
     if v.type == "REAL" and v.unit:
-        attrs["unit"] = v.unit
+        if declared_types:
+            attrs["declaredType"] = QUANTITIES[v.unit]
+        else:
+            attrs["unit"] = v.unit
     if derivative_index is not None:
         attrs["derivative"] = derivative_index
     return attrs
@@ -127,7 +149,7 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
             "initial": INITIAL[v.initial]}) + ">")
         derivative = str(index[v.derivative_of]) if v.derivative_of else None
         tag = {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"}[v.type]
-        out.append(f"      <{tag}{_attrs(_type_attrs(v, derivative))}/>")
+        out.append(f"      <{tag}{_attrs(_type_attrs(v, derivative, False))}/>")
         out.append("    </ScalarVariable>")
     out += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
     out += [f'      <Unknown index="{index[v.name]}"/>' for v in variables if v.causality == "OUTPUT"]
@@ -154,7 +176,7 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
            "  <ModelExchange" + _attrs({**common, "needsCompletedIntegratorStep": "false"}) + "/>",
            "  <CoSimulation" + _attrs({**common, "canHandleVariableCommunicationStepSize": "true",
                                         "hasEventMode": "false"}) + "/>",
-           *_unit_definitions(variables), *_log_categories(),
+           *_unit_definitions(variables), *_fmi3_type_definitions(variables), *_log_categories(),
            "  <DefaultExperiment" + _attrs(DEFAULT_EXPERIMENT) + "/>",
            "  <ModelVariables>"]
     for v in variables:
@@ -162,7 +184,7 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
         derivative = str(by_name[v.derivative_of].vr) if v.derivative_of else None
         attrs = {"name": v.name, "valueReference": v.vr, "description": v.description,
                  "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
-                 "initial": INITIAL[v.initial], **_type_attrs(v, derivative)}
+                 "initial": INITIAL[v.initial], **_type_attrs(v, derivative, True)}
         out.append(f"    <{tag}{_attrs(attrs)}/>")
     out += ["  </ModelVariables>", "  <ModelStructure>"]
     out += [f'    <Output valueReference="{v.vr}"/>' for v in variables if v.causality == "OUTPUT"]

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Install the external tools that tests/test_other_tools.py drives, idempotently:
+#   - libclang-dev (Debian): bindgen in the fmi-sys crate needs libclang to build fmi-sim;
+#   - fmi-sim (crates.io, Rust FMI 2/3 simulator, pinned): the cross-tool check of the FMU.
+# The Python tools (fmpy, libcosimpy) come from the Python requirements, not from here.
+# Each step says what it does; a step whose tool is already present is skipped, so running this
+# twice is cheap. Called by .ci/run.
+set -euo pipefail
+
+FMI_SIM_VERSION="${FMI_SIM_VERSION:-0.7.0}"   # the version the tests were written and checked against
+
+say() { printf '[install_tools] %s\n' "$*"; }
+
+as_root() {
+    if [ "$(id -u)" -eq 0 ]; then
+        "$@"
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo "$@"
+    else
+        say "need root for: $*  (not root and no sudo)"
+        return 1
+    fi
+}
+
+# --- libclang-dev -------------------------------------------------------------------------------
+if dpkg-query -W -f='${Status}' libclang-dev 2>/dev/null | grep -q 'install ok installed'; then
+    say "libclang-dev: already installed ($(dpkg-query -W -f='${Version}' libclang-dev))"
+else
+    say "libclang-dev: installing with apt-get"
+    export DEBIAN_FRONTEND=noninteractive
+    as_root apt-get update
+    as_root apt-get install -y libclang-dev
+fi
+
+# --- fmi-sim ------------------------------------------------------------------------------------
+export PATH="$HOME/.cargo/bin:$PATH"
+# (fmi-sim 0.7.0 prints its --version on stderr and exits 1: read the version from its output)
+fmi_sim_version() { { fmi-sim --version 2>&1 || true; } | grep -o 'fmi-sim [0-9][0-9.]*' | head -n1 | cut -d' ' -f2; }
+if command -v fmi-sim >/dev/null 2>&1; then
+    installed="$(fmi_sim_version)"
+    say "fmi-sim: already installed at $(command -v fmi-sim) (version ${installed:-unknown})"
+    if [ "${installed:-}" != "$FMI_SIM_VERSION" ]; then
+        say "fmi-sim: note: installed version ${installed:-unknown} differs from the pinned $FMI_SIM_VERSION (left as is)"
+    fi
+else
+    if ! command -v cargo >/dev/null 2>&1; then
+        say "fmi-sim: cargo not found; install Rust (rustup) first"
+        exit 1
+    fi
+    say "fmi-sim: cargo install fmi-sim --version $FMI_SIM_VERSION --locked (several minutes)"
+    cargo install fmi-sim --version "$FMI_SIM_VERSION" --locked
+    say "fmi-sim: installed $(command -v fmi-sim) (version $(fmi_sim_version))"
+fi

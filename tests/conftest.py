@@ -1,0 +1,29 @@
+"""Shared pytest fixtures."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_PATHS = {2: ROOT / "build" / "SlingshotWeb.fmu", 3: ROOT / "build" / "SlingshotWeb3.fmu"}
+
+
+def _fmus_are_stale():
+    """True if an FMU is missing or older than a file of fmu_src/ or build_fmu.py."""
+    if not all(path.exists() for path in FMU_PATHS.values()):
+        return True
+    sources = [path for path in (ROOT / "fmu_src").iterdir() if path.is_file()]
+    sources.append(ROOT / "build_fmu.py")
+    newest = max(path.stat().st_mtime for path in sources if path.exists())
+    return any(path.stat().st_mtime < newest for path in FMU_PATHS.values())
+
+
+@pytest.fixture(scope="session")
+def fmu_paths():
+    """Paths of the FMI 2.0 and FMI 3.0 FMUs keyed by FMI major version, built if stale."""
+    if _fmus_are_stale():
+        subprocess.run([sys.executable, "build_fmu.py"], cwd=ROOT, check=True)
+    assert not _fmus_are_stale(), "build_fmu.py did not produce up-to-date FMUs"
+    return FMU_PATHS

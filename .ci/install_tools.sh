@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the external tools that tests/test_other_tools.py drives, idempotently:
 #   - libclang-dev (Debian): bindgen in the fmi-sys crate needs libclang to build fmi-sim;
-#   - fmi-sim (crates.io, Rust FMI 2/3 simulator, pinned): the cross-tool check of the FMU.
+#   - fmi-sim (crates.io, Rust FMI 2/3 simulator, pinned): the cross-tool check of the FMU;
+#   - chromium (Debian): the headless browser of the dashboard and report tests.
 # The Python tools (fmpy, libcosimpy) come from the Python requirements, not from here.
 # Each step says what it does; a step whose tool is already present is skipped, so running this
 # twice is cheap. Called by .ci/run.
@@ -22,15 +23,18 @@ as_root() {
     fi
 }
 
-# --- libclang-dev -------------------------------------------------------------------------------
-if dpkg-query -W -f='${Status}' libclang-dev 2>/dev/null | grep -q 'install ok installed'; then
-    say "libclang-dev: already installed ($(dpkg-query -W -f='${Version}' libclang-dev))"
-else
-    say "libclang-dev: installing with apt-get"
-    export DEBIAN_FRONTEND=noninteractive
-    as_root apt-get update
-    as_root apt-get install -y libclang-dev
-fi
+# --- Debian packages ----------------------------------------------------------------------------
+apt_updated=""
+for package in libclang-dev chromium; do
+    if dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q 'install ok installed'; then
+        say "$package: already installed ($(dpkg-query -W -f='${Version}' "$package"))"
+    else
+        say "$package: installing with apt-get"
+        export DEBIAN_FRONTEND=noninteractive
+        if [ -z "$apt_updated" ]; then as_root apt-get update; apt_updated=1; fi
+        as_root apt-get install -y "$package"
+    fi
+done
 
 # --- fmi-sim ------------------------------------------------------------------------------------
 export PATH="$HOME/.cargo/bin:$PATH"

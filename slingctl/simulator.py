@@ -225,26 +225,33 @@ class Simulator:
             setters = {"Real": inst.setFloat64, "Integer": inst.setInt32, "Boolean": inst.setBoolean}
         for name, value in values.items():
             info = self.variables[name]
-            self._call(lambda: setters[info.type]([info.vr], [value]), f"setting {name}")
+            self.call(lambda: setters[info.type]([info.vr], [value]), f"setting {name}")
 
-    def _call(self, action, what: str):
+    @property
+    def instance(self):
+        """The fmpy FMU instance (FMU2Slave, FMU2Model, FMU3Slave or FMU3Model)."""
+        return self._instance
+
+    def call(self, action, what: str):
+        """Run `action()`; an FMU error becomes a SlingctlError quoting the FMU's last message."""
         try:
             return action()
         except Exception as exc:  # fmpy raises FMICallException on an error status
             raise SlingctlError(f"the FMU refused {what}: {self._log.last()}") from exc
 
-    def _start(self, values: Mapping) -> None:
+    def initialize(self, values: Mapping) -> None:
+        """Reset the instance, set `values` and run the FMU's initialisation."""
         inst = self._instance
-        self._call(inst.reset, "reset")  # allowed in every state: no terminate needed
+        self.call(inst.reset, "reset")  # allowed in every state: no terminate needed
         self._initialized = False
         self._apply(values)
         if self.fmi_version == "2":
-            self._call(lambda: inst.setupExperiment(startTime=0.0), "setupExperiment")
-            self._call(inst.enterInitializationMode, "enterInitializationMode")
+            self.call(lambda: inst.setupExperiment(startTime=0.0), "setupExperiment")
+            self.call(inst.enterInitializationMode, "enterInitializationMode")
         else:
-            self._call(lambda: inst.enterInitializationMode(startTime=0.0),
+            self.call(lambda: inst.enterInitializationMode(startTime=0.0),
                        "enterInitializationMode")
-        self._call(inst.exitInitializationMode, "the parameters")
+        self.call(inst.exitInitializationMode, "the parameters")
         self._initialized = True
 
     def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
@@ -272,7 +279,7 @@ class Simulator:
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted)
-        self._start(values)
+        self.initialize(values)
         key = (tuple(reals_wanted), tuple(bools_wanted))
         if key not in self._loops:
             self._loops[key] = _CoSimulationLoop(
@@ -296,10 +303,10 @@ class Simulator:
 
     def _launch_me(self, values, times, stop_time, output_interval, real_names,
                    bool_names) -> Trajectory:
-        self._call(self._instance.reset, "reset")
+        self.call(self._instance.reset, "reset")
         self._initialized = False
         names = real_names + bool_names
-        result = self._call(lambda: simulate_fmu(
+        result = self.call(lambda: simulate_fmu(
             str(self.fmu), fmi_type="ModelExchange", fmu_instance=self._instance,
             model_description=self.model_description, start_values=dict(values),
             stop_time=stop_time, output_interval=output_interval, output=names,

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fielddata import FieldTrajectory, load_field_data
 from ..fileio import write_text
 from ..parameters import PRESETS
 from ..simulator import Simulator
@@ -76,3 +77,47 @@ def require_file(path: Path, what: str) -> Path:
     if not Path(path).is_file():
         raise SlingctlError(f"{what} not found: {path}")
     return Path(path)
+
+
+FINAL_VALUE_HELP = ("what y settles at: 'rest' (the rest point y = 0, the model's only "
+                    "equilibrium; default), 'last' (the last sample) or a position y in m. "
+                    "The field record always uses its last sample (its y is relative to its "
+                    "first frame)")
+
+
+def add_final_value_option(parser: argparse.ArgumentParser) -> None:
+    """--final-value {rest,last,NUMBER}."""
+    parser.add_argument("--final-value", default="rest", metavar="{rest,last,NUMBER}",
+                        help=FINAL_VALUE_HELP)
+
+
+def final_value(args: argparse.Namespace) -> float | None:
+    """The model's final value the option asks for (None for the last sample)."""
+    text = args.final_value.strip().lower()
+    if text == "rest":
+        return 0.0
+    if text == "last":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise SlingctlError(f"--final-value must be rest, last or a position y in m, not "
+                            f"'{args.final_value}'") from None
+    if not math.isfinite(value):
+        raise SlingctlError(f"--final-value must be a finite position y in m, not {value!r}")
+    return value
+
+
+def add_field_option(parser: argparse.ArgumentParser) -> None:
+    """--field PATH."""
+    parser.add_argument("--field", type=Path, metavar="PATH",
+                        help="also analyse a measured launch (.csv or .mat), e.g. "
+                             "../shared/data/TCR71A_kinematics.csv")
+
+
+def load_field(path: Path) -> FieldTrajectory:
+    """The field record at `path`, its problems as SlingctlError."""
+    try:
+        return load_field_data(path)
+    except (FileNotFoundError, ValueError) as exc:
+        raise SlingctlError(str(exc)) from None

@@ -1,0 +1,84 @@
+"""`slingctl damping`: poles of the piecewise linearisation and equivalent second-order systems."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..equivalent import equivalent_second_order
+from ..linearise import format_poles, linearise
+from . import _common
+
+
+def _mode_cell(mode) -> str:
+    zeta = "n/a" if math.isnan(mode.zeta) else f"{mode.zeta:.3g}"
+    wn = "n/a" if math.isnan(mode.wn) else f"{mode.wn:.4g}"
+    flag = " anti-damped" if mode.anti_damped else ""
+    return f"{mode.label} wn {wn} zeta {zeta}{flag}"
+
+
+def _print_points(points) -> None:
+    print("operating points (poles in s^-1, wn in rad/s):")
+    for p in points:
+        time = "" if math.isnan(p.time) else f" at {p.time * 1e3:.2f} ms"
+        print(f"\n{p.name}{time}: {p.regime}")
+        print(f"  state x {p.state[0] * 1e3:.4g} mm, vx {p.state[1]:.4g} m/s, "
+              f"y {p.state[2] * 1e3:.4g} mm, vy {p.state[3]:.4g} m/s; "
+              f"|A - A_fd| {p.fd_max_rel_error:.1e}")
+        for axis in ("x", "y"):
+            mode = p.mode(axis)
+            print(f"  {axis}: {_mode_cell(mode):42s} poles {format_poles(mode)}")
+        for note in p.notes:
+            print(f"  note: {note}")
+
+
+def _print_estimates(title: str, estimates) -> None:
+    print(f"\n{title}:")
+    print(f"  {'method':15s}{'zeta':>8s}{'wn [rad/s]':>12s}  note")
+    for e in estimates:
+        zeta = "n/a" if math.isnan(e.zeta) else f"{e.zeta:.3f}"
+        wn = "n/a" if math.isnan(e.wn) else f"{e.wn:.1f}"
+        print(f"  {e.method:15s}{zeta:>8s}{wn:>12s}  {e.note}")
+    print("  when each applies:")
+    for e in estimates:
+        print(f"    {e.method}: {e.applies}")
+
+
+def run(args: argparse.Namespace) -> int:
+    final = _common.final_value(args)
+    field = _common.load_field(args.field) if args.field else None
+    sim, trajectory = _common.launch(args)
+    points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
+    estimates = equivalent_second_order(trajectory, final_value=final, operating_points=points)
+    field_estimates = (equivalent_second_order(field, final_value=None)
+                       if field is not None else None)
+    if args.json:
+        result = {"operating_points": [p.to_dict() for p in points],
+                  "equivalent": [e.to_dict() for e in estimates],
+                  "final_value": args.final_value, "parameters": trajectory.parameters}
+        if field_estimates is not None:
+            result["field"] = {"source": str(field.source),
+                               "equivalent": [e.to_dict() for e in field_estimates]}
+        _common.print_json(result)
+        return 0
+    _print_points(points)
+    _print_estimates("equivalent second-order system of the launch", estimates)
+    if field_estimates is not None:
+        _print_estimates(f"equivalent second-order system of {field.source.name}",
+                         field_estimates)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "damping", help="regime poles and equivalent second-order damping of a launch",
+        description="Linearise the web at the launch's operating points (release, mid-launch, "
+        "just above and below the rest point, the equilibrium, and one point per further "
+        "regime) and fit equivalent second-order systems to the launch (overshoot, "
+        "logarithmic decrement, least squares, bilinear oscillator).",
+        epilog="example: slingctl damping --preset consistent --json",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common.add_launch_options(parser)
+    _common.add_final_value_option(parser)
+    _common.add_field_option(parser)
+    parser.set_defaults(run=run)

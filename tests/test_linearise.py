@@ -1,0 +1,217 @@
+"""Tests of slingctl.linearise: MODEL.md section 7 poles, analytic vs finite-difference
+Jacobians in every regime, mode labelling, and the anti-damped x-mode of the reference."""
+
+import math
+
+import numpy as np
+import pytest
+
+import reference_model as rm
+from slingctl.errors import SlingctlError
+from slingctl.linearise import (STATES, analytic_jacobian, classify_modes,
+                                finite_difference_jacobian, linearise, relative_difference)
+from slingctl.parameters import PRESETS
+from slingctl.simulator import Simulator
+
+FORMULATIONS = {"reference": {}, "consistent": PRESETS["consistent"]}
+#: Regimes as (radial 1, radial 2, tension taut).
+REGIMES = {"launch": (True, True, False), "arrest": (True, True, True),
+           "radial1-slack": (False, True, False), "radial2-slack": (True, False, False),
+           "radial2-slack-arrest": (True, False, True)}
+#: Random states keep every stretch this far from 0 (m), a hundred position steps.
+SWITCH_MARGIN = 1e-6
+FD_TOL = 1e-6
+POINT_NAMES = ("release", "mid-launch", "above rest", "below rest", "equilibrium")
+
+
+def two_digits(value):
+    """`value` rounded to 2 significant digits."""
+    return float(f"{value:.2g}")
+
+
+@pytest.fixture(scope="module")
+def sim1(fmu_paths):
+    """Sim 1 launch and its operating points, by name."""
+    with Simulator(fmu_paths[2]) as sim:
+        trajectory = sim.launch(preset="sim1")
+    points = linearise(trajectory=trajectory, fmu=fmu_paths[2])
+    return trajectory, {p.name: p for p in points}
+
+
+@pytest.fixture(scope="module")
+def consistent(fmu_paths):
+    return linearise(preset="consistent", fmu=fmu_paths[2])
+
+
+def test_release_reproduces_model_md(sim1):
+    """Release: y-mode wn 290 rad/s, zeta 0.12; x-mode with negative zeta (MODEL.md 7)."""
+    release = sim1[1]["release"]
+    y, x = release.mode("y"), release.mode("x")
+    assert (y.label, two_digits(y.wn), two_digits(y.zeta)) == ("y-like", 290.0, 0.12)
+    assert x.label == "x-like" and x.zeta < 0.0 and x.anti_damped
+
+
+def test_rest_points_reproduce_model_md(sim1):
+    """Just above the rest point: y-mode 170 (169) rad/s, zeta 0.22; just below: real
+    y-poles near -75 s^-1 and 0."""
+    above, below = sim1[1]["above rest"].mode("y"), sim1[1]["below rest"].mode("y")
+    assert (above.label, two_digits(above.wn), two_digits(above.zeta)) == ("y-like", 170.0, 0.22)
+    assert above.wn == pytest.approx(169.0, abs=0.5)
+    assert below.label == "real" and below.zeta > 1.0
+    slow, fast = sorted((p.real for p in below.poles), key=abs)
+    assert fast == pytest.approx(-75.0, abs=1.5)
+    assert abs(slow) < 0.1
+    assert all(p.imag == 0.0 for p in below.poles)
+
+
+def test_rest_points_sit_on_the_launch_axis_at_the_crossing_speed(sim1):
+    trajectory, points = sim1
+    y, vy, t = trajectory.y, trajectory["velocity.y"], trajectory.time
+    k = int(np.flatnonzero(y >= 0.0)[0])
+    for name, sign in (("above rest", 1.0), ("below rest", -1.0)):
+        p = points[name]
+        assert p.state[0] == 0.0 and p.state[1] == 0.0
+        assert p.state[2] == pytest.approx(sign * 1e-3 * 0.012, rel=1e-12)
+        assert min(vy[k - 1], vy[k]) <= p.state[3] <= max(vy[k - 1], vy[k])
+        assert t[k - 1] <= p.time <= t[k]
+    assert points["above rest"].taut == (True, True, True)
+    assert points["below rest"].taut == (True, True, False)
+
+
+def test_operating_points_cover_every_regime_of_the_launch(sim1):
+    trajectory, points = sim1
+    assert list(points)[:5] == list(POINT_NAMES)
+    visited = set(zip(*(trajectory[f"taut.{n}"] for n in ("radial1", "radial2", "tension"))))
+    from_trajectory = [p for name, p in points.items() if name not in POINT_NAMES[2:]]
+    assert {p.taut for p in from_trajectory} == {tuple(bool(b) for b in r) for r in visited}
+    assert "launch, radial 2 slack" in points
+    for p in from_trajectory:  # each point is a sample of the launch, in the regime it names
+        k = int(np.argmin(np.abs(trajectory.time - p.time)))
+        np.testing.assert_array_equal(p.state, [trajectory[n][k] for n in STATES])
+        assert p.taut == tuple(bool(trajectory[f"taut.{n}"][k])
+                               for n in ("radial1", "radial2", "tension"))
+    assert points["mid-launch"].state[2] >= -0.006 > trajectory.y[
+        int(np.argmin(np.abs(trajectory.time - points["mid-launch"].time))) - 1]
+    assert math.isnan(points["equilibrium"].time)
+    np.testing.assert_array_equal(points["equilibrium"].state, np.zeros(4))
+    assert any("degenerate" in note for note in points["equilibrium"].notes)
+
+
+def test_point_matrices_poles_and_fd_errors(sim1):
+    """B is the force input 1/m, C picks x and y, poles are A's eigenvalues, and the analytic
+    Jacobian agrees with finite differences at every point."""
+    mass = 1.6e-6
+    for p in sim1[1].values():
+        np.testing.assert_allclose(np.asarray(p.system.A), p.A, rtol=0, atol=0)
+        np.testing.assert_allclose(np.asarray(p.system.B),
+                                   [[0, 0], [1 / mass, 0], [0, 0], [0, 1 / mass]], rtol=1e-12)
+        np.testing.assert_array_equal(np.asarray(p.system.C), [[1, 0, 0, 0], [0, 0, 1, 0]])
+        np.testing.assert_allclose(np.sort_complex(p.poles),
+                                   np.sort_complex(np.linalg.eigvals(p.A)), rtol=1e-9)
+        np.testing.assert_array_equal(p.A[0], [0, 1, 0, 0])
+        np.testing.assert_array_equal(p.A[2], [0, 0, 0, 1])
+        assert p.fd_max_rel_error < FD_TOL, p.name
+
+
+def test_anti_damped_x_mode_noted_in_reference_absent_in_consistent(sim1, consistent):
+    release = sim1[1]["release"]
+    notes = [n for n in release.notes if "anti-damped" in n]
+    assert len(notes) == 1
+    assert "dragOpposesVelocity" in notes[0] and "MODEL.md" in notes[0]
+    assert release.A[1, 1] > 0.0  # the positive x-velocity feedback the note names
+    for p in consistent:
+        assert not any(m.anti_damped for m in p.modes), p.name
+        assert not any("anti-damped" in n for n in p.notes), p.name
+    by_name = {p.name: p for p in consistent}
+    assert by_name["release"].mode("x").zeta > 0.0
+    assert two_digits(by_name["above rest"].mode("y").wn) == 170.0
+
+
+def _random_state(p, regime, rng):
+    """A state of `regime` whose stretches are all at least SWITCH_MARGIN from 0."""
+    while True:
+        x, y = rng.uniform(-2e-3, 2e-3), rng.uniform(-10e-3, 6e-3)
+        d = rm.stretches(p, x, y)
+        if tuple(d > 0.0) == REGIMES[regime] and np.abs(d).min() > SWITCH_MARGIN:
+            return np.array([x, rng.uniform(-0.5, 0.5), y, rng.uniform(-1.5, 1.5)])
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+@pytest.mark.parametrize("regime", REGIMES)
+def test_analytic_jacobian_matches_finite_differences(fmu_paths, formulation, regime):
+    """At random states of each regime the analytic Jacobian equals central differences of
+    the FMU's derivatives and of the independent reference model to 1e-6 (row-wise)."""
+    values = FORMULATIONS[formulation]
+    p = rm.parameters(values)
+    rng = np.random.default_rng(sum(map(ord, formulation + regime)))
+    for _ in range(2):
+        state = _random_state(p, regime, rng)
+        analytic = analytic_jacobian(fmu_paths[2], values, state)
+        fd = finite_difference_jacobian(fmu_paths[2], values, state)
+        assert relative_difference(analytic, fd) < FD_TOL
+        steps = [1e-8, 1e-6, 1e-8, 1e-6]
+        independent = rm.jacobian_fd(p, np.r_[state, 0.0], steps)[:4]
+        assert relative_difference(analytic, independent) < FD_TOL
+
+
+def test_fmi3_gives_the_same_jacobian(fmu_paths):
+    state = np.array([3e-4, 0.1, -4e-3, 0.9])
+    np.testing.assert_allclose(analytic_jacobian(fmu_paths[3], {}, state),
+                               analytic_jacobian(fmu_paths[2], {}, state), rtol=1e-13, atol=0)
+
+
+def test_parameter_sets_switch_on_the_reused_instance(fmu_paths):
+    """The cached instance is re-initialised when the parameters change: with the consistent
+    drag (independent of the position) and the tension line slack, the position columns of the
+    acceleration rows are radial stiffness alone and double with it."""
+    state = np.array([3e-4, 0.1, -4e-3, 0.9])
+    values = FORMULATIONS["consistent"]
+    base = analytic_jacobian(fmu_paths[2], values, state)
+    stiff = analytic_jacobian(fmu_paths[2], {**values, "radial.stiffnessScale": 2.0}, state)
+    np.testing.assert_allclose(stiff[1::2, ::2], 2.0 * base[1::2, ::2], rtol=1e-12)
+    np.testing.assert_array_equal(stiff[1::2, 1::2], base[1::2, 1::2])
+    np.testing.assert_array_equal(analytic_jacobian(fmu_paths[2], values, state), base)
+
+
+def test_classify_modes_by_eigenvector_direction():
+    """Decoupled x oscillator (wn 100, zeta 0.1) and overdamped y (poles -1, -50)."""
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = [-100.0**2, -2 * 0.1 * 100.0, 0, 0]
+    A[3] = [0, 0, -50.0, -51.0]
+    x, y = classify_modes(A)
+    assert (x.label, x.axis) == ("x-like", "x")
+    assert x.wn == pytest.approx(100.0, rel=1e-12) and x.zeta == pytest.approx(0.1, rel=1e-12)
+    assert (y.label, y.axis) == ("real", "y")
+    assert sorted(p.real for p in y.poles) == pytest.approx([-50.0, -1.0], rel=1e-12)
+    assert y.wn == pytest.approx(math.sqrt(50.0)) and y.zeta == pytest.approx(51 / (2 * 50**0.5))
+    assert y.time_constant == pytest.approx(1.0) and not (x.anti_damped or y.anti_damped)
+    swapped = A[[2, 3, 0, 1]][:, [2, 3, 0, 1]]  # y is now the oscillator
+    assert [(m.label, m.axis) for m in classify_modes(swapped)] == [("real", "x"), ("y-like", "y")]
+
+
+def test_classify_modes_marks_growth_and_a_pole_at_zero():
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = [-400.0, 2.0, 0, 0]  # negative damping
+    A[3] = [0, 0, 0.0, -75.0]   # no stiffness: poles 0 and -75
+    x, y = classify_modes(A)
+    assert x.anti_damped and x.zeta == pytest.approx(-0.05)
+    assert x.time_constant == pytest.approx(1.0)
+    assert y.label == "real" and y.wn == 0.0 and math.isnan(y.zeta)
+    assert y.time_constant == math.inf and not y.anti_damped
+
+
+def test_bad_input_raises_slingctl_error(fmu_paths):
+    with pytest.raises(SlingctlError, match="four finite numbers"):
+        analytic_jacobian(fmu_paths[2], {}, [0.0, 0.0, 0.0])
+    with pytest.raises(SlingctlError, match="positive"):
+        finite_difference_jacobian(fmu_paths[2], {}, [0.0, 0.0, -1e-3, 0.0], step=-1.0)
+    with pytest.raises(SlingctlError, match="4x4"):
+        classify_modes(np.eye(3))
+    with pytest.raises(SlingctlError, match="unknown parameter 'radial.nope'"):
+        analytic_jacobian(fmu_paths[2], {"radial.nope": 1.0}, [0.0, 0.0, -1e-3, 0.0])
+    with pytest.raises(SlingctlError, match="outside its valid range"):
+        analytic_jacobian(fmu_paths[2], {"radial.E": -1.0}, [0.0, 0.0, -1e-3, 0.0])
+    with pytest.raises(SlingctlError, match="unknown preset"):
+        linearise(preset="nope", fmu=fmu_paths[2])

@@ -254,6 +254,16 @@ class Simulator:
         self.call(inst.exitInitializationMode, "the parameters")
         self._initialized = True
 
+    def calculated_parameters(self, values: Mapping, names: Sequence[str]) -> dict[str, float]:
+        """Values the FMU calculates at initialisation (e.g. ``radial.stiffness``) for `values`."""
+        unknown = [n for n in names if n not in self.variables]
+        if unknown:
+            raise SlingctlError(f"not variables of the FMU: {', '.join(unknown)}")
+        self.initialize(values)
+        get = self._instance.getReal if self.fmi_version == "2" else self._instance.getFloat64
+        numbers = self.call(lambda: get([self.variables[n].vr for n in names]), "reading values")
+        return dict(zip(names, map(float, numbers)))
+
     def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
                overrides: Mapping | None = None, assignments: Sequence[str] = (),
                stop_time: float = 0.2, output_interval: float = 1e-4,

@@ -11,6 +11,7 @@ from pathlib import Path
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory, load_field_data
 from ..fileio import write_text
+from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..simulator import Simulator
 
@@ -46,19 +47,6 @@ def launch(args: argparse.Namespace, sim: Simulator | None = None):
     sim = sim or simulator(args)
     values = sim.resolve(args.preset, None, args.assignments)
     return sim, sim.launch(values, stop_time=args.stop_time, output_interval=args.output_interval)
-
-
-def jsonable(value):
-    """Plain-JSON version of numbers, arrays and dataclass dicts (NaN becomes null)."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if hasattr(value, "tolist"):
-        return jsonable(value.tolist())
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    return value
 
 
 def print_json(data) -> None:
@@ -108,11 +96,12 @@ def final_value(args: argparse.Namespace) -> float | None:
     return value
 
 
-def add_field_option(parser: argparse.ArgumentParser) -> None:
-    """--field PATH."""
-    parser.add_argument("--field", type=Path, metavar="PATH",
-                        help="also analyse a measured launch (.csv or .mat), e.g. "
-                             "../shared/data/TCR71A_kinematics.csv")
+def add_field_option(parser: argparse.ArgumentParser, default: Path | None = None) -> None:
+    """--field PATH: a measured launch (.csv or .mat) to compare with."""
+    shown = f" (default: the shared recording {default})" if default else (
+        ", e.g. ../shared/data/TCR71A_kinematics.csv")
+    parser.add_argument("--field", type=Path, metavar="PATH", default=default,
+                        help=f"also analyse a measured launch (.csv or .mat){shown}")
 
 
 def load_field(path: Path) -> FieldTrajectory:

@@ -1,0 +1,54 @@
+"""`slingctl report`: one launch against the field recording, as HTML, Markdown and JSON."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..fielddata import default_field_data_path
+from ..report import build_report, check_output_folder, write_report
+from . import _common
+
+
+def _progress(line: str) -> None:
+    print(f"slingctl report: {line} ...", file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    check_output_folder(args.output)
+    field = _common.load_field(args.field)
+    with _common.simulator(args) as sim:
+        _progress(f"launching preset {args.preset}")
+        _, trajectory = _common.launch(args, sim)
+        report = build_report(sim, trajectory, field, progress=_progress, settings={
+            "preset": args.preset, "assignments": list(args.assignments),
+            "stop_time": args.stop_time, "output_interval": args.output_interval})
+    _progress(f"writing {args.output}")
+    folder = write_report(report, args.output)
+    if args.json:
+        _common.print_json(report.data)
+    else:
+        print(f"wrote {folder / 'report.html'}, {folder / 'report.md'} and "
+              f"{folder / 'report.json'} ({len(report.figures)} figures)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "report", help="write the launch report (HTML, Markdown, JSON) into a folder",
+        description="Run one launch and write a report into a folder: report.html "
+        "(self-contained), report.md with its figures as PNG files, and report.json with every "
+        "number: parameters, derived coefficients, step-response metrics in both conventions, "
+        "the field recording's metrics and the comparison, the poles and damping at the "
+        "operating points, the equivalent second-order estimates and the paper's Table 2.",
+        epilog="examples:\n  slingctl report\n  slingctl report --preset sim2 "
+        "--field ../shared/data/TCR71A_kinematics.csv -o report/\n  slingctl report --set "
+        "radial.E=3.5GPa -o report-soft/",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common.add_launch_options(parser)
+    _common.add_field_option(parser, default_field_data_path())
+    parser.add_argument("-o", "--output", type=Path, default=Path("report"),
+                        help="folder to write (default: report/); a previous report there "
+                             "is replaced")
+    parser.set_defaults(run=run)

@@ -1,0 +1,539 @@
+"""The launch report: one launch, the field recording, the poles and Table 2 in one place.
+
+:func:`build_report` gathers every number (the ``report.json`` content) and the figures (as PNG)
+and lays the document out once as a list of blocks; :func:`render_html` (self-contained: figures
+embedded as base64 PNG, no external reference) and :func:`render_markdown` (figures as PNG files
+beside it) both render those blocks, and :func:`write_report` writes the folder atomically.
+
+Final values (MODEL.md section 5): the model's metrics use the rest point, y_eq = 0 (the web's
+only equilibrium, 12 mm above the release for the defaults); the field recording's the last frame.
+Table 2 follows the paper's own readings (see :mod:`slingctl.table2`).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Mapping
+
+import numpy as np
+
+from . import __version__, figures
+from .equivalent import equivalent_second_order
+from .errors import SlingctlError
+from .fielddata import FieldTrajectory
+from .linearise import linearise
+from .metrics import CONVENTIONS, StepMetrics, step_metrics
+from .parameters import settable
+from .serialization import jsonable
+from .simulator import Simulator
+from .table2 import compute_table2, grid as table2_grid, method_lines
+from .tables import markdown_table
+from .trajectory import Trajectory
+
+#: The model's final value: the rest point, the origin (MODEL.md section 5).
+MODEL_FINAL_VALUE = 0.0
+#: Convention of the model-versus-field comparison (the best estimate of each).
+COMPARISON_CONVENTION = "interpolated"
+#: The FMU's derived coefficients (calculated parameters) shown with the parameters.
+DERIVED = ("radial.stiffness", "tension.stiffness", "web.dragCoefficient",
+           "spider.quadraticDragCoefficient")
+#: Metric rows of the report's tables: (StepMetrics attribute, label, display unit, scale).
+METRIC_ROWS = (
+    ("rise_time", "Rise time 10-90 %", "ms", 1e3),
+    ("peak", "Peak y_max - y(0)", "mm", 1e3),
+    ("peak_time", "Peak time", "ms", 1e3),
+    ("overshoot", "Overshoot", "%", 1e2),
+    ("undershoot", "Undershoot", "%", 1e2),
+    ("settling_time_relative", "Settling time, 2 % band", "ms", 1e3),
+    ("settling_time_absolute", "Settling time, +-1 BL", "ms", 1e3),
+    ("settling_time_paper", "Settling time, paper's rule", "ms", 1e3),
+    ("step", "Final value y_eq - y(0)", "mm", 1e3),
+)
+#: File stems of the figures and their captions, in document order.
+FIGURES = {
+    "response": "y(t) from release, model and field recording, with the rise (10 % and 90 %), "
+                "the peak, the +-1 BL settling band about the final value and both settling "
+                "times.",
+    "poles": "Poles of the linearised web at each operating point on a constant-zeta and "
+             "constant-wn grid; colour = regime (which lines are taut), marker = mode.",
+    "x": "x(t) from release: the sideways motion, model and field recording.",
+    "path": "The path in the x-y plane from the release point.",
+    "forces": "Forces on the spider from each radial line, the tension line, the web drag and "
+              "the spider's own drag.",
+    "energy": "Kinetic, elastic and dissipated energy and their sum. The reference formulation "
+              "is not conservative (the x-factor kx = 0.08 on the radial x-forces and the "
+              "tension direction (Lte - y)/lt, MODEL.md section 4), so the sum wanders; the "
+              "consistent formulation keeps it at the released elastic energy.",
+}
+#: Every file a report folder holds: an existing folder with anything else is not replaced.
+REPORT_FILES = frozenset({"report.html", "report.md", "report.json"}
+                         | {f"{name}.png" for name in FIGURES})
+
+Progress = Callable[[str], None]
+
+
+# -- the document model: blocks both renderers understand -------------------------------------
+
+@dataclass(frozen=True)
+class Heading:
+    """A section heading (level 1 is the title)."""
+
+    text: str
+    level: int = 2
+
+
+@dataclass(frozen=True)
+class Paragraph:
+    """A paragraph of plain text."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class Items:
+    """A bulleted list of plain-text items."""
+
+    items: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of strings; `align` has one letter per column, "l" (left) or "r" (right)."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    align: str = ""
+
+    def alignment(self) -> str:
+        """`align`, or by default the first column left and the others right."""
+        return self.align or "l" + "r" * (len(self.header) - 1)
+
+
+@dataclass(frozen=True)
+class FigureBlock:
+    """A figure, by file stem (a key of :data:`FIGURES`)."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Report:
+    """A built report, ready to render and write.
+
+    Attributes
+    ----------
+    data : dict
+        Every number, as written to ``report.json`` (plain JSON types; NaN as None).
+    figures : Mapping[str, bytes]
+        PNG images by file stem (see :data:`FIGURES`).
+    blocks : tuple
+        The document: Heading, Paragraph, Items, Table and FigureBlock objects in order.
+    """
+
+    data: dict
+    figures: Mapping[str, bytes]
+    blocks: tuple
+
+
+# -- numbers -----------------------------------------------------------------------------------
+
+def derived_coefficients(simulator: Simulator, values: Mapping) -> dict[str, dict]:
+    """Kr, Kt, Cw and Cs as the FMU computes them for `values` (its calculated parameters).
+
+    Returns
+    -------
+    dict
+        ``{name: {"value", "unit", "description"}}`` for each of :data:`DERIVED`.
+    """
+    computed = simulator.calculated_parameters(values, list(DERIVED))
+    declared = simulator.variables
+    return {name: {"value": computed[name], "unit": declared[name].unit,
+                   "description": declared[name].description} for name in DERIVED}
+
+
+def effective_parameters(fmu: Path, values: Mapping) -> dict[str, float | int | bool]:
+    """Every settable parameter's value in the launch: the FMU's default unless set."""
+    out = {}
+    for name, info in settable(fmu).items():
+        value = values.get(name, info.start)
+        out[name] = {"Boolean": bool, "Integer": int}.get(info.type, float)(value)
+    return out
+
+
+def both_conventions(t, y, **options) -> dict[str, StepMetrics]:
+    """:func:`step_metrics` in each convention, keyed by convention."""
+    return {c: step_metrics(t, y, convention=c, **options) for c in CONVENTIONS}
+
+
+def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
+    """Model against field, metric by metric: values, difference and relative difference."""
+    rows = []
+    for attribute, label, *_ in METRIC_ROWS:
+        a, b = getattr(model, attribute), getattr(field, attribute)
+        rows.append({"metric": attribute, "label": label, "model": a, "field": b,
+                     "difference": a - b, "relative_difference": (a - b) / b if b else math.nan})
+    return rows
+
+
+def trajectory_error(trajectory: Trajectory, field: FieldTrajectory) -> dict:
+    """RMS and largest |model - field| of y - y(0) over the frames both cover, m."""
+    t = trajectory.time - trajectory.release_time
+    inside = field.t <= t[-1]
+    model = np.interp(field.t[inside], t, trajectory.y - trajectory.y[0])
+    error = model - field.y[inside]
+    return {"frames": int(inside.sum()), "until": float(field.t[inside][-1]),
+            "rms_y_error": float(np.sqrt(np.mean(error**2))),
+            "max_abs_y_error": float(np.abs(error).max())}
+
+
+def energy_balance(trajectory: Trajectory) -> dict:
+    """The sum kinetic + elastic + dissipated over the launch, J, and its drift."""
+    total = sum(trajectory[f"energy.{n}"] for n in ("kinetic", "elastic", "dissipated"))
+    return {"initial": float(total[0]), "min": float(total.min()), "max": float(total.max()),
+            "max_relative_drift": float(np.abs(total - total[0]).max() / total[0])}
+
+
+# -- building ----------------------------------------------------------------------------------
+
+def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTrajectory, *,
+                 settings: Mapping, progress: Progress | None = None) -> Report:
+    """Gather every number and figure of one launch's report.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The loaded FMU (used again for Table 2's two launches).
+    trajectory : Trajectory
+        The launch, with every output.
+    field : FieldTrajectory
+        The measured launch to compare with.
+    settings : mapping
+        How the launch was asked for (preset, assignments, stop time...), recorded as is.
+    progress : callable, optional
+        Called with a short line before each slow step.
+
+    Returns
+    -------
+    Report
+    """
+    say = progress or (lambda line: None)
+    values = dict(trajectory.parameters)
+    parameters = effective_parameters(simulator.fmu, values)
+    band = float(parameters["spider.bodyLength"])
+    t0 = trajectory.release_time
+    model = both_conventions(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
+                             absolute_band=band, t0=t0)
+    measured = both_conventions(field.t, field.y, absolute_band=band)
+    say("linearising at the operating points")
+    points = linearise(values, trajectory, fmu=simulator.fmu)
+    estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
+                                        operating_points=points)
+    field_estimates = equivalent_second_order(field, final_value=None)
+    say("Table 2: launching Simulations 1 and 2")
+    table = compute_table2(simulator, field)
+    data = jsonable({
+        "slingctl_version": __version__,
+        "launch": {**settings, "fmu": str(simulator.fmu), "fmi_version": simulator.fmi_version,
+                   "interface": simulator.interface},
+        "parameters": parameters,
+        "parameters_set": values,
+        "derived": derived_coefficients(simulator, values),
+        "model": {"final_value": MODEL_FINAL_VALUE,
+                  "final_value_basis": "the rest point y = 0, the web's only equilibrium "
+                                       "(MODEL.md section 5)",
+                  "settling_band": band,
+                  "metrics": {c: m.to_dict() for c, m in model.items()},
+                  "energy_balance": energy_balance(trajectory)},
+        "field": {"source": str(field.source), "frames": len(field.t),
+                  "duration": float(field.t[-1]),
+                  "frame_rate": float((len(field.t) - 1) / field.t[-1]),
+                  "final_value_basis": "the last frame (MODEL.md section 5)",
+                  "metrics": {c: m.to_dict() for c, m in measured.items()}},
+        "comparison": {"convention": COMPARISON_CONVENTION,
+                       "metrics": compare(model[COMPARISON_CONVENTION],
+                                          measured[COMPARISON_CONVENTION]),
+                       "trajectory": trajectory_error(trajectory, field)},
+        "operating_points": [p.to_dict() for p in points],
+        "equivalent_second_order": {"model": [e.to_dict() for e in estimates],
+                                    "field": [e.to_dict() for e in field_estimates]},
+        "table2": table.to_dict(),
+    })
+    say(f"drawing {len(FIGURES)} figures")
+    pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
+    units = {name: info.unit for name, info in settable(simulator.fmu).items()}
+    return Report(data, pngs, _document(data, units, model, measured, points,
+                                        (estimates, field_estimates), table))
+
+
+def draw_figures(trajectory: Trajectory, metrics: StepMetrics, field: FieldTrajectory,
+                 points, band: float) -> dict[str, bytes]:
+    """Every figure of :data:`FIGURES` as PNG bytes, by file stem."""
+    drawn = {
+        "response": figures.response_figure(trajectory, metrics, field, band=band),
+        "poles": figures.poles_figure(points),
+        "x": figures.x_figure(trajectory, field),
+        "path": figures.path_figure(trajectory, field),
+        "forces": figures.forces_figure(trajectory),
+        "energy": figures.energy_figure(trajectory),
+    }
+    return {name: figures.to_png(drawn[name]) for name in FIGURES}
+
+
+def _document(data, units, model, measured, points, estimates, table) -> tuple:
+    launch = data["launch"]
+    set_text = ", ".join(f"{k} = {v}" for k, v in data["parameters_set"].items()) or "none"
+    interp = model["interpolated"]
+    comparison = data["comparison"]["trajectory"]
+    header, rows, notes = table2_grid(table)
+    return (
+        Heading(f"Slingshot-web launch report: preset {launch['preset']}", 1),
+        Paragraph(f"FMU {launch['fmu']} (FMI {launch['fmi_version']}, "
+                  f"{'co-simulation' if launch['interface'] == 'cs' else 'model exchange'}), "
+                  f"{launch['stop_time'] * 1e3:g} ms at {launch['output_interval'] * 1e3:g} ms; "
+                  f"parameters set away from the FMU defaults: {set_text}. Field recording: "
+                  f"{data['field']['source']} ({data['field']['frames']} frames at "
+                  f"{data['field']['frame_rate']:.0f} fps). slingctl {data['slingctl_version']}."),
+        Paragraph(f"Peak {_number(interp.peak, 1e3)} mm at {_number(interp.peak_time, 1e3)} "
+                  f"ms, rise time {_number(interp.rise_time, 1e3)} ms, overshoot "
+                  f"{_number(interp.overshoot, 100, 1)} %; "
+                  f"the model's y(t) is within {comparison['rms_y_error'] * 1e3:.2f} mm RMS of "
+                  f"the field recording over its {comparison['until'] * 1e3:.0f} ms."),
+        FigureBlock("response"),
+        Heading("Step-response metrics"),
+        Paragraph("Model: final value the rest point (y_eq = 0, the web's only equilibrium); "
+                  "field: the last frame. On-sample reads every time at a sample (as MATLAB "
+                  "stepinfo, python-control step_info and the paper); interpolated refines "
+                  "crossings linearly and extrema by a parabola (MODEL.md section 5). The last "
+                  "column compares the interpolated values."),
+        _metrics_table(model, measured),
+        Items(tuple(f"{who}, {c}: {name} is n/a: {reason}"
+                    for who, metrics in (("model", model), ("field", measured))
+                    for c, m in metrics.items() for name, reason in m.reasons.items())),
+        Heading("Table 2 of the paper, reproduced"),
+        Table(tuple(header), tuple(tuple(r) for r in rows)),
+        Items(tuple(method_lines(table))),
+        Items(tuple(f"[{i}] {n}" for i, n in enumerate(notes, start=1))),
+        Heading("Poles and damping by regime"),
+        Paragraph("The FMU's analytic Jacobian at operating points of the launch (checked "
+                  "against central differences of its derivatives, last column). The dynamics "
+                  "switch as lines go slack, so each regime has its own poles (MODEL.md "
+                  "section 7)."),
+        FigureBlock("poles"),
+        _poles_table(points),
+        Items(tuple(f"{p.name}: {note}" for p in points for note in p.notes)),
+        Heading("Equivalent second-order system"),
+        Paragraph("The launch read as one linear second-order system, four ways; each answers "
+                  "a different question (MODEL.md section 7). The field recording is read the "
+                  "same way (final value its last frame); the bilinear estimate needs the "
+                  "model's operating points."),
+        _estimates_table(*estimates),
+        Items(tuple(f"{e.method}: applies to {e.applies}" for e in estimates[0])),
+        Heading("Motion, forces and energy"),
+        FigureBlock("x"),
+        FigureBlock("path"),
+        FigureBlock("forces"),
+        FigureBlock("energy"),
+        Heading("Parameters"),
+        _parameters_table(data["parameters"], units, data["parameters_set"], data["derived"]),
+    )
+
+
+def _number(value, scale: float = 1.0, digits: int = 2, style: str = "f") -> str:
+    if value is None or math.isnan(value):
+        return "n/a"
+    if math.isinf(value):
+        return "inf"
+    return f"{value * scale:.{digits}{style}}"
+
+
+def _signed_percent(fraction) -> str:
+    if fraction is None or math.isnan(fraction):
+        return "n/a"
+    return f"{fraction * 100:+.1f} %"
+
+
+def _metrics_table(model: Mapping[str, StepMetrics], measured: Mapping[str, StepMetrics]):
+    rows = []
+    comparison = compare(model[COMPARISON_CONVENTION], measured[COMPARISON_CONVENTION])
+    for (attribute, label, unit, scale), row in zip(METRIC_ROWS, comparison):
+        rows.append((f"{label} ({unit})",
+                     *(_number(getattr(m, attribute), scale) for m in
+                       (model["interpolated"], model["on-sample"], measured["on-sample"],
+                        measured["interpolated"])),
+                     _signed_percent(row["relative_difference"])))
+    return Table(("Metric", "model, interpolated", "model, on-sample", "field, on-sample",
+                  "field, interpolated", "model vs field"), tuple(rows))
+
+
+def _poles_text(mode) -> str:
+    p1, p2 = mode.poles
+    if p1.imag:
+        return f"{p1.real:.3g} +- {abs(p1.imag):.4g}j"
+    return f"{p1.real:.3g}, {p2.real:.3g}"
+
+
+def _poles_table(points) -> Table:
+    rows = tuple((p.name, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
+                  _number(m.wn, 1, 1), _number(m.zeta, 1, 3), _number(m.time_constant, 1, 3, "g"),
+                  "yes" if m.anti_damped else "no", f"{p.fd_max_rel_error:.1e}")
+                 for p in points for m in p.modes)
+    return Table(("Point", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)", "zeta",
+                  "tau (s)", "anti-damped", "FD check"), rows, "llrlrrrrrr")
+
+
+def _estimates_table(model, field) -> Table:
+    return Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
+                  "model: computed from"),
+                 tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1),
+                        _number(f.zeta, 1, 3), _number(f.wn, 1, 1), m.note)
+                       for m, f in zip(model, field)), "lrrrrl")
+
+
+def _parameters_table(parameters: Mapping, units: Mapping[str, str], chosen: Mapping,
+                      derived: Mapping) -> Table:
+    rows = [(name, str(value).lower() if isinstance(value, bool) else f"{value:g}",
+             units[name], "set" if name in chosen else "default")
+            for name, value in parameters.items()]
+    rows += [(name, f"{d['value']:.4g}", d["unit"], "derived from them by the FMU")
+             for name, d in derived.items()]
+    return Table(("Parameter", "Value", "Unit", "Source"), tuple(rows), "lrll")
+
+
+# -- rendering ---------------------------------------------------------------------------------
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 1.5em auto;
+       padding: 0 1em; color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; margin-bottom: 0.3em; }
+h2 { font-size: 1.25em; border-bottom: 1px solid #ccc; margin-top: 1.8em; }
+table { border-collapse: collapse; font-size: 0.82em; margin: 0.8em 0; }
+th, td { border: 1px solid #ddd; padding: 0.25em 0.5em; }
+th { background: #f3f3f3; }
+figure { margin: 1em 0; }
+figure img { max-width: 100%; }
+figcaption { font-size: 0.85em; color: #555; }
+ul { font-size: 0.9em; }
+"""
+
+
+def render_html(report: Report) -> str:
+    """The report as one self-contained HTML page (figures embedded as base64 PNG)."""
+    title = report.blocks[0].text
+    body = "\n".join(_html_block(b, report.figures) for b in report.blocks)
+    return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+            f"<title>{html.escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n"
+            f"<body>\n{body}\n</body>\n</html>\n")
+
+
+def _html_block(block, pngs: Mapping[str, bytes]) -> str:
+    esc = html.escape
+    if isinstance(block, Heading):
+        return f"<h{block.level}>{esc(block.text)}</h{block.level}>"
+    if isinstance(block, Paragraph):
+        return f"<p>{esc(block.text)}</p>"
+    if isinstance(block, Items):
+        items = "".join(f"<li>{esc(i)}</li>" for i in block.items)
+        return f"<ul>{items}</ul>" if items else ""
+    if isinstance(block, Table):
+        styles = ["left" if a == "l" else "right; white-space: nowrap" for a in block.alignment()]
+        head = "".join(f'<th style="text-align:{a}">{esc(h)}</th>'
+                       for a, h in zip(styles, block.header))
+        rows = "".join("<tr>" + "".join(f'<td style="text-align:{a}">{esc(c)}</td>'
+                                        for a, c in zip(styles, r)) + "</tr>" for r in block.rows)
+        return f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>"
+    caption = FIGURES[block.name]
+    data = base64.b64encode(pngs[block.name]).decode("ascii")
+    return (f'<figure><img src="data:image/png;base64,{data}" alt="{esc(caption)}">'
+            f"<figcaption>{esc(caption)}</figcaption></figure>")
+
+
+def render_markdown(report: Report) -> str:
+    """The report as Markdown, referring to the figures as PNG files beside it."""
+    return "\n".join(_markdown_block(b) for b in report.blocks)
+
+
+def _markdown_block(block) -> str:
+    if isinstance(block, Heading):
+        return f"{'#' * block.level} {block.text}\n"
+    if isinstance(block, Paragraph):
+        return f"{block.text}\n"
+    if isinstance(block, Items):
+        return "".join(f"- {i}\n" for i in block.items)
+    if isinstance(block, Table):
+        return markdown_table(block.header, block.rows, block.alignment())
+    return f"![{FIGURES[block.name]}]({block.name}.png)\n"
+
+
+# -- writing -----------------------------------------------------------------------------------
+
+def check_output_folder(folder: str | os.PathLike) -> Path:
+    """Fail early, in one line, if a report cannot be written to `folder`.
+
+    The folder's parent must exist and be writable; the folder itself may be missing or a
+    previous report (holding only :data:`REPORT_FILES`), which is then replaced.
+    """
+    folder = Path(folder)
+    parent = folder.resolve().parent
+    if folder.exists() and not folder.is_dir():
+        raise SlingctlError(f"cannot write the report to {folder}: it is a file, not a folder; "
+                            "give a folder with -o")
+    if not parent.is_dir():
+        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not an "
+                            "existing folder; create it or choose another -o")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not writable; "
+                            "choose another -o")
+    if folder.is_dir():
+        foreign = sorted(p.name for p in folder.iterdir() if p.name not in REPORT_FILES)
+        if foreign:
+            raise SlingctlError(f"{folder} holds files that are not a report's "
+                                f"({', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}); "
+                                "choose another -o or empty it")
+    return folder
+
+
+def write_report(report: Report, folder: str | os.PathLike) -> Path:
+    """Write report.html, report.md, report.json and the PNGs into `folder`, all or nothing.
+
+    Everything goes into a temporary folder beside `folder`, which is renamed into place at the
+    end (a previous report there is replaced); on any failure nothing new is left behind.
+    """
+    folder = check_output_folder(folder)
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part",
+                                        dir=folder.resolve().parent))
+    except OSError as exc:
+        raise SlingctlError(f"cannot write the report to {folder}: {exc.strerror}") from None
+    umask = os.umask(0)
+    os.umask(umask)
+    staging.chmod(0o777 & ~umask)  # mkdtemp makes it private; a report folder is not
+    old = staging.with_suffix(".old")  # where a previous report waits until the swap is done
+    try:
+        (staging / "report.html").write_text(render_html(report), encoding="utf-8")
+        (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
+        (staging / "report.json").write_text(
+            json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+        for name, png in report.figures.items():
+            (staging / f"{name}.png").write_bytes(png)
+        if folder.exists():
+            folder.rename(old)
+        try:
+            staging.rename(folder)
+        except BaseException:
+            if old.exists():
+                old.rename(folder)
+            raise
+    except OSError as exc:
+        raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)  # gone once renamed into place
+        shutil.rmtree(old, ignore_errors=True)  # exists only once the new report is in place
+    return folder

@@ -16,6 +16,9 @@ EPILOG = """examples:
   slingctl damping --preset consistent
   slingctl report --preset sim2 --field ../shared/data/TCR71A_kinematics.csv -o report/
   slingctl table2
+  slingctl sweep --preset sim2 --log-multiples radial.stiffnessScale=0.01:100:9 -o kr.csv
+  slingctl analysis fig67 --quick
+  slingctl dashboard
 """
 
 

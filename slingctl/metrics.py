@@ -361,7 +361,7 @@ def _settling(t, r, band, interpolate, name, band_text, reasons):
     return float(t[k] + frac * (t[k + 1] - t[k]))
 
 
-def _local_extrema(r):
+def local_extrema(r):
     """Indices of interior local extrema (first sample of a plateau)."""
     slope = np.sign(np.diff(r))
     moving = np.flatnonzero(slope)
@@ -372,7 +372,7 @@ def _local_extrema(r):
 def _first_extremum_in_band(t, r, band, absolute_band, interpolate, reasons):
     name = "settling_time_paper"
     i_peak = int(np.argmax(r))
-    after = [int(i) for i in _local_extrema(r) if i > i_peak]
+    after = [int(i) for i in local_extrema(r) if i > i_peak]
     if not after:
         reasons[name] = (f"no local extremum after the main peak at t = {t[i_peak]:g}: "
                          "the response does not turn back within the record")

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
+
+from .fileio import write_text
 
 
 def jsonable(value):
@@ -16,3 +20,8 @@ def jsonable(value):
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     return value
+
+
+def write_json(path: Path, data) -> Path:
+    """Write `data` as indented JSON atomically."""
+    return write_text(path, json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")

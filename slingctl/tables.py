@@ -20,6 +20,6 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]],
     align = align or "l" + "r" * (len(header) - 1)
 
     def line(cells):
-        return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+        return "| " + " | ".join(str(c).replace("|", "\\|").replace("\n", " ") for c in cells) + " |"
     rule = "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"
     return "\n".join([line(header), rule] + [line(r) for r in rows]) + "\n"

@@ -10,7 +10,6 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory, load_field_data
-from ..fileio import write_text
 from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..simulator import Simulator
@@ -53,11 +52,6 @@ def print_json(data) -> None:
     """Print `data` as indented JSON on stdout."""
     json.dump(jsonable(data), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
-
-
-def write_json(path: Path, data) -> Path:
-    """Write `data` as JSON atomically."""
-    return write_text(path, json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def require_file(path: Path, what: str) -> Path:

@@ -17,6 +17,13 @@
 
 static fmi2Status to_fmi2(Status s) { return (fmi2Status)s; }
 
+/* A required pointer argument is NULL: an error with a message, never a crash. */
+static fmi2Status null_argument(Instance *inst, const char *function, const char *argument) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
+                 argument);
+    return fmi2Error;
+}
+
 static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi2CallbackLogger logger = (fmi2CallbackLogger)loggerFunction;
@@ -78,12 +85,12 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     for (size_t i = 0; i < nCategories; i++) {
         bool found = false;
         for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
+            if (categories && categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
         if (!found) {
             instance_log(inst, STATUS_ERROR, "logStatusError",
                          "fmi2SetDebugLogging: unknown log category '%s' (known: logEvents "
                          "logStatusWarning logStatusError)",
-                         categories[i] ? categories[i] : "(null)");
+                         categories && categories[i] ? categories[i] : "(null)");
             return fmi2Error;
         }
     }
@@ -118,7 +125,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 
 fmi2Status fmi2Reset(fmi2Component c) {
     Instance *inst = INSTANCE(c);
-    if (!inst || inst->mode == MODE_FATAL) return fmi2Error;
+    if (!inst || inst->data.mode == MODE_FATAL) return fmi2Error;
     return to_fmi2(instance_reset(inst));
 }
 
@@ -201,11 +208,12 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
-#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED)
+/* FMU states can be taken and restored in every state but Fatal, also to recover from Error */
+#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     ENTER("fmi2GetFMUstate", STATE_MODES);
-    if (!state) return fmi2Error;
+    if (!state) return null_argument(inst, "fmi2GetFMUstate", "state");
     return to_fmi2(instance_get_state(inst, state));
 }
 
@@ -215,14 +223,14 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    ENTER("fmi2FreeFMUstate", STATE_MODES | MODE_ERROR);
+    ENTER("fmi2FreeFMUstate", STATE_MODES);
     return to_fmi2(instance_free_state(inst, state));
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     ENTER("fmi2SerializedFMUstateSize", STATE_MODES);
     (void)state;
-    if (!size) return fmi2Error;
+    if (!size) return null_argument(inst, "fmi2SerializedFMUstateSize", "size");
     *size = instance_serialized_size();
     return fmi2OK;
 }
@@ -286,7 +294,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     ENTER("fmi2DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst->kind != KIND_COSIMULATION) return fmi2Error;
+    if (inst->data.kind != KIND_COSIMULATION) return fmi2Error;
     return to_fmi2(instance_do_step(inst, currentCommunicationPoint, communicationStepSize));
 }
 
@@ -346,7 +354,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 /* ---- Model Exchange ------------------------------------------------------------------------- */
 
 #define ME_ONLY(function)                                                                       \
-    if (inst->kind != KIND_MODEL_EXCHANGE) {                                                    \
+    if (inst->data.kind != KIND_MODEL_EXCHANGE) {                                                    \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": the instance was created for Co-Simulation");                  \
         return fmi2Error;                                                                       \
@@ -355,7 +363,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ENTER("fmi2EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
     ME_ONLY("fmi2EnterEventMode");
-    inst->mode = MODE_EVENT;
+    inst->data.mode = MODE_EVENT;
     return fmi2OK;
 }
 
@@ -363,7 +371,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     double next = 0.0;
     ENTER("fmi2NewDiscreteStates", MODE_EVENT);
     ME_ONLY("fmi2NewDiscreteStates");
-    if (!info) return fmi2Error;
+    if (!info) return null_argument(inst, "fmi2NewDiscreteStates", "info");
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
@@ -376,7 +384,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
     ENTER("fmi2EnterContinuousTimeMode", MODE_EVENT);
     ME_ONLY("fmi2EnterContinuousTimeMode");
-    inst->mode = MODE_CONTINUOUS;
+    inst->data.mode = MODE_CONTINUOUS;
     return fmi2OK;
 }
 
@@ -385,7 +393,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     ENTER("fmi2CompletedIntegratorStep", MODE_CONTINUOUS);
     ME_ONLY("fmi2CompletedIntegratorStep");
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!enterEventMode || !terminateSimulation) return fmi2Error;
+    if (!enterEventMode) return null_argument(inst, "fmi2CompletedIntegratorStep", "enterEventMode");
+    if (!terminateSimulation) return null_argument(inst, "fmi2CompletedIntegratorStep", "terminateSimulation");
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
@@ -400,7 +409,7 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
     ENTER("fmi2SetContinuousStates", MODE_CONTINUOUS);
     ME_ONLY("fmi2SetContinuousStates");
-    if (!x) return fmi2Error;
+    if (!x) return null_argument(inst, "fmi2SetContinuousStates", "x");
     return to_fmi2(instance_set_states(inst, x, nx));
 }
 
@@ -409,27 +418,27 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     ENTER("fmi2GetDerivatives", ME_QUERY_MODES);
     ME_ONLY("fmi2GetDerivatives");
-    if (!derivatives) return fmi2Error;
+    if (!derivatives) return null_argument(inst, "fmi2GetDerivatives", "derivatives");
     return to_fmi2(instance_get_derivatives(inst, derivatives, nx));
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
     ENTER("fmi2GetEventIndicators", ME_QUERY_MODES);
     ME_ONLY("fmi2GetEventIndicators");
-    if (!eventIndicators) return fmi2Error;
+    if (!eventIndicators) return null_argument(inst, "fmi2GetEventIndicators", "eventIndicators");
     return to_fmi2(instance_get_event_indicators(inst, eventIndicators, ni));
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     ENTER("fmi2GetContinuousStates", ME_QUERY_MODES);
     ME_ONLY("fmi2GetContinuousStates");
-    if (!x) return fmi2Error;
+    if (!x) return null_argument(inst, "fmi2GetContinuousStates", "x");
     return to_fmi2(instance_get_states(inst, x, nx));
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
     ENTER("fmi2GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN);
     ME_ONLY("fmi2GetNominalsOfContinuousStates");
-    if (!x_nominal) return fmi2Error;
+    if (!x_nominal) return null_argument(inst, "fmi2GetNominalsOfContinuousStates", "x_nominal");
     return to_fmi2(instance_get_nominals(inst, x_nominal, nx));
 }

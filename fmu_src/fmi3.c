@@ -21,6 +21,13 @@
 
 static fmi3Status to_fmi3(Status s) { return (fmi3Status)s; }
 
+/* A required pointer argument is NULL: an error with a message, never a crash. */
+static fmi3Status null_argument(Instance *inst, const char *function, const char *argument) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
+                 argument);
+    return fmi3Error;
+}
+
 static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi3LogMessageCallback logger = (fmi3LogMessageCallback)loggerFunction;
@@ -147,7 +154,7 @@ fmi3Status fmi3Terminate(fmi3Instance instance) {
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
     Instance *inst = INSTANCE(instance);
-    if (!inst || inst->mode == MODE_FATAL) return fmi3Error;
+    if (!inst || inst->data.mode == MODE_FATAL) return fmi3Error;
     return to_fmi3(instance_reset(inst));
 }
 
@@ -215,7 +222,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
 /* Types this FMU has no variables of: any value reference is an error. */
 static fmi3Status no_such_type(fmi3Instance instance, const char *function, size_t n) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return fmi3Error;
+    if (!inst) return null_argument(inst, "fmi3Terminate", "inst");
     if (n == 0) return fmi3OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s: this FMU has no variables of that type (it has Float64 Int32 and Boolean)",
@@ -287,7 +294,7 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
 
 static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return fmi3Error;
+    if (!inst) return null_argument(inst, "fmi3Terminate", "inst");
     instance_log(inst, STATUS_ERROR, "logStatusError", "%s is not supported: %s", function, why);
     return fmi3Error;
 }
@@ -445,11 +452,12 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
 
 /* ---- FMU state and derivatives ---------------------------------------------------------------- */
 
-#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED)
+/* FMU states can be taken and restored in every state but Fatal, also to recover from Error */
+#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     ENTER("fmi3GetFMUState", STATE_MODES);
-    if (!FMUState) return fmi3Error;
+    if (!FMUState) return null_argument(inst, "fmi3GetFMUState", "FMUState");
     return to_fmi3(instance_get_state(inst, FMUState));
 }
 
@@ -459,7 +467,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    ENTER("fmi3FreeFMUState", STATE_MODES | MODE_ERROR);
+    ENTER("fmi3FreeFMUState", STATE_MODES);
     return to_fmi3(instance_free_state(inst, FMUState));
 }
 
@@ -467,7 +475,7 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
                                       size_t *size) {
     ENTER("fmi3SerializedFMUStateSize", STATE_MODES);
     (void)FMUState;
-    if (!size) return fmi3Error;
+    if (!size) return null_argument(inst, "fmi3SerializedFMUStateSize", "size");
     *size = instance_serialized_size();
     return fmi3OK;
 }
@@ -510,7 +518,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     Status st;
     ENTER("fmi3DoStep", MODE_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst->kind != KIND_COSIMULATION) return fmi3Error;
+    if (inst->data.kind != KIND_COSIMULATION) return fmi3Error;
     st = instance_do_step(inst, currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
@@ -522,7 +530,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 /* ---- Model Exchange ----------------------------------------------------------------------------- */
 
 #define ME_ONLY(function)                                                                       \
-    if (inst->kind != KIND_MODEL_EXCHANGE) {                                                    \
+    if (inst->data.kind != KIND_MODEL_EXCHANGE) {                                                    \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": the instance was created for Co-Simulation");                  \
         return fmi3Error;                                                                       \
@@ -533,7 +541,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
     ENTER("fmi3EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
     ME_ONLY("fmi3EnterEventMode");
-    inst->mode = MODE_EVENT;
+    inst->data.mode = MODE_EVENT;
     return fmi3OK;
 }
 
@@ -559,7 +567,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
     ENTER("fmi3EnterContinuousTimeMode", MODE_EVENT);
     ME_ONLY("fmi3EnterContinuousTimeMode");
-    inst->mode = MODE_CONTINUOUS;
+    inst->data.mode = MODE_CONTINUOUS;
     return fmi3OK;
 }
 
@@ -585,7 +593,7 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 cont
                                    size_t nContinuousStates) {
     ENTER("fmi3SetContinuousStates", MODE_CONTINUOUS);
     ME_ONLY("fmi3SetContinuousStates");
-    if (!continuousStates) return fmi3Error;
+    if (!continuousStates) return null_argument(inst, "fmi3SetContinuousStates", "continuousStates");
     return to_fmi3(instance_set_states(inst, continuousStates, nContinuousStates));
 }
 
@@ -593,7 +601,7 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 
                                              size_t nContinuousStates) {
     ENTER("fmi3GetContinuousStateDerivatives", ME_QUERY_MODES);
     ME_ONLY("fmi3GetContinuousStateDerivatives");
-    if (!derivatives) return fmi3Error;
+    if (!derivatives) return null_argument(inst, "fmi3GetContinuousStateDerivatives", "derivatives");
     return to_fmi3(instance_get_derivatives(inst, derivatives, nContinuousStates));
 }
 
@@ -601,7 +609,7 @@ fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndica
                                   size_t nEventIndicators) {
     ENTER("fmi3GetEventIndicators", ME_QUERY_MODES);
     ME_ONLY("fmi3GetEventIndicators");
-    if (!eventIndicators) return fmi3Error;
+    if (!eventIndicators) return null_argument(inst, "fmi3GetEventIndicators", "eventIndicators");
     return to_fmi3(instance_get_event_indicators(inst, eventIndicators, nEventIndicators));
 }
 
@@ -609,7 +617,7 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuous
                                    size_t nContinuousStates) {
     ENTER("fmi3GetContinuousStates", ME_QUERY_MODES);
     ME_ONLY("fmi3GetContinuousStates");
-    if (!continuousStates) return fmi3Error;
+    if (!continuousStates) return null_argument(inst, "fmi3GetContinuousStates", "continuousStates");
     return to_fmi3(instance_get_states(inst, continuousStates, nContinuousStates));
 }
 
@@ -617,20 +625,20 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
                                              size_t nContinuousStates) {
     ENTER("fmi3GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN);
     ME_ONLY("fmi3GetNominalsOfContinuousStates");
-    if (!nominals) return fmi3Error;
+    if (!nominals) return null_argument(inst, "fmi3GetNominalsOfContinuousStates", "nominals");
     return to_fmi3(instance_get_nominals(inst, nominals, nContinuousStates));
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
     ENTER("fmi3GetNumberOfEventIndicators", MODES_ANY_BUT_BROKEN);
-    if (!nEventIndicators) return fmi3Error;
+    if (!nEventIndicators) return null_argument(inst, "fmi3GetNumberOfEventIndicators", "nEventIndicators");
     *nEventIndicators = N_LINES;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
     ENTER("fmi3GetNumberOfContinuousStates", MODES_ANY_BUT_BROKEN);
-    if (!nContinuousStates) return fmi3Error;
+    if (!nContinuousStates) return null_argument(inst, "fmi3GetNumberOfContinuousStates", "nContinuousStates");
     *nContinuousStates = N_STATES;
     return fmi3OK;
 }

@@ -17,6 +17,13 @@
 #define SETTABLE_LOCAL 0
 #define SETTABLE_INDEPENDENT 0
 
+#define IS_INPUT_PARAMETER 0
+#define IS_INPUT_INPUT 1
+#define IS_INPUT_CALCULATED 0
+#define IS_INPUT_OUTPUT 0
+#define IS_INPUT_LOCAL 0
+#define IS_INPUT_INDEPENDENT 0
+
 #define IS_PARAMETER_PARAMETER 1
 #define IS_PARAMETER_INPUT 0
 #define IS_PARAMETER_CALCULATED 0
@@ -25,6 +32,19 @@
 #define IS_PARAMETER_INDEPENDENT 0
 
 #define FIELD(member) (inst->data.member)
+
+/* ONLY_<wanted>_<type>(x) keeps x for the table rows of the wanted type. */
+#define KEEP(...) __VA_ARGS__
+#define DROP(...)
+#define ONLY_REAL_REAL KEEP
+#define ONLY_REAL_INTEGER DROP
+#define ONLY_REAL_BOOLEAN DROP
+#define ONLY_INTEGER_REAL DROP
+#define ONLY_INTEGER_INTEGER KEEP
+#define ONLY_INTEGER_BOOLEAN DROP
+#define ONLY_BOOLEAN_REAL DROP
+#define ONLY_BOOLEAN_INTEGER DROP
+#define ONLY_BOOLEAN_BOOLEAN KEEP
 
 static void set_start_values(Instance *inst) {
 #define VAR(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)                 \
@@ -53,7 +73,7 @@ Instance *instance_new(const char *instanceName, InstanceKind kind, bool logging
         return NULL;
     }
     memcpy(inst->instanceName, name, strlen(name) + 1);
-    inst->kind = kind;
+    inst->data.kind = kind;
     inst->loggingOn = loggingOn;
     inst->emit = emit;
     inst->loggerEnvironment = loggerEnvironment;
@@ -101,17 +121,17 @@ static const char *mode_name(Mode mode) {
 }
 
 bool instance_allowed(Instance *inst, const char *function, int allowedModes) {
-    if (inst->mode & allowedModes) return true;
+    if (inst->data.mode & allowedModes) return true;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s must not be called in state %s (FMI call sequence)", function,
-                 mode_name(inst->mode));
+                 mode_name(inst->data.mode));
     return false;
 }
 
 /* Marks the instance broken after an error that leaves it unusable. */
 static Status fail(Instance *inst, const char *format, const char *detail) {
     instance_log(inst, STATUS_ERROR, "logStatusError", format, detail);
-    inst->mode = MODE_ERROR;
+    inst->data.mode = MODE_ERROR;
     return STATUS_ERROR;
 }
 
@@ -120,23 +140,51 @@ static Status fail(Instance *inst, const char *format, const char *detail) {
 static bool held(const Instance *inst) { return inst->data.time < inst->data.p.releaseTime; }
 
 static bool before_initialization(const Instance *inst) {
-    return inst->mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
+    return inst->data.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
 }
 
-static void refresh_outputs(Instance *inst) {
+/* Before initialisation the state follows the release parameters. */
+static void sync_release_state(Instance *inst) {
+    if (before_initialization(inst)) model_release_state(&inst->data.p, inst->data.s);
+}
+
+/* True when every Real output is a finite number. */
+static bool outputs_finite(const Instance *inst) {
+#define FINITE_CHECK(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)        \
+    if (!isfinite(FIELD(member))) return false;
+#define VAR(vr, type, ...) ONLY_REAL_##type(FINITE_CHECK(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+#undef FINITE_CHECK
+    return true;
+}
+
+/* Brings the cached outputs up to date; an error (logged) where they would not be finite,
+ * e.g. with the spider on a line anchor, where the line directions are undefined. */
+static Status refresh_outputs(Instance *inst) {
     InstanceData *d = &inst->data;
-    if (d->outputsValid) return;
-    if (before_initialization(inst)) model_release_state(&d->p, d->s);
+    if (d->outputsValid) return STATUS_OK;
+    sync_release_state(inst);
     model_outputs(&d->p, &d->d, &d->u, d->s, held(inst), &d->o);
+    if (!outputs_finite(inst)) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "the outputs are undefined at x = %g m, y = %g m: the spider sits on a line "
+                     "anchor (move release.x0/release.y0 or the state inside the web)",
+                     d->s[IX], d->s[IY]);
+        return STATUS_ERROR;
+    }
     d->outputsValid = true;
+    return STATUS_OK;
 }
 
 Status instance_reset(Instance *inst) {
+    const InstanceKind kind = inst->data.kind;
     memset(&inst->data, 0, sizeof inst->data);
+    inst->data.kind = kind;
     set_start_values(inst);
     inst->data.d = model_derive(&inst->data.p);
     model_release_state(&inst->data.p, inst->data.s);
-    inst->mode = MODE_INSTANTIATED;
+    inst->data.mode = MODE_INSTANTIATED;
     return STATUS_OK;
 }
 
@@ -165,7 +213,7 @@ Status instance_setup_experiment(Instance *inst, double startTime, bool toleranc
 
 Status instance_enter_initialization(Instance *inst) {
     inst->data.outputsValid = false;
-    inst->mode = MODE_INITIALIZATION;
+    inst->data.mode = MODE_INITIALIZATION;
     return STATUS_OK;
 }
 
@@ -184,16 +232,19 @@ Status instance_exit_initialization(Instance *inst) {
     const char *problem = model_check_consistency(&d->p, &d->u);
     if (problem) return fail(inst, "invalid parameters: %s", problem);
     d->outputsValid = false;
-    refresh_outputs(inst);
+    if (refresh_outputs(inst) != STATUS_OK) {
+        inst->data.mode = MODE_ERROR;
+        return STATUS_ERROR;
+    }
     set_tolerances(d);
     memset(&d->solver, 0, sizeof d->solver);
     d->outputsValid = false;
-    inst->mode = inst->kind == KIND_COSIMULATION ? MODE_STEP : MODE_EVENT;
+    inst->data.mode = inst->data.kind == KIND_COSIMULATION ? MODE_STEP : MODE_EVENT;
     return STATUS_OK;
 }
 
 Status instance_terminate(Instance *inst) {
-    inst->mode = MODE_TERMINATED;
+    inst->data.mode = MODE_TERMINATED;
     return STATUS_OK;
 }
 
@@ -213,11 +264,11 @@ static Status check_settable(Instance *inst, const char *name, int settableModes
                      "%s is computed by the FMU and cannot be set", name);
         return STATUS_ERROR;
     }
-    if (!(inst->mode & settableModes)) {
+    if (!(inst->data.mode & settableModes)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "%s cannot be set in state %s: parameters are set before "
                      "exitInitializationMode (reset the FMU to change them)",
-                     name, mode_name(inst->mode));
+                     name, mode_name(inst->data.mode));
         return STATUS_ERROR;
     }
     return STATUS_OK;
@@ -254,26 +305,24 @@ static void after_set(Instance *inst, bool isParameter) {
         const Status st = check_settable(inst, name, SETTABLE_##caus);                         \
         if (st != STATUS_OK) return st;                                                         \
         RANGE_CHECK_##type(name, unit, lo, hi)                                                  \
+        if (IS_INPUT_##caus) {                                                                  \
+            InstanceData trial = inst->data;                                                    \
+            const char *problem;                                                                \
+            trial.member = value;                                                               \
+            problem = model_check_inputs(&trial.p, &trial.u);                                   \
+            if (problem) {                                                                      \
+                instance_log(inst, STATUS_ERROR, "logStatusError", "%s = %g is refused: %s",    \
+                             name, (double)value, problem);                                     \
+                return STATUS_ERROR;                                                            \
+            }                                                                                   \
+        }                                                                                       \
         FIELD(member) = value;                                                                  \
         after_set(inst, IS_PARAMETER_##caus);                                                   \
         return STATUS_OK;                                                                       \
     }
 
-/* ONLY_<wanted>_<type>(x) keeps x for the table rows of the wanted type. */
-#define KEEP(...) __VA_ARGS__
-#define DROP(...)
-#define ONLY_REAL_REAL KEEP
-#define ONLY_REAL_INTEGER DROP
-#define ONLY_REAL_BOOLEAN DROP
-#define ONLY_INTEGER_REAL DROP
-#define ONLY_INTEGER_INTEGER KEEP
-#define ONLY_INTEGER_BOOLEAN DROP
-#define ONLY_BOOLEAN_REAL DROP
-#define ONLY_BOOLEAN_INTEGER DROP
-#define ONLY_BOOLEAN_BOOLEAN KEEP
-
 Status instance_get_real(Instance *inst, unsigned vr, double *value) {
-    refresh_outputs(inst);
+    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_REAL_##type(GET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -310,7 +359,7 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_boolean(Instance *inst, unsigned vr, bool *value) {
-    refresh_outputs(inst);
+    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_BOOLEAN_##type(GET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -341,10 +390,15 @@ static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
 }
 
 static const char *solver_failure(SolverStatus status) {
-    return status == SOLVER_NOT_FINITE
-               ? "the state became NaN or infinite (parameters far outside the physical range?)"
-               : "the step size fell below 1e-14 s: the error test cannot be met "
-                 "(loosen solver.tolerance or check the parameters)";
+    switch (status) {
+    case SOLVER_NOT_FINITE:
+        return "the state became NaN or infinite (parameters far outside the physical range?)";
+    case SOLVER_TOO_MANY_STEPS:
+        return "the step needs more than 2e6 internal steps: use shorter communication steps";
+    default:
+        return "the step size fell below 1e-14 s: the error test cannot be met "
+               "(loosen solver.tolerance or check the parameters)";
+    }
 }
 
 Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
@@ -420,14 +474,14 @@ Status instance_set_states(Instance *inst, const double *states, size_t n) {
 
 Status instance_get_states(Instance *inst, double *states, size_t n) {
     if (check_size(inst, "getContinuousStates: number of states", n, N_STATES)) return STATUS_ERROR;
-    refresh_outputs(inst);
+    sync_release_state(inst);
     memcpy(states, inst->data.s, sizeof inst->data.s);
     return STATUS_OK;
 }
 
 Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
     if (check_size(inst, "getDerivatives: number of states", n, N_STATES)) return STATUS_ERROR;
-    refresh_outputs(inst);
+    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     if (held(inst)) {
         for (size_t i = 0; i < n; i++) derivatives[i] = 0.0;
         return STATUS_OK;
@@ -439,7 +493,7 @@ Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
 Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
     if (check_size(inst, "getEventIndicators: number of indicators", n, N_LINES))
         return STATUS_ERROR;
-    refresh_outputs(inst);
+    sync_release_state(inst);
     model_stretches(&inst->data.p, &inst->data.u, inst->data.s[IX], inst->data.s[IY], indicators);
     return STATUS_OK;
 }
@@ -479,7 +533,7 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
                                        const double *seed, double *sensitivity) {
     InstanceData *d = &inst->data;
     double J[N_STATES][N_STATES], B[N_STATES][N_INPUTS];
-    refresh_outputs(inst);
+    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     model_jacobian(&d->p, &d->d, &d->u, d->s, J);
     model_input_jacobian(&d->p, &d->d, &d->u, d->s, B);
     for (size_t j = 0; j < nKnown; j++) {
@@ -539,6 +593,14 @@ Status instance_set_state(Instance *inst, const void *state) {
         instance_log(inst, STATUS_ERROR, "logStatusError", "setFMUState: the state is NULL");
         return STATUS_ERROR;
     }
+    if (((const InstanceData *)state)->kind != inst->data.kind) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "setFMUState: the state was taken from a %s instance, this is a %s one",
+                     ((const InstanceData *)state)->kind == KIND_COSIMULATION ? "Co-Simulation"
+                                                                             : "Model Exchange",
+                     inst->data.kind == KIND_COSIMULATION ? "Co-Simulation" : "Model Exchange");
+        return STATUS_ERROR;
+    }
     memcpy(&inst->data, state, sizeof inst->data);
     return STATUS_OK;
 }
@@ -567,6 +629,11 @@ Status instance_serialize(Instance *inst, const void *state, char *buffer, size_
     header.size = (unsigned)sizeof(InstanceData);
     memcpy(buffer, &header, sizeof header);
     memcpy(buffer + sizeof header, state, sizeof(InstanceData));
+    {   /* the cached outputs are not part of a serialised state: they are recomputed */
+        const bool noCache = false;
+        memcpy(buffer + sizeof header + offsetof(InstanceData, outputsValid), &noCache,
+               sizeof noCache);
+    }
     return STATUS_OK;
 }
 
@@ -584,8 +651,19 @@ static const char *invalid_state(const char *raw) {
     memcpy(&data, raw, sizeof data);
     for (int i = 0; i < N_STATES; i++)
         if (!isfinite(d->s[i]) || !isfinite(d->absTol[i])) return "a state is not finite";
-    if (!isfinite(d->time) || !isfinite(d->startTime) || !isfinite(d->solver.hNext))
-        return "the time is not finite";
+    if (!isfinite(d->time) || !isfinite(d->startTime) || !isfinite(d->solver.hNext) ||
+        d->solver.hNext < 0.0)
+        return "the time or the solver's step is not valid";
+    if (d->kind != KIND_COSIMULATION && d->kind != KIND_MODEL_EXCHANGE)
+        return "the instance kind is neither Co-Simulation nor Model Exchange";
+    if (d->mode != MODE_INSTANTIATED && d->mode != MODE_INITIALIZATION && d->mode != MODE_STEP &&
+        d->mode != MODE_EVENT && d->mode != MODE_CONTINUOUS && d->mode != MODE_TERMINATED &&
+        d->mode != MODE_ERROR)
+        return "the call-sequence state is not valid";
+    if (d->mode & MODES_INITIALIZED)
+        for (int i = 0; i < N_STATES; i++)
+            if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
+    if (d->outputsValid) return "it claims cached outputs, which serializeFMUState never writes";
 #define CHECK_REAL(name, lo, hi, member)                                                        \
     if (!(d->member >= (lo) && d->member <= (hi))) return name " is out of its range";
 #define CHECK_INTEGER(name, lo, hi, member)                                                     \
@@ -604,6 +682,11 @@ static const char *invalid_state(const char *raw) {
     CHECKED_##caus(type)(name, lo, hi, member)
 #include "variables.h"
 #undef VAR
+    {
+        const ModelDerived fresh = model_derive(&d->p);
+        if (memcmp(&fresh, &d->d, sizeof fresh) != 0)
+            return "its derived coefficients do not follow from its parameters";
+    }
     return NULL;
 }
 

@@ -46,12 +46,12 @@ typedef struct {
     SolverMemory solver;
     ModelOutputs o;
     bool outputsValid;
+    Mode mode;         /* restored with the state: a state from before initialisation is one */
+    InstanceKind kind; /* a state fits only an instance of the same kind */
 } InstanceData;
 
 typedef struct {
     InstanceData data;
-    Mode mode;
-    InstanceKind kind;
     bool loggingOn;
     char *instanceName;
     void *loggerEnvironment;

@@ -25,12 +25,18 @@ static double tension_rest_length(const ModelParameters *p, const ModelInputs *u
     return p->tensionRestLength + u->tensionRestLengthChange;
 }
 
+const char *model_check_inputs(const ModelParameters *p, const ModelInputs *u) {
+    if (!(tension_rest_length(p, u) >= 1e-6))
+        return "tension.restLength + input.tensionRestLengthChange must stay above 1e-6 m: "
+               "reduce the rest-length change or lengthen the line";
+    return NULL;
+}
+
 const char *model_check_consistency(const ModelParameters *p, const ModelInputs *u) {
     const double minLength = 1e-9;
     const double Lre = p->radialRestLength, Lte = p->tensionRestLength;
-    if (tension_rest_length(p, u) < 1e-6)
-        return "tension.restLength + input.tensionRestLengthChange must stay above 1e-6 m: "
-               "reduce the rest-length change or lengthen the line";
+    const char *inputProblem = model_check_inputs(p, u);
+    if (inputProblem) return inputProblem;
     if (hypot(Lre + p->x0, p->y0) < minLength || hypot(Lre - p->x0, p->y0) < minLength)
         return "the release point (release.x0, release.y0) lies on a radial anchor: "
                "move it inside the web";

@@ -50,6 +50,10 @@ typedef struct {
 /* Derived coefficients Kr, Kt, Cw, Cs from the parameters (MODEL.md sections 2 and 3). */
 ModelDerived model_derive(const ModelParameters *p);
 
+/* Checks that the inputs keep the web valid (the tension line keeps a positive rest length).
+ * Returns NULL when they do, else a static message naming the problem. */
+const char *model_check_inputs(const ModelParameters *p, const ModelInputs *u);
+
 /* Checks that the parameters and inputs together describe a web that can be simulated.
  * Returns NULL when they do, else a static message naming the problem. */
 const char *model_check_consistency(const ModelParameters *p, const ModelInputs *u);

@@ -20,6 +20,9 @@ static const double E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.
 
 enum { MAX_SWITCH_ITERATIONS = 80 };
 
+/* Internal steps one call may take before it gives up (a few seconds of work). */
+static const long MAX_STEPS_PER_CALL = 2000000;
+
 typedef struct {
     double s[N_STATES], ds[N_STATES];
 } Point;
@@ -68,7 +71,7 @@ static double dp_step(const SolverProblem *pr, SolverMemory *m, const Point *a, 
                               E7 * b->ds[i]);
         const double scale =
             pr->absTol[i] + pr->relTol * fmax(fabs(a->s[i]), fabs(b->s[i]));
-        const double r = fabs(e) / scale;
+        const double r = scale > 0.0 ? fabs(e) / scale : (e == 0.0 ? 0.0 : INFINITY);
         if (r > err) err = r;
     }
     if (!all_finite(b->s, N_STATES) || !all_finite(b->ds, N_STATES)) return INFINITY;
@@ -153,7 +156,7 @@ static double initial_step(const SolverProblem *pr, const Point *a, double span)
     }
     {
         const double h = rate > 0.0 ? 0.01 * pow(pr->relTol, 0.2) / (rate * pr->relTol) : span;
-        return fmin(h, span);
+        return h > 0.0 ? fmin(h, span) : span; /* an infinite rate: let the error test decide */
     }
 }
 
@@ -166,12 +169,15 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
     eval(pr, m, a.s, a.ds);
     if (!all_finite(a.ds, N_STATES)) return SOLVER_NOT_FINITE;
     update_signs(pr, &a, signs);
-    if (m->hNext <= 0.0) m->hNext = initial_step(pr, &a, tEnd - *t);
-    while (*t < tEnd) {
+    if (!(m->hNext > 0.0)) m->hNext = initial_step(pr, &a, tEnd - *t);
+    for (long taken = 0; *t < tEnd; taken++) {
         const double remaining = tEnd - *t;
         const bool last = m->hNext >= remaining;
         const double h = last ? remaining : m->hNext;
-        const double err = dp_step(pr, m, &a, h, &b);
+        double err;
+        if (taken >= MAX_STEPS_PER_CALL) return SOLVER_TOO_MANY_STEPS;
+        if (!(h > 0.0)) return SOLVER_STEP_TOO_SMALL;
+        err = dp_step(pr, m, &a, h, &b);
         if (!(err <= 1.0)) {
             m->rejectedSteps++;
             m->hNext = h * (isfinite(err) ? fmax(0.2, 0.9 * pow(err, -0.2)) : 0.2);

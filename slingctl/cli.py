@@ -18,7 +18,7 @@ EPILOG = """examples:
   slingctl table2
   slingctl sweep --preset sim2 --log-multiples radial.stiffnessScale=0.01:100:9 -o kr.csv
   slingctl analysis fig67 --quick
-  slingctl dashboard
+  slingctl dashboard --field
 """
 
 

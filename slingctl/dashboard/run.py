@@ -1,0 +1,173 @@
+"""One launch analysed for the dashboard's views: trajectory, metrics, poles, equivalents.
+
+Everything here calls slingctl's own API (the FMU through :class:`~slingctl.simulator.Simulator`,
+:func:`~slingctl.metrics.step_metrics`, :func:`~slingctl.linearise.linearise`,
+:func:`~slingctl.equivalent.equivalent_second_order`); no physics is computed in Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+from ..equivalent import equivalent_second_order
+from ..fielddata import FieldTrajectory
+from ..linearise import linearise
+from ..metrics import StepMetrics, step_metrics
+from ..parameters import settable
+from ..simulator import Simulator
+from ..trajectory import Trajectory
+
+#: Launch horizon of the page, s (MODEL.md section 5: simulations end at 200 ms).
+STOP_TIME = 0.2
+#: Output spacing of the page, s: dense enough for the metrics, light enough to redraw fast.
+OUTPUT_INTERVAL = 2.5e-4
+#: Rise-time limits, fractions of the step (10 % to 90 %, MODEL.md section 5).
+RISE_LIMITS = (0.1, 0.9)
+#: The preset under the page's values: Simulation 1 sets nothing, so only the values given count.
+BASE_PRESET = "sim1"
+#: Final value of every model run: the rest point, the web's only equilibrium (MODEL.md 5).
+MODEL_FINAL_VALUE = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """A launch and what the dashboard shows about it.
+
+    Attributes
+    ----------
+    parameters : mapping
+        Every settable parameter of the FMU, SI: the values set, else the FMU's defaults.
+    trajectory : Trajectory
+        Every output of the launch.
+    metrics : StepMetrics
+        Step metrics of ``position.y`` with the rest point as final value (interpolated
+        convention; on the dense grid it equals on-sample to within one output interval).
+    operating_points : tuple of OperatingPoint
+        The launch's linearisations (:func:`slingctl.linearise.linearise`).
+    equivalents : tuple of SecondOrderEstimate
+        Equivalent second-order systems of the whole launch.
+    """
+
+    parameters: Mapping
+    trajectory: Trajectory
+    metrics: StepMetrics
+    operating_points: tuple
+    equivalents: tuple
+
+    @property
+    def body_length(self) -> float:
+        """Body length BL in m (the unit of the settling band)."""
+        return float(self.parameters["spider.bodyLength"])
+
+
+def default_parameters(simulator: Simulator) -> dict:
+    """Every settable parameter of the simulator's FMU at its declared start value.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The FMU's runner.
+
+    Returns
+    -------
+    dict
+        ``{name: value}``, Booleans as ``bool``, Integers as ``int``, Reals as ``float``.
+    """
+    kinds = {"Boolean": bool, "Integer": int, "Real": float}
+    return {name: kinds[info.type](info.start or 0)
+            for name, info in settable(simulator.fmu).items()}
+
+
+def preset_parameters(simulator: Simulator, preset: str) -> dict:
+    """Every settable parameter of a preset (its values over the FMU's defaults).
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The FMU's runner.
+    preset : str
+        A key of :data:`slingctl.parameters.PRESETS`.
+
+    Returns
+    -------
+    dict
+        ``{name: value}`` for every settable parameter, checked by ``simulator.resolve``.
+    """
+    return {**default_parameters(simulator), **simulator.resolve(preset)}
+
+
+def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = OUTPUT_INTERVAL,
+            stop_time: float = STOP_TIME) -> Run:
+    """Launch once through the FMU and analyse the launch.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The FMU's runner (not thread-safe: a server holds a lock around this call).
+    values : mapping
+        Parameter values to set, SI; each is checked against the FMU's declared range first.
+    output_interval, stop_time : float
+        Output spacing and horizon in s.
+
+    Returns
+    -------
+    Run
+        The launch, its step metrics, operating points and equivalent second-order systems.
+
+    Raises
+    ------
+    SlingctlError
+        If a value is out of range or the launch fails.
+    """
+    checked = simulator.resolve(BASE_PRESET, overrides=values)
+    parameters = {**default_parameters(simulator), **checked}
+    trajectory = simulator.launch(checked, stop_time=stop_time, output_interval=output_interval)
+    metrics = step_metrics(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
+                           rise_limits=RISE_LIMITS,
+                           absolute_band=float(parameters["spider.bodyLength"]),
+                           t0=trajectory.release_time)
+    points = linearise(checked, trajectory, fmu=simulator.fmu)
+    equivalents = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
+                                          operating_points=points)
+    return Run(parameters=parameters, trajectory=trajectory, metrics=metrics,
+               operating_points=tuple(points), equivalents=tuple(equivalents))
+
+
+@dataclass(frozen=True, eq=False)
+class FieldRun:
+    """A measured launch and its metrics, read as the paper reads it (MODEL.md section 5).
+
+    Attributes
+    ----------
+    record : FieldTrajectory
+        The recording, relative to its first frame.
+    metrics : StepMetrics
+        Final value the last frame, on-sample convention (the paper's Table 2 field column).
+    equivalents : tuple of SecondOrderEstimate
+        Equivalent second-order systems of the record, on-sample.
+    """
+
+    record: FieldTrajectory
+    metrics: StepMetrics
+    equivalents: tuple
+
+
+def analyse_field(record: FieldTrajectory, body_length: float) -> FieldRun:
+    """The step metrics and equivalent systems of a measured launch.
+
+    Parameters
+    ----------
+    record : FieldTrajectory
+        The recording.
+    body_length : float
+        Half-width of the settling band, m.
+
+    Returns
+    -------
+    FieldRun
+    """
+    metrics = step_metrics(record.t, record.y, rise_limits=RISE_LIMITS,
+                           absolute_band=body_length, convention="on-sample")
+    equivalents = equivalent_second_order(record, final_value=None, convention="on-sample")
+    return FieldRun(record=record, metrics=metrics, equivalents=tuple(equivalents))

@@ -1,0 +1,157 @@
+"""One parameter set of a sweep: one launch, its step metrics, one row of plain values.
+
+The launch is read as MODEL.md section 5 asks of sweeps: the final value is the web's rest
+point, ``y_eq = 0`` absolute (a step of ``-y0``), not the last sample, and a run that never
+enters a settling band is reported as not settled (NaN with a reason) rather than as a number.
+Metrics use the interpolated convention.
+
+Output grid
+-----------
+The FMU's co-simulation results do not depend on the communication step (1 ms and 0.01 ms agree
+to 1e-11 m), so the grid only sets how finely the metrics are read off the samples. The worst
+metric error against a 0.01 ms grid (times and peak relative; overshoot and undershoot as
+fractions of the step; the worst is the rise time in almost every case: the linear
+interpolation of the 10 % crossing, where the response curves most) was, for the presets and for
+Simulation 2 with one scale changed:
+
+=====================  =========  ==========  ==========  =======================
+case                   1 ms       0.5 ms      0.1 ms      default: 0.5 ms, refined
+=====================  =========  ==========  ==========  =======================
+sim1                   3.6e-3     1.1e-3      3.8e-5      1.1e-3
+sim2                   3.2e-3     9.3e-4      7.2e-6      9.3e-4
+consistent             3.7e-3     9.9e-4      3.6e-5      9.9e-4
+radial x 0.1           1.2e-4     2.6e-5      1.7e-6      2.6e-5
+radial x 10            4.4e-2     1.1e-2      4.5e-4      1.2e-3 (0.158 ms)
+radial x 100           2.2e-1     1.4e-1      4.5e-3      3.1e-4 (0.054 ms)
+tension x 100          3.7e-3     9.3e-4      7.0e-6      9.3e-4
+drag x 0.01            4.7e-3     1.2e-3      5.8e-6      3.9e-4 (0.458 ms)
+drag x 100             2.5e-2     1.2e-2      3.9e-4      6.7e-4 (0.128 ms)
+=====================  =========  ==========  ==========  =======================
+
+A fixed 1 ms grid misses the ~1e-3 target by a factor 3-4 at the reference parameters; 0.5 ms
+meets it there (at 400 samples per launch instead of 2,000 for 0.1 ms), but no fixed grid holds it
+over a 0.01x-100x stiffness sweep: a web 100 times stiffer rises in 0.75 ms. So the default grid is
+0.5 ms, and a launch whose rise time spans fewer than :data:`RISE_SAMPLES` (16) output intervals
+is run again on the grid that gives it 16 (the ``output_interval`` column says which grid a row
+used). That keeps every case above within 1.2e-3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping
+
+from ..errors import SlingctlError
+from ..metrics import step_metrics
+from ..simulator import Simulator
+
+#: Default spacing of the output grid in s (see the module docstring).
+OUTPUT_INTERVAL = 5e-4
+#: A launch is rerun on a finer grid when its rise time spans fewer output intervals than this.
+RISE_SAMPLES = 16
+#: The finest grid a rerun uses, in samples per launch.
+MAX_SAMPLES = 50_000
+
+#: Every key of ``StepMetrics.to_dict()`` but ``reasons``, in its order.
+METRIC_COLUMNS = tuple(k for k in step_metrics([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]).to_dict()
+                       if k != "reasons")
+#: The columns of a row after the parameter set's own values.
+RESULT_COLUMNS = ("status", "error", "output_interval") + METRIC_COLUMNS + ("reasons",)
+#: The result columns that hold text.
+TEXT_COLUMNS = ("status", "error", "convention", "reasons")
+
+
+def columns(names) -> list[str]:
+    """The columns of a sweep over parameters `names`: index, the values, the results."""
+    return ["index", *names, *RESULT_COLUMNS]
+
+
+def row_values(index: int, parameters: Mapping, names, result: Mapping) -> list:
+    """One row in the order of ``columns(names)`` (None for a parameter the set does not set)."""
+    return [index, *(parameters.get(name) for name in names),
+            *(result[column] for column in RESULT_COLUMNS)]
+
+
+@dataclass(frozen=True)
+class LaunchSettings:
+    """What every launch of a sweep shares.
+
+    Attributes
+    ----------
+    preset : str
+        Preset the parameter values start from.
+    overrides : mapping
+        Values set for every launch, on top of the preset (a set's own values win).
+    stop_time : float
+        Horizon in s.
+    output_interval : float
+        Spacing of the output grid in s.
+    rise_samples : int
+        Rerun on a finer grid when the rise time spans fewer intervals than this; 0 never does.
+    """
+
+    preset: str = "sim1"
+    overrides: Mapping = field(default_factory=dict)
+    stop_time: float = 0.2
+    output_interval: float = OUTPUT_INTERVAL
+    rise_samples: int = RISE_SAMPLES
+
+
+def refined_interval(rise_time: float, settings: LaunchSettings) -> float | None:
+    """A finer output interval if the rise time spans too few of the settings' ones, else None.
+
+    The finer grid gives the rise time ``rise_samples`` intervals, with at most
+    :data:`MAX_SAMPLES` samples per launch.
+    """
+    if not (settings.rise_samples and math.isfinite(rise_time)):
+        return None
+    if rise_time >= settings.rise_samples * settings.output_interval:
+        return None
+    steps = min(math.ceil(settings.stop_time * settings.rise_samples / rise_time), MAX_SAMPLES)
+    finer = settings.stop_time / steps
+    return finer if finer < settings.output_interval else None
+
+
+def _metrics(sim: Simulator, values: Mapping, settings: LaunchSettings, interval: float):
+    trajectory = sim.launch(values, stop_time=settings.stop_time, output_interval=interval,
+                            outputs=["position.y"])
+    return step_metrics(trajectory.time, trajectory.y, final_value=0.0,
+                        t0=trajectory.release_time, convention="interpolated")
+
+
+def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> dict:
+    """Launch one parameter set and return its result columns.
+
+    Parameters
+    ----------
+    sim : Simulator
+        A loaded FMU (reset by each launch).
+    settings : LaunchSettings
+        What the sweep's launches share.
+    parameters : mapping
+        This set's parameter values.
+
+    Returns
+    -------
+    dict
+        One value for each of :data:`RESULT_COLUMNS`: ``status`` "ok" or "failed", ``error``
+        (the message of a failure, else None), the grid used, every metric (NaN or
+        None when it does not exist or the launch failed) and ``reasons``
+        (``"metric: why; ..."`` for the NaN metrics of a launch that ran).
+    """
+    interval = settings.output_interval
+    try:
+        values = sim.resolve(settings.preset, {**settings.overrides, **parameters})
+        metrics = _metrics(sim, values, settings, interval)
+        finer = refined_interval(metrics.rise_time, settings)
+        if finer is not None:
+            interval = finer
+            metrics = _metrics(sim, values, settings, interval)
+    except SlingctlError as exc:
+        return {**dict.fromkeys(RESULT_COLUMNS), "status": "failed", "error": str(exc),
+                "output_interval": interval}
+    row = metrics.to_dict()
+    reasons = "; ".join(f"{name}: {why}" for name, why in row.pop("reasons").items())
+    return {"status": "ok", "error": None, "output_interval": interval, **row,
+            "reasons": reasons or None}

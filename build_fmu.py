@@ -5,8 +5,9 @@
     python build_fmu.py --sanitize      # the same, compiled with AddressSanitizer and UBSan
 
 Each FMU supports Co-Simulation and Model Exchange, carries its sources (so an importer can
-recompile it) and a documentation page. The compiler is the system's C compiler (``$CC`` or
-``cc``); the FMI headers come from the installed fmpy package.
+recompile it) and a documentation page. Beside the FMUs it builds build/slingctl_csloop.so, the
+small FMI master loop slingctl uses to run a launch in one foreign call. The compiler is the
+system's C compiler (``$CC`` or ``cc``); the FMI headers come from the installed fmpy package.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ from buildtools.variable_table import read_variables
 
 ROOT = Path(__file__).resolve().parent
 SOURCE_DIR = ROOT / "fmu_src"
+LOOP_SOURCE = ROOT / "slingctl" / "native" / "csloop.c"
+LOOP_LIBRARY = "slingctl_csloop.so"
 VERSION = "1.0.0"
 COMMON_SOURCES = ["model.c", "solver.c", "instance.c"]
 HEADERS = ["model.h", "solver.h", "instance.h", "variables.h", "guid.h"]
@@ -88,7 +91,7 @@ def stage_sources(target: Path, glue: str, guid: str) -> list[str]:
 
 
 def compile_binary(cc: str, sources: Path, names: list[str], output: Path, sanitize: bool) -> None:
-    """Compile the staged sources into the FMU's shared library."""
+    """Compile C sources into a shared library (an FMU binary or the stepping loop)."""
     output.parent.mkdir(parents=True, exist_ok=True)
     flags = CFLAGS + (SANITIZE_FLAGS if sanitize else [])
     command = [cc, *flags, "-shared", f"-I{fmi_headers()}", f"-I{sources}",
@@ -136,6 +139,13 @@ def build_one(version: str, build_dir: Path, sanitize: bool) -> Path:
     return fmu
 
 
+def build_stepping_loop(build_dir: Path, sanitize: bool) -> Path:
+    """Compile slingctl's co-simulation master loop (not part of any FMU)."""
+    output = build_dir / LOOP_LIBRARY
+    compile_binary(c_compiler(), LOOP_SOURCE.parent, [LOOP_SOURCE.name], output, sanitize)
+    return output
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build-dir", type=Path, default=ROOT / "build",
@@ -149,6 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         for version in args.fmi_version or sorted(FMI_VERSIONS):
             fmu = build_one(version, args.build_dir, args.sanitize)
             print(f"built {fmu} (FMI {version}, Co-Simulation and Model Exchange)")
+        print(f"built {build_stepping_loop(args.build_dir, args.sanitize)} (slingctl's stepping loop)")
     except BuildError as exc:
         print(f"build_fmu.py: error: {exc}", file=sys.stderr)
         return 2

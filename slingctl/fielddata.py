@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 CSV_COLUMNS = ("time_s", "x_m", "y_m")
 MAT_VARIABLES = ("time", "X_spider", "Y_spider")
@@ -134,6 +133,7 @@ def _csv_number(path, row, j, name, line):
 
 def _read_mat(path):
     try:
+        import scipy.io  # only .mat files need it
         contents = scipy.io.loadmat(path)
     except NotImplementedError:
         raise ValueError(f"{path}: MATLAB v7.3 (HDF5) files cannot be read; re-save it with "

@@ -326,8 +326,11 @@ def _extremum(t, r, i, interpolate):
     """Time and value of the extremum at sample ``i``, parabola-refined if asked."""
     if not interpolate or i == 0 or i == len(r) - 1:
         return float(t[i]), float(r[i])
-    u = t[i - 1:i + 2] - t[i]
-    a, b, c = np.polyfit(u, r[i - 1:i + 2], 2)
+    # the parabola a u^2 + b u + c through the three samples, u = time - t[i] (closed form)
+    u0, u2, c = t[i - 1] - t[i], t[i + 1] - t[i], r[i]
+    slope0, slope2 = (r[i - 1] - c) / u0, (r[i + 1] - c) / u2
+    a = (slope2 - slope0) / (u2 - u0)
+    b = slope0 - a * u0
     if a == 0.0:
         return float(t[i]), float(r[i])
     vertex = -b / (2.0 * a)

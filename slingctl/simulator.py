@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import ctypes
 import math
-from ctypes import c_bool, c_double, c_int, c_size_t, c_void_p
+from ctypes import c_int, c_size_t, c_void_p
+from functools import lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -16,7 +17,7 @@ from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
 from .errors import SlingctlError
-from .modeldesc import default_fmu_path, model_description, variables
+from .modeldesc import ROOT, default_fmu_path, model_description, variables
 from .trajectory import Trajectory
 
 try:  # fmpy's C allocator, for the FMI 2 callbacks
@@ -75,69 +76,53 @@ def time_grid(stop_time: float, output_interval: float) -> np.ndarray:
     return np.arange(steps + 1) * (stop_time / steps)
 
 
+LOOP_LIBRARY = ROOT / "build" / "slingctl_csloop.so"
+
+
+@lru_cache(maxsize=1)
+def _grid_loops() -> ctypes.CDLL:
+    """slingctl's compiled co-simulation master loop (built by build_fmu.py)."""
+    if not LOOP_LIBRARY.exists():
+        raise SlingctlError(f"{LOOP_LIBRARY} is missing: build it (and the FMUs) with "
+                            "`python build_fmu.py`")
+    library = ctypes.CDLL(str(LOOP_LIBRARY))
+    for name in ("slingctl_fmi2_grid", "slingctl_fmi3_grid"):
+        function = getattr(library, name)
+        function.argtypes = [c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_size_t,
+                             c_void_p, c_size_t, c_void_p, c_void_p, c_size_t, c_void_p,
+                             ctypes.POINTER(c_size_t)]
+        function.restype = c_int
+    return library
+
+
 class _CoSimulationLoop:
-    """The time loop of one Co-Simulation instance, calling the FMU's C functions directly."""
+    """The time loop of one Co-Simulation instance: one C call steps the whole grid."""
 
     def __init__(self, slave, version: str, real_vrs: list[int], bool_vrs: list[int]) -> None:
         dll, self.instance = slave.dll, slave.component
-        self.version = version
-        self.n_real, self.n_bool = len(real_vrs), len(bool_vrs)
-        self.real_vrs = (ctypes.c_uint * len(real_vrs))(*real_vrs)
-        self.bool_vrs = (ctypes.c_uint * len(bool_vrs))(*bool_vrs)
-        prefix = "fmi2" if version == "2" else "fmi3"
-        self.do_step = dll[f"{prefix}DoStep"]
-        self.get_real = dll[f"{prefix}GetReal" if version == "2" else "fmi3GetFloat64"]
-        self.get_bool = dll[f"{prefix}GetBoolean"]
-        if version == "2":
-            self.do_step.argtypes = [c_void_p, c_double, c_double, c_int]
-            self.get_real.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p]
-            self.get_bool.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p]
-            self.bool_dtype = np.int32
-        else:
-            self.flags = (c_bool * 3)()
-            self.last_time = c_double()
-            self.do_step.argtypes = [c_void_p, c_double, c_double, c_bool, c_void_p, c_void_p,
-                                     c_void_p, c_void_p]
-            self.get_real.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p, c_size_t]
-            self.get_bool.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p, c_size_t]
-            self.bool_dtype = np.bool_
-        for f in (self.do_step, self.get_real, self.get_bool):
-            f.restype = c_int
-
-    def _sample(self, real_row: int, bool_row: int) -> int:
-        """Read the outputs into the rows at the given addresses; returns the worst status."""
-        if self.version == "2":
-            status = self.get_real(self.instance, self.real_vrs, self.n_real, real_row)
-            if self.n_bool:
-                status = max(status, self.get_bool(self.instance, self.bool_vrs, self.n_bool, bool_row))
-        else:
-            status = self.get_real(self.instance, self.real_vrs, self.n_real, real_row, self.n_real)
-            if self.n_bool:
-                status = max(status, self.get_bool(self.instance, self.bool_vrs, self.n_bool,
-                                                   bool_row, self.n_bool))
-        return status
+        names = (("fmi2DoStep", "fmi2GetReal", "fmi2GetBoolean") if version == "2"
+                 else ("fmi3DoStep", "fmi3GetFloat64", "fmi3GetBoolean"))
+        self.functions = [ctypes.cast(dll[n], c_void_p) for n in names]
+        loops = _grid_loops()
+        self.grid = loops.slingctl_fmi2_grid if version == "2" else loops.slingctl_fmi3_grid
+        self.bool_dtype = np.int32 if version == "2" else np.bool_
+        self.real_vrs = np.array(real_vrs, dtype=np.uint32)
+        self.bool_vrs = np.array(bool_vrs, dtype=np.uint32)
 
     def run(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, str | None]:
         """Step through `times`; returns the samples and the failing call, if any."""
-        reals = np.empty((len(times), self.n_real))
-        bools = np.zeros((len(times), self.n_bool), dtype=self.bool_dtype)
-        real_base, real_stride = reals.ctypes.data, reals.strides[0]
-        bool_base, bool_stride = bools.ctypes.data, bools.strides[0]
-        if self._sample(real_base, bool_base) > 1:
-            return reals[:0], bools[:0], "reading the outputs"
-        do_step, instance, version = self.do_step, self.instance, self.version
-        if version == "3":
-            flags = [ctypes.byref(self.flags, i) for i in range(3)] + [ctypes.byref(self.last_time)]
-        starts, sizes = times[:-1].tolist(), np.diff(times).tolist()
-        for k in range(1, len(times)):
-            t, h = starts[k - 1], sizes[k - 1]
-            if version == "2":
-                status = do_step(instance, t, h, 1)
-            else:
-                status = do_step(instance, t, h, True, *flags)
-            if status > 1 or self._sample(real_base + k * real_stride,
-                                          bool_base + k * bool_stride) > 1:
-                return reals[:k], bools[:k], f"doStep at t = {t:.6g} s"
+        times = np.ascontiguousarray(times, dtype=float)
+        reals = np.empty((len(times), len(self.real_vrs)))
+        bools = np.zeros((len(times), len(self.bool_vrs)), dtype=self.bool_dtype)
+        rows = c_size_t(0)
+        status = self.grid(self.instance, *self.functions, times.ctypes.data, len(times),
+                           self.real_vrs.ctypes.data, len(self.real_vrs), reals.ctypes.data,
+                           self.bool_vrs.ctypes.data, len(self.bool_vrs), bools.ctypes.data,
+                           ctypes.byref(rows))
+        done = rows.value
+        if status > 1:
+            where = "reading the outputs" if done == 0 else f"doStep at t = {times[done - 1]:.6g} s"
+            return reals[:done], bools[:done], where
         return reals, bools, None
 
 

@@ -8,21 +8,24 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATHS = {2: ROOT / "build" / "SlingshotWeb.fmu", 3: ROOT / "build" / "SlingshotWeb3.fmu"}
+BUILD_OUTPUTS = [*FMU_PATHS.values(), ROOT / "build" / "slingctl_csloop.so"]
+BUILD_INPUTS = [ROOT / "fmu_src", ROOT / "buildtools", ROOT / "slingctl" / "native"]
 
 
 def _fmus_are_stale():
-    """True if an FMU is missing or older than a file of fmu_src/ or build_fmu.py."""
-    if not all(path.exists() for path in FMU_PATHS.values()):
+    """True if a build output is missing or older than a source of build_fmu.py."""
+    if not all(path.exists() for path in BUILD_OUTPUTS):
         return True
-    sources = [path for path in (ROOT / "fmu_src").iterdir() if path.is_file()]
+    sources = [path for folder in BUILD_INPUTS for path in folder.iterdir() if path.is_file()]
     sources.append(ROOT / "build_fmu.py")
     newest = max(path.stat().st_mtime for path in sources if path.exists())
-    return any(path.stat().st_mtime < newest for path in FMU_PATHS.values())
+    return any(path.stat().st_mtime < newest for path in BUILD_OUTPUTS)
 
 
 @pytest.fixture(scope="session")
 def fmu_paths():
-    """Paths of the FMI 2.0 and FMI 3.0 FMUs keyed by FMI major version, built if stale."""
+    """Paths of the FMI 2.0 and FMI 3.0 FMUs keyed by FMI major version, built if stale
+    (with slingctl's stepping loop)."""
     if _fmus_are_stale():
         subprocess.run([sys.executable, "build_fmu.py"], cwd=ROOT, check=True)
     assert not _fmus_are_stale(), "build_fmu.py did not produce up-to-date FMUs"

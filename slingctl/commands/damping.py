@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..equivalent import equivalent_second_order
-from ..linearise import format_poles, linearise
 from . import _common
 
 
@@ -18,6 +16,7 @@ def _mode_cell(mode) -> str:
 
 
 def _print_points(points) -> None:
+    from ..linearise import format_poles
     print("operating points (poles in s^-1, wn in rad/s):")
     for p in points:
         time = "" if math.isnan(p.time) else f" at {p.time * 1e3:.2f} ms"
@@ -48,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
     final = _common.final_value(args)
     field = _common.load_field(args.field) if args.field else None
     sim, trajectory = _common.launch(args)
+    from ..equivalent import equivalent_second_order  # python-control: only for this command
+    from ..linearise import linearise
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
     estimates = equivalent_second_order(trajectory, final_value=final, operating_points=points)
     field_estimates = (equivalent_second_order(field, final_value=None)

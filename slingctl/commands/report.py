@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 from ..fielddata import default_field_data_path
-from ..report import build_report, check_output_folder, write_report
 from . import _common
 
 
@@ -16,6 +15,7 @@ def _progress(line: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..report import build_report, check_output_folder, write_report  # heavy: on demand
     check_output_folder(args.output)
     field = _common.load_field(args.field)
     with _common.simulator(args) as sim:

@@ -17,13 +17,6 @@
 
 static fmi2Status to_fmi2(Status s) { return (fmi2Status)s; }
 
-/* A required pointer argument is NULL: an error with a message, never a crash. */
-static fmi2Status null_argument(Instance *inst, const char *function, const char *argument) {
-    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
-                 argument);
-    return fmi2Error;
-}
-
 static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi2CallbackLogger logger = (fmi2CallbackLogger)loggerFunction;
@@ -80,22 +73,9 @@ void fmi2FreeInstance(fmi2Component c) { instance_free(INSTANCE(c)); }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
-    static const char *known[] = {"logEvents", "logStatusWarning", "logStatusError"};
     ENTER("fmi2SetDebugLogging", MODES_ANY_BUT_BROKEN);
-    for (size_t i = 0; i < nCategories; i++) {
-        bool found = false;
-        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (categories && categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
-        if (!found) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "fmi2SetDebugLogging: unknown log category '%s' (known: logEvents "
-                         "logStatusWarning logStatusError)",
-                         categories && categories[i] ? categories[i] : "(null)");
-            return fmi2Error;
-        }
-    }
-    inst->loggingOn = loggingOn != fmi2False;
-    return fmi2OK;
+    return to_fmi2(instance_set_debug_logging(inst, "fmi2SetDebugLogging", loggingOn != fmi2False,
+                                                nCategories, categories));
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
@@ -213,7 +193,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     ENTER("fmi2GetFMUstate", STATE_MODES);
-    if (!state) return null_argument(inst, "fmi2GetFMUstate", "state");
+    if (!state) return to_fmi2(instance_null_argument(inst, "fmi2GetFMUstate", "state"));
     return to_fmi2(instance_get_state(inst, state));
 }
 
@@ -230,7 +210,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     ENTER("fmi2SerializedFMUstateSize", STATE_MODES);
     (void)state;
-    if (!size) return null_argument(inst, "fmi2SerializedFMUstateSize", "size");
+    if (!size) return to_fmi2(instance_null_argument(inst, "fmi2SerializedFMUstateSize", "size"));
     *size = instance_serialized_size();
     return fmi2OK;
 }
@@ -312,12 +292,16 @@ static fmi2Status no_status(Instance *inst, const char *function) {
     return fmi2Discard;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    ENTER("fmi2GetStatus", MODE_STEP | MODE_TERMINATED);
-    (void)s;
-    (void)value;
-    return no_status(inst, "fmi2GetStatus");
-}
+/* Status queries with no answer: this FMU's doStep never returns fmi2Pending. */
+#define NO_STATUS(function, Type)                                                               \
+    fmi2Status function(fmi2Component c, const fmi2StatusKind s, Type *value) {                 \
+        ENTER(#function, MODE_STEP | MODE_TERMINATED);                                          \
+        (void)s;                                                                                \
+        (void)value;                                                                            \
+        return no_status(inst, #function);                                                      \
+    }
+
+NO_STATUS(fmi2GetStatus, fmi2Status)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     ENTER("fmi2GetRealStatus", MODE_STEP | MODE_TERMINATED);
@@ -328,12 +312,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     return no_status(inst, "fmi2GetRealStatus");
 }
 
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    ENTER("fmi2GetIntegerStatus", MODE_STEP | MODE_TERMINATED);
-    (void)s;
-    (void)value;
-    return no_status(inst, "fmi2GetIntegerStatus");
-}
+NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     ENTER("fmi2GetBooleanStatus", MODE_STEP | MODE_TERMINATED);
@@ -344,12 +323,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
     return no_status(inst, "fmi2GetBooleanStatus");
 }
 
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    ENTER("fmi2GetStringStatus", MODE_STEP | MODE_TERMINATED);
-    (void)s;
-    (void)value;
-    return no_status(inst, "fmi2GetStringStatus");
-}
+NO_STATUS(fmi2GetStringStatus, fmi2String)
 
 /* ---- Model Exchange ------------------------------------------------------------------------- */
 
@@ -359,6 +333,14 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
                      function ": the instance was created for Co-Simulation");                  \
         return fmi2Error;                                                                       \
     }
+
+/* A Model Exchange entry point that hands one array to the instance: sequence, kind and NULL
+ * checks, then the call. */
+#define ME_ARRAY_CALL(function, modes, array, call)                                             \
+    ENTER(function, modes);                                                                     \
+    ME_ONLY(function);                                                                          \
+    if (!(array)) return to_fmi2(instance_null_argument(inst, function, #array));            \
+    return to_fmi2(call)
 
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ENTER("fmi2EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
@@ -371,7 +353,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     double next = 0.0;
     ENTER("fmi2NewDiscreteStates", MODE_EVENT);
     ME_ONLY("fmi2NewDiscreteStates");
-    if (!info) return null_argument(inst, "fmi2NewDiscreteStates", "info");
+    if (!info) return to_fmi2(instance_null_argument(inst, "fmi2NewDiscreteStates", "info"));
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
@@ -393,8 +375,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     ENTER("fmi2CompletedIntegratorStep", MODE_CONTINUOUS);
     ME_ONLY("fmi2CompletedIntegratorStep");
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!enterEventMode) return null_argument(inst, "fmi2CompletedIntegratorStep", "enterEventMode");
-    if (!terminateSimulation) return null_argument(inst, "fmi2CompletedIntegratorStep", "terminateSimulation");
+    if (!enterEventMode) return to_fmi2(instance_null_argument(inst, "fmi2CompletedIntegratorStep", "enterEventMode"));
+    if (!terminateSimulation) return to_fmi2(instance_null_argument(inst, "fmi2CompletedIntegratorStep", "terminateSimulation"));
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
@@ -407,38 +389,27 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
-    ENTER("fmi2SetContinuousStates", MODE_CONTINUOUS);
-    ME_ONLY("fmi2SetContinuousStates");
-    if (!x) return null_argument(inst, "fmi2SetContinuousStates", "x");
-    return to_fmi2(instance_set_states(inst, x, nx));
+    ME_ARRAY_CALL("fmi2SetContinuousStates", MODE_CONTINUOUS, x, instance_set_states(inst, x, nx));
 }
 
 #define ME_QUERY_MODES (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
 
+
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
-    ENTER("fmi2GetDerivatives", ME_QUERY_MODES);
-    ME_ONLY("fmi2GetDerivatives");
-    if (!derivatives) return null_argument(inst, "fmi2GetDerivatives", "derivatives");
-    return to_fmi2(instance_get_derivatives(inst, derivatives, nx));
+    ME_ARRAY_CALL("fmi2GetDerivatives", ME_QUERY_MODES, derivatives,
+                  instance_get_derivatives(inst, derivatives, nx));
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
-    ENTER("fmi2GetEventIndicators", ME_QUERY_MODES);
-    ME_ONLY("fmi2GetEventIndicators");
-    if (!eventIndicators) return null_argument(inst, "fmi2GetEventIndicators", "eventIndicators");
-    return to_fmi2(instance_get_event_indicators(inst, eventIndicators, ni));
+    ME_ARRAY_CALL("fmi2GetEventIndicators", ME_QUERY_MODES, eventIndicators,
+                  instance_get_event_indicators(inst, eventIndicators, ni));
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    ENTER("fmi2GetContinuousStates", ME_QUERY_MODES);
-    ME_ONLY("fmi2GetContinuousStates");
-    if (!x) return null_argument(inst, "fmi2GetContinuousStates", "x");
-    return to_fmi2(instance_get_states(inst, x, nx));
+    ME_ARRAY_CALL("fmi2GetContinuousStates", ME_QUERY_MODES, x, instance_get_states(inst, x, nx));
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-    ENTER("fmi2GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN);
-    ME_ONLY("fmi2GetNominalsOfContinuousStates");
-    if (!x_nominal) return null_argument(inst, "fmi2GetNominalsOfContinuousStates", "x_nominal");
-    return to_fmi2(instance_get_nominals(inst, x_nominal, nx));
+    ME_ARRAY_CALL("fmi2GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN, x_nominal,
+                  instance_get_nominals(inst, x_nominal, nx));
 }

@@ -21,13 +21,6 @@
 
 static fmi3Status to_fmi3(Status s) { return (fmi3Status)s; }
 
-/* A required pointer argument is NULL: an error with a message, never a crash. */
-static fmi3Status null_argument(Instance *inst, const char *function, const char *argument) {
-    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
-                 argument);
-    return fmi3Error;
-}
-
 static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi3LogMessageCallback logger = (fmi3LogMessageCallback)loggerFunction;
@@ -112,21 +105,9 @@ void fmi3FreeInstance(fmi3Instance instance) { instance_free(INSTANCE(instance))
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[]) {
-    static const char *known[] = {"logEvents", "logStatusWarning", "logStatusError"};
     ENTER("fmi3SetDebugLogging", MODES_ANY_BUT_BROKEN);
-    for (size_t i = 0; i < nCategories; i++) {
-        bool found = false;
-        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (categories && categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
-        if (!found) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "fmi3SetDebugLogging: unknown log category (known: logEvents "
-                         "logStatusWarning logStatusError)");
-            return fmi3Error;
-        }
-    }
-    inst->loggingOn = loggingOn;
-    return fmi3OK;
+    return to_fmi3(instance_set_debug_logging(inst, "fmi3SetDebugLogging", loggingOn,
+                                                nCategories, categories));
 }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
@@ -222,7 +203,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
 /* Types this FMU has no variables of: any value reference is an error. */
 static fmi3Status no_such_type(fmi3Instance instance, const char *function, size_t n) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return null_argument(inst, "fmi3Terminate", "inst");
+    if (!inst) return to_fmi3(instance_null_argument(inst, "fmi3Terminate", "inst"));
     if (n == 0) return fmi3OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s: this FMU has no variables of that type (it has Float64 Int32 and Boolean)",
@@ -294,7 +275,7 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
 
 static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return null_argument(inst, "fmi3Terminate", "inst");
+    if (!inst) return to_fmi3(instance_null_argument(inst, "fmi3Terminate", "inst"));
     instance_log(inst, STATUS_ERROR, "logStatusError", "%s is not supported: %s", function, why);
     return fmi3Error;
 }
@@ -457,7 +438,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     ENTER("fmi3GetFMUState", STATE_MODES);
-    if (!FMUState) return null_argument(inst, "fmi3GetFMUState", "FMUState");
+    if (!FMUState) return to_fmi3(instance_null_argument(inst, "fmi3GetFMUState", "FMUState"));
     return to_fmi3(instance_get_state(inst, FMUState));
 }
 
@@ -475,7 +456,7 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
                                       size_t *size) {
     ENTER("fmi3SerializedFMUStateSize", STATE_MODES);
     (void)FMUState;
-    if (!size) return null_argument(inst, "fmi3SerializedFMUStateSize", "size");
+    if (!size) return to_fmi3(instance_null_argument(inst, "fmi3SerializedFMUStateSize", "size"));
     *size = instance_serialized_size();
     return fmi3OK;
 }
@@ -536,7 +517,16 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
         return fmi3Error;                                                                       \
     }
 
+/* A Model Exchange entry point that hands one array to the instance: sequence, kind and NULL
+ * checks, then the call. */
+#define ME_ARRAY_CALL(function, modes, array, call)                                             \
+    ENTER(function, modes);                                                                     \
+    ME_ONLY(function);                                                                          \
+    if (!(array)) return to_fmi3(instance_null_argument(inst, function, #array));            \
+    return to_fmi3(call)
+
 #define ME_QUERY_MODES (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
+
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
     ENTER("fmi3EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
@@ -591,54 +581,44 @@ fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
                                    size_t nContinuousStates) {
-    ENTER("fmi3SetContinuousStates", MODE_CONTINUOUS);
-    ME_ONLY("fmi3SetContinuousStates");
-    if (!continuousStates) return null_argument(inst, "fmi3SetContinuousStates", "continuousStates");
-    return to_fmi3(instance_set_states(inst, continuousStates, nContinuousStates));
+    ME_ARRAY_CALL("fmi3SetContinuousStates", MODE_CONTINUOUS, continuousStates,
+                  instance_set_states(inst, continuousStates, nContinuousStates));
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
                                              size_t nContinuousStates) {
-    ENTER("fmi3GetContinuousStateDerivatives", ME_QUERY_MODES);
-    ME_ONLY("fmi3GetContinuousStateDerivatives");
-    if (!derivatives) return null_argument(inst, "fmi3GetContinuousStateDerivatives", "derivatives");
-    return to_fmi3(instance_get_derivatives(inst, derivatives, nContinuousStates));
+    ME_ARRAY_CALL("fmi3GetContinuousStateDerivatives", ME_QUERY_MODES, derivatives,
+                  instance_get_derivatives(inst, derivatives, nContinuousStates));
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
                                   size_t nEventIndicators) {
-    ENTER("fmi3GetEventIndicators", ME_QUERY_MODES);
-    ME_ONLY("fmi3GetEventIndicators");
-    if (!eventIndicators) return null_argument(inst, "fmi3GetEventIndicators", "eventIndicators");
-    return to_fmi3(instance_get_event_indicators(inst, eventIndicators, nEventIndicators));
+    ME_ARRAY_CALL("fmi3GetEventIndicators", ME_QUERY_MODES, eventIndicators,
+                  instance_get_event_indicators(inst, eventIndicators, nEventIndicators));
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
                                    size_t nContinuousStates) {
-    ENTER("fmi3GetContinuousStates", ME_QUERY_MODES);
-    ME_ONLY("fmi3GetContinuousStates");
-    if (!continuousStates) return null_argument(inst, "fmi3GetContinuousStates", "continuousStates");
-    return to_fmi3(instance_get_states(inst, continuousStates, nContinuousStates));
+    ME_ARRAY_CALL("fmi3GetContinuousStates", ME_QUERY_MODES, continuousStates,
+                  instance_get_states(inst, continuousStates, nContinuousStates));
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
                                              size_t nContinuousStates) {
-    ENTER("fmi3GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN);
-    ME_ONLY("fmi3GetNominalsOfContinuousStates");
-    if (!nominals) return null_argument(inst, "fmi3GetNominalsOfContinuousStates", "nominals");
-    return to_fmi3(instance_get_nominals(inst, nominals, nContinuousStates));
+    ME_ARRAY_CALL("fmi3GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN, nominals,
+                  instance_get_nominals(inst, nominals, nContinuousStates));
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
     ENTER("fmi3GetNumberOfEventIndicators", MODES_ANY_BUT_BROKEN);
-    if (!nEventIndicators) return null_argument(inst, "fmi3GetNumberOfEventIndicators", "nEventIndicators");
+    if (!nEventIndicators) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfEventIndicators", "nEventIndicators"));
     *nEventIndicators = N_LINES;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
     ENTER("fmi3GetNumberOfContinuousStates", MODES_ANY_BUT_BROKEN);
-    if (!nContinuousStates) return null_argument(inst, "fmi3GetNumberOfContinuousStates", "nContinuousStates");
+    if (!nContinuousStates) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfContinuousStates", "nContinuousStates"));
     *nContinuousStates = N_STATES;
     return fmi3OK;
 }

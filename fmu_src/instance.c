@@ -128,6 +128,31 @@ bool instance_allowed(Instance *inst, const char *function, int allowedModes) {
     return false;
 }
 
+Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,
+                                  size_t nCategories, const char *const categories[]) {
+    static const char *known[] = {"logEvents", "logStatusWarning", "logStatusError"};
+    for (size_t i = 0; i < nCategories; i++) {
+        bool found = false;
+        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
+            if (categories && categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
+        if (!found) {
+            instance_log(inst, STATUS_ERROR, "logStatusError",
+                         "%s: unknown log category '%s' (known: logEvents logStatusWarning "
+                         "logStatusError)",
+                         function, categories && categories[i] ? categories[i] : "(null)");
+            return STATUS_ERROR;
+        }
+    }
+    inst->loggingOn = loggingOn;
+    return STATUS_OK;
+}
+
+Status instance_null_argument(Instance *inst, const char *function, const char *argument) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
+                 argument);
+    return STATUS_ERROR;
+}
+
 /* Marks the instance broken after an error that leaves it unusable. */
 static Status fail(Instance *inst, const char *format, const char *detail) {
     instance_log(inst, STATUS_ERROR, "logStatusError", format, detail);

@@ -74,6 +74,13 @@ void instance_log(Instance *inst, Status status, const char *category, const cha
  * not in allowedModes. */
 bool instance_allowed(Instance *inst, const char *function, int allowedModes);
 
+/* Switches debug logging; every category must be one of modelDescription.xml's. */
+Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,
+                                  size_t nCategories, const char *const categories[]);
+
+/* A required pointer argument is NULL: logs it and returns the error status. */
+Status instance_null_argument(Instance *inst, const char *function, const char *argument);
+
 /* Life cycle. */
 Status instance_reset(Instance *inst);
 /* Start time and, when the importer defines one, the solver tolerance (it replaces

@@ -36,6 +36,15 @@ def _figure(size=SIZE) -> Figure:
     return Figure(figsize=size, layout="constrained")
 
 
+def _label(ax, xlabel: str, ylabel: str, title: str, fontsize: float = 8, **legend) -> None:
+    """Axis labels, title, a light grid and the legend: the finish every panel shares."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize, **legend)
+
+
 def _release_ms(trajectory: Trajectory) -> np.ndarray:
     return (trajectory.time - trajectory.release_time) * 1e3
 
@@ -84,11 +93,8 @@ def response_figure(trajectory: Trajectory, metrics: StepMetrics,
         if math.isfinite(value):
             ax.axvline(value * 1e3, color="tab:purple", ls=style, lw=1.0,
                        label=f"settling ({name}) {value * 1e3:.1f} ms")
-    ax.set_xlabel("time from release (ms)")
-    ax.set_ylabel("y - y(0) (mm)")
-    ax.set_title("Launch as a step response")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7.5, loc="lower right")
+    _label(ax, "time from release (ms)", "y - y(0) (mm)", "Launch as a step response",
+           fontsize=7.5, loc="lower right")
     return fig
 
 
@@ -103,11 +109,7 @@ def x_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) -> Fi
                 label="field data")
     ax.axhline(-trajectory.x[0] * 1e3, color="tab:green", lw=0.8, ls="--",
                label="rest point (model)")
-    ax.set_xlabel("time from release (ms)")
-    ax.set_ylabel("x - x(0) (mm)")
-    ax.set_title("Sideways motion")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "time from release (ms)", "x - x(0) (mm)", "Sideways motion")
     return fig
 
 
@@ -124,11 +126,7 @@ def path_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) ->
     ax.plot(0.0, 0.0, "o", color="tab:orange", ms=7, label="release")
     ax.plot(-x0 * 1e3, -y0 * 1e3, "+", color="tab:green", ms=12, mew=2,
             label="rest point (model)")
-    ax.set_xlabel("x - x(0) (mm)")
-    ax.set_ylabel("y - y(0) (mm)")
-    ax.set_title("Path in the x-y plane")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "x - x(0) (mm)", "y - y(0) (mm)", "Path in the x-y plane")
     return fig
 
 
@@ -158,11 +156,7 @@ def energy_figure(trajectory: Trajectory) -> Figure:
     for name, values in parts.items():
         ax.plot(t, values, lw=1.2, label=name)
     ax.plot(t, sum(parts.values()), "k--", lw=1.2, label="sum")
-    ax.set_xlabel("time from release (ms)")
-    ax.set_ylabel("energy (uJ)")
-    ax.set_title("Energy balance")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "time from release (ms)", "energy (uJ)", "Energy balance")
     return fig
 
 

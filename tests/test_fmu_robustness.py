@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import gc
 import math
+import multiprocessing
 import re
 import struct
 import subprocess
@@ -400,16 +401,11 @@ def _rss() -> int:
     return psutil.Process().memory_info().rss
 
 
-@pytest.mark.parametrize("version", [2, 3])
-def test_instantiate_free_cycles_do_not_grow_memory(unzipped, version):
-    """10,000 cycles of instantiate, set a parameter, initialize, doStep, get/free an FMU state,
-    free the instance: RSS after them is within 1 MiB of RSS after a 1,000-cycle warm-up.
-
-    Tolerance: every cycle allocates an instance and an FMU state of more than the serialized
-    state size (about 600 bytes); leaking either would add at least 10,000 x that (about 6 MB),
-    more than four times the tolerance. The calibration at the end shows that this measurement
-    does see such a leak: holding 10,000 instances raises RSS by more than the tolerance."""
-    cycler = _RawCycler(unzipped[version])
+def _measure_cycles(unzipped_fmu: Unzipped) -> dict:
+    """RSS around 10,000 instantiate/free cycles after a warm-up, and around 10,000 instances
+    held (the calibration). Runs in a fresh interpreter (see the test) so that memory freed by
+    earlier tests cannot absorb the calibration's allocations."""
+    cycler = _RawCycler(unzipped_fmu)
     try:
         for _ in range(WARM_UP):
             cycler.cycle()
@@ -417,23 +413,36 @@ def test_instantiate_free_cycles_do_not_grow_memory(unzipped, version):
         for _ in range(CYCLES):
             cycler.cycle()
         after = _rss()
-        leak_floor = CYCLES * cycler.state_size
-        assert leak_floor > 4 * RSS_TOLERANCE
-        print(f"FMI {version}: RSS before {before / 2**20:.2f} MiB, after {after / 2**20:.2f} "
-              f"MiB, growth {(after - before) / 1024:.1f} KiB over {CYCLES} cycles")
-        assert after - before < RSS_TOLERANCE, (before, after)
-
-        held_before = _rss()
         held = [cycler.instantiate() for _ in range(CYCLES)]
         held_after = _rss()
         for c in held:
             cycler.free_raw(c)
-        print(f"FMI {version}: calibration, {CYCLES} instances held: RSS "
-              f"+{(held_after - held_before) / 2**20:.2f} MiB")
-        assert held_after - held_before > RSS_TOLERANCE, (
-            "calibration: RSS did not see 10,000 held instances", held_before, held_after)
+        return {"before": before, "after": after, "held_after": held_after,
+                "state_size": cycler.state_size}
     finally:
         cycler.close()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_instantiate_free_cycles_do_not_grow_memory(unzipped, version):
+    """10,000 cycles of instantiate, set a parameter, initialize, doStep, get/free an FMU state,
+    free the instance: RSS after them is within 1 MiB of RSS after a 1,000-cycle warm-up.
+
+    Tolerance: every cycle allocates an instance and an FMU state of more than the serialized
+    state size (about 600 bytes); leaking either would add at least 10,000 x that (about 6 MB),
+    more than four times the tolerance. The calibration shows that this measurement does see
+    such a leak: holding 10,000 instances raises RSS by more than the tolerance. The cycles run
+    in a fresh interpreter (spawn), whose heap has no free space left by earlier tests."""
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        m = pool.apply(_measure_cycles, (unzipped[version],))
+    assert CYCLES * m["state_size"] > 4 * RSS_TOLERANCE
+    print(f"FMI {version}: RSS before {m['before'] / 2**20:.2f} MiB, after "
+          f"{m['after'] / 2**20:.2f} MiB, growth {(m['after'] - m['before']) / 1024:.1f} KiB over "
+          f"{CYCLES} cycles; {CYCLES} instances held: "
+          f"+{(m['held_after'] - m['after']) / 2**20:.2f} MiB")
+    assert m["after"] - m["before"] < RSS_TOLERANCE, m
+    assert m["held_after"] - m["after"] > RSS_TOLERANCE, (
+        "calibration: RSS did not see 10,000 held instances", m)
 
 
 # ---------------------------------------------------------------------------------------------

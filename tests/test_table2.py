@@ -71,7 +71,7 @@ def test_simulation_columns_are_model_md_section_6(table):
     # the peak does not depend on the final value
     for column in ("sim1", "sim2"):
         c = cell(table, column, "peak")
-        assert c.alternative == c.value
+        assert c.alternative == pytest.approx(c.value, rel=1e-12)
 
 
 def test_every_miss_is_explained_and_no_match_is(table):

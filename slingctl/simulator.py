@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
-from fmpy import extract, simulate_fmu
+from fmpy import calloc, extract, free, simulate_fmu
 from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi3 import FMU3Model, FMU3Slave
@@ -19,11 +19,6 @@ from . import parameters as params
 from .errors import SlingctlError
 from .modeldesc import ROOT, default_fmu_path, model_description, variables
 from .trajectory import Trajectory
-
-try:  # fmpy's C allocator, for the FMI 2 callbacks
-    from fmpy import calloc, free
-except ImportError:  # pragma: no cover - fmpy always exports them
-    calloc = free = None
 
 INTERFACES = ("cs", "me")
 
@@ -157,7 +152,6 @@ class Simulator:
         self._log = _LogBuffer()
         self._unzipped = extract(str(self.fmu))
         self._instance = self._instantiate()
-        self._initialized = False
         self._loops: dict[tuple, _CoSimulationLoop] = {}
 
     # -- life cycle -----------------------------------------------------------------------------
@@ -228,7 +222,6 @@ class Simulator:
         """Reset the instance, set `values` and run the FMU's initialisation."""
         inst = self._instance
         self.call(inst.reset, "reset")  # allowed in every state: no terminate needed
-        self._initialized = False
         self._apply(values)
         if self.fmi_version == "2":
             self.call(lambda: inst.setupExperiment(startTime=0.0), "setupExperiment")
@@ -237,7 +230,6 @@ class Simulator:
             self.call(lambda: inst.enterInitializationMode(startTime=0.0),
                        "enterInitializationMode")
         self.call(inst.exitInitializationMode, "the parameters")
-        self._initialized = True
 
     def calculated_parameters(self, values: Mapping, names: Sequence[str]) -> dict[str, float]:
         """Values the FMU calculates at initialisation (e.g. ``radial.stiffness``) for `values`."""
@@ -299,14 +291,12 @@ class Simulator:
     def _launch_me(self, values, times, stop_time, output_interval, real_names,
                    bool_names) -> Trajectory:
         self.call(self._instance.reset, "reset")
-        self._initialized = False
         names = real_names + bool_names
         result = self.call(lambda: simulate_fmu(
             str(self.fmu), fmi_type="ModelExchange", fmu_instance=self._instance,
             model_description=self.model_description, start_values=dict(values),
             stop_time=stop_time, output_interval=output_interval, output=names,
             relative_tolerance=1e-10, terminate=False, initialize=True), "the launch")
-        self._initialized = True
         reals = np.column_stack([np.interp(times, result["time"], result[n]) for n in real_names]
                                 + [np.empty((len(times), 0))])
         bools = np.column_stack([np.interp(times, result["time"], result[n].astype(float)) > 0.5

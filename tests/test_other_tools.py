@@ -116,6 +116,14 @@ def on_common_points(t_a, v_a, t_b, v_b, step=DT):
             np.array([b[k] for k in common]))
 
 
+def max_differences(run_a, run_b):
+    """Number of common grid points of two (t, x, y) records and the largest |dx| and |dy| there."""
+    (t_a, x_a, y_a), (t_b, x_b, y_b) = run_a, run_b
+    t, ya, yb = on_common_points(t_a, y_a, t_b, y_b)
+    _, xa, xb = on_common_points(t_a, x_a, t_b, x_b)
+    return len(t), float(np.abs(xa - xb).max()), float(np.abs(ya - yb).max())
+
+
 # ------------------------------------------------------------------------------------------------
 # (a) libcosim through libcosimpy
 # ------------------------------------------------------------------------------------------------
@@ -178,12 +186,9 @@ def test_libcosim_fmi2_cs_matches_fmpy(fmu_paths, case):
     t_f, x_f, y_f = fmpy_cs(fmu, case)
 
     assert len(t_c) == round(STOP_TIME / DT)
-    t, a, b = on_common_points(t_c, y_c, t_f, y_f)
-    assert len(t) == round(STOP_TIME / DT), "every libcosim step must be a fmpy sample"
-    dy = np.abs(a - b).max()
-    _, ax_, bx_ = on_common_points(t_c, x_c, t_f, x_f)
-    dx = np.abs(ax_ - bx_).max()
-    print(f"libcosim vs fmpy ({case}): max|dy| = {dy:.3e} m, max|dx| = {dx:.3e} m over {len(t)} points")
+    n, dx, dy = max_differences((t_c, x_c, y_c), (t_f, x_f, y_f))
+    assert n == round(STOP_TIME / DT), "every libcosim step must be a fmpy sample"
+    print(f"libcosim vs fmpy ({case}): max|dy| = {dy:.3e} m, max|dx| = {dx:.3e} m over {n} points")
     assert dy <= CS_TOL, f"position.y: libcosim and fmpy differ by {dy:.3e} m (> {CS_TOL} m)"
     assert dx <= CS_TOL, f"position.x: libcosim and fmpy differ by {dx:.3e} m (> {CS_TOL} m)"
 
@@ -270,11 +275,8 @@ def test_fmi_sim_cs_matches_fmpy(fmu_paths, version, case, tmp_path):
     t_s, x_s, y_s = run_fmi_sim(fmu, "co-simulation", DT, STOP_TIME, CASES[case], tmp_path)
     check_start_values_applied(x_s, case)
     t_f, x_f, y_f = fmpy_cs(fmu, case)
-    t, a, b = on_common_points(t_s, y_s, t_f, y_f)
-    assert len(t) == round(STOP_TIME / DT) + 1
-    dy = np.abs(a - b).max()
-    _, ax_, bx_ = on_common_points(t_s, x_s, t_f, x_f)
-    dx = np.abs(ax_ - bx_).max()
+    n, dx, dy = max_differences((t_s, x_s, y_s), (t_f, x_f, y_f))
+    assert n == round(STOP_TIME / DT) + 1
     print(f"fmi-sim CS FMI {version} vs fmpy ({case}): max|dy| = {dy:.3e} m, max|dx| = {dx:.3e} m")
     assert dy <= CS_TOL, f"position.y: fmi-sim CS and fmpy differ by {dy:.3e} m"
     assert dx <= CS_TOL, f"position.x: fmi-sim CS and fmpy differ by {dx:.3e} m"

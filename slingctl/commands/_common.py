@@ -54,13 +54,6 @@ def print_json(data) -> None:
     sys.stdout.write("\n")
 
 
-def require_file(path: Path, what: str) -> Path:
-    """Fail with a clear message if an input file is missing."""
-    if not Path(path).is_file():
-        raise SlingctlError(f"{what} not found: {path}")
-    return Path(path)
-
-
 FINAL_VALUE_HELP = ("what y settles at: 'rest' (the rest point y = 0, the model's only "
                     "equilibrium; default), 'last' (the last sample) or a position y in m. "
                     "The field record always uses its last sample (its y is relative to its "

@@ -33,8 +33,8 @@ SOURCE_DIR = ROOT / "fmu_src"
 LOOP_SOURCE = ROOT / "slingctl" / "native" / "csloop.c"
 LOOP_LIBRARY = "slingctl_csloop.so"
 VERSION = "1.0.0"
-COMMON_SOURCES = ["model.c", "solver.c", "instance.c"]
-HEADERS = ["model.h", "solver.h", "instance.h", "variables.h", "guid.h"]
+COMMON_SOURCES = ["model.c", "solver.c", "web_instance.c", "instance.c"]
+HEADERS = ["model.h", "solver.h", "model_instance.h", "instance.h", "variables.h", "guid.h"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-fvisibility=hidden"]
 SANITIZE_FLAGS = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined",
                   "-fno-sanitize-recover=undefined"]

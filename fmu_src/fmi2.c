@@ -52,10 +52,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               "modelDescription.xml (" MODEL_GUID ")");
         return NULL;
     }
-    if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) {
+    if (fmuType != fmi2CoSimulation && (fmuType != fmi2ModelExchange || !MODEL_HAS_MODEL_EXCHANGE)) {
         if (logger)
             functions->logger(env, instanceName, fmi2Error, "logStatusError",
-                              "fmi2Instantiate: unknown fmuType");
+                              "fmi2Instantiate: fmuType is not one this FMU supports (see "
+                              "modelDescription.xml)");
         return NULL;
     }
     inst = instance_new(instanceName, fmuType == fmi2CoSimulation ? KIND_COSIMULATION

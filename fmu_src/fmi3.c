@@ -54,6 +54,12 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3LogMessageCallback logMessage) {
     (void)resourcePath;
     (void)visible;
+    if (!MODEL_HAS_MODEL_EXCHANGE) {
+        if (logMessage)
+            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                       "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only");
+        return NULL;
+    }
     return instantiate(instanceName, instantiationToken, KIND_MODEL_EXCHANGE, loggingOn,
                        instanceEnvironment, logMessage);
 }
@@ -612,13 +618,13 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
     ENTER("fmi3GetNumberOfEventIndicators", MODES_ANY_BUT_BROKEN);
     if (!nEventIndicators) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfEventIndicators", "nEventIndicators"));
-    *nEventIndicators = N_LINES;
+    *nEventIndicators = MODEL_EVENT_INDICATORS;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
     ENTER("fmi3GetNumberOfContinuousStates", MODES_ANY_BUT_BROKEN);
     if (!nContinuousStates) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfContinuousStates", "nContinuousStates"));
-    *nContinuousStates = N_STATES;
+    *nContinuousStates = MODEL_CONTINUOUS_STATES;
     return fmi3OK;
 }

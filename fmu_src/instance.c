@@ -1,4 +1,6 @@
-/* Version-independent FMU instance: the variable table, call-sequence checks and stepping. */
+/* Version-independent FMU instance, shared by every model: the variable table, call-sequence
+ * checks, logging, the FMU state. What differs between models goes through the fmu_model_*
+ * hooks of instance.h. */
 #include "instance.h"
 
 #include <math.h>
@@ -153,8 +155,9 @@ Status instance_null_argument(Instance *inst, const char *function, const char *
     return STATUS_ERROR;
 }
 
+
 /* Marks the instance broken after an error that leaves it unusable. */
-static Status fail(Instance *inst, const char *format, const char *detail) {
+Status instance_fail(Instance *inst, const char *format, const char *detail) {
     instance_log(inst, STATUS_ERROR, "logStatusError", format, detail);
     inst->data.mode = MODE_ERROR;
     return STATUS_ERROR;
@@ -162,19 +165,7 @@ static Status fail(Instance *inst, const char *format, const char *detail) {
 
 /* ---- life cycle --------------------------------------------------------------------------- */
 
-static bool held(const Instance *inst) { return inst->data.time < inst->data.p.releaseTime; }
-
-static bool before_initialization(const Instance *inst) {
-    return inst->data.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
-}
-
-/* Before initialisation the state follows the release parameters. */
-static void sync_release_state(Instance *inst) {
-    if (before_initialization(inst)) model_release_state(&inst->data.p, inst->data.s);
-}
-
-/* True when every Real output is a finite number. */
-static bool outputs_finite(const Instance *inst) {
+bool instance_outputs_finite(const Instance *inst) {
 #define FINITE_CHECK(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)        \
     if (!isfinite(FIELD(member))) return false;
 #define VAR(vr, type, ...) ONLY_REAL_##type(FINITE_CHECK(vr, type, __VA_ARGS__))
@@ -184,21 +175,10 @@ static bool outputs_finite(const Instance *inst) {
     return true;
 }
 
-/* Brings the cached outputs up to date; an error (logged) where they would not be finite,
- * e.g. with the spider on a line anchor, where the line directions are undefined. */
-static Status refresh_outputs(Instance *inst) {
-    InstanceData *d = &inst->data;
-    if (d->outputsValid) return STATUS_OK;
-    sync_release_state(inst);
-    model_outputs(&d->p, &d->d, &d->u, d->s, held(inst), &d->o);
-    if (!outputs_finite(inst)) {
-        instance_log(inst, STATUS_ERROR, "logStatusError",
-                     "the outputs are undefined at x = %g m, y = %g m: the spider sits on a line "
-                     "anchor (move release.x0/release.y0 or the state inside the web)",
-                     d->s[IX], d->s[IY]);
-        return STATUS_ERROR;
-    }
-    d->outputsValid = true;
+Status instance_refresh_outputs(Instance *inst) {
+    if (inst->data.outputsValid) return STATUS_OK;
+    if (fmu_model_update_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    inst->data.outputsValid = true;
     return STATUS_OK;
 }
 
@@ -207,8 +187,7 @@ Status instance_reset(Instance *inst) {
     memset(&inst->data, 0, sizeof inst->data);
     inst->data.kind = kind;
     set_start_values(inst);
-    inst->data.d = model_derive(&inst->data.p);
-    model_release_state(&inst->data.p, inst->data.s);
+    fmu_model_reset(&inst->data);
     inst->data.mode = MODE_INSTANTIATED;
     return STATUS_OK;
 }
@@ -222,18 +201,7 @@ Status instance_setup_experiment(Instance *inst, double startTime, bool toleranc
     }
     inst->data.startTime = startTime;
     inst->data.time = startTime;
-    if (toleranceDefined) {
-        if (isfinite(tolerance) && tolerance >= 1e-14 && tolerance <= 1e-2) {
-            inst->data.p.tolerance = tolerance;
-        } else {
-            instance_log(inst, STATUS_WARNING, "logStatusWarning",
-                         "the importer's tolerance %g is outside [1e-14, 1e-2]; "
-                         "solver.tolerance = %g is used",
-                         tolerance, inst->data.p.tolerance);
-            return STATUS_WARNING;
-        }
-    }
-    return STATUS_OK;
+    return toleranceDefined ? fmu_model_set_tolerance(inst, tolerance) : STATUS_OK;
 }
 
 Status instance_enter_initialization(Instance *inst) {
@@ -242,28 +210,13 @@ Status instance_enter_initialization(Instance *inst) {
     return STATUS_OK;
 }
 
-/* Absolute tolerances: the relative tolerance times a nominal size of each state. */
-static void set_tolerances(InstanceData *d) {
-    const double position = fmax(hypot(d->p.x0, d->p.y0), 1e-3 * d->p.radialRestLength);
-    const double rate = sqrt((d->d.Kr + d->d.Kt) / d->p.mass);
-    const double velocity = position * (rate > 0.0 ? rate : 1.0);
-    const double energy = fmax(d->o.energyElastic, 0.5 * d->p.mass * velocity * velocity);
-    const double nominal[N_STATES] = {position, velocity, position, velocity, energy};
-    for (int i = 0; i < N_STATES; i++) d->absTol[i] = d->p.tolerance * nominal[i];
-}
-
 Status instance_exit_initialization(Instance *inst) {
-    InstanceData *d = &inst->data;
-    const char *problem = model_check_consistency(&d->p, &d->u);
-    if (problem) return fail(inst, "invalid parameters: %s", problem);
-    d->outputsValid = false;
-    if (refresh_outputs(inst) != STATUS_OK) {
+    inst->data.outputsValid = false;
+    if (fmu_model_exit_initialization(inst) != STATUS_OK) {
         inst->data.mode = MODE_ERROR;
         return STATUS_ERROR;
     }
-    set_tolerances(d);
-    memset(&d->solver, 0, sizeof d->solver);
-    d->outputsValid = false;
+    inst->data.outputsValid = false;
     inst->data.mode = inst->data.kind == KIND_COSIMULATION ? MODE_STEP : MODE_EVENT;
     return STATUS_OK;
 }
@@ -300,7 +253,7 @@ static Status check_settable(Instance *inst, const char *name, int settableModes
 }
 
 static void after_set(Instance *inst, bool isParameter) {
-    if (isParameter) inst->data.d = model_derive(&inst->data.p);
+    if (isParameter) fmu_model_parameters_changed(&inst->data);
     inst->data.outputsValid = false;
 }
 
@@ -334,7 +287,7 @@ static void after_set(Instance *inst, bool isParameter) {
             InstanceData trial = inst->data;                                                    \
             const char *problem;                                                                \
             trial.member = value;                                                               \
-            problem = model_check_inputs(&trial.p, &trial.u);                                   \
+            problem = fmu_model_check_inputs(&trial);                                     \
             if (problem) {                                                                      \
                 instance_log(inst, STATUS_ERROR, "logStatusError", "%s = %g is refused: %s",    \
                              name, (double)value, problem);                                     \
@@ -347,7 +300,7 @@ static void after_set(Instance *inst, bool isParameter) {
     }
 
 Status instance_get_real(Instance *inst, unsigned vr, double *value) {
-    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_REAL_##type(GET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -384,7 +337,7 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_boolean(Instance *inst, unsigned vr, bool *value) {
-    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_BOOLEAN_##type(GET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -404,32 +357,9 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
 
 /* ---- co-simulation -------------------------------------------------------------------------- */
 
-static void rhs(void *context, const double s[N_STATES], double ds[N_STATES]) {
-    const InstanceData *d = context;
-    model_derivatives(&d->p, &d->d, &d->u, s, ds);
-}
-
-static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
-    const InstanceData *d = context;
-    model_stretches(&d->p, &d->u, s[IX], s[IY], g);
-}
-
-static const char *solver_failure(SolverStatus status) {
-    switch (status) {
-    case SOLVER_NOT_FINITE:
-        return "the state became NaN or infinite (parameters far outside the physical range?)";
-    case SOLVER_TOO_MANY_STEPS:
-        return "the step needs more than 2e6 internal steps: use shorter communication steps";
-    default:
-        return "the step size fell below 1e-14 s: the error test cannot be met "
-               "(loosen solver.tolerance or check the parameters)";
-    }
-}
-
 Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
     InstanceData *d = &inst->data;
     const double slack = 1e-9 * fmax(1.0, fabs(d->time));
-    double t, s[N_STATES], tEnd;
     if (!isfinite(stepSize) || !(stepSize > 0.0)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "doStep: communicationStepSize = %g is invalid: it must be a positive "
@@ -444,154 +374,10 @@ Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
                      currentTime, d->time);
         return STATUS_ERROR;
     }
-    tEnd = currentTime + stepSize;
-    t = currentTime;
-    memcpy(s, d->s, sizeof s);
-    if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
-    if (t < tEnd) {
-        const SolverProblem problem = {rhs, events, d, d->p.tolerance,
-                                       {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
-                                        d->absTol[4]}};
-        const SolverStatus status = solver_advance(&problem, &d->solver, &t, s, tEnd);
-        if (status != SOLVER_OK) {
-            char detail[400];
-            snprintf(detail, sizeof detail, "at t = %.9g s %s", t, solver_failure(status));
-            return fail(inst, "doStep failed %s", detail);
-        }
-    }
-    memcpy(d->s, s, sizeof s);
-    d->time = tEnd;
+    if (fmu_model_do_step(inst, currentTime, currentTime + stepSize) != STATUS_OK)
+        return STATUS_ERROR;
+    d->time = currentTime + stepSize;
     d->outputsValid = false;
-    return STATUS_OK;
-}
-
-/* ---- model exchange ------------------------------------------------------------------------- */
-
-static Status check_size(Instance *inst, const char *what, size_t n, size_t expected) {
-    if (n == expected) return STATUS_OK;
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "%s: this FMU has %u of them, not %u", what, (unsigned)expected, (unsigned)n);
-    return STATUS_ERROR;
-}
-
-Status instance_set_time(Instance *inst, double time) {
-    if (!isfinite(time)) {
-        instance_log(inst, STATUS_ERROR, "logStatusError", "setTime: time must be finite");
-        return STATUS_ERROR;
-    }
-    inst->data.time = time;
-    inst->data.outputsValid = false;
-    return STATUS_OK;
-}
-
-Status instance_set_states(Instance *inst, const double *states, size_t n) {
-    if (check_size(inst, "setContinuousStates: number of states", n, N_STATES)) return STATUS_ERROR;
-    for (size_t i = 0; i < n; i++)
-        if (!isfinite(states[i])) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "setContinuousStates: state %u is not finite", (unsigned)i);
-            return STATUS_ERROR;
-        }
-    memcpy(inst->data.s, states, sizeof inst->data.s);
-    inst->data.outputsValid = false;
-    return STATUS_OK;
-}
-
-Status instance_get_states(Instance *inst, double *states, size_t n) {
-    if (check_size(inst, "getContinuousStates: number of states", n, N_STATES)) return STATUS_ERROR;
-    sync_release_state(inst);
-    memcpy(states, inst->data.s, sizeof inst->data.s);
-    return STATUS_OK;
-}
-
-Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
-    if (check_size(inst, "getDerivatives: number of states", n, N_STATES)) return STATUS_ERROR;
-    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    if (held(inst)) {
-        for (size_t i = 0; i < n; i++) derivatives[i] = 0.0;
-        return STATUS_OK;
-    }
-    model_derivatives(&inst->data.p, &inst->data.d, &inst->data.u, inst->data.s, derivatives);
-    return STATUS_OK;
-}
-
-Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
-    if (check_size(inst, "getEventIndicators: number of indicators", n, N_LINES))
-        return STATUS_ERROR;
-    sync_release_state(inst);
-    model_stretches(&inst->data.p, &inst->data.u, inst->data.s[IX], inst->data.s[IY], indicators);
-    return STATUS_OK;
-}
-
-Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
-    if (check_size(inst, "getNominalsOfContinuousStates: number of states", n, N_STATES))
-        return STATUS_ERROR;
-    for (size_t i = 0; i < n; i++)
-        nominals[i] = inst->data.absTol[i] > 0.0 ? inst->data.absTol[i] / inst->data.p.tolerance : 1.0;
-    return STATUS_OK;
-}
-
-bool instance_next_time_event(const Instance *inst, double *time) {
-    if (!held(inst)) return false;
-    *time = inst->data.p.releaseTime;
-    return true;
-}
-
-/* ---- directional derivatives ---------------------------------------------------------------- */
-
-enum { VR_INPUT0 = 200, VR_STATE0 = 300, VR_DERIVATIVE0 = 400, VR_AX = 310, VR_AY = 311,
-       VR_POWER = 352, N_INPUTS = 3 };
-
-/* Row of the Jacobian for an unknown: derivative index, or -1 - i for state i itself. */
-static bool unknown_row(unsigned vr, int *row) {
-    if (vr >= VR_DERIVATIVE0 && vr < VR_DERIVATIVE0 + N_STATES) *row = (int)(vr - VR_DERIVATIVE0);
-    else if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) *row = -1 - (int)(vr - VR_STATE0);
-    else if (vr == VR_AX) *row = IVX;
-    else if (vr == VR_AY) *row = IVY;
-    else if (vr == VR_POWER) *row = IEDISS;
-    else return false;
-    return true;
-}
-
-Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
-                                       const unsigned *knowns, size_t nKnown,
-                                       const double *seed, double *sensitivity) {
-    InstanceData *d = &inst->data;
-    double J[N_STATES][N_STATES], B[N_STATES][N_INPUTS];
-    if (refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    model_jacobian(&d->p, &d->d, &d->u, d->s, J);
-    model_input_jacobian(&d->p, &d->d, &d->u, d->s, B);
-    for (size_t j = 0; j < nKnown; j++) {
-        const unsigned k = knowns[j];
-        if (!((k >= VR_STATE0 && k < VR_STATE0 + N_STATES) ||
-              (k >= VR_INPUT0 && k < VR_INPUT0 + N_INPUTS))) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "getDirectionalDerivative: known %u is not a state or an input", k);
-            return STATUS_ERROR;
-        }
-    }
-    for (size_t i = 0; i < nUnknown; i++) {
-        int row;
-        double sum = 0.0;
-        if (!unknown_row(unknowns[i], &row)) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "getDirectionalDerivative: unknown %u is not a derivative, a state, "
-                         "an acceleration or the dissipated power",
-                         unknowns[i]);
-            return STATUS_ERROR;
-        }
-        for (size_t j = 0; j < nKnown; j++) {
-            const unsigned k = knowns[j];
-            const bool isState = k >= VR_STATE0;
-            const int col = (int)(isState ? k - VR_STATE0 : k - VR_INPUT0);
-            double partial;
-            if (row < 0) partial = (isState && col == -1 - row) ? 1.0 : 0.0;
-            else if (held(inst)) partial = 0.0;
-            else partial = isState ? J[row][col] : B[row][col];
-            sum += partial * seed[j];
-        }
-        sensitivity[i] = sum;
-    }
     return STATUS_OK;
 }
 
@@ -603,11 +389,11 @@ typedef struct {
     unsigned size;
 } StateHeader;
 
-static const char STATE_MAGIC[8] = "SLWEB01";
+static const char STATE_MAGIC[8] = MODEL_STATE_MAGIC;
 
 Status instance_get_state(Instance *inst, void **state) {
     InstanceData *copy = *state ? *state : inst->allocate(1, sizeof *copy);
-    if (!copy) return fail(inst, "%s: out of memory", "getFMUState");
+    if (!copy) return instance_fail(inst, "%s: out of memory", "getFMUState");
     memcpy(copy, &inst->data, sizeof *copy);
     *state = copy;
     return STATUS_OK;
@@ -663,31 +449,26 @@ Status instance_serialize(Instance *inst, const void *state, char *buffer, size_
 }
 
 /* A deserialised state must hold valid booleans and values the setters would accept. */
+/* A deserialised state must hold valid booleans and values the setters would accept. */
 static const char *invalid_state(const char *raw) {
     const unsigned char *bytes = (const unsigned char *)raw;
-    const size_t boolOffsets[] = {
-        offsetof(InstanceData, p.trueTensionDirection), offsetof(InstanceData, p.dragOpposesVelocity),
-        offsetof(InstanceData, p.signedQuadraticDrag), offsetof(InstanceData, o.tautRadial1),
-        offsetof(InstanceData, o.tautRadial2), offsetof(InstanceData, o.tautTension),
-        offsetof(InstanceData, outputsValid)};
     InstanceData data, *d = &data;
-    for (size_t i = 0; i < sizeof boolOffsets / sizeof boolOffsets[0]; i++)
-        if (bytes[boolOffsets[i]] > 1) return "a boolean field holds neither 0 nor 1";
+#define BOOL_CHECK(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)          \
+    if (bytes[offsetof(InstanceData, member)] > 1) return "a boolean field holds neither 0 nor 1";
+#define VAR(vr, type, ...) ONLY_BOOLEAN_##type(BOOL_CHECK(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+#undef BOOL_CHECK
+    if (bytes[offsetof(InstanceData, outputsValid)] > 1)
+        return "a boolean field holds neither 0 nor 1";
     memcpy(&data, raw, sizeof data);
-    for (int i = 0; i < N_STATES; i++)
-        if (!isfinite(d->s[i]) || !isfinite(d->absTol[i])) return "a state is not finite";
-    if (!isfinite(d->time) || !isfinite(d->startTime) || !isfinite(d->solver.hNext) ||
-        d->solver.hNext < 0.0)
-        return "the time or the solver's step is not valid";
+    if (!isfinite(d->time) || !isfinite(d->startTime)) return "the time is not valid";
     if (d->kind != KIND_COSIMULATION && d->kind != KIND_MODEL_EXCHANGE)
         return "the instance kind is neither Co-Simulation nor Model Exchange";
     if (d->mode != MODE_INSTANTIATED && d->mode != MODE_INITIALIZATION && d->mode != MODE_STEP &&
         d->mode != MODE_EVENT && d->mode != MODE_CONTINUOUS && d->mode != MODE_TERMINATED &&
         d->mode != MODE_ERROR)
         return "the call-sequence state is not valid";
-    if (d->mode & MODES_INITIALIZED)
-        for (int i = 0; i < N_STATES; i++)
-            if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
     if (d->outputsValid) return "it claims cached outputs, which serializeFMUState never writes";
 #define CHECK_REAL(name, lo, hi, member)                                                        \
     if (!(d->member >= (lo) && d->member <= (hi))) return name " is out of its range";
@@ -707,12 +488,7 @@ static const char *invalid_state(const char *raw) {
     CHECKED_##caus(type)(name, lo, hi, member)
 #include "variables.h"
 #undef VAR
-    {
-        const ModelDerived fresh = model_derive(&d->p);
-        if (memcmp(&fresh, &d->d, sizeof fresh) != 0)
-            return "its derived coefficients do not follow from its parameters";
-    }
-    return NULL;
+    return fmu_model_invalid_state(d);
 }
 
 Status instance_deserialize(Instance *inst, const char *buffer, size_t size, void **state) {
@@ -739,7 +515,7 @@ Status instance_deserialize(Instance *inst, const char *buffer, size_t size, voi
         return STATUS_ERROR;
     }
     copy = *state ? *state : inst->allocate(1, sizeof *copy);
-    if (!copy) return fail(inst, "%s: out of memory", "deserializeFMUState");
+    if (!copy) return instance_fail(inst, "%s: out of memory", "deserializeFMUState");
     memcpy(copy, buffer + sizeof header, sizeof *copy);
     *state = copy;
     return STATUS_OK;

@@ -1,6 +1,10 @@
-/* An FMU instance independent of the FMI version: variables, call sequence, stepping, state.
+/* An FMU instance independent of the FMI version and of the model: variables, call sequence,
+ * stepping, state.
  *
- * fmi2.c and fmi3.c translate their API onto these functions. Each function returns a Status and
+ * fmi2.c and fmi3.c translate their API onto these functions. The glue (fmi2.c, fmi3.c,
+ * instance.c) is shared by every FMU of the project; each model brings a model_instance.h (its
+ * data, constants and variables.h table) and implements the fmu_model_* hooks and the Model
+ * Exchange functions below (web: web_instance.c; controller: controller/pid_instance.c). Each function returns a Status and
  * logs through the instance's logger; none of them aborts or leaves a NaN in the outputs.
  */
 #ifndef SLINGSHOT_INSTANCE_H
@@ -8,8 +12,9 @@
 
 #include <stddef.h>
 
-#include "model.h"
-#include "solver.h"
+#include <stdbool.h>
+
+#include "model_instance.h" /* the model's side: MODEL_DATA_FIELDS and its constants */
 
 typedef enum { STATUS_OK = 0, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_FATAL } Status;
 
@@ -35,16 +40,11 @@ typedef enum {
 typedef void (*InstanceLogger)(void *environment, void *loggerFunction, const char *instanceName,
                                Status status, const char *category, const char *message);
 
-/* The part of an instance that an FMU state saves: plain values only. */
+/* The part of an instance that an FMU state saves: plain values only. The model's fields come
+ * first (MODEL_DATA_FIELDS, from model_instance.h); variables.h names its members from here. */
 typedef struct {
-    ModelParameters p;
-    ModelDerived d;
-    ModelInputs u;
-    double s[N_STATES];
+    MODEL_DATA_FIELDS
     double time, startTime;
-    double absTol[N_STATES];
-    SolverMemory solver;
-    ModelOutputs o;
     bool outputsValid;
     Mode mode;         /* restored with the state: a state from before initialisation is one */
     InstanceKind kind; /* a state fits only an instance of the same kind */
@@ -80,6 +80,36 @@ Status instance_set_debug_logging(Instance *inst, const char *function, bool log
 
 /* A required pointer argument is NULL: logs it and returns the error status. */
 Status instance_null_argument(Instance *inst, const char *function, const char *argument);
+
+/* Marks the instance broken (Error state) after logging format with detail. */
+Status instance_fail(Instance *inst, const char *format, const char *detail);
+
+/* True when every Real variable of the table is a finite number. */
+bool instance_outputs_finite(const Instance *inst);
+
+/* Brings the cached outputs up to date (fmu_model_update_outputs when they are stale). */
+Status instance_refresh_outputs(Instance *inst);
+
+/* ---- the model's side: every model implements these hooks ------------------------------------ */
+
+/* After reset has set every start value: derived values and the initial state. */
+void fmu_model_reset(InstanceData *d);
+/* A parameter was set: recompute what derives from the parameters. */
+void fmu_model_parameters_changed(InstanceData *d);
+/* Inputs as they would be after a set: NULL when acceptable, else a static reason. */
+const char *fmu_model_check_inputs(const InstanceData *d);
+/* The importer defines a tolerance (setupExperiment / enterInitializationMode). */
+Status fmu_model_set_tolerance(Instance *inst, double tolerance);
+/* Computes the outputs into the instance; logs and returns an error where they are undefined. */
+Status fmu_model_update_outputs(Instance *inst);
+/* Checks the parameters and prepares stepping; logs (instance_fail) what is wrong. */
+Status fmu_model_exit_initialization(Instance *inst);
+/* Advances the model from currentTime to tEnd (> currentTime); logs (instance_fail) failures.
+ * The glue has checked the arguments and sets the time afterwards. */
+Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd);
+/* A deserialised state whose table values are in range: NULL if the model's fields are
+ * consistent, else a static reason. */
+const char *fmu_model_invalid_state(const InstanceData *d);
 
 /* Life cycle. */
 Status instance_reset(Instance *inst);

@@ -1,0 +1,23 @@
+/* The web's side of the shared FMU glue (instance.h): what an instance holds and its sizes. */
+#ifndef SLINGSHOT_MODEL_INSTANCE_H
+#define SLINGSHOT_MODEL_INSTANCE_H
+
+#include "model.h"
+#include "solver.h"
+
+/* The web's fields of InstanceData (variables.h names its members from here). */
+#define MODEL_DATA_FIELDS                                                                       \
+    ModelParameters p;                                                                          \
+    ModelDerived d;                                                                             \
+    ModelInputs u;                                                                              \
+    double s[N_STATES];                                                                         \
+    double absTol[N_STATES];                                                                    \
+    SolverMemory solver;                                                                        \
+    ModelOutputs o;
+
+#define MODEL_STATE_MAGIC "SLWEB02"
+#define MODEL_HAS_MODEL_EXCHANGE 1
+#define MODEL_CONTINUOUS_STATES N_STATES
+#define MODEL_EVENT_INDICATORS N_LINES
+
+#endif

@@ -1,0 +1,269 @@
+/* The web's side of the shared FMU glue: the fmu_model_* hooks of instance.h, Model Exchange
+ * and the directional derivatives, on the physics of model.c and the solver of solver.c. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "instance.h"
+
+/* ---- life cycle --------------------------------------------------------------------------- */
+
+static bool held(const Instance *inst) { return inst->data.time < inst->data.p.releaseTime; }
+
+static bool before_initialization(const Instance *inst) {
+    return inst->data.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
+}
+
+/* Before initialisation the state follows the release parameters. */
+static void sync_release_state(Instance *inst) {
+    if (before_initialization(inst)) model_release_state(&inst->data.p, inst->data.s);
+}
+
+void fmu_model_reset(InstanceData *d) {
+    d->d = model_derive(&d->p);
+    model_release_state(&d->p, d->s);
+}
+
+void fmu_model_parameters_changed(InstanceData *d) { d->d = model_derive(&d->p); }
+
+const char *fmu_model_check_inputs(const InstanceData *d) { return model_check_inputs(&d->p, &d->u); }
+
+Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
+    if (isfinite(tolerance) && tolerance >= 1e-14 && tolerance <= 1e-2) {
+        inst->data.p.tolerance = tolerance;
+        return STATUS_OK;
+    }
+    instance_log(inst, STATUS_WARNING, "logStatusWarning",
+                 "the importer's tolerance %g is outside [1e-14, 1e-2]; "
+                 "solver.tolerance = %g is used",
+                 tolerance, inst->data.p.tolerance);
+    return STATUS_WARNING;
+}
+
+/* An error (logged) where the outputs would not be finite, e.g. with the spider on a line
+ * anchor, where the line directions are undefined. */
+Status fmu_model_update_outputs(Instance *inst) {
+    InstanceData *d = &inst->data;
+    sync_release_state(inst);
+    model_outputs(&d->p, &d->d, &d->u, d->s, held(inst), &d->o);
+    if (!instance_outputs_finite(inst)) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "the outputs are undefined at x = %g m, y = %g m: the spider sits on a line "
+                     "anchor (move release.x0/release.y0 or the state inside the web)",
+                     d->s[IX], d->s[IY]);
+        return STATUS_ERROR;
+    }
+    return STATUS_OK;
+}
+
+/* Absolute tolerances: the relative tolerance times a nominal size of each state. */
+static void set_tolerances(InstanceData *d) {
+    const double position = fmax(hypot(d->p.x0, d->p.y0), 1e-3 * d->p.radialRestLength);
+    const double rate = sqrt((d->d.Kr + d->d.Kt) / d->p.mass);
+    const double velocity = position * (rate > 0.0 ? rate : 1.0);
+    const double energy = fmax(d->o.energyElastic, 0.5 * d->p.mass * velocity * velocity);
+    const double nominal[N_STATES] = {position, velocity, position, velocity, energy};
+    for (int i = 0; i < N_STATES; i++) d->absTol[i] = d->p.tolerance * nominal[i];
+}
+
+Status fmu_model_exit_initialization(Instance *inst) {
+    InstanceData *d = &inst->data;
+    const char *problem = model_check_consistency(&d->p, &d->u);
+    if (problem) return instance_fail(inst, "invalid parameters: %s", problem);
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    set_tolerances(d);
+    memset(&d->solver, 0, sizeof d->solver);
+    return STATUS_OK;
+}
+
+/* ---- co-simulation -------------------------------------------------------------------------- */
+
+static void rhs(void *context, const double s[N_STATES], double ds[N_STATES]) {
+    const InstanceData *d = context;
+    model_derivatives(&d->p, &d->d, &d->u, s, ds);
+}
+
+static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
+    const InstanceData *d = context;
+    model_stretches(&d->p, &d->u, s[IX], s[IY], g);
+}
+
+static const char *solver_failure(SolverStatus status) {
+    switch (status) {
+    case SOLVER_NOT_FINITE:
+        return "the state became NaN or infinite (parameters far outside the physical range?)";
+    case SOLVER_TOO_MANY_STEPS:
+        return "the step needs more than 2e6 internal steps: use shorter communication steps";
+    default:
+        return "the step size fell below 1e-14 s: the error test cannot be met "
+               "(loosen solver.tolerance or check the parameters)";
+    }
+}
+
+Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
+    InstanceData *d = &inst->data;
+    double t = currentTime, s[N_STATES];
+    memcpy(s, d->s, sizeof s);
+    if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
+    if (t < tEnd) {
+        const SolverProblem problem = {rhs, events, d, d->p.tolerance,
+                                       {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
+                                        d->absTol[4]}};
+        const SolverStatus status = solver_advance(&problem, &d->solver, &t, s, tEnd);
+        if (status != SOLVER_OK) {
+            char detail[400];
+            snprintf(detail, sizeof detail, "at t = %.9g s %s", t, solver_failure(status));
+            return instance_fail(inst, "doStep failed %s", detail);
+        }
+    }
+    memcpy(d->s, s, sizeof s);
+    return STATUS_OK;
+}
+
+/* ---- model exchange ------------------------------------------------------------------------- */
+
+static Status check_size(Instance *inst, const char *what, size_t n, size_t expected) {
+    if (n == expected) return STATUS_OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "%s: this FMU has %u of them, not %u", what, (unsigned)expected, (unsigned)n);
+    return STATUS_ERROR;
+}
+
+Status instance_set_time(Instance *inst, double time) {
+    if (!isfinite(time)) {
+        instance_log(inst, STATUS_ERROR, "logStatusError", "setTime: time must be finite");
+        return STATUS_ERROR;
+    }
+    inst->data.time = time;
+    inst->data.outputsValid = false;
+    return STATUS_OK;
+}
+
+Status instance_set_states(Instance *inst, const double *states, size_t n) {
+    if (check_size(inst, "setContinuousStates: number of states", n, N_STATES)) return STATUS_ERROR;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(states[i])) {
+            instance_log(inst, STATUS_ERROR, "logStatusError",
+                         "setContinuousStates: state %u is not finite", (unsigned)i);
+            return STATUS_ERROR;
+        }
+    memcpy(inst->data.s, states, sizeof inst->data.s);
+    inst->data.outputsValid = false;
+    return STATUS_OK;
+}
+
+Status instance_get_states(Instance *inst, double *states, size_t n) {
+    if (check_size(inst, "getContinuousStates: number of states", n, N_STATES)) return STATUS_ERROR;
+    sync_release_state(inst);
+    memcpy(states, inst->data.s, sizeof inst->data.s);
+    return STATUS_OK;
+}
+
+Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
+    if (check_size(inst, "getDerivatives: number of states", n, N_STATES)) return STATUS_ERROR;
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    if (held(inst)) {
+        for (size_t i = 0; i < n; i++) derivatives[i] = 0.0;
+        return STATUS_OK;
+    }
+    model_derivatives(&inst->data.p, &inst->data.d, &inst->data.u, inst->data.s, derivatives);
+    return STATUS_OK;
+}
+
+Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
+    if (check_size(inst, "getEventIndicators: number of indicators", n, N_LINES))
+        return STATUS_ERROR;
+    sync_release_state(inst);
+    model_stretches(&inst->data.p, &inst->data.u, inst->data.s[IX], inst->data.s[IY], indicators);
+    return STATUS_OK;
+}
+
+Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
+    if (check_size(inst, "getNominalsOfContinuousStates: number of states", n, N_STATES))
+        return STATUS_ERROR;
+    for (size_t i = 0; i < n; i++)
+        nominals[i] = inst->data.absTol[i] > 0.0 ? inst->data.absTol[i] / inst->data.p.tolerance : 1.0;
+    return STATUS_OK;
+}
+
+bool instance_next_time_event(const Instance *inst, double *time) {
+    if (!held(inst)) return false;
+    *time = inst->data.p.releaseTime;
+    return true;
+}
+
+/* ---- directional derivatives ---------------------------------------------------------------- */
+
+enum { VR_INPUT0 = 200, VR_STATE0 = 300, VR_DERIVATIVE0 = 400, VR_AX = 310, VR_AY = 311,
+       VR_POWER = 352, N_INPUTS = 3 };
+
+/* Row of the Jacobian for an unknown: derivative index, or -1 - i for state i itself. */
+static bool unknown_row(unsigned vr, int *row) {
+    if (vr >= VR_DERIVATIVE0 && vr < VR_DERIVATIVE0 + N_STATES) *row = (int)(vr - VR_DERIVATIVE0);
+    else if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) *row = -1 - (int)(vr - VR_STATE0);
+    else if (vr == VR_AX) *row = IVX;
+    else if (vr == VR_AY) *row = IVY;
+    else if (vr == VR_POWER) *row = IEDISS;
+    else return false;
+    return true;
+}
+
+Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
+                                       const unsigned *knowns, size_t nKnown,
+                                       const double *seed, double *sensitivity) {
+    InstanceData *d = &inst->data;
+    double J[N_STATES][N_STATES], B[N_STATES][N_INPUTS];
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    model_jacobian(&d->p, &d->d, &d->u, d->s, J);
+    model_input_jacobian(&d->p, &d->d, &d->u, d->s, B);
+    for (size_t j = 0; j < nKnown; j++) {
+        const unsigned k = knowns[j];
+        if (!((k >= VR_STATE0 && k < VR_STATE0 + N_STATES) ||
+              (k >= VR_INPUT0 && k < VR_INPUT0 + N_INPUTS))) {
+            instance_log(inst, STATUS_ERROR, "logStatusError",
+                         "getDirectionalDerivative: known %u is not a state or an input", k);
+            return STATUS_ERROR;
+        }
+    }
+    for (size_t i = 0; i < nUnknown; i++) {
+        int row;
+        double sum = 0.0;
+        if (!unknown_row(unknowns[i], &row)) {
+            instance_log(inst, STATUS_ERROR, "logStatusError",
+                         "getDirectionalDerivative: unknown %u is not a derivative, a state, "
+                         "an acceleration or the dissipated power",
+                         unknowns[i]);
+            return STATUS_ERROR;
+        }
+        for (size_t j = 0; j < nKnown; j++) {
+            const unsigned k = knowns[j];
+            const bool isState = k >= VR_STATE0;
+            const int col = (int)(isState ? k - VR_STATE0 : k - VR_INPUT0);
+            double partial;
+            if (row < 0) partial = (isState && col == -1 - row) ? 1.0 : 0.0;
+            else if (held(inst)) partial = 0.0;
+            else partial = isState ? J[row][col] : B[row][col];
+            sum += partial * seed[j];
+        }
+        sensitivity[i] = sum;
+    }
+    return STATUS_OK;
+}
+
+/* ---- FMU state --------------------------------------------------------------------------- */
+
+const char *fmu_model_invalid_state(const InstanceData *d) {
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(d->s[i]) || !isfinite(d->absTol[i])) return "a state is not finite";
+    if (!isfinite(d->solver.hNext) || d->solver.hNext < 0.0)
+        return "the time or the solver's step is not valid";
+    if (d->mode & MODES_INITIALIZED)
+        for (int i = 0; i < N_STATES; i++)
+            if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
+    {
+        const ModelDerived fresh = model_derive(&d->p);
+        if (memcmp(&fresh, &d->d, sizeof fresh) != 0)
+            return "its derived coefficients do not follow from its parameters";
+    }
+    return NULL;
+}

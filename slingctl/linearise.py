@@ -343,16 +343,17 @@ def finite_difference_jacobian(fmu, values: Mapping, state, *, step=None) -> np.
         return _finite_difference(me, s, step)
 
 
-def relative_difference(analytic, numeric) -> float:
+def relative_difference(analytic, numeric, scales=STATE_SCALES) -> float:
     """Largest row-wise relative difference of two state matrices.
 
-    ``max_ij |a_ij - n_ij| s_j / max_k |a_ik| s_k`` with column weights ``s = STATE_SCALES``
-    (1 mm, 1 m/s): each entry's error measured against the largest term of its row, so entries
-    that vanish analytically (coupling terms at symmetric states) do not divide by zero.
+    ``max_ij |a_ij - n_ij| s_j / max_k |a_ik| s_k`` with column weights ``s = scales``
+    (default STATE_SCALES, 1 mm, 1 m/s): each entry's error measured against the largest term of
+    its row, so entries that vanish analytically (coupling terms at symmetric states) do not
+    divide by zero.
     """
     a, n = np.asarray(analytic, dtype=float), np.asarray(numeric, dtype=float)
-    error = np.abs(a - n) * STATE_SCALES
-    scale = np.abs(a * STATE_SCALES).max(axis=1, keepdims=True)
+    error = np.abs(a - n) * scales
+    scale = np.abs(a * scales).max(axis=1, keepdims=True)
     scale[scale == 0.0] = 1.0
     return float((error / scale).max())
 

@@ -48,13 +48,17 @@ def run(args: argparse.Namespace) -> int:
     field = _common.load_field(args.field) if args.field else None
     sim, trajectory = _common.launch(args)
     from ..equivalent import equivalent_second_order  # python-control: only for this command
+    from ..iomodel import io_models
     from ..linearise import linearise
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
+    models = io_models(points, trajectory.parameters, fmu=sim.fmu,
+                       outputs=args.outputs or ("position.x", "position.y"))
     estimates = equivalent_second_order(trajectory, final_value=final, operating_points=points)
     field_estimates = (equivalent_second_order(field, final_value=None)
                        if field is not None else None)
     if args.json:
-        result = {"operating_points": [p.to_dict() for p in points],
+        result = {"operating_points": [{**p.to_dict(), "io": m.to_dict()}
+                                       for p, m in zip(points, models)],
                   "equivalent": [e.to_dict() for e in estimates],
                   "final_value": args.final_value, "parameters": trajectory.parameters}
         if field_estimates is not None:
@@ -76,10 +80,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Linearise the web at the launch's operating points (release, mid-launch, "
         "just above and below the rest point, the equilibrium, and one point per further "
         "regime) and fit equivalent second-order systems to the launch (overshoot, "
-        "logarithmic decrement, least squares, bilinear oscillator).",
+        "logarithmic decrement, least squares, bilinear oscillator). With --json each point "
+        "carries its input/output model (A, B, C, D from the FMU's directional derivatives, "
+        "each checked against finite differences).",
         epilog="example: slingctl damping --preset consistent --json",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
     _common.add_final_value_option(parser)
     _common.add_field_option(parser)
+    parser.add_argument("--output", dest="outputs", action="append", default=[],
+                        metavar="NAME",
+                        help="an output of the input/output models (rows of C and D) in the "
+                             "JSON, repeatable (default: position.x and position.y)")
     parser.set_defaults(run=run)

@@ -198,12 +198,12 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
     return "\n".join(out)
 
 
-def fmi3_build_description(sources: list[str]) -> str:
+def fmi3_build_description(sources: list[str], model_identifier: str = MODEL_IDENTIFIER) -> str:
     """sources/buildDescription.xml for FMI 3.0 importers that compile the source FMU."""
     files = "\n".join(f"      <SourceFile name={quoteattr(s)}/>" for s in sources)
     return ('<?xml version="1.0" encoding="UTF-8"?>\n'
             '<fmiBuildDescription fmiVersion="3.0">\n'
-            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
+            f'  <BuildConfiguration modelIdentifier="{model_identifier}">\n'
             '    <SourceFileSet language="C99">\n'
             f"{files}\n"
             "    </SourceFileSet>\n"

@@ -319,6 +319,7 @@ Status instance_set_real(Instance *inst, unsigned vr, double value) {
 }
 
 Status instance_get_integer(Instance *inst, unsigned vr, int *value) {
+    (void)value; /* a model may have no variables of this type */
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_INTEGER_##type(GET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -328,6 +329,7 @@ Status instance_get_integer(Instance *inst, unsigned vr, int *value) {
 }
 
 Status instance_set_integer(Instance *inst, unsigned vr, int value) {
+    (void)value; /* a model may have no variables of this type */
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_INTEGER_##type(SET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
@@ -337,6 +339,7 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_boolean(Instance *inst, unsigned vr, bool *value) {
+    (void)value; /* a model may have no variables of this type */
     if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_BOOLEAN_##type(GET_CASE(vr, type, __VA_ARGS__))
@@ -347,6 +350,7 @@ Status instance_get_boolean(Instance *inst, unsigned vr, bool *value) {
 }
 
 Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
+    (void)value; /* a model may have no variables of this type */
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_BOOLEAN_##type(SET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"

@@ -37,6 +37,7 @@ from .simulator import Simulator
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
+from .validity import check_launch
 
 #: The model's final value: the rest point, the origin (MODEL.md section 5).
 MODEL_FINAL_VALUE = 0.0
@@ -251,7 +252,8 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                                        "(MODEL.md section 5)",
                   "settling_band": band,
                   "metrics": {c: m.to_dict() for c, m in model.items()},
-                  "energy_balance": energy_balance(trajectory)},
+                  "energy_balance": energy_balance(trajectory),
+                  "validity": check_launch(trajectory, simulator.variables).to_dict()},
         "field": {"source": str(field.source), "frames": len(field.t),
                   "duration": float(field.t[-1]),
                   "frame_rate": float((len(field.t) - 1) / field.t[-1]),
@@ -306,6 +308,7 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
                   f"{_number(interp.overshoot, 100, 1)} %; "
                   f"the model's y(t) is within {comparison['rms_y_error'] * 1e3:.2f} mm RMS of "
                   f"the field recording over its {comparison['until'] * 1e3:.0f} ms."),
+        _validity_paragraph(data["model"]["validity"]),
         FigureBlock("response"),
         Heading("Step-response metrics"),
         Paragraph("Model: final value the rest point (y_eq = 0, the web's only equilibrium); "
@@ -344,6 +347,15 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
         Heading("Parameters"),
         _parameters_table(data["parameters"], units, data["parameters_set"], data["derived"]),
     )
+
+
+def _validity_paragraph(validity: Mapping) -> Paragraph:
+    """The launch's validity verdict (:func:`slingctl.validity.check_launch`) as a sentence."""
+    if validity["valid"]:
+        return Paragraph("Validity: the launch stays inside what its formulation represents "
+                         "(on the web, no energy created, drag dissipates).")
+    return Paragraph(f"NOT VALID — the numbers below describe no physical web: "
+                     f"{validity['reason']}. To do: {validity['advice']}")
 
 
 def _number(value, scale: float = 1.0, digits: int = 2, style: str = "f") -> str:

@@ -160,9 +160,10 @@ def figure7(frame: pd.DataFrame) -> Figure:
                 missing = ~np.isfinite(values)
                 ax.plot(part.multiple[missing], np.full(missing.sum(), HORIZON * 1e3), "x",
                         color=colour, label=f"{formulation}: undefined (drawn at 200 ms)")
-                off = part.left_web.to_numpy()
+                off = ~part.valid.to_numpy(dtype=bool)
                 ax.plot(part.multiple[off], values[off], "o", mfc="none", mec=colour, ms=8,
-                        label=f"{formulation}: spider passed a radial anchor (|x| > Lre)")
+                        label=f"{formulation}: outside the formulation (past an anchor, "
+                              "energy created: slingctl.validity)")
             ax.axvline(1.0, color="0.6", lw=0.8)
             ax.set_xscale("log")
             if i == 0:
@@ -195,7 +196,8 @@ def run(out=None, *, quick: bool = False, fmu=None) -> dict:
     summary = {"folder": str(folder), "quick": quick, "multiples": multiples(quick),
                "runs": len(frame), "claims": counts,
                "not_settled": int((~frame.settled).sum()),
-               "passed_an_anchor": int(frame.left_web.sum())}
+               "passed_an_anchor": int(frame.left_web.sum()),
+               "not_valid": int((~frame.valid.astype(bool)).sum())}
     files.append(folder / "summary.json")
     summary["files"] = [str(f) for f in files]
     write_json(folder / "summary.json", summary)

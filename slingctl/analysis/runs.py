@@ -16,18 +16,18 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
-import numpy as np
 
 from ..metrics import step_metrics
 from ..simulator import Simulator
 from ..trajectory import Trajectory
+from ..validity import DRAG_SWITCH, ENERGIES, RADIAL_REST_LENGTH, check_launch, sweep_columns
 
 #: Horizon of a launch in s (the paper stops its simulations at 200 ms).
 HORIZON = 0.2
 #: Output spacing in s: fine enough that interpolated metrics agree with 1e-4 s to < 0.05 ms.
 OUTPUT_INTERVAL = 2e-4
-#: The outputs a metrics run records.
-POSITIONS = ("position.x", "position.y")
+#: The outputs a metrics run records: positions, and the energies the validity check reads.
+RECORDED = ("position.x", "position.y") + ENERGIES
 #: Step metrics kept per run (SI units: s, m; overshoot and undershoot as fractions).
 METRICS = ("rise_time", "peak", "peak_time", "overshoot", "undershoot",
            "settling_time_absolute", "settling_time_paper", "settling_time_relative")
@@ -52,15 +52,19 @@ def response_row(trajectory: Trajectory, radial_rest_length: float,
     -------
     dict
         The `METRICS` (NaN where undefined), ``settled`` / ``settled_paper`` (whether the classical
-        +-1 BL and the paper's settling times exist), ``x_max`` (largest |x|, m) and ``left_web``.
+        +-1 BL and the paper's settling times exist), ``x_max`` (largest |x|, m), ``left_web``
+        (past a radial anchor) and the :func:`slingctl.validity.sweep_columns` flag.
     """
     m = step_metrics(trajectory.time, trajectory.y, final_value=REST_POINT,
                      absolute_band=body_length, t0=trajectory.release_time)
     row = {name: getattr(m, name) for name in METRICS}
     row["settled"] = math.isfinite(m.settling_time_absolute)
     row["settled_paper"] = math.isfinite(m.settling_time_paper)
-    row["x_max"] = float(np.max(np.abs(trajectory.x)))
-    row["left_web"] = row["x_max"] > radial_rest_length
+    # the validity check of every slingctl view; the drag switch's default only words the advice
+    validity = check_launch(trajectory, {RADIAL_REST_LENGTH: radial_rest_length, DRAG_SWITCH: 0})
+    row["x_max"] = validity.x_max
+    row["left_web"] = any(p.key == "anchor" for p in validity.problems)
+    row.update(sweep_columns(validity))
     return row
 
 
@@ -102,7 +106,7 @@ class Launcher:
         """Checked parameter values of the base with `overrides`."""
         return self.simulator.resolve(self.preset, {**self.fixed, **(overrides or {})})
 
-    def launch(self, overrides: Mapping | None = None, outputs=POSITIONS) -> Trajectory:
+    def launch(self, overrides: Mapping | None = None, outputs=RECORDED) -> Trajectory:
         """One launch of the base with `overrides`, recording `outputs` (None: all)."""
         return self.simulator.launch(self.values(overrides), stop_time=self.stop_time,
                                      output_interval=self.output_interval, outputs=outputs)

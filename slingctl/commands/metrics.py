@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..metrics import CONVENTIONS, step_metrics
+from ..validity import check_launch
 from . import _common
 
 #: (field of StepMetrics, unit label, factor from SI) in table order.
@@ -49,7 +50,9 @@ def run(args: argparse.Namespace) -> int:
                                            sim.variables["spider.bodyLength"].start))
     model = _both_conventions(trajectory.time, trajectory.y, final, band,
                               trajectory.release_time)
+    validity = check_launch(trajectory, sim.variables)
     result = {"final_value": args.final_value, "absolute_band": band,
+              "validity": validity.to_dict(),
               "model": {c: m.to_dict() for c, m in model.items()},
               "parameters": trajectory.parameters}
     columns = {f"model {c}": m for c, m in model.items()}
@@ -62,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
         _common.print_json(result)
     else:
         _print_table(columns)
+        print("\nvalidity: " + ("inside what the formulation represents" if validity.valid
+                                else f"NOT VALID: {validity.reason}. To do: {validity.advice}"))
     return 0
 
 

@@ -45,6 +45,7 @@ from typing import Mapping
 from ..errors import SlingctlError
 from ..metrics import step_metrics
 from ..simulator import Simulator
+from ..validity import ENERGIES, check_failure, check_launch, sweep_columns
 
 #: Default spacing of the output grid in s (see the module docstring).
 OUTPUT_INTERVAL = 5e-4
@@ -57,9 +58,12 @@ MAX_SAMPLES = 50_000
 METRIC_COLUMNS = tuple(k for k in step_metrics([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]).to_dict()
                        if k != "reasons")
 #: The columns of a row after the parameter set's own values.
-RESULT_COLUMNS = ("status", "error", "output_interval") + METRIC_COLUMNS + ("reasons",)
+RESULT_COLUMNS = (("status", "error", "output_interval") + METRIC_COLUMNS
+                  + ("reasons", "valid", "invalid_reason"))
 #: The result columns that hold text.
-TEXT_COLUMNS = ("status", "error", "convention", "reasons")
+TEXT_COLUMNS = ("status", "error", "convention", "reasons", "invalid_reason")
+#: What a sweep launch records: y for the metrics, x and the energies for the validity flag.
+RECORDED = ("position.x", "position.y") + ENERGIES
 
 
 def columns(names) -> list[str]:
@@ -115,9 +119,16 @@ def refined_interval(rise_time: float, settings: LaunchSettings) -> float | None
 
 def _metrics(sim: Simulator, values: Mapping, settings: LaunchSettings, interval: float):
     trajectory = sim.launch(values, stop_time=settings.stop_time, output_interval=interval,
-                            outputs=["position.y"])
-    return step_metrics(trajectory.time, trajectory.y, final_value=0.0,
-                        t0=trajectory.release_time, convention="interpolated")
+                            outputs=list(RECORDED))
+    return (step_metrics(trajectory.time, trajectory.y, final_value=0.0,
+                         t0=trajectory.release_time, convention="interpolated"),
+            flag_columns(sim, trajectory))
+
+
+def flag_columns(sim: Simulator, trajectory) -> dict:
+    """The validity flag of a sweep row (``valid``, ``invalid_reason``) from its launch, which
+    recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`)."""
+    return sweep_columns(check_launch(trajectory, sim.variables))
 
 
 def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> dict:
@@ -138,20 +149,21 @@ def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> d
         One value for each of :data:`RESULT_COLUMNS`: ``status`` "ok" or "failed", ``error``
         (the message of a failure, else None), the grid used, every metric (NaN or
         None when it does not exist or the launch failed) and ``reasons``
-        (``"metric: why; ..."`` for the NaN metrics of a launch that ran).
+        (``"metric: why; ..."`` for the NaN metrics of a launch that ran), ``valid`` and
+        ``invalid_reason`` (:func:`flag_columns`; a failed launch is not valid).
     """
     interval = settings.output_interval
     try:
         values = sim.resolve(settings.preset, {**settings.overrides, **parameters})
-        metrics = _metrics(sim, values, settings, interval)
+        metrics, flags = _metrics(sim, values, settings, interval)
         finer = refined_interval(metrics.rise_time, settings)
         if finer is not None:
             interval = finer
-            metrics = _metrics(sim, values, settings, interval)
+            metrics, flags = _metrics(sim, values, settings, interval)
     except SlingctlError as exc:
         return {**dict.fromkeys(RESULT_COLUMNS), "status": "failed", "error": str(exc),
-                "output_interval": interval}
+                "output_interval": interval, **sweep_columns(check_failure(str(exc)))}
     row = metrics.to_dict()
     reasons = "; ".join(f"{name}: {why}" for name, why in row.pop("reasons").items())
     return {"status": "ok", "error": None, "output_interval": interval, **row,
-            "reasons": reasons or None}
+            "reasons": reasons or None, **flags}

@@ -1,0 +1,171 @@
+"""Figures of the control-design toolkit: Bode plots, parameter root loci, feasibility maps and
+the launch/halt Pareto front. Plain functions from data to a :class:`matplotlib.figure.Figure`,
+as :mod:`slingctl.figures`; :func:`save` writes one atomically."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import LogNorm, Normalize
+from matplotlib.figure import Figure
+
+from .errors import SlingctlError
+from .fileio import atomic_path
+from .figures import _s_plane_grid
+
+#: File types :func:`save` writes.
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def check_figure_path(path) -> Path:
+    """`path` as a Path if its suffix is one :func:`save` writes and its folder exists."""
+    path = Path(path)
+    if path.suffix.lower() not in FIGURE_SUFFIXES:
+        raise SlingctlError(f"a figure is written as {', '.join(FIGURE_SUFFIXES)}: not {path}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise SlingctlError(f"cannot write {path}: folder {folder} does not exist")
+    return path
+
+
+def save(fig: Figure, path, dpi: int = 110) -> Path:
+    """Write `fig` to `path` (PNG, SVG or PDF by suffix), atomically."""
+    path = check_figure_path(path)
+    FigureCanvasAgg(fig)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix[1:].lower(), dpi=dpi)
+    return path
+
+
+def bode_figure(responses: Sequence, title: str = "Frequency response") -> Figure:
+    """Magnitude (dB re the output/input units) and phase against frequency, one curve per
+    :class:`~slingctl.frequency.PairResponse`, resonance peaks marked."""
+    fig = Figure(figsize=(8.5, 6.0), layout="constrained")
+    mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)
+    for k, r in enumerate(responses):
+        if not np.any(r.magnitude > 0):
+            continue
+        colour = f"C{k % 10}"
+        label = f"{r.point}: {r.input.removeprefix('input.')} -> {r.output}"
+        with np.errstate(divide="ignore"):
+            mag_ax.semilogx(r.omega, 20 * np.log10(r.magnitude), color=colour, label=label)
+        phase_ax.semilogx(r.omega, r.phase_deg, color=colour)
+        if math.isfinite(r.peak_frequency) and r.peak_frequency > 0:
+            mag_ax.plot(r.peak_frequency, 20 * math.log10(r.peak_gain), "v", color=colour)
+        if math.isfinite(r.bandwidth):
+            mag_ax.plot(r.bandwidth, 20 * math.log10(abs(r.dc_gain) / math.sqrt(2)), "|",
+                        color=colour, ms=10)
+    mag_ax.set_ylabel("magnitude (dB, SI units)")
+    phase_ax.set_ylabel("phase (deg)")
+    phase_ax.set_xlabel("omega (rad/s)")
+    mag_ax.set_title(f"{title} (v: resonance peak, |: -3 dB bandwidth)", fontsize=9)
+    mag_ax.legend(fontsize=6.5, loc="lower left")
+    for ax in (mag_ax, phase_ax):
+        ax.grid(True, which="both", lw=0.3)
+    return fig
+
+
+def root_locus_figure(locus, title: str | None = None) -> Figure:
+    """The poles of each operating point as the parameter varies, on a zeta/wn grid.
+
+    Parameters
+    ----------
+    locus : slingctl.rootlocus.RootLocus
+        Poles per point and parameter value; the reference value is marked with a black ring.
+    """
+    fig = Figure(figsize=(9.5, 6.0), layout="constrained")
+    ax = fig.add_subplot()
+    every = np.concatenate([p.ravel() for p in locus.poles.values()])
+    every = every[np.isfinite(every)]
+    radius = 1.1 * float(np.abs(every).max()) if every.size else 1.0
+    low = min(float(every.real.min()), -0.05 * radius) if every.size else -radius
+    high = max(float(every.real.max()), 0.0) if every.size else 0.0
+    span = high - low
+    ax.set_xlim(low - 0.05 * span, high + 0.1 * span + 0.02 * radius)
+    ax.set_ylim(-radius, radius)
+    _s_plane_grid(ax, radius)
+    values = np.asarray(locus.values, dtype=float)
+    norm = (LogNorm(values.min(), values.max()) if locus.log and values.min() > 0
+            else Normalize(values.min(), values.max()))
+    markers = "os^Dvp*hX<>"
+    for k, (point, poles) in enumerate(locus.poles.items()):
+        colours = np.repeat(values, poles.shape[1])
+        flat = poles.ravel()
+        keep = np.isfinite(flat)
+        scatter = ax.scatter(flat.real[keep], flat.imag[keep], c=colours[keep], cmap="viridis",
+                             norm=norm, s=9, marker=markers[k % len(markers)], label=point)
+        reference = locus.reference_poles.get(point)
+        if reference is not None:
+            ax.plot(reference.real, reference.imag, "o", mfc="none", mec="black", ms=9, mew=1.2)
+    fig.colorbar(scatter, ax=ax, label=locus.parameter)
+    ax.plot([], [], "o", mfc="none", mec="black", label=f"reference ({locus.parameter} = "
+            f"{locus.reference_value:g})")
+    ax.legend(fontsize=7, loc="upper left", title="operating point (marker)", title_fontsize=7)
+    ax.set_xlabel("Re s (1/s)")
+    ax.set_ylabel("Im s (rad/s)")
+    ax.set_title(title or f"Root locus of the web's regimes as {locus.parameter} varies",
+                 fontsize=10)
+    return fig
+
+
+def feasibility_figure(maps: Sequence, reference: Mapping, answer: Mapping | None) -> Figure:
+    """One panel per pair of varied parameters: feasible grid points filled, infeasible ones
+    coloured by their worst requirement margin; the reference and the answer marked.
+
+    Parameters
+    ----------
+    maps : sequence of slingctl.design.FeasibilityMap
+    reference, answer : mapping
+        Parameter values of the reference and of the design found (None if none).
+    """
+    fig = Figure(figsize=(4.2 * max(1, len(maps)), 4.2), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, max(1, len(maps))))
+    for ax, m in zip(axes, maps):
+        x, y = np.meshgrid(m.x_values, m.y_values, indexing="ij")
+        worst = np.clip(m.worst_margin, -1.0, 1.0)
+        mesh = ax.pcolormesh(x, y, worst, cmap="RdYlGn", vmin=-1, vmax=1, shading="nearest")
+        ax.contour(x, y, m.worst_margin, levels=[0.0], colors="black", linewidths=1.0)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.plot(reference[m.x_name], reference[m.y_name], "k+", ms=12, mew=2, label="reference")
+        if answer is not None:
+            ax.plot(answer[m.x_name], answer[m.y_name], "*", color="blue", ms=12,
+                    label="nearest feasible")
+        ax.set_xlabel(m.x_name)
+        ax.set_ylabel(m.y_name)
+        others = ", ".join(f"{k} = {v:.3g}" for k, v in m.fixed.items())
+        ax.set_title(f"{others}" if others else "", fontsize=7.5)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.colorbar(mesh, ax=list(axes), label="worst requirement margin (> 0: all met)")
+    fig.suptitle("Feasibility of the specification (black line: the boundary)", fontsize=10)
+    return fig
+
+
+def pareto_figure(front, x_label: str, y_label: str) -> Figure:
+    """Every design of the sweep, its non-dominated front, and the named designs placed on it.
+
+    Parameters
+    ----------
+    front : slingctl.design.ParetoFront
+    """
+    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+    ax = fig.add_subplot()
+    ax.scatter(front.objectives[:, 0] * 1e3, front.objectives[:, 1] * 1e3, s=8, color="0.7",
+               label="designs of the sweep")
+    order = np.argsort(front.objectives[front.front, 0])
+    best = front.objectives[front.front][order]
+    ax.plot(best[:, 0] * 1e3, best[:, 1] * 1e3, "o-", color="tab:red", ms=4,
+            label="non-dominated (Pareto) front")
+    for k, (name, point) in enumerate(front.placed.items()):
+        ax.plot(point[0] * 1e3, point[1] * 1e3, "*", ms=13, color=f"C{k}", mec="black",
+                label=name)
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.set_title("Launch against halt: ultrafast launches and speedy halts", fontsize=10)
+    ax.legend(fontsize=7.5)
+    ax.grid(True, lw=0.3)
+    return fig

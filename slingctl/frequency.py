@@ -1,0 +1,355 @@
+"""Frequency response of the linear models: Bode data, resonance, bandwidth, loop margins.
+
+Per operating point (:class:`~slingctl.iomodel.IOModel`) and input/output pair:
+
+- magnitude (output units per input unit) and phase (degrees, unwrapped) on a frequency grid;
+- the DC gain ``D - C A^-1 B`` (infinite when A has a pole at 0, e.g. below the rest point where
+  the radial lines' y-stiffness vanishes);
+- the resonance: the largest magnitude and its frequency (refined between grid points), and the
+  peak over the DC gain (``M_r``; none for a response that only falls);
+- the bandwidth: the first frequency where the magnitude falls 3 dB below the DC gain
+  (undefined when the DC gain is zero or infinite).
+
+Loop margins: the spider reels its tension line from the measured height. The loop is closed
+from ``position.y`` to ``input.tensionRestLengthChange`` as ``u = -K(s) y`` (negative feedback,
+paying out line, u > 0, raises the spider, so a positive gain pulls it back), with the loop
+transfer function ``L = K G`` and python-control's gain and phase margins of ``L``.
+:func:`pid` makes ``K`` (PID with a first-order derivative filter), :func:`parse_controller`
+reads it from text.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Sequence
+
+import control
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from .errors import SlingctlError
+from .iomodel import IOModel
+
+#: The loop of :func:`loop_margins`: measured output and the actuated input.
+LOOP_OUTPUT = "position.y"
+LOOP_INPUT = "input.tensionRestLengthChange"
+#: Points per decade of :func:`frequency_grid`.
+POINTS_PER_DECADE = 100
+
+
+@dataclass(frozen=True)
+class PairResponse:
+    """The frequency response from one input to one output at one operating point.
+
+    Attributes
+    ----------
+    point, input, output : str
+        Operating point name and the FMU variable names.
+    omega : numpy.ndarray
+        Frequencies, rad/s.
+    magnitude : numpy.ndarray
+        ``|G(j omega)|`` in output units per input unit.
+    phase_deg : numpy.ndarray
+        Phase in degrees, unwrapped, starting within (-180, 180].
+    dc_gain : float
+        Steady output per unit input; ``inf`` with a pole at 0, 0 when the input does not act.
+    peak_gain, peak_frequency : float
+        Largest magnitude and its frequency (rad/s); ``|dc_gain|`` and 0 when the magnitude
+        only falls; NaN when the input does not act.
+    resonance_ratio : float
+        ``peak_gain / |dc_gain|`` (``M_r``) when there is a peak above 0 rad/s and the DC gain
+        is finite and nonzero, else NaN.
+    bandwidth : float
+        First frequency (rad/s) where the magnitude drops below ``|dc_gain| / sqrt(2)``; NaN
+        when the DC gain is 0 or infinite (see ``note``).
+    note : str
+        Why a number is NaN, or empty.
+    """
+
+    point: str
+    input: str
+    output: str
+    omega: np.ndarray
+    magnitude: np.ndarray
+    phase_deg: np.ndarray
+    dc_gain: float
+    peak_gain: float
+    peak_frequency: float
+    resonance_ratio: float
+    bandwidth: float
+    note: str
+
+    def to_dict(self, curves: bool = False) -> dict:
+        """Plain data; with `curves` also the omega, magnitude and phase arrays."""
+        out = {"point": self.point, "input": self.input, "output": self.output,
+               "dc_gain": self.dc_gain, "peak_gain": self.peak_gain,
+               "peak_frequency": self.peak_frequency, "resonance_ratio": self.resonance_ratio,
+               "bandwidth": self.bandwidth, "note": self.note}
+        if curves:
+            out.update(omega=self.omega.tolist(), magnitude=self.magnitude.tolist(),
+                       phase_deg=self.phase_deg.tolist())
+        return out
+
+
+def frequency_grid(models: Sequence[IOModel]) -> np.ndarray:
+    """Log-spaced frequencies from a tenth of the slowest nonzero pole to ten times the fastest."""
+    radii = np.abs(np.concatenate([np.linalg.eigvals(m.A) for m in models]))
+    radii = radii[radii > 1e-9]
+    low, high = (0.1 * radii.min(), 10.0 * radii.max()) if radii.size else (1.0, 1e4)
+    decades = math.log10(high / low)
+    return np.logspace(math.log10(low), math.log10(high),
+                       max(2, int(round(decades * POINTS_PER_DECADE)) + 1))
+
+
+def _response(system: control.StateSpace, omega: np.ndarray) -> np.ndarray:
+    return np.asarray(system(1j * np.asarray(omega, dtype=float)), dtype=complex).reshape(-1)
+
+
+def _dc_gain(system: control.StateSpace) -> float:
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    if np.linalg.matrix_rank(A) < A.shape[0]:
+        # a pole at 0: the gain grows without bound unless the input cannot reach that mode
+        return 0.0 if not np.any(B) or not np.any(C) else math.inf
+    return float((D - C @ np.linalg.solve(A, B))[0, 0])
+
+
+def _refined_peak(system, omega: np.ndarray, magnitude: np.ndarray,
+                  dc: float) -> tuple[float, float]:
+    """The largest magnitude and its frequency; ``(|dc|, 0)`` when it only falls."""
+    k = int(np.argmax(magnitude))
+    if k == 0:
+        return abs(dc), 0.0
+    if k == len(omega) - 1:
+        return float(magnitude[k]), float(omega[k])
+    lo, hi = math.log(omega[k - 1]), math.log(omega[k + 1])
+    best = minimize_scalar(lambda w: -abs(_response(system, [math.exp(w)])[0]),
+                           bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+    return float(-best.fun), float(math.exp(best.x))
+
+
+def _bandwidth(system, dc: float, omega: np.ndarray, magnitude: np.ndarray) -> float:
+    level = abs(dc) / math.sqrt(2.0)
+    below = np.flatnonzero(magnitude < level)
+    if below.size == 0:
+        return math.nan
+    k = int(below[0])
+    if k == 0:
+        return float(omega[0])
+    lo, hi = math.log(omega[k - 1]), math.log(omega[k])
+    return float(math.exp(brentq(lambda w: abs(_response(system, [math.exp(w)])[0]) - level,
+                                 lo, hi, xtol=1e-12)))
+
+
+def pair_response(model: IOModel, input_name: str, output_name: str,
+                  omega: np.ndarray | None = None) -> PairResponse:
+    """The frequency response of one pair of `model` (see :class:`PairResponse`).
+
+    Parameters
+    ----------
+    model : IOModel
+        The operating point's input/output model.
+    input_name, output_name : str
+        FMU names of the pair, e.g. ``"input.force.y"``, ``"position.y"``.
+    omega : array_like, optional
+        Frequencies in rad/s; default :func:`frequency_grid` of this model.
+    """
+    system = model.pair(input_name, output_name)
+    omega = frequency_grid([model]) if omega is None else np.asarray(omega, dtype=float)
+    values = _response(system, omega)
+    magnitude = np.abs(values)
+    phase = np.degrees(np.unwrap(np.angle(values)))
+    dc = _dc_gain(system)
+    note = ""
+    if not np.any(magnitude > 0.0):
+        note = f"{input_name} does not act on {output_name} here"
+        return PairResponse(model.name, input_name, output_name, omega, magnitude, phase, dc,
+                            math.nan, math.nan, math.nan, math.nan, note)
+    peak, peak_frequency = _refined_peak(system, omega, magnitude, dc)
+    if math.isinf(dc):
+        note = "pole at 0 (no restoring stiffness here): infinite DC gain, no bandwidth"
+        bandwidth = ratio = math.nan
+    elif dc == 0.0:
+        note = "zero DC gain: no bandwidth"
+        bandwidth = ratio = math.nan
+    else:
+        bandwidth = _bandwidth(system, dc, omega, magnitude)
+        ratio = peak / abs(dc) if peak_frequency > 0.0 else math.nan
+        if peak_frequency == 0.0:
+            note = "no resonance: the magnitude only falls"
+        elif math.isnan(bandwidth):
+            note = "the magnitude stays within 3 dB of the DC gain over the grid"
+    return PairResponse(model.name, input_name, output_name, omega, magnitude, phase, dc,
+                        peak, peak_frequency, ratio, bandwidth, note)
+
+
+# ---- the loop from position.y to the tension line ---------------------------------------------
+
+
+def pid(kp: float = 0.0, ki: float = 0.0, kd: float = 0.0, tf: float = 0.0) -> control.TransferFunction:
+    """``K(s) = kp + ki/s + kd s/(tf s + 1)``: a PID controller with a derivative filter.
+
+    Units: metres of line per metre of height (kp), per metre-second (ki), per metre/second
+    (kd, s); tf is the derivative filter's time constant in s (0: no filter, then kd needs
+    care: an improper K).
+    """
+    for name, value in (("kp", kp), ("ki", ki), ("kd", kd), ("tf", tf)):
+        if not math.isfinite(value):
+            raise SlingctlError(f"controller {name} must be a finite number, not {value!r}")
+    if tf < 0.0:
+        raise SlingctlError(f"controller tf is a time constant, >= 0 s, not {tf!r}")
+    if kd != 0.0 and tf == 0.0:
+        raise SlingctlError("a derivative gain kd needs a filter time constant tf > 0")
+    s = control.tf("s")
+    controller = control.tf([kp], [1.0])
+    if ki:
+        controller = controller + ki / s
+    if kd:
+        controller = controller + kd * s / (tf * s + 1.0)
+    return controller
+
+
+_TERM = re.compile(r"^\s*(kp|ki|kd|tf)\s*=\s*([-+0-9.eE]+)\s*$")
+
+
+def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
+    """``"kp=1,ki=0,kd=1e-3,tf=1e-4"`` -> (its gains, :func:`pid` of them).
+
+    Raises
+    ------
+    SlingctlError
+        For a term that is not ``kp|ki|kd|tf=NUMBER``, or a term given twice.
+    """
+    gains: dict[str, float] = {}
+    for term in text.split(","):
+        match = _TERM.match(term)
+        if not match:
+            raise SlingctlError(f"controller terms are kp=, ki=, kd=, tf= with numbers, "
+                                f"comma-separated (e.g. kp=1,kd=1e-3,tf=1e-4): not '{term}'")
+        name, number = match.groups()
+        if name in gains:
+            raise SlingctlError(f"controller term {name} given twice in '{text}'")
+        try:
+            gains[name] = float(number)
+        except ValueError:
+            raise SlingctlError(f"controller {name}: '{number}' is not a number") from None
+    return gains, pid(**gains)
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Stability margins of ``L = K G`` for the loop position.y -> tension line at one point.
+
+    Attributes
+    ----------
+    point : str
+    gain_margin : float
+        Factor by which K may grow before instability (``inf`` when the phase never crosses
+        -180 deg); ``gain_margin_db`` the same in dB.
+    phase_margin : float
+        Degrees at the gain crossover (``inf`` when ``|L|`` never reaches 1).
+    phase_crossover, gain_crossover : float
+        Frequencies in rad/s (NaN when absent).
+    closed_loop_poles : numpy.ndarray
+        Poles of the closed loop ``u = -K y`` on the linear model (all four states and the
+        controller's).
+    stable : bool
+        Every closed-loop pole in the open left half-plane.
+    note : str
+    """
+
+    point: str
+    gain_margin: float
+    gain_margin_db: float
+    phase_margin: float
+    phase_crossover: float
+    gain_crossover: float
+    closed_loop_poles: np.ndarray
+    stable: bool
+    note: str
+
+    def to_dict(self) -> dict:
+        return {"point": self.point, "gain_margin": self.gain_margin,
+                "gain_margin_db": self.gain_margin_db, "phase_margin": self.phase_margin,
+                "phase_crossover": self.phase_crossover, "gain_crossover": self.gain_crossover,
+                "closed_loop_poles": [{"re": p.real, "im": p.imag}
+                                      for p in self.closed_loop_poles],
+                "stable": self.stable, "note": self.note}
+
+
+def _finite_or(value, default: float) -> float:
+    value = float(value)
+    return value if math.isfinite(value) else default
+
+
+def channel_transfer_function(system: control.StateSpace) -> control.TransferFunction:
+    """The SISO `system` as a transfer function with only the modes its input and output see.
+
+    The numerator's leading coefficients that vanish structurally (relative degree r: the
+    first nonzero Markov parameter ``C A^(r-1) B``, exact zeros here, since positions are
+    states and forces enter accelerations) are removed rather than left as round-off, which
+    would put a spurious -180 deg crossing at 1e9 rad/s; then common poles and zeros (a mode
+    the input cannot reach, e.g. the x-mode on the launch axis) cancel (``control.minreal``).
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    n = A.shape[0]
+    markov, power = [float(D[0, 0])], B
+    for _ in range(n):
+        markov.append(float((C @ power)[0, 0]))
+        power = A @ power
+    degree = next((r for r, m in enumerate(markov) if m != 0.0), None)
+    if degree is None:
+        return control.tf([0.0], [1.0])
+    full = control.tf(system)
+    num = np.asarray(full.num[0][0], dtype=float)
+    den = np.asarray(full.den[0][0], dtype=float)
+    num = np.r_[np.zeros(n + 1 - len(num)), num][degree:]
+    return control.minreal(control.tf(num, den), tol=1e-6, verbose=False)
+
+
+def _unstable(poles: np.ndarray) -> np.ndarray:
+    return poles[poles.real > 1e-9 * np.maximum(np.abs(poles), 1.0)]
+
+
+def loop_margins(model: IOModel, controller: control.TransferFunction) -> LoopMargins:
+    """Gain and phase margins of the tension-line loop at one operating point.
+
+    Parameters
+    ----------
+    model : IOModel
+        Must have ``input.tensionRestLengthChange`` among its inputs and ``position.y`` among
+        its outputs.
+    controller : control.TransferFunction
+        ``K(s)``, e.g. from :func:`pid`; the loop is ``u = -K y``.
+
+    Notes
+    -----
+    The margins are those of ``L = K G`` with ``G`` the channel's transfer function
+    (:func:`channel_transfer_function`). ``stable`` is the stability of the whole closed loop
+    on the linear model (every state and the controller's), so an open-loop mode the loop
+    cannot reach (the reference formulation's anti-damped x-mode) makes it false; the note
+    says so.
+    """
+    plant = model.pair(LOOP_INPUT, LOOP_OUTPUT)
+    closed = control.feedback(control.series(controller, plant), 1, sign=-1)
+    poles = np.sort_complex(np.asarray(control.poles(closed), dtype=complex))
+    unreachable = _unstable(np.asarray(np.linalg.eigvals(model.A), dtype=complex))
+    stable = _unstable(poles).size == 0
+    notes = []
+    if unreachable.size:
+        notes.append(f"open-loop poles with Re > 0 ({', '.join(f'{p:.3g}' for p in unreachable)}"
+                     " s^-1, the anti-damped x-mode) stay: this loop does not move them")
+    elif not stable:
+        notes.append("the closed loop is unstable on the linear model")
+    channel = channel_transfer_function(plant)
+    if not np.any(np.asarray(channel.num[0][0])):
+        notes.append("the tension line is slack here: the loop is open")
+        return LoopMargins(model.name, math.inf, math.inf, math.inf, math.nan, math.nan, poles,
+                           stable, "; ".join(notes))
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(control.series(controller, channel))
+    gm = _finite_or(gm, math.inf)
+    pm = _finite_or(pm, math.inf)
+    return LoopMargins(model.name, gm, 20.0 * math.log10(gm) if gm > 0 else -math.inf, pm,
+                       _finite_or(wpc, math.nan), _finite_or(wgc, math.nan), poles, stable,
+                       "; ".join(notes))

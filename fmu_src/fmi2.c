@@ -124,7 +124,9 @@ fmi2Status fmi2Reset(fmi2Component c) {
     }                                                                                           \
     return fmi2OK
 
-#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED)
+/* getters are allowed in the Error state too, for debugging (FMI 2.0 section 4.2.4, FMI 3.0
+ * section 4.2.4 and the Reference-FMUs' masks) */
+#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 #define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -261,7 +263,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                         size_t nvr, const fmi2Integer order[],
                                         fmi2Real value[]) {
-    ENTER("fmi2GetRealOutputDerivatives", MODE_STEP | MODE_TERMINATED);
+    ENTER("fmi2GetRealOutputDerivatives", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
     (void)vr;
     (void)order;
     (void)value;
@@ -296,7 +298,7 @@ static fmi2Status no_status(Instance *inst, const char *function) {
 /* Status queries with no answer: this FMU's doStep never returns fmi2Pending. */
 #define NO_STATUS(function, Type)                                                               \
     fmi2Status function(fmi2Component c, const fmi2StatusKind s, Type *value) {                 \
-        ENTER(#function, MODE_STEP | MODE_TERMINATED);                                          \
+        ENTER(#function, MODE_STEP | MODE_TERMINATED | MODE_ERROR);                             \
         (void)s;                                                                                \
         (void)value;                                                                            \
         return no_status(inst, #function);                                                      \
@@ -305,7 +307,7 @@ static fmi2Status no_status(Instance *inst, const char *function) {
 NO_STATUS(fmi2GetStatus, fmi2Status)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    ENTER("fmi2GetRealStatus", MODE_STEP | MODE_TERMINATED);
+    ENTER("fmi2GetRealStatus", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
     if (s == fmi2LastSuccessfulTime && value) {
         *value = inst->data.time;
         return fmi2OK;
@@ -316,7 +318,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    ENTER("fmi2GetBooleanStatus", MODE_STEP | MODE_TERMINATED);
+    ENTER("fmi2GetBooleanStatus", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
     if (s == fmi2Terminated && value) {
         *value = fmi2False;
         return fmi2OK;

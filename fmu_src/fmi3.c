@@ -147,7 +147,9 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 
 /* ---- variables ------------------------------------------------------------------------------ */
 
-#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED)
+/* getters are allowed in the Error state too, for debugging (FMI 2.0 section 4.2.4, FMI 3.0
+ * section 4.2.4 and the Reference-FMUs' masks) */
+#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 #define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
 
 /* Scalar variables only: one value per value reference. */

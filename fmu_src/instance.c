@@ -378,8 +378,10 @@ Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
                      currentTime, d->time);
         return STATUS_ERROR;
     }
-    if (fmu_model_do_step(inst, currentTime, currentTime + stepSize) != STATUS_OK)
-        return STATUS_ERROR;
+    {
+        const Status status = fmu_model_do_step(inst, currentTime, currentTime + stepSize);
+        if (status != STATUS_OK) return status; /* Discard: still at the communication point */
+    }
     d->time = currentTime + stepSize;
     d->outputsValid = false;
     return STATUS_OK;

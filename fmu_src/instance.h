@@ -104,7 +104,8 @@ Status fmu_model_set_tolerance(Instance *inst, double tolerance);
 Status fmu_model_update_outputs(Instance *inst);
 /* Checks the parameters and prepares stepping; logs (instance_fail) what is wrong. */
 Status fmu_model_exit_initialization(Instance *inst);
-/* Advances the model from currentTime to tEnd (> currentTime); logs (instance_fail) failures.
+/* Advances the model from currentTime to tEnd (> currentTime); logs failures. A step that cannot
+ * be completed leaves the instance at currentTime and returns STATUS_DISCARD.
  * The glue has checked the arguments and sets the time afterwards. */
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd);
 /* A deserialised state whose table values are in range: NULL if the model's fields are

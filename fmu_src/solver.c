@@ -20,8 +20,10 @@ static const double E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.
 
 enum { MAX_SWITCH_ITERATIONS = 80 };
 
-/* Internal steps one call may take before it gives up (a few seconds of work). */
+/* Internal steps one call may take before it gives up (a few seconds of work), and the number of
+ * steps over which its progress is judged. */
 static const long MAX_STEPS_PER_CALL = 2000000;
+enum { STEP_WINDOW = 2000 };
 
 typedef struct {
     double s[N_STATES], ds[N_STATES];
@@ -89,11 +91,12 @@ static void hermite(const Point *a, const Point *b, double h, double theta, doub
 
 static int sign_of(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 
-/* Fraction of the step at which line `line` first changes sign (Illinois regula falsi on the
- * interpolant), taken on the far side of the switch so its sign has already changed there. */
+/* Fraction of the step in (lo, hi] at which line `line` changes sign (Illinois regula falsi on
+ * the interpolant), taken on the far side of the switch so its sign has already changed there.
+ * glo and ghi are the line's stretch at lo and hi, of opposite signs (glo may be 0). */
 static double locate_switch(const SolverProblem *pr, const Point *a, const Point *b, double h,
-                            int line, double gA, double gB) {
-    double lo = 0.0, hi = 1.0, glo = gA, ghi = gB;
+                            int line, double lo, double hi, double glo, double ghi) {
+    const int startSign = sign_of(ghi) == 1 ? -1 : 1; /* the side before the switch */
     int side = 0;
     for (int it = 0; it < MAX_SWITCH_ITERATIONS && hi - lo > 1e-15; it++) {
         double theta = (lo * ghi - hi * glo) / (ghi - glo);
@@ -101,7 +104,7 @@ static double locate_switch(const SolverProblem *pr, const Point *a, const Point
         if (!(theta > lo && theta < hi)) theta = 0.5 * (lo + hi);
         hermite(a, b, h, theta, s);
         pr->events(pr->context, s, g);
-        if (sign_of(g[line]) == sign_of(gA)) {
+        if (sign_of(g[line]) != -startSign) {
             lo = theta;
             glo = g[line];
             if (side == -1) ghi *= 0.5;
@@ -116,34 +119,93 @@ static double locate_switch(const SolverProblem *pr, const Point *a, const Point
     return hi;
 }
 
+/* Where the cubic through (0, g0), (1/3, g1), (2/3, g2), (1, g3) has a stationary point inside
+ * (0, 1) whose value lies on the other side of zero from `sign`; the fraction, or -1 if none. */
+static double opposite_extremum(double g0, double g1, double g2, double g3, int sign) {
+    /* Newton form on the nodes 0, 1/3, 2/3, 1, turned into p(x) = c0 + c1 x + c2 x^2 + c3 x^3 */
+    const double d1 = 3.0 * (g1 - g0), d2 = 4.5 * (g2 - 2.0 * g1 + g0);
+    const double d3 = 4.5 * (g3 - 3.0 * g2 + 3.0 * g1 - g0);
+    const double c1 = d1 - d2 / 3.0 + 2.0 * d3 / 9.0, c2 = d2 - d3, c3 = d3;
+    double roots[2];
+    int n = 0;
+    /* p'(x) = c1 + 2 c2 x + 3 c3 x^2 */
+    if (fabs(c3) > 1e-12 * (fabs(c2) + fabs(c1))) {
+        const double disc = c2 * c2 - 3.0 * c3 * c1;
+        if (disc >= 0.0) {
+            const double q = -(c2 + copysign(sqrt(disc), c2));
+            roots[n++] = q / (3.0 * c3);
+            if (q != 0.0) roots[n++] = c1 / q;
+        }
+    } else if (c2 != 0.0) {
+        roots[n++] = -c1 / (2.0 * c2);
+    }
+    for (int i = 0; i < n; i++) {
+        const double x = roots[i];
+        if (x > 0.0 && x < 1.0) {
+            const double value = g0 + x * (c1 + x * (c2 + x * c3));
+            if (sign_of(value) == -sign) return x;
+        }
+    }
+    return -1.0;
+}
+
 /* Earliest switch within the step a -> b as a fraction of h (2 when there is none); *line is the
- * line that switches there. */
+ * line that switches there and *side the sign of its stretch after the switch. A line is compared
+ * against its side at the start of the step: sides[i] where that is not 0 (the side a line was
+ * found to cross to at the end of the previous step, even where its stretch at a is a rounding
+ * error on the other side), else the sign of its stretch at a (where that is exactly 0, the side
+ * it moves to). A switch no later than minFraction is the start point itself and needs no cut.
+ * Besides a sign change between the nodes 0, 1/3, 2/3, 1 of the interpolant, a line that goes
+ * slack and taut again inside the step is found at the extremum of its stretch along the
+ * interpolant. */
 static double first_switch(const SolverProblem *pr, const Point *a, const Point *b, double h,
-                           const int signs[N_LINES], int *line) {
-    double gA[N_LINES], gB[N_LINES], first = 2.0;
-    pr->events(pr->context, a->s, gA);
-    pr->events(pr->context, b->s, gB);
+                           double minFraction, const int sides[N_LINES], int *line, int *side) {
+    static const double nodes[4] = {0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0};
+    double g[4][N_LINES], first = 2.0;
+    pr->events(pr->context, a->s, g[0]);
+    for (int k = 1; k < 3; k++) {
+        double s[N_STATES];
+        hermite(a, b, h, nodes[k], s);
+        pr->events(pr->context, s, g[k]);
+    }
+    pr->events(pr->context, b->s, g[3]);
     for (int i = 0; i < N_LINES; i++) {
-        const int newSign = sign_of(gB[i]);
-        if (newSign != 0 && signs[i] != 0 && newSign != signs[i]) {
-            /* the stored sign is the side the solution is on, even where |gA| is tiny */
-            const double g0 = sign_of(gA[i]) == signs[i] ? gA[i] : 0.0;
-            const double theta = g0 == 0.0 ? 0.0 : locate_switch(pr, a, b, h, i, g0, gB[i]);
-            if (theta < first) {
+        int start = sides[i];
+        double lo = 0.0, hi = -1.0, glo, ghi = 0.0;
+        for (int k = 0; k < 4 && start == 0; k++) start = sign_of(g[k][i]);
+        if (start == 0) continue;
+        glo = sign_of(g[0][i]) == start ? g[0][i] : 0.0;
+        for (int k = 1; k < 4 && hi < 0.0; k++) {
+            if (sign_of(g[k][i]) == -start) {
+                hi = nodes[k];
+                ghi = g[k][i];
+            } else {
+                lo = nodes[k];
+                glo = g[k][i];
+            }
+        }
+        if (hi < 0.0) { /* no sign change at the nodes: look between them */
+            const double x = opposite_extremum(g[0][i], g[1][i], g[2][i], g[3][i], start);
+            double s[N_STATES], gx[N_LINES];
+            if (x < 0.0) continue;
+            hermite(a, b, h, x, s);
+            pr->events(pr->context, s, gx);
+            if (sign_of(gx[i]) != -start) continue;
+            hi = x;
+            ghi = gx[i];
+            lo = x < nodes[1] ? 0.0 : (x < nodes[2] ? nodes[1] : nodes[2]);
+            glo = g[lo == 0.0 ? 0 : (lo == nodes[1] ? 1 : 2)][i];
+        }
+        {
+            const double theta = locate_switch(pr, a, b, h, i, lo, hi, glo, ghi);
+            if (theta > minFraction && theta < first) {
                 first = theta;
                 *line = i;
+                *side = -start;
             }
         }
     }
     return first;
-}
-
-/* Signs of the stretches at a point, keeping the stored sign where a stretch is exactly 0. */
-static void update_signs(const SolverProblem *pr, const Point *p, int signs[N_LINES]) {
-    double g[N_LINES];
-    pr->events(pr->context, p->s, g);
-    for (int i = 0; i < N_LINES; i++)
-        if (sign_of(g[i]) != 0) signs[i] = sign_of(g[i]);
 }
 
 static double initial_step(const SolverProblem *pr, const Point *a, double span) {
@@ -160,15 +222,23 @@ static double initial_step(const SolverProblem *pr, const Point *a, double span)
     }
 }
 
+/* True when the progress of the last STEP_WINDOW steps, kept up, would need far more steps than
+ * the call has left: the steps no longer move time meaningfully, so give up now, not after
+ * MAX_STEPS_PER_CALL steps. */
+static bool hopeless(long taken, double progress, double remaining) {
+    if (!(progress > 0.0)) return true;
+    return remaining / progress * STEP_WINDOW > 2.0 * (double)(MAX_STEPS_PER_CALL - taken);
+}
+
 SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
                             double s[N_STATES], double tEnd) {
     Point a, b;
-    int signs[N_LINES] = {0, 0, 0};
     const double minStep = 1e-14 * fmax(1.0, fabs(tEnd));
+    double windowStart = *t;
+    int sides[N_LINES] = {0, 0, 0};
     memcpy(a.s, s, sizeof a.s);
     eval(pr, m, a.s, a.ds);
     if (!all_finite(a.ds, N_STATES)) return SOLVER_NOT_FINITE;
-    update_signs(pr, &a, signs);
     if (!(m->hNext > 0.0)) m->hNext = initial_step(pr, &a, tEnd - *t);
     for (long taken = 0; *t < tEnd; taken++) {
         const double remaining = tEnd - *t;
@@ -176,6 +246,10 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
         const double h = last ? remaining : m->hNext;
         double err;
         if (taken >= MAX_STEPS_PER_CALL) return SOLVER_TOO_MANY_STEPS;
+        if (taken > 0 && taken % STEP_WINDOW == 0) {
+            if (hopeless(taken, *t - windowStart, remaining)) return SOLVER_TOO_MANY_STEPS;
+            windowStart = *t;
+        }
         if (!(h > 0.0)) return SOLVER_STEP_TOO_SMALL;
         err = dp_step(pr, m, &a, h, &b);
         if (!(err <= 1.0)) {
@@ -185,22 +259,18 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
             continue;
         }
         {
-            int line = -1;
-            const double theta = first_switch(pr, &a, &b, h, signs, &line);
+            int line = -1, side = 0;
+            const double theta = first_switch(pr, &a, &b, h, minStep / h, sides, &line, &side);
             const double grow = err > 0.0 ? fmin(5.0, 0.9 * pow(err, -0.2)) : 5.0;
-            const bool cut = theta < 1.0 && theta * h > minStep;
+            const bool cut = theta < 1.0;
             const double hTaken = cut ? theta * h : h;
             if (cut) {
                 /* redo the step to end on the switch: no step integrates across a kink */
-                const int crossed = -signs[line];
                 dp_step(pr, m, &a, hTaken, &b);
                 if (!all_finite(b.s, N_STATES)) return SOLVER_NOT_FINITE;
-                update_signs(pr, &b, signs);
-                signs[line] = crossed;
                 m->switches++;
-            } else {
-                update_signs(pr, &b, signs);
             }
+            for (int i = 0; i < N_LINES; i++) sides[i] = cut && i == line ? side : 0;
             m->steps++;
             *t = (last && !cut) ? tEnd : *t + hTaken;
             a = b;

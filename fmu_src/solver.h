@@ -30,7 +30,7 @@ typedef enum {
     SOLVER_OK = 0,
     SOLVER_STEP_TOO_SMALL, /* the error test cannot be met: stiff or singular right-hand side */
     SOLVER_NOT_FINITE,     /* the state or its derivative became NaN or infinite */
-    SOLVER_TOO_MANY_STEPS  /* more internal steps than one call may take (2e6) */
+    SOLVER_TOO_MANY_STEPS  /* the steps are too small to reach tEnd within 2e6 of them */
 } SolverStatus;
 
 /* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd. */

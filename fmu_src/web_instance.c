@@ -88,15 +88,29 @@ static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
     model_stretches(&d->p, &d->u, s[IX], s[IY], g);
 }
 
-static const char *solver_failure(SolverStatus status) {
+/* The sentence that says why a doStep could not be completed and what to do about it. */
+static void solver_failure(SolverStatus status, double t, double h, double tEnd, char *text,
+                           size_t size) {
     switch (status) {
     case SOLVER_NOT_FINITE:
-        return "the state became NaN or infinite (parameters far outside the physical range?)";
+        snprintf(text, size,
+                 "at t = %.9g s the state became NaN or infinite. Check that the parameters "
+                 "are in their physical range.",
+                 t);
+        break;
     case SOLVER_TOO_MANY_STEPS:
-        return "the step needs more than 2e6 internal steps: use shorter communication steps";
+        snprintf(text, size,
+                 "at t = %.9g s: the internal steps have shrunk to %.3g s, so the %.3g s left "
+                 "of this communication step would need about %.2g of them (one doStep takes "
+                 "at most 2e6). Use communication steps of at most %.3g s, or check the "
+                 "stiffness and mass parameters.",
+                 t, h, tEnd - t, (tEnd - t) / h, 1e6 * h);
+        break;
     default:
-        return "the step size fell below 1e-14 s: the error test cannot be met "
-               "(loosen solver.tolerance or check the parameters)";
+        snprintf(text, size,
+                 "at t = %.9g s: the internal step fell below %.3g s and the error test still "
+                 "fails. Loosen solver.tolerance or check the parameters.",
+                 t, 1e-14 * fmax(1.0, fabs(tEnd)));
     }
 }
 
@@ -109,11 +123,19 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
         const SolverProblem problem = {rhs, events, d, d->p.tolerance,
                                        {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
                                         d->absTol[4]}};
+        const SolverMemory before = d->solver;
         const SolverStatus status = solver_advance(&problem, &d->solver, &t, s, tEnd);
         if (status != SOLVER_OK) {
-            char detail[400];
-            snprintf(detail, sizeof detail, "at t = %.9g s %s", t, solver_failure(status));
-            return instance_fail(inst, "doStep failed %s", detail);
+            /* the instance stays at the communication point, where it is consistent: the master
+             * may retry with a shorter step (lastSuccessfulTime is the communication point) */
+            char detail[512];
+            solver_failure(status, t, d->solver.hNext, tEnd, detail, sizeof detail);
+            d->solver = before;
+            instance_log(inst, STATUS_DISCARD, "logStatusWarning",
+                         "doStep from t = %.9g s discarded: the FMU stays at that time. The "
+                         "solver failed %s",
+                         currentTime, detail);
+            return STATUS_DISCARD;
         }
     }
     memcpy(d->s, s, sizeof s);

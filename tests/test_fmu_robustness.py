@@ -653,17 +653,18 @@ def test_state_with_nonfinite_coefficient_or_output_is_refused(unzipped, version
 def test_set_state_is_allowed_after_an_error(unzipped, version):
     """FMI 2.0 section 2.1.3 / FMI 3.0 section 2.2.3: "If a function returns fmi2Error
     [fmi3Error], it is possible to restore a previously retrieved FMU state by calling
-    fmi2SetFMUstate [fmi3SetFMUState]". A doStep that fails (the step size falls below its
-    floor at t = 1e12 s with solver.tolerance = 1e-14) must leave setFMUState usable."""
+    fmi2SetFMUstate [fmi3SetFMUState]". An exitInitializationMode that fails (the release point
+    lies on a radial anchor) puts the instance in the Error state; setFMUState must stay usable."""
     unz = unzipped[version]
     inst = Instance(unz)
     try:
-        inst.initialize({"solver.tolerance": 1e-14}, start=1e12)
+        assert inst.enter_init() == OK
         saved = inst.fmu.getFMUState()
         expected = inst.outputs()
+        assert inst.set({"release.x0": -0.03395, "release.y0": 0.0}) == OK
         mark = len(inst.log)
-        assert inst.step(1e12, 1e-3) == ERROR
-        assert "doStep" in inst.last_error(mark)
+        assert inst.exit_init() == ERROR
+        assert "release point" in inst.last_error(mark)
         mark = len(inst.log)
         status = inst.call("setFMUState", saved)
         assert status == OK, f"setFMUState after an error refused: {inst.messages(mark)}"
@@ -674,15 +675,15 @@ def test_set_state_is_allowed_after_an_error(unzipped, version):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_reset_after_an_error_gives_a_working_instance(unzipped, version):
-    """After a doStep error (the instance is in the error state) and after an
-    exitInitializationMode error, reset brings back an instance whose launch is bit-identical
-    to a fresh one's."""
+    """After a discarded doStep and after an exitInitializationMode error (the instance is in
+    the Error state), reset brings back an instance whose launch is bit-identical to a fresh
+    one's."""
     unz = unzipped[version]
     fresh = launch(unz, {})
     inst = Instance(unz)
     try:
         inst.initialize({"solver.tolerance": 1e-14}, start=1e12)
-        assert inst.step(1e12, 1e-3) == ERROR
+        assert inst.step(1e12, 1e-3) == DISCARD
         assert inst.call("reset") == OK
         inst.initialize()
         assert bits(inst.run(0.0, LAUNCH_STEPS)) == bits(fresh)

@@ -1,0 +1,109 @@
+"""FMI conformance found by an expert review and an importing engineer (issue 13).
+
+Each test names the item it checks. The instances come from ``test_fmu_robustness``'s
+``Instance`` wrapper, which records every message the FMU logs.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from ctypes import POINTER, byref, c_bool, c_double
+
+import pytest
+from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
+
+from test_fmu_robustness import DISCARD, ERROR, OK, Instance, bits, unzipped  # noqa: F401
+
+#: Parameters so stiff that the internal steps shrink to about 2e-8 s: a doStep of 1 s would
+#: need some 5e7 of them.
+DOOMED = {"radial.E": 1e12, "radial.stiffnessScale": 1e4, "spider.mass": 1e-9,
+          "tension.E": 1e12, "tension.stiffnessScale": 1e4}
+FAILED_AT = re.compile(r"failed at t = ([0-9.eE+-]+) s")
+
+
+def last_successful_time(inst: Instance) -> float:
+    """FMI 2: fmi2GetRealStatus(fmi2LastSuccessfulTime); FMI 3: doStep's lastSuccessfulTime is
+    read by the caller, so this is for FMI 2 only."""
+    value = fmi2Real()
+    status = inst.fmu.fmi2GetRealStatus(inst.fmu.component, fmi2LastSuccessfulTime, byref(value))
+    assert status == OK, inst.log[-2:]
+    return value.value
+
+
+# -- 13.4: getters in the Error state, Discard with the last successful time -------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_getters_are_allowed_in_the_error_state(unzipped, version):
+    """13.4: the FMI state machines allow the getters in Error, for debugging."""
+    inst = Instance(unzipped[version])
+    try:
+        assert inst.enter_init() == OK
+        assert inst.set({"release.x0": -0.03395, "release.y0": 0.0}) == OK
+        assert inst.exit_init() == ERROR
+        mark = len(inst.log)
+        values = inst.get_real(["release.x0", "spider.mass", "radial.stiffness"])
+        assert values[:2] == [-0.03395, 1.6e-6]
+        assert values[2] > 0.0
+        assert not [m for m in inst.messages(mark) if "must not be called" in m]
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_failed_step_is_discarded_and_a_shorter_step_succeeds(unzipped, version):
+    """13.4: a solver failure inside doStep returns Discard, leaves the instance at the
+    communication point (lastSuccessfulTime) in step mode, so the master retries shorter."""
+    inst = Instance(unzipped[version])
+    try:
+        inst.initialize(DOOMED)
+        assert inst.step(0.0, 1e-4) == OK
+        before = inst.outputs()
+        saved_time = 1e-4
+        if version == 2:
+            assert inst.step(saved_time, 1.0) == DISCARD
+            assert last_successful_time(inst) == saved_time
+        else:
+            assert fmi3_do_step(inst, saved_time, 1.0) == (DISCARD, saved_time)
+        assert bits(inst.outputs()) == bits(before)
+        assert inst.step(saved_time, 1e-4) == OK
+        assert all(math.isfinite(x) for x in inst.outputs())
+    finally:
+        inst.free()
+
+
+def fmi3_do_step(inst: Instance, t: float, h: float) -> tuple[int, float]:
+    """fmi3DoStep called directly (fmpy's wrapper raises on Discard): its status and
+    lastSuccessfulTime."""
+    event, terminate, early, last = c_bool(), c_bool(), c_bool(), c_double(-1.0)
+    status = inst.raw("fmi3DoStep", [c_double, c_double, c_bool, POINTER(c_bool),
+                                     POINTER(c_bool), POINTER(c_bool), POINTER(c_double)],
+                      t, h, False, byref(event), byref(terminate), byref(early), byref(last))
+    return status, last.value
+
+
+# -- 13.14: a doomed doStep fails fast with a sentence that says what to do --------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
+    """13.14: the steps shrink to ~2e-8 s, so a 1 s doStep cannot finish within 2e6 internal
+    steps. It used to give up only after taking them all, at t = 0.037 s; the progress check
+    gives up within the first few thousand steps (t below 1e-3 s), and the message says which
+    communication step would work."""
+    inst = Instance(unzipped[version])
+    try:
+        inst.initialize(DOOMED)
+        mark = len(inst.log)
+        assert inst.step(0.0, 1.0) == DISCARD
+        message = [m for s, _, m in inst.log[mark:] if s >= DISCARD][-1]
+        failed_at = float(FAILED_AT.search(message).group(1))
+        assert 0.0 < failed_at < 1e-3, message
+        assert "Use communication steps of at most" in message, message
+        assert message.endswith("."), message
+        advised = float(re.search(r"at most ([0-9.eE+-]+) s", message).group(1))
+        assert 1e-4 < advised < 1.0, message
+    finally:
+        inst.free()

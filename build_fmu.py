@@ -3,23 +3,25 @@
 
     python build_fmu.py                 # build/SlingshotWeb.fmu (FMI 2.0), build/SlingshotWeb3.fmu (FMI 3.0)
     python build_fmu.py --sanitize      # the same, compiled with AddressSanitizer and UBSan
+    python build_fmu.py --platforms all # binaries for x86_64/aarch64 Linux, Windows, x86_64/arm64 macOS
 
 It also builds the controller FMUs build/SlingshotController.fmu and SlingshotController3.fmu
 (FMI 2.0 / 3.0 Co-Simulation): the PID of fmu_src/controller/ on the same shared FMI glue.
 
 Each FMU supports Co-Simulation and Model Exchange, carries its sources (so an importer can
-recompile it) and a documentation page. Beside the FMUs it builds build/slingctl_csloop.so, the
-small FMI master loop slingctl uses to run a launch in one foreign call. The compiler is the
-system's C compiler (``$CC`` or ``cc``); the FMI headers come from the installed fmpy package.
+recompile it) and a documentation page. Beside the FMUs it builds
+build/native/<platform>/slingctl_csloop.<so|dll|dylib>, the small FMI master loop slingctl uses to
+run a launch in one foreign call. By default everything is built for the host only, with the
+system's C compiler (``$CC`` or ``cc``); ``--platforms`` builds for named platforms (or all five)
+with ``zig cc`` from the ziglang package (buildtools/toolchain.py). The FMI headers come from the
+installed fmpy package.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
-import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import uuid
@@ -29,21 +31,21 @@ from pathlib import Path
 from buildtools.controller_description import (fmi2_controller_description,
                                                fmi3_controller_description)
 from buildtools.controller_description import MODEL_IDENTIFIER as CONTROLLER_IDENTIFIER
+from buildtools.binaries import build_binaries, compile_all
 from buildtools.documentation import documentation_page
 from buildtools.model_description import (MODEL_IDENTIFIER, fmi2_model_description,
                                           fmi3_build_description, fmi3_model_description)
+from buildtools.platforms import select
+from buildtools.toolchain import BuildError, Compiler, host_compiler, zig_compiler
 from buildtools.variable_table import read_variables
 
 ROOT = Path(__file__).resolve().parent
 SOURCE_DIR = ROOT / "fmu_src"
 LOOP_SOURCE = ROOT / "slingctl" / "native" / "csloop.c"
-LOOP_LIBRARY = "slingctl_csloop.so"
+LOOP_LIBRARY = "slingctl_csloop"
 VERSION = "1.0.0"
 COMMON_SOURCES = ["model.c", "solver.c", "web_instance.c", "instance.c"]
 HEADERS = ["model.h", "solver.h", "model_instance.h", "instance.h", "variables.h", "guid.h"]
-CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-fvisibility=hidden"]
-SANITIZE_FLAGS = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined",
-                  "-fno-sanitize-recover=undefined"]
 
 # the controller: its own files in fmu_src/controller/ beside the shared glue
 CONTROLLER_DIR = SOURCE_DIR / "controller"
@@ -51,14 +53,10 @@ GLUE = ["instance.c", "instance.h"]
 CONTROLLER_FMUS = {"2.0": "SlingshotController.fmu", "3.0": "SlingshotController3.fmu"}
 
 FMI_VERSIONS = {
-    # version: (glue source, platform folder, FMU file name)
-    "2.0": ("fmi2.c", "linux64", "SlingshotWeb.fmu"),
-    "3.0": ("fmi3.c", "x86_64-linux", "SlingshotWeb3.fmu"),
+    # version: (glue source, FMU file name)
+    "2.0": ("fmi2.c", "SlingshotWeb.fmu"),
+    "3.0": ("fmi3.c", "SlingshotWeb3.fmu"),
 }
-
-
-class BuildError(Exception):
-    """A problem the user can fix (missing compiler, missing fmpy, compile error)."""
 
 
 def fmi_headers() -> Path:
@@ -74,13 +72,14 @@ def fmi_headers() -> Path:
     return headers
 
 
-def c_compiler() -> str:
-    """The C compiler to use ($CC or cc)."""
-    cc = os.environ.get("CC", "cc")
-    if shutil.which(cc) is None:
-        raise BuildError(f"no C compiler found ('{cc}'): install one (e.g. `apt-get install gcc`) "
-                         "or set CC")
-    return cc
+def compilers_for(platforms: str) -> list[Compiler]:
+    """The compilers a ``--platforms`` value needs, all checked before anything is built."""
+    if platforms == "host":
+        return [host_compiler()]
+    try:
+        return [zig_compiler(platform) for platform in select(platforms)]
+    except ValueError as exc:
+        raise BuildError(str(exc)) from exc
 
 
 def model_guid(folder: Path = SOURCE_DIR) -> str:
@@ -101,17 +100,6 @@ def stage_sources(target: Path, glue: str, guid: str) -> list[str]:
     return sources
 
 
-def compile_binary(cc: str, sources: Path, names: list[str], output: Path, sanitize: bool) -> None:
-    """Compile C sources into a shared library (an FMU binary or the stepping loop)."""
-    output.parent.mkdir(parents=True, exist_ok=True)
-    flags = CFLAGS + (SANITIZE_FLAGS if sanitize else [])
-    command = [cc, *flags, "-shared", f"-I{fmi_headers()}", f"-I{sources}",
-               *[str(sources / n) for n in names], "-o", str(output), "-lm"]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise BuildError(f"compiling {output.name} failed:\n{' '.join(command)}\n{result.stderr}")
-
-
 def write_zip(folder: Path, fmu: Path) -> None:
     """Zip an FMU folder (sorted, fixed timestamps, so rebuilds are byte-identical)."""
     fmu.parent.mkdir(parents=True, exist_ok=True)
@@ -126,17 +114,16 @@ def write_zip(folder: Path, fmu: Path) -> None:
     partial.replace(fmu)
 
 
-def build_one(version: str, build_dir: Path, sanitize: bool) -> Path:
-    """Build the FMU of one FMI version; returns its path."""
-    glue, platform, filename = FMI_VERSIONS[version]
+def build_one(version: str, build_dir: Path, sanitize: bool, compilers: list[Compiler]) -> Path:
+    """Build the FMU of one FMI version with a binary per compiler; returns its path."""
+    glue, filename = FMI_VERSIONS[version]
     variables = read_variables(SOURCE_DIR / "variables.h")
     guid = model_guid()
-    cc = c_compiler()
     with tempfile.TemporaryDirectory(prefix="slingshot-fmu-") as tmp:
         folder = Path(tmp)
         names = stage_sources(folder / "sources", glue, guid)
-        compile_binary(cc, folder / "sources", names,
-                       folder / "binaries" / platform / f"{MODEL_IDENTIFIER}.so", sanitize)
+        build_binaries(compilers, folder / "sources", names, [fmi_headers()], folder,
+                       MODEL_IDENTIFIER, version, sanitize)
         if version == "2.0":
             xml = fmi2_model_description(variables, guid, names, VERSION)
         else:
@@ -150,9 +137,10 @@ def build_one(version: str, build_dir: Path, sanitize: bool) -> Path:
     return fmu
 
 
-def build_controller(version: str, build_dir: Path, sanitize: bool) -> Path:
+def build_controller(version: str, build_dir: Path, sanitize: bool,
+                     compilers: list[Compiler]) -> Path:
     """Build the controller FMU of one FMI version (Co-Simulation only); returns its path."""
-    glue, platform, _ = FMI_VERSIONS[version]
+    glue, _ = FMI_VERSIONS[version]
     variables = read_variables(CONTROLLER_DIR / "variables.h")
     guid = model_guid(CONTROLLER_DIR)
     with tempfile.TemporaryDirectory(prefix="slingshot-controller-") as tmp:
@@ -163,8 +151,8 @@ def build_controller(version: str, build_dir: Path, sanitize: bool) -> Path:
             shutil.copy2(path, sources / path.name)
         (sources / "guid.h").write_text(f'/* generated by build_fmu.py */\n#define MODEL_GUID "{guid}"\n')
         names = sorted(p.name for p in sources.glob("*.c"))
-        compile_binary(c_compiler(), sources, names,
-                       folder / "binaries" / platform / f"{CONTROLLER_IDENTIFIER}.so", sanitize)
+        build_binaries(compilers, sources, names, [fmi_headers()], folder, CONTROLLER_IDENTIFIER,
+                       version, sanitize)
         if version == "2.0":
             xml = fmi2_controller_description(variables, guid, names, VERSION)
         else:
@@ -177,11 +165,13 @@ def build_controller(version: str, build_dir: Path, sanitize: bool) -> Path:
     return fmu
 
 
-def build_stepping_loop(build_dir: Path, sanitize: bool) -> Path:
-    """Compile slingctl's co-simulation master loop (not part of any FMU)."""
-    output = build_dir / LOOP_LIBRARY
-    compile_binary(c_compiler(), LOOP_SOURCE.parent, [LOOP_SOURCE.name], output, sanitize)
-    return output
+def build_stepping_loops(build_dir: Path, sanitize: bool, compilers: list[Compiler]) -> list[Path]:
+    """Compile slingctl's co-simulation master loop (not part of any FMU) for each platform,
+    into build_dir/native/<platform>/."""
+    outputs = [build_dir / "native" / c.platform.name / f"{LOOP_LIBRARY}{c.platform.suffix}"
+               for c in compilers]
+    return compile_all(compilers, LOOP_SOURCE.parent, [LOOP_SOURCE.name], [fmi_headers()],
+                       outputs, sanitize)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -192,14 +182,21 @@ def main(argv: list[str] | None = None) -> int:
                         help="compile with AddressSanitizer and UndefinedBehaviorSanitizer")
     parser.add_argument("--fmi-version", choices=sorted(FMI_VERSIONS), action="append",
                         help="build only this FMI version (repeatable; default: both)")
+    parser.add_argument("--platforms", default="host",
+                        help="'host' (default: this machine, system compiler), 'all', or a "
+                        "comma-separated list of x86_64-linux, aarch64-linux, x86_64-windows, "
+                        "x86_64-darwin, aarch64-darwin (built with zig cc from ziglang)")
     args = parser.parse_args(argv)
     try:
+        compilers = compilers_for(args.platforms)
+        platforms = ", ".join(c.platform.name for c in compilers)
         for version in args.fmi_version or sorted(FMI_VERSIONS):
-            fmu = build_one(version, args.build_dir, args.sanitize)
-            print(f"built {fmu} (FMI {version}, Co-Simulation and Model Exchange)")
-            print(f"built {build_controller(version, args.build_dir, args.sanitize)} "
+            fmu = build_one(version, args.build_dir, args.sanitize, compilers)
+            print(f"built {fmu} (FMI {version}, Co-Simulation and Model Exchange; {platforms})")
+            print(f"built {build_controller(version, args.build_dir, args.sanitize, compilers)} "
                   f"(FMI {version} controller, Co-Simulation)")
-        print(f"built {build_stepping_loop(args.build_dir, args.sanitize)} (slingctl's stepping loop)")
+        for loop in build_stepping_loops(args.build_dir, args.sanitize, compilers):
+            print(f"built {loop} (slingctl's stepping loop)")
     except BuildError as exc:
         print(f"build_fmu.py: error: {exc}", file=sys.stderr)
         return 2

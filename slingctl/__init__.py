@@ -10,6 +10,7 @@ from importlib import import_module
 #: public name -> module that defines it
 _EXPORTS = {
     "FieldTrajectory": "fielddata", "load_field_data": "fielddata",
+    "fmu_path": "locate",
     "Mode": "linearise", "OperatingPoint": "linearise", "linearise": "linearise",
     "PRESETS": "parameters",
     "SecondOrderEstimate": "equivalent", "equivalent_second_order": "equivalent",

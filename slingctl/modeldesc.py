@@ -9,9 +9,8 @@ from pathlib import Path
 from fmpy import read_model_description
 
 from .errors import SlingctlError
+from .locate import fmu_path
 
-ROOT = Path(__file__).resolve().parent.parent
-FMU_PATHS = {"2": ROOT / "build" / "SlingshotWeb.fmu", "3": ROOT / "build" / "SlingshotWeb3.fmu"}
 
 
 @dataclass(frozen=True)
@@ -30,10 +29,8 @@ class VariableInfo:
 
 
 def default_fmu_path(fmi_version: str = "2") -> Path:
-    """Path of the FMU built by build_fmu.py for FMI version "2" or "3"."""
-    if fmi_version not in FMU_PATHS:
-        raise SlingctlError(f"FMI version must be 2 or 3, not {fmi_version!r}")
-    return FMU_PATHS[fmi_version]
+    """The FMU for FMI version "2" or "3": installed with the package, or built in build/."""
+    return fmu_path(fmi_version)
 
 
 def _type_name(variable) -> str:

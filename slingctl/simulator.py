@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import ctypes
+import logging
 import math
 from ctypes import c_int, c_size_t, c_void_p
 from functools import lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import fmpy
 import numpy as np
 from fmpy import calloc, extract, free, simulate_fmu
 from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
@@ -17,7 +19,9 @@ from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
 from .errors import SlingctlError
-from .modeldesc import ROOT, default_fmu_path, model_description, variables
+from .locate import native_library
+from .modeldesc import default_fmu_path, model_description, variables
+from .pyloop import PythonLoop
 from .trajectory import Trajectory
 
 INTERFACES = ("cs", "me")
@@ -71,16 +75,24 @@ def time_grid(stop_time: float, output_interval: float) -> np.ndarray:
     return np.arange(steps + 1) * (stop_time / steps)
 
 
-LOOP_LIBRARY = ROOT / "build" / "slingctl_csloop.so"
+LOOP_LIBRARY = "slingctl_csloop"
+_logger = logging.getLogger("slingctl")
 
 
 @lru_cache(maxsize=1)
-def _grid_loops() -> ctypes.CDLL:
-    """slingctl's compiled co-simulation master loop (built by build_fmu.py)."""
-    if not LOOP_LIBRARY.exists():
-        raise SlingctlError(f"{LOOP_LIBRARY} is missing: build it (and the FMUs) with "
-                            "`python build_fmu.py`")
-    library = ctypes.CDLL(str(LOOP_LIBRARY))
+def _grid_loops() -> ctypes.CDLL | None:
+    """slingctl's compiled co-simulation master loop for this platform (built by build_fmu.py),
+    or None, after a one-line warning, when there is none: launches then step in Python."""
+    path = native_library(LOOP_LIBRARY)
+    try:
+        library = ctypes.CDLL(str(path)) if path is not None else None
+    except OSError as exc:  # e.g. a library for another architecture
+        path, library = f"{path} ({exc})", None
+    if library is None:
+        _logger.warning("slingctl: warning: no usable native stepping loop for %s (%s); using "
+                        "the slower Python loop", fmpy.platform_tuple,
+                        path or "build it with `python build_fmu.py`")
+        return None
     for name in ("slingctl_fmi2_grid", "slingctl_fmi3_grid"):
         function = getattr(library, name)
         function.argtypes = [c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_size_t,
@@ -88,6 +100,12 @@ def _grid_loops() -> ctypes.CDLL:
                              ctypes.POINTER(c_size_t)]
         function.restype = c_int
     return library
+
+
+def _stepping_loop(slave, version: str, real_vrs: list[int], bool_vrs: list[int]):
+    """The native loop if this platform has one, else the Python loop."""
+    kind = _CoSimulationLoop if _grid_loops() is not None else PythonLoop
+    return kind(slave, version, real_vrs, bool_vrs)
 
 
 class _CoSimulationLoop:
@@ -152,7 +170,7 @@ class Simulator:
         self._log = _LogBuffer()
         self._unzipped = extract(str(self.fmu))
         self._instance = self._instantiate()
-        self._loops: dict[tuple, _CoSimulationLoop] = {}
+        self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
 
     # -- life cycle -----------------------------------------------------------------------------
 
@@ -269,7 +287,7 @@ class Simulator:
         self.initialize(values)
         key = (tuple(reals_wanted), tuple(bools_wanted))
         if key not in self._loops:
-            self._loops[key] = _CoSimulationLoop(
+            self._loops[key] = _stepping_loop(
                 self._instance, self.fmi_version, [self.variables[n].vr for n in reals_wanted],
                 [self.variables[n].vr for n in bools_wanted])
         reals, bools, failure = self._loops[key].run(times)

@@ -4,11 +4,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import fmpy
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATHS = {2: ROOT / "build" / "SlingshotWeb.fmu", 3: ROOT / "build" / "SlingshotWeb3.fmu"}
-BUILD_OUTPUTS = [*FMU_PATHS.values(), ROOT / "build" / "slingctl_csloop.so"]
+HOST_LOOP = f"native/{fmpy.platform_tuple}/slingctl_csloop{fmpy.sharedLibraryExtension}"
+BUILD_OUTPUTS = [*FMU_PATHS.values(), ROOT / "build" / HOST_LOOP]
 BUILD_INPUTS = [ROOT / "fmu_src", ROOT / "buildtools", ROOT / "slingctl" / "native"]
 
 

@@ -10,7 +10,15 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 
+/* Portable export: a DLL export on Windows, default visibility where the library is compiled
+ * with -fvisibility=hidden (GCC, Clang), nothing elsewhere. */
+#if defined(_WIN32)
+#define EXPORT __declspec(dllexport)
+#elif defined(__GNUC__)
 #define EXPORT __attribute__((visibility("default")))
+#else
+#define EXPORT
+#endif
 
 EXPORT int slingctl_fmi2_grid(fmi2Component instance, fmi2DoStepTYPE *doStep,
                               fmi2GetRealTYPE *getReal, fmi2GetBooleanTYPE *getBoolean,

@@ -89,8 +89,8 @@ static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
 }
 
 /* The sentence that says why a doStep could not be completed and what to do about it. */
-static void solver_failure(SolverStatus status, double t, double h, double tEnd, char *text,
-                           size_t size) {
+static void solver_failure(SolverStatus status, double t, double h, double tEnd,
+                           double tolerance, char *text, size_t size) {
     switch (status) {
     case SOLVER_NOT_FINITE:
         snprintf(text, size,
@@ -109,8 +109,11 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
     default:
         snprintf(text, size,
                  "at t = %.9g s: the internal step fell below %.3g s and the error test still "
-                 "fails. Loosen solver.tolerance or check the parameters.",
-                 t, 1e-14 * fmax(1.0, fabs(tEnd)));
+                 "fails. %s",
+                 t, 1e-14 * fmax(1.0, fabs(tEnd)),
+                 tolerance < 1e-2 ? "Loosen solver.tolerance or check the parameters."
+                                  : "solver.tolerance is already the loosest (1e-2): check "
+                                    "the parameters (the motion is too stiff or too fast).");
     }
 }
 
@@ -129,7 +132,8 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
-            solver_failure(status, t, d->solver.hNext, tEnd, detail, sizeof detail);
+            solver_failure(status, t, d->solver.hNext, tEnd, d->p.tolerance, detail,
+                           sizeof detail);
             d->solver = before;
             instance_log(inst, STATUS_DISCARD, "logStatusWarning",
                          "doStep from t = %.9g s discarded: the FMU stays at that time. The "

@@ -1,4 +1,10 @@
-"""The `slingctl` command line: one subcommand per module in slingctl/commands/."""
+"""The `slingctl` command line: one subcommand per module in slingctl/commands/.
+
+Every failure of every command goes through :func:`main`: an expected one (bad input, a file
+that cannot be read or written, a missing optional package; see
+:func:`slingctl.errors.user_message`) is one line ``slingctl <command>: error: ...`` and exit
+status 2, a bug is its traceback and where to report it, exit status 1.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +12,10 @@ import argparse
 import importlib
 import pkgutil
 import sys
+import traceback
 
-from . import commands
-from .errors import SlingctlError
+from . import __version__, commands
+from .errors import bug_report, user_message
 
 EPILOG = """examples:
   slingctl launch --preset sim2 -o sim2.csv
@@ -17,18 +24,28 @@ EPILOG = """examples:
   slingctl report --preset sim2 --field ../shared/data/TCR71A_kinematics.csv -o report/
   slingctl table2
   slingctl sweep --preset sim2 --log-multiples radial.stiffnessScale=0.01:100:9 -o kr.csv
+  slingctl sweep --describe kr.csv
   slingctl analysis fig67 --quick
   slingctl dashboard --field
 """
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line: ``PROG: error: ... (see --help)``."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every command module's subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="slingctl", description="Slingshot-spider web launches as step responses: "
         "simulate the FMU, report control metrics, poles and damping.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    parser.add_argument("--version", action="version", version=f"slingctl {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                parser_class=OneLineParser)
     for module_info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         if module_info.name.startswith("_"):
             continue
@@ -38,20 +55,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one subcommand; a user error prints one line and exits with status 2."""
+    """Run one subcommand; an expected failure prints one line and exits with status 2."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except SlingctlError as exc:
-        print(f"slingctl {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except BrokenPipeError:  # e.g. `slingctl params | head`
         sys.stderr.close()
         return 0
     except KeyboardInterrupt:
         print(f"slingctl {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - the one place failures become messages
+        message = user_message(exc)
+        if message is None:
+            traceback.print_exc()
+            print(bug_report(args.command, __version__), file=sys.stderr)
+            return 1
+        print(f"slingctl {args.command}: error: {message}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,5 +1,75 @@
-"""The one exception type users see: a problem they can fix, said in one line."""
+"""The one exception type users see, and the one place that turns any failure into a message.
+
+:class:`SlingctlError` is a problem the user can fix, said in one line. :func:`user_message` maps
+it and the other expected failures (a file that cannot be read or written, memory, an optional
+package that is not installed) to that line; anything else is a bug (:func:`bug_report`).
+"""
+
+from __future__ import annotations
+
+import errno
+
+#: Where a bug is reported (printed under the traceback of an unexpected exception).
+REPORT_BUGS_TO = "the slingshot-web issue tracker (README.md, 'Reporting a bug')"
+
+#: Optional packages (top-level import name) -> the extra of slingctl that installs them.
+EXTRAS = {"dash": "dashboard", "plotly": "dashboard", "kaleido": "dashboard",
+          "dask": "dask", "distributed": "dask"}
 
 
 class SlingctlError(Exception):
     """Bad input (parameter name, value, unit, file) or a failed launch, with what to do."""
+
+
+def _os_message(exc: OSError) -> str:
+    where = exc.filename if exc.filename not in (None, "") else "a file"
+    what = exc.strerror or str(exc)
+    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        fix = "choose a place you can write to (or read), e.g. under your home folder"
+    elif exc.errno == errno.ENOSPC:
+        fix = "free some disk space or write elsewhere"
+    elif exc.errno in (errno.EISDIR, errno.ENOTDIR):
+        fix = "give the path of a file, not of a folder"
+    elif exc.errno == errno.ENOENT:
+        fix = "check the path"
+    else:
+        fix = "check the path and try again"
+    return f"{where}: {what}: {fix}"
+
+
+def user_message(exc: BaseException) -> str | None:
+    """The one-line message for an expected failure, or None when `exc` is a bug.
+
+    Parameters
+    ----------
+    exc : BaseException
+        What a command raised.
+
+    Returns
+    -------
+    str or None
+        ``str(exc)`` for a :class:`SlingctlError`; a message with the file and what to do for
+        an ``OSError``; the extra to install for a missing optional package; what to reduce
+        for a ``MemoryError``; None for anything else.
+    """
+    if isinstance(exc, SlingctlError):
+        return " ".join(str(exc).split())
+    if isinstance(exc, ModuleNotFoundError):
+        top = (exc.name or "").split(".")[0]
+        if top in EXTRAS:
+            return (f"this needs the optional package {top}, which is not installed: "
+                    f"pip install \"slingctl[{EXTRAS[top]}]\"")
+        return None
+    if isinstance(exc, MemoryError):
+        return ("not enough memory for this request: shorten --stop-time, widen "
+                "--output-interval or launch fewer parameter sets")
+    if isinstance(exc, OSError) and exc.errno is not None:
+        return " ".join(_os_message(exc).split())
+    return None
+
+
+def bug_report(command: str, version: str) -> str:
+    """The line printed under the traceback of an unexpected exception."""
+    return (f"slingctl {command}: this is a bug in slingctl {version}, not a mistake of yours: "
+            f"please report it, with the command line and the traceback above, to "
+            f"{REPORT_BUGS_TO}")

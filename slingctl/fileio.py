@@ -1,9 +1,13 @@
-"""Write output files atomically: a reader never sees a half-written file."""
+"""Write output files atomically: a reader never sees a half-written file, an error leaves none.
+
+A file is written under a temporary name in its folder and renamed over the target only when it
+is complete. Files get the mode the umask gives (0644 under umask 022), as any tool's.
+"""
 
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
@@ -11,20 +15,66 @@ from typing import Iterator
 from .errors import SlingctlError
 
 
+def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """Refuse an output path that cannot be a file before any work is done.
+
+    Parameters
+    ----------
+    path : path-like
+        Where a file is to be written.
+    what : str
+        What the file is, for the message (e.g. "CSV file").
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    SlingctlError
+        For an empty path, an existing folder, a missing parent folder, or a parent that is
+        not a folder.
+    """
+    if str(path).strip() == "":
+        raise SlingctlError(f"the {what} path is empty: give a file name, e.g. -o results.csv")
+    path = Path(path)
+    if path.is_dir():
+        raise SlingctlError(f"cannot write the {what} {path}: it is a folder; give a file "
+                            f"name, e.g. {path / 'results.csv'}")
+    folder = path.parent
+    if not folder.exists():
+        raise SlingctlError(f"cannot write {path}: folder {folder} does not exist (create it "
+                            "first)")
+    if not folder.is_dir():
+        raise SlingctlError(f"cannot write {path}: {folder} is not a folder")
+    return path
+
+
+def _create_temporary(path: Path) -> Path:
+    """A new empty file beside `path`, created with mode 0666 less the umask."""
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.part")
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return tmp
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise SlingctlError(f"cannot write {path}: {exc.strerror}: choose a folder you can "
+                                "write to") from None
+    raise SlingctlError(f"cannot write {path}: no free temporary name in {path.parent}")
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; it replaces `path` only if the block succeeds."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise SlingctlError(f"cannot write {path}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=folder)
-    os.close(fd)
+    path = check_output_file(path)
+    tmp = _create_temporary(path)
     try:
-        yield Path(tmp)
+        yield tmp
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 

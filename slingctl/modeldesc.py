@@ -45,9 +45,20 @@ def _number(text) -> float | None:
     return float(text)
 
 
+def _read_description(path: str):
+    """fmpy's ModelDescription of `path`; a file that is not a readable FMU is a SlingctlError."""
+    try:
+        return read_model_description(path)
+    except Exception as exc:  # noqa: BLE001 - zipfile, lxml, KeyError, OSError: all "not an FMU"
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise SlingctlError(f"{path} is not a readable FMU ({detail}): give the path of an "
+                            "FMU file, or rebuild the project's with `python build_fmu.py`"
+                            ) from None
+
+
 @lru_cache(maxsize=8)
 def _read(path: str, mtime: float) -> tuple:
-    md = read_model_description(path)
+    md = _read_description(path)
     infos = tuple(VariableInfo(
         name=v.name, vr=v.valueReference, type=_type_name(v), causality=v.causality,
         unit=v.unit or (v.declaredType.unit if v.declaredType is not None else "") or "",

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import difflib
 import math
-import re
 from pathlib import Path
 from typing import Mapping
 
 from .errors import SlingctlError
 from .modeldesc import VariableInfo, variables
-from .units import to_declared_unit
+from .units import parse_quantity
 
 Value = float | int | bool
 
@@ -32,8 +31,6 @@ PRESET_DESCRIPTIONS = {
     "1d": "the paper's 1-D limiting case: x0 = 0",
 }
 
-_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
-
 
 def settable(fmu: Path) -> dict[str, VariableInfo]:
     """Parameters and inputs of the FMU, by name."""
@@ -46,22 +43,30 @@ def _unknown(name: str, known: Mapping[str, VariableInfo]) -> SlingctlError:
     return SlingctlError(f"unknown parameter '{name}'{hint}")
 
 
+def _plain(value) -> str:
+    """A value as a user wrote it: no numpy repr (``np.float64(0.1)`` reads ``0.1``)."""
+    if hasattr(value, "item"):
+        value = value.item()
+    return repr(value) if isinstance(value, (float, int, bool)) else f"'{value}'"
+
+
 def check_value(info: VariableInfo, value: Value) -> Value:
     """Return `value` converted to the variable's type, or raise naming the valid range."""
     if info.type == "Boolean":
         if not isinstance(value, (bool, int)) or value not in (0, 1, True, False):
-            raise SlingctlError(f"{info.name} is a switch: give true or false, not {value!r}")
+            raise SlingctlError(f"{info.name} is a switch: give true or false, not {_plain(value)}")
         return bool(value)
     if info.type == "Integer":
-        if isinstance(value, bool) or float(value) != int(value):
-            raise SlingctlError(f"{info.name} is a whole number: {value!r} is not")
+        if isinstance(value, bool) or not math.isfinite(float(value)) or \
+                float(value) != int(value):
+            raise SlingctlError(f"{info.name} is a whole number: {_plain(value)} is not")
         value = int(value)
     else:
         value = float(value)
     unit = f" {info.unit}" if info.unit and info.unit != "1" else ""
     if not math.isfinite(value) or (info.min is not None and value < info.min) or (
             info.max is not None and value > info.max):
-        raise SlingctlError(f"{info.name} = {value!r}{unit} is outside its valid range "
+        raise SlingctlError(f"{info.name} = {_plain(value)}{unit} is outside its valid range "
                             f"[{info.min:g}, {info.max:g}]{unit}")
     return value
 
@@ -80,19 +85,15 @@ def parse_assignment(text: str, fmu: Path) -> tuple[str, Value]:
         if lowered not in ("true", "false", "1", "0", "on", "off", "yes", "no"):
             raise SlingctlError(f"{name} is a switch: give true or false, not '{raw}'")
         return name, lowered in ("true", "1", "on", "yes")
-    match = _NUMBER_WITH_UNIT.match(raw)
-    if not match:
-        raise SlingctlError(f"{name}: '{raw}' is not a number (with an optional unit)")
-    number = float(match.group(1))
-    converted = to_declared_unit(number, match.group(2), info.unit, name)
-    return name, check_value(info, converted)
+    return name, check_value(info, parse_quantity(raw, info.unit, name))
 
 
 def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,
             assignments: list[str] | tuple[str, ...] = ()) -> dict[str, Value]:
     """The parameter values of a launch: a preset, then overrides, then NAME=VALUE strings.
 
-    Every value is checked against the FMU's declared type and range before any launch.
+    Every value is checked against the FMU's declared type and range before any launch; an
+    override may be a number or a string with a unit (``{"radial.E": "4.5GPa"}``).
     """
     if preset not in PRESETS:
         raise SlingctlError(f"unknown preset '{preset}' (choose from {', '.join(PRESETS)})")
@@ -101,7 +102,10 @@ def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | No
     for name, value in {**PRESETS[preset], **(overrides or {})}.items():
         if name not in known:
             raise _unknown(name, known)
-        values[name] = check_value(known[name], value)
+        if isinstance(value, str):  # a value with a unit, e.g. "4.5GPa", or a switch "true"
+            values[name] = parse_assignment(f"{name}={value}", fmu)[1]
+        else:
+            values[name] = check_value(known[name], value)
     for text in assignments:
         name, value = parse_assignment(text, fmu)
         values[name] = value

@@ -25,6 +25,18 @@ from .pyloop import PythonLoop
 from .trajectory import Trajectory
 
 INTERFACES = ("cs", "me")
+#: Most memory the samples of one launch may take, in bytes (checked before allocating).
+MEMORY_LIMIT = 2 * 1024**3
+
+
+def check_memory(samples: int, columns: int) -> None:
+    """Refuse a launch whose `samples` x `columns` float64 outputs exceed :data:`MEMORY_LIMIT`."""
+    need = samples * columns * 8
+    if need > MEMORY_LIMIT:
+        raise SlingctlError(f"{samples:,} samples x {columns} outputs would need "
+                            f"{need / 1024**3:,.1f} GiB, over the limit of "
+                            f"{MEMORY_LIMIT / 1024**3:g} GiB per launch: shorten the stop time, "
+                            "widen the output interval or record fewer outputs")
 
 
 class _LogBuffer:
@@ -62,13 +74,18 @@ def _output_names(fmu: Path) -> tuple[list[str], list[str]]:
             [v.name for v in outputs if v.type == "Boolean"])
 
 
-def time_grid(stop_time: float, output_interval: float) -> np.ndarray:
-    """Sample times 0, h, 2h, ... stop_time; stop_time must be a whole number of intervals."""
+def time_grid(stop_time: float, output_interval: float, columns: int = 1) -> np.ndarray:
+    """Sample times 0, h, 2h, ... stop_time; stop_time must be a whole number of intervals.
+
+    The grid is refused before it is allocated when `columns` outputs on it would take more
+    than :data:`MEMORY_LIMIT`.
+    """
     if not (math.isfinite(stop_time) and stop_time > 0):
         raise SlingctlError(f"stop time must be a positive number of seconds, not {stop_time!r}")
     if not (math.isfinite(output_interval) and 0 < output_interval <= stop_time):
         raise SlingctlError(f"output interval must be in (0, stop time], not {output_interval!r}")
     steps = round(stop_time / output_interval)
+    check_memory(steps + 1, columns)
     if abs(steps * output_interval - stop_time) > 1e-9 * stop_time:
         raise SlingctlError(f"stop time {stop_time} s is not a whole number of output intervals "
                             f"of {output_interval} s")
@@ -168,8 +185,17 @@ class Simulator:
         self.variables = variables(self.fmu)
         self.real_outputs, self.bool_outputs = _output_names(self.fmu)
         self._log = _LogBuffer()
-        self._unzipped = extract(str(self.fmu))
-        self._instance = self._instantiate()
+        missing = [n for n in ("position.y", "release.time") if n not in self.variables]
+        if missing:
+            raise SlingctlError(f"{self.fmu} is not a slingshot-web FMU (it has no "
+                                f"{', '.join(missing)}): give the path of SlingshotWeb.fmu")
+        try:
+            self._unzipped = extract(str(self.fmu))
+            self._instance = self._instantiate()
+        except Exception as exc:  # noqa: BLE001 - a damaged binary: OSError, fmpy's Exception
+            detail = " ".join(str(exc).split()) or type(exc).__name__
+            raise SlingctlError(f"cannot load the FMU {self.fmu} ({detail}): rebuild it with "
+                                "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
 
     # -- life cycle -----------------------------------------------------------------------------
@@ -236,9 +262,16 @@ class Simulator:
         except Exception as exc:  # fmpy raises FMICallException on an error status
             raise SlingctlError(f"the FMU refused {what}: {self._log.last()}") from exc
 
+    def _open_instance(self):
+        """The FMU instance; a closed Simulator is a SlingctlError."""
+        if self._instance is None:
+            raise SlingctlError("this Simulator is closed (close() or the end of its `with` "
+                                "block freed the FMU): create a new Simulator to launch again")
+        return self._instance
+
     def initialize(self, values: Mapping) -> None:
         """Reset the instance, set `values` and run the FMU's initialisation."""
-        inst = self._instance
+        inst = self._open_instance()
         self.call(inst.reset, "reset")  # allowed in every state: no terminate needed
         self._apply(values)
         if self.fmi_version == "2":
@@ -268,8 +301,9 @@ class Simulator:
         Parameters
         ----------
         values : mapping, optional
-            Already resolved parameter values (from `resolve`); if given, preset, overrides and
-            assignments are ignored.
+            Parameter values over the FMU defaults (e.g. from `resolve`; numbers, or strings
+            with a unit such as ``"4.5GPa"``), checked like `overrides`; if given, preset,
+            overrides and assignments are ignored.
         preset, overrides, assignments
             See `parameters.resolve`.
         stop_time, output_interval : float
@@ -277,10 +311,12 @@ class Simulator:
         outputs : sequence of str, optional
             Record only these outputs (faster); default every output of the FMU.
         """
-        if values is None:
-            values = self.resolve(preset, overrides, assignments)
-        times = time_grid(stop_time, output_interval)
+        values = self.resolve(preset, overrides, assignments) if values is None else \
+            self.resolve("sim1", values)  # checked: a misspelt name gets "did you mean"
+        self._open_instance()
         reals_wanted, bools_wanted = self._select(outputs)
+        times = time_grid(stop_time, output_interval,
+                          columns=1 + len(reals_wanted) + len(bools_wanted))
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted)

@@ -1,23 +1,53 @@
-"""Convert a value given with a unit to the SI unit an FMU variable declares."""
+"""Units: values given with a unit converted to the SI unit an FMU variable or an option declares.
+
+One table serves every option that takes a quantity (``--set radial.E=4.5GPa``,
+``--stop-time 200ms``, ``--final-value 5mm``, the sweep's axes). Spellings are normalised first:
+the micro sign, the Greek mu and ``u`` are one prefix, and ``·``, ``*`` and ``.`` are one
+product (``µPa·s`` as the dashboard writes it, ``uPa.s``, ``mPa*s``).
+"""
 
 from __future__ import annotations
 
+import argparse
+import math
+import re
+
 from .errors import SlingctlError
 
-# accepted spellings for each declared unit and their factor to it
+_SI_PREFIXES = {"T": 1e12, "G": 1e9, "M": 1e6, "k": 1e3, "": 1.0, "m": 1e-3, "u": 1e-6,
+                "n": 1e-9}
+
+
+def _prefixed(unit: str, prefixes: str) -> dict[str, float]:
+    return {f"{p}{unit}": _SI_PREFIXES[p] for p in ("", *prefixes)}
+
+
+# accepted spellings (normalised, see _normalise) for each declared unit and their factor to it
 _UNITS: dict[str, dict[str, float]] = {
-    "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9},
-    "s": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6},
-    "kg": {"kg": 1.0, "g": 1e-3, "mg": 1e-6},
-    "Pa": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9},
-    "Pa.s": {"Pa.s": 1.0, "Pa*s": 1.0, "mPa.s": 1e-3, "uPa.s": 1e-6, "µPa.s": 1e-6},
-    "N": {"N": 1.0, "mN": 1e-3, "uN": 1e-6, "µN": 1e-6},
-    "N/m": {"N/m": 1.0, "mN/m": 1e-3},
+    "m": {**_prefixed("m", "kmun"), "cm": 1e-2},  # "mm" is milli-metre, never mega
+    "s": _prefixed("s", "mun"),
+    "kg": {"kg": 1.0, "g": 1e-3, "mg": 1e-6, "ug": 1e-9},
+    "Pa": _prefixed("Pa", "TGMkm"),
+    "Pa.s": _prefixed("Pa.s", "mu"),
+    "N": _prefixed("N", "kmun"),
+    "N/m": _prefixed("N/m", "km"),
     "kg/s": {"kg/s": 1.0, "g/s": 1e-3, "mg/s": 1e-6},
-    "kg/m": {"kg/m": 1.0},
+    "kg/m": {"kg/m": 1.0, "g/m": 1e-3},
     "kg/m3": {"kg/m3": 1.0, "g/cm3": 1e3},
     "1": {"1": 1.0, "x": 1.0},
 }
+
+#: What each unit is called in messages and column units (the declared SI spelling).
+SI_UNITS = tuple(_UNITS)
+
+_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def _normalise(unit: str) -> str:
+    """One spelling per unit: micro as ``u``, products as ``.``, powers without ``^``."""
+    unit = unit.strip().replace("\u00b5", "u").replace("\u03bc", "u")
+    unit = unit.replace("\u00b7", ".").replace("\u22c5", ".").replace("*", ".").replace(" ", ".")
+    return unit.replace("^", "").replace("\u00b3", "3")
 
 
 def to_declared_unit(value: float, unit: str, declared: str, name: str) -> float:
@@ -34,11 +64,62 @@ def to_declared_unit(value: float, unit: str, declared: str, name: str) -> float
     name : str
         Variable name, for the error message.
     """
-    if unit in ("", declared):
+    given, target = _normalise(unit), _normalise(declared) or "1"
+    if given in ("", target):
         return value
-    accepted = _UNITS.get(declared or "1", {declared: 1.0})
-    if unit not in accepted:
-        choices = ", ".join(accepted)
-        raise SlingctlError(f"{name} is in {declared or 'no unit'}: unit '{unit}' does not "
-                            f"convert to it (use one of: {choices})")
-    return value * accepted[unit]
+    accepted = _UNITS.get(target, {target: 1.0})
+    if given not in accepted:
+        choices = ", ".join(u.replace("u", "µ", 1) if u.startswith("u") else u
+                            for u in accepted)
+        raise SlingctlError(f"{name} is in {declared or 'no unit'}: unit '{unit.strip()}' does "
+                            f"not convert to it (use one of: {choices})")
+    return value * accepted[given]
+
+
+def parse_quantity(text: str, declared: str, name: str) -> float:
+    """A number with an optional unit (``"200ms"``, ``"5 mm"``, ``"0.2"``) in `declared`.
+
+    Raises
+    ------
+    SlingctlError
+        If `text` is not a finite number with an optional unit that converts to `declared`.
+    """
+    match = _NUMBER_WITH_UNIT.match(str(text))
+    if not match:
+        raise SlingctlError(f"{name}: '{text}' is not a number (with an optional unit, e.g. "
+                            f"{_example(declared)})")
+    value = to_declared_unit(float(match.group(1)), match.group(2), declared, name)
+    if not math.isfinite(value):
+        raise SlingctlError(f"{name}: '{text}' is not a finite number")
+    return value
+
+
+def _example(declared: str) -> str:
+    spellings = list(_UNITS.get(_normalise(declared) or "1", {declared: 1.0}))
+    return f"1.5{spellings[-1] if len(spellings) > 1 else declared}"
+
+
+def quantity_type(declared: str, option: str):
+    """An argparse ``type=`` for an option holding a quantity in `declared` (units accepted).
+
+    A bad value is an argparse usage error: one line, exit status 2.
+    """
+    def convert(text: str) -> float:
+        try:
+            return parse_quantity(text, declared, option)
+        except SlingctlError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    convert.__name__ = f"quantity in {declared}"
+    return convert
+
+
+#: Units of the columns and keys slingctl itself names (the FMU declares its variables' own):
+#: SI, "1" for a ratio (overshoot 0.125 is 12.5 %), "%" for the *_percent copies, "" for text.
+COLUMN_UNITS = {
+    "time": "s", "index": "", "status": "", "error": "", "reasons": "", "convention": "",
+    "output_interval": "s",
+    "rise_time": "s", "rise_start_time": "s", "rise_end_time": "s", "peak": "m",
+    "peak_time": "s", "overshoot": "1", "undershoot": "1", "settling_time_relative": "s",
+    "settling_time_absolute": "s", "settling_time_paper": "s", "final_value": "m",
+    "initial_value": "m", "step": "m", "overshoot_percent": "%", "undershoot_percent": "%",
+}

@@ -52,7 +52,24 @@ def test_metrics_text_table(fmu_paths, capsys):
     assert main(["metrics", "--fmu", str(fmu_paths[2]), "--set", "release.x0=-1.8mm"]) == 0
     text = capsys.readouterr().out
     assert "model on-sample" in text and "model interpolated" in text
-    assert "overshoot [%]" in text and "settling_time_paper [ms]" in text
+    assert "overshoot [%]" in text and "settling time, paper's rule [ms]" in text
+    assert "settling time, 2 % band [ms]" in text and "settling time, ±1 BL [ms]" in text
+    assert "times in ms from the release" in text  # the one origin of the table, stated
+
+
+def test_metrics_states_each_na_reason_once(fmu_paths, capsys):
+    assert main(["metrics", "--fmu", str(fmu_paths[2]), "--set", "web.dragScale=0.01"]) == 0
+    text = capsys.readouterr().out
+    reasons = text.split("n/a:\n")[1].strip().splitlines()
+    assert len(reasons) == 3  # three settling times, each said once for both conventions
+    assert all("(model on-sample, model interpolated)" in line for line in reasons)
+
+
+def test_metrics_json_has_units_and_final_value_takes_a_unit(fmu_paths, capsys):
+    out = run_json(capsys, "metrics", "--fmu", str(fmu_paths[2]), "--final-value", "5mm")
+    assert out["model"]["interpolated"]["final_value"] == pytest.approx(5e-3, rel=1e-12)
+    assert out["units"]["peak"] == "m" and out["units"]["rise_time"] == "s"
+    assert out["units"]["overshoot"] == "1" and out["units"]["overshoot_percent"] == "%"
 
 
 def test_damping_json(fmu_paths, capsys):

@@ -17,6 +17,7 @@ import pytest
 
 from slingctl import Simulator, SlingctlError, step_metrics
 from slingctl.cli import main
+from slingctl.provenance import sidecar_path
 from slingctl.sweep import (axis, dask_client, factorial, latin_hypercube, log_multiples,
                             product, run_sweep, sobol)
 from slingctl.sweep.evaluate import RESULT_COLUMNS, LaunchSettings, evaluate, refined_interval
@@ -249,10 +250,16 @@ def test_any_executor_runs_a_sweep_and_the_bar_counts_launches(fmu_paths, tmp_pa
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
 
 
+def _copy_results(source: Path, target: Path) -> Path:
+    """Copy a results file and its sidecar."""
+    target.write_bytes(source.read_bytes())
+    sidecar_path(target).write_bytes(sidecar_path(source).read_bytes())
+    return target
+
+
 def test_resuming_a_finished_sweep_launches_nothing(pool_sweep, fmu_paths, tmp_path):
     sets, result = pool_sweep
-    copy = tmp_path / "copy.csv"
-    copy.write_bytes(result.path.read_bytes())
+    copy = _copy_results(result.path, tmp_path / "copy.csv")
     again = run_sweep(sets, output=copy, base="sim2", resume=True, fmu=fmu_paths[2],
                       executor=RefusingExecutor(), progress=False)
     assert (again.launches, again.failed, again.reused) == (len(sets), 3, len(sets))
@@ -261,8 +268,7 @@ def test_resuming_a_finished_sweep_launches_nothing(pool_sweep, fmu_paths, tmp_p
 
 def test_resume_refuses_another_sweeps_file(pool_sweep, fmu_paths, tmp_path):
     _, result = pool_sweep
-    copy = tmp_path / "copy.csv"
-    copy.write_bytes(result.path.read_bytes())
+    copy = _copy_results(result.path, tmp_path / "copy.csv")
     other = product(log_multiples("radial.stiffnessScale", 0.1, 30, 6),
                     axis("web.dragScale", [0.5, 3.0]))
     with pytest.raises(SlingctlError, match="holds another sweep"):

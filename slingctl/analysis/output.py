@@ -1,19 +1,24 @@
 """The results folder of an analysis: figures as PNG and SVG, tables as CSV and Markdown, JSON.
 
-Every file is written atomically (`slingctl.fileio`), so a reader never sees half a file.
+Every file is written atomically (`slingctl.fileio`), so a reader never sees half a file, and
+every CSV table gets the sidecar ``<table>.csv.json`` (`slingctl.provenance`) that records what
+made it and the unit of each column.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import csv
+
+from .. import provenance
 from ..errors import SlingctlError
 from ..fileio import atomic_path
 from ..serialization import write_json
 from ..tables import markdown_table
 
 __all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
-           "write_json"]
+           "write_json", "write_sidecars"]
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -56,3 +61,28 @@ def write_csv(frame, path: Path) -> Path:
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False)
     return Path(path)
+
+
+def write_sidecars(files, made_by: str, fmu, options: dict) -> list[Path]:
+    """Write the sidecar of every CSV table in `files`; returns the sidecars' paths.
+
+    Parameters
+    ----------
+    files : iterable of path
+        What the analysis wrote.
+    made_by : str
+        The command, e.g. ``"slingctl analysis fig67"``.
+    fmu : path
+        The FMU the analysis ran.
+    options : dict
+        Its options as parsed (``--quick``, seeds, sample sizes, ...).
+    """
+    sidecars = []
+    for path in map(Path, files):
+        if path.suffix != ".csv":
+            continue
+        with open(path, newline="", encoding="utf-8") as handle:
+            header = next(csv.reader(handle), [])
+        data = provenance.record(made_by, fmu, "cs", header, options=options)
+        sidecars.append(provenance.write(path, data))
+    return sidecars

@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
-import argparse
 import inspect
 import sys
 from pathlib import Path
 
-from ..errors import SlingctlError
+from ..errors import user_message
+from ..modeldesc import default_fmu_path
 from . import ANALYSES, load
+from .output import write_sidecars
 
 
-def parser_for(name: str, prog: str) -> argparse.ArgumentParser:
+def parser_for(name: str, prog: str):
     """The parser of one analysis: --out, --quick, --fmu and the analysis's own options."""
     module = load(name)
-    parser = argparse.ArgumentParser(prog=prog, description=ANALYSES[name])
+    from ..cli import OneLineParser  # one-line usage errors, as every command's
+    parser = OneLineParser(prog=prog, description=ANALYSES[name])
     parser.add_argument("--out", type=Path, default=None,
                         help=f"results folder (default: results/{name}/)")
     parser.add_argument("--quick", action="store_true",
@@ -31,6 +33,9 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     module = load(name)
     accepted = inspect.signature(module.run).parameters
     summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})
+    options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
+    summary["files"] = [*summary["files"], *write_sidecars(
+        summary["files"], prog, args.fmu or default_fmu_path(), options)]
     print(f"{name}: wrote {len(summary['files'])} files to {summary['folder']}/")
     for line in summary.get("headlines", []):
         print(f"  {line}")
@@ -41,7 +46,10 @@ def main(name: str, argv: list[str] | None = None) -> int:
     """Entry point of the script ``analysis/<name>.py``."""
     try:
         run_analysis(name, sys.argv[1:] if argv is None else argv, f"analysis/{name}.py")
-    except SlingctlError as exc:
-        print(f"{name}: error: {exc}", file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - expected failures become one line
+        message = user_message(exc)
+        if message is None:
+            raise
+        print(f"{name}: error: {message}", file=sys.stderr)
         return 2
     return 0

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import json
-import math
 import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import FieldTrajectory, load_field_data
+from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
 from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..simulator import Simulator
+from ..units import parse_quantity, quantity_type
 
 
 def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True) -> None:
@@ -29,9 +30,11 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
                        help="which built FMU to use when --fmu is not given (default: 2)")
     group.add_argument("--interface", choices=["cs", "me"], default="cs",
                        help="co-simulation (FMU's own solver) or model exchange (CVode)")
-    group.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (default 0.2)")
-    group.add_argument("--output-interval", type=float, default=1e-4,
-                       help="output spacing in s (default 1e-4)")
+    group.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
+                       help="horizon in s or with a unit, e.g. 200ms (default 0.2)")
+    group.add_argument("--output-interval", type=quantity_type("s", "--output-interval"),
+                       default=1e-4, help="output spacing in s or with a unit, e.g. 0.1ms "
+                       "(default 1e-4)")
     if json_output:
         group.add_argument("--json", action="store_true", help="print machine-readable JSON")
 
@@ -55,7 +58,8 @@ def print_json(data) -> None:
 
 
 FINAL_VALUE_HELP = ("what y settles at: 'rest' (the rest point y = 0, the model's only "
-                    "equilibrium; default), 'last' (the last sample) or a position y in m. "
+                    "equilibrium; default), 'last' (the last sample) or a position y in m or "
+                    "with a unit (e.g. 5mm). "
                     "The field record always uses its last sample (its y is relative to its "
                     "first frame)")
 
@@ -74,13 +78,10 @@ def final_value(args: argparse.Namespace) -> float | None:
     if text == "last":
         return None
     try:
-        value = float(text)
-    except ValueError:
-        raise SlingctlError(f"--final-value must be rest, last or a position y in m, not "
-                            f"'{args.final_value}'") from None
-    if not math.isfinite(value):
-        raise SlingctlError(f"--final-value must be a finite position y in m, not {value!r}")
-    return value
+        return parse_quantity(args.final_value, "m", "--final-value")
+    except SlingctlError as exc:
+        raise SlingctlError(f"--final-value must be rest, last or a position y (e.g. 5mm): "
+                            f"{exc}") from None
 
 
 def add_field_option(parser: argparse.ArgumentParser, default: Path | None = None) -> None:
@@ -92,8 +93,14 @@ def add_field_option(parser: argparse.ArgumentParser, default: Path | None = Non
 
 
 def load_field(path: Path) -> FieldTrajectory:
-    """The field record at `path`, its problems as SlingctlError."""
+    """The field record at `path`, its problems (missing, corrupt, not text) as SlingctlError."""
     try:
         return load_field_data(path)
+    except UnicodeDecodeError:
+        raise SlingctlError(f"{path} is not a text CSV file: give a CSV with columns "
+                            f"{', '.join(CSV_COLUMNS)} or a .mat file") from None
     except (FileNotFoundError, ValueError) as exc:
         raise SlingctlError(str(exc)) from None
+    except (OSError, csv.Error) as exc:  # e.g. a truncated .mat: "could not read bytes"
+        raise SlingctlError(f"{path}: cannot read this field record ({exc}); it is damaged or "
+                            "truncated: export it again") from None

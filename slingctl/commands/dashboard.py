@@ -3,42 +3,56 @@
 from __future__ import annotations
 
 import argparse
+import errno
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import default_field_data_path, load_field_data
+from ..fielddata import default_field_data_path
 from ..simulator import Simulator
+from . import _common
+
+
+def port_number(text: str) -> int:
+    """An argparse ``type=`` for a TCP port: a whole number 0-65535 (0: pick a free one)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a TCP port: give a whole number "
+                                         "from 1 to 65535, or 0 to pick a free one")
+    return port
 
 
 def run(args: argparse.Namespace) -> int:
     # imported here: the other commands do not need Dash installed
     from ..dashboard.app import Dashboard, create_app, serve
 
-    field = _field(args.field) if args.field else None
+    field = _common.load_field(args.field) if args.field else None
     app = create_app(Dashboard(Simulator(fmu=args.fmu), field=field))
 
     def announce(url: str) -> None:
         print(f"slingctl dashboard: serving {url} (Ctrl-C stops)", flush=True)
 
-    serve(app, port=args.port, announce=announce)  # a taken port: werkzeug says so, exits 1
-    return 0
-
-
-def _field(path: Path):
     try:
-        return load_field_data(path)
-    except (FileNotFoundError, ValueError) as exc:
-        raise SlingctlError(str(exc)) from None
+        serve(app, port=args.port, announce=announce)
+    except OSError as exc:
+        if exc.errno not in (errno.EADDRINUSE, errno.EACCES):
+            raise
+        raise SlingctlError(f"cannot listen on port {args.port}: {exc.strerror}: choose "
+                            "another --port, or --port 0 for a free one") from None
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "dashboard", help="serve the interactive step-response dashboard locally",
         description="Start the dashboard on 127.0.0.1 and print its address. Every change in "
-        "the page re-runs the launch through the FMU.",
+        "the page re-runs the launch through the FMU. Needs the dashboard extra: "
+        "pip install \"slingctl[dashboard]\".",
         epilog="example: slingctl dashboard --port 8050 --field",
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--port", type=int, default=0,
+    parser.add_argument("--port", type=port_number, default=0,
                         help="TCP port (default 0: pick a free one)")
     parser.add_argument("--field", type=Path, nargs="?", const=default_field_data_path(),
                         help="overlay a measured launch (.csv or .mat); without a path, the "

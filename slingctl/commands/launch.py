@@ -5,12 +5,19 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .. import provenance
+from ..fileio import check_output_file
 from . import _common
 
 
 def run(args: argparse.Namespace) -> int:
-    _, trajectory = _common.launch(args)
-    path = trajectory.to_csv(args.output)
+    check_output_file(args.output, "CSV file")
+    sim, trajectory = _common.launch(args)
+    record = provenance.record(
+        "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
+        preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
+        stop_time_s=args.stop_time, output_interval_s=args.output_interval)
+    path = provenance.write_with_sidecar(args.output, record, trajectory.to_csv)
     if args.json:
         _common.print_json({"csv": str(path), "samples": len(trajectory.time),
                             "outputs": trajectory.names, "parameters": trajectory.parameters})
@@ -22,7 +29,9 @@ def run(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("launch", help="run one launch and write its outputs as CSV",
                             description="Run one launch and write time and every FMU output as "
-                            "CSV.", epilog="example: slingctl launch --preset sim2 "
+                            "CSV, with the sidecar FILE.json recording what made it (version, "
+                            "FMU identity, preset, --set, horizon, grid, column units).",
+                            epilog="example: slingctl launch --preset sim2 "
                             "--set radial.E=3.5GPa -o sim2.csv",
                             formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)

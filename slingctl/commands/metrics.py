@@ -7,14 +7,31 @@ import math
 
 from ..metrics import CONVENTIONS, step_metrics
 from ..validity import check_launch
+from ..provenance import column_units
+from ..units import COLUMN_UNITS
 from . import _common
 
-#: (field of StepMetrics, unit label, factor from SI) in table order.
-ROWS = (("rise_time", "ms", 1e3), ("rise_start_time", "ms", 1e3), ("rise_end_time", "ms", 1e3),
-        ("peak", "mm", 1e3), ("peak_time", "ms", 1e3), ("overshoot", "%", 1e2),
-        ("undershoot", "%", 1e2), ("settling_time_relative", "ms", 1e3),
-        ("settling_time_absolute", "ms", 1e3), ("settling_time_paper", "ms", 1e3),
-        ("initial_value", "mm", 1e3), ("final_value", "mm", 1e3), ("step", "mm", 1e3))
+
+def metric_units() -> dict[str, str]:
+    """The unit of each key of ``StepMetrics.to_dict()`` (the "units" key of --json)."""
+    keys = step_metrics([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]).to_dict()
+    return {k: COLUMN_UNITS[k] for k in keys if k in COLUMN_UNITS}
+
+#: (field of StepMetrics, label as the report names it, unit label, factor from SI) in table
+#: order. Every time is from the release and every displacement from the release position y(0),
+#: for the model and the field record alike (the absolute initial and final values, whose
+#: origins differ, are in --json).
+ROWS = (("rise_time", "rise time 10-90 %", "ms", 1e3),
+        ("rise_start_time", "10 % crossing", "ms", 1e3),
+        ("rise_end_time", "90 % crossing", "ms", 1e3),
+        ("peak", "peak y_max - y(0)", "mm", 1e3), ("peak_time", "peak time", "ms", 1e3),
+        ("overshoot", "overshoot", "%", 1e2), ("undershoot", "undershoot", "%", 1e2),
+        ("settling_time_relative", "settling time, 2 % band", "ms", 1e3),
+        ("settling_time_absolute", "settling time, ±1 BL", "ms", 1e3),
+        ("settling_time_paper", "settling time, paper's rule", "ms", 1e3),
+        ("step", "final value y_eq - y(0)", "mm", 1e3))
+ORIGIN = ("times in ms from the release (the field record's first frame); displacements in mm "
+          "from the release position y(0)")
 
 def _both_conventions(t, y, final, band, t0) -> dict:
     return {c: step_metrics(t, y, final_value=final, absolute_band=band, convention=c, t0=t0)
@@ -27,19 +44,22 @@ def _cell(metrics, name: str, factor: float) -> str:
 
 
 def _print_table(columns: dict) -> None:
-    header = f"{'metric':28s}" + "".join(f"{name:>24s}" for name in columns)
+    header = f"{'metric':34s}" + "".join(f"{name:>22s}" for name in columns)
     print(header)
     print("-" * len(header))
-    for name, unit, factor in ROWS:
-        label = f"{name} [{unit}]"
-        print(f"{label:28s}" + "".join(f"{_cell(m, name, factor):>24s}"
-                                       for m in columns.values()))
-    reasons = [(column, field, text) for column, m in columns.items()
-               for field, text in m.reasons.items()]
+    for name, label, unit, factor in ROWS:
+        print(f"{label + ' [' + unit + ']':34s}" + "".join(f"{_cell(m, name, factor):>22s}"
+                                                           for m in columns.values()))
+    print(ORIGIN)
+    labels = {name: label for name, label, _, _ in ROWS}
+    reasons: dict[tuple[str, str], list[str]] = {}  # each reason once, with its columns
+    for column, m in columns.items():
+        for field, text in m.reasons.items():
+            reasons.setdefault((field, text), []).append(column)
     if reasons:
         print("\nn/a:")
-        for column, field, text in reasons:
-            print(f"  {field} ({column}): {text}")
+        for (field, text), where in reasons.items():
+            print(f"  {labels.get(field, field)} ({', '.join(where)}): {text}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,7 +74,9 @@ def run(args: argparse.Namespace) -> int:
     result = {"final_value": args.final_value, "absolute_band": band,
               "validity": validity.to_dict(),
               "model": {c: m.to_dict() for c, m in model.items()},
-              "parameters": trajectory.parameters}
+              "parameters": trajectory.parameters,
+              "units": {**metric_units(), "absolute_band": "m",
+                        **column_units(trajectory.parameters, sim.fmu)}}
     columns = {f"model {c}": m for c, m in model.items()}
     if field is not None:
         measured = _both_conventions(field.t, field.y, None, band, None)

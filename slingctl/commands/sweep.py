@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import secrets
 import sys
 from contextlib import contextmanager
 from pathlib import Path
 
+from .. import provenance
 from ..errors import SlingctlError
+from ..fileio import check_output_file
 from ..modeldesc import default_fmu_path
 from ..parameters import parse_assignment, resolve, settable
 from ..sweep import design, run_sweep
@@ -22,6 +25,11 @@ EPILOG = """examples:
       --samples 1000 --seed 1 --local-cluster 2 -o lhs.csv
   slingctl sweep ... -o kr.csv --resume          # continue an interrupted sweep
   slingctl sweep ... --scheduler tcp://10.0.0.5:8786
+
+Each results file gets a sidecar FILE.json recording what made it (slingctl version, FMU GUID
+and binary hash, preset, every --set, the design and its seed, stop time, grid, metric
+convention, the unit of every column); `slingctl sweep --describe FILE` prints it, and
+--resume refuses to continue a file made with other settings, naming each difference.
 
 Axes (--grid, --log-multiples) combine as a full factorial grid, and a sample (--lhs or
 --sobol) with them the same way: --grid axes vary slowest, then --log-multiples, then the
@@ -47,7 +55,11 @@ def _number(name: str, text: str, fmu: Path):
 
 def _grid_axis(text: str, fmu: Path) -> list[dict]:
     name, values = _name_and_value(text, "--grid", "NAME=v1,v2,...")
-    return design.axis(name, [_number(name, v, fmu) for v in values.split(",") if v.strip()])
+    items = values.split(",")
+    if any(not item.strip() for item in items):
+        raise SlingctlError(f"--grid '{text}' has an empty item: give NAME=v1,v2,... with a "
+                            "value between every two commas")
+    return design.axis(name, [_number(name, v, fmu) for v in items])
 
 
 def _log_axis(text: str, fmu: Path, base: dict) -> list[dict]:
@@ -63,7 +75,12 @@ def _log_axis(text: str, fmu: Path, base: dict) -> list[dict]:
         low, high, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
         raise SlingctlError(f"--log-multiples '{text}' is not {form}") from None
-    return design.log_multiples(name, low, high, n, reference=base.get(name, known[name].start))
+    reference = base.get(name, known[name].start)
+    if not reference:
+        raise SlingctlError(f"--log-multiples {name}: its value is 0 here, and every multiple "
+                            f"of 0 is 0: sweep it with --grid {name}=v1,v2,... or give it a "
+                            f"value with --set {name}=VALUE")
+    return design.log_multiples(name, low, high, n, reference=reference)
 
 
 def _ranges(texts: list[str], option: str, fmu: Path) -> tuple[dict, set]:
@@ -71,6 +88,8 @@ def _ranges(texts: list[str], option: str, fmu: Path) -> tuple[dict, set]:
     ranges, log = {}, set()
     for text in texts:
         name, spec = _name_and_value(text, option, form)
+        if name in ranges:
+            raise SlingctlError(f"{option} gives {name} twice: give each parameter one range")
         parts = spec.split(":")
         if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2].strip() != "log"):
             raise SlingctlError(f"{option} '{text}' is not {form}")
@@ -80,7 +99,7 @@ def _ranges(texts: list[str], option: str, fmu: Path) -> tuple[dict, set]:
     return ranges, log
 
 
-def _sample(args, fmu: Path) -> list[list[dict]]:
+def _sample(args, fmu: Path, seed: int | None) -> list[list[dict]]:
     """The --lhs or --sobol sample as a list of at most one design."""
     given = [(option, texts, sampler) for option, texts, sampler in (
         ("--lhs", args.lhs, design.latin_hypercube), ("--sobol", args.sobol, design.sobol))
@@ -95,17 +114,58 @@ def _sample(args, fmu: Path) -> list[list[dict]]:
         raise SlingctlError("--lhs and --sobol need --samples N")
     option, texts, sampler = given[0]
     ranges, log = _ranges(texts, option, fmu)
-    return [sampler(ranges, args.samples, seed=args.seed, log=log)]
+    return [sampler(ranges, args.samples, seed=seed, log=log)]
 
 
-def parameter_sets(args, fmu: Path, base: dict) -> list[dict]:
+def parameter_sets(args, fmu: Path, base: dict, seed: int | None = None) -> list[dict]:
     """The design the options describe: the product of every axis and the sample."""
     designs = ([_grid_axis(text, fmu) for text in args.grid]
                + [_log_axis(text, fmu, base) for text in args.log_multiples]
-               + _sample(args, fmu))
+               + _sample(args, fmu, seed))
     if not designs:
         raise SlingctlError("nothing to sweep: give --grid, --log-multiples, --lhs or --sobol")
-    return design.product(*designs)
+    sets = design.product(*designs)
+    _check_set_options(args, fmu, sets)
+    return sets
+
+
+def _check_set_options(args, fmu: Path, sets: list[dict]) -> None:
+    """Refuse a --set of a parameter the grid or sample sets (which value would count?)."""
+    swept = set().union(*map(set, sets))
+    multiplied = {_name_and_value(t, "--log-multiples", "")[0] for t in args.log_multiples}
+    for text in args.assignments:
+        name = parse_assignment(text, fmu)[0]
+        if name in swept and name not in multiplied:
+            raise SlingctlError(f"--set {name} and the design both set {name}: drop one of "
+                                "them (--set gives the value that --log-multiples multiply)")
+
+
+def _seed(args) -> int | None:
+    """The sample's seed: --seed, else the one a resumed file recorded, else a new one."""
+    if not (args.lhs or args.sobol) or args.seed is not None:
+        return args.seed
+    if args.resume and args.output.exists():
+        recorded = (provenance.read(args.output).get("design") or {}).get("seed")
+        if isinstance(recorded, int):
+            return recorded
+    return secrets.randbelow(2**32)
+
+
+def _design_record(args, seed: int | None) -> dict:
+    """The design options as the sidecar records them (with the seed actually used)."""
+    return {"grid": list(args.grid), "log_multiples": list(args.log_multiples),
+            "lhs": list(args.lhs), "sobol": list(args.sobol), "samples": args.samples,
+            "seed": seed}
+
+
+def describe(path: Path, as_json: bool) -> int:
+    """Print what the results file `path` was made with (its sidecar)."""
+    data = provenance.read(path)
+    if as_json:
+        _common.print_json(data)
+    else:
+        print("\n".join(provenance.describe(data)))
+    return 0
 
 
 @contextmanager
@@ -119,9 +179,15 @@ def _executor(args):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.describe is not None:
+        return describe(args.describe, args.json)
+    check_output_file(args.output, "sweep results file")
     fmu = args.fmu or default_fmu_path(args.fmi_version)
     base = resolve(fmu, args.preset, None, args.assignments)
-    sets = parameter_sets(args, fmu, base)
+    seed = _seed(args)
+    sets = parameter_sets(args, fmu, base, seed)
+    record = {"preset": args.preset, "set": list(args.assignments),
+              "design": _design_record(args, seed)}
     try:
         with _executor(args) as executor:
             result = run_sweep(sets, output=args.output, base=base, executor=executor,
@@ -129,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
                                resume=args.resume, overwrite=args.overwrite,
                                progress=not args.no_progress, stop_time=args.stop_time,
                                output_interval=args.output_interval, fmu=fmu,
-                               interface=args.interface)
+                               interface=args.interface, record=record)
     except KeyboardInterrupt:
         print(f"slingctl sweep: interrupted; the finished launches are in {args.output}: "
               "run the same command with --resume to continue", file=sys.stderr)
@@ -165,7 +231,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     spec.add_argument("--sobol", action="append", default=[], metavar="NAME=LO:HI[:log]",
                       help="a range of a scrambled Sobol sample (repeatable; N a power of 2)")
     spec.add_argument("--samples", type=int, help="number of sample points N")
-    spec.add_argument("--seed", type=int, help="seed of the sample")
+    spec.add_argument("--seed", type=int, help="seed of the sample (default: a new one, "
+                      "recorded in the results' sidecar and reused by --resume)")
     out = parser.add_argument_group("output")
     out.add_argument("-o", "--output", type=Path, default=Path("sweep.csv"),
                      help="CSV file of results (default: sweep.csv)")
@@ -174,6 +241,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                       help="continue the sweep in the output file: launch only missing sets")
     mode.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     out.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    out.add_argument("--describe", type=Path, metavar="FILE",
+                     help="print what results FILE was made with (its sidecar FILE.json: "
+                     "version, FMU, preset, --set, design and seed, grid) and exit")
     where = parser.add_argument_group("where the launches run")
     where.add_argument("--chunk-size", type=int, help="launches per task (default: up to 50)")
     runner = where.add_mutually_exclusive_group()

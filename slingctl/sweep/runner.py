@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import hashlib
+import json
 import math
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from .. import provenance
 from ..errors import SlingctlError
 from ..modeldesc import default_fmu_path
 from ..parameters import resolve, settable
+from ..serialization import jsonable
 from ..simulator import INTERFACES, time_grid
 from .evaluate import OUTPUT_INTERVAL, RISE_SAMPLES, LaunchSettings, columns
 from .executors import as_executor, process_pool, worker_count
@@ -22,6 +26,9 @@ from .worker import Chunk, run_chunk
 MAX_CHUNK = 50
 #: Fewest chunks a sweep is cut into when it has that many sets (so every worker gets some).
 MIN_CHUNKS = 16
+#: How a sweep's rows read their launches (slingctl.sweep.evaluate), as its sidecar records it.
+METRIC_CONVENTION = "interpolated"
+FINAL_VALUE = "the rest point, y = 0 m"
 
 
 def chunk_size_for(launches: int) -> int:
@@ -65,6 +72,24 @@ def _check_resumed(store: ResultFile, sets: Sequence[Mapping], names: Sequence[s
                                 "or --overwrite)")
 
 
+def sets_digest(sets: Sequence[Mapping]) -> dict:
+    """The parameter sets in a sidecar: how many, and a SHA-256 of their exact values."""
+    text = json.dumps(jsonable(list(sets)), allow_nan=False, separators=(",", ":"))
+    return {"count": len(sets), "sha256": hashlib.sha256(text.encode()).hexdigest()}
+
+
+def _record(fmu: Path, interface: str, base, settings: LaunchSettings, sets, names,
+            extra: Mapping | None) -> dict:
+    """The sidecar of a sweep: what `run_sweep` knows, then what the caller adds (`extra`)."""
+    items = {"preset": base if isinstance(base, str) else None, "set": [],
+             "base_values": dict(settings.overrides), "design": None,
+             "parameter_sets": sets_digest(sets), "stop_time_s": settings.stop_time,
+             "output_interval_s": settings.output_interval,
+             "rise_samples": settings.rise_samples, "metric_convention": METRIC_CONVENTION,
+             "final_value": FINAL_VALUE, **(extra or {})}
+    return provenance.record("slingctl sweep", fmu, interface, columns(names), **items)
+
+
 def _executor(executor, workers: int | None):
     """A context giving the executor to use: `executor`, or a new pool shut down on exit."""
     return process_pool(workers) if executor is None else nullcontext(as_executor(executor))
@@ -76,8 +101,8 @@ def _progress_bar(total: int, initial: int, enabled: bool):
     try:
         from tqdm.auto import tqdm
     except ImportError:
-        raise SlingctlError("the progress bar needs tqdm: pip install 'slingctl[sweep]' "
-                            "(or turn progress off)") from None
+        raise SlingctlError("the progress bar needs tqdm, a dependency of slingctl: "
+                            "reinstall slingctl (or turn progress off)") from None
     return tqdm(total=total, initial=initial, unit="launch", desc="sweep", dynamic_ncols=True)
 
 
@@ -101,7 +126,7 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
               resume: bool = False, overwrite: bool = False, progress: bool = True,
               stop_time: float = 0.2, output_interval: float = OUTPUT_INTERVAL,
               rise_samples: int = RISE_SAMPLES, fmu=None, fmi_version: str = "2",
-              interface: str = "cs") -> SweepResult:
+              interface: str = "cs", record: Mapping | None = None) -> SweepResult:
     """Launch every parameter set and write one row of metrics per set to a CSV file.
 
     Parameters
@@ -134,6 +159,11 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
         Rerun a launch on a finer grid when its rise time spans fewer intervals; 0 never does.
     fmu, fmi_version, interface
         The FMU to run, as for :class:`slingctl.Simulator`.
+    record : mapping, optional
+        More items for the sidecar ``<output>.json`` (the CLI adds its preset, ``--set`` list
+        and design options); the sidecar always holds the slingctl version, the FMU's
+        identity, the base values, a digest of the parameter sets, the horizon, grid and metric
+        convention. A resume whose sidecar would differ is refused.
 
     Returns
     -------
@@ -144,7 +174,8 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
     ------
     SlingctlError
         For a mistake of the whole sweep (no sets, an unknown parameter name, a bad base,
-        stop time or grid, an existing output file). A set whose values are out of range or
+        stop time or grid, an existing output file, a resume of a file made otherwise). A new
+        file that fails before its first row is removed, with its sidecar. A set whose values are out of range or
         whose launch fails is not an error: its row has status "failed" and the message.
     KeyboardInterrupt
         On Ctrl-C, after the rows of every finished chunk are in the file.
@@ -162,7 +193,9 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
     settings = _settings(fmu, base, stop_time, output_interval, rise_samples)
     if interface not in INTERFACES:
         raise SlingctlError(f"interface must be 'cs' or 'me', not {interface!r}")
-    with ResultFile.open(output, columns(names), resume=resume, overwrite=overwrite) as store:
+    store = ResultFile.open(output, columns(names), resume=resume, overwrite=overwrite,
+                            record=_record(fmu, interface, base, settings, sets, names, record))
+    try:
         _check_resumed(store, sets, names)
         pending = [i for i in range(len(sets)) if i not in store.done]
         size = chunk_size or chunk_size_for(len(pending))
@@ -174,6 +207,15 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
                     _progress_bar(len(sets), len(store.done), progress) as bar:
                 _run_chunks(runner, chunks, store, bar)
         rows = store.finish()
+    except Exception:
+        if store.created and store.appended == 0:
+            store.discard()
+        else:
+            store.close()
+        raise
+    except BaseException:
+        store.close()
+        raise
     status = columns(names).index("status")
     return SweepResult(path=store.path, launches=len(sets),
                        failed=sum(row[status] == "failed" for row in rows),

@@ -1,0 +1,215 @@
+"""What a results file was made with: a JSON sidecar beside it, compared when a run is resumed.
+
+Every CSV file slingctl writes (``slingctl launch``, ``slingctl sweep``, the analyses) gets a
+sidecar ``<file>.json`` (``kr.csv`` -> ``kr.csv.json``) holding everything needed to make it
+again: the slingctl version, the FMU's identity (GUID or FMI 3 instantiation token, and SHA-256
+hashes of the FMU file and of the binary that ran), the FMI version and interface, the preset,
+every ``--set``, the design with its seed, the stop time, the output interval, the metric
+convention, and the unit of every column (``units``: column -> SI unit, "1" for a ratio, ""
+for text). Units live only there, so column names stay the FMU's and the metrics' own names.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import zipfile
+from pathlib import Path
+from typing import Iterable, Mapping
+
+from . import __version__
+from .errors import SlingctlError
+from .fileio import write_text
+from .modeldesc import model_description, variables
+from .serialization import jsonable
+from .units import COLUMN_UNITS
+
+#: Names the format of a sidecar (bumped when its meaning changes).
+FORMAT = "slingctl-results/1"
+#: Items of a sidecar that describe the file rather than how it was made (never compared).
+NOT_COMPARED = ("units", "made_by", "fmu_path", "fmu_sha256")
+#: How each compared item is named in a message.
+LABELS = {"slingctl_version": "slingctl version", "fmu_guid": "FMU (GUID/instantiation token)",
+          "fmu_binary_sha256": "FMU binary (SHA-256)", "fmi_version": "FMI version",
+          "interface": "interface", "preset": "preset", "set": "--set",
+          "base_values": "parameter values under the design", "design": "design",
+          "parameter_sets": "parameter sets", "stop_time_s": "stop time",
+          "output_interval_s": "output interval", "rise_samples": "rise-time refinement",
+          "metric_convention": "metric convention", "final_value": "final value",
+          "format": "file format"}
+
+
+def sidecar_path(path: str | Path) -> Path:
+    """The sidecar of a results file: ``kr.csv`` -> ``kr.csv.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def _sha256_file(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _binary_sha256(fmu: Path, model_identifier: str) -> str:
+    """SHA-256 of the FMU's shared library for this platform (of every binary if not found)."""
+    from fmpy import platform, platform_tuple, sharedLibraryExtension
+    wanted = {f"binaries/{folder}/{model_identifier}{sharedLibraryExtension}"
+              for folder in (platform, platform_tuple)}
+    digest = hashlib.sha256()
+    with zipfile.ZipFile(fmu) as archive:
+        names = sorted(n for n in archive.namelist() if n in wanted) or sorted(
+            n for n in archive.namelist() if n.startswith("binaries/"))
+        for name in names:
+            digest.update(archive.read(name))
+    return digest.hexdigest()
+
+
+def fmu_identity(fmu: str | Path, interface: str) -> dict:
+    """The FMU items of a sidecar: path, GUID, FMI version, interface and hashes."""
+    fmu = Path(fmu).resolve()
+    md = model_description(fmu)
+    unit = md.coSimulation if interface == "cs" else md.modelExchange
+    try:
+        binary = _binary_sha256(fmu, unit.modelIdentifier)
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise SlingctlError(f"cannot read the FMU {fmu}: {exc}") from None
+    return {"fmu_path": str(fmu), "fmu_guid": md.guid, "fmi_version": md.fmiVersion,
+            "interface": interface, "fmu_sha256": _sha256_file(fmu),
+            "fmu_binary_sha256": binary}
+
+
+def column_units(columns: Iterable[str], fmu: str | Path) -> dict[str, str]:
+    """The unit of each column: the FMU's declared unit, or slingctl's for its own columns.
+
+    A column without a known unit (a name no one declared) is left out.
+    """
+    declared = variables(Path(fmu))
+    units = {}
+    for name in columns:
+        if name in COLUMN_UNITS:
+            units[name] = COLUMN_UNITS[name]
+        elif name in declared:
+            units[name] = declared[name].unit or "1"
+    return units
+
+
+def record(made_by: str, fmu: str | Path, interface: str, columns: Iterable[str],
+           **items) -> dict:
+    """A sidecar: the version, the FMU's identity, the given `items` and the column units.
+
+    Parameters
+    ----------
+    made_by : str
+        The command, e.g. ``"slingctl sweep"``.
+    fmu, interface
+        The FMU that ran, and how.
+    columns : iterable of str
+        The file's columns (their units are recorded).
+    **items
+        Everything else that made the file (preset, set, design, stop_time_s, ...).
+    """
+    return jsonable({"format": FORMAT, "made_by": made_by, "slingctl_version": __version__,
+                     **fmu_identity(fmu, interface), **items,
+                     "units": column_units(columns, fmu)})
+
+
+def write(path: str | Path, data: Mapping) -> Path:
+    """Write the sidecar of the results file `path` (atomically); returns the sidecar's path."""
+    return write_text(sidecar_path(path), json.dumps(jsonable(data), indent=2,
+                                                     allow_nan=False) + "\n")
+
+
+def read(path: str | Path) -> dict:
+    """The sidecar of results file `path` (or the sidecar itself when `path` is one).
+
+    Raises
+    ------
+    SlingctlError
+        If there is no sidecar, or it is not one.
+    """
+    path = Path(path)
+    side = path if path.suffix == ".json" and not sidecar_path(path).exists() else \
+        sidecar_path(path)
+    if not side.exists():
+        raise SlingctlError(f"{path} has no record of how it was made ({side.name} is missing):"
+                            " it was not written by this slingctl; make it again")
+    try:
+        data = json.loads(side.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SlingctlError(f"{side} is damaged ({exc}): make {path.name} again "
+                            "(--overwrite)") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise SlingctlError(f"{side} is not a slingctl results record: make {path.name} again")
+    return data
+
+
+def _shown(value) -> str:
+    if value is None or value == [] or value == {}:
+        return "(none)"
+    if isinstance(value, list):
+        return ", ".join(_shown(v) for v in value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} {_shown(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, float):
+        return f"{value:.12g}"
+    return str(value)
+
+
+def differences(old: Mapping, new: Mapping) -> list[str]:
+    """One phrase per compared item that differs: ``"preset: sim1 in the file, sim2 now"``.
+
+    ``base_values`` and ``parameter_sets`` follow from the preset, ``--set`` and the design; they
+    are named only when those agree (e.g. for sweeps started from Python).
+    """
+    keys = [k for k in dict.fromkeys([*old, *new]) if k not in NOT_COMPARED]
+    changed = [k for k in keys if old.get(k) != new.get(k)]
+    if any(k in changed for k in ("preset", "set", "fmu_guid", "fmu_binary_sha256")):
+        changed = [k for k in changed if k != "base_values"]
+    if "design" in changed or "base_values" in changed:
+        changed = [k for k in changed if k != "parameter_sets"]
+    if "design" in changed and isinstance(old.get("design"), dict) and isinstance(
+            new.get("design"), dict):
+        parts = [k for k in dict.fromkeys([*old["design"], *new["design"]])
+                 if old["design"].get(k) != new["design"].get(k)]
+        phrases = [f"design {part}: {_shown(old['design'].get(part))} in the file, "
+                   f"{_shown(new['design'].get(part))} now" for part in parts]
+        changed.remove("design")
+    else:
+        phrases = []
+    return [f"{LABELS.get(k, k)}: {_shown(old.get(k))} in the file, {_shown(new.get(k))} now"
+            for k in changed] + phrases
+
+
+def describe(data: Mapping) -> list[str]:
+    """The sidecar as lines ``label: value`` for people (``slingctl sweep --describe``)."""
+    lines = [f"made by: {data.get('made_by', '?')}"]
+    for key, value in data.items():
+        if key in ("made_by", "units", "format"):
+            continue
+        if key == "design" and isinstance(value, dict):
+            lines += [f"design {k}: {_shown(v)}" for k, v in value.items()]
+        else:
+            lines.append(f"{LABELS.get(key, key.replace('_', ' '))}: {_shown(value)}")
+    units = data.get("units") or {}
+    if units:
+        lines.append("units: " + ", ".join(f"{c} [{u or 'text'}]" for c, u in units.items()))
+    return lines
+
+
+def write_with_sidecar(path: str | Path, data_record: Mapping, write_data) -> Path:
+    """Write a results file with `write_data(path)` (atomic), then its sidecar.
+
+    If the sidecar cannot be written the results file is removed again, so a results file
+    never stands without its record.
+    """
+    path = Path(path)
+    written = write_data(path)
+    try:
+        write(path, data_record)
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+    return written

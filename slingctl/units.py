@@ -117,7 +117,7 @@ def quantity_type(declared: str, option: str):
 #: SI, "1" for a ratio (overshoot 0.125 is 12.5 %), "%" for the *_percent copies, "" for text.
 COLUMN_UNITS = {
     "time": "s", "index": "", "status": "", "error": "", "reasons": "", "convention": "",
-    "output_interval": "s",
+    "output_interval": "s", "valid": "", "invalid_reason": "",
     "rise_time": "s", "rise_start_time": "s", "rise_end_time": "s", "peak": "m",
     "peak_time": "s", "overshoot": "1", "undershoot": "1", "settling_time_relative": "s",
     "settling_time_absolute": "s", "settling_time_paper": "s", "final_value": "m",

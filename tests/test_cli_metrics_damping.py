@@ -60,7 +60,7 @@ def test_metrics_text_table(fmu_paths, capsys):
 def test_metrics_states_each_na_reason_once(fmu_paths, capsys):
     assert main(["metrics", "--fmu", str(fmu_paths[2]), "--set", "web.dragScale=0.01"]) == 0
     text = capsys.readouterr().out
-    reasons = text.split("n/a:\n")[1].strip().splitlines()
+    reasons = text.split("n/a:\n")[1].split("\n\n")[0].splitlines()
     assert len(reasons) == 3  # three settling times, each said once for both conventions
     assert all("(model on-sample, model interpolated)" in line for line in reasons)
 

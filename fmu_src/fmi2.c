@@ -40,9 +40,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Instance *inst;
     (void)fmuResourceLocation;
     (void)visible;
-    if (functions && functions->logger && !instanceName) {
-        functions->logger(env, "", fmi2Error, "logStatusError",
-                          "fmi2Instantiate: instanceName must not be NULL");
+    if (!instanceName) {
+        if (logger)
+            functions->logger(env, "", fmi2Error, "logStatusError",
+                              "fmi2Instantiate: instanceName must not be NULL");
         return NULL;
     }
     if (fmuGUID == NULL || strcmp(fmuGUID, MODEL_GUID) != 0) {

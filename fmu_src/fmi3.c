@@ -211,7 +211,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
 /* Types this FMU has no variables of: any value reference is an error. */
 static fmi3Status no_such_type(fmi3Instance instance, const char *function, size_t n) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return to_fmi3(instance_null_argument(inst, "fmi3Terminate", "inst"));
+    if (!inst) return fmi3Error; /* no instance, so no logger to say so */
     if (n == 0) return fmi3OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s: this FMU has no variables of that type (it has Float64 Int32 and Boolean)",
@@ -283,7 +283,7 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
 
 static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why) {
     Instance *inst = INSTANCE(instance);
-    if (!inst) return to_fmi3(instance_null_argument(inst, "fmi3Terminate", "inst"));
+    if (!inst) return fmi3Error; /* no instance, so no logger to say so */
     instance_log(inst, STATUS_ERROR, "logStatusError", "%s is not supported: %s", function, why);
     return fmi3Error;
 }

@@ -98,7 +98,7 @@ void instance_free(Instance *inst) {
 void instance_log(Instance *inst, Status status, const char *category, const char *format, ...) {
     char message[768];
     va_list args;
-    if (!inst->emit || !inst->loggerFunction) return;
+    if (!inst || !inst->emit || !inst->loggerFunction) return;
     if (status < STATUS_WARNING && !inst->loggingOn) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);

@@ -2,6 +2,7 @@
  *
  *   fmi_fuzz_harness VERSION LIBRARY GUID VARIABLES [SEED [CALLS [--strict]]]
  *   fmi_fuzz_harness VERSION LIBRARY GUID VARIABLES --canary-overflow
+ *   fmi_fuzz_harness VERSION LIBRARY GUID VARIABLES --list-functions
  *
  * VERSION is 2 or 3; LIBRARY the FMU's shared library (dlopen-ed); GUID the guid or
  * instantiationToken of its modelDescription.xml; VARIABLES a text file with one variable a
@@ -17,6 +18,11 @@
  *      arguments, calls out of the call sequence, setting calculated parameters and outputs,
  *      unknown value references, a wrong and a NULL GUID, model-exchange calls on a
  *      co-simulation instance; (FMI 3) an instance with a NULL logMessage;
+ *   3b. every exported FMI function: with a NULL instance (must return Error), and on CS and ME
+ *      instances in Instantiated, InitializationMode and after it with NULL for every pointer
+ *      argument, sizes that do not fit, unknown value references and enumerations; the
+ *      instance must then reset and run (--list-functions runs this part alone and prints the
+ *      names of the functions it called, for comparison with the exported symbols);
  *   4. CALLS (default 10000) FMI calls in random order with random arguments (seeded
  *      xorshift64*, default seed 1): random value references incl. invalid ones, random values
  *      incl. NaN/inf/huge, random step sizes, random call order over up to three instances,
@@ -779,6 +785,285 @@ static void bad_calls(void) {
     }
 }
 
+/* ---- 3b. every exported function with a NULL instance and with bad arguments ---------------- */
+
+/* The names of the functions called below, for --list-functions (the test compares them with
+ * the library's exported symbols). */
+enum { MAX_COVERED = 128 };
+static const char *covered[MAX_COVERED];
+static int nCovered;
+
+static void cover(const char *name) {
+    for (int i = 0; i < nCovered; i++)
+        if (strcmp(covered[i], name) == 0) return;
+    if (nCovered < MAX_COVERED) covered[nCovered++] = name;
+}
+
+/* `call` is a status-returning FMI call on the instance c: it must return a valid status, and
+ * an error where c is NULL. */
+#define ANY(name, call)                                                                         \
+    do {                                                                                        \
+        const int st_ = counted(call);                                                          \
+        cover(name);                                                                            \
+        if (!c) CHECK(st_ == 3, "%s with a NULL instance returned %d, not Error", name, st_);   \
+    } while (0)
+
+/* Every FMI 2 function taking an instance, with NULL for every pointer argument, sizes that do
+ * not fit, and value references and enumerations out of range. */
+static void every_function2(void *c) {
+    static const fmi2ValueReference badVr[2] = {99999u, 0u};
+    fmi2Real r[2] = {NAN, INFINITY};
+    fmi2Integer i[2] = {INT_MIN, INT_MAX};
+    fmi2Boolean b[2] = {7, -1};
+    fmi2String str[2] = {NULL, "x"};
+    fmi2String categories[2] = {NULL, "noSuchCategory"};
+    fmi2FMUstate state = NULL;
+    fmi2Boolean flag;
+    fmi2Status status;
+    fmi2Integer integer;
+    fmi2String text;
+    size_t size;
+    char bytes[8] = {0};
+    ANY("fmi2SetDebugLogging", f2SetDebugLogging(c, fmi2True, 2, NULL));
+    ANY("fmi2SetDebugLogging", f2SetDebugLogging(c, fmi2True, 2, categories));
+    ANY("fmi2SetupExperiment", f2SetupExperiment(c, fmi2True, NAN, INFINITY, fmi2True, -1.0));
+    ANY("fmi2EnterInitializationMode", f2EnterInitializationMode(c));
+    ANY("fmi2ExitInitializationMode", f2ExitInitializationMode(c));
+    ANY("fmi2GetReal", f2GetReal(c, NULL, 2, NULL));
+    ANY("fmi2GetReal", f2GetReal(c, badVr, 2, r));
+    ANY("fmi2GetInteger", f2GetInteger(c, NULL, 2, NULL));
+    ANY("fmi2GetInteger", f2GetInteger(c, badVr, 2, i));
+    ANY("fmi2GetBoolean", f2GetBoolean(c, NULL, 2, NULL));
+    ANY("fmi2GetBoolean", f2GetBoolean(c, badVr, 2, b));
+    ANY("fmi2GetString", f2GetString(c, NULL, 2, NULL));
+    ANY("fmi2GetString", f2GetString(c, badVr, 2, str));
+    ANY("fmi2SetReal", f2SetReal(c, NULL, 2, NULL));
+    ANY("fmi2SetReal", f2SetReal(c, badVr, 2, r));
+    ANY("fmi2SetInteger", f2SetInteger(c, NULL, 2, NULL));
+    ANY("fmi2SetInteger", f2SetInteger(c, badVr, 2, i));
+    ANY("fmi2SetBoolean", f2SetBoolean(c, NULL, 2, NULL));
+    ANY("fmi2SetBoolean", f2SetBoolean(c, badVr, 2, b));
+    ANY("fmi2SetString", f2SetString(c, NULL, 2, NULL));
+    ANY("fmi2SetString", f2SetString(c, badVr, 2, str));
+    ANY("fmi2GetFMUstate", f2GetFMUstate(c, NULL));
+    ANY("fmi2SetFMUstate", f2SetFMUstate(c, NULL));
+    ANY("fmi2FreeFMUstate", f2FreeFMUstate(c, NULL));
+    ANY("fmi2FreeFMUstate", f2FreeFMUstate(c, &state));
+    ANY("fmi2SerializedFMUstateSize", f2SerializedFMUstateSize(c, NULL, NULL));
+    ANY("fmi2SerializeFMUstate", f2SerializeFMUstate(c, NULL, NULL, 0));
+    ANY("fmi2SerializeFMUstate", f2SerializeFMUstate(c, NULL, bytes, sizeof bytes));
+    ANY("fmi2DeSerializeFMUstate", f2DeSerializeFMUstate(c, NULL, 0, NULL));
+    ANY("fmi2DeSerializeFMUstate", f2DeSerializeFMUstate(c, bytes, sizeof bytes, &state));
+    ANY("fmi2GetDirectionalDerivative", f2GetDirectionalDerivative(c, NULL, 2, NULL, 2, NULL, NULL));
+    ANY("fmi2GetDirectionalDerivative", f2GetDirectionalDerivative(c, badVr, 2, badVr, 2, r, r));
+    ANY("fmi2EnterEventMode", f2EnterEventMode(c));
+    ANY("fmi2NewDiscreteStates", f2NewDiscreteStates(c, NULL));
+    ANY("fmi2EnterContinuousTimeMode", f2EnterContinuousTimeMode(c));
+    ANY("fmi2CompletedIntegratorStep", f2CompletedIntegratorStep(c, fmi2True, NULL, NULL));
+    ANY("fmi2SetTime", f2SetTime(c, NAN));
+    ANY("fmi2SetContinuousStates", f2SetContinuousStates(c, NULL, 5));
+    ANY("fmi2SetContinuousStates", f2SetContinuousStates(c, r, 2));
+    ANY("fmi2GetDerivatives", f2GetDerivatives(c, NULL, 5));
+    ANY("fmi2GetDerivatives", f2GetDerivatives(c, r, 2));
+    ANY("fmi2GetEventIndicators", f2GetEventIndicators(c, NULL, 3));
+    ANY("fmi2GetEventIndicators", f2GetEventIndicators(c, r, 2));
+    ANY("fmi2GetContinuousStates", f2GetContinuousStates(c, NULL, 5));
+    ANY("fmi2GetContinuousStates", f2GetContinuousStates(c, r, 2));
+    ANY("fmi2GetNominalsOfContinuousStates", f2GetNominalsOfContinuousStates(c, NULL, 5));
+    ANY("fmi2GetNominalsOfContinuousStates", f2GetNominalsOfContinuousStates(c, r, 2));
+    ANY("fmi2SetRealInputDerivatives", f2SetRealInputDerivatives(c, NULL, 2, NULL, NULL));
+    ANY("fmi2GetRealOutputDerivatives", f2GetRealOutputDerivatives(c, NULL, 2, NULL, NULL));
+    ANY("fmi2DoStep", f2DoStep(c, NAN, -1.0, fmi2True));
+    ANY("fmi2CancelStep", f2CancelStep(c));
+    ANY("fmi2GetStatus", f2GetStatus(c, (fmi2StatusKind)99, NULL));
+    ANY("fmi2GetStatus", f2GetStatus(c, fmi2DoStepStatus, &status));
+    ANY("fmi2GetRealStatus", f2GetRealStatus(c, fmi2LastSuccessfulTime, NULL));
+    ANY("fmi2GetRealStatus", f2GetRealStatus(c, (fmi2StatusKind)99, r));
+    ANY("fmi2GetIntegerStatus", f2GetIntegerStatus(c, fmi2DoStepStatus, NULL));
+    ANY("fmi2GetIntegerStatus", f2GetIntegerStatus(c, fmi2DoStepStatus, &integer));
+    ANY("fmi2GetBooleanStatus", f2GetBooleanStatus(c, fmi2Terminated, NULL));
+    ANY("fmi2GetBooleanStatus", f2GetBooleanStatus(c, (fmi2StatusKind)99, &flag));
+    ANY("fmi2GetStringStatus", f2GetStringStatus(c, fmi2PendingStatus, NULL));
+    ANY("fmi2GetStringStatus", f2GetStringStatus(c, fmi2PendingStatus, &text));
+    ANY("fmi2SerializedFMUstateSize", f2SerializedFMUstateSize(c, NULL, &size));
+    ANY("fmi2Terminate", f2Terminate(c));
+    ANY("fmi2Reset", f2Reset(c));
+}
+
+/* The same for FMI 3. */
+static void every_function3(void *c) {
+    static const fmi3ValueReference badVr[2] = {99999u, 0u};
+    fmi3Float64 r[2] = {NAN, INFINITY};
+    fmi3Float32 f[2] = {NAN, 1.0f};
+    fmi3Int8 i8[2] = {0};
+    fmi3UInt8 u8[2] = {0};
+    fmi3Int16 i16[2] = {0};
+    fmi3UInt16 u16[2] = {0};
+    fmi3Int32 i32[2] = {INT_MIN, INT_MAX};
+    fmi3UInt32 u32[2] = {0};
+    fmi3Int64 i64[2] = {0};
+    fmi3UInt64 u64[2] = {0};
+    fmi3Boolean b[2] = {true, false};
+    fmi3String str[2] = {NULL, "x"};
+    fmi3String categories[2] = {NULL, "noSuchCategory"};
+    fmi3Binary bin[2] = {NULL, NULL};
+    size_t sizes[2] = {0, 0};
+    fmi3Clock clocks[2] = {false, true};
+    fmi3IntervalQualifier qualifiers[2];
+    fmi3DependencyKind kinds[2];
+    fmi3FMUState state = NULL;
+    fmi3Byte bytes[8] = {0};
+    ANY("fmi3SetDebugLogging", f3SetDebugLogging(c, true, 2, NULL));
+    ANY("fmi3SetDebugLogging", f3SetDebugLogging(c, true, 2, categories));
+    ANY("fmi3EnterInitializationMode", f3EnterInitializationMode(c, true, NAN, INFINITY, true, -1.0));
+    ANY("fmi3ExitInitializationMode", f3ExitInitializationMode(c));
+    ANY("fmi3EnterEventMode", f3EnterEventMode(c));
+#define TYPED(Type, array)                                                                      \
+    ANY("fmi3Get" #Type, f3Get##Type(c, NULL, 2, NULL, 2));                                     \
+    ANY("fmi3Get" #Type, f3Get##Type(c, badVr, 2, array, 1));                                   \
+    ANY("fmi3Set" #Type, f3Set##Type(c, NULL, 2, NULL, 2));                                     \
+    ANY("fmi3Set" #Type, f3Set##Type(c, badVr, 2, array, 2))
+    TYPED(Float32, f);
+    TYPED(Float64, r);
+    TYPED(Int8, i8);
+    TYPED(UInt8, u8);
+    TYPED(Int16, i16);
+    TYPED(UInt16, u16);
+    TYPED(Int32, i32);
+    TYPED(UInt32, u32);
+    TYPED(Int64, i64);
+    TYPED(UInt64, u64);
+    TYPED(Boolean, b);
+    TYPED(String, str);
+#undef TYPED
+    ANY("fmi3GetBinary", f3GetBinary(c, NULL, 2, NULL, NULL, 2));
+    ANY("fmi3GetBinary", f3GetBinary(c, badVr, 2, sizes, bin, 2));
+    ANY("fmi3SetBinary", f3SetBinary(c, NULL, 2, NULL, NULL, 2));
+    ANY("fmi3SetBinary", f3SetBinary(c, badVr, 2, sizes, (const fmi3Binary *)bin, 2));
+    ANY("fmi3GetClock", f3GetClock(c, NULL, 2, NULL));
+    ANY("fmi3GetClock", f3GetClock(c, badVr, 2, clocks));
+    ANY("fmi3SetClock", f3SetClock(c, NULL, 2, NULL));
+    ANY("fmi3SetClock", f3SetClock(c, badVr, 2, clocks));
+    ANY("fmi3GetNumberOfVariableDependencies", f3GetNumberOfVariableDependencies(c, 99999u, NULL));
+    ANY("fmi3GetVariableDependencies",
+        f3GetVariableDependencies(c, 99999u, NULL, NULL, NULL, NULL, 2));
+    ANY("fmi3GetVariableDependencies",
+        f3GetVariableDependencies(c, 0u, sizes, (fmi3ValueReference *)u32, sizes, kinds, 2));
+    ANY("fmi3GetFMUState", f3GetFMUState(c, NULL));
+    ANY("fmi3SetFMUState", f3SetFMUState(c, NULL));
+    ANY("fmi3FreeFMUState", f3FreeFMUState(c, NULL));
+    ANY("fmi3FreeFMUState", f3FreeFMUState(c, &state));
+    ANY("fmi3SerializedFMUStateSize", f3SerializedFMUStateSize(c, NULL, NULL));
+    ANY("fmi3SerializeFMUState", f3SerializeFMUState(c, NULL, NULL, 0));
+    ANY("fmi3SerializeFMUState", f3SerializeFMUState(c, NULL, bytes, sizeof bytes));
+    ANY("fmi3DeserializeFMUState", f3DeserializeFMUState(c, NULL, 0, NULL));
+    ANY("fmi3DeserializeFMUState", f3DeserializeFMUState(c, bytes, sizeof bytes, &state));
+    ANY("fmi3GetDirectionalDerivative",
+        f3GetDirectionalDerivative(c, NULL, 2, NULL, 2, NULL, 2, NULL, 2));
+    ANY("fmi3GetDirectionalDerivative",
+        f3GetDirectionalDerivative(c, badVr, 2, badVr, 2, r, 2, r, 1));
+    ANY("fmi3GetDirectionalDerivative",
+        f3GetDirectionalDerivative(c, badVr, 2, badVr, 2, r, 2, r, 2));
+    ANY("fmi3GetAdjointDerivative", f3GetAdjointDerivative(c, NULL, 2, NULL, 2, NULL, 2, NULL, 2));
+    ANY("fmi3EnterConfigurationMode", f3EnterConfigurationMode(c));
+    ANY("fmi3ExitConfigurationMode", f3ExitConfigurationMode(c));
+    ANY("fmi3GetIntervalDecimal", f3GetIntervalDecimal(c, NULL, 2, NULL, NULL));
+    ANY("fmi3GetIntervalDecimal", f3GetIntervalDecimal(c, badVr, 2, r, qualifiers));
+    ANY("fmi3GetIntervalFraction", f3GetIntervalFraction(c, NULL, 2, NULL, NULL, NULL));
+    ANY("fmi3GetShiftDecimal", f3GetShiftDecimal(c, NULL, 2, NULL));
+    ANY("fmi3GetShiftFraction", f3GetShiftFraction(c, NULL, 2, NULL, NULL));
+    ANY("fmi3SetIntervalDecimal", f3SetIntervalDecimal(c, NULL, 2, NULL));
+    ANY("fmi3SetIntervalFraction", f3SetIntervalFraction(c, NULL, 2, NULL, NULL));
+    ANY("fmi3SetShiftDecimal", f3SetShiftDecimal(c, NULL, 2, NULL));
+    ANY("fmi3SetShiftFraction", f3SetShiftFraction(c, NULL, 2, NULL, NULL));
+    ANY("fmi3EvaluateDiscreteStates", f3EvaluateDiscreteStates(c));
+    ANY("fmi3UpdateDiscreteStates", f3UpdateDiscreteStates(c, NULL, NULL, NULL, NULL, NULL, NULL));
+    ANY("fmi3EnterContinuousTimeMode", f3EnterContinuousTimeMode(c));
+    ANY("fmi3CompletedIntegratorStep", f3CompletedIntegratorStep(c, true, NULL, NULL));
+    ANY("fmi3SetTime", f3SetTime(c, NAN));
+    ANY("fmi3SetContinuousStates", f3SetContinuousStates(c, NULL, 5));
+    ANY("fmi3SetContinuousStates", f3SetContinuousStates(c, r, 2));
+    ANY("fmi3GetContinuousStateDerivatives", f3GetContinuousStateDerivatives(c, NULL, 5));
+    ANY("fmi3GetContinuousStateDerivatives", f3GetContinuousStateDerivatives(c, r, 2));
+    ANY("fmi3GetEventIndicators", f3GetEventIndicators(c, NULL, 3));
+    ANY("fmi3GetEventIndicators", f3GetEventIndicators(c, r, 2));
+    ANY("fmi3GetContinuousStates", f3GetContinuousStates(c, NULL, 5));
+    ANY("fmi3GetContinuousStates", f3GetContinuousStates(c, r, 2));
+    ANY("fmi3GetNominalsOfContinuousStates", f3GetNominalsOfContinuousStates(c, NULL, 5));
+    ANY("fmi3GetNominalsOfContinuousStates", f3GetNominalsOfContinuousStates(c, r, 2));
+    ANY("fmi3GetNumberOfEventIndicators", f3GetNumberOfEventIndicators(c, NULL));
+    ANY("fmi3GetNumberOfContinuousStates", f3GetNumberOfContinuousStates(c, NULL));
+    ANY("fmi3EnterStepMode", f3EnterStepMode(c));
+    ANY("fmi3GetOutputDerivatives", f3GetOutputDerivatives(c, NULL, 2, NULL, NULL, 2));
+    ANY("fmi3GetOutputDerivatives", f3GetOutputDerivatives(c, badVr, 2, i32, r, 1));
+    ANY("fmi3DoStep", f3DoStep(c, NAN, -1.0, true, NULL, NULL, NULL, NULL));
+    ANY("fmi3DoStep", f3DoStep(c, 0.0, 1e-3, true, NULL, NULL, NULL, NULL));
+    ANY("fmi3ActivateModelPartition", f3ActivateModelPartition(c, 99999u, NAN));
+    ANY("fmi3Terminate", f3Terminate(c));
+    ANY("fmi3Reset", f3Reset(c));
+}
+#undef ANY
+
+/* The functions that take no instance, with NULL and nonsense arguments. */
+static void functions_without_instance(void) {
+    if (version == 2) {
+        cover("fmi2GetTypesPlatform");
+        CHECK(strcmp(f2GetTypesPlatform(), fmi2TypesPlatform) == 0, "types platform");
+        cover("fmi2GetVersion");
+        CHECK(strcmp(f2GetVersion(), "2.0") == 0, "version");
+        cover("fmi2Instantiate");
+        CHECK(f2Instantiate(NULL, fmi2CoSimulation, guid, NULL, NULL, fmi2False, fmi2False) == NULL,
+              "instantiate with no name and no callbacks accepted");
+        CHECK(f2Instantiate("x", (fmi2Type)7, guid, NULL, NULL, fmi2False, fmi2False) == NULL,
+              "instantiate with an unknown fmuType accepted");
+        cover("fmi2FreeInstance");
+        f2FreeInstance(NULL);
+    } else {
+        cover("fmi3GetVersion");
+        CHECK(strncmp(f3GetVersion(), "3.", 2) == 0, "version");
+        cover("fmi3InstantiateModelExchange");
+        CHECK(f3InstantiateModelExchange(NULL, NULL, NULL, false, false, NULL, NULL) == NULL,
+              "ME instantiate with a NULL token accepted");
+        cover("fmi3InstantiateCoSimulation");
+        CHECK(f3InstantiateCoSimulation(NULL, NULL, NULL, false, false, false, false, NULL, 3,
+                                        NULL, NULL, NULL) == NULL,
+              "CS instantiate with a NULL token accepted");
+        cover("fmi3InstantiateScheduledExecution");
+        CHECK(f3InstantiateScheduledExecution(NULL, guid, NULL, false, false, NULL, NULL, NULL,
+                                              NULL, NULL) == NULL,
+              "scheduled execution accepted");
+        cover("fmi3FreeInstance");
+        f3FreeInstance(NULL);
+    }
+}
+
+/* Every function with a NULL instance, then on live instances (CS and ME) in each state of the
+ * call sequence with bad arguments, and a launch afterwards on a reset instance still works. */
+static void every_function(void) {
+    functions_without_instance();
+    if (version == 2) every_function2(NULL);
+    else every_function3(NULL);
+    for (int me = 0; me < 2; me++)
+        for (int stage = 0; stage < 3; stage++) {
+            void *c = instantiate(&mainOwner, "every", me, guid, CB_FULL);
+            CHECK(c != NULL, "instantiate");
+            if (!c) continue;
+            if (stage >= 1) CHECK(enter_init(c, 0, 0.0, 0.0) == 0, "enter initialization");
+            if (stage >= 2) CHECK(exit_init(c) == 0, "exit initialization");
+            if (version == 2) every_function2(c);
+            else every_function3(c);
+            CHECK(reset(c) == 0, "reset after the bad calls");
+            CHECK(enter_init(c, 0, 0.0, 0.0) == 0 && exit_init(c) == 0, "initialize after them");
+            if (!me) CHECK(do_step(c, 0.0, 1e-3) == 0, "doStep after them: %s", lastMessage);
+            free_instance(c);
+        }
+}
+
+static void list_functions(void) {
+    every_function();
+    for (int i = 0; i < nCovered; i++) printf("%s\n", covered[i]);
+}
+
 /* ---- 4. random calls --------------------------------------------------------------------------- */
 
 enum { SLOTS = 3, STATES = 4 };
@@ -1360,6 +1645,10 @@ int main(int argc, char **argv) {
         canary_overflow();
         return 0;
     }
+    if (argc > 5 && strcmp(argv[5], "--list-functions") == 0) {
+        list_functions();
+        return failures ? 1 : 0;
+    }
     if (argc > 5) rngState = strtoull(argv[5], NULL, 10) * 0x9E3779B97F4A7C15ULL + 1;
     if (argc > 6) n = atol(argv[6]);
     strict = argc > 7 && strcmp(argv[7], "--strict") == 0;
@@ -1376,6 +1665,8 @@ int main(int argc, char **argv) {
     bad_values();
     phase = "bad_calls";
     bad_calls();
+    phase = "every function with NULL and bad arguments";
+    every_function();
     phase = "the random calls";
     printf("deterministic part: %ld calls, %ld check failures\n", calls, failures);
     {

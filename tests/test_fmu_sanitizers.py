@@ -175,6 +175,27 @@ def test_harness_under_address_and_undefined_behaviour_sanitizers(sanitized, ver
 
 
 @pytest.mark.parametrize("version", [2, 3])
+def test_harness_calls_every_exported_function_with_null_and_bad_arguments(sanitized, version):
+    """The harness's part 3b (also run inside the full run above) calls exactly the functions
+    the library exports: each with a NULL instance (Error, no crash) and on live instances with
+    NULL pointers, sizes that do not fit and unknown value references, under ASan/UBSan."""
+    targets, harness = sanitized
+    result = _run([str(harness), *targets[version].arguments(version, "--list-functions")],
+                  ENVIRONMENT)
+    reports = [r for r in SANITIZER_REPORTS if r in result.stderr]
+    assert not reports, result.stderr[-6000:]
+    assert result.returncode == 0, result.stderr[-3000:]
+    called = set(result.stdout.split())
+    exported = set(subprocess.run(
+        ["nm", "-D", "--defined-only", "--format=posix", str(targets[version].library)],
+        capture_output=True, text=True, check=True).stdout.split("\n"))
+    exported = {line.split()[0] for line in exported if line.strip()}
+    exported = {name for name in exported if name.startswith(f"fmi{version}")}
+    assert called == exported, (sorted(exported - called), sorted(called - exported))
+    assert len(called) >= (44 if version == 2 else 75)
+
+
+@pytest.mark.parametrize("version", [2, 3])
 def test_harness_under_valgrind(fmu_paths, tmp_path, version):
     """The same harness without sanitizers, against the ordinary build, under memcheck:
     no invalid access, no use of uninitialised values, no definite or indirect leak."""

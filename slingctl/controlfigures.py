@@ -85,7 +85,7 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
     low = min(float(every.real.min()), -0.05 * radius) if every.size else -radius
     high = max(float(every.real.max()), 0.0) if every.size else 0.0
     span = high - low
-    ax.set_xlim(low - 0.05 * span, high + 0.1 * span + 0.02 * radius)
+    ax.set_xlim(low - 0.05 * span, high + 0.1 * span)
     ax.set_ylim(-radius, radius)
     _s_plane_grid(ax, radius)
     values = np.asarray(locus.values, dtype=float)
@@ -97,7 +97,8 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
         flat = poles.ravel()
         keep = np.isfinite(flat)
         scatter = ax.scatter(flat.real[keep], flat.imag[keep], c=colours[keep], cmap="viridis",
-                             norm=norm, s=9, marker=markers[k % len(markers)], label=point)
+                             norm=norm, s=18, marker=markers[k % len(markers)])
+        ax.plot([], [], markers[k % len(markers)], color="0.4", label=point)
         reference = locus.reference_poles.get(point)
         if reference is not None:
             ax.plot(reference.real, reference.imag, "o", mfc="none", mec="black", ms=9, mew=1.2)

@@ -1,0 +1,332 @@
+"""The spider reels its tension line to halt faster: a PID designed on the linear arrest regime,
+run with the web as an SSP of two FMUs.
+
+The loop: the controller FMU (``fmu_src/controller/``) samples the web's ``position.y`` and
+``velocity.y`` every ``Ts`` and sets the web's ``input.tensionRestLengthChange`` (negative:
+the spider reels line in, which pulls it back towards the anchor below). Both run at the
+communication step ``h = Ts`` in a fixed-step Jacobi master (:mod:`slingctl.master` or
+libcosim), so the controller's output reaches the web one step after its sample.
+
+The design (:func:`design`) works on the linearised **arrest** regime, the operating point
+"above rest" of :func:`slingctl.iomodel.linearise_io` (every line taut, the launch's speed at
+the rest point). The y-subsystem from the line input to ``(position.y, velocity.y)`` is
+discretised with a zero-order hold at ``Ts``; the controller, its derivative filter and the
+one-step delay close the loop exactly as the FMUs do (limits aside). The rule:
+
+- ``kp`` is fixed at :data:`KP`: it multiplies the arrest's static stiffness by ``1 + kp``
+  (the constant term of the characteristic polynomial), its natural frequency by
+  ``sqrt(1 + kp)`` = 1.095, within the 10 % the rise time may change; it returns the line to
+  its rest length when the spider is back at rest;
+- ``td`` is the smallest derivative time for which the linear arrest, started from the rest
+  point at the launch's speed, overshoots less than the target (bisection);
+- the loop is accepted only with gain margin >= 6 dB and phase margin >= 45 deg (loop broken at
+  the controller output, python-control's ``stability_margins``).
+
+The overshoot of a launch is the peak above the rest point over the release distance
+(:func:`slingctl.metrics.step_metrics`), so the linear arrest's predicted peak over ``|y0|`` is
+the same number.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import control
+import numpy as np
+
+from .errors import SlingctlError
+from .iomodel import linearise_io
+from .metrics import step_metrics
+from .ssp import Component, Connection, System
+
+ROOT = Path(__file__).resolve().parent.parent
+WEB_FMU = ROOT / "build" / "SlingshotWeb.fmu"
+CONTROLLER_FMU = ROOT / "build" / "SlingshotController.fmu"
+
+#: The spider's limits (see the README): travel of the line end, m, and its speed, m/s.
+TRAVEL = 3e-3
+RATE_LIMIT = 0.5
+#: Sample period of the controller and communication step of the master, s.
+SAMPLE_PERIOD = 5e-4
+#: Proportional gain (m of line per m of position error), see the module docstring.
+KP = 0.2
+#: Design targets: overshoot, and rise time relative to the open loop's.
+TARGET_OVERSHOOT = 0.10
+RISE_TOLERANCE = 0.10
+MIN_GAIN_MARGIN_DB = 6.0
+MIN_PHASE_MARGIN_DEG = 45.0
+#: Horizon of the linear arrest response, s.
+LINEAR_HORIZON = 0.2
+
+LINE_INPUT = "input.tensionRestLengthChange"
+MEASURED = ("position.y", "velocity.y")
+CONNECTIONS = (Connection("web", "position.y", "controller", "measurement.position"),
+               Connection("web", "velocity.y", "controller", "measurement.velocity"),
+               Connection("controller", "output", "web", LINE_INPUT))
+
+
+@dataclass(frozen=True)
+class Arrest:
+    """The linearised arrest regime: the y-subsystem and where the launch enters it.
+
+    Attributes
+    ----------
+    plant : control.StateSpace
+        Continuous, states (y, vy), input the line's rest-length change, outputs (y, vy).
+    speed : float
+        vy at the rest point, m/s (the launch's speed where it first crosses y = 0).
+    release_distance : float
+        |y0|, m: the launch's step size.
+    """
+
+    plant: control.StateSpace
+    speed: float
+    release_distance: float
+
+
+@dataclass(frozen=True)
+class LinearPrediction:
+    """The linear arrest from the rest point at the launch's speed.
+
+    Attributes
+    ----------
+    overshoot : float
+        Peak y over the release distance.
+    peak_time : float
+        Time of the peak after the rest point, s.
+    max_output, max_rate : float
+        Largest |line change| (m) and |rate| (m/s) the linear controller asks for.
+    zeta, wn : float
+        Damping ratio and natural frequency (rad/s) of the arrest y-mode (closed loop: the pole
+        pair nearest the open loop's).
+    """
+
+    overshoot: float
+    peak_time: float
+    max_output: float
+    max_rate: float
+    zeta: float
+    wn: float
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class Design:
+    """Gains, margins and linear predictions of a controller."""
+
+    kp: float
+    td: float
+    tf: float
+    sample_period: float
+    gain_margin_db: float
+    phase_margin_deg: float
+    open_loop: LinearPrediction
+    closed_loop: LinearPrediction
+
+    def controller_parameters(self, travel: float = TRAVEL, rate: float = RATE_LIMIT) -> dict:
+        """The controller FMU's parameter values for this design and these limits."""
+        return {"controller.kp": self.kp, "controller.td": self.td, "controller.tf": self.tf,
+                "controller.samplePeriod": self.sample_period, "controller.outputMin": -travel,
+                "controller.outputMax": travel, "controller.rateLimit": rate}
+
+    def to_dict(self) -> dict:
+        return {"kp": self.kp, "td": self.td, "tf": self.tf, "sample_period": self.sample_period,
+                "gain_margin_db": self.gain_margin_db, "phase_margin_deg": self.phase_margin_deg,
+                "open_loop": self.open_loop.to_dict(), "closed_loop": self.closed_loop.to_dict()}
+
+
+def arrest(values: Mapping, fmu: Path = WEB_FMU) -> Arrest:
+    """The arrest regime of the launch with parameter values `values`."""
+    models = linearise_io(values, fmu=fmu, inputs=(LINE_INPUT,), outputs=MEASURED)
+    point = next(m for m in models if m.name == "above rest")
+    y = slice(2, 4)   # (x, vx, y, vy): on the launch axis the y-motion is decoupled from x
+    if np.any(point.A[y, :2]) or np.any(point.C[:, :2]):
+        raise SlingctlError("the arrest point is off the launch axis: the y-motion is coupled "
+                            "to x and the one-axis design does not apply")
+    plant = control.ss(point.A[y, y], point.B[y, :], point.C[:, y], point.D,
+                       inputs=["line"], outputs=["y", "vy"], states=["y", "vy"])
+    y0 = float(values.get("release.y0", -0.012))
+    return Arrest(plant, float(point.state[3]), abs(y0))
+
+
+def _filter_pole(sample_period: float, tf: float) -> float:
+    return math.exp(-sample_period / tf) if tf > 0.0 else 0.0
+
+
+def _controller(kp: float, td: float, tf: float, sample_period: float) -> control.StateSpace:
+    """The controller FMU's law (pid.h, no limits) from (y, vy) to the line change: one state,
+    the filtered derivative term of the previous sample."""
+    a = _filter_pole(sample_period, tf)
+    gain = (1.0 - a) * kp * td
+    return control.ss([[a]], [[0.0, -gain]], [[a]], [[-kp, -gain]], sample_period)
+
+
+def _delay(sample_period: float) -> control.StateSpace:
+    return control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], sample_period)
+
+
+def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
+                  sample_period: float) -> control.StateSpace:
+    """The loop broken at the controller output (negative feedback convention)."""
+    return -(_controller(kp, td, tf, sample_period) * plant_d) * _delay(sample_period)
+
+
+def _closed_loop_matrix(plant_d: control.StateSpace, kp: float, td: float, tf: float,
+                        sample_period: float) -> np.ndarray:
+    """State matrix over (y, vy, derivative term, line input held by the web)."""
+    a = _filter_pole(sample_period, tf)
+    gain = (1.0 - a) * kp * td
+    phi, gamma, c = plant_d.A, plant_d.B[:, 0], plant_d.C
+    A = np.zeros((4, 4))
+    A[:2, :2], A[:2, 3] = phi, gamma
+    A[2, :2], A[2, 2] = -gain * c[1], a
+    A[3, :2], A[3, 2] = -kp * c[0] - gain * c[1], a
+    return A
+
+
+def _mode(z_poles: np.ndarray, sample_period: float, near: complex) -> tuple[float, float]:
+    """Damping ratio and natural frequency of the discrete pole nearest `near` (s-plane)."""
+    z = z_poles[np.abs(z_poles) > 0.0].astype(complex)    # the delay's pole at 0 has no s-image
+    poles = np.log(z) / sample_period
+    s = poles[np.argmin(np.abs(poles - near))]
+    return float(-s.real / abs(s)), float(abs(s))
+
+
+def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
+            sample_period: float) -> LinearPrediction:
+    """The linear arrest with these gains (kp = td = 0: the open loop)."""
+    plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
+    A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period)
+    u0 = -kp * td * arrest_model.speed          # the filter settled on the arrival speed
+    x = np.array([0.0, arrest_model.speed, u0, u0])
+    n = int(round(LINEAR_HORIZON / sample_period))
+    states = np.empty((n, 4))
+    for k in range(n):
+        states[k] = x
+        x = A @ x
+    y, u = states[:, 0], states[:, 3]
+    s_ol = np.linalg.eigvals(arrest_model.plant.A)
+    near = s_ol[np.argmax(s_ol.imag)]
+    zeta, wn = _mode(np.linalg.eigvals(A), sample_period, near)
+    k_peak = int(np.argmax(y))
+    return LinearPrediction(overshoot=float(y[k_peak] / arrest_model.release_distance),
+                            peak_time=k_peak * sample_period,
+                            max_output=float(np.abs(u).max()),
+                            max_rate=float(np.abs(np.diff(u)).max() / sample_period),
+                            zeta=zeta, wn=wn)
+
+
+def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
+            sample_period: float) -> tuple[float, float]:
+    """Gain margin (dB) and phase margin (deg) of the loop; inf where a margin does not exist."""
+    plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
+    with warnings.catch_warnings():   # scipy's conditioning note on the loop's polynomial form
+        warnings.simplefilter("ignore")
+        gm, pm, *_ = control.stability_margins(
+            loop_transfer(plant_d, kp, td, tf, sample_period), method="frd")
+    gm_db = 20.0 * math.log10(gm) if gm is not None and np.isfinite(gm) and gm > 0 else math.inf
+    return gm_db, (float(pm) if pm is not None and np.isfinite(pm) else math.inf)
+
+
+def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
+           sample_period: float = SAMPLE_PERIOD, fmu: Path = WEB_FMU) -> Design:
+    """The derivative time that meets `target` on the linear arrest (module docstring).
+
+    Raises
+    ------
+    SlingctlError
+        No derivative time up to 1 s meets the target, or the design misses a margin.
+    """
+    model = arrest(values, fmu)
+    tf = sample_period
+
+    def overshoot(td: float) -> float:
+        return predict(model, kp, td, tf, sample_period).overshoot
+
+    low, high = 0.0, 1e-3
+    while overshoot(high) >= target:
+        low, high = high, 2.0 * high
+        if high > 1.0:
+            raise SlingctlError(f"no derivative time up to 1 s brings the linear arrest's "
+                                f"overshoot below {target:.0%} with kp = {kp:g}")
+    while high - low > 1e-6:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if overshoot(middle) >= target else (low, middle)
+    gm, pm = margins(model, kp, high, tf, sample_period)
+    if gm < MIN_GAIN_MARGIN_DB or pm < MIN_PHASE_MARGIN_DEG:
+        raise SlingctlError(f"the design kp = {kp:g}, td = {high:.4g} s has gain margin "
+                            f"{gm:.1f} dB and phase margin {pm:.1f} deg (needs >= "
+                            f"{MIN_GAIN_MARGIN_DB:g} dB and {MIN_PHASE_MARGIN_DEG:g} deg)")
+    return Design(kp=kp, td=high, tf=tf, sample_period=sample_period, gain_margin_db=gm,
+                  phase_margin_deg=pm, open_loop=predict(model, 0.0, 0.0, 0.0, sample_period),
+                  closed_loop=predict(model, kp, high, tf, sample_period))
+
+
+def check_sample_period(sample_period: float, step: float) -> None:
+    """An error unless the controller's sample period is a whole number of communication steps."""
+    ratio = sample_period / step
+    if not (step > 0.0 and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio):
+        raise SlingctlError(f"the controller's sample period {sample_period:g} s is not a "
+                            f"multiple of the communication step {step:g} s")
+
+
+def system(web_values: Mapping, controller_values: Mapping, *, stop_time: float = 0.2,
+           web_fmu: Path = WEB_FMU, controller_fmu: Path = CONTROLLER_FMU) -> System:
+    """The web and the controller, connected (see :data:`CONNECTIONS`)."""
+    return System("SpiderReelsTensionLine",
+                  (Component("web", Path(web_fmu), dict(web_values)),
+                   Component("controller", Path(controller_fmu), dict(controller_values))),
+                  CONNECTIONS, 0.0, stop_time)
+
+
+@dataclass(frozen=True)
+class Achieved:
+    """Metrics of a co-simulated launch (the nonlinear model)."""
+
+    overshoot: float
+    rise_time: float
+    settling_time_absolute: float
+    settling_time_relative: float
+    max_output: float
+    max_rate: float
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: float) -> Achieved:
+    """Step metrics of a launch (rest point as final value) and the line's travel and rate."""
+    m = step_metrics(time, y, final_value=0.0, absolute_band=body_length)
+    return Achieved(overshoot=m.overshoot, rise_time=m.rise_time,
+                    settling_time_absolute=m.settling_time_absolute,
+                    settling_time_relative=m.settling_time_relative,
+                    max_output=float(np.abs(line).max()),
+                    max_rate=float(np.abs(np.diff(line)).max() / (time[1] - time[0])))
+
+
+def figure(open_loop, closed_loop, body_length: float):
+    """y(t) and the line change, open against closed loop (two :class:`~slingctl.master.Result`
+    with ``web.position.y`` and ``controller.output``)."""
+    from .figures import _figure, _label
+
+    fig = _figure((7.5, 5.0))
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
+    for result, label, colour in ((open_loop, "open loop (line held)", "tab:blue"),
+                                  (closed_loop, "closed loop (spider reels)", "tab:red")):
+        t = result.time * 1e3
+        top.plot(t, result["web.position.y"] * 1e3, color=colour, label=label)
+        bottom.plot(t, result["controller.output"] * 1e3, color=colour, label=label)
+    for sign in (1, -1):
+        top.axhline(sign * body_length * 1e3, color="grey", lw=0.6, ls=":")
+    top.axhline(0.0, color="grey", lw=0.6)
+    _label(top, "", "position.y (mm)", "Launch and arrest: the tension line reeled by a PID "
+           "(band: 1 body length)")
+    _label(bottom, "time (ms)", "line change (mm)", "input.tensionRestLengthChange "
+           "(negative: reeled in)")
+    return fig

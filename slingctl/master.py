@@ -1,0 +1,164 @@
+"""slingctl's own co-simulation master: a system of FMI 2.0 Co-Simulation FMUs at a fixed step.
+
+The algorithm is libcosim's fixed-step one, so the two give the same numbers at the same step:
+
+1. instantiate every component, set its parameters, initialise it;
+2. transfer: read every connected output and set the input it feeds;
+3. every component does one ``doStep(t, h)`` with the inputs it holds (Jacobi: no component
+   sees another's new outputs within the step), then transfer again; repeat to the stop time.
+
+Each component's recorded variables are read after initialisation and after every step.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from fmpy import extract
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+
+from .errors import SlingctlError
+from .modeldesc import model_description, variables
+from .ssp import System
+
+#: Tolerance of "the stop time is a whole number of steps", relative to the step.
+STEP_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class Result:
+    """What a master run recorded.
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        0, h, 2h, ..., stop (s).
+    values : dict
+        ``{"component.variable": numpy.ndarray}`` on the time grid.
+    """
+
+    time: np.ndarray
+    values: dict
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[name]
+
+
+def steps(stop_time: float, step: float) -> int:
+    """The number of steps of size `step` to `stop_time`; an error unless it is whole."""
+    if not (step > 0.0 and stop_time > 0.0):
+        raise SlingctlError(f"the step ({step!r} s) and stop time ({stop_time!r} s) must be positive")
+    n = round(stop_time / step)
+    if n < 1 or abs(n * step - stop_time) > STEP_SLACK * step:
+        raise SlingctlError(f"the stop time {stop_time:g} s is not a whole number of "
+                            f"{step:g}-s steps")
+    return n
+
+
+class _Slave:
+    """One component: its fmpy slave and the value references it needs."""
+
+    def __init__(self, name: str, fmu: Path, folder: Path) -> None:
+        md = model_description(fmu)
+        if md.fmiVersion != "2.0" or md.coSimulation is None:
+            raise SlingctlError(f"component '{name}': {fmu.name} is not an FMI 2.0 "
+                                "Co-Simulation FMU (the master runs those)")
+        self.name = name
+        self.vars = variables(fmu)
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(folder / name)),
+                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+
+    def set(self, values: Mapping) -> None:
+        for name, value in values.items():
+            info = self.vars[name]
+            if info.type == "Boolean":
+                self.slave.setBoolean([info.vr], [bool(value)])
+            elif info.type == "Integer":
+                self.slave.setInteger([info.vr], [int(value)])
+            else:
+                self.slave.setReal([info.vr], [float(value)])
+
+    def get_reals(self, names: Sequence[str]) -> list:
+        return self.slave.getReal([self.vars[n].vr for n in names]) if names else []
+
+
+def _call(what: str, function, *args):
+    try:
+        return function(*args)
+    except FMICallException as exc:
+        raise SlingctlError(f"{what} failed: {exc}") from None
+
+
+def run_system(system: System, step: float, stop_time: float | None = None,
+               record: Mapping[str, Sequence[str]] | None = None) -> Result:
+    """Run `system` with a fixed communication step.
+
+    Parameters
+    ----------
+    system : System
+        As :func:`slingctl.ssp.read_ssp` returns it (checked).
+    step : float
+        Communication step, s.
+    stop_time : float, optional
+        Default: the system's default experiment.
+    record : mapping, optional
+        ``{component: [Real variable names]}`` to record; default every connected output.
+
+    Returns
+    -------
+    Result
+    """
+    stop = system.stop_time if stop_time is None else stop_time
+    n = steps(stop - system.start_time, step)
+    if record is None:
+        record = {}
+        for k in system.connections:
+            record.setdefault(k.start_element, [])
+            if k.start_connector not in record[k.start_element]:
+                record[k.start_element].append(k.start_connector)
+    folder = Path(tempfile.mkdtemp(prefix="slingctl-master-"))
+    slaves: dict[str, _Slave] = {}
+    instantiated: list[_Slave] = []
+    try:
+        for c in system.components:
+            slaves[c.name] = _Slave(c.name, c.fmu, folder)
+        for c in system.components:
+            s = slaves[c.name].slave
+            _call(f"instantiating '{c.name}'", s.instantiate)
+            instantiated.append(slaves[c.name])
+            _call(f"setting the parameters of '{c.name}'", slaves[c.name].set, c.parameters)
+            _call(f"initialising '{c.name}'", s.setupExperiment, None, system.start_time)
+            _call(f"initialising '{c.name}'", s.enterInitializationMode)
+            _call(f"initialising '{c.name}'", s.exitInitializationMode)
+        links = [(slaves[k.start_element], k.start_connector, slaves[k.end_element], k.end_connector)
+                 for k in system.connections]
+        names = [(c, v) for c, vs in record.items() for v in vs]
+        rows = np.empty((n + 1, len(names)))
+        time = system.start_time + step * np.arange(n + 1)
+
+        def transfer_and_record(k: int) -> None:
+            values = [(dst, d, src.get_reals([s])[0]) for src, s, dst, d in links]
+            for dst, d, value in values:
+                dst.set({d: value})
+            rows[k] = [slaves[c].get_reals([v])[0] for c, v in names]
+
+        transfer_and_record(0)
+        for k in range(n):
+            for name, s in slaves.items():
+                _call(f"'{name}' doStep at t = {time[k]:.9g} s", s.slave.doStep, time[k], step)
+            transfer_and_record(k + 1)
+        return Result(time, {f"{c}.{v}": rows[:, i] for i, (c, v) in enumerate(names)})
+    finally:
+        for s in instantiated:
+            try:
+                s.slave.terminate()
+            except FMICallException:
+                pass
+            s.slave.freeInstance()
+        shutil.rmtree(folder, ignore_errors=True)

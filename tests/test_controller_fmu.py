@@ -1,0 +1,271 @@
+"""The controller FMU (fmu_src/controller/ on the shared glue): validation, its law against an
+independent Python transcription of pid.h, three tools that run it, and bad input.
+
+The law's reference here is written from pid.h's comment, not from pid.c: an independent
+cross-check, as tests/reference_model.py is for the web.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.validation import validate_fmu
+
+from test_other_tools import _fmi_sim, fmi_sim_exe
+
+ROOT = Path(__file__).resolve().parents[1]
+CONTROLLER = {2: ROOT / "build" / "SlingshotController.fmu",
+              3: ROOT / "build" / "SlingshotController3.fmu"}
+TS = 5e-4
+GAINS = {"controller.kp": 0.8, "controller.ti": 4e-3, "controller.td": 6e-3,
+         "controller.tf": 1e-3, "controller.outputMin": -1e-3, "controller.outputMax": 2e-3,
+         "controller.rateLimit": 1.0, "controller.setpoint": 2e-4}
+#: Steps of the constant-error runs: rate limit, then the integral, then the travel limit.
+N_CONSTANT = 100
+VR = {"position": 100, "velocity": 101, "output": 200, "integral": 202, "derivative": 203}
+
+
+@pytest.fixture(scope="module")
+def controllers(fmu_paths):
+    """The controller FMUs (built with the web's by the session fixture)."""
+    return CONTROLLER
+
+
+def measurement(k: int) -> tuple[float, float]:
+    """A test signal: a decaying oscillation sampled at k Ts (position m, velocity m/s)."""
+    t = k * TS
+    return 3e-3 * math.exp(-30 * t) * math.cos(400 * t), -1.2 * math.exp(-30 * t) * math.sin(400 * t)
+
+
+def reference_law(n: int, p: dict) -> np.ndarray:
+    """Outputs after each of n samples, from pid.h's description of the law."""
+    a = math.exp(-TS / p["controller.tf"])
+    integral = derivative = output = 0.0
+    out = []
+    for k in range(n):
+        y, v = measurement(k)
+        e = p["controller.setpoint"] - y
+        derivative = a * derivative - (1 - a) * p["controller.kp"] * p["controller.td"] * v
+        trial = integral + p["controller.kp"] * TS / p["controller.ti"] * e
+        unlimited = p["controller.kp"] * e + trial + derivative
+        limited = min(max(unlimited, p["controller.outputMin"]), p["controller.outputMax"])
+        step = p["controller.rateLimit"] * TS
+        limited = min(max(limited, output - step), output + step)
+        if limited == unlimited or (unlimited - limited) * e < 0:
+            integral = trial
+        output = limited
+        out.append(output)
+    return np.array(out)
+
+
+def run_fmpy_slave(fmu: Path, n: int, start: dict, tmp_path: Path, step: float = TS):
+    """Drive the FMI 2 controller with the test signal; outputs after each step."""
+    md = read_model_description(str(fmu))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(tmp_path / "x")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+    slave.instantiate()
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    try:
+        for name, value in start.items():
+            slave.setReal([vrs[name]], [value])
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        out = []
+        for k in range(n):
+            y, v = measurement(k)
+            slave.setReal([VR["position"], VR["velocity"]], [y, v])
+            slave.doStep(k * step, step)
+            out.append(slave.getReal([VR["output"]])[0])
+        return np.array(out)
+    finally:
+        slave.freeInstance()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_controller_validates_with_fmpy(controllers, version):
+    fmu = controllers[version]
+    assert validate_fmu(str(fmu)) == []
+    md = read_model_description(str(fmu), validate=True)
+    assert md.coSimulation is not None and md.modelExchange is None
+    names = {v.name: v for v in md.modelVariables}
+    assert names["output"].causality == "output"
+    assert {"measurement.position", "measurement.velocity"} <= set(names)
+    with zipfile.ZipFile(fmu) as z:      # sources: the shared glue beside the controller's own
+        sources = {Path(n).name for n in z.namelist() if n.startswith("sources/")}
+    assert {"instance.c", f"fmi{version}.c", "pid.c", "pid_instance.c"} <= sources
+    assert "model.c" not in sources
+
+
+def test_law_matches_its_description(controllers, tmp_path):
+    """Every output of 200 samples equals the independent transcription (1e-15 m)."""
+    out = run_fmpy_slave(controllers[2], 200, GAINS, tmp_path)
+    expected = reference_law(200, GAINS)
+    assert np.abs(out - expected).max() <= 1e-15
+    assert out.min() == pytest.approx(GAINS["controller.outputMin"]), "travel limit never hit"
+    assert np.abs(np.diff(out)).max() == pytest.approx(GAINS["controller.rateLimit"] * TS), \
+        "rate limit never hit"
+
+
+def test_step_finer_than_the_sample_period_holds_the_output(controllers, tmp_path):
+    """Ts = 4 communication steps: the output changes only every fourth step."""
+    out = run_fmpy_slave(controllers[2], 40, {**GAINS, "controller.samplePeriod": 4 * TS},
+                         tmp_path, step=TS)
+    changes = np.flatnonzero(np.diff(np.r_[0.0, out]) != 0.0)
+    assert changes.size > 3 and np.all(changes % 4 == 0), changes
+
+
+def test_runs_in_libcosim(controllers):
+    """libcosim (FMI 2 CS) with initial inputs: a constant error of 1 mm drives the output at
+    the rate limit, then the integral and the travel limit; the same numbers as fmpy."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_step_size(step_size=500_000)
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(controllers[2]),
+                                                      instance_name="pid"))
+    assert index >= 0
+    start = {1: 0.5, 2: 0.01, 100: 1e-3}           # kp, ti, measurement.position
+    for vr, value in start.items():
+        assert execution.real_initial_value(slave_index=index, variable_reference=vr, value=value)
+    observer = CosimObserver.create_last_value()
+    assert execution.add_observer(observer=observer)
+    out = []
+    for _ in range(N_CONSTANT):
+        assert execution.step(step_count=1)
+        out.append(observer.last_real_values(slave_index=index, variable_references=[200])[0])
+    fmpy = simulate_fmu(str(controllers[2]), stop_time=N_CONSTANT * TS, output_interval=TS,
+                        start_values={"controller.kp": 0.5, "controller.ti": 0.01,
+                                      "measurement.position": 1e-3})
+    assert np.array_equal(np.array(out), fmpy["output"][1:])
+    assert out[0] == pytest.approx(-0.3 * TS) and out[-1] == pytest.approx(-2e-3)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_runs_in_fmi_sim(controllers, version, tmp_path):
+    """fmi-sim co-simulation gives fmpy's outputs exactly."""
+    csv = tmp_path / "pid.csv"
+    cmd = [fmi_sim_exe(), "--model", str(controllers[version]), "-o", str(csv), "co-simulation",
+           "--output-interval", repr(TS), "-s", "0", "-f", repr(N_CONSTANT * TS),
+           "--init-values", "controller.kp=0.5", "--init-values", "controller.ti=0.01",
+           "--init-values", "measurement.position=0.001"]
+    proc = _fmi_sim(cmd)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    header = csv.read_text().splitlines()[0].split(",")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1, usecols=[header.index("time"),
+                                                               header.index("output")])
+    fmpy = simulate_fmu(str(controllers[version]), stop_time=N_CONSTANT * TS, output_interval=TS,
+                        start_values={"controller.kp": 0.5, "controller.ti": 0.01,
+                                      "measurement.position": 1e-3})
+    assert data.shape[0] == N_CONSTANT + 1
+    assert np.abs(data[:, 1] - fmpy["output"]).max() <= 1e-15
+    assert data[-1, 1] == pytest.approx(-2e-3)
+
+
+# ---- bad input: error status and a log message -------------------------------------------------
+
+
+class Log:
+    def __init__(self):
+        self.messages = []
+
+    def __call__(self, env, name, status, category, message):
+        self.messages.append((status, message.decode()))
+
+
+def slave_with_log(fmu: Path, tmp_path: Path):
+    """An instantiated FMI 2 slave whose log messages land in the returned Log."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+    md = read_model_description(str(fmu))
+    log = Log()
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(tmp_path / "bad")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+    callbacks = fmi2CallbackFunctions()           # no allocator given: the FMU uses calloc/free
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    slave.instantiate(callbacks=callbacks)
+    log.callbacks = callbacks                  # keep the ctypes callbacks alive with the log
+    return slave, log
+
+
+@pytest.mark.parametrize("vr, value, words", [
+    (5, 0.0, "controller.samplePeriod = 0 is invalid"),
+    (5, math.nan, "controller.samplePeriod = nan is invalid"),
+    (7, 1e-3, "controller.outputMin = 0.001 is invalid"),
+    (9, -1.0, "controller.rateLimit = -1 is invalid"),
+])
+def test_out_of_range_parameter_is_an_error_with_a_message(controllers, tmp_path, vr, value, words):
+    slave, log = slave_with_log(controllers[2], tmp_path)
+    try:
+        with pytest.raises(FMICallException):
+            slave.setReal([vr], [value])
+        assert any(words in m for _, m in log.messages), log.messages
+    finally:
+        slave.freeInstance()
+
+
+def test_inconsistent_parameters_fail_initialisation(controllers, tmp_path):
+    slave, log = slave_with_log(controllers[2], tmp_path)
+    try:
+        slave.setReal([4], [1e-3])               # a derivative filter with the derivative off
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            slave.exitInitializationMode()
+        assert any("controller.td = 0" in m for _, m in log.messages), log.messages
+    finally:
+        slave.freeInstance()
+
+
+def test_step_that_skips_a_sample_is_an_error(controllers, tmp_path):
+    slave, log = slave_with_log(controllers[2], tmp_path)
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        slave.doStep(0.0, 3e-4)
+        with pytest.raises(FMICallException):
+            slave.doStep(3e-4, 3e-4)             # the sample at 5e-4 s falls inside
+        assert any("must be a multiple of the communication step" in m for _, m in log.messages)
+    finally:
+        slave.freeInstance()
+
+
+def test_model_exchange_is_refused(controllers, tmp_path):
+    md = read_model_description(str(controllers[2]))
+    model = FMU2Model(guid=md.guid, unzipDirectory=extract(str(controllers[2]), str(tmp_path / "me")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+    with pytest.raises(Exception, match="instantiate"):
+        model.instantiate()
+
+
+def test_c_sources_compile_warning_free_from_the_fmu(controllers, tmp_path):
+    """The shipped sources/ of the FMI 2 controller recompile alone (-Wall -Wextra -Werror)
+    into a binary that gives the same law."""
+    import fmpy
+    folder = Path(extract(str(controllers[2]), str(tmp_path / "src")))
+    sources = sorted((folder / "sources").glob("*.c"))
+    library = folder / "binaries" / "linux64" / "SlingshotController.so"
+    library.unlink()
+    subprocess.run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
+                    f"-I{Path(fmpy.__file__).parent / 'c-code'}", *map(str, sources), "-o",
+                    str(library), "-lm"], check=True, capture_output=True)
+    assert ctypes.CDLL(str(library)).fmi2DoStep
+    rebuilt = tmp_path / "rebuilt.fmu"
+    with zipfile.ZipFile(rebuilt, "w") as z:
+        for path in folder.rglob("*"):
+            if path.is_file():
+                z.write(path, path.relative_to(folder))
+    out = run_fmpy_slave(rebuilt, 50, GAINS, tmp_path / "r")
+    assert np.abs(out - reference_law(50, GAINS)).max() <= 1e-15

@@ -38,14 +38,13 @@ from typing import Mapping
 import control
 import numpy as np
 
+from . import locate
 from .errors import SlingctlError
 from .iomodel import linearise_io
 from .metrics import step_metrics
 from .ssp import Component, Connection, System
 
-ROOT = Path(__file__).resolve().parent.parent
-WEB_FMU = ROOT / "build" / "SlingshotWeb.fmu"
-CONTROLLER_FMU = ROOT / "build" / "SlingshotController.fmu"
+CONTROLLER_FILE = "SlingshotController.fmu"
 
 #: The spider's limits (see the README): travel of the line end, m, and its speed, m/s.
 TRAVEL = 3e-3
@@ -67,6 +66,21 @@ MEASURED = ("position.y", "velocity.y")
 CONNECTIONS = (Connection("web", "position.y", "controller", "measurement.position"),
                Connection("web", "velocity.y", "controller", "measurement.velocity"),
                Connection("controller", "output", "web", LINE_INPUT))
+
+
+def web_fmu() -> Path:
+    """The web FMU (FMI 2.0: what both masters run)."""
+    return locate.fmu_path("2")
+
+
+def controller_fmu() -> Path:
+    """The controller FMU (FMI 2.0), from the package or a checkout's build/."""
+    for folder in locate.search_folders():
+        if (folder / CONTROLLER_FILE).is_file():
+            return folder / CONTROLLER_FILE
+    raise SlingctlError(f"FMU not found: no {CONTROLLER_FILE} in "
+                        f"{' or '.join(map(str, locate.search_folders()))}; build it with "
+                        "`python build_fmu.py`")
 
 
 @dataclass(frozen=True)
@@ -141,9 +155,9 @@ class Design:
                 "open_loop": self.open_loop.to_dict(), "closed_loop": self.closed_loop.to_dict()}
 
 
-def arrest(values: Mapping, fmu: Path = WEB_FMU) -> Arrest:
-    """The arrest regime of the launch with parameter values `values`."""
-    models = linearise_io(values, fmu=fmu, inputs=(LINE_INPUT,), outputs=MEASURED)
+def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:
+    """The arrest regime of the launch with parameter values `values` (default FMU: the web's)."""
+    models = linearise_io(values, fmu=fmu or web_fmu(), inputs=(LINE_INPUT,), outputs=MEASURED)
     point = next(m for m in models if m.name == "above rest")
     y = slice(2, 4)   # (x, vx, y, vy): on the launch axis the y-motion is decoupled from x
     if np.any(point.A[y, :2]) or np.any(point.C[:, :2]):
@@ -235,7 +249,7 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
 
 
 def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
-           sample_period: float = SAMPLE_PERIOD, fmu: Path = WEB_FMU) -> Design:
+           sample_period: float = SAMPLE_PERIOD, fmu: Path | None = None) -> Design:
     """The derivative time that meets `target` on the linear arrest (module docstring).
 
     Raises
@@ -277,11 +291,13 @@ def check_sample_period(sample_period: float, step: float) -> None:
 
 
 def system(web_values: Mapping, controller_values: Mapping, *, stop_time: float = 0.2,
-           web_fmu: Path = WEB_FMU, controller_fmu: Path = CONTROLLER_FMU) -> System:
-    """The web and the controller, connected (see :data:`CONNECTIONS`)."""
+           web: Path | None = None, controller: Path | None = None) -> System:
+    """The web and the controller, connected (see :data:`CONNECTIONS`); default FMUs: the
+    built FMI 2.0 ones."""
     return System("SpiderReelsTensionLine",
-                  (Component("web", Path(web_fmu), dict(web_values)),
-                   Component("controller", Path(controller_fmu), dict(controller_values))),
+                  (Component("web", Path(web or web_fmu()), dict(web_values)),
+                   Component("controller", Path(controller or controller_fmu()),
+                             dict(controller_values))),
                   CONNECTIONS, 0.0, stop_time)
 
 

@@ -32,13 +32,13 @@ def _cell(source, field: str, factor: float) -> str:
 
 def _controller_values(args, design: cl.Design | None) -> dict:
     values = design.controller_parameters(args.travel, args.rate) if design else {}
-    values.update(params.resolve(cl.CONTROLLER_FMU, "sim1", None, args.controller_set))
+    values.update(params.resolve(cl.controller_fmu(), "sim1", None, args.controller_set))
     return values
 
 
 def _prediction(web_values: dict, controller: dict) -> tuple:
     """Linear open- and closed-loop predictions and margins for the controller's gains."""
-    known = params.settable(cl.CONTROLLER_FMU)
+    known = params.settable(cl.controller_fmu())
     value = {n: controller.get(n, known[n].start) for n in known}
     gains = (value["controller.kp"], value["controller.td"], value["controller.tf"],
              value["controller.samplePeriod"])
@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
             web_values = dict(system.component("web").parameters)
             controller = dict(system.component("controller").parameters)
         else:
-            web_values = params.resolve(cl.WEB_FMU, args.preset, None, args.assignments)
+            web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period)
             controller = _controller_values(args, design)
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
                 "controller.tf": 0.0}
         opened = run_system(cl.system(web_values, held, stop_time=stop), step, stop, RECORD)
         band = float(web_values.get("spider.bodyLength",
-                                    params.settable(cl.WEB_FMU)["spider.bodyLength"].start))
+                                    params.settable(cl.web_fmu())["spider.bodyLength"].start))
         open_run, closed_run = (cl.achieved(r.time, r["web.position.y"], r["controller.output"],
                                             band) for r in (opened, closed))
         result = {"step": step, "gains": gains, "gain_margin_db": gm, "phase_margin_deg": pm,

@@ -1,0 +1,195 @@
+"""The closed loop: the spider reels its tension line under the designed PID.
+
+- the SSP file is SSP 1.0 and reads back as written;
+- libcosim runs the SSP (CosimExecution.from_ssp_file) to the same numbers as slingctl's own
+  fmpy master at the same step (1e-9 m; they agree to rounding);
+- the design meets its margins and its linear target, and the linear arrest predicts the open
+  loop's overshoot;
+- on the nonlinear web the closed loop meets the target (overshoot < 10 %, rise time within
+  10 % of the open loop) inside the spider's limits;
+- `slingctl closedloop` reports it; bad input is one line, exit 2, nothing written.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from xml.etree import ElementTree as ET
+
+import numpy as np
+import pytest
+
+from slingctl import closedloop as cl
+from slingctl import parameters as params
+from slingctl.cli import main
+from slingctl.master import run_system
+from slingctl.ssp import SSD, SSV, read_ssp, write_ssp
+
+STEP = cl.SAMPLE_PERIOD
+STEP_NS = 500_000
+RECORD = {"web": ["position.y", "position.x"], "controller": ["output"]}
+VR_Y, VR_X, VR_OUTPUT = 302, 300, 200
+
+
+@pytest.fixture(scope="module")
+def web_values(fmu_paths):
+    return params.resolve(fmu_paths[2], "sim1")
+
+
+@pytest.fixture(scope="module")
+def designed(web_values):
+    return cl.design(web_values)
+
+
+@pytest.fixture(scope="module")
+def ssp_file(tmp_path_factory, designed):
+    """Simulation 2 (off-axis: x moves too) with the designed controller, as an SSP."""
+    values = params.resolve(cl.web_fmu(), "sim2")
+    path = tmp_path_factory.mktemp("ssp") / "loop.ssp"
+    return write_ssp(path, cl.system(values, designed.controller_parameters()))
+
+
+def test_ssp_is_ssp_1_0_and_reads_back(ssp_file, designed, tmp_path):
+    with zipfile.ZipFile(ssp_file) as archive:
+        names = set(archive.namelist())
+        root = ET.fromstring(archive.read("SystemStructure.ssd"))
+        ssv = ET.fromstring(archive.read("resources/controller.ssv"))
+    assert root.tag == f"{{{SSD}}}SystemStructureDescription" and root.get("version") == "1.0"
+    assert {"resources/SlingshotWeb.fmu", "resources/SlingshotController.fmu"} <= names
+    sources = {c.get("name"): c.get("source") for c in root.iter(f"{{{SSD}}}Component")}
+    assert sources == {"web": "resources/SlingshotWeb.fmu",
+                       "controller": "resources/SlingshotController.fmu"}
+    assert len(list(root.iter(f"{{{SSD}}}Connection"))) == 3
+    stored = {p.get("name"): float(p[0].get("value")) for p in ssv.iter(f"{{{SSV}}}Parameter")}
+    assert stored == designed.controller_parameters()
+    system = read_ssp(ssp_file, tmp_path)
+    assert system.component("web").parameters == {"release.x0": -1.8e-3}
+    assert system.component("controller").parameters == designed.controller_parameters()
+    assert [(k.start_connector, k.end_connector) for k in system.connections] == [
+        ("position.y", "measurement.position"), ("velocity.y", "measurement.velocity"),
+        ("output", "input.tensionRestLengthChange")]
+
+
+def run_libcosim(ssp) -> np.ndarray:
+    """The SSP in libcosim at STEP; rows (y, x, output) after each step."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=STEP_NS)
+    assert execution.num_slaves() == 2
+    web = execution.slave_index_from_instance_name("web")
+    controller = execution.slave_index_from_instance_name("controller")
+    observer = CosimObserver.create_last_value()
+    assert execution.add_observer(observer=observer)
+    rows = []
+    for _ in range(round(0.2 / STEP)):
+        assert execution.step(step_count=1)
+        y, x = observer.last_real_values(slave_index=web, variable_references=[VR_Y, VR_X])
+        u, = observer.last_real_values(slave_index=controller, variable_references=[VR_OUTPUT])
+        rows.append((y, x, u))
+    return np.array(rows)
+
+
+def test_libcosim_runs_the_ssp_as_slingctls_master(ssp_file, tmp_path):
+    ours = run_system(read_ssp(ssp_file, tmp_path), STEP, record=RECORD)
+    theirs = run_libcosim(ssp_file)
+    mine = np.column_stack([ours["web.position.y"], ours["web.position.x"],
+                            ours["controller.output"]])[1:]
+    difference = np.abs(theirs - mine).max(axis=0)
+    print(f"libcosim vs slingctl master: max |dy| {difference[0]:.2e} m, |dx| "
+          f"{difference[1]:.2e} m, |du| {difference[2]:.2e} m")
+    assert difference[0] <= 1e-9 and difference[1] <= 1e-9 and difference[2] <= 1e-9
+    assert np.abs(mine[:, 2]).max() > 1e-3, "the controller never acted: nothing was compared"
+    assert np.abs(mine[:, 1]).max() > 1e-4, "x never moved: Simulation 2 was not applied"
+
+
+def test_design_meets_margins_and_its_linear_target(designed):
+    assert designed.gain_margin_db >= cl.MIN_GAIN_MARGIN_DB
+    assert designed.phase_margin_deg >= cl.MIN_PHASE_MARGIN_DEG
+    assert cl.TARGET_OVERSHOOT - 1e-3 < designed.closed_loop.overshoot < cl.TARGET_OVERSHOOT, \
+        "td should be the smallest derivative time that meets the target"
+    assert designed.open_loop.overshoot > 0.2
+    assert designed.closed_loop.zeta > designed.open_loop.zeta
+
+
+def run_loop(web_values, controller):
+    result = run_system(cl.system(web_values, controller), STEP,
+                        record={"web": ["position.y"], "controller": ["output"]})
+    band = params.settable(cl.web_fmu())["spider.bodyLength"].start
+    return cl.achieved(result.time, result["web.position.y"], result["controller.output"], band)
+
+
+def test_closed_loop_meets_its_target_on_the_nonlinear_web(web_values, designed):
+    controller = designed.controller_parameters()
+    closed = run_loop(web_values, controller)
+    opened = run_loop(web_values, {**controller, "controller.kp": 0.0, "controller.td": 0.0,
+                                   "controller.tf": 0.0})
+    print(f"overshoot {opened.overshoot:.3%} -> {closed.overshoot:.3%}, rise "
+          f"{opened.rise_time * 1e3:.3f} -> {closed.rise_time * 1e3:.3f} ms, settling (1 BL) "
+          f"{opened.settling_time_absolute * 1e3:.2f} -> {closed.settling_time_absolute * 1e3:.2f} ms")
+    assert opened.overshoot > 0.25 and opened.max_output == 0.0
+    assert closed.overshoot < cl.TARGET_OVERSHOOT
+    assert abs(closed.rise_time / opened.rise_time - 1.0) <= cl.RISE_TOLERANCE
+    assert closed.settling_time_absolute < 0.5 * opened.settling_time_absolute
+    assert closed.max_output <= cl.TRAVEL * (1 + 1e-12)
+    assert closed.max_rate <= cl.RATE_LIMIT * (1 + 1e-9)
+    # the linear arrest predicts the open loop's overshoot (it is one regime) ...
+    assert abs(designed.open_loop.overshoot - opened.overshoot) < 0.02
+    # ... and the design asks for more line than the spider has: the limits bite
+    assert designed.closed_loop.max_output > cl.TRAVEL
+
+
+# ---- the command ---------------------------------------------------------------------------
+
+
+def test_command_reports_and_writes(fmu_paths, capsys, tmp_path):
+    ssp, png = tmp_path / "loop.ssp", tmp_path / "loop.png"
+    assert main(["closedloop", "--json", "--ssp", str(ssp), "--figure", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["table"]["closed, achieved"]["overshoot"] < 0.10
+    assert out["table"]["open, achieved"]["overshoot"] > 0.25
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["closedloop", "--run", str(ssp), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["table"] == out["table"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.png", "loop.ssp"]
+
+
+def _rewrite(source, target, drop=None, replace=None):
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w") as dst:
+        for name in src.namelist():
+            if name == drop:
+                continue
+            data = src.read(name)
+            if replace and name == "SystemStructure.ssd":
+                data = data.replace(*replace)
+            dst.writestr(name, data)
+    return target
+
+
+@pytest.mark.parametrize("case", ["sample period", "missing FMU", "unknown web parameter",
+                                  "unknown controller parameter", "unknown connector"])
+def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsys, tmp_path, case):
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    writes = ["--ssp", str(out_dir / "x.ssp"), "--figure", str(out_dir / "x.png")]
+    argv, words = {
+        "sample period": (["--step", "2e-4", "--sample-period", "5e-4"],
+                          "is not a multiple of the communication step"),
+        "missing FMU": (["--run", str(_rewrite(ssp_file, tmp_path / "no_fmu.ssp", drop="resources/SlingshotController.fmu"))],
+                        "which the SSP does not contain"),
+        "unknown web parameter": (["--set", "radial.stifness=2"], "unknown parameter 'radial.stifness'"),
+        "unknown controller parameter": (["--controller-set", "controller.kq=1"],
+                                         "unknown parameter 'controller.kq'"),
+        "unknown connector": (["--run", str(_rewrite(ssp_file, tmp_path / "bad_name.ssp", replace=(
+            b'endConnector="measurement.velocity"', b'endConnector="measurement.speed"')))],
+                              "'measurement.speed' is not a variable of component 'controller'"),
+    }[case]
+    assert main(["closedloop", *argv, *writes]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("slingctl closedloop: error: "), captured.err
+    assert words in lines[0]
+    assert captured.out == "" and list(out_dir.iterdir()) == []

@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import logging
+import multiprocessing.util
+import os
+import shutil
+import tempfile
 import math
+import threading
 from ctypes import c_int, c_size_t, c_void_p
 from functools import lru_cache
 from pathlib import Path
@@ -156,6 +162,68 @@ class _CoSimulationLoop:
         return reals, bools, None
 
 
+class _Extractions:
+    """Each FMU file extracted once per process, into a temporary folder that is removed when
+    the last Simulator using it closes, and at exit for those never closed: by atexit, and in
+    multiprocessing workers (which leave through ``os._exit``) by multiprocessing's finalizers.
+    A forked child never removes the folders of its parent."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._folders: dict[tuple, tuple[str, int]] = {}  # key: (folder, pid of its maker)
+        self._users: dict[tuple, int] = {}
+        self._finalizer_pid = None
+        atexit.register(self.remove_all)
+
+    def acquire(self, fmu: Path) -> tuple[tuple, str]:
+        """The key and the folder of `fmu`'s extraction (made on first use)."""
+        stat = fmu.stat()
+        key = (str(fmu.resolve()), stat.st_mtime_ns, stat.st_size)
+        with self._lock:
+            if self._finalizer_pid != os.getpid():
+                multiprocessing.util.Finalize(self, self.remove_all, exitpriority=0)
+                self._finalizer_pid = os.getpid()
+            if self._folders.get(key, ("", os.getpid()))[1] != os.getpid():
+                del self._folders[key]  # a forked parent's: it may remove it at any time
+            if key not in self._folders:
+                folder = tempfile.mkdtemp(prefix="slingctl-fmu-")
+                try:
+                    extract(str(fmu), unzipdir=folder)
+                except BaseException:
+                    shutil.rmtree(folder, ignore_errors=True)
+                    raise
+                self._folders[key], self._users[key] = (folder, os.getpid()), 0
+            self._users[key] += 1
+            return key, self._folders[key][0]
+
+    def release(self, key: tuple) -> None:
+        """One user of the extraction `key` is done; the last one removes the folder."""
+        with self._lock:
+            self._users[key] -= 1
+            if self._users[key] == 0:
+                folder, pid = self._folders.pop(key)
+                del self._users[key]
+                if pid == os.getpid():
+                    shutil.rmtree(folder, ignore_errors=True)
+
+    def remove_all(self) -> None:
+        """Remove every extraction this process made (at exit)."""
+        with self._lock:
+            for folder, pid in self._folders.values():
+                if pid == os.getpid():
+                    shutil.rmtree(folder, ignore_errors=True)
+            self._folders.clear()
+            self._users.clear()
+
+
+_EXTRACTIONS = _Extractions()
+
+
+def remove_extractions() -> None:
+    """Remove the FMU folders this process extracted (for a process about to ``os._exit``)."""
+    _EXTRACTIONS.remove_all()
+
+
 class Simulator:
     """Launches of the slingshot web through one loaded FMU.
 
@@ -185,15 +253,20 @@ class Simulator:
         self.variables = variables(self.fmu)
         self.real_outputs, self.bool_outputs = _output_names(self.fmu)
         self._log = _LogBuffer()
+        #: Serialises the public calls that drive the instance: a Simulator may be shared by
+        #: threads (the dashboard's sessions, linearise's cached one).
+        self._lock = threading.RLock()
         missing = [n for n in ("position.y", "release.time") if n not in self.variables]
         if missing:
             raise SlingctlError(f"{self.fmu} is not a slingshot-web FMU (it has no "
                                 f"{', '.join(missing)}): give the path of SlingshotWeb.fmu")
+        self._instance = self._extraction = None
         try:
-            self._unzipped = extract(str(self.fmu))
+            self._extraction, self._unzipped = _EXTRACTIONS.acquire(self.fmu)
             self._instance = self._instantiate()
         except Exception as exc:  # noqa: BLE001 - a damaged binary: OSError, fmpy's Exception
             detail = " ".join(str(exc).split()) or type(exc).__name__
+            self.close()
             raise SlingctlError(f"cannot load the FMU {self.fmu} ({detail}): rebuild it with "
                                 "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
@@ -216,10 +289,14 @@ class Simulator:
         return instance
 
     def close(self) -> None:
-        """Free the FMU instance and unload it."""
-        if self._instance is not None:
-            self._instance.freeInstance()
-            self._instance = None
+        """Free the FMU instance, unload it and give up its extracted folder."""
+        with self._lock:
+            if self._instance is not None:
+                self._instance.freeInstance()
+                self._instance = None
+            if self._extraction is not None:
+                _EXTRACTIONS.release(self._extraction)
+                self._extraction = None
 
     def __enter__(self) -> "Simulator":
         return self
@@ -271,6 +348,10 @@ class Simulator:
 
     def initialize(self, values: Mapping) -> None:
         """Reset the instance, set `values` and run the FMU's initialisation."""
+        with self._lock:
+            self._initialize(values)
+
+    def _initialize(self, values: Mapping) -> None:
         inst = self._open_instance()
         self.call(inst.reset, "reset")  # allowed in every state: no terminate needed
         self._apply(values)
@@ -287,9 +368,11 @@ class Simulator:
         unknown = [n for n in names if n not in self.variables]
         if unknown:
             raise SlingctlError(f"not variables of the FMU: {', '.join(unknown)}")
-        self.initialize(values)
-        get = self._instance.getReal if self.fmi_version == "2" else self._instance.getFloat64
-        numbers = self.call(lambda: get([self.variables[n].vr for n in names]), "reading values")
+        with self._lock:
+            self._initialize(values)
+            get = self._instance.getReal if self.fmi_version == "2" else self._instance.getFloat64
+            numbers = self.call(lambda: get([self.variables[n].vr for n in names]),
+                                "reading values")
         return dict(zip(names, map(float, numbers)))
 
     def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
@@ -313,6 +396,11 @@ class Simulator:
         """
         values = self.resolve(preset, overrides, assignments) if values is None else \
             self.resolve("sim1", values)  # checked: a misspelt name gets "did you mean"
+        with self._lock:
+            return self._launch(values, stop_time, output_interval, outputs)
+
+    def _launch(self, values: dict, stop_time: float, output_interval: float,
+                outputs: Sequence[str] | None) -> Trajectory:
         self._open_instance()
         reals_wanted, bools_wanted = self._select(outputs)
         times = time_grid(stop_time, output_interval,
@@ -320,7 +408,7 @@ class Simulator:
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted)
-        self.initialize(values)
+        self._initialize(values)
         key = (tuple(reals_wanted), tuple(bools_wanted))
         if key not in self._loops:
             self._loops[key] = _stepping_loop(
@@ -347,7 +435,7 @@ class Simulator:
         self.call(self._instance.reset, "reset")
         names = real_names + bool_names
         result = self.call(lambda: simulate_fmu(
-            str(self.fmu), fmi_type="ModelExchange", fmu_instance=self._instance,
+            self._unzipped, fmi_type="ModelExchange", fmu_instance=self._instance,
             model_description=self.model_description, start_values=dict(values),
             stop_time=stop_time, output_interval=output_interval, output=names,
             relative_tolerance=1e-10, terminate=False, initialize=True), "the launch")

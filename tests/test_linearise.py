@@ -215,3 +215,43 @@ def test_bad_input_raises_slingctl_error(fmu_paths):
         analytic_jacobian(fmu_paths[2], {"radial.E": -1.0}, [0.0, 0.0, -1e-3, 0.0])
     with pytest.raises(SlingctlError, match="unknown preset"):
         linearise(preset="nope", fmu=fmu_paths[2])
+
+
+def test_concurrent_callers_of_every_public_function_that_touches_an_fmu(fmu_paths):
+    """Issue 13 item 1: linearise's cached co-simulation Simulator had no lock, and four threads
+    alternating sim1 and sim2 failed 39 calls of 40. Four threads now call every public function
+    that drives a shared FMU instance (linearise, the two Jacobians, the input/output models,
+    the pre-loaded point, one shared Simulator's launch and calculated parameters), alternating
+    two parameter sets; every result equals the one computed alone, bit for bit."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from slingctl.iomodel import io_model_at, linearise_io
+    from slingctl.sinetest import preloaded_point
+
+    fmu = fmu_paths[2]
+    shared = Simulator(fmu)
+    state = np.array([-4e-4, 0.1, -0.011, 0.5])
+    sets = {"sim1": {}, "sim2": dict(PRESETS["sim2"])}
+    calls = {
+        "linearise": lambda p: [q.A for q in linearise(preset=p, fmu=fmu)],
+        "analytic_jacobian": lambda p: analytic_jacobian(fmu, sets[p], state),
+        "finite_difference_jacobian": lambda p: finite_difference_jacobian(fmu, sets[p], state),
+        "io_model_at": lambda p: io_model_at(state, sets[p], fmu=fmu).D,
+        "linearise_io": lambda p: [m.C for m in linearise_io(preset=p, fmu=fmu)],
+        "preloaded_point": lambda p: preloaded_point(sets[p], 1e-4, fmu=fmu)[1],
+        "Simulator.launch": lambda p: shared.launch(preset=p, stop_time=0.05).y,
+        "Simulator.calculated_parameters": lambda p: list(shared.calculated_parameters(
+            sets[p], ["radial.stiffness"]).values()),
+    }
+    jobs = [(name, preset) for _ in range(10) for name in calls for preset in sets]
+    try:
+        alone = {(name, preset): np.asarray(calls[name](preset), dtype=float)
+                 for name in calls for preset in sets}
+        with ThreadPoolExecutor(max_workers=4) as pool:
+            together = list(pool.map(lambda job: np.asarray(calls[job[0]](job[1]), dtype=float),
+                                     jobs))
+    finally:
+        shared.close()
+    mismatched = [job for job, result in zip(jobs, together)
+                  if result.tobytes() != alone[job].tobytes()]
+    assert not mismatched, mismatched

@@ -15,7 +15,7 @@ import signal
 import threading
 from dataclasses import dataclass
 
-from ..simulator import Simulator
+from ..simulator import Simulator, remove_extractions
 from .evaluate import LaunchSettings, evaluate, row_values
 from .store import format_row
 
@@ -71,6 +71,7 @@ def run_chunk(chunk: Chunk) -> list[list[str]]:
 
 def _exit_with(sentinel: int) -> None:
     multiprocessing.connection.wait([sentinel])
+    remove_extractions()
     os._exit(1)
 
 

@@ -84,6 +84,8 @@ def compile_library(compiler: Compiler, sources: Path, names: list[str],
     if sanitize and compiler.cross:
         raise BuildError("--sanitize works only for the host build")
     flags = CFLAGS + (SANITIZE_FLAGS if sanitize else []) + (CROSS_FLAGS if compiler.cross else [])
+    if compiler.platform.is_darwin:  # not the scratch folder's path as the library's own name
+        flags = flags + [f"-Wl,-install_name,@rpath/{output.name}"]
     output.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="slingshot-cc-") as scratch:
         library = Path(scratch) / output.name

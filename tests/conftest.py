@@ -34,3 +34,13 @@ def fmu_paths():
         subprocess.run([sys.executable, "build_fmu.py"], cwd=ROOT, check=True)
     assert not _fmus_are_stale(), "build_fmu.py did not produce up-to-date FMUs"
     return FMU_PATHS
+
+
+@pytest.fixture(scope="session")
+def all_platforms_build(tmp_path_factory):
+    """`build_fmu.py --platforms all` into a temporary folder: the FMUs with all five platforms'
+    binaries and build/native/<platform>/ stepping loops (for tests/test_platforms_*.py)."""
+    folder = tmp_path_factory.mktemp("all-platforms")
+    subprocess.run([sys.executable, "build_fmu.py", "--platforms", "all", "--build-dir",
+                    str(folder)], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    return folder

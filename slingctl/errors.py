@@ -15,6 +15,8 @@ REPORT_BUGS_TO = "the slingshot-web issue tracker (README.md, 'Reporting a bug')
 #: Optional packages (top-level import name) -> the extra of slingctl that installs them.
 EXTRAS = {"dash": "dashboard", "plotly": "dashboard", "kaleido": "dashboard",
           "dask": "dask", "distributed": "dask"}
+#: What the default install carries (pyproject.toml): missing, the installation is broken.
+DEPENDENCIES = ("fmpy", "control", "numpy", "scipy", "matplotlib", "pandas", "tqdm", "SALib")
 
 
 class SlingctlError(Exception):
@@ -59,6 +61,9 @@ def user_message(exc: BaseException) -> str | None:
         if top in EXTRAS:
             return (f"this needs the optional package {top}, which is not installed: "
                     f"pip install \"slingctl[{EXTRAS[top]}]\"")
+        if top in DEPENDENCIES:
+            return (f"the package {top}, which slingctl needs, is not installed: install "
+                    "slingctl again (pip install slingctl, or pip install -e . in a checkout)")
         return None
     if isinstance(exc, MemoryError):
         return ("not enough memory for this request: shorten --stop-time, widen "

@@ -4,6 +4,7 @@ out-of-range value is refused in the page; the HTML snapshot opens offline from 
 PNGs download; two browser sessions keep their own designs."""
 
 import json
+import os
 import queue
 import re
 import shutil
@@ -28,7 +29,9 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
 START_TIMEOUT = 90  # s for the server to print its address
 WAIT_MS = 60_000  # for the page to react
-SCREENSHOT = ROOT / "docs" / "dashboard.png"
+# the README's screenshot is written only on request (the suite writes nothing into the checkout):
+#   SLINGCTL_SCREENSHOT=docs/dashboard.png python -m pytest tests/test_dashboard_browser.py -k stiffer
+SCREENSHOT = os.environ.get("SLINGCTL_SCREENSHOT")
 OVERSHOOT = "#" + "metrics--overshoot--current"
 STATUS_RE = re.compile(r"serving (http://127\.0\.0\.1:\d+/)")
 # |Im p| of every pole of the current run in the page's s-plane figure
@@ -169,8 +172,8 @@ def test_stiffer_radials_overshoot_more_and_out_of_range_is_refused(server, brow
 
     shot = tmp_path / "dashboard.png"
     page.screenshot(path=str(shot), full_page=False)
-    SCREENSHOT.parent.mkdir(exist_ok=True)
-    shutil.copyfile(shot, SCREENSHOT)
+    if SCREENSHOT:
+        shutil.copyfile(shot, SCREENSHOT)
     assert shot.read_bytes()[:4] == b"\x89PNG"
     hosts = {re.match(r"^(\w+://[^/]*)", r.url).group(1) for r in requests}
     assert hosts == {server.rstrip("/")}  # everything from the local server

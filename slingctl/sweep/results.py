@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import SlingctlError
 from .evaluate import TEXT_COLUMNS
 
 
@@ -15,11 +14,7 @@ def read_results(path):
     Empty cells (a metric that does not exist, no error) read as NaN; the text columns
     (status, error, convention, reasons) are strings even when all empty.
     """
-    try:
-        import pandas as pd
-    except ImportError:
-        raise SlingctlError("reading results needs pandas: "
-                            "pip install 'slingctl[pandas]'") from None
+    import pandas as pd  # a dependency, imported here: sweep workers never read results
     # pandas 3 parses floats exactly by default; pandas 2 only with its round-trip parser
     exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
     return pd.read_csv(path, index_col="index", keep_default_na=False, na_values=[""],

@@ -176,7 +176,7 @@ def _check(path, names, t, x, y):
     if steps.size:
         k = int(steps[0]) + 1
         raise ValueError(f"{path}: {names[0]} is not strictly increasing at sample {k} "
-                         f"(t = {t[k - 1]!r} then {t[k]!r}); sort the frames by time and "
+                         f"(t = {float(t[k - 1])!r} then {float(t[k])!r}); sort the frames by time and "
                          f"drop duplicates")
 
 

@@ -6,6 +6,7 @@ is complete. Files get the mode the umask gives (0644 under umask 022), as any t
 
 from __future__ import annotations
 
+import argparse
 import os
 import secrets
 from contextlib import contextmanager
@@ -13,6 +14,24 @@ from pathlib import Path
 from typing import Iterator
 
 from .errors import SlingctlError
+
+
+def output_path(text: str) -> Path:
+    """An argparse ``type=`` for an output path: an empty string is refused, not read as ".".
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For an empty or blank path (a usage error: one line, exit status 2).
+    """
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the path is empty: give a file or folder name")
+    return Path(text)
+
+
+def check_writable_folder(folder: Path, target: Path) -> None:
+    """Refuse a folder this process cannot create files in (also for root, e.g. /sys)."""
+    _create_temporary(target).unlink()
 
 
 def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
@@ -47,6 +66,7 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
                             "first)")
     if not folder.is_dir():
         raise SlingctlError(f"cannot write {path}: {folder} is not a folder")
+    check_writable_folder(folder, path)
     return path
 
 

@@ -7,9 +7,10 @@ import sys
 from pathlib import Path
 
 from ..errors import user_message
+from ..fileio import output_path
 from ..modeldesc import default_fmu_path
 from . import ANALYSES, load
-from .output import write_sidecars
+from .output import check_results_folder, write_sidecars
 
 
 def parser_for(name: str, prog: str):
@@ -17,7 +18,7 @@ def parser_for(name: str, prog: str):
     module = load(name)
     from ..cli import OneLineParser  # one-line usage errors, as every command's
     parser = OneLineParser(prog=prog, description=ANALYSES[name])
-    parser.add_argument("--out", type=Path, default=None,
+    parser.add_argument("--out", type=output_path, default=None,
                         help=f"results folder (default: results/{name}/)")
     parser.add_argument("--quick", action="store_true",
                         help="small samples and coarse grids: a smoke run in seconds")
@@ -30,6 +31,7 @@ def parser_for(name: str, prog: str):
 def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     """Parse `argv` for the analysis `name`, run it and print what it wrote."""
     args = parser_for(name, prog).parse_args(argv)
+    check_results_folder(args.out)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
     summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})

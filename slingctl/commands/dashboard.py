@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import errno
+import socket
 from pathlib import Path
 
 from ..errors import SlingctlError
@@ -24,23 +24,30 @@ def port_number(text: str) -> int:
     return port
 
 
+def check_port_free(port: int, host: str = "127.0.0.1") -> None:
+    """Refuse a port another program listens on (werkzeug would print and exit 1)."""
+    if port == 0:
+        return
+    with socket.socket() as probe:
+        try:
+            probe.bind((host, port))
+        except OSError as exc:
+            raise SlingctlError(f"cannot listen on port {port}: {exc.strerror}: choose "
+                                "another --port, or --port 0 for a free one") from None
+
+
 def run(args: argparse.Namespace) -> int:
     # imported here: the other commands do not need Dash installed
     from ..dashboard.app import Dashboard, create_app, serve
 
+    check_port_free(args.port)
     field = _common.load_field(args.field) if args.field else None
     app = create_app(Dashboard(Simulator(fmu=args.fmu), field=field))
 
     def announce(url: str) -> None:
         print(f"slingctl dashboard: serving {url} (Ctrl-C stops)", flush=True)
 
-    try:
-        serve(app, port=args.port, announce=announce)
-    except OSError as exc:
-        if exc.errno not in (errno.EADDRINUSE, errno.EACCES):
-            raise
-        raise SlingctlError(f"cannot listen on port {args.port}: {exc.strerror}: choose "
-                            "another --port, or --port 0 for a free one") from None
+    serve(app, port=args.port, announce=announce)
     return 0
 
 

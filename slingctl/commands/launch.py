@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .. import provenance
-from ..fileio import check_output_file
+from ..fileio import check_output_file, output_path
 from . import _common
 
 
@@ -35,6 +35,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                             "--set radial.E=3.5GPa -o sim2.csv",
                             formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
-    parser.add_argument("-o", "--output", type=Path, default=Path("launch.csv"),
+    parser.add_argument("-o", "--output", type=output_path, default=Path("launch.csv"),
                         help="CSV file to write (default: launch.csv)")
     parser.set_defaults(run=run)

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..fielddata import default_field_data_path
+from ..fileio import check_writable_folder, output_path
 from . import _common
 
 
@@ -17,6 +18,7 @@ def _progress(line: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..report import build_report, check_output_folder, write_report  # heavy: on demand
     check_output_folder(args.output)
+    check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
     field = _common.load_field(args.field)
     with _common.simulator(args) as sim:
         _progress(f"launching preset {args.preset}")
@@ -48,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
     _common.add_field_option(parser, default_field_data_path())
-    parser.add_argument("-o", "--output", type=Path, default=Path("report"),
+    parser.add_argument("-o", "--output", type=output_path, default=Path("report"),
                         help="folder to write (default: report/); a previous report there "
                              "is replaced")
     parser.set_defaults(run=run)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..fileio import check_output_file
+from ..fileio import check_output_file, output_path
 from ..modeldesc import default_fmu_path
 from ..parameters import parse_assignment, resolve, settable
 from ..sweep import design, run_sweep
@@ -234,7 +234,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     spec.add_argument("--seed", type=int, help="seed of the sample (default: a new one, "
                       "recorded in the results' sidecar and reused by --resume)")
     out = parser.add_argument_group("output")
-    out.add_argument("-o", "--output", type=Path, default=Path("sweep.csv"),
+    out.add_argument("-o", "--output", type=output_path, default=Path("sweep.csv"),
                      help="CSV file of results (default: sweep.csv)")
     mode = out.add_mutually_exclusive_group()
     mode.add_argument("--resume", action="store_true",

@@ -27,6 +27,7 @@ EPILOG = """examples:
   slingctl sweep --describe kr.csv
   slingctl analysis fig67 --quick
   slingctl dashboard --field
+  slingctl closedloop --ssp loop.ssp --figure closedloop.png
 """
 
 

@@ -10,8 +10,10 @@ libcosim), so the controller's output reaches the web one step after its sample.
 The design (:func:`design`) works on the linearised **arrest** regime, the operating point
 "above rest" of :func:`slingctl.iomodel.linearise_io` (every line taut, the launch's speed at
 the rest point). The y-subsystem from the line input to ``(position.y, velocity.y)`` is
-discretised with a zero-order hold at ``Ts``; the controller, its derivative filter and the
-one-step delay close the loop exactly as the FMUs do (limits aside). The rule:
+discretised with a zero-order hold at ``Ts``; the controller, its derivative filter and a
+delay of one sample close the loop as the FMUs do (limits aside): exactly for ``Ts = h`` (the
+default); for ``Ts = N h`` the FMUs' delay is ``h``, shorter than the model's, a conservative
+error. The rule:
 
 - ``kp`` is fixed at :data:`KP`: it multiplies the arrest's static stiffness by ``1 + kp``
   (the constant term of the characteristic polynomial), its natural frequency by
@@ -126,9 +128,6 @@ class LinearPrediction:
     zeta: float
     wn: float
 
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
-
 
 @dataclass(frozen=True)
 class Design:
@@ -148,11 +147,6 @@ class Design:
         return {"controller.kp": self.kp, "controller.td": self.td, "controller.tf": self.tf,
                 "controller.samplePeriod": self.sample_period, "controller.outputMin": -travel,
                 "controller.outputMax": travel, "controller.rateLimit": rate}
-
-    def to_dict(self) -> dict:
-        return {"kp": self.kp, "td": self.td, "tf": self.tf, "sample_period": self.sample_period,
-                "gain_margin_db": self.gain_margin_db, "phase_margin_deg": self.phase_margin_deg,
-                "open_loop": self.open_loop.to_dict(), "closed_loop": self.closed_loop.to_dict()}
 
 
 def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:
@@ -311,9 +305,6 @@ class Achieved:
     settling_time_relative: float
     max_output: float
     max_rate: float
-
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
 
 
 def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: float) -> Achieved:

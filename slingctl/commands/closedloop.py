@@ -6,6 +6,7 @@ import argparse
 import math
 import shutil
 import tempfile
+from dataclasses import asdict
 from pathlib import Path
 
 from .. import closedloop as cl
@@ -109,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
             with atomic_path(args.ssp) as path:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)
     if args.json:
-        _common.print_json({**result, "table": {k: v.to_dict() for k, v in result["table"].items()},
+        _common.print_json({**result, "table": {k: asdict(v) for k, v in result["table"].items()},
                             "web": web_values, "controller": controller})
     else:
         _print(result)

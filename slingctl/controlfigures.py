@@ -127,7 +127,8 @@ def feasibility_figure(maps: Sequence, reference: Mapping, answer: Mapping | Non
     axes = np.atleast_1d(fig.subplots(1, max(1, len(maps))))
     for ax, m in zip(axes, maps):
         x, y = np.meshgrid(m.x_values, m.y_values, indexing="ij")
-        worst = np.clip(m.worst_margin, -1.0, 1.0)
+        worst = np.ma.masked_where(~m.valid, np.clip(m.worst_margin, -1.0, 1.0))
+        ax.set_facecolor("0.55")  # invalid launches (slingctl.validity) show through in grey
         mesh = ax.pcolormesh(x, y, worst, cmap="RdYlGn", vmin=-1, vmax=1, shading="nearest")
         ax.contour(x, y, m.worst_margin, levels=[0.0], colors="black", linewidths=1.0)
         ax.set_xscale("log")
@@ -142,7 +143,8 @@ def feasibility_figure(maps: Sequence, reference: Mapping, answer: Mapping | Non
         ax.set_title(f"{others}" if others else "", fontsize=7.5)
         ax.legend(fontsize=7, loc="lower right")
     fig.colorbar(mesh, ax=list(axes), label="worst requirement margin (> 0: all met)")
-    fig.suptitle("Feasibility of the specification (black line: the boundary)", fontsize=10)
+    fig.suptitle("Feasibility of the specification (black line: the boundary; grey: launch not "
+                 "valid)", fontsize=10)
     return fig
 
 
@@ -164,6 +166,8 @@ def pareto_figure(front, x_label: str, y_label: str) -> Figure:
     for k, (name, point) in enumerate(front.placed.items()):
         ax.plot(point[0] * 1e3, point[1] * 1e3, "*", ms=13, color=f"C{k}", mec="black",
                 label=name)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel(x_label)
     ax.set_ylabel(y_label)
     ax.set_title("Launch against halt: ultrafast launches and speedy halts", fontsize=10)

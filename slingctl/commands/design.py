@@ -1,0 +1,160 @@
+"""`slingctl design`: the nearest design meeting a specification, feasibility maps, and the
+launch/halt Pareto front."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..errors import SlingctlError
+from . import _common
+from .rlocus import add_design_options, reference_design
+
+
+def _axes(args, fmu, base):
+    from ..design import DEFAULT_MULTIPLES, Axis
+    from ..paramrange import parse_range
+    from ..parameters import settable
+    known = settable(fmu)
+    axes = []
+    for text in args.vary:
+        name = text.split("=", 1)[0].strip()
+        if name not in known:
+            from ..parameters import parse_assignment
+            parse_assignment(f"{name}=0", fmu)  # the message with "did you mean"
+        reference = float(base.get(name, known[name].start or 0.0))
+        if not reference > 0.0:
+            raise SlingctlError(f"{name} is {reference:g} in the reference design: log "
+                                "multiples of it do not exist (vary a parameter with a "
+                                "positive value)")
+        if "=" not in text:
+            low, high = (reference * m for m in DEFAULT_MULTIPLES)
+            text = f"{name}={low!r}:{high!r}"
+        span = parse_range(text, fmu, default_n=2, scale="log")
+        axes.append(Axis(name, span.low, span.high, reference))
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise SlingctlError(f"a parameter is varied twice: {', '.join(names)}")
+    return axes
+
+
+def _print(result, maps, front) -> None:
+    print(result.sentence())
+    ref = result.reference
+    print("\nreference design: " + ", ".join(
+        f"{r.name} {_value(r, ref.metrics[r.column])} ({'met' if r.met(ref.metrics[r.column]) else 'missed'})"
+        for r in result.requirements))
+    print(f"grid: {len(result.grid)} designs, {sum(p.feasible for p in result.grid)} feasible; "
+          f"{result.evaluations} refinement launches")
+    for m in maps:
+        fixed = ", ".join(f"{k} = {v:.3g}" for k, v in m.fixed.items())
+        print(f"feasibility map {m.x_name} x {m.y_name} ({fixed}): "
+              f"{int(m.feasible.sum())} of {m.feasible.size} feasible")
+    if front is not None:
+        print(f"\nPareto front (rise time vs settling time +-1 BL), {len(front.front)} of "
+              f"{len(front.designs)} designs non-dominated:")
+        order = front.front[front.objectives[front.front, 0].argsort()]
+        for i in order:
+            d = front.designs[i]
+            print(f"  rise {front.objectives[i, 0] * 1e3:7.3f} ms  settling "
+                  f"{front.objectives[i, 1] * 1e3:7.3f} ms  " + ", ".join(
+                      f"{k} x {v:.3g}" for k, v in d.multiples.items()))
+        for name, v in front.placed.items():
+            status = ("on the front" if front.dominated_by[name] == 0 else
+                      f"dominated by {front.dominated_by[name]} front designs")
+            print(f"  {name}: rise {v[0] * 1e3:.3f} ms, settling {v[1] * 1e3:.3f} ms: {status}")
+
+
+def _value(r, value) -> str:
+    from ..design import _value_text
+    return _value_text(r, value)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..design import (design_to_spec, feasibility_maps, parse_requirement, pareto_front,
+                          placed_designs)
+    if not args.require:
+        raise SlingctlError("give at least one --require, e.g. --require 'overshoot<10%'")
+    if not args.vary:
+        raise SlingctlError("give at least one --vary NAME[=LO:HI]")
+    requirements = [parse_requirement(t) for t in args.require]
+    for option, value, least in (("--grid", args.grid, 2), ("--map-grid", args.map_grid, 2)):
+        if value < least:
+            raise SlingctlError(f"{option} must be at least {least}, not {value}")
+    plots = [p for p in (args.plot_map, args.plot_pareto) if p is not None]
+    if plots:
+        from ..controlfigures import check_figure_path
+        for path in plots:
+            check_figure_path(path)
+    fmu, base = reference_design(args)
+    axes = _axes(args, fmu, base)
+    if args.field is not None and not args.field.is_file():
+        raise SlingctlError(f"field data file not found: {args.field}")
+    result = design_to_spec(requirements, axes, base, fmu=fmu, grid=args.grid,
+                            workers=args.workers, refine=not args.no_refine)
+    at = (result.answer or result.closest_miss).values
+    maps = (feasibility_maps(requirements, axes, base, at, fmu=fmu, n=args.map_grid,
+                             workers=args.workers) if len(axes) > 1 else [])
+    placed = {"reference": result.reference}
+    if result.answer is not None and not result.reference.feasible:
+        placed["nearest feasible design"] = result.answer
+    if not args.no_pareto:
+        placed.update(placed_designs(fmu, base, axes, requirements, field=args.field))
+    front = None if args.no_pareto else pareto_front(result.grid, result.reference, placed)
+    if args.plot_map is not None and maps:
+        from ..controlfigures import feasibility_figure, save
+        save(feasibility_figure(maps, {a.name: a.reference for a in axes},
+                                result.answer.values if result.answer else None),
+             args.plot_map)
+    if args.plot_pareto is not None and front is not None:
+        from ..controlfigures import pareto_figure, save
+        save(pareto_figure(front, "rise time 10-90 % (ms)", "settling time, +-1 body length "
+                                                             "(ms)"), args.plot_pareto)
+    if args.json:
+        _common.print_json({**result.to_dict(), "maps": [m.to_dict() for m in maps],
+                            "pareto": front.to_dict() if front is not None else None,
+                            "parameters": base})
+        return 0
+    _print(result, maps, front)
+    for path in plots:
+        print(f"wrote {path}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "design", help="nearest design meeting a specification, feasibility maps, Pareto front",
+        description="Find the design nearest the reference (in log multiples of the varied "
+        "parameters) whose nonlinear FMU launch meets every requirement: a grid sweep, then "
+        "bisection and COBYLA from the nearest feasible grid designs; every claimed design "
+        "was launched. Without one, say so and give the closest miss. Also a feasibility "
+        "map for each pair of varied parameters (the others at the answer) and the "
+        "non-dominated front of rise time against settling time over the grid, with the "
+        "reference, Simulation 2 and the field-fitted design placed on it. Requirements: "
+        "METRIC<LIMIT or >, <=, >= with METRIC one of overshoot, undershoot (%% or a "
+        "fraction), rise, peak_time, settling_abs (+-1 body length), settling_rel (2 %%), "
+        "settling_paper (s, ms, us), peak (m, mm).",
+        epilog="example:\n  slingctl design --require 'overshoot<10%' --require "
+               "'settling_abs<40ms' --require 'rise<10ms' \\\n    --vary radial.stiffnessScale "
+               "--vary tension.stiffnessScale --vary web.dragScale \\\n    --plot-map "
+               "docs/feasibility.png --plot-pareto docs/pareto.png",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_design_options(parser)
+    parser.add_argument("--require", action="append", default=[], metavar="SPEC",
+                        help="a requirement, e.g. 'overshoot<10%%' (repeatable)")
+    parser.add_argument("--vary", action="append", default=[], metavar="NAME[=LO:HI]",
+                        help="a parameter to vary, in its unit (default range 0.1 to 10 times "
+                             "its reference value; repeatable)")
+    parser.add_argument("--grid", type=int, default=9,
+                        help="values per parameter of the search grid (default 9)")
+    parser.add_argument("--map-grid", type=int, default=13,
+                        help="values per parameter of each feasibility map (default 13)")
+    parser.add_argument("--workers", type=int, help="processes of the sweeps (default: every "
+                                                    "core)")
+    parser.add_argument("--no-refine", action="store_true",
+                        help="answer from the grid alone (no bisection/COBYLA)")
+    parser.add_argument("--no-pareto", action="store_true", help="skip the Pareto front")
+    _common.add_field_option(parser)
+    parser.add_argument("--plot-map", metavar="FILE", help="write the feasibility maps")
+    parser.add_argument("--plot-pareto", metavar="FILE", help="write the Pareto front")
+    parser.set_defaults(run=run)

@@ -1,0 +1,548 @@
+"""Design to a specification: the nearest design that meets every requirement, feasibility maps,
+and the launch/halt Pareto front.
+
+Requirements are read as text, ``METRIC OP LIMIT[UNIT]`` (``"overshoot<10%"``,
+``"settling_abs<40ms"``, ``"rise<=10ms"``), on the step metrics of the nonlinear FMU launch as a
+sweep reads them (:mod:`slingctl.sweep.evaluate`: final value the rest point, interpolated
+convention) and only on launches that :mod:`slingctl.validity` accepts.
+
+The search is in log multiples of the reference design: a design is ``z_i = log10(p_i /
+p_i,ref)`` and its distance from the reference ``|z|`` (in decades). Each requirement's margin
+is its slack over the limit, relative to the limit (``(limit - value) / |limit|`` for ``<``),
+and a design is feasible when every requirement holds. The steps:
+
+1. a factorial grid of log multiples over the ranges, run as one sweep
+   (:func:`slingctl.sweep.run_sweep`);
+2. from each of the nearest feasible grid designs, bisection along the ray from the reference
+   to it (the first feasible point on the ray), then COBYLA (``scipy.optimize.minimize``) on
+   ``|z|^2`` with the worst margin >= 0 as constraint and the ranges as bounds;
+3. the answer is the nearest design whose launch was evaluated and met every requirement, so
+   launching it again reproduces the claim. With no feasible grid design, the closest miss (the
+   largest worst margin, refined by Nelder-Mead) is reported instead, with what it misses.
+
+The Pareto front is the non-dominated set of the grid's designs (and the reference) in rise
+time (launch) against settling time (halt), both minimised.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .errors import SlingctlError
+from .simulator import Simulator
+from .sweep import factorial, run_sweep
+from .sweep.evaluate import LaunchSettings, evaluate
+
+#: Requirement names: (metric column, kind of quantity).
+METRICS = {"overshoot": ("overshoot", "fraction"), "undershoot": ("undershoot", "fraction"),
+           "rise": ("rise_time", "time"), "peak_time": ("peak_time", "time"),
+           "settling_abs": ("settling_time_absolute", "time"),
+           "settling_rel": ("settling_time_relative", "time"),
+           "settling_paper": ("settling_time_paper", "time"), "peak": ("peak", "length")}
+UNITS = {"fraction": {"": 1.0, "%": 0.01}, "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6},
+         "length": {"m": 1.0, "mm": 1e-3, "um": 1e-6}}
+#: Default range of a varied parameter, as multiples of its reference value.
+DEFAULT_MULTIPLES = (0.1, 10.0)
+#: The two Pareto objectives (launch, halt): metric columns, both minimised.
+PARETO_OBJECTIVES = ("rise_time", "settling_time_absolute")
+#: Iteration limits of the refinement.
+BISECTION_STEPS = 14
+COBYLA_ITERATIONS = 80
+NEAREST_STARTS = 3
+
+_REQUIREMENT = re.compile(r"^\s*([a-z_]+)\s*(<=|>=|<|>)\s*([-+]?(?:\d+\.?\d*|\.\d+)"
+                          r"(?:[eE][-+]?\d+)?)\s*([a-z%]*)\s*$")
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """One requirement on a launch metric.
+
+    Attributes
+    ----------
+    text : str
+        As given, e.g. ``"overshoot<10%"``.
+    name : str
+        Its metric name (a key of :data:`METRICS`).
+    column : str
+        The step-metrics column it reads.
+    op : str
+        ``<``, ``<=``, ``>`` or ``>=``.
+    limit : float
+        In SI units (a fraction for overshoot).
+    """
+
+    text: str
+    name: str
+    column: str
+    op: str
+    limit: float
+
+    def margin(self, value: float) -> float:
+        """Slack over the limit relative to it (> 0 met); -1 for a metric that does not exist."""
+        if value is None or not math.isfinite(value):
+            return -1.0
+        scale = abs(self.limit) or 1.0
+        return (self.limit - value) / scale if self.op[0] == "<" else (value - self.limit) / scale
+
+    def met(self, value: float) -> bool:
+        if value is None or not math.isfinite(value):
+            return False
+        return {"<": value < self.limit, "<=": value <= self.limit, ">": value > self.limit,
+                ">=": value >= self.limit}[self.op]
+
+
+def parse_requirement(text: str) -> Requirement:
+    """``METRIC OP NUMBER[UNIT]`` as a :class:`Requirement`.
+
+    Metrics: overshoot, undershoot (``%`` or a fraction), rise, peak_time, settling_abs
+    (the +-1 body length band), settling_rel (2 %), settling_paper (s, ms, us), peak (m, mm).
+    """
+    match = _REQUIREMENT.match(text.lower())
+    if not match:
+        raise SlingctlError(f"cannot read the requirement '{text}': write METRIC<LIMIT, e.g. "
+                            "overshoot<10% or settling_abs<40ms")
+    name, op, number, unit = match.groups()
+    if name not in METRICS:
+        raise SlingctlError(f"unknown metric '{name}' in the requirement '{text}' (metrics: "
+                            f"{', '.join(METRICS)})")
+    column, kind = METRICS[name]
+    if unit not in UNITS[kind]:
+        raise SlingctlError(f"'{unit or 'no unit'}' is not a unit of {name} in '{text}' "
+                            f"(use {', '.join(u or 'none' for u in UNITS[kind])})")
+    return Requirement(text.strip(), name, column, op, float(number) * UNITS[kind][unit])
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A varied parameter: its range and its reference value (both > 0)."""
+
+    name: str
+    low: float
+    high: float
+    reference: float
+
+    def z_bounds(self) -> tuple[float, float]:
+        return (math.log10(self.low / self.reference), math.log10(self.high / self.reference))
+
+
+@dataclass(frozen=True)
+class DesignPoint:
+    """One evaluated design.
+
+    Attributes
+    ----------
+    values : dict
+        The varied parameters' values.
+    multiples : dict
+        Each over its reference value.
+    distance : float
+        ``|log10 multiples|``, decades from the reference.
+    metrics : dict
+        Each requirement's metric value, and the Pareto objectives.
+    margins : dict
+        Each requirement's margin (> 0 met), by its text.
+    feasible : bool
+        Valid launch and every requirement met.
+    valid : bool
+        The launch ran and :mod:`slingctl.validity` accepted it.
+    note : str
+        Why a launch is not valid, or empty.
+    """
+
+    values: dict
+    multiples: dict
+    distance: float
+    metrics: dict
+    margins: dict
+    feasible: bool
+    valid: bool
+    note: str = ""
+
+    @property
+    def worst_margin(self) -> float:
+        return min(self.margins.values())
+
+    def to_dict(self) -> dict:
+        return {**self.__dict__, "worst_margin": self.worst_margin}
+
+
+def _columns(requirements: Sequence[Requirement]) -> list[str]:
+    return list(dict.fromkeys([r.column for r in requirements] + list(PARETO_OBJECTIVES)))
+
+
+def _point(axes: Sequence[Axis], values: Mapping, row: Mapping,
+           requirements: Sequence[Requirement]) -> DesignPoint:
+    multiples = {a.name: float(values[a.name]) / a.reference for a in axes}
+    distance = math.sqrt(sum(math.log10(m) ** 2 for m in multiples.values()))
+    valid = row.get("status") == "ok" and bool(row.get("valid"))
+    metrics = {c: _float(row.get(c)) for c in _columns(requirements)}
+    margins = {r.text: (r.margin(metrics[r.column]) if valid else -1.0) for r in requirements}
+    feasible = valid and all(r.met(metrics[r.column]) for r in requirements)
+    note = "" if valid else str(row.get("invalid_reason") or row.get("error") or "not valid")
+    return DesignPoint({a.name: float(values[a.name]) for a in axes}, multiples, distance,
+                       metrics, margins, feasible, valid, note)
+
+
+def _float(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+class _Evaluator:
+    """Single launches of designs given as log multiples, cached; every one kept."""
+
+    def __init__(self, fmu: Path, base: Mapping, axes: Sequence[Axis],
+                 requirements: Sequence[Requirement]) -> None:
+        self.sim = Simulator(fmu)
+        self.settings = LaunchSettings(preset="sim1", overrides=dict(base))
+        self.axes, self.requirements = list(axes), list(requirements)
+        self.cache: dict[tuple, DesignPoint] = {}
+
+    def values(self, z: Sequence[float]) -> dict:
+        return {a.name: float(f"{a.reference * 10.0 ** zi:.12g}") for a, zi in zip(self.axes, z)}
+
+    def __call__(self, z: Sequence[float]) -> DesignPoint:
+        z = [min(max(float(zi), lo), hi) for zi, (lo, hi) in
+             zip(z, (a.z_bounds() for a in self.axes))]
+        values = self.values(z)
+        key = tuple(values.values())
+        if key not in self.cache:
+            row = evaluate(self.sim, self.settings, values)
+            self.cache[key] = _point(self.axes, values, row, self.requirements)
+        return self.cache[key]
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """The answer of :func:`design_to_spec`.
+
+    Attributes
+    ----------
+    requirements : list of Requirement
+    axes : list of Axis
+    reference : DesignPoint
+        The reference design, evaluated.
+    answer : DesignPoint or None
+        The nearest feasible design found (None: none in the ranges).
+    closest_miss : DesignPoint or None
+        When there is no answer: the design with the largest worst margin.
+    grid : list of DesignPoint
+        The grid's designs.
+    evaluations : int
+        Launches of the refinement (beyond the grid).
+    """
+
+    requirements: list
+    axes: list
+    reference: DesignPoint
+    answer: DesignPoint | None
+    closest_miss: DesignPoint | None
+    grid: list
+    evaluations: int
+
+    @property
+    def feasible(self) -> bool:
+        return self.answer is not None
+
+    def sentence(self) -> str:
+        """The answer in words: ``"the smallest change that meets the target is ..."``."""
+        spec = ", ".join(r.text for r in self.requirements)
+        if self.reference.feasible:
+            return f"the reference design already meets {spec}: no change is needed"
+        if self.answer is not None:
+            changes = ", ".join(f"{name} x {m:.3g}" for name, m in self.answer.multiples.items())
+            return (f"the smallest change that meets {spec} is {changes} "
+                    f"({self.answer.distance:.3g} decades from the reference; "
+                    f"{_metric_text(self.answer, self.requirements)})")
+        miss = self.closest_miss
+        ranges = ", ".join(f"{a.name} {a.low:g}..{a.high:g}" for a in self.axes)
+        failing = [f"{r.text} (reaches {_value_text(r, miss.metrics[r.column])})"
+                   for r in self.requirements if not r.met(miss.metrics[r.column])]
+        changes = ", ".join(f"{name} x {m:.3g}" for name, m in miss.multiples.items())
+        return (f"no design in the ranges ({ranges}) meets {spec}; the closest miss is "
+                f"{changes}, which fails {'; '.join(failing) or 'validity: ' + miss.note}")
+
+    def to_dict(self) -> dict:
+        return {"requirements": [r.__dict__ for r in self.requirements],
+                "axes": [a.__dict__ for a in self.axes], "feasible": self.feasible,
+                "sentence": self.sentence(), "reference": self.reference.to_dict(),
+                "answer": self.answer.to_dict() if self.answer else None,
+                "closest_miss": self.closest_miss.to_dict() if self.closest_miss else None,
+                "grid_designs": len(self.grid),
+                "grid_feasible": sum(p.feasible for p in self.grid),
+                "evaluations": self.evaluations}
+
+
+def _value_text(r: Requirement, value: float) -> str:
+    if not math.isfinite(value):
+        return "none: the launch never settles or the metric does not exist"
+    kind = METRICS[r.name][1]
+    return {"fraction": f"{value * 100:.3g} %", "time": f"{value * 1e3:.4g} ms",
+            "length": f"{value * 1e3:.4g} mm"}[kind]
+
+
+def _metric_text(point: DesignPoint, requirements: Sequence[Requirement]) -> str:
+    return ", ".join(f"{r.name} {_value_text(r, point.metrics[r.column])}" for r in requirements)
+
+
+def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axis],
+           requirements: Sequence[Requirement], workers: int | None) -> list[DesignPoint]:
+    with tempfile.TemporaryDirectory(prefix="slingctl-design-") as folder:
+        result = run_sweep(sets, output=Path(folder) / "designs.csv", base=dict(base),
+                           workers=workers, progress=False, fmu=fmu)
+        frame = result.to_dataframe()
+    rows = frame.to_dict(orient="records")
+    return [_point(axes, s, row, requirements) for s, row in zip(sets, rows)]
+
+
+def grid_designs(axes: Sequence[Axis], n: int) -> list[dict]:
+    """The factorial grid of `n` log-spaced values per axis."""
+    if n < 2:
+        raise SlingctlError(f"a design grid needs at least 2 values per parameter, not {n}")
+    return factorial({a.name: [float(f"{v:.12g}") for v in np.geomspace(a.low, a.high, n)]
+                      for a in axes})
+
+
+def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> None:
+    """Bisection towards the reference from each start, then COBYLA; results in the cache."""
+    axes = evaluator.axes
+    bounds = [a.z_bounds() for a in axes]
+    for start in starts:
+        z_far = np.array([math.log10(start.multiples[a.name]) for a in axes])
+        lo, hi = 0.0, 1.0  # fraction of the ray: lo infeasible (the reference), hi feasible
+        for _ in range(BISECTION_STEPS):
+            mid = 0.5 * (lo + hi)
+            if evaluator(mid * z_far).feasible:
+                hi = mid
+            else:
+                lo = mid
+        z0 = hi * z_far
+        constraints = [{"type": "ineq", "fun": lambda z: evaluator(z).worst_margin}]
+        for k, (low, high) in enumerate(bounds):
+            constraints += [{"type": "ineq", "fun": lambda z, k=k, low=low: z[k] - low},
+                            {"type": "ineq", "fun": lambda z, k=k, high=high: high - z[k]}]
+        minimize(lambda z: float(np.dot(z, z)), z0, method="COBYLA", constraints=constraints,
+                 options={"rhobeg": max(0.02, 0.25 * float(np.linalg.norm(z0))),
+                          "maxiter": COBYLA_ITERATIONS, "tol": 1e-4})
+
+
+def _closest_miss(evaluator: _Evaluator, start: DesignPoint) -> None:
+    z0 = np.array([math.log10(start.multiples[a.name]) for a in evaluator.axes])
+    minimize(lambda z: -evaluator(z).worst_margin, z0, method="Nelder-Mead",
+             options={"maxfev": 60, "xatol": 1e-3, "fatol": 1e-4,
+                      "initial_simplex": np.vstack([z0, z0 + 0.1 * np.eye(len(z0))])})
+
+
+def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping, *,
+                   fmu, grid: int = 9, workers: int | None = None,
+                   refine: bool = True) -> DesignResult:
+    """The nearest design (in log multiples) meeting every requirement, or the closest miss.
+
+    Parameters
+    ----------
+    requirements : sequence of Requirement
+    axes : sequence of Axis
+        The varied parameters with their ranges.
+    base : mapping
+        The reference design's parameter values.
+    fmu : path
+    grid : int
+        Values per axis of the factorial grid.
+    workers : int, optional
+        Processes of the grid sweep.
+    refine : bool
+        Refine from the grid (bisection and COBYLA, or Nelder-Mead for a miss).
+    """
+    if not requirements:
+        raise SlingctlError("give at least one requirement")
+    if not axes:
+        raise SlingctlError("give at least one parameter to vary")
+    points = _sweep(grid_designs(axes, grid), base, fmu, axes, requirements, workers)
+    evaluator = _Evaluator(fmu, base, axes, requirements)
+    try:
+        reference = evaluator([0.0] * len(axes))
+        feasible = sorted((p for p in points if p.feasible), key=lambda p: p.distance)
+        if refine and feasible and not reference.feasible:
+            _nearest_feasible(evaluator, feasible[:NEAREST_STARTS])
+        elif refine and not feasible:
+            _closest_miss(evaluator, max(points, key=lambda p: p.worst_margin))
+    finally:
+        evaluator.close()
+    evaluated = points + list(evaluator.cache.values())
+    candidates = [p for p in evaluated if p.feasible]
+    answer = min(candidates, key=lambda p: p.distance) if candidates else None
+    miss = None if answer else max(evaluated, key=lambda p: (p.worst_margin, -p.distance))
+    return DesignResult(list(requirements), list(axes), reference, answer, miss, points,
+                        len(evaluator.cache))
+
+
+# ---- feasibility maps -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FeasibilityMap:
+    """The worst requirement margin over a grid of two varied parameters, the others fixed.
+
+    Attributes
+    ----------
+    x_name, y_name : str
+    x_values, y_values : numpy.ndarray
+    worst_margin : numpy.ndarray
+        ``(len(x_values), len(y_values))``; > 0 where every requirement is met.
+    feasible : numpy.ndarray of bool
+    valid : numpy.ndarray of bool
+        Whether each launch ran and :mod:`slingctl.validity` accepted it.
+    fixed : dict
+        The other varied parameters' values.
+    """
+
+    x_name: str
+    y_name: str
+    x_values: np.ndarray
+    y_values: np.ndarray
+    worst_margin: np.ndarray
+    feasible: np.ndarray
+    valid: np.ndarray
+    fixed: dict
+
+    def to_dict(self) -> dict:
+        return {"x": self.x_name, "y": self.y_name, "x_values": self.x_values.tolist(),
+                "y_values": self.y_values.tolist(), "worst_margin": self.worst_margin.tolist(),
+                "feasible": self.feasible.tolist(), "valid": self.valid.tolist(),
+                "fixed": self.fixed}
+
+
+def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
+                     at: Mapping, *, fmu, n: int = 13,
+                     workers: int | None = None) -> list[FeasibilityMap]:
+    """A map for each pair of `axes`, the other varied parameters at their values in `at`."""
+    maps = []
+    for a, b in itertools.combinations(axes, 2):
+        xs, ys = np.geomspace(a.low, a.high, n), np.geomspace(b.low, b.high, n)
+        fixed = {c.name: float(at[c.name]) for c in axes if c.name not in (a.name, b.name)}
+        sets = [{a.name: float(x), b.name: float(y), **fixed} for x in xs for y in ys]
+        points = _sweep(sets, base, fmu, axes, requirements, workers)
+        worst = np.array([p.worst_margin for p in points]).reshape(n, n)
+        ok = np.array([p.feasible for p in points]).reshape(n, n)
+        valid = np.array([p.valid for p in points]).reshape(n, n)
+        maps.append(FeasibilityMap(a.name, b.name, xs, ys, worst, ok, valid, fixed))
+    return maps
+
+
+# ---- the Pareto front -------------------------------------------------------------------------
+
+
+#: Relative tolerance of dominance: launches that agree to this are ties (the rise time of designs
+#: that differ only in the tension line, slack during the rise, agrees to about 1e-12).
+DOMINANCE_RTOL = 1e-6
+
+
+def dominates(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
+    """Whether objectives `a` dominate `b` (all minimised): no worse in every objective and
+    better in one, beyond the relative tolerance `rtol`."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    slack = rtol * np.maximum(np.abs(a), np.abs(b))
+    return bool(np.all(a <= b + slack) and np.any(a < b - slack))
+
+
+def non_dominated(objectives, rtol: float = DOMINANCE_RTOL) -> np.ndarray:
+    """Boolean mask of the rows of `objectives` (all minimised) that no other row dominates
+    (:func:`dominates`). Rows with a NaN are never on the front."""
+    f = np.asarray(objectives, dtype=float)
+    finite = np.all(np.isfinite(f), axis=1)
+    rows = np.flatnonzero(finite)
+    return np.array([bool(finite[i]) and not any(dominates(f[j], f[i], rtol) for j in rows
+                                                 if j != i) for i in range(len(f))], dtype=bool)
+
+
+@dataclass(frozen=True)
+class ParetoFront:
+    """The launch/halt trade-off over the design grid.
+
+    Attributes
+    ----------
+    designs : list of DesignPoint
+        Every valid design of the grid with both objectives, then the reference.
+    objectives : numpy.ndarray
+        ``(len(designs), 2)``: rise time and settling time, s.
+    front : numpy.ndarray of int
+        Indices of the non-dominated designs.
+    placed : dict of str to numpy.ndarray
+        Named designs (reference, Simulation 2, the field fit) and their two objectives.
+    dominated_by : dict of str to int
+        For each placed design, how many front designs dominate it (0: on the front).
+    """
+
+    designs: list
+    objectives: np.ndarray
+    front: np.ndarray
+    placed: dict
+    dominated_by: dict
+
+    def to_dict(self) -> dict:
+        return {"objectives": list(PARETO_OBJECTIVES),
+                "front": [{**self.designs[i].values, "rise_time": self.objectives[i, 0],
+                           "settling_time_absolute": self.objectives[i, 1]}
+                          for i in self.front[np.argsort(self.objectives[self.front, 0])]],
+                "placed": {name: {"rise_time": float(v[0]), "settling_time_absolute":
+                                  float(v[1]), "dominated_by": self.dominated_by[name]}
+                           for name, v in self.placed.items()},
+                "designs": len(self.designs)}
+
+
+def _objectives(point: DesignPoint) -> np.ndarray:
+    return np.array([point.metrics[c] for c in PARETO_OBJECTIVES], dtype=float)
+
+
+def pareto_front(grid: Sequence[DesignPoint], reference: DesignPoint,
+                 placed: Mapping[str, DesignPoint]) -> ParetoFront:
+    """The non-dominated designs of `grid` and the reference, with `placed` designs on it."""
+    designs = [p for p in list(grid) + [reference]
+               if p.valid and np.all(np.isfinite(_objectives(p)))]
+    if not designs:
+        raise SlingctlError("no valid design of the grid both rises and settles: no front")
+    objectives = np.array([_objectives(p) for p in designs])
+    front = np.flatnonzero(non_dominated(objectives))
+    best = objectives[front]
+    where = {name: _objectives(p) for name, p in placed.items()}
+    dominated_by = {name: sum(dominates(b, v) for b in best) for name, v in where.items()}
+    return ParetoFront(designs, objectives, front, where, dominated_by)
+
+
+def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
+                   requirements: Sequence[Requirement], *, field=None) -> dict:
+    """The reference's companions on the front: Simulation 2 and the design fitted to the field
+    recording (:mod:`slingctl.analysis.fit`: Kr, Kt, Cw and x0 by least squares)."""
+    from .analysis.field import load_field
+    from .analysis.fit import DEFAULT_PARAMETERS, PAPER_PRESET, paper_values
+    from .analysis.fitting import DisplacementModel, fit, fit_parameters
+    from .analysis.runs import Launcher
+    from .parameters import resolve
+    measured = load_field(field)
+    with Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4) as launcher:
+        model = DisplacementModel(launcher, fit_parameters(DEFAULT_PARAMETERS), measured.t)
+        result = fit(model, measured.y, paper_values(launcher, DEFAULT_PARAMETERS))
+        fitted = launcher.values(model.overrides(result.values))
+    designs = {"Simulation 2": resolve(fmu, "sim2"), "field fit": fitted}
+    placed = {}
+    with Simulator(fmu) as sim:
+        for name, values in designs.items():
+            row = evaluate(sim, LaunchSettings(preset="sim1", overrides=dict(values)), {})
+            full = {a.name: float(values.get(a.name, a.reference)) for a in axes}
+            placed[name] = _point(axes, full, row, requirements)
+    return placed

@@ -146,7 +146,9 @@ def read(path: str | Path) -> dict:
     return data
 
 
-def _shown(value) -> str:
+def _shown(value, key: str = "") -> str:
+    if key.endswith("_s") and isinstance(value, (int, float)):
+        return f"{value:.12g} s"
     if value is None or value == [] or value == {}:
         return "(none)"
     if isinstance(value, list):
@@ -179,8 +181,8 @@ def differences(old: Mapping, new: Mapping) -> list[str]:
         changed.remove("design")
     else:
         phrases = []
-    return [f"{LABELS.get(k, k)}: {_shown(old.get(k))} in the file, {_shown(new.get(k))} now"
-            for k in changed] + phrases
+    return [f"{LABELS.get(k, k)}: {_shown(old.get(k), k)} in the file, "
+            f"{_shown(new.get(k), k)} now" for k in changed] + phrases
 
 
 def describe(data: Mapping) -> list[str]:
@@ -192,7 +194,7 @@ def describe(data: Mapping) -> list[str]:
         if key == "design" and isinstance(value, dict):
             lines += [f"design {k}: {_shown(v)}" for k, v in value.items()]
         else:
-            lines.append(f"{LABELS.get(key, key.replace('_', ' '))}: {_shown(value)}")
+            lines.append(f"{LABELS.get(key, key.replace('_', ' '))}: {_shown(value, key)}")
     units = data.get("units") or {}
     if units:
         lines.append("units: " + ", ".join(f"{c} [{u or 'text'}]" for c, u in units.items()))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+from decimal import Decimal
 
 from .errors import SlingctlError
 
@@ -64,16 +65,21 @@ def to_declared_unit(value: float, unit: str, declared: str, name: str) -> float
     name : str
         Variable name, for the error message.
     """
+    return value * _factor(unit, declared, name)
+
+
+def _factor(unit: str, declared: str, name: str) -> float:
+    """The factor from `unit` to `declared` (1 for no unit)."""
     given, target = _normalise(unit), _normalise(declared) or "1"
     if given in ("", target):
-        return value
+        return 1.0
     accepted = _UNITS.get(target, {target: 1.0})
     if given not in accepted:
         choices = ", ".join(u.replace("u", "µ", 1) if u.startswith("u") else u
                             for u in accepted)
         raise SlingctlError(f"{name} is in {declared or 'no unit'}: unit '{unit.strip()}' does "
                             f"not convert to it (use one of: {choices})")
-    return value * accepted[given]
+    return accepted[given]
 
 
 def parse_quantity(text: str, declared: str, name: str) -> float:
@@ -88,7 +94,9 @@ def parse_quantity(text: str, declared: str, name: str) -> float:
     if not match:
         raise SlingctlError(f"{name}: '{text}' is not a number (with an optional unit, e.g. "
                             f"{_example(declared)})")
-    value = to_declared_unit(float(match.group(1)), match.group(2), declared, name)
+    # in decimal, rounded once: "-1.8mm" is exactly the float -0.0018, as "-1.8e-3" is
+    factor = _factor(match.group(2), declared, name)
+    value = float(Decimal(match.group(1)) * Decimal(repr(factor)))
     if not math.isfinite(value):
         raise SlingctlError(f"{name}: '{text}' is not a finite number")
     return value

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -269,3 +271,90 @@ def test_c_sources_compile_warning_free_from_the_fmu(controllers, tmp_path):
                 z.write(path, path.relative_to(folder))
     out = run_fmpy_slave(rebuilt, 50, GAINS, tmp_path / "r")
     assert np.abs(out - reference_law(50, GAINS)).max() <= 1e-15
+
+
+# ---- under AddressSanitizer and UBSan ------------------------------------------------------
+
+SANITIZED_DRIVER = r'''
+import ctypes, random, struct, sys
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+
+fmu, folder = sys.argv[1], sys.argv[2]
+md = read_model_description(fmu)
+rng = random.Random(20261216)
+reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
+settable = [v.valueReference for v in md.modelVariables if v.causality in ("parameter", "input")]
+slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu, folder),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+slave.instantiate()
+calls = errors = 0
+def attempt(function, *args):
+    global calls, errors
+    calls += 1
+    try:
+        return function(*args)
+    except FMICallException:
+        errors += 1
+values = [0.0, -1.0, 1e300, float("nan"), float("inf"), 5e-4, 1e-3, -2e-3, 0.3]
+for run in range(20):
+    for _ in range(5):
+        attempt(slave.setReal, [rng.choice(settable)], [rng.choice(values)])
+    for vr, value in ((1, 0.8), (3, 0.01), (4, 5e-4), (2, 0.02)):
+        attempt(slave.setReal, [vr], [value])
+    attempt(slave.setupExperiment, None, 0.0)
+    attempt(slave.enterInitializationMode)
+    attempt(slave.exitInitializationMode)
+    t = 0.0
+    for k in range(300):
+        attempt(slave.setReal, [100, 101], [rng.uniform(-5e-3, 5e-3), rng.uniform(-2, 2)])
+        h = rng.choice([5e-4, 5e-4, 5e-4, 2.5e-4, 3e-4, -1.0, float("nan")])
+        if attempt(slave.doStep, t, h) is not None:
+            t += h
+        attempt(slave.getReal, [rng.choice(reals)])
+        if k % 50 == 0:
+            state = attempt(slave.getFMUstate)
+            if state is not None:
+                blob = attempt(slave.serializeFMUstate, state)
+                if blob is not None:
+                    raw = bytearray(blob)
+                    raw[rng.randrange(len(raw))] ^= 0xFF
+                    attempt(slave.deSerializeFMUstate, bytes(raw))
+                    attempt(slave.deSerializeFMUstate, bytes(blob))
+                attempt(slave.setFMUstate, state)
+                attempt(slave.freeFMUstate, state)
+    attempt(slave.reset)
+slave.freeInstance()
+print(f"{calls} calls, {errors} refused")
+'''
+
+
+def test_controller_under_address_and_undefined_behaviour_sanitizers(tmp_path):
+    """The sanitized controller binary (build_fmu.py --sanitize) through 20 random runs of
+    parameters (also NaN, infinite, out of range), inputs, steps (also skipping samples,
+    negative, NaN), outputs and FMU states (also corrupted serialised ones): no report."""
+    build = tmp_path / "build"
+    subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--sanitize", "--fmi-version",
+                    "2.0", "--build-dir", str(build)], check=True, capture_output=True)
+    with zipfile.ZipFile(build / "SlingshotController.fmu") as z:     # canary: instrumented
+        (tmp_path / "pid.so").write_bytes(z.read("binaries/linux64/SlingshotController.so"))
+    symbols = subprocess.run(["nm", "-D", str(tmp_path / "pid.so")], capture_output=True,
+                             text=True, check=True).stdout
+    assert "__asan_" in symbols and "__ubsan_" in symbols
+    driver = tmp_path / "driver.py"
+    driver.write_text(SANITIZED_DRIVER)
+    runtime = subprocess.run(["gcc", "-print-file-name=libasan.so"], capture_output=True,
+                             text=True, check=True).stdout.strip()
+    env = dict(os.environ, LD_PRELOAD=runtime,
+               ASAN_OPTIONS="detect_leaks=0:abort_on_error=1",   # the interpreter's own pools
+               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+    proc = subprocess.run([sys.executable, str(driver), str(build / "SlingshotController.fmu"),
+                           str(tmp_path / "x")], capture_output=True, text=True, env=env,
+                          timeout=300)
+    report = proc.stdout + proc.stderr
+    assert proc.returncode == 0, report[-4000:]
+    assert "runtime error:" not in report and "AddressSanitizer" not in report, report[-4000:]
+    last = proc.stdout.strip().splitlines()[-1].split()     # "N calls, M refused"
+    calls, refused = int(last[0]), int(last[2])
+    assert calls > 15_000 and 0 < refused < calls, proc.stdout

@@ -38,6 +38,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from .errors import SlingctlError
+from .parameters import parse_assignment
 from .simulator import Simulator
 from .sweep import factorial, run_sweep
 from .sweep.evaluate import LaunchSettings, evaluate
@@ -133,6 +134,37 @@ class Axis:
 
     def z_bounds(self) -> tuple[float, float]:
         return (math.log10(self.low / self.reference), math.log10(self.high / self.reference))
+
+
+def parse_axes(texts: Sequence[str], fmu: Path, base: Mapping) -> list[Axis]:
+    """The varied parameters of ``--vary NAME[=LO:HI]`` options.
+
+    ``NAME`` alone ranges over :data:`DEFAULT_MULTIPLES` of its reference value; ``LO:HI`` are
+    values in the parameter's unit. Each end is checked against the FMU's range; the reference
+    value must be positive (a log multiple of 0 does not exist); no parameter twice.
+    """
+    from .paramrange import parse_range
+    from .parameters import settable
+    known = settable(fmu)
+    axes = []
+    for text in texts:
+        name = text.split("=", 1)[0].strip()
+        if name not in known:
+            parse_assignment(f"{name}=0", fmu)  # raises the message with "did you mean"
+        reference = float(base.get(name, known[name].start or 0.0))
+        if not reference > 0.0:
+            raise SlingctlError(f"{name} is {reference:g} in the reference design: log "
+                                "multiples of it do not exist (vary a parameter with a "
+                                "positive value)")
+        if "=" not in text:
+            low, high = (reference * m for m in DEFAULT_MULTIPLES)
+            text = f"{name}={low!r}:{high!r}"
+        span = parse_range(text, fmu, default_n=2, scale="log")
+        axes.append(Axis(name, span.low, span.high, reference))
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise SlingctlError(f"a parameter is varied twice: {', '.join(names)}")
+    return axes
 
 
 @dataclass(frozen=True)
@@ -271,7 +303,7 @@ class DesignResult:
                     f"{_metric_text(self.answer, self.requirements)})")
         miss = self.closest_miss
         ranges = ", ".join(f"{a.name} {a.low:g}..{a.high:g}" for a in self.axes)
-        failing = [f"{r.text} (reaches {_value_text(r, miss.metrics[r.column])})"
+        failing = [f"{r.text} (reaches {value_text(r, miss.metrics[r.column])})"
                    for r in self.requirements if not r.met(miss.metrics[r.column])]
         changes = ", ".join(f"{name} x {m:.3g}" for name, m in miss.multiples.items())
         return (f"no design in the ranges ({ranges}) meets {spec}; the closest miss is "
@@ -288,7 +320,8 @@ class DesignResult:
                 "evaluations": self.evaluations}
 
 
-def _value_text(r: Requirement, value: float) -> str:
+def value_text(r: Requirement, value: float) -> str:
+    """A metric's value as text in the requirement's natural unit (%, ms, mm)."""
     if not math.isfinite(value):
         return "none: the launch never settles or the metric does not exist"
     kind = METRICS[r.name][1]
@@ -297,7 +330,7 @@ def _value_text(r: Requirement, value: float) -> str:
 
 
 def _metric_text(point: DesignPoint, requirements: Sequence[Requirement]) -> str:
-    return ", ".join(f"{r.name} {_value_text(r, point.metrics[r.column])}" for r in requirements)
+    return ", ".join(f"{r.name} {value_text(r, point.metrics[r.column])}" for r in requirements)
 
 
 def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axis],
@@ -546,3 +579,31 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
             full = {a.name: float(values.get(a.name, a.reference)) for a in axes}
             placed[name] = _point(axes, full, row, requirements)
     return placed
+
+
+def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
+                     *, fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
+                     pareto: bool = True, field=None) -> tuple[DesignResult, ParetoFront | None]:
+    """:func:`design_to_spec`, then the Pareto front of its grid with the reference, the answer,
+    Simulation 2 and the field-fitted design placed on it (None without `pareto`)."""
+    result = design_to_spec(requirements, axes, base, fmu=fmu, grid=grid, workers=workers,
+                            refine=refine)
+    if not pareto:
+        return result, None
+    placed = {"reference": result.reference}
+    if result.answer is not None and not result.reference.feasible:
+        placed["nearest feasible design"] = result.answer
+    placed.update(placed_designs(fmu, base, axes, requirements, field=field))
+    return result, pareto_front(result.grid, result.reference, placed)
+
+
+def front_sentences(front: ParetoFront) -> list[str]:
+    """Where each placed design sits on the front, in words."""
+    lines = []
+    for name, (rise, settling) in front.placed.items():
+        where = ("on the front" if front.dominated_by[name] == 0 else
+                 f"dominated by {front.dominated_by[name]} of the {len(front.front)} front "
+                 "designs")
+        lines.append(f"{name}: rise {rise * 1e3:.3g} ms, settling {settling * 1e3:.3g} ms, "
+                     f"{where}")
+    return lines

@@ -11,39 +11,13 @@ from . import _common
 from .rlocus import add_design_options, reference_design
 
 
-def _axes(args, fmu, base):
-    from ..design import DEFAULT_MULTIPLES, Axis
-    from ..paramrange import parse_range
-    from ..parameters import settable
-    known = settable(fmu)
-    axes = []
-    for text in args.vary:
-        name = text.split("=", 1)[0].strip()
-        if name not in known:
-            from ..parameters import parse_assignment
-            parse_assignment(f"{name}=0", fmu)  # the message with "did you mean"
-        reference = float(base.get(name, known[name].start or 0.0))
-        if not reference > 0.0:
-            raise SlingctlError(f"{name} is {reference:g} in the reference design: log "
-                                "multiples of it do not exist (vary a parameter with a "
-                                "positive value)")
-        if "=" not in text:
-            low, high = (reference * m for m in DEFAULT_MULTIPLES)
-            text = f"{name}={low!r}:{high!r}"
-        span = parse_range(text, fmu, default_n=2, scale="log")
-        axes.append(Axis(name, span.low, span.high, reference))
-    names = [a.name for a in axes]
-    if len(set(names)) != len(names):
-        raise SlingctlError(f"a parameter is varied twice: {', '.join(names)}")
-    return axes
-
-
 def _print(result, maps, front) -> None:
     print(result.sentence())
     ref = result.reference
+    from ..design import front_sentences, value_text
     print("\nreference design: " + ", ".join(
-        f"{r.name} {_value(r, ref.metrics[r.column])} ({'met' if r.met(ref.metrics[r.column]) else 'missed'})"
-        for r in result.requirements))
+        f"{r.name} {value_text(r, ref.metrics[r.column])} "
+        f"({'met' if r.met(ref.metrics[r.column]) else 'missed'})" for r in result.requirements))
     print(f"grid: {len(result.grid)} designs, {sum(p.feasible for p in result.grid)} feasible; "
           f"{result.evaluations} refinement launches")
     for m in maps:
@@ -59,20 +33,12 @@ def _print(result, maps, front) -> None:
             print(f"  rise {front.objectives[i, 0] * 1e3:7.3f} ms  settling "
                   f"{front.objectives[i, 1] * 1e3:7.3f} ms  " + ", ".join(
                       f"{k} x {v:.3g}" for k, v in d.multiples.items()))
-        for name, v in front.placed.items():
-            status = ("on the front" if front.dominated_by[name] == 0 else
-                      f"dominated by {front.dominated_by[name]} front designs")
-            print(f"  {name}: rise {v[0] * 1e3:.3f} ms, settling {v[1] * 1e3:.3f} ms: {status}")
-
-
-def _value(r, value) -> str:
-    from ..design import _value_text
-    return _value_text(r, value)
+        for line in front_sentences(front):
+            print(f"  {line}")
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design import (design_to_spec, feasibility_maps, parse_requirement, pareto_front,
-                          placed_designs)
+    from ..design import design_and_front, feasibility_maps, parse_axes, parse_requirement
     if not args.require:
         raise SlingctlError("give at least one --require, e.g. --require 'overshoot<10%'")
     if not args.vary:
@@ -87,20 +53,15 @@ def run(args: argparse.Namespace) -> int:
         for path in plots:
             check_figure_path(path)
     fmu, base = reference_design(args)
-    axes = _axes(args, fmu, base)
+    axes = parse_axes(args.vary, fmu, base)
     if args.field is not None and not args.field.is_file():
         raise SlingctlError(f"field data file not found: {args.field}")
-    result = design_to_spec(requirements, axes, base, fmu=fmu, grid=args.grid,
-                            workers=args.workers, refine=not args.no_refine)
+    result, front = design_and_front(requirements, axes, base, fmu=fmu, grid=args.grid,
+                                     workers=args.workers, refine=not args.no_refine,
+                                     pareto=not args.no_pareto, field=args.field)
     at = (result.answer or result.closest_miss).values
     maps = (feasibility_maps(requirements, axes, base, at, fmu=fmu, n=args.map_grid,
                              workers=args.workers) if len(axes) > 1 else [])
-    placed = {"reference": result.reference}
-    if result.answer is not None and not result.reference.feasible:
-        placed["nearest feasible design"] = result.answer
-    if not args.no_pareto:
-        placed.update(placed_designs(fmu, base, axes, requirements, field=args.field))
-    front = None if args.no_pareto else pareto_front(result.grid, result.reference, placed)
     if args.plot_map is not None and maps:
         from ..controlfigures import feasibility_figure, save
         save(feasibility_figure(maps, {a.name: a.reference for a in axes},

@@ -275,6 +275,31 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                                         (estimates, field_estimates), table))
 
 
+def with_design(report: Report, result, front=None) -> Report:
+    """`report` with a section "Design to a specification" appended.
+
+    Parameters
+    ----------
+    report : Report
+    result : slingctl.design.DesignResult
+        The answer of ``slingctl design`` for the report's design as the reference.
+    front : slingctl.design.ParetoFront, optional
+        The launch/halt front with the named designs placed on it.
+    """
+    from .design import front_sentences
+    sentence = result.sentence()
+    blocks = [Heading("Design to a specification"),
+              Paragraph(sentence[0].upper() + sentence[1:] + ".")]
+    if front is not None:
+        blocks += [Paragraph(f"Launch against halt: of {len(front.designs)} valid designs of the "
+                             f"search grid, {len(front.front)} are non-dominated in rise time "
+                             "and settling time (+-1 body length)."),
+                   Items(tuple(front_sentences(front)))]
+    data = {**report.data, "design": jsonable({
+        **result.to_dict(), "pareto": front.to_dict() if front is not None else None})}
+    return Report(data, report.figures, report.blocks + tuple(blocks))
+
+
 def draw_figures(trajectory: Trajectory, metrics: StepMetrics, field: FieldTrajectory,
                  points, band: float) -> dict[str, bytes]:
     """Every figure of :data:`FIGURES` as PNG bytes, by file stem."""

@@ -165,3 +165,22 @@ def test_design_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, capsys, 
     assert captured.out == "" and len(lines) == 1
     assert lines[0].startswith("slingctl design: error: ") and message in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_report_says_the_answer(example, capsys, fmu_paths, tmp_path):
+    """with_design appends the sentence and the front's placement to a report; `slingctl
+    report` refuses a bad requirement before writing anything."""
+    from slingctl.report import Heading, Report, render_markdown, with_design
+    _, _, _, result = example
+    front = pareto_front(result.grid, result.reference, {"reference": result.reference})
+    report = with_design(Report({"x": 1}, {}, (Heading("t", 1),)), result, front)
+    text = render_markdown(report)
+    assert "## Design to a specification" in text
+    assert "The smallest change that meets overshoot<10%" in text
+    assert "- reference: rise 9.5" in text
+    assert report.data["design"]["feasible"] is True and report.data["x"] == 1
+    folder = tmp_path / "report"
+    assert main(["report", "--fmu", str(fmu_paths[2]), "--require", "overshoot~3",
+                 "-o", str(folder)]) == 2
+    assert "cannot read the requirement" in capsys.readouterr().err
+    assert not folder.exists()

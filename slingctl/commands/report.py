@@ -6,17 +6,38 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import SlingctlError
 from ..fielddata import default_field_data_path
 from ..fileio import check_writable_folder, output_path
 from . import _common
+
+#: Parameters a report's design section varies when --vary is not given.
+DESIGN_AXES = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
 
 
 def _progress(line: str) -> None:
     print(f"slingctl report: {line} ...", file=sys.stderr, flush=True)
 
 
+def _with_design(args, fmu, base, report):
+    """The report with the answer of `slingctl design` for --require (and --vary)."""
+    from ..design import design_and_front, parse_axes, parse_requirement
+    from ..report import with_design
+    requirements = [parse_requirement(t) for t in args.require]
+    axes = parse_axes(args.vary or DESIGN_AXES, fmu, base)
+    _progress("designing to the specification")
+    result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field)
+    return with_design(report, result, front)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..report import build_report, check_output_folder, write_report  # heavy: on demand
+    if args.vary and not args.require:
+        raise SlingctlError("--vary needs at least one --require")
+    if args.require:
+        from ..design import parse_requirement
+        for text in args.require:
+            parse_requirement(text)  # a bad requirement fails before any launch
     check_output_folder(args.output)
     check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
     field = _common.load_field(args.field)
@@ -26,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
         report = build_report(sim, trajectory, field, progress=_progress, settings={
             "preset": args.preset, "assignments": list(args.assignments),
             "stop_time": args.stop_time, "output_interval": args.output_interval})
+    if args.require:
+        report = _with_design(args, sim.fmu, trajectory.parameters, report)
     _progress(f"writing {args.output}")
     folder = write_report(report, args.output)
     if args.json:
@@ -53,4 +76,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", type=output_path, default=Path("report"),
                         help="folder to write (default: report/); a previous report there "
                              "is replaced")
+    parser.add_argument("--require", action="append", default=[], metavar="SPEC",
+                        help="add a design section: the smallest change meeting these "
+                             "requirements (as `slingctl design`, e.g. 'overshoot<10%%'; "
+                             "repeatable)")
+    parser.add_argument("--vary", action="append", default=[], metavar="NAME[=LO:HI]",
+                        help="a parameter the design section varies (default the radial, "
+                             "tension and drag scales, 0.1 to 10 x)")
     parser.set_defaults(run=run)

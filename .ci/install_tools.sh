@@ -3,6 +3,10 @@
 #   - libclang-dev (Debian): bindgen in the fmi-sys crate needs libclang to build fmi-sim;
 #   - fmi-sim (crates.io, Rust FMI 2/3 simulator, pinned): the cross-tool check of the FMU;
 #   - chromium (Debian): the headless browser of the dashboard and report tests.
+#   - wine, wine64, qemu-user, libc6-arm64-cross, llvm (Debian): tests/test_platforms_*.py run the
+#     FMU's Windows DLL under wine and its aarch64 library under qemu-aarch64 (with the aarch64
+#     glibc), and inspect the macOS, Windows and Linux libraries with llvm-nm / llvm-objdump.
+#     The cross compiler (zig, from the ziglang package) is a Python requirement.
 # The Python tools (fmpy, libcosimpy) come from the Python requirements, not from here.
 # Each step says what it does; a step whose tool is already present is skipped, so running this
 # twice is cheap. Called by .ci/run.
@@ -25,7 +29,7 @@ as_root() {
 
 # --- Debian packages ----------------------------------------------------------------------------
 apt_updated=""
-for package in libclang-dev chromium; do
+for package in libclang-dev chromium wine wine64 qemu-user libc6-arm64-cross llvm; do
     if dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q 'install ok installed'; then
         say "$package: already installed ($(dpkg-query -W -f='${Version}' "$package"))"
     else

@@ -31,6 +31,7 @@ EPILOG = """examples:
   slingctl bode --output position.y --controller kp=0.5,kd=5e-3,tf=5e-4
   slingctl rlocus --vary tension.stiffnessScale=0.01:100
   slingctl design --require 'overshoot<10%' --require 'rise<10ms' --vary web.dragScale
+  slingctl fmu export fmus/
 """
 
 

@@ -119,9 +119,15 @@ fmi2Status fmi2Reset(fmi2Component c) {
                      function ": the value reference or value array is NULL");                  \
         return fmi2Error;                                                                       \
     }                                                                                           \
-    for (size_t i = 0; i < nvr; i++) {                                                          \
-        const Status st = call;                                                                 \
-        if (st != STATUS_OK) return to_fmi2(st);                                                \
+    {   /* all or nothing: a refused value leaves every variable as it was */                   \
+        const InstanceData before = inst->data;                                                 \
+        for (size_t i = 0; i < nvr; i++) {                                                      \
+            const Status st = call;                                                             \
+            if (st != STATUS_OK) {                                                              \
+                inst->data = before;                                                            \
+                return to_fmi2(st);                                                             \
+            }                                                                                   \
+        }                                                                                       \
     }                                                                                           \
     return fmi2OK
 

@@ -166,9 +166,15 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
                      function ": the value reference or value array is NULL");                  \
         return fmi3Error;                                                                       \
     }                                                                                           \
-    for (size_t i = 0; i < nValueReferences; i++) {                                             \
-        const Status st = call;                                                                 \
-        if (st != STATUS_OK) return to_fmi3(st);                                                \
+    {   /* all or nothing: a refused value leaves every variable as it was */                   \
+        const InstanceData before = inst->data;                                                 \
+        for (size_t i = 0; i < nValueReferences; i++) {                                         \
+            const Status st = call;                                                             \
+            if (st != STATUS_OK) {                                                              \
+                inst->data = before;                                                            \
+                return to_fmi3(st);                                                             \
+            }                                                                                   \
+        }                                                                                       \
     }                                                                                           \
     return fmi3OK
 

@@ -107,3 +107,26 @@ def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
         assert 1e-4 < advised < 1.0, message
     finally:
         inst.free()
+
+
+# -- 13.9: a batch set is all or nothing ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("names, values, watched", [
+    (["input.force.x", "input.force.y"], [1e-3, math.nan], ["input.force.x", "acceleration.x"]),
+    (["radial.E", "spider.mass"], [5e9, -1.0], ["radial.E", "radial.stiffness"]),
+])
+def test_a_refused_value_leaves_the_whole_batch_unapplied(unzipped, version, names, values,
+                                                          watched):
+    """13.9: setReal/setFloat64 checks every value of a call before any takes effect."""
+    inst = Instance(unzipped[version])
+    try:
+        assert inst.enter_init() == OK
+        before = inst.get_real(watched)
+        assert inst.set_real(names, values) == ERROR
+        assert inst.get_real(watched) == before
+        assert inst.exit_init() == OK
+        assert inst.get_real(watched[:1]) == before[:1]
+    finally:
+        inst.free()

@@ -64,6 +64,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                                                                   : KIND_MODEL_EXCHANGE,
                         loggingOn != fmi2False, allocator_of(functions),
                         functions ? functions->freeMemory : NULL, emit, env, logger);
+    if (inst) inst->fmiVersion = 2;
     if (!inst && logger)
         functions->logger(env, instanceName, fmi2Error, "logStatusError",
                           "fmi2Instantiate: out of memory, or only one of allocateMemory and "
@@ -221,7 +222,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
     ENTER("fmi2SerializedFMUstateSize", STATE_MODES);
     (void)state;
     if (!size) return to_fmi2(instance_null_argument(inst, "fmi2SerializedFMUstateSize", "size"));
-    *size = instance_serialized_size();
+    *size = instance_serialized_size(inst);
     return fmi2OK;
 }
 

@@ -42,6 +42,7 @@ static fmi3Instance instantiate(fmi3String instanceName, fmi3String token, Insta
         return NULL;
     }
     inst = instance_new(instanceName, kind, loggingOn, NULL, NULL, emit, env, (void *)logMessage);
+    if (inst) inst->fmiVersion = 3;
     if (!inst && logMessage)
         logMessage(env, fmi3Error, "logStatusError", "fmi3Instantiate: out of memory");
     return inst;
@@ -471,7 +472,7 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
     ENTER("fmi3SerializedFMUStateSize", STATE_MODES);
     (void)FMUState;
     if (!size) return to_fmi3(instance_null_argument(inst, "fmi3SerializedFMUStateSize", "size"));
-    *size = instance_serialized_size();
+    *size = instance_serialized_size(inst);
     return fmi3OK;
 }
 

@@ -3,6 +3,7 @@
  * hooks of instance.h. */
 #include "instance.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -389,13 +390,118 @@ Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
 
 /* ---- FMU state --------------------------------------------------------------------------- */
 
-typedef struct {
-    char magic[8];
-    unsigned version;
-    unsigned size;
-} StateHeader;
-
 static const char STATE_MAGIC[8] = MODEL_STATE_MAGIC;
+/* Layout of a serialised state (every number little-endian):
+ *   magic (8 bytes) | format version (u32) | FMI version (u32) | payload size (u32) | payload |
+ *   CRC-32 (IEEE 802.3, u32) of everything before it.
+ * The payload: time, startTime, call-sequence state, instance kind, every parameter and input
+ * of the table in table order, then the model's fields (fmu_model_state_fields). */
+enum { STATE_FORMAT = 2, STATE_HEADER = 20, STATE_TRAILER = 4 };
+
+static void codec_bytes(StateCodec *codec, unsigned char *value, size_t n) {
+    if (codec->reading) {
+        if (codec->at + n > codec->size) {
+            codec->invalid = true;
+            memset(value, 0, n);
+            return;
+        }
+        memcpy(value, codec->bytes + codec->at, n);
+    } else if (codec->bytes) {
+        memcpy(codec->bytes + codec->at, value, n);
+    }
+    codec->at += n;
+}
+
+/* An unsigned integer of n bytes, least significant first. */
+static void codec_unsigned(StateCodec *codec, unsigned long long *value, size_t n) {
+    unsigned char b[8];
+    for (size_t i = 0; i < n; i++) b[i] = (unsigned char)(*value >> (8 * i));
+    codec_bytes(codec, b, n);
+    if (codec->reading) {
+        *value = 0;
+        for (size_t i = 0; i < n; i++) *value |= (unsigned long long)b[i] << (8 * i);
+    }
+}
+
+void codec_double(StateCodec *codec, double *value) {
+    unsigned long long bits;
+    memcpy(&bits, value, sizeof bits);
+    codec_unsigned(codec, &bits, 8);
+    if (codec->reading) memcpy(value, &bits, sizeof bits);
+}
+
+/* A signed integer of n bytes in two's complement. */
+static long long codec_signed(StateCodec *codec, long long value, size_t n) {
+    unsigned long long bits = (unsigned long long)value;
+    codec_unsigned(codec, &bits, n);
+    if (codec->reading && n < 8 && (bits >> (8 * n - 1)) & 1u) bits |= ~0ULL << (8 * n);
+    return bits > (unsigned long long)LLONG_MAX ? -(long long)(~bits) - 1 : (long long)bits;
+}
+
+void codec_int(StateCodec *codec, int *value) {
+    const long long v = codec_signed(codec, *value, 4);
+    if (codec->reading) *value = (int)v;
+}
+
+void codec_long(StateCodec *codec, long *value) {
+    const long long v = codec_signed(codec, *value, 8);
+    if (codec->reading) {
+        if (v < LONG_MIN || v > LONG_MAX) codec->invalid = true;
+        else *value = (long)v;
+    }
+}
+
+void codec_bool(StateCodec *codec, bool *value) {
+    unsigned char b = *value ? 1 : 0;
+    codec_bytes(codec, &b, 1);
+    if (codec->reading) {
+        if (b > 1) codec->invalid = true;
+        *value = b == 1;
+    }
+}
+
+#define CODEC_REAL(member) codec_double(codec, &d->member);
+#define CODEC_INTEGER(member) codec_int(codec, &d->member);
+#define CODEC_BOOLEAN(member) codec_bool(codec, &d->member);
+#define CODEC_NONE(member)
+#define CODED_PARAMETER(type) CODEC_##type
+#define CODED_INPUT(type) CODEC_##type
+#define CODED_CALCULATED(type) CODEC_NONE
+#define CODED_OUTPUT(type) CODEC_NONE
+#define CODED_LOCAL(type) CODEC_NONE
+#define CODED_INDEPENDENT(type) CODEC_NONE
+
+static void state_payload(InstanceData *d, StateCodec *codec) {
+    int mode = (int)d->mode, kind = (int)d->kind;
+    codec_double(codec, &d->time);
+    codec_double(codec, &d->startTime);
+    codec_int(codec, &mode);
+    codec_int(codec, &kind);
+    d->mode = (Mode)mode;
+    d->kind = (InstanceKind)kind;
+#define VAR(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)                     CODED_##caus(type)(member)
+#include "variables.h"
+#undef VAR
+    fmu_model_state_fields(d, codec);
+}
+
+/* CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320), bit by bit: states are small. */
+static unsigned long crc32_of(const unsigned char *bytes, size_t n) {
+    unsigned long crc = 0xFFFFFFFFUL;
+    for (size_t i = 0; i < n; i++) {
+        crc ^= bytes[i];
+        for (int k = 0; k < 8; k++) crc = (crc >> 1) ^ (0xEDB88320UL & (0UL - (crc & 1UL)));
+    }
+    return crc ^ 0xFFFFFFFFUL;
+}
+
+static size_t payload_size(void) {
+    InstanceData dummy;
+    StateCodec counter = {NULL, 0, 0, false, false};
+    memset(&dummy, 0, sizeof dummy);
+    state_payload(&dummy, &counter);
+    return counter.at;
+}
 
 Status instance_get_state(Instance *inst, void **state) {
     InstanceData *copy = *state ? *state : inst->allocate(1, sizeof *copy);
@@ -430,44 +536,38 @@ Status instance_free_state(Instance *inst, void **state) {
     return STATUS_OK;
 }
 
-size_t instance_serialized_size(void) { return sizeof(StateHeader) + sizeof(InstanceData); }
+size_t instance_serialized_size(Instance *inst) {
+    (void)inst;
+    return STATE_HEADER + payload_size() + STATE_TRAILER;
+}
 
 Status instance_serialize(Instance *inst, const void *state, char *buffer, size_t size) {
-    StateHeader header;
-    if (!state || !buffer || size < instance_serialized_size()) {
+    const size_t total = instance_serialized_size(inst);
+    unsigned char *out = (unsigned char *)buffer;
+    if (!state || !buffer || size < total) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "serializeFMUState: needs a state and a buffer of %u bytes",
-                     (unsigned)instance_serialized_size());
+                     (unsigned)total);
         return STATUS_ERROR;
     }
-    memset(&header, 0, sizeof header);
-    memcpy(header.magic, STATE_MAGIC, sizeof header.magic);
-    header.version = 1;
-    header.size = (unsigned)sizeof(InstanceData);
-    memcpy(buffer, &header, sizeof header);
-    memcpy(buffer + sizeof header, state, sizeof(InstanceData));
-    {   /* the cached outputs are not part of a serialised state: they are recomputed */
-        const bool noCache = false;
-        memcpy(buffer + sizeof header + offsetof(InstanceData, outputsValid), &noCache,
-               sizeof noCache);
+    {
+        InstanceData data = *(const InstanceData *)state;
+        StateCodec codec = {out, total, 0, false, false};
+        unsigned long long format = STATE_FORMAT, fmi = (unsigned long long)inst->fmiVersion,
+                           payload = payload_size(), crc;
+        codec_bytes(&codec, (unsigned char *)STATE_MAGIC, sizeof STATE_MAGIC);
+        codec_unsigned(&codec, &format, 4);
+        codec_unsigned(&codec, &fmi, 4);
+        codec_unsigned(&codec, &payload, 4);
+        state_payload(&data, &codec);
+        crc = crc32_of(out, codec.at);
+        codec_unsigned(&codec, &crc, 4);
     }
     return STATUS_OK;
 }
 
-/* A deserialised state must hold valid booleans and values the setters would accept. */
-/* A deserialised state must hold valid booleans and values the setters would accept. */
-static const char *invalid_state(const char *raw) {
-    const unsigned char *bytes = (const unsigned char *)raw;
-    InstanceData data, *d = &data;
-#define BOOL_CHECK(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)          \
-    if (bytes[offsetof(InstanceData, member)] > 1) return "a boolean field holds neither 0 nor 1";
-#define VAR(vr, type, ...) ONLY_BOOLEAN_##type(BOOL_CHECK(vr, type, __VA_ARGS__))
-#include "variables.h"
-#undef VAR
-#undef BOOL_CHECK
-    if (bytes[offsetof(InstanceData, outputsValid)] > 1)
-        return "a boolean field holds neither 0 nor 1";
-    memcpy(&data, raw, sizeof data);
+/* A decoded state must hold values the setters would accept. */
+static const char *invalid_state(const InstanceData *d) {
     if (!isfinite(d->time) || !isfinite(d->startTime)) return "the time is not valid";
     if (d->kind != KIND_COSIMULATION && d->kind != KIND_MODEL_EXCHANGE)
         return "the instance kind is neither Co-Simulation nor Model Exchange";
@@ -475,7 +575,6 @@ static const char *invalid_state(const char *raw) {
         d->mode != MODE_EVENT && d->mode != MODE_CONTINUOUS && d->mode != MODE_TERMINATED &&
         d->mode != MODE_ERROR)
         return "the call-sequence state is not valid";
-    if (d->outputsValid) return "it claims cached outputs, which serializeFMUState never writes";
 #define CHECK_REAL(name, lo, hi, member)                                                        \
     if (!(d->member >= (lo) && d->member <= (hi))) return name " is out of its range";
 #define CHECK_INTEGER(name, lo, hi, member)                                                     \
@@ -497,24 +596,54 @@ static const char *invalid_state(const char *raw) {
     return fmu_model_invalid_state(d);
 }
 
+static Status refuse_bytes(Instance *inst, const char *why) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "deserializeFMUState: %s", why);
+    return STATUS_ERROR;
+}
+
 Status instance_deserialize(Instance *inst, const char *buffer, size_t size, void **state) {
-    StateHeader header;
+    const size_t total = instance_serialized_size(inst);
+    const unsigned char *in = (const unsigned char *)buffer;
+    unsigned long long format = 0, fmi = 0, payload = 0, crc;
+    unsigned char magic[sizeof STATE_MAGIC];
+    InstanceData data;
+    StateCodec codec = {(unsigned char *)in, size, 0, true, false};
     const char *problem;
     InstanceData *copy;
-    if (!buffer || !state || size != instance_serialized_size()) {
+    if (!buffer || !state || size != total) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "deserializeFMUState: expected %u bytes from serializeFMUState, got %u",
-                     (unsigned)instance_serialized_size(), (unsigned)size);
+                     (unsigned)total, (unsigned)size);
         return STATUS_ERROR;
     }
-    memcpy(&header, buffer, sizeof header);
-    if (memcmp(header.magic, STATE_MAGIC, sizeof header.magic) != 0 || header.version != 1 ||
-        header.size != sizeof(InstanceData)) {
+    codec_bytes(&codec, magic, sizeof magic);
+    codec_unsigned(&codec, &format, 4);
+    codec_unsigned(&codec, &fmi, 4);
+    codec_unsigned(&codec, &payload, 4);
+    if (memcmp(magic, STATE_MAGIC, sizeof magic) != 0)
+        return refuse_bytes(inst, "the bytes are not a serialized state of this model");
+    if (format != STATE_FORMAT || payload != payload_size())
+        return refuse_bytes(inst, "the state was serialized in another format version of this "
+                                  "FMU");
+    if (fmi != (unsigned long long)inst->fmiVersion) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
-                     "deserializeFMUState: the bytes are not a state of this FMU version");
+                     "deserializeFMUState: the state was serialized by the FMI %u FMU; this is "
+                     "the FMI %u FMU",
+                     (unsigned)fmi, (unsigned)inst->fmiVersion);
         return STATUS_ERROR;
     }
-    problem = invalid_state(buffer + sizeof header);
+    crc = (unsigned long long)in[size - 4] | (unsigned long long)in[size - 3] << 8 |
+          (unsigned long long)in[size - 2] << 16 | (unsigned long long)in[size - 1] << 24;
+    if (crc != crc32_of(in, size - STATE_TRAILER))
+        return refuse_bytes(inst, "the checksum (CRC-32) does not match: the bytes were changed "
+                                  "after serializeFMUState");
+    data = inst->data;
+    state_payload(&data, &codec);
+    if (codec.invalid) return refuse_bytes(inst, "the state is corrupt: a boolean is neither 0 "
+                                                 "nor 1");
+    data.outputsValid = false;
+    fmu_model_parameters_changed(&data);
+    problem = invalid_state(&data);
     if (problem) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "deserializeFMUState: the state is corrupt: %s", problem);
@@ -522,7 +651,7 @@ Status instance_deserialize(Instance *inst, const char *buffer, size_t size, voi
     }
     copy = *state ? *state : inst->allocate(1, sizeof *copy);
     if (!copy) return instance_fail(inst, "%s: out of memory", "deserializeFMUState");
-    memcpy(copy, buffer + sizeof header, sizeof *copy);
+    *copy = data;
     *state = copy;
     return STATUS_OK;
 }

@@ -52,6 +52,7 @@ typedef struct {
 
 typedef struct {
     InstanceData data;
+    int fmiVersion; /* 2 or 3, set by the glue: a serialised state names it */
     bool loggingOn;
     char *instanceName;
     void *loggerEnvironment;
@@ -108,6 +109,21 @@ Status fmu_model_exit_initialization(Instance *inst);
  * be completed leaves the instance at currentTime and returns STATUS_DISCARD.
  * The glue has checked the arguments and sets the time afterwards. */
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd);
+/* Serialised FMU states have a fixed little-endian layout, the same on every platform. A codec
+ * writes (or, when reading, fills) one value at a time; with bytes == NULL it only counts. */
+typedef struct {
+    unsigned char *bytes;
+    size_t size, at;
+    bool reading, invalid; /* invalid: read past the end, or a boolean byte not 0 or 1 */
+} StateCodec;
+void codec_double(StateCodec *codec, double *value); /* IEEE 754 binary64, 8 bytes */
+void codec_int(StateCodec *codec, int *value);       /* two's complement, 4 bytes */
+void codec_long(StateCodec *codec, long *value);     /* two's complement, 8 bytes */
+void codec_bool(StateCodec *codec, bool *value);     /* 0 or 1, 1 byte */
+/* The model's part of a serialised state beyond the parameters and inputs of the table (which
+ * the glue writes), always in the same order. What it leaves out must follow from the rest
+ * (fmu_model_parameters_changed and the outputs are run after reading). */
+void fmu_model_state_fields(InstanceData *d, StateCodec *codec);
 /* A deserialised state whose table values are in range: NULL if the model's fields are
  * consistent, else a static reason. */
 const char *fmu_model_invalid_state(const InstanceData *d);
@@ -152,7 +168,7 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
 Status instance_get_state(Instance *inst, void **state);
 Status instance_set_state(Instance *inst, const void *state);
 Status instance_free_state(Instance *inst, void **state);
-size_t instance_serialized_size(void);
+size_t instance_serialized_size(Instance *inst);
 Status instance_serialize(Instance *inst, const void *state, char *buffer, size_t size);
 Status instance_deserialize(Instance *inst, const char *buffer, size_t size, void **state);
 

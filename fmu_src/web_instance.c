@@ -278,6 +278,16 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
 
 /* ---- FMU state --------------------------------------------------------------------------- */
 
+void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
+    for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->s[i]);
+    for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->absTol[i]);
+    codec_double(codec, &d->solver.hNext);
+    codec_long(codec, &d->solver.steps);
+    codec_long(codec, &d->solver.rejectedSteps);
+    codec_long(codec, &d->solver.rhsCalls);
+    codec_long(codec, &d->solver.switches);
+}
+
 const char *fmu_model_invalid_state(const InstanceData *d) {
     for (int i = 0; i < N_STATES; i++)
         if (!isfinite(d->s[i]) || !isfinite(d->absTol[i])) return "a state is not finite";

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 import re
+import struct
+import zlib
 
 from ctypes import POINTER, byref, c_bool, c_double
 
@@ -130,3 +132,70 @@ def test_a_refused_value_leaves_the_whole_batch_unapplied(unzipped, version, nam
         assert inst.get_real(watched[:1]) == before[:1]
     finally:
         inst.free()
+
+
+# -- 13.10: a portable serialized-state format ----------------------------------------------------
+
+
+def serialized(inst: Instance) -> bytes:
+    state = inst.fmu.getFMUState()
+    try:
+        return bytes(inst.fmu.serializeFMUState(state))
+    finally:
+        inst.fmu.freeFMUState(state)
+
+
+def test_serialized_state_has_a_fixed_little_endian_layout(unzipped):
+    """13.10: magic, format version 2, FMI version, payload size, payload (time, startTime,
+    call-sequence state, kind, then the parameters and inputs in table order), CRC-32."""
+    for version in (2, 3):
+        inst = Instance(unzipped[version])
+        try:
+            inst.initialize({"spider.mass": 1.234567e-6})
+            data = serialized(inst)
+        finally:
+            inst.free()
+        magic, form, fmi, payload = struct.unpack_from("<8sIII", data)
+        assert magic == b"SLWEB02\0" and form == 2 and fmi == version
+        assert payload == len(data) - 24
+        assert struct.unpack_from("<I", data, len(data) - 4)[0] == zlib.crc32(data[:-4])
+        time, start, mode, kind, mass = struct.unpack_from("<ddiid", data, 20)
+        assert (time, start, kind, mass) == (0.0, 0.0, 0, 1.234567e-6)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_every_flipped_byte_of_a_serialized_state_is_refused(unzipped, version):
+    """13.10: one flipped byte used to be accepted and change energy.dissipated silently."""
+    inst = Instance(unzipped[version])
+    try:
+        inst.initialize()
+        inst.run(0.0, 20)
+        good = serialized(inst)
+        accepted = []
+        for offset in range(len(good)):
+            data = bytearray(good)
+            data[offset] ^= 0x10
+            mark = len(inst.log)
+            if inst.call("deserializeFMUState", bytes(data)) != ERROR:
+                accepted.append(offset)
+            else:
+                assert "deserializeFMUState" in inst.last_error(mark)
+        assert not accepted, accepted
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("source, target", [(2, 3), (3, 2)])
+def test_a_state_of_the_other_fmi_version_is_refused(unzipped, source, target):
+    """13.10: the FMI 3 FMU accepted bytes serialized by the FMI 2 FMU."""
+    giver, taker = Instance(unzipped[source]), Instance(unzipped[target])
+    try:
+        giver.initialize()
+        taker.initialize()
+        mark = len(taker.log)
+        assert taker.call("deserializeFMUState", serialized(giver)) == ERROR
+        message = taker.last_error(mark)
+        assert f"by the FMI {source} FMU" in message and f"the FMI {target} FMU" in message
+    finally:
+        giver.free()
+        taker.free()

@@ -26,6 +26,7 @@ import subprocess
 import sys
 import threading
 import time
+import zlib
 from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
 
@@ -429,13 +430,13 @@ def test_instantiate_free_cycles_do_not_grow_memory(unzipped, version):
     free the instance: RSS after them is within 1 MiB of RSS after a 1,000-cycle warm-up.
 
     Tolerance: every cycle allocates an instance and an FMU state of more than the serialized
-    state size (about 600 bytes); leaking either would add at least 10,000 x that (about 6 MB),
-    more than four times the tolerance. The calibration shows that this measurement does see
+    state size (about 380 bytes: it holds a subset of the state's fields); leaking either would
+    add at least 10,000 x that (about 3.8 MB), more than three times the tolerance. The calibration shows that this measurement does see
     such a leak: holding 10,000 instances raises RSS by more than the tolerance. The cycles run
     in a fresh interpreter (spawn), whose heap has no free space left by earlier tests."""
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         m = pool.apply(_measure_cycles, (unzipped[version],))
-    assert CYCLES * m["state_size"] > 4 * RSS_TOLERANCE
+    assert CYCLES * m["state_size"] > 3 * RSS_TOLERANCE
     print(f"FMI {version}: RSS before {m['before'] / 2**20:.2f} MiB, after "
           f"{m['after'] / 2**20:.2f} MiB, growth {(m['after'] - m['before']) / 1024:.1f} KiB over "
           f"{CYCLES} cycles; {CYCLES} instances held: "
@@ -561,15 +562,20 @@ def _corruptions(unz: Unzipped) -> dict:
     good = _serialized_before_init(unz, {"spider.mass": mass, "radial.count": 777})
     flipped = _serialized_before_init(unz, {"spider.mass": mass, "radial.count": 777,
                                             "formulation.trueTensionDirection": True})
-    diff = [i for i, (a, b) in enumerate(zip(good, flipped)) if a != b]
+    body = len(good) - 4  # the last four bytes are the CRC-32 of the others
+    diff = [i for i, (a, b) in enumerate(zip(good[:body], flipped[:body])) if a != b]
     assert len(diff) == 1, "a boolean parameter should change exactly one byte of the state"
     boolean = diff[0]
     mass_at = _unique_offset(good, struct.pack("<d", mass))
     count_at = _unique_offset(good, struct.pack("<i", 777))
 
-    def patched(offset, new):
+    def patched(offset, new, checksum=True):
+        """`good` with `new` at `offset` and (unless told) a CRC-32 that matches again, so that
+        the check of the content itself is reached."""
         data = bytearray(good)
         data[offset:offset + len(new)] = new
+        if checksum:
+            data[body:] = struct.pack("<I", zlib.crc32(bytes(data[:body])))
         return bytes(data)
 
     size = str(len(good))
@@ -577,8 +583,10 @@ def _corruptions(unz: Unzipped) -> dict:
         "truncated": (good[:-1], [size]),
         "extended": (good + b"\0", [size]),
         "empty": (good[:0], [size]),
-        "flipped magic": (patched(0, bytes([good[0] ^ 0xFF])), ["not a state"]),
-        "other version": (patched(8, struct.pack("<I", 99)), ["not a state"]),
+        "flipped magic": (patched(0, bytes([good[0] ^ 0xFF])), ["not a serialized state"]),
+        "other version": (patched(8, struct.pack("<I", 99)), ["format version"]),
+        "flipped mass bit, old checksum": (
+            patched(mass_at, bytes([good[mass_at] ^ 1]), checksum=False), ["CRC-32"]),
         "mass negative": (patched(mass_at, struct.pack("<d", -1.0)), ["spider.mass"]),
         "mass NaN": (patched(mass_at, struct.pack("<d", math.nan)), ["spider.mass"]),
         "mass infinite": (patched(mass_at, struct.pack("<d", math.inf)), ["spider.mass"]),
@@ -616,35 +624,25 @@ def test_corrupt_serialized_states_are_refused(unzipped, version):
 
 @pytest.mark.parametrize("field", ["radial.stiffness", "acceleration.y"])
 @pytest.mark.parametrize("version", [2, 3])
-def test_state_with_nonfinite_coefficient_or_output_is_refused(unzipped, version, field):
-    """A serialized state whose calculated coefficient (Kr) or cached output (acceleration.y)
-    is NaN must be refused, or at least never reach the outputs as NaN.
-
-    (Exposes an FMU bug: instance_deserialize checks parameters, inputs, states and times, but
-    neither the derived coefficients d.* nor the cached outputs o.*.)"""
+def test_serialized_state_holds_no_coefficient_or_output(unzipped, version, field):
+    """A serialized state holds parameters, inputs, states and the solver's memory only: the
+    calculated coefficients (Kr) and the outputs (acceleration.y) are recomputed from them after
+    deserializing, so corrupt bytes cannot bring a NaN coefficient or output in."""
     unz = unzipped[version]
     inst = Instance(unz)
     try:
         inst.initialize()
         inst.run(0.0, 5)
         value = inst.get_real([field])[0]
+        expected = inst.outputs()
         state = inst.fmu.getFMUState()
         good = inst.fmu.serializeFMUState(state)
         inst.fmu.freeFMUState(state)
-        data = bytearray(good)
-        offset = _unique_offset(good, struct.pack("<d", value))
-        data[offset:offset + 8] = struct.pack("<d", math.nan)
-        mark = len(inst.log)
-        status = inst.call("deserializeFMUState", bytes(data))
-        if status == ERROR:
-            assert "deserializeFMUState" in inst.last_error(mark)
-        else:
-            corrupt = inst.fmu.deserializeFMUState(bytes(data))
-            inst.fmu.setFMUState(corrupt)
-            inst.fmu.freeFMUState(corrupt)
-            assert_outputs_finite(inst)  # the cached outputs
-            assert inst.set_real(["input.force.x"], [0.0]) == OK  # outputs are recomputed
-            assert_outputs_finite(inst)
+        assert struct.pack("<d", value) not in good
+        restored = inst.fmu.deserializeFMUState(good)
+        inst.fmu.setFMUState(restored)
+        inst.fmu.freeFMUState(restored)
+        assert bits(inst.outputs()) == bits(expected)
     finally:
         inst.free()
 

@@ -60,6 +60,14 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
     return STATUS_OK;
 }
 
+void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
+    codec_double(codec, &d->x.integral);
+    codec_double(codec, &d->x.derivative);
+    codec_double(codec, &d->x.output);
+    codec_long(codec, &d->x.samples);
+    codec_bool(codec, &d->x.saturated);
+}
+
 const char *fmu_model_invalid_state(const InstanceData *d) {
     if (!isfinite(d->x.integral) || !isfinite(d->x.derivative) || !isfinite(d->x.output) ||
         d->x.samples < 0)

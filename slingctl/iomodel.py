@@ -153,13 +153,9 @@ class _Probe:
         B = me.directional(self.input_vrs)
 
         def output_rows(known_vrs):
-            try:
-                columns = [inst.getDirectionalDerivative(self.output_vrs, known_vrs, list(seed))
-                           for seed in np.eye(len(known_vrs))]
-            except Exception:
-                raise SlingctlError(
-                    f"the FMU gives no directional derivative for some of the outputs "
-                    f"{', '.join(self.outputs)}: {me.sim._log.last()}") from None
+            what = f"directional derivatives of the outputs {', '.join(self.outputs)}"
+            columns = [me.sim.call(lambda seed=seed: inst.getDirectionalDerivative(
+                self.output_vrs, known_vrs, list(seed)), what) for seed in np.eye(len(known_vrs))]
             return np.array(columns, dtype=float).T
 
         return A, B, output_rows(me.state_vrs), output_rows(self.input_vrs)

@@ -12,27 +12,12 @@ from slingctl.errors import SlingctlError
 from slingctl.iomodel import INPUTS, OUTPUTS, io_model_at, io_models, linearise_io
 from slingctl.linearise import linearise
 from slingctl.parameters import PRESETS
+from test_linearise import FD_TOL, FORMULATIONS, REGIMES, _random_state
 
-FORMULATIONS = {"reference": {}, "consistent": PRESETS["consistent"]}
-#: Regimes as (radial 1, radial 2, tension taut).
-REGIMES = {"launch": (True, True, False), "arrest": (True, True, True),
-           "radial1-slack": (False, True, False), "radial2-slack": (True, False, False),
-           "radial2-slack-arrest": (True, False, True)}
 #: Outputs with analytic rows today: positions, a velocity, the accelerations, the power.
 MANY_OUTPUTS = ("position.x", "position.y", "velocity.y", "acceleration.x", "acceleration.y",
                 "power.dissipation")
-SWITCH_MARGIN = 1e-6
-FD_TOL = 1e-6
 MASS = 1.6e-6
-
-
-def _random_state(p, regime, rng):
-    """A state of `regime` whose stretches are all at least SWITCH_MARGIN from 0."""
-    while True:
-        x, y = rng.uniform(-2e-3, 2e-3), rng.uniform(-10e-3, 6e-3)
-        d = rm.stretches(p, x, y)
-        if tuple(d > 0.0) == REGIMES[regime] and np.abs(d).min() > SWITCH_MARGIN:
-            return np.array([x, rng.uniform(-0.5, 0.5), y, rng.uniform(-1.5, 1.5)])
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)

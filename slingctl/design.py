@@ -58,6 +58,8 @@ PARETO_OBJECTIVES = ("rise_time", "settling_time_absolute")
 #: Iteration limits of the refinement.
 BISECTION_STEPS = 14
 COBYLA_ITERATIONS = 80
+#: Initial trust radii of the successive COBYLA runs, as fractions of the distance.
+COBYLA_STEPS = (0.25, 0.05)
 NEAREST_STARTS = 3
 
 _REQUIREMENT = re.compile(r"^\s*([a-z_]+)\s*(<=|>=|<|>)\s*([-+]?(?:\d+\.?\d*|\.\d+)"
@@ -364,14 +366,20 @@ def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> N
                 hi = mid
             else:
                 lo = mid
-        z0 = hi * z_far
-        constraints = [{"type": "ineq", "fun": lambda z: evaluator(z).worst_margin}]
+        z = hi * z_far
+        # one constraint per requirement: each margin is smooth where the worst one has kinks
+        constraints = [{"type": "ineq", "fun": lambda z, text=r.text: evaluator(z).margins[text]}
+                       for r in evaluator.requirements]
         for k, (low, high) in enumerate(bounds):
             constraints += [{"type": "ineq", "fun": lambda z, k=k, low=low: z[k] - low},
                             {"type": "ineq", "fun": lambda z, k=k, high=high: high - z[k]}]
-        minimize(lambda z: float(np.dot(z, z)), z0, method="COBYLA", constraints=constraints,
-                 options={"rhobeg": max(0.02, 0.25 * float(np.linalg.norm(z0))),
-                          "maxiter": COBYLA_ITERATIONS, "tol": 1e-4})
+        for rho in COBYLA_STEPS:  # coarse, then fine, each from the best feasible design so far
+            minimize(lambda z: float(np.dot(z, z)), z, method="COBYLA", constraints=constraints,
+                     options={"rhobeg": rho * max(float(np.linalg.norm(z)), 0.1),
+                              "maxiter": COBYLA_ITERATIONS, "tol": 1e-5})
+            best = min((p for p in evaluator.cache.values() if p.feasible),
+                       key=lambda p: p.distance)
+            z = np.array([math.log10(best.multiples[a.name]) for a in axes])
 
 
 def _closest_miss(evaluator: _Evaluator, start: DesignPoint) -> None:

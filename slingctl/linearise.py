@@ -13,13 +13,13 @@ Operating points, as :func:`linearise` chooses them from a launch:
     The first sample at or above half the release height, y >= y0 / 2.
 ``above rest``, ``below rest``
     The rest point (the origin) approached along the launch axis from above and from below:
-    the state (0, 0, +-d, vy_c) with d = ``REST_OFFSET`` * |y0| and vy_c the launch's speed where
+    the state (0, 0, +-d, vy_c) with d = ``REST_OFFSET * |y0|`` and vy_c the launch's speed where
     it first crosses y = 0 upwards. These reproduce MODEL.md section 7: above, the tension line
     alone gives the y-stiffness (wn = sqrt(Kt/m), about 169 rad/s for Sim 1); below, the radial
     lines' y-stiffness vanishes (their force is cubic in y) and the y-poles are about -Cw/(2m)
     (the drag) and 0.
     The launch itself does not pass through the rest point: with x0 != 0 it crosses y = 0 with
-    x of a few tenths of a millimetre, one radial slack and the other pre-stretched by about |x|,
+    x of a few tenths of a millimetre, one radial slack and the other pre-stretched by about ``|x|``,
     which adds y-stiffness (180 rad/s above, 60 rad/s below for Sim 1). Those crossing states
     are regime points of their own (see below).
 ``equilibrium``
@@ -61,7 +61,7 @@ STATE_SCALES = np.array([1e-3, 1.0, 1e-3, 1.0])
 #: Largest central-difference steps: positions in m, velocities in m/s.
 FD_POSITION_STEP = 1e-8
 FD_VELOCITY_STEP = 1e-6
-#: The rest-point states lie this fraction of the release distance |y0| above and below it.
+#: The rest-point states lie this fraction of the release distance ``|y0|`` above and below it.
 REST_OFFSET = 1e-3
 
 _LINES = ("radial1", "radial2", "tension")

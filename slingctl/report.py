@@ -185,7 +185,7 @@ def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
 
 
 def trajectory_error(trajectory: Trajectory, field: FieldTrajectory) -> dict:
-    """RMS and largest |model - field| of y - y(0) over the frames both cover, m."""
+    """RMS and largest ``|model - field|`` of y - y(0) over the frames both cover, m."""
     t = trajectory.time - trajectory.release_time
     inside = field.t <= t[-1]
     model = np.interp(field.t[inside], t, trajectory.y - trajectory.y[0])

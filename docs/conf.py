@@ -44,7 +44,7 @@ html_title = "slingshot-web"
 html_theme_options = {
     "navigation_with_keys": False,
     "show_toc_level": 2,
-    "header_links_before_dropdown": 8,
+    "header_links_before_dropdown": 6,
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
@@ -52,6 +52,7 @@ html_sidebars = {"**": ["sidebar-nav-bs"]}
 html_last_updated_fmt = None
 html_show_sourcelink = False
 html_copy_source = False
+smartquotes = False                       # keep "--preset" and quotes as typed
 
 # -- MyST and notebook execution ----------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]

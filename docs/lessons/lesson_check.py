@@ -31,6 +31,9 @@ class Verdict:
     def __bool__(self) -> bool:
         return self.right is True
 
+    def _ipython_display_(self) -> None:
+        """Show nothing in a notebook: the check has printed its line already."""
+
 
 def _tolerance(expected: float, rtol: float | None, atol: float | None) -> tuple[float, str]:
     if rtol is None and atol is None:

@@ -2,8 +2,8 @@
 
 >>> from slingctl.sweep import log_multiples, run_sweep          # doctest: +SKIP
 >>> result = run_sweep(log_multiples("radial.stiffnessScale", 0.01, 100, 9),
-...                    base="sim2", output="kr.csv")
->>> result.to_dataframe()[["radial.stiffnessScale", "overshoot", "settling_time_relative"]]
+...                    base="sim2", output="kr.csv")                # doctest: +SKIP
+>>> result.to_dataframe()[["radial.stiffnessScale", "overshoot", "settling_time_relative"]]  # doctest: +SKIP
 
 Designs (:mod:`.design`), one launch into a row (:mod:`.evaluate`), the worker side
 (:mod:`.worker`), executors (:mod:`.executors`), the result file (:mod:`.store`), the driver

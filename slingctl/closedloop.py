@@ -96,7 +96,7 @@ class Arrest:
     speed : float
         vy at the rest point, m/s (the launch's speed where it first crosses y = 0).
     release_distance : float
-        |y0|, m: the launch's step size.
+        ``|y0|``, m: the launch's step size.
     """
 
     plant: control.StateSpace
@@ -115,7 +115,7 @@ class LinearPrediction:
     peak_time : float
         Time of the peak after the rest point, s.
     max_output, max_rate : float
-        Largest |line change| (m) and |rate| (m/s) the linear controller asks for.
+        Largest ``|line change|`` (m) and ``|rate|`` (m/s) the linear controller asks for.
     zeta, wn : float
         Damping ratio and natural frequency (rad/s) of the arrest y-mode (closed loop: the pole
         pair nearest the open loop's).

@@ -9,7 +9,8 @@ convention) and only on launches that :mod:`slingctl.validity` accepts.
 The search is in log multiples of the reference design: a design is ``z_i = log10(p_i /
 p_i,ref)`` and its distance from the reference ``|z|`` (in decades). Each requirement's margin
 is its slack over the limit, relative to the limit (``(limit - value) / |limit|`` for ``<``),
-and a design is feasible when every requirement holds. The steps:
+and a design is feasible when every requirement holds with a margin of :data:`REQUIRED_MARGIN`
+(launches read on a 0.1 ms grid). The steps:
 
 1. a factorial grid of log multiples over the ranges, run as one sweep
    (:func:`slingctl.sweep.run_sweep`);
@@ -55,6 +56,13 @@ UNITS = {"fraction": {"": 1.0, "%": 0.01}, "time": {"s": 1.0, "ms": 1e-3, "us": 
 DEFAULT_MULTIPLES = (0.1, 10.0)
 #: The two Pareto objectives (launch, halt): metric columns, both minimised.
 PARETO_OBJECTIVES = ("rise_time", "settling_time_absolute")
+#: Output grid of the design launches, s: the metrics' read-off error is then below 4e-5 (times
+#: relative, overshoot as a fraction of the step; :mod:`slingctl.sweep.evaluate`).
+DESIGN_OUTPUT_INTERVAL = 1e-4
+#: A design counts as feasible when every requirement holds with this margin (relative to its
+#: limit), so that it still holds when the launch is read on a finer grid: a 10 % overshoot
+#: limit is met at 9.98 % or less.
+REQUIRED_MARGIN = 2e-3
 #: Iteration limits of the refinement.
 BISECTION_STEPS = 14
 COBYLA_ITERATIONS = 80
@@ -186,7 +194,7 @@ class DesignPoint:
     margins : dict
         Each requirement's margin (> 0 met), by its text.
     feasible : bool
-        Valid launch and every requirement met.
+        Valid launch and every requirement met with :data:`REQUIRED_MARGIN`.
     valid : bool
         The launch ran and :mod:`slingctl.validity` accepted it.
     note : str
@@ -221,7 +229,8 @@ def _point(axes: Sequence[Axis], values: Mapping, row: Mapping,
     valid = row.get("status") == "ok" and bool(row.get("valid"))
     metrics = {c: _float(row.get(c)) for c in _columns(requirements)}
     margins = {r.text: (r.margin(metrics[r.column]) if valid else -1.0) for r in requirements}
-    feasible = valid and all(r.met(metrics[r.column]) for r in requirements)
+    feasible = valid and all(r.met(metrics[r.column]) and margins[r.text] >= REQUIRED_MARGIN
+                             for r in requirements)
     note = "" if valid else str(row.get("invalid_reason") or row.get("error") or "not valid")
     return DesignPoint({a.name: float(values[a.name]) for a in axes}, multiples, distance,
                        metrics, margins, feasible, valid, note)
@@ -240,7 +249,8 @@ class _Evaluator:
     def __init__(self, fmu: Path, base: Mapping, axes: Sequence[Axis],
                  requirements: Sequence[Requirement]) -> None:
         self.sim = Simulator(fmu)
-        self.settings = LaunchSettings(preset="sim1", overrides=dict(base))
+        self.settings = LaunchSettings(preset="sim1", overrides=dict(base),
+                                       output_interval=DESIGN_OUTPUT_INTERVAL)
         self.axes, self.requirements = list(axes), list(requirements)
         self.cache: dict[tuple, DesignPoint] = {}
 
@@ -339,7 +349,8 @@ def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axi
            requirements: Sequence[Requirement], workers: int | None) -> list[DesignPoint]:
     with tempfile.TemporaryDirectory(prefix="slingctl-design-") as folder:
         result = run_sweep(sets, output=Path(folder) / "designs.csv", base=dict(base),
-                           workers=workers, progress=False, fmu=fmu)
+                           workers=workers, progress=False, fmu=fmu,
+                           output_interval=DESIGN_OUTPUT_INTERVAL)
         frame = result.to_dataframe()
     rows = frame.to_dict(orient="records")
     return [_point(axes, s, row, requirements) for s, row in zip(sets, rows)]
@@ -583,7 +594,9 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
     placed = {}
     with Simulator(fmu) as sim:
         for name, values in designs.items():
-            row = evaluate(sim, LaunchSettings(preset="sim1", overrides=dict(values)), {})
+            settings = LaunchSettings(preset="sim1", overrides=dict(values),
+                                      output_interval=DESIGN_OUTPUT_INTERVAL)
+            row = evaluate(sim, settings, {})
             full = {a.name: float(values.get(a.name, a.reference)) for a in axes}
             placed[name] = _point(axes, full, row, requirements)
     return placed

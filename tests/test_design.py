@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from slingctl.cli import main
-from slingctl.design import (Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
+from slingctl.design import (REQUIRED_MARGIN, Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
                              parse_requirement, pareto_front)
 from slingctl.errors import SlingctlError
 from slingctl.metrics import step_metrics
@@ -108,8 +108,8 @@ def test_feasibility_map_agrees_with_the_answer(fmu_paths, example):
     assert len(maps) == 1
     m = maps[0]
     assert m.worst_margin.shape == (4, 4)
-    # every requirement is strict (<): met exactly where its margin is positive
-    assert np.array_equal(m.feasible, (m.worst_margin > 0) & m.valid)
+    # feasible exactly where every margin reaches the required one
+    assert np.array_equal(m.feasible, (m.worst_margin >= REQUIRED_MARGIN) & m.valid)
     assert m.fixed == {}  # two axes: nothing else fixed
 
 

@@ -108,8 +108,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "its reference value; repeatable)")
     parser.add_argument("--grid", type=int, default=9,
                         help="values per parameter of the search grid (default 9)")
-    parser.add_argument("--map-grid", type=int, default=13,
-                        help="values per parameter of each feasibility map (default 13)")
+    parser.add_argument("--map-grid", type=int, default=21,
+                        help="values per parameter of each feasibility map (default 21)")
     parser.add_argument("--workers", type=int, help="processes of the sweeps (default: every "
                                                     "core)")
     parser.add_argument("--no-refine", action="store_true",

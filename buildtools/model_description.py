@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
+from . import dependencies
 from .variable_table import Variable
 
 MODEL_NAME = "SlingshotWeb"
@@ -104,17 +105,10 @@ def _derivatives(variables: list[Variable]) -> list[Variable]:
     return [v for v in variables if v.derivative_of]
 
 
-def _dependencies(derivative: Variable, variables: list[Variable]) -> list[Variable]:
-    """Knowns a state derivative depends on: der(position) on its velocity; the rest on the
-    position, the velocity and, for accelerations, the inputs."""
-    by_name = {v.name: v for v in variables}
-    state = derivative.derivative_of
-    if state.startswith("position."):
-        return [by_name["velocity." + state.split(".", 1)[1]]]
-    moving = [by_name[n] for n in ("position.x", "velocity.x", "position.y", "velocity.y")]
-    if state.startswith("velocity."):
-        return moving + [v for v in variables if v.causality == "INPUT"]
-    return moving
+def _dependency_list(names, key) -> str:
+    """The dependencies attribute: the knowns' indices (FMI 2) or value references (FMI 3),
+    in ascending order."""
+    return " ".join(str(k) for k in sorted(key[n] for n in names))
 
 
 def _initial_unknowns(variables: list[Variable]) -> list[Variable]:
@@ -152,13 +146,17 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
         out.append(f"      <{tag}{_attrs(_type_attrs(v, derivative, False))}/>")
         out.append("    </ScalarVariable>")
     out += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
-    out += [f'      <Unknown index="{index[v.name]}"/>' for v in variables if v.causality == "OUTPUT"]
+    out += [f'      <Unknown index="{index[v.name]}" '
+            f'dependencies="{_dependency_list(dependencies.continuous(v.name), index)}"/>'
+            for v in variables if v.causality == "OUTPUT"]
     out += ["    </Outputs>", "    <Derivatives>"]
-    for d in _derivatives(variables):
-        deps = " ".join(str(index[k.name]) for k in _dependencies(d, variables))
-        out.append(f'      <Unknown index="{index[d.name]}" dependencies="{deps}"/>')
+    out += [f'      <Unknown index="{index[d.name]}" '
+            f'dependencies="{_dependency_list(dependencies.continuous(d.name), index)}"/>'
+            for d in _derivatives(variables)]
     out += ["    </Derivatives>", "    <InitialUnknowns>"]
-    out += [f'      <Unknown index="{index[v.name]}"/>' for v in _initial_unknowns(variables)]
+    out += [f'      <Unknown index="{index[v.name]}" '
+            f'dependencies="{_dependency_list(dependencies.initial(v.name), index)}"/>'
+            for v in _initial_unknowns(variables)]
     out += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(out)
 
@@ -187,11 +185,16 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
                  "initial": INITIAL[v.initial], **_type_attrs(v, derivative, True)}
         out.append(f"    <{tag}{_attrs(attrs)}/>")
     out += ["  </ModelVariables>", "  <ModelStructure>"]
-    out += [f'    <Output valueReference="{v.vr}"/>' for v in variables if v.causality == "OUTPUT"]
-    for d in _derivatives(variables):
-        deps = " ".join(str(k.vr) for k in _dependencies(d, variables))
-        out.append(f'    <ContinuousStateDerivative valueReference="{d.vr}" dependencies="{deps}"/>')
-    out += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in _initial_unknowns(variables)]
+    vrs = {v.name: v.vr for v in variables}
+    out += [f'    <Output valueReference="{v.vr}" '
+            f'dependencies="{_dependency_list(dependencies.continuous(v.name), vrs)}"/>'
+            for v in variables if v.causality == "OUTPUT"]
+    out += [f'    <ContinuousStateDerivative valueReference="{d.vr}" '
+            f'dependencies="{_dependency_list(dependencies.continuous(d.name), vrs)}"/>'
+            for d in _derivatives(variables)]
+    out += [f'    <InitialUnknown valueReference="{v.vr}" '
+            f'dependencies="{_dependency_list(dependencies.initial(v.name), vrs)}"/>'
+            for v in _initial_unknowns(variables)]
     out += [f'    <EventIndicator valueReference="{v.vr}"/>'
             for v in variables if v.name.startswith("stretch.")]
     out += ["  </ModelStructure>", "</fmiModelDescription>", ""]

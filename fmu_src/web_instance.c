@@ -223,15 +223,118 @@ bool instance_next_time_event(const Instance *inst, double *time) {
 enum { VR_INPUT0 = 200, VR_STATE0 = 300, VR_DERIVATIVE0 = 400, VR_AX = 310, VR_AY = 311,
        VR_POWER = 352, N_INPUTS = 3 };
 
-/* Row of the Jacobian for an unknown: derivative index, or -1 - i for state i itself. */
-static bool unknown_row(unsigned vr, int *row) {
-    if (vr >= VR_DERIVATIVE0 && vr < VR_DERIVATIVE0 + N_STATES) *row = (int)(vr - VR_DERIVATIVE0);
-    else if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) *row = -1 - (int)(vr - VR_STATE0);
-    else if (vr == VR_AX) *row = IVX;
-    else if (vr == VR_AY) *row = IVY;
-    else if (vr == VR_POWER) *row = IEDISS;
+/* Where a Real variable may stand in a directional derivative. */
+typedef enum { ROLE_NONE, ROLE_PARAMETER, ROLE_INPUT, ROLE_STATE, ROLE_UNKNOWN } Role;
+
+static Role role_of(unsigned vr) {
+    if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) return ROLE_STATE;
+    switch (vr) {
+#define ROLE_PARAMETER_ ROLE_PARAMETER
+#define ROLE_INPUT_ ROLE_INPUT
+#define ROLE_CALCULATED_ ROLE_UNKNOWN
+#define ROLE_OUTPUT_ ROLE_UNKNOWN
+#define ROLE_LOCAL_ ROLE_UNKNOWN
+#define ROLE_INDEPENDENT_ ROLE_NONE
+#define ROLE_CASE(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)           \
+    case vr: return ROLE_##caus##_;
+#define REAL_ONLY_REAL(...) __VA_ARGS__
+#define REAL_ONLY_INTEGER(...)
+#define REAL_ONLY_BOOLEAN(...)
+#define VAR(vr, type, ...) REAL_ONLY_##type(ROLE_CASE(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+#undef ROLE_CASE
+    default: return ROLE_NONE;
+    }
+}
+
+/* The analytic partial of a state derivative, an acceleration, the dissipated power or a state
+ * with respect to a state or an input (model_jacobian / model_input_jacobian); false for the
+ * other unknowns. */
+static bool analytic_partial(const Instance *inst, const double J[N_STATES][N_STATES],
+                             const double B[N_STATES][N_INPUTS], unsigned unknown, unsigned known,
+                             double *partial) {
+    const bool isState = role_of(known) == ROLE_STATE;
+    const int col = (int)(isState ? known - VR_STATE0 : known - VR_INPUT0);
+    int row;
+    if (unknown >= VR_STATE0 && unknown < VR_STATE0 + N_STATES) {
+        *partial = (isState && col == (int)(unknown - VR_STATE0)) ? 1.0 : 0.0;
+        return true;
+    }
+    if (unknown >= VR_DERIVATIVE0 && unknown < VR_DERIVATIVE0 + N_STATES) row = (int)(unknown - VR_DERIVATIVE0);
+    else if (unknown == VR_AX) row = IVX;
+    else if (unknown == VR_AY) row = IVY;
+    else if (unknown == VR_POWER) row = IEDISS;
     else return false;
+    *partial = held(inst) ? 0.0 : (isState ? J[row][col] : B[row][col]);
     return true;
+}
+
+/* A copy of the instance, silent, with `known` moved by `delta`; its value of `unknown`. */
+static Status moved_value(const Instance *inst, unsigned known, double base, double delta,
+                          unsigned unknown, double *value) {
+    Instance trial = *inst;
+    Status st = STATUS_OK;
+    trial.emit = NULL; /* a refused trial value is not the importer's error */
+    if (role_of(known) == ROLE_STATE) {
+        trial.data.s[known - VR_STATE0] = base + delta;
+        trial.data.outputsValid = false;
+    } else {
+        st = instance_set_real(&trial, known, base + delta);
+    }
+    return st == STATUS_OK ? instance_get_real(&trial, unknown, value) : st;
+}
+
+/* d unknown / d known by central differences of the model's outputs on copies of the instance
+ * (one-sided where the known sits at the end of its range), with a step of 1e-6 of the known's
+ * size. */
+static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned known,
+                                    double *partial) {
+    double base, scale, h, up, down;
+    const bool state = role_of(known) == ROLE_STATE;
+    if (state) {
+        base = inst->data.s[known - VR_STATE0];
+        scale = inst->data.absTol[known - VR_STATE0] > 0.0
+                    ? inst->data.absTol[known - VR_STATE0] / inst->data.p.tolerance
+                    : 1e-3;
+    } else {
+        if (instance_get_real(inst, known, &base) != STATUS_OK) return STATUS_ERROR;
+        scale = 1e-3;
+    }
+    h = 1e-6 * fmax(fabs(base), scale);
+    if (moved_value(inst, known, base, h, unknown, &up) == STATUS_OK) {
+        if (moved_value(inst, known, base, -h, unknown, &down) == STATUS_OK) {
+            *partial = (up - down) / (2.0 * h);
+            return STATUS_OK;
+        }
+        if (instance_get_real(inst, unknown, &down) != STATUS_OK) return STATUS_ERROR;
+        *partial = (up - down) / h;
+        return STATUS_OK;
+    }
+    if (moved_value(inst, known, base, -h, unknown, &down) != STATUS_OK ||
+        instance_get_real(inst, unknown, &up) != STATUS_OK) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "getDirectionalDerivative: the outputs are undefined next to the current "
+                     "value of known %u",
+                     known);
+        return STATUS_ERROR;
+    }
+    *partial = (up - down) / h;
+    return STATUS_OK;
+}
+
+static Status check_known(Instance *inst, unsigned known) {
+    const Role role = role_of(known);
+    const bool initializing = inst->data.mode == MODE_INITIALIZATION;
+    if (role == ROLE_INPUT || (role == ROLE_STATE && !initializing) ||
+        (role == ROLE_PARAMETER && initializing))
+        return STATUS_OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "getDirectionalDerivative: known %u is not %s", known,
+                 initializing ? "an input or a Real parameter (in Initialization Mode the states "
+                                "follow from release.x0 and release.y0)"
+                              : "a state or an input (parameters are fixed after initialization)");
+    return STATUS_ERROR;
 }
 
 Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
@@ -242,33 +345,25 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
     if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     model_jacobian(&d->p, &d->d, &d->u, d->s, J);
     model_input_jacobian(&d->p, &d->d, &d->u, d->s, B);
-    for (size_t j = 0; j < nKnown; j++) {
-        const unsigned k = knowns[j];
-        if (!((k >= VR_STATE0 && k < VR_STATE0 + N_STATES) ||
-              (k >= VR_INPUT0 && k < VR_INPUT0 + N_INPUTS))) {
+    for (size_t j = 0; j < nKnown; j++)
+        if (check_known(inst, knowns[j]) != STATUS_OK) return STATUS_ERROR;
+    for (size_t i = 0; i < nUnknown; i++)
+        if (role_of(unknowns[i]) != ROLE_UNKNOWN && role_of(unknowns[i]) != ROLE_STATE) {
             instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "getDirectionalDerivative: known %u is not a state or an input", k);
-            return STATUS_ERROR;
-        }
-    }
-    for (size_t i = 0; i < nUnknown; i++) {
-        int row;
-        double sum = 0.0;
-        if (!unknown_row(unknowns[i], &row)) {
-            instance_log(inst, STATUS_ERROR, "logStatusError",
-                         "getDirectionalDerivative: unknown %u is not a derivative, a state, "
-                         "an acceleration or the dissipated power",
+                         "getDirectionalDerivative: unknown %u is not an output, a state "
+                         "derivative or a calculated parameter",
                          unknowns[i]);
             return STATUS_ERROR;
         }
+    for (size_t i = 0; i < nUnknown; i++) {
+        double sum = 0.0;
         for (size_t j = 0; j < nKnown; j++) {
-            const unsigned k = knowns[j];
-            const bool isState = k >= VR_STATE0;
-            const int col = (int)(isState ? k - VR_STATE0 : k - VR_INPUT0);
             double partial;
-            if (row < 0) partial = (isState && col == -1 - row) ? 1.0 : 0.0;
-            else if (held(inst)) partial = 0.0;
-            else partial = isState ? J[row][col] : B[row][col];
+            if (seed[j] == 0.0) continue;
+            if (role_of(knowns[j]) == ROLE_PARAMETER ||
+                !analytic_partial(inst, J, B, unknowns[i], knowns[j], &partial))
+                if (partial_by_difference(inst, unknowns[i], knowns[j], &partial) != STATUS_OK)
+                    return STATUS_ERROR;
             sum += partial * seed[j];
         }
         sensitivity[i] = sum;

@@ -13,6 +13,7 @@ import zlib
 
 from ctypes import POINTER, byref, c_bool, c_double
 
+import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
 
@@ -199,3 +200,156 @@ def test_a_state_of_the_other_fmi_version_is_refused(unzipped, source, target):
     finally:
         giver.free()
         taker.free()
+
+
+# -- 13.3 and issue 8 item 3: directional derivatives of every declared pair ----------------------
+
+STATE_NAMES = ("position.x", "velocity.x", "position.y", "velocity.y", "energy.dissipated")
+INPUT_NAMES = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
+#: Size of each known for the finite-difference step and for scaling the Jacobian's columns.
+KNOWN_SCALE = {"position.x": 1e-3, "position.y": 1e-2, "velocity.x": 0.3, "velocity.y": 1.5,
+               "energy.dissipated": 1e-6, "input.force.x": 1e-5, "input.force.y": 1e-5,
+               "input.tensionRestLengthChange": 1e-3}
+FD_AGREEMENT = 1e-5  # measured: at most 1.4e-7 of the row's largest scaled entry
+
+
+def declared(unz, element: str) -> dict[str, set[str]]:
+    """{unknown name: names of its declared dependencies} of a ModelStructure list."""
+    md = unz.md
+    lists = {"outputs": md.outputs, "derivatives": md.derivatives,
+             "initial": md.initialUnknowns}[element]
+    return {u.variable.name: {k.name for k in u.dependencies} for u in lists}
+
+
+def launch_states(unz) -> list[np.ndarray]:
+    """States (x, vx, y, vy, E) along a Sim 2 launch, every 4 ms, in every regime."""
+    inst = Instance(unz)
+    try:
+        inst.initialize({"release.x0": -1.8e-3, "input.force.x": 2e-6,
+                         "input.tensionRestLengthChange": 1e-3})
+        rows = []
+        for k in range(50):
+            assert inst.step(k * 4e-3, 4e-3) == OK
+            rows.append(np.array(inst.get_real(list(STATE_NAMES))))
+        return rows
+    finally:
+        inst.free()
+
+
+class ModelExchange:
+    """An FMI 2 Model Exchange instance in continuous-time mode, moved to chosen states."""
+
+    def __init__(self, unz, values):
+        self.inst = Instance(unz, kind="me")
+        self.inst.initialize(values)
+        fmu = self.inst.fmu
+        fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        fmu.setTime(1e-3)
+        self.unz = unz
+
+    def at(self, state: np.ndarray, inputs: np.ndarray) -> None:
+        self.inst.fmu.setContinuousStates((c_double * 5)(*state), 5)
+        assert self.inst.set_real(list(INPUT_NAMES), list(inputs)) == OK
+
+    def values(self, names) -> np.ndarray:
+        return np.array(self.inst.get_real(list(names)))
+
+    def directional(self, unknowns, known: str) -> np.ndarray:
+        fmu = self.inst.fmu
+        return np.array(fmu.getDirectionalDerivative(
+            [self.unz.vr(n) for n in unknowns], [self.unz.vr(known)], [1.0]))
+
+
+def _check_along_a_launch(unz, values, dependencies, unknowns, seen) -> float:
+    """Compares the directional derivatives with central differences at 50 states of a launch
+    with parameter `values`; asserts undeclared partials are zero, records in `seen` the
+    declared ones found non-zero, returns the worst scaled disagreement."""
+    me = ModelExchange(unz, values)
+    worst = 0.0
+    inputs = np.array([2e-6, -1e-6, 1e-3])
+    try:
+        for state in launch_states(unz):
+            me.at(state, inputs)
+            columns, differences = {}, {}
+            for known in (*STATE_NAMES, *INPUT_NAMES):
+                columns[known] = me.directional(unknowns, known)
+                h = 1e-6 * KNOWN_SCALE[known]
+                moved = []
+                for sign in (1, -1):
+                    s, u = state.copy(), inputs.copy()
+                    if known in STATE_NAMES:
+                        s[STATE_NAMES.index(known)] += sign * h
+                    else:
+                        u[INPUT_NAMES.index(known)] += sign * h
+                    me.at(s, u)
+                    moved.append(me.values(unknowns))
+                me.at(state, inputs)
+                differences[known] = (moved[0] - moved[1]) / (2 * h)
+            for i, name in enumerate(unknowns):
+                row = max(abs(differences[k][i]) * KNOWN_SCALE[k] for k in columns) or 1.0
+                for known in columns:
+                    dd, fd = columns[known][i], differences[known][i]
+                    if known not in dependencies[name]:
+                        assert dd == 0.0, (name, known, dd)
+                    elif dd != 0.0:
+                        seen[name].add(known)
+                    worst = max(worst, abs(dd - fd) * KNOWN_SCALE[known] / row)
+        return worst
+    finally:
+        me.inst.free()
+
+
+def test_directional_derivatives_of_every_output_match_finite_differences(unzipped):
+    """Every Real output and state derivative of the ModelStructure, with respect to every state
+    and input, at 50 states of a launch in the reference and in the consistent formulation: the
+    FMU's directional derivative agrees with central differences of its outputs; undeclared
+    dependencies are exactly zero; every declared one is non-zero somewhere (no false algebraic
+    loops, no hidden ones). It used to refuse stretch.*, force.* and energy.*."""
+    from slingctl.parameters import PRESETS
+    unz = unzipped[2]
+    dependencies = {**declared(unz, "outputs"), **declared(unz, "derivatives")}
+    unknowns = [n for n in dependencies if unz.by_name[n].type == "Real"]
+    seen = {n: set() for n in unknowns}
+    worst = max(_check_along_a_launch(unz, values, dependencies, unknowns, seen)
+                for values in ({}, dict(PRESETS["consistent"])))
+    missing = {n: dependencies[n] - seen[n] for n in unknowns if dependencies[n] - seen[n]}
+    assert not missing, missing
+    print(f"worst scaled disagreement {worst:.2e}")
+    assert worst < FD_AGREEMENT, worst
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_initial_unknowns_have_derivatives_with_respect_to_their_parameters(unzipped, version):
+    """In Initialization Mode the knowns are the Real parameters and the inputs: d position.y /
+    d release.y0 is 1 (it was refused), every partial agrees with a central difference of the
+    FMU's values, and every undeclared one is zero."""
+    unz = unzipped[version]
+    dependencies = declared(unz, "initial")
+    unknowns = [n for n in dependencies if unz.by_name[n].type in ("Real", "Float64")]
+    knowns = [v.name for v in unz.md.modelVariables
+              if v.type in ("Real", "Float64") and v.causality in ("parameter", "input")
+              and v.name != "release.time"]  # release.time = 0 = t: a jump, not a slope
+    inst = Instance(unz)
+    try:
+        assert inst.set({"input.tensionRestLengthChange": 1e-3, "input.force.x": 1e-6}) == OK
+        assert inst.enter_init() == OK
+        get = inst.fmu.getDirectionalDerivative
+        for known in knowns:
+            column = np.array(get([unz.vr(n) for n in unknowns], [unz.vr(known)], [1.0]))
+            base = inst.get_real([known])[0]
+            h = 1e-6 * max(abs(base), 1e-3)
+            moved = []
+            for sign in (1, -1):
+                assert inst.set_real([known], [base + sign * h]) == OK, known
+                moved.append(np.array(inst.get_real(unknowns)))
+            assert inst.set_real([known], [base]) == OK
+            difference = (moved[0] - moved[1]) / (2 * h)
+            for i, name in enumerate(unknowns):
+                if known not in dependencies[name]:
+                    assert column[i] == 0.0, (name, known, column[i])
+                scale = max(abs(difference[i]), abs(column[i]), 1e-300)
+                assert abs(column[i] - difference[i]) <= 1e-5 * scale, (name, known)
+        assert get([unz.vr("position.y")], [unz.vr("release.y0")], [1.0])[0] == pytest.approx(1.0, rel=1e-9)
+    finally:
+        inst.free()

@@ -124,3 +124,13 @@ def test_damping_unknown_output_is_one_line_exit_2(fmu_paths, capsys):
     assert captured.out == ""
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("slingctl damping: error: unknown output pos.y")
+
+
+def test_fmi3_gives_the_same_io_models(fmu_paths):
+    outputs = ("position.y", "acceleration.y")
+    three = linearise_io(preset="sim2", fmu=fmu_paths[3], outputs=outputs)
+    two = linearise_io(preset="sim2", fmu=fmu_paths[2], outputs=outputs)
+    for a, b in zip(three, two):
+        for matrix in "ABCD":
+            np.testing.assert_allclose(getattr(a, matrix), getattr(b, matrix), rtol=1e-13,
+                                       atol=0)

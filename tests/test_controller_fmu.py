@@ -358,3 +358,34 @@ def test_controller_under_address_and_undefined_behaviour_sanitizers(tmp_path):
     last = proc.stdout.strip().splitlines()[-1].split()     # "N calls, M refused"
     calls, refused = int(last[0]), int(last[2])
     assert calls > 15_000 and 0 < refused < calls, proc.stdout
+
+
+def test_fmu_state_round_trip_reruns_bit_identically(controllers, tmp_path):
+    """A serialised state taken mid-run, restored, gives the same outputs again."""
+    md = read_model_description(str(controllers[2]))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(controllers[2]), str(tmp_path / "s")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+    slave.instantiate()
+    try:
+        for name, value in GAINS.items():
+            slave.setReal([next(v.valueReference for v in md.modelVariables if v.name == name)],
+                          [value])
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+
+        def steps(first: int, last: int) -> list:
+            out = []
+            for k in range(first, last):
+                slave.setReal([VR["position"], VR["velocity"]], list(measurement(k)))
+                slave.doStep(k * TS, TS)
+                out.append(slave.getReal([VR["output"], VR["integral"], VR["derivative"]]))
+            return out
+
+        steps(0, 50)
+        blob = slave.serializeFMUstate(slave.getFMUstate())
+        first = steps(50, 120)
+        slave.setFMUstate(slave.deSerializeFMUstate(blob))
+        assert steps(50, 120) == first
+    finally:
+        slave.freeInstance()

@@ -204,7 +204,7 @@ def energy_balance(trajectory: Trajectory) -> dict:
 
 # -- building ----------------------------------------------------------------------------------
 
-def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTrajectory, *,
+def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTrajectory | None, *,
                  settings: Mapping, progress: Progress | None = None) -> Report:
     """Gather every number and figure of one launch's report.
 
@@ -214,8 +214,8 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
         The loaded FMU (used again for Table 2's two launches).
     trajectory : Trajectory
         The launch, with every output.
-    field : FieldTrajectory
-        The measured launch to compare with.
+    field : FieldTrajectory or None
+        The measured launch to compare with; None leaves out the comparison and Table 2.
     settings : mapping
         How the launch was asked for (preset, assignments, stop time...), recorded as is.
     progress : callable, optional
@@ -232,14 +232,16 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     t0 = trajectory.release_time
     model = both_conventions(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
                              absolute_band=band, t0=t0)
-    measured = both_conventions(field.t, field.y, absolute_band=band)
+    measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
-    field_estimates = equivalent_second_order(field, final_value=None)
-    say("Table 2: launching Simulations 1 and 2")
-    table = compute_table2(simulator, field)
+    field_estimates = equivalent_second_order(field, final_value=None) if field else []
+    table = None
+    if field is not None:  # Table 2 sets the simulations against the recording
+        say("Table 2: launching Simulations 1 and 2")
+        table = compute_table2(simulator, field)
     data = jsonable({
         "slingctl_version": __version__,
         "launch": {**settings, "fmu": str(simulator.fmu), "fmi_version": simulator.fmi_version,
@@ -254,19 +256,19 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                   "metrics": {c: m.to_dict() for c, m in model.items()},
                   "energy_balance": energy_balance(trajectory),
                   "validity": check_launch(trajectory, simulator.variables).to_dict()},
-        "field": {"source": str(field.source), "frames": len(field.t),
-                  "duration": float(field.t[-1]),
-                  "frame_rate": float((len(field.t) - 1) / field.t[-1]),
-                  "final_value_basis": "the last frame (MODEL.md section 5)",
-                  "metrics": {c: m.to_dict() for c, m in measured.items()}},
-        "comparison": {"convention": COMPARISON_CONVENTION,
-                       "metrics": compare(model[COMPARISON_CONVENTION],
-                                          measured[COMPARISON_CONVENTION]),
-                       "trajectory": trajectory_error(trajectory, field)},
+        "field": None if field is None else {
+            "source": str(field.source), "frames": len(field.t),
+            "duration": float(field.t[-1]), "frame_rate": float((len(field.t) - 1) / field.t[-1]),
+            "final_value_basis": "the last frame (MODEL.md section 5)",
+            "metrics": {c: m.to_dict() for c, m in measured.items()}},
+        "comparison": None if field is None else {
+            "convention": COMPARISON_CONVENTION,
+            "metrics": compare(model[COMPARISON_CONVENTION], measured[COMPARISON_CONVENTION]),
+            "trajectory": trajectory_error(trajectory, field)},
         "operating_points": [p.to_dict() for p in points],
         "equivalent_second_order": {"model": [e.to_dict() for e in estimates],
                                     "field": [e.to_dict() for e in field_estimates]},
-        "table2": table.to_dict(),
+        "table2": table.to_dict() if table is not None else None,
     })
     say(f"drawing {len(FIGURES)} figures")
     pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
@@ -318,21 +320,24 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
     launch = data["launch"]
     set_text = ", ".join(f"{k} = {v}" for k, v in data["parameters_set"].items()) or "none"
     interp = model["interpolated"]
-    comparison = data["comparison"]["trajectory"]
-    header, rows, notes = table2_grid(table)
+    field = data["field"]
+    recording = ("none given (pass --field PATH to compare with a measured launch)"
+                 if field is None else f"{field['source']} ({field['frames']} frames at "
+                 f"{field['frame_rate']:.0f} fps)")
+    agreement = "" if field is None else (
+        f"; the model's y(t) is within {data['comparison']['trajectory']['rms_y_error'] * 1e3:.2f}"
+        f" mm RMS of the field recording over its "
+        f"{data['comparison']['trajectory']['until'] * 1e3:.0f} ms")
     return (
         Heading(f"Slingshot-web launch report: preset {launch['preset']}", 1),
         Paragraph(f"FMU {launch['fmu']} (FMI {launch['fmi_version']}, "
                   f"{'co-simulation' if launch['interface'] == 'cs' else 'model exchange'}), "
                   f"{launch['stop_time'] * 1e3:g} ms at {launch['output_interval'] * 1e3:g} ms; "
                   f"parameters set away from the FMU defaults: {set_text}. Field recording: "
-                  f"{data['field']['source']} ({data['field']['frames']} frames at "
-                  f"{data['field']['frame_rate']:.0f} fps). slingctl {data['slingctl_version']}."),
+                  f"{recording}. slingctl {data['slingctl_version']}."),
         Paragraph(f"Peak {_number(interp.peak, 1e3)} mm at {_number(interp.peak_time, 1e3)} "
                   f"ms, rise time {_number(interp.rise_time, 1e3)} ms, overshoot "
-                  f"{_number(interp.overshoot, 100, 1)} %; "
-                  f"the model's y(t) is within {comparison['rms_y_error'] * 1e3:.2f} mm RMS of "
-                  f"the field recording over its {comparison['until'] * 1e3:.0f} ms."),
+                  f"{_number(interp.overshoot, 100, 1)} %{agreement}."),
         _validity_paragraph(data["model"]["validity"]),
         FigureBlock("response"),
         Heading("Step-response metrics"),
@@ -343,12 +348,10 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
                   "column compares the interpolated values."),
         _metrics_table(model, measured),
         Items(tuple(f"{who}, {c}: {name} is n/a: {reason}"
-                    for who, metrics in (("model", model), ("field", measured))
+                    for who, metrics in (("model", model), ("field", measured or {}))
                     for c, m in metrics.items() for name, reason in m.reasons.items())),
         Heading("Table 2 of the paper, reproduced"),
-        Table(tuple(header), tuple(tuple(r) for r in rows)),
-        Items(tuple(method_lines(table))),
-        Items(tuple(f"[{i}] {n}" for i, n in enumerate(notes, start=1))),
+        *_table2_blocks(table),
         Heading("Poles and damping by regime"),
         Paragraph("The FMU's analytic Jacobian at operating points of the launch (checked "
                   "against central differences of its derivatives, last column). The dynamics "
@@ -374,6 +377,17 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
     )
 
 
+def _table2_blocks(table) -> tuple:
+    """Table 2 with its methods and notes, or why it is missing (no field recording)."""
+    if table is None:
+        return (Paragraph("Table 2 sets Simulations 1 and 2 against the field recording; this "
+                          "report was made without one (pass --field PATH)."),)
+    header, rows, notes = table2_grid(table)
+    return (Table(tuple(header), tuple(tuple(r) for r in rows)),
+            Items(tuple(method_lines(table))),
+            Items(tuple(f"[{i}] {n}" for i, n in enumerate(notes, start=1))))
+
+
 def _validity_paragraph(validity: Mapping) -> Paragraph:
     """The launch's validity verdict (:func:`slingctl.validity.check_launch`) as a sentence."""
     if validity["valid"]:
@@ -397,7 +411,12 @@ def _signed_percent(fraction) -> str:
     return f"{fraction * 100:+.1f} %"
 
 
-def _metrics_table(model: Mapping[str, StepMetrics], measured: Mapping[str, StepMetrics]):
+def _metrics_table(model: Mapping[str, StepMetrics], measured: Mapping[str, StepMetrics] | None):
+    if measured is None:
+        return Table(("Metric", "model, interpolated", "model, on-sample"), tuple(
+            (f"{label} ({unit})", *(_number(getattr(model[c], attribute), scale)
+                                    for c in ("interpolated", "on-sample")))
+            for attribute, label, unit, scale in METRIC_ROWS))
     rows = []
     comparison = compare(model[COMPARISON_CONVENTION], measured[COMPARISON_CONVENTION])
     for (attribute, label, unit, scale), row in zip(METRIC_ROWS, comparison):
@@ -427,6 +446,10 @@ def _poles_table(points) -> Table:
 
 
 def _estimates_table(model, field) -> Table:
+    if not field:
+        return Table(("Method", "model zeta", "model wn (rad/s)", "model: computed from"),
+                     tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1), m.note)
+                           for m in model), "lrrl")
     return Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
                   "model: computed from"),
                  tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1),

@@ -7,6 +7,7 @@ loop a launch still works, after a one-line warning.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -121,11 +122,22 @@ def test_launch_and_report_from_an_empty_folder(installed, tmp_path):
     assert "warning" not in launch.stderr  # the native loop was found
     data = np.genfromtxt(tmp_path / "sim2.csv", delimiter=",", names=True)
     assert (data["positiony"].max() - data["positiony"][0]) * 1e3 == pytest.approx(14.81, abs=0.01)
-    report = run_installed(installed, tmp_path, "-m", "slingctl", "report", "--field",
-                           str(FIELD), "-o", "report")
+    # no checkout, so no shared field recording beside it: the report says so and leaves out
+    # the comparison; with --field it has it
+    report = run_installed(installed, tmp_path, "-m", "slingctl", "report")
     assert report.returncode == 0, report.stderr
+    assert "note: no field recording at" in report.stderr
     for name in ("report.html", "report.md", "report.json"):
         assert (tmp_path / "report" / name).stat().st_size > 1000
+    data = json.loads((tmp_path / "report" / "report.json").read_text())
+    assert data["field"] is None and data["table2"] is None
+    assert data["launch"]["fmu"] == str(installed / "slingctl" / "_built" / "SlingshotWeb.fmu")
+    assert data["model"]["metrics"]["interpolated"]["peak"] * 1e3 == pytest.approx(15.07, abs=0.01)
+    compared = run_installed(installed, tmp_path, "-m", "slingctl", "report", "--field",
+                             str(FIELD), "-o", "compared")
+    assert compared.returncode == 0, compared.stderr
+    data = json.loads((tmp_path / "compared" / "report.json").read_text())
+    assert data["field"]["frames"] > 10 and data["table2"] is not None
 
 
 def test_without_the_native_loop_a_launch_warns_once_and_works(installed, tmp_path):

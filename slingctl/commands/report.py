@@ -30,6 +30,16 @@ def _with_design(args, fmu, base, report):
     return with_design(report, result, front)
 
 
+def _field(path: Path):
+    """The field recording; None, with a note, when the default shared recording is absent (an
+    installed slingctl outside the project checkout): the report then leaves out the comparison."""
+    if Path(path) == default_field_data_path() and not Path(path).exists():
+        print(f"slingctl report: note: no field recording at {path}: the report has no field "
+              "comparison and no Table 2 (pass --field PATH)", file=sys.stderr)
+        return None
+    return _common.load_field(path)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..report import build_report, check_output_folder, write_report  # heavy: on demand
     if args.vary and not args.require:
@@ -40,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
             parse_requirement(text)  # a bad requirement fails before any launch
     check_output_folder(args.output)
     check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
-    field = _common.load_field(args.field)
+    field = _field(args.field)
     with _common.simulator(args) as sim:
         _progress(f"launching preset {args.preset}")
         _, trajectory = _common.launch(args, sim)

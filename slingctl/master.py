@@ -53,7 +53,8 @@ class Result:
 def steps(stop_time: float, step: float) -> int:
     """The number of steps of size `step` to `stop_time`; an error unless it is whole."""
     if not (step > 0.0 and stop_time > 0.0):
-        raise SlingctlError(f"the step ({step!r} s) and stop time ({stop_time!r} s) must be positive")
+        raise SlingctlError(f"the step ({step!r} s) and stop time ({stop_time!r} s) must be "
+                            "positive")
     n = round(stop_time / step)
     if n < 1 or abs(n * step - stop_time) > STEP_SLACK * step:
         raise SlingctlError(f"the stop time {stop_time:g} s is not a whole number of "
@@ -136,8 +137,8 @@ def run_system(system: System, step: float, stop_time: float | None = None,
             _call(f"initialising '{c.name}'", s.setupExperiment, None, system.start_time)
             _call(f"initialising '{c.name}'", s.enterInitializationMode)
             _call(f"initialising '{c.name}'", s.exitInitializationMode)
-        links = [(slaves[k.start_element], k.start_connector, slaves[k.end_element], k.end_connector)
-                 for k in system.connections]
+        links = [(slaves[k.start_element], k.start_connector, slaves[k.end_element],
+                  k.end_connector) for k in system.connections]
         names = [(c, v) for c, vs in record.items() for v in vs]
         rows = np.empty((n + 1, len(names)))
         time = system.start_time + step * np.arange(n + 1)

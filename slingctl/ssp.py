@@ -79,7 +79,8 @@ class System:
 # ---- checks ------------------------------------------------------------------------------------
 
 
-def _variable(component: Component, name: str, causalities: Sequence[str], role: str) -> VariableInfo:
+def _variable(component: Component, name: str, causalities: Sequence[str],
+              role: str) -> VariableInfo:
     known = variables(component.fmu)
     if name not in known:
         raise SlingctlError(f"{role} '{name}' is not a variable of component "
@@ -104,8 +105,10 @@ def check_system(system: System) -> None:
         for name in c.parameters:
             _variable(c, name, ("parameter", "input"), "parameter")
     for k in system.connections:
-        _variable(system.component(k.start_element), k.start_connector, ("output",), "connection start")
-        _variable(system.component(k.end_element), k.end_connector, ("input",), "connection end")
+        _variable(system.component(k.start_element), k.start_connector, ("output",),
+                  "connection start")
+        _variable(system.component(k.end_element), k.end_connector, ("input",),
+                  "connection end")
 
 
 # ---- writing -----------------------------------------------------------------------------------

@@ -178,9 +178,11 @@ def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsy
     argv, words = {
         "sample period": (["--step", "2e-4", "--sample-period", "5e-4"],
                           "is not a multiple of the communication step"),
-        "missing FMU": (["--run", str(_rewrite(ssp_file, tmp_path / "no_fmu.ssp", drop="resources/SlingshotController.fmu"))],
+        "missing FMU": (["--run", str(_rewrite(ssp_file, tmp_path / "no_fmu.ssp",
+                                               drop="resources/SlingshotController.fmu"))],
                         "which the SSP does not contain"),
-        "unknown web parameter": (["--set", "radial.stifness=2"], "unknown parameter 'radial.stifness'"),
+        "unknown web parameter": (["--set", "radial.stifness=2"],
+                                  "unknown parameter 'radial.stifness'"),
         "unknown controller parameter": (["--controller-set", "controller.kq=1"],
                                          "unknown parameter 'controller.kq'"),
         "unknown connector": (["--run", str(_rewrite(ssp_file, tmp_path / "bad_name.ssp", replace=(

@@ -84,9 +84,8 @@ def run(args: argparse.Namespace) -> int:
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period)
             controller = _controller_values(args, design)
-            system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp",
-                                        cl.system(web_values, controller, stop_time=args.stop_time)),
-                              Path(tmp) / "ssp")
+            loop = cl.system(web_values, controller, stop_time=args.stop_time)
+            system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp", loop), Path(tmp) / "ssp")
         stop = args.stop_time if args.ssp_in is None else system.stop_time
         steps(stop, step)
         cl.check_sample_period(controller.get("controller.samplePeriod", sample_period), step)

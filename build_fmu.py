@@ -44,8 +44,11 @@ SOURCE_DIR = ROOT / "fmu_src"
 LOOP_SOURCE = ROOT / "slingctl" / "native" / "csloop.c"
 LOOP_LIBRARY = "slingctl_csloop"
 VERSION = "1.0.0"
-COMMON_SOURCES = ["model.c", "solver.c", "web_instance.c", "instance.c"]
-HEADERS = ["model.h", "solver.h", "model_instance.h", "instance.h", "variables.h", "guid.h"]
+COMMON_SOURCES = ["model.c", "dense.c", "solver.c", "web_instance.c", "instance.c"]
+HEADERS = ["model.h", "dense.h", "solver.h", "web_instance.h", "model_instance.h", "instance.h",
+           "variables.h", "guid.h"]
+BATCH_LIBRARY = "slingctl_batch"
+BATCH_SOURCES = ["batch.c", "eventmetrics.c", "eventmetrics.h"]
 
 # the controller: its own files in fmu_src/controller/ beside the shared glue
 CONTROLLER_DIR = SOURCE_DIR / "controller"
@@ -174,6 +177,24 @@ def build_stepping_loops(build_dir: Path, sanitize: bool, compilers: list[Compil
                        outputs, sanitize)
 
 
+def build_batch_libraries(build_dir: Path, sanitize: bool,
+                          compilers: list[Compiler]) -> list[Path]:
+    """Compile slingctl's batch launches for each platform, into build_dir/native/<platform>/:
+    the web FMU's own sources with slingctl/native/batch.c, under the FMU's GUID (slingctl uses
+    the library only for an FMU with that GUID)."""
+    outputs = [build_dir / "native" / c.platform.name / f"{BATCH_LIBRARY}{c.platform.suffix}"
+               for c in compilers]
+    with tempfile.TemporaryDirectory(prefix="slingctl-batch-") as tmp:
+        folder = Path(tmp)
+        for name in COMMON_SOURCES + HEADERS[:-1]:
+            shutil.copy2(SOURCE_DIR / name, folder / name)
+        for name in BATCH_SOURCES:
+            shutil.copy2(LOOP_SOURCE.parent / name, folder / name)
+        (folder / "guid.h").write_text(f'#define MODEL_GUID "{model_guid()}"\n')
+        return compile_all(compilers, folder, COMMON_SOURCES + BATCH_SOURCES[:2], [], outputs,
+                           sanitize)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build-dir", type=Path, default=ROOT / "build",
@@ -197,6 +218,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"(FMI {version} controller, Co-Simulation)")
         for loop in build_stepping_loops(args.build_dir, args.sanitize, compilers):
             print(f"built {loop} (slingctl's stepping loop)")
+        for batch in build_batch_libraries(args.build_dir, args.sanitize, compilers):
+            print(f"built {batch} (slingctl's batch launches)")
     except BuildError as exc:
         print(f"build_fmu.py: error: {exc}", file=sys.stderr)
         return 2

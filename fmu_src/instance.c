@@ -301,6 +301,14 @@ static void after_set(Instance *inst, bool isParameter) {
     }
 
 Status instance_get_real(Instance *inst, unsigned vr, double *value) {
+#ifdef MODEL_STATE_OUTPUT_FIRST
+    /* an output that is a state needs no evaluation of the other outputs */
+    if ((inst->data.mode & MODES_INITIALIZED) && vr >= MODEL_STATE_OUTPUT_FIRST &&
+        vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES) {
+        *value = inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
+        return STATUS_OK;
+    }
+#endif
     if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     switch (vr) {
 #define VAR(vr, type, ...) ONLY_REAL_##type(GET_CASE(vr, type, __VA_ARGS__))

@@ -13,11 +13,16 @@
     double s[N_STATES];                                                                         \
     double absTol[N_STATES];                                                                    \
     SolverMemory solver;                                                                        \
+    int ahead;            /* 1: the solver is past `time`, at aheadTime (solver.last spans */   \
+    double aheadTime;     /* both), integrated with the inputs aheadInputs */                   \
+    ModelInputs aheadInputs;                                                                    \
     ModelOutputs o;
 
 #define MODEL_STATE_MAGIC "SLWEB02"
 #define MODEL_HAS_MODEL_EXCHANGE 1
 #define MODEL_CONTINUOUS_STATES N_STATES
 #define MODEL_EVENT_INDICATORS N_LINES
+/* Value reference of the first output that is a state (outputs s[0] .. s[N_STATES - 1]). */
+#define MODEL_STATE_OUTPUT_FIRST 300
 
 #endif

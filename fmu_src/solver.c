@@ -29,6 +29,13 @@ typedef struct {
     double s[N_STATES], ds[N_STATES];
 } Point;
 
+/* The seven stage derivatives of a step (the first at its start, the last at its end). */
+typedef double Stages[7][N_STATES];
+
+/* First step when neither the derivatives nor the span bound it (pastEnd, a state at rest or an
+ * infinite rate): the error test and the step-size control take it from there. */
+static const double FIRST_STEP_UNBOUNDED = 1e-6;
+
 static bool all_finite(const double *v, int n) {
     for (int i = 0; i < n; i++)
         if (!isfinite(v[i])) return false;
@@ -44,8 +51,8 @@ static void eval(const SolverProblem *pr, SolverMemory *m, const double s[N_STAT
 /* One Dormand-Prince step of size h from a; the new point goes to b, the scaled error norm is
  * returned (<= 1 passes the error test). */
 static double dp_step(const SolverProblem *pr, SolverMemory *m, const Point *a, double h,
-                      Point *b) {
-    double k2[N_STATES], k3[N_STATES], k4[N_STATES], k5[N_STATES], k6[N_STATES];
+                      Point *b, Stages k) {
+    double *k2 = k[1], *k3 = k[2], *k4 = k[3], *k5 = k[4], *k6 = k[5];
     double tmp[N_STATES];
     const double *k1 = a->ds;
     double err = 0.0;
@@ -68,6 +75,8 @@ static double dp_step(const SolverProblem *pr, SolverMemory *m, const Point *a, 
         b->s[i] = a->s[i] +
                   h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
     eval(pr, m, b->s, b->ds); /* FSAL: k7 is the derivative at the new point */
+    memcpy(k[0], a->ds, sizeof k[0]);
+    memcpy(k[6], b->ds, sizeof k[6]);
     for (i = 0; i < N_STATES; i++) {
         const double e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] +
                               E7 * b->ds[i]);
@@ -218,7 +227,8 @@ static double initial_step(const SolverProblem *pr, const Point *a, double span)
     }
     {
         const double h = rate > 0.0 ? 0.01 * pow(pr->relTol, 0.2) / (rate * pr->relTol) : span;
-        return h > 0.0 ? fmin(h, span) : span; /* an infinite rate: let the error test decide */
+        const double capped = h > 0.0 ? fmin(h, span) : span; /* an infinite rate: let the */
+        return isfinite(capped) ? capped : FIRST_STEP_UNBOUNDED; /* error test decide */
     }
 }
 
@@ -233,16 +243,20 @@ static bool hopeless(long taken, double progress, double remaining) {
 SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
                             double s[N_STATES], double tEnd) {
     Point a, b;
+    Stages k;
     const double minStep = 1e-14 * fmax(1.0, fabs(tEnd));
     double windowStart = *t;
     int sides[N_LINES] = {0, 0, 0};
     memcpy(a.s, s, sizeof a.s);
     eval(pr, m, a.s, a.ds);
     if (!all_finite(a.ds, N_STATES)) return SOLVER_NOT_FINITE;
-    if (!(m->hNext > 0.0)) m->hNext = initial_step(pr, &a, tEnd - *t);
+    if (m->steps > 0 && memcmp(a.s, m->last.s1, sizeof a.s) == 0)
+        memcpy(sides, m->sides, sizeof sides); /* where the last call ended: its sides hold */
+    /* with pastEnd the first step does not depend on where this call ends either */
+    if (!(m->hNext > 0.0)) m->hNext = initial_step(pr, &a, pr->pastEnd ? INFINITY : tEnd - *t);
     for (long taken = 0; *t < tEnd; taken++) {
         const double remaining = tEnd - *t;
-        const bool last = m->hNext >= remaining;
+        const bool last = !pr->pastEnd && m->hNext >= remaining;
         const double h = last ? remaining : m->hNext;
         double err;
         if (taken >= MAX_STEPS_PER_CALL) return SOLVER_TOO_MANY_STEPS;
@@ -251,7 +265,7 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
             windowStart = *t;
         }
         if (!(h > 0.0)) return SOLVER_STEP_TOO_SMALL;
-        err = dp_step(pr, m, &a, h, &b);
+        err = dp_step(pr, m, &a, h, &b, k);
         if (!(err <= 1.0)) {
             m->rejectedSteps++;
             m->hNext = h * (isfinite(err) ? fmax(0.2, 0.9 * pow(err, -0.2)) : 0.2);
@@ -264,15 +278,18 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
             const double grow = err > 0.0 ? fmin(5.0, 0.9 * pow(err, -0.2)) : 5.0;
             const bool cut = theta < 1.0;
             const double hTaken = cut ? theta * h : h;
+            const double tStart = *t;
             if (cut) {
                 /* redo the step to end on the switch: no step integrates across a kink */
-                dp_step(pr, m, &a, hTaken, &b);
+                dp_step(pr, m, &a, hTaken, &b, k);
                 if (!all_finite(b.s, N_STATES)) return SOLVER_NOT_FINITE;
                 m->switches++;
             }
             for (int i = 0; i < N_LINES; i++) sides[i] = cut && i == line ? side : 0;
             m->steps++;
             *t = (last && !cut) ? tEnd : *t + hTaken;
+            dense_build(&m->last, tStart, *t - tStart, a.s, b.s, (const double(*)[N_STATES])k);
+            if (pr->observe) pr->observe(pr->observerContext, &m->last);
             a = b;
             /* a step clipped to the communication point keeps the size proposed before it */
             if (cut)
@@ -281,6 +298,7 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
                 m->hNext = h * grow;
         }
     }
+    memcpy(m->sides, sides, sizeof sides);
     memcpy(s, a.s, sizeof a.s);
     return SOLVER_OK;
 }

@@ -7,10 +7,13 @@
 #ifndef SLINGSHOT_SOLVER_H
 #define SLINGSHOT_SOLVER_H
 
+#include "dense.h"
 #include "model.h"
 
 typedef void (*SolverRhs)(void *context, const double s[N_STATES], double ds[N_STATES]);
 typedef void (*SolverEvents)(void *context, const double s[N_STATES], double g[N_LINES]);
+/* Called with every accepted step and its continuous output. */
+typedef void (*SolverObserver)(void *context, const DenseStep *step);
 
 typedef struct {
     SolverRhs rhs;
@@ -18,12 +21,18 @@ typedef struct {
     void *context;
     double relTol;
     double absTol[N_STATES]; /* per state: relTol times the state's nominal value */
+    SolverObserver observe;  /* optional (NULL): sees each accepted step */
+    void *observerContext;
+    bool pastEnd; /* the last step is not clipped to tEnd: the call ends on the first step end
+                     at or after tEnd, and memory.last interpolates back to tEnd */
 } SolverProblem;
 
 /* What the integrator carries from one call to the next (plain values, copyable). */
 typedef struct {
     double hNext; /* proposed size of the next step; 0 before the first step */
     long steps, rejectedSteps, rhsCalls, switches;
+    DenseStep last;     /* the last accepted step with its continuous output */
+    int sides[N_LINES]; /* first_switch's sides at last.s1, for a call that continues there */
 } SolverMemory;
 
 typedef enum {
@@ -33,7 +42,8 @@ typedef enum {
     SOLVER_TOO_MANY_STEPS  /* the steps are too small to reach tEnd within 2e6 of them */
 } SolverStatus;
 
-/* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd. */
+/* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd, or with pastEnd
+ * *t >= tEnd and s the state at *t. */
 SolverStatus solver_advance(const SolverProblem *problem, SolverMemory *memory, double *t,
                             double s[N_STATES], double tEnd);
 

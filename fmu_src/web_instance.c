@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "instance.h"
+#include "web_instance.h"
 
 /* ---- life cycle --------------------------------------------------------------------------- */
 
@@ -73,6 +74,7 @@ Status fmu_model_exit_initialization(Instance *inst) {
     if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     set_tolerances(d);
     memset(&d->solver, 0, sizeof d->solver);
+    d->ahead = 0;
     return STATUS_OK;
 }
 
@@ -117,24 +119,57 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
     }
 }
 
+/* Integrates from the state s at *t, or from where the solver already is when it is ahead with
+ * the same inputs, until tEnd lies inside the last step, and reads the state at tEnd from it.
+ * The solver's own steps do not depend on the communication points. */
+static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES], double tEnd,
+                                  SolverObserver observe, void *observerContext) {
+    const bool sameInputs = memcmp(&d->aheadInputs, &d->u, sizeof d->u) == 0;
+    if (!(d->ahead && sameInputs && tEnd <= d->aheadTime)) {
+        const SolverProblem problem = {rhs, events, d, d->p.tolerance,
+                                       {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
+                                        d->absTol[4]},
+                                       observe, observerContext, true};
+        double front[N_STATES];
+        SolverStatus status;
+        if (d->ahead && sameInputs) {
+            *t = d->aheadTime;
+            memcpy(front, d->solver.last.s1, sizeof front);
+        } else {
+            memcpy(front, s, sizeof front);
+        }
+        status = solver_advance(&problem, &d->solver, t, front, tEnd);
+        if (status != SOLVER_OK) return status;
+        d->ahead = 1;
+        d->aheadTime = *t;
+        d->aheadInputs = d->u;
+    }
+    if (tEnd >= d->aheadTime) memcpy(s, d->solver.last.s1, sizeof d->solver.last.s1);
+    else dense_state(&d->solver.last, tEnd, s);
+    *t = tEnd;
+    return SOLVER_OK;
+}
+
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
+    return web_do_step_observed(inst, currentTime, tEnd, NULL, NULL);
+}
+
+Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
+                            SolverObserver observe, void *observerContext) {
     InstanceData *d = &inst->data;
     double t = currentTime, s[N_STATES];
     memcpy(s, d->s, sizeof s);
     if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
     if (t < tEnd) {
-        const SolverProblem problem = {rhs, events, d, d->p.tolerance,
-                                       {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
-                                        d->absTol[4]}};
-        const SolverMemory before = d->solver;
-        const SolverStatus status = solver_advance(&problem, &d->solver, &t, s, tEnd);
+        const InstanceData before = *d;
+        const SolverStatus status = advance_dense(d, &t, s, tEnd, observe, observerContext);
         if (status != SOLVER_OK) {
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
             solver_failure(status, t, d->solver.hNext, tEnd, d->p.tolerance, detail,
                            sizeof detail);
-            d->solver = before;
+            *d = before;
             instance_log(inst, STATUS_DISCARD, "logStatusWarning",
                          "doStep from t = %.9g s discarded: the FMU stays at that time. The "
                          "solver failed %s",
@@ -381,6 +416,37 @@ void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
     codec_long(codec, &d->solver.rejectedSteps);
     codec_long(codec, &d->solver.rhsCalls);
     codec_long(codec, &d->solver.switches);
+    codec_double(codec, &d->solver.last.t);
+    codec_double(codec, &d->solver.last.h);
+    for (int i = 0; i < N_STATES; i++) {
+        codec_double(codec, &d->solver.last.s0[i]);
+        codec_double(codec, &d->solver.last.s1[i]);
+        for (int j = 0; j < 3; j++) codec_double(codec, &d->solver.last.c[j][i]);
+    }
+    for (int i = 0; i < N_LINES; i++) codec_int(codec, &d->solver.sides[i]);
+    codec_int(codec, &d->ahead);
+    codec_double(codec, &d->aheadTime);
+    codec_double(codec, &d->aheadInputs.forceX);
+    codec_double(codec, &d->aheadInputs.forceY);
+    codec_double(codec, &d->aheadInputs.tensionRestLengthChange);
+}
+
+/* The solver's last step is finite and, while the solver is ahead, spans the time. */
+static bool ahead_valid(const InstanceData *d) {
+    const DenseStep *last = &d->solver.last;
+    const double inputs[3] = {d->aheadInputs.forceX, d->aheadInputs.forceY,
+                              d->aheadInputs.tensionRestLengthChange};
+    if (!isfinite(last->t) || !isfinite(last->h) || !isfinite(d->aheadTime)) return false;
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(last->s0[i]) || !isfinite(last->s1[i]) || !isfinite(last->c[0][i]) ||
+            !isfinite(last->c[1][i]) || !isfinite(last->c[2][i]))
+            return false;
+    for (int i = 0; i < 3; i++)
+        if (!isfinite(inputs[i])) return false;
+    for (int i = 0; i < N_LINES; i++)
+        if (d->solver.sides[i] < -1 || d->solver.sides[i] > 1) return false;
+    if (d->ahead == 0) return true;
+    return d->ahead == 1 && last->h > 0.0 && last->t <= d->time && d->time <= d->aheadTime;
 }
 
 const char *fmu_model_invalid_state(const InstanceData *d) {
@@ -388,6 +454,7 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
         if (!isfinite(d->s[i]) || !isfinite(d->absTol[i])) return "a state is not finite";
     if (!isfinite(d->solver.hNext) || d->solver.hNext < 0.0)
         return "the time or the solver's step is not valid";
+    if (!ahead_valid(d)) return "the solver's last step does not hold the communication point";
     if (d->mode & MODES_INITIALIZED)
         for (int i = 0; i < N_STATES; i++)
             if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";

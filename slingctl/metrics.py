@@ -253,17 +253,17 @@ def step_metrics(
     reasons = {}
     if step == 0.0:
         for name in _STEP_DEPENDENT:
-            reasons[name] = "zero step: the final value equals the initial value y(0)"
+            reasons[name] = _ZERO_STEP
     else:
         r = (y - y0) / step
         _rise(t, r, low, high, interpolate, values, reasons)
         _peak(t, r, step, interpolate, values)
         values["settling_time_relative"] = _settling(
             t, r, settling_band, interpolate, "settling_time_relative",
-            f"{settling_band:.1%} of the step", reasons)
+            _relative_band_text(settling_band), reasons)
         values["settling_time_absolute"] = _settling(
             t, r, absolute_band / abs(step), interpolate, "settling_time_absolute",
-            f"+-{absolute_band:g} about the final value", reasons)
+            _absolute_band_text(absolute_band), reasons)
         values["settling_time_paper"] = _first_extremum_in_band(
             t, r, absolute_band / abs(step), absolute_band, interpolate, reasons)
 
@@ -311,8 +311,7 @@ def _rise(t, r, low, high, interpolate, values, reasons):
         return
 
     def never(level):
-        return (f"the response never reaches {level:.0%} of the step "
-                f"(it reaches {r.max():.1%} at most)")
+        return _never_reaches(level, r.max())
 
     if start is None:
         reasons["rise_start_time"] = never(low)
@@ -354,8 +353,7 @@ def _settling(t, r, band, interpolate, name, band_text, reasons):
         return float(t[0])
     k = int(outside[-1])
     if k == len(r) - 1:
-        reasons[name] = (f"never settles: the response is still outside the band "
-                         f"({band_text}) at the end of the record")
+        reasons[name] = _never_settles(band_text)
         return math.nan
     if not interpolate:
         return float(t[k + 1])
@@ -377,16 +375,108 @@ def _first_extremum_in_band(t, r, band, absolute_band, interpolate, reasons):
     i_peak = int(np.argmax(r))
     after = [int(i) for i in local_extrema(r) if i > i_peak]
     if not after:
-        reasons[name] = (f"no local extremum after the main peak at t = {t[i_peak]:g}: "
-                         "the response does not turn back within the record")
+        reasons[name] = _no_extremum_after_peak(t[i_peak])
         return math.nan
     for i in after:
         time, value = _extremum(t, r, i, interpolate)
         if abs(value - 1.0) < band:
             return time
-    reasons[name] = (f"none of the {len(after)} local extrema after the main peak lies "
-                     f"within +-{absolute_band:g} of the final value")
+    reasons[name] = _no_extremum_in_band(len(after), absolute_band)
     return math.nan
+
+
+_ZERO_STEP = "zero step: the final value equals the initial value y(0)"
+
+
+def _relative_band_text(settling_band):
+    return f"{settling_band:.1%} of the step"
+
+
+def _absolute_band_text(absolute_band):
+    return f"+-{absolute_band:g} about the final value"
+
+
+def _never_reaches(level, r_max):
+    return f"the response never reaches {level:.0%} of the step (it reaches {r_max:.1%} at most)"
+
+
+def _never_settles(band_text):
+    return (f"never settles: the response is still outside the band ({band_text}) at the end "
+            "of the record")
+
+
+def _no_extremum_after_peak(peak_time):
+    return (f"no local extremum after the main peak at t = {peak_time:g}: "
+            "the response does not turn back within the record")
+
+
+def _no_extremum_in_band(count, absolute_band):
+    return (f"none of the {count} local extrema after the main peak lies "
+            f"within +-{absolute_band:g} of the final value")
+
+
+def event_metrics(events, *, initial_value, final_value, t0=0.0, rise_limits=(0.1, 0.9),
+                  settling_band=0.02, absolute_band=1.75e-3) -> StepMetrics:
+    """Step metrics from events located on a continuous response (convention ``"events"``).
+
+    slingctl's batch launches find these on the solver's continuous output: each is the exact
+    time of its event (crossing, zero of the velocity), not read from samples, with the same
+    definitions as :func:`step_metrics` (the interpolated convention converges to them).
+
+    Parameters
+    ----------
+    events : mapping
+        Absolute times ``rise_start``, ``rise_end`` (the first upward crossings of the rise
+        limits; NaN if never), ``peak_time``, ``settling_relative``, ``settling_absolute``
+        (the last crossing of the band edge, or the start if never outside; NaN if the response
+        ends outside), ``settling_paper`` (the paper's first in-band extremum after the main
+        peak; NaN if none), the normalised response ``r = (y - y(0)) / step`` at its maximum
+        ``peak`` and minimum ``minimum``, and ``extrema_after_peak``, how many extrema follow
+        the main peak.
+    initial_value, final_value : float
+        ``y(0)`` and ``y_eq`` (absolute).
+    t0 : float
+        Time origin of the reported times (the release).
+    rise_limits, settling_band, absolute_band
+        As for :func:`step_metrics` (the events were located with them).
+
+    Returns
+    -------
+    StepMetrics
+        With ``convention == "events"``; metrics that do not exist are NaN with a reason.
+    """
+    step = float(final_value) - float(initial_value)
+    values = dict.fromkeys(_STEP_DEPENDENT, math.nan)
+    reasons = {}
+    if step == 0.0:
+        reasons.update(dict.fromkeys(_STEP_DEPENDENT, _ZERO_STEP))
+    else:
+        low, high = rise_limits
+        start, end = events["rise_start"] - t0, events["rise_end"] - t0
+        r_peak, r_min = float(events["peak"]), float(events["minimum"])
+        if math.isnan(start):
+            reasons["rise_start_time"] = _never_reaches(low, r_peak)
+        if math.isnan(end):
+            reasons["rise_end_time"] = _never_reaches(high, r_peak)
+            reasons["rise_time"] = _never_reaches(low if math.isnan(start) else high, r_peak)
+        values.update(rise_start_time=start, rise_end_time=end, rise_time=end - start,
+                      peak=r_peak * step, peak_time=events["peak_time"] - t0,
+                      overshoot=max(0.0, r_peak - 1.0), undershoot=max(0.0, -r_min))
+        for name, key, text in (
+                ("settling_time_relative", "settling_relative", _relative_band_text(settling_band)),
+                ("settling_time_absolute", "settling_absolute", _absolute_band_text(absolute_band))):
+            values[name] = events[key] - t0
+            if math.isnan(values[name]):
+                reasons[name] = _never_settles(text)
+        values["settling_time_paper"] = events["settling_paper"] - t0
+        if math.isnan(values["settling_time_paper"]):
+            count = int(events["extrema_after_peak"])
+            reasons["settling_time_paper"] = (
+                _no_extremum_in_band(count, absolute_band) if count
+                else _no_extremum_after_peak(events["peak_time"]))
+    return StepMetrics(**{k: float(v) for k, v in values.items()}, final_value=float(final_value),
+                       initial_value=float(initial_value), step=step, convention="events",
+                       reasons=reasons)
 
 
 def second_order_overshoot(zeta):

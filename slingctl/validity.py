@@ -115,13 +115,6 @@ class Validity:
                              for p in self.problems]}
 
 
-def _value(name: str, trajectory: Trajectory, defaults: Mapping) -> float:
-    if name in trajectory.parameters:
-        return float(trajectory.parameters[name])
-    default = defaults[name]
-    return float(getattr(default, "start", default) or 0.0)
-
-
 def check_launch(trajectory: Trajectory, defaults: Mapping) -> Validity:
     """Whether a launch stays inside what its formulation represents.
 
@@ -139,30 +132,56 @@ def check_launch(trajectory: Trajectory, defaults: Mapping) -> Validity:
     -------
     Validity
     """
-    lre = _value(RADIAL_REST_LENGTH, trajectory, defaults)
-    consistent_drag = bool(_value(DRAG_SWITCH, trajectory, defaults))
+    x_max = float(np.max(np.abs(np.asarray(trajectory.x, dtype=float))))
+    energies = None
+    if all(name in trajectory.names for name in ENERGIES):
+        kinetic, elastic, dissipated = (np.asarray(trajectory[n], dtype=float) for n in ENERGIES)
+        energies = (float(elastic[0]), float(np.max(kinetic + elastic + dissipated)),
+                    float(np.min(dissipated)))
+    return check_extremes(x_max, energies, trajectory.parameters, defaults)
+
+
+def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mapping) -> Validity:
+    """:func:`check_launch` on the extremes of a launch rather than its samples.
+
+    Parameters
+    ----------
+    x_max : float
+        Largest |x| of the launch, m.
+    energies : tuple of float or None
+        Elastic energy at release, largest kinetic + elastic + dissipated energy, smallest
+        dissipated energy (J); None skips the energy checks.
+    parameters : mapping
+        The launch's parameter values.
+    defaults : mapping
+        As for :func:`check_launch`.
+    """
+    def value(name):
+        if name in parameters:
+            return float(parameters[name])
+        default = defaults[name]
+        return float(getattr(default, "start", default) or 0.0)
+
+    lre = value(RADIAL_REST_LENGTH)
+    consistent_drag = bool(value(DRAG_SWITCH))
     fix = ("the drag already opposes the velocity: reduce |release.x0| or the drag, or "
            "tighten solver.tolerance")
     advice = fix if consistent_drag else _DRAG_ADVICE
     problems = []
-    x = np.asarray(trajectory.x, dtype=float)
-    x_max = float(np.max(np.abs(x)))
     if x_max > lre:
         problems.append(Problem(
             "anchor", f"the spider goes past a radial anchor: |x| reaches {x_max * 1e3:.4g} mm "
             f"on a web of Lre = {lre * 1e3:.4g} mm", advice))
     gain = float("nan")
-    if all(name in trajectory.names for name in ENERGIES):
-        kinetic, elastic, dissipated = (np.asarray(trajectory[n], dtype=float) for n in ENERGIES)
-        stored = float(elastic[0])
+    if energies is not None:
+        stored, total_max, lowest = energies
         if stored > 0.0:
-            gain = float(np.max(kinetic + elastic + dissipated) - stored) / stored
+            gain = (total_max - stored) / stored
             if gain > ENERGY_GAIN_LIMIT:
                 problems.append(Problem(
                     "energy", f"the energy grows to {1 + gain:.3g} times the elastic energy "
                     f"released ({stored * 1e6:.3g} µJ): the web gave out energy it never held",
                     advice))
-            lowest = float(np.min(dissipated))
             if lowest < -DISSIPATION_TOLERANCE * stored:
                 problems.append(Problem(
                     "dissipation", f"the dissipated energy goes negative ({lowest * 1e6:.3g} "

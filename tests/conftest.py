@@ -10,7 +10,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATHS = {2: ROOT / "build" / "SlingshotWeb.fmu", 3: ROOT / "build" / "SlingshotWeb3.fmu"}
 HOST_LOOP = f"native/{fmpy.platform_tuple}/slingctl_csloop{fmpy.sharedLibraryExtension}"
-BUILD_OUTPUTS = [*FMU_PATHS.values(), ROOT / "build" / HOST_LOOP]
+BUILD_OUTPUTS = [*FMU_PATHS.values(), ROOT / "build" / HOST_LOOP,
+                 ROOT / "build" / HOST_LOOP.replace("slingctl_csloop", "slingctl_batch")]
 BUILD_OUTPUTS += [ROOT / "build" / "SlingshotController.fmu", ROOT / "build" / "SlingshotController3.fmu"]
 BUILD_INPUTS = [ROOT / "fmu_src", ROOT / "buildtools", ROOT / "slingctl" / "native"]
 BUILD_INPUTS.append(ROOT / "fmu_src" / "controller")

@@ -441,3 +441,74 @@ def jacobian_fd(p, state, steps):
         e[j] = h
         jac[:, j] = (rhs(p, state + e) - rhs(p, state - e)) / (2.0 * h)
     return jac
+
+
+def _roots(f, ta, tb, samples):
+    """Every root of f (vectorised) on [ta, tb]: sign changes on `samples` points, then brentq."""
+    from scipy.optimize import brentq
+
+    t = np.linspace(ta, tb, samples)
+    v = f(t)
+    roots = []
+    for k in np.flatnonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0):
+        roots.append(brentq(f, t[k], t[k + 1], xtol=1e-17, rtol=1e-15, maxiter=200))
+    roots += [x for x, fx in zip(t, v) if fx == 0.0]
+    return sorted(roots)
+
+
+def step_metrics_by_events(p, stop=0.2, final_value=0.0, rise_limits=(0.1, 0.9),
+                           settling_band=0.02, absolute_band=1.75e-3, rtol=1e-12):
+    """Step-response metrics of a launch from events on the DOP853 dense output.
+
+    The same definitions as slingctl's metrics, found independently: first upward crossings of
+    the rise limits, extrema at vy = 0, the last crossings of the settling-band edges and the
+    paper's first extremum after the main peak inside the absolute band. Times from release.
+
+    Returns
+    -------
+    dict
+        ``rise_time``, ``peak``, ``peak_time``, ``overshoot``, ``settling_time_relative``,
+        ``settling_time_absolute``, ``settling_time_paper`` (NaN where they do not exist).
+    """
+    y0 = p["release.y0"]
+    step = final_value - y0
+    release = p["release.time"]
+    segments = list(_integrate_segments(p, release, stop, rtol, ATOL, 10000))
+    bands = (settling_band, absolute_band / abs(step))
+    levels = {"low": rise_limits[0], "high": rise_limits[1]}
+    for b, band in enumerate(bands):
+        levels[f"edge{b}-"] = 1.0 - band
+        levels[f"edge{b}+"] = 1.0 + band
+    crossings = {name: [] for name in levels}
+    extrema = []  # (time, r)
+    r_end = 0.0
+    for dense, (ta, tb), _, _ in segments:
+        if tb <= ta:
+            continue
+        samples = max(64, int(200 * (tb - ta) / 1e-3))
+
+        def r(t, dense=dense):
+            return (dense(t)[2] - y0) / step
+
+        def vy(t, dense=dense):
+            return dense(t)[3]
+        for name, level in levels.items():
+            crossings[name] += _roots(lambda t, level=level: r(t) - level, ta, tb, samples)
+        extrema += [(t, r(t)) for t in _roots(vy, ta, tb, samples)
+                    if ta < t < tb or (t == tb and tb < stop)]
+        r_end = r(tb)
+    candidates = [(release, 0.0)] + extrema + [(stop, r_end)]
+    peak_time, r_peak = max(candidates, key=lambda c: (c[1], -c[0]))
+    rise_start = min(crossings["low"], default=np.nan)
+    rise_end = min(crossings["high"], default=np.nan)
+    settling = []
+    for b, band in enumerate(bands):
+        last = max(crossings[f"edge{b}-"] + crossings[f"edge{b}+"], default=release)
+        settling.append(np.nan if abs(r_end - 1.0) >= band else last)
+    paper = next((t for t, value in sorted(extrema) if t > peak_time and abs(value - 1.0) < bands[1]),
+                 np.nan)
+    return {"rise_time": rise_end - rise_start, "peak": r_peak * step,
+            "peak_time": peak_time - release, "overshoot": max(0.0, r_peak - 1.0),
+            "settling_time_relative": settling[0] - release,
+            "settling_time_absolute": settling[1] - release,
+            "settling_time_paper": paper - release}

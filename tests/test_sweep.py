@@ -20,7 +20,9 @@ from slingctl.cli import main
 from slingctl.provenance import sidecar_path
 from slingctl.sweep import (axis, dask_client, factorial, latin_hypercube, log_multiples,
                             product, run_sweep, sobol)
-from slingctl.sweep.evaluate import RESULT_COLUMNS, LaunchSettings, evaluate, refined_interval
+from slingctl.batch import BatchLauncher
+from slingctl.sweep.evaluate import (RESULT_COLUMNS, LaunchSettings, evaluate, evaluate_batch,
+                                     refined_interval)
 from slingctl.sweep.store import ResultFile, format_cell
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -200,7 +202,7 @@ class RefusingExecutor(Executor):
 
 @pytest.fixture(scope="module")
 def pool_sweep(fmu_paths, tmp_path_factory):
-    """A sweep with failures and refined launches, run on a pool of 2 processes."""
+    """A sweep with failures, 0.1x-30x stiffness, run on a pool of 2 processes."""
     sets = (product(log_multiples("radial.stiffnessScale", 0.1, 30, 6),
                     axis("web.dragScale", [0.5, 2.0]))
             + [OUT_OF_RANGE, SOLVER_FAILS, ON_ANCHOR, {"tension.stiffnessScale": 0.0}])
@@ -221,14 +223,16 @@ def test_pool_sweep_records_failures_and_completes_the_rest(pool_sweep):
     assert "NaN or infinite" in failed.loc[13, "error"]
     ok = frame[frame.status == "ok"]
     assert ok.peak.notna().all() and ok.error.isna().all()
-    assert (ok.output_interval < 5e-4).any()  # the stiff webs ran on a refined grid
+    # metrics located as events on the solver's continuous output: no grid
+    assert ok.output_interval.isna().all() and (ok.convention == "events").all()
 
 
 def test_pool_sweep_equals_launching_each_set_here(pool_sweep, sim):
     sets, result = pool_sweep
     frame = result.to_dataframe()
+    launcher = BatchLauncher(sim.fmu)
     for index in (0, 9, 13, 15):
-        row = evaluate(sim, LaunchSettings("sim2"), sets[index])
+        row = evaluate_batch(launcher, LaunchSettings("sim2"), [sets[index]])[0]
         for name in RESULT_COLUMNS:
             stored, expected = frame.loc[index, name], row[name]
             if expected is None or (isinstance(expected, float) and math.isnan(expected)):

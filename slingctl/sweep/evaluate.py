@@ -5,6 +5,16 @@ point, ``y_eq = 0`` absolute (a step of ``-y0``), not the last sample, and a run
 enters a settling band is reported as not settled (NaN with a reason) rather than as a number.
 Metrics use the interpolated convention.
 
+Metrics
+-------
+With the co-simulation interface a chunk of parameter sets is launched in one call of slingctl's
+batch library (:mod:`slingctl.batch`: the FMU's own sources, the FMU's doStep), and every metric
+is located as an event on the solver's continuous output (convention ``"events"``, no output
+grid: the ``output_interval`` column is empty); it agrees with a 1e-12-tolerance reference
+integration to about 1e-7 relative. The validity flag reads the extremes at the solver's step
+ends. An FMU the library was not built from, and the Model Exchange interface, run launch by
+launch through the FMU on an output grid (below).
+
 Output grid
 -----------
 The FMU's co-simulation results do not depend on the communication step (1 ms and 0.01 ms agree
@@ -44,8 +54,9 @@ from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
+from ..parameters import check_value, resolve, settable
 from ..simulator import Simulator
-from ..validity import ENERGIES, check_failure, check_launch, sweep_columns
+from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
 
 #: Default spacing of the output grid in s (see the module docstring).
 OUTPUT_INTERVAL = 5e-4
@@ -161,9 +172,69 @@ def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> d
             interval = finer
             metrics, flags = _metrics(sim, values, settings, interval)
     except SlingctlError as exc:
-        return {**dict.fromkeys(RESULT_COLUMNS), "status": "failed", "error": str(exc),
-                "output_interval": interval, **sweep_columns(check_failure(str(exc)))}
+        return _failed(str(exc), interval)
+    return _result(metrics, interval, flags)
+
+
+def _result(metrics, interval, flags: dict) -> dict:
     row = metrics.to_dict()
     reasons = "; ".join(f"{name}: {why}" for name, why in row.pop("reasons").items())
     return {"status": "ok", "error": None, "output_interval": interval, **row,
             "reasons": reasons or None, **flags}
+
+
+def _failed(message: str, interval) -> dict:
+    return {**dict.fromkeys(RESULT_COLUMNS), "status": "failed", "error": message,
+            "output_interval": interval, **sweep_columns(check_failure(message))}
+
+
+def _checked(known, values: Mapping) -> dict:
+    """A set's values converted and range-checked as `resolve` does (raises SlingctlError)."""
+    unknown = [name for name in values if name not in known]
+    if unknown:
+        raise SlingctlError(f"unknown parameter '{unknown[0]}' (`slingctl params` lists them)")
+    return {name: check_value(known[name], value) for name, value in values.items()}
+
+
+def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
+    """Launch parameter sets in one call of the batch library; their result columns.
+
+    Parameters
+    ----------
+    launcher : slingctl.batch.BatchLauncher
+        The batch library for the sweep's FMU.
+    settings : LaunchSettings
+        What the sweep's launches share (the grid settings are not used: metrics are events).
+    sets : sequence of mapping
+        The parameter sets.
+
+    Returns
+    -------
+    list of dict
+        For each set, as :func:`evaluate` returns; ``output_interval`` is None.
+    """
+    base = resolve(launcher.fmu, settings.preset, settings.overrides)
+    known = settable(launcher.fmu)
+    results: list = [None] * len(sets)
+    launched, checked = [], []
+    for k, values in enumerate(sets):
+        try:
+            checked.append(_checked(known, values))
+            launched.append(k)
+        except SlingctlError as exc:
+            results[k] = _failed(str(exc), None)
+    names = list(dict.fromkeys([*base, *(name for values in checked for name in values)]))
+    numbers, messages = launcher.launch(names, launcher.matrix(names, base, checked),
+                                        stop_time=settings.stop_time)
+    release = base.get("release.time", launcher.variables["release.time"].start or 0.0)
+    for k, row, message in zip(launched, numbers, messages):
+        if message:
+            results[k] = _failed(message, None)
+            continue
+        events = launcher.events(row)
+        flags = sweep_columns(check_extremes(
+            events["x_max"], (events["energy_stored"], events["energy_max"],
+                              events["dissipated_min"]),
+            {**base, **checked[launched.index(k)]}, launcher.variables))
+        results[k] = _result(launcher.metrics(row, release_time=release), None, flags)
+    return results

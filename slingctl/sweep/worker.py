@@ -1,7 +1,7 @@
 """What runs in a worker process: a chunk of parameter sets through a cached Simulator.
 
-Each worker thread loads the FMU once and keeps its Simulator for every later chunk (a
-Simulator is not picklable and not shared between threads); a chunk is a plain, picklable
+Each worker thread loads the batch library (or, where it does not fit, the FMU) once and keeps
+it for every later chunk (neither is picklable or shared between threads); a chunk is a plain, picklable
 :class:`Chunk`, and its result a list of rows of text cells, so any ``concurrent.futures`` executor
 (a local process pool, Dask) can run it.
 """
@@ -15,8 +15,9 @@ import signal
 import threading
 from dataclasses import dataclass
 
+from ..errors import SlingctlError
 from ..simulator import Simulator, remove_extractions
-from .evaluate import LaunchSettings, evaluate, row_values
+from .evaluate import LaunchSettings, evaluate, evaluate_batch, row_values
 from .store import format_row
 
 _local = threading.local()
@@ -47,15 +48,33 @@ class Chunk:
     items: tuple
 
 
-def cached_simulator(fmu: str, interface: str) -> Simulator:
-    """This thread's Simulator of `fmu`, loaded on first use and again if the file changes."""
+def _cached(kind: str, fmu: str, interface: str, make):
+    """This thread's `kind` object for `fmu`, made on first use and again if the file changes."""
     stat = os.stat(fmu)
     key = (fmu, stat.st_mtime_ns, stat.st_size, interface)
-    if getattr(_local, "key", None) != key:
-        if getattr(_local, "simulator", None) is not None:
-            _local.simulator.close()
-        _local.simulator, _local.key = Simulator(fmu=fmu, interface=interface), key
-    return _local.simulator
+    cache = _local.__dict__.setdefault(kind, {})
+    if cache.get("key") != key:
+        if hasattr(cache.get("value"), "close"):
+            cache["value"].close()
+        cache["value"], cache["key"] = make(), key
+    return cache["value"]
+
+
+def cached_simulator(fmu: str, interface: str) -> Simulator:
+    """This thread's Simulator of `fmu`, loaded on first use and again if the file changes."""
+    return _cached("simulator", fmu, interface, lambda: Simulator(fmu=fmu, interface=interface))
+
+
+def cached_launcher(fmu: str, interface: str):
+    """This thread's batch launcher for `fmu`, or None where launches go through the FMU (Model
+    Exchange, no batch library for this platform, or an FMU it was not built from)."""
+    def make():
+        from ..batch import BatchLauncher
+        try:
+            return BatchLauncher(fmu) if interface == "cs" else None
+        except SlingctlError:
+            return None
+    return _cached("launcher", fmu, interface, make)
 
 
 def run_chunk(chunk: Chunk) -> list[list[str]]:
@@ -63,10 +82,14 @@ def run_chunk(chunk: Chunk) -> list[list[str]]:
 
     The cells are formatted here, in the worker, so the sweep's process only writes them.
     """
-    sim = cached_simulator(chunk.fmu, chunk.interface)
-    return [format_row(row_values(index, parameters, chunk.names,
-                                  evaluate(sim, chunk.settings, parameters)))
-            for index, parameters in chunk.items]
+    launcher = cached_launcher(chunk.fmu, chunk.interface)
+    if launcher is not None:
+        results = evaluate_batch(launcher, chunk.settings, [p for _, p in chunk.items])
+    else:
+        sim = cached_simulator(chunk.fmu, chunk.interface)
+        results = [evaluate(sim, chunk.settings, parameters) for _, parameters in chunk.items]
+    return [format_row(row_values(index, parameters, chunk.names, result))
+            for (index, parameters), result in zip(chunk.items, results)]
 
 
 def _exit_with(sentinel: int) -> None:

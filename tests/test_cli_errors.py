@@ -134,6 +134,9 @@ CASES = [
      "over the limit"),
     ("sweep-memory", ["sweep", *GRID, "--stop-time", "1e4", "--output-interval", "1e-6",
                       "-o", "s.csv", *QUICK], "over the limit"),
+    ("sweep-too-many-sets", ["sweep", "--grid", "radial.E=3GPa,4GPa", "--lhs",
+                             "web.dragScale=0.5:2", "--samples", "5000000", "-o", "s.csv",
+                             *QUICK], "10,000,000 parameter sets, more than the 2,000,000"),
     # -- values a library would reject later: ports, sizes, counts, quantities
     ("dashboard-port-range", ["dashboard", "--port", "70000"], "'70000' is not a TCP port"),
     ("dashboard-port-word", ["dashboard", "--port", "http"], "'http' is not a TCP port"),

@@ -19,6 +19,13 @@ def _sweep(fmu: Path, path: Path, *extra) -> int:
     return main(["sweep", *DESIGN, *QUICK, "--fmu", str(fmu), "-o", str(path), *extra])
 
 
+def _copy(source: Path, target: Path) -> Path:
+    """Copy a results file with its sidecar."""
+    target.write_bytes(source.read_bytes())
+    provenance.sidecar_path(target).write_bytes(provenance.sidecar_path(source).read_bytes())
+    return target
+
+
 def _interrupt(path: Path, rows: int) -> None:
     """Keep the header and `rows` rows (and half a line), as a killed sweep leaves its file."""
     lines = path.read_text().splitlines(keepends=True)
@@ -114,9 +121,7 @@ def _replace(argv: list, option: str, value: str) -> list:
 def test_resume_with_a_changed_setting_is_refused_naming_it(made, fmu_paths, tmp_path, capsys,
                                                             change, expected):
     path, seed = made
-    copy = tmp_path / "lhs.csv"
-    copy.write_bytes(path.read_bytes())
-    provenance.sidecar_path(copy).write_bytes(provenance.sidecar_path(path).read_bytes())
+    copy = _copy(path, tmp_path / "lhs.csv")
     _interrupt(copy, 2)
     before = copy.read_bytes()
     names = {"{other}": str(seed + 1), "{seed}": str(seed), "{fmi3}": str(fmu_paths[3])}
@@ -136,9 +141,7 @@ def test_resume_with_a_changed_setting_is_refused_naming_it(made, fmu_paths, tmp
 def test_resume_refuses_a_file_of_another_slingctl_version(made, fmu_paths, tmp_path, capsys,
                                                            monkeypatch):
     path, _ = made
-    copy = tmp_path / "lhs.csv"
-    copy.write_bytes(path.read_bytes())
-    provenance.sidecar_path(copy).write_bytes(provenance.sidecar_path(path).read_bytes())
+    copy = _copy(path, tmp_path / "lhs.csv")
     monkeypatch.setattr(provenance, "__version__", "9.9.9")
     assert _sweep(fmu_paths[2], copy, "--resume") == 2
     err = capsys.readouterr().err
@@ -148,9 +151,7 @@ def test_resume_refuses_a_file_of_another_slingctl_version(made, fmu_paths, tmp_
 def test_resume_refuses_another_metric_convention(made, fmu_paths, tmp_path, capsys,
                                                   monkeypatch):
     path, _ = made
-    copy = tmp_path / "lhs.csv"
-    copy.write_bytes(path.read_bytes())
-    provenance.sidecar_path(copy).write_bytes(provenance.sidecar_path(path).read_bytes())
+    copy = _copy(path, tmp_path / "lhs.csv")
     monkeypatch.setattr(runner, "METRIC_CONVENTION", "on-sample")
     assert _sweep(fmu_paths[2], copy, "--resume") == 2
     assert "metric convention: interpolated in the file, on-sample now" in \

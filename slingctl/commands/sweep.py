@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import secrets
 import sys
 from contextlib import contextmanager
@@ -39,6 +40,10 @@ finish, so an interrupted sweep keeps its finished launches; --resume launches o
 ones. Sweeps default to --output-interval 5e-4, not 1e-4 (see slingctl.sweep.evaluate). Dask
 workers must see the FMU at the same path as this machine.
 """
+
+
+#: Most parameter sets of one sweep (each is a dict in memory: about 1 GiB at this count).
+MAX_SETS = 2_000_000
 
 
 def _name_and_value(text: str, option: str, form: str) -> tuple[str, str]:
@@ -119,9 +124,14 @@ def _sample(args, fmu: Path, seed: int | None) -> list[list[dict]]:
 
 def parameter_sets(args, fmu: Path, base: dict, seed: int | None = None) -> list[dict]:
     """The design the options describe: the product of every axis and the sample."""
-    designs = ([_grid_axis(text, fmu) for text in args.grid]
-               + [_log_axis(text, fmu, base) for text in args.log_multiples]
-               + _sample(args, fmu, seed))
+    axes = ([_grid_axis(text, fmu) for text in args.grid]
+            + [_log_axis(text, fmu, base) for text in args.log_multiples])
+    count = math.prod(map(len, axes)) * max(args.samples or 1, 1)
+    if count > MAX_SETS:
+        raise SlingctlError(f"the design has {count:,} parameter sets, more than the "
+                            f"{MAX_SETS:,} one sweep can hold in memory: split it into several "
+                            "sweeps or use fewer values")
+    designs = axes + _sample(args, fmu, seed)
     if not designs:
         raise SlingctlError("nothing to sweep: give --grid, --log-multiples, --lhs or --sobol")
     sets = design.product(*designs)

@@ -61,7 +61,7 @@ def text_of(path: Path) -> str:
 def test_every_page_is_built(site):
     missing = [page for page in PAGES if not (site / f"{page}.html").is_file()]
     assert not missing, f"pages not built: {missing}"
-    assert len(LESSONS) == 4, f"expected four lessons (issue 11's tools for a fifth are absent): {LESSONS}"
+    assert len(LESSONS) == 5, f"expected five lessons: {LESSONS}"
 
 
 def test_fmu_page_lists_every_variable_from_the_table(site):

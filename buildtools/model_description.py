@@ -118,7 +118,15 @@ def _initial_unknowns(variables: list[Variable]) -> list[Variable]:
 
 def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
                            version: str) -> str:
-    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation)."""
+    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation).
+
+    The independent variable (time) is left out: FMI 2.0 makes it optional, forbids it a start
+    value and an initial attribute, and FMI Library (libcosim's importer) then reports "Start
+    attribute is required for this causality, variability and initial combination" for it, as
+    its table of default initial values has no entry for an independent variable. FMI 3.0 keeps
+    it (there it is required).
+    """
+    variables = [v for v in variables if v.causality != "INDEPENDENT"]
     index = {v.name: i for i, v in enumerate(variables, start=1)}
     source_files = ["      <SourceFiles>"] + [f"        <File name={quoteattr(s)}/>" for s in sources] + ["      </SourceFiles>"]
     common = {"modelIdentifier": MODEL_IDENTIFIER, "canGetAndSetFMUstate": "true",

@@ -1217,8 +1217,11 @@ static void fuzz_get(Slot *slot) {
     }
 }
 
+/* The FMU's time: FMI 3 declares the independent variable `time` (value reference 0); the FMI 2
+ * model description leaves it out (it is optional there), but the binary answers the same
+ * value reference. */
 static double fmu_time(Slot *slot) {
-    const unsigned vr = var("time")->vr;
+    const unsigned vr = 0;
     double t = 0.0;
     if (get_real(slot->c, &vr, 1, &t) != 0) t = 0.0;
     return t;

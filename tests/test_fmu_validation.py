@@ -232,7 +232,9 @@ def test_every_unit_is_defined_and_matches_the_variable_table(fmu_paths, version
     units = _effective_units(md, version)
     undefined = {n: u for n, u in units.items() if u is not None and u not in defined}
     assert not undefined, f"units not in UnitDefinitions: {undefined}"
-    table = {v.name: v.unit for v in _variable_table()}
+    # the FMI 2 FMU leaves out the optional independent variable (see fmi2_model_description)
+    table = {v.name: v.unit for v in _variable_table()
+             if version == 3 or v.causality != "INDEPENDENT"}
     assert set(table) == set(units)
     for name, unit in table.items():
         assert units[name] == (unit or None), (name, unit, units[name])
@@ -243,4 +245,5 @@ def test_every_variable_has_a_description(fmu_paths, version):
     md = read_model_description(str(fmu_paths[version]))
     missing = [v.name for v in md.modelVariables if not (v.description or "").strip()]
     assert not missing, missing
-    assert len(md.modelVariables) == len(_variable_table())
+    independent = sum(v.causality == "INDEPENDENT" for v in _variable_table())
+    assert len(md.modelVariables) == len(_variable_table()) - (independent if version == 2 else 0)

@@ -22,6 +22,7 @@ import math
 import os
 import shutil
 import subprocess
+import sys
 import zipfile
 from functools import lru_cache
 from pathlib import Path
@@ -197,6 +198,31 @@ def test_libcosim_fmi2_cs_matches_fmpy(fmu_paths, case):
         _, _, y_1 = fmpy_cs(fmu, "sim1")
         _, a1, b1 = on_common_points(t_c, y_c, t_f, y_1)
         assert np.abs(a1 - b1).max() > 1e-5, "libcosim's run looks like Simulation 1: parameter ignored?"
+
+
+def test_libcosim_loads_the_fmi2_fmu_without_error_lines(fmu_paths, tmp_path):
+    """Issue 13 item 13: FMI Library (libcosim's importer) printed "[error] ... Start attribute
+    is required for this causality, variability and initial combination" twice on every load,
+    for the explicit independent variable `time` (its default-initial table has no entry for
+    an independent variable, and FMI 2.0 forbids a start value there). The FMI 2 FMU now leaves
+    the optional independent variable out. libcosim logs to the process's stderr, so the load
+    runs in a child interpreter at libcosim's most verbose level."""
+    script = tmp_path / "load.py"
+    script.write_text(
+        "import sys\n"
+        "from libcosimpy.CosimExecution import CosimExecution\n"
+        "from libcosimpy.CosimSlave import CosimLocalSlave\n"
+        "execution = CosimExecution.from_step_size(step_size=100000)\n"
+        "slave = CosimLocalSlave(fmu_path=sys.argv[1], instance_name='web')\n"
+        "assert execution.add_local_slave(local_slave=slave) >= 0\n"
+        "assert execution.step(step_count=10)\n")
+    result = subprocess.run([sys.executable, str(script), str(fmu_paths[2])], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    log = result.stdout + result.stderr
+    assert "FMI Library" in log, "libcosim's log was not captured"
+    problems = [line for line in log.splitlines() if "[error]" in line or "[warning]" in line]
+    assert not problems, "\n".join(problems)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -55,7 +55,7 @@ def test_the_sidecar_records_everything_that_made_the_file(made, fmu_paths):
     assert isinstance(seed, int) and 0 <= seed < 2**32
     assert data["parameter_sets"]["count"] == 6
     assert (data["stop_time_s"], data["output_interval_s"]) == (0.02, 5e-4)
-    assert data["metric_convention"] == runner.METRIC_CONVENTION == "interpolated"
+    assert data["metric_convention"] == runner.metric_convention(fmu_paths[2], "cs")
     header = path.read_text().splitlines()[0].split(",")
     assert list(data["units"]) == header  # every column has its unit
     assert (data["units"]["radial.E"], data["units"]["peak"], data["units"]["rise_time"],
@@ -72,7 +72,7 @@ def test_describe_prints_the_recorded_configuration(made, capsys):
     for line in ("made by: slingctl sweep", f"slingctl version: {__version__}", "preset: sim2",
                  "--set: tension.E=3GPa", "design grid: radial.E=3GPa,5GPa",
                  f"design seed: {seed}", "stop time: 0.02 s", "output interval: 0.0005 s",
-                 "metric convention: interpolated", "peak [m]"):
+                 "metric convention: ", "peak [m]"):
         assert line in text, line
     assert main(["sweep", "--describe", str(path), "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == provenance.read(path)
@@ -152,9 +152,10 @@ def test_resume_refuses_another_metric_convention(made, fmu_paths, tmp_path, cap
                                                   monkeypatch):
     path, _ = made
     copy = _copy(path, tmp_path / "lhs.csv")
-    monkeypatch.setattr(runner, "METRIC_CONVENTION", "on-sample")
+    recorded = provenance.read(copy)["metric_convention"]
+    monkeypatch.setattr(runner, "metric_convention", lambda fmu, interface: "on-sample")
     assert _sweep(fmu_paths[2], copy, "--resume") == 2
-    assert "metric convention: interpolated in the file, on-sample now" in \
+    assert f"metric convention: {recorded} in the file, on-sample now" in \
         capsys.readouterr().err
 
 

@@ -20,15 +20,20 @@ from .evaluate import OUTPUT_INTERVAL, RISE_SAMPLES, LaunchSettings, columns
 from .executors import as_executor, process_pool, worker_count
 from .results import SweepResult
 from .store import ResultFile, format_row
-from .worker import Chunk, run_chunk
+from .worker import Chunk, cached_launcher, run_chunk
 
 #: Most launches in one chunk (about 0.1 s of work at the reference parameters).
 MAX_CHUNK = 50
 #: Fewest chunks a sweep is cut into when it has that many sets (so every worker gets some).
 MIN_CHUNKS = 16
-#: How a sweep's rows read their launches (slingctl.sweep.evaluate), as its sidecar records it.
-METRIC_CONVENTION = "interpolated"
+#: What a sweep's metrics settle at (slingctl.sweep.evaluate), as its sidecar records it.
 FINAL_VALUE = "the rest point, y = 0 m"
+
+
+def metric_convention(fmu: Path, interface: str) -> str:
+    """How the workers will read the launches: "events" through the batch library, where it
+    runs this FMU, else "interpolated" on the output grid (see :mod:`slingctl.sweep.worker`)."""
+    return "events" if cached_launcher(str(fmu), interface) is not None else "interpolated"
 
 
 def chunk_size_for(launches: int) -> int:
@@ -85,7 +90,7 @@ def _record(fmu: Path, interface: str, base, settings: LaunchSettings, sets, nam
              "base_values": dict(settings.overrides), "design": None,
              "parameter_sets": sets_digest(sets), "stop_time_s": settings.stop_time,
              "output_interval_s": settings.output_interval,
-             "rise_samples": settings.rise_samples, "metric_convention": METRIC_CONVENTION,
+             "rise_samples": settings.rise_samples, "metric_convention": metric_convention(fmu, interface),
              "final_value": FINAL_VALUE, **(extra or {})}
     return provenance.record("slingctl sweep", fmu, interface, columns(names), **items)
 

@@ -191,8 +191,10 @@ def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mappin
 
 def check_failure(message: str) -> Validity:
     """The verdict on a launch that failed with `message` (e.g. a SlingctlError's text)."""
+    reason = message if message.startswith("the launch failed") else \
+        f"the launch failed: {message}"
     return Validity((Problem(
-        "solver", f"the launch failed: {message}",
+        "solver", reason.rstrip(". "),
         "undo the last change or bring it back towards the reference (multiples near 1); "
         "values far outside the physical range make the solver give up"),))
 

@@ -10,10 +10,12 @@ import zipfile
 
 import numpy as np
 import pytest
-from dash import no_update
+from dash import Patch, no_update
 
-from slingctl.dashboard import controls, export, figures, tables, teaching
-from slingctl.dashboard.app import GRAPHS, Dashboard, create_app
+from slingctl.dashboard import controls, export, figures, tables, teaching, teachview
+from slingctl.dashboard.app import (EXPLORE_VIEWS, GRAPHS, MOTION_VIEWS, TEACHING_VIEWS, VIEWS,
+                                    Dashboard, create_app)
+from slingctl.dashboard.decimate import COLUMNS, decimate, minmax_indices
 from slingctl.dashboard.run import OUTPUT_INTERVAL, STOP_TIME, preset_parameters
 from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.linearise import linearise
@@ -57,9 +59,26 @@ def test_y_trace_is_a_fresh_launch_in_mm_from_the_release(fmu_paths, sim1):
     fresh = Simulator(fmu_paths[2]).launch(Simulator(fmu_paths[2]).resolve("sim1"),
                                            stop_time=STOP_TIME, output_interval=OUTPUT_INTERVAL)
     y = only(figures.response_figure(sim1), "y")
-    np.testing.assert_allclose(y["x"], fresh.time * 1e3, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(y["y"], (fresh.y - fresh.y[0]) * 1e3, rtol=0, atol=1e-12)
+    t, shown = decimate(fresh.time * 1e3, (fresh.y - fresh.y[0]) * 1e3)
+    np.testing.assert_allclose(y["x"], t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y["y"], shown, rtol=0, atol=1e-12)
     assert y["y"][0] == 0.0 and y["y"][-1] == pytest.approx(12.0, abs=0.1)  # y0 = -12 mm
+
+
+def test_long_runs_are_drawn_at_screen_resolution_with_their_extrema(dashboard):
+    long = dashboard.analyse({**dashboard.initial_design(), "stop_time": 2.0})
+    t, y = figures.time_ms(long), figures.displacement_mm(long, "y")
+    assert len(t) == 8001  # 2 s at 0.25 ms
+    trace = only(figures.response_figure(long), "y")
+    assert len(trace["y"]) <= 2 * COLUMNS + 2
+    keep = minmax_indices(t, y)
+    np.testing.assert_array_equal(trace["x"], t[keep])
+    np.testing.assert_array_equal(trace["y"], y[keep])
+    assert max(trace["y"]) == y.max() and min(trace["y"]) == y.min()
+    columns = np.minimum((t / t[-1] * COLUMNS).astype(int), COLUMNS - 1)
+    for c in (3, 117, 999):  # each pixel column keeps its lowest and highest sample
+        inside = y[columns == c]
+        assert inside.min() in trace["y"] and inside.max() in trace["y"]
 
 
 def test_metric_markers_sit_on_step_metrics(sim1):
@@ -87,22 +106,41 @@ def test_metric_markers_sit_on_step_metrics(sim1):
 
 def test_splane_poles_are_linearise_poles(fmu_paths, sim1):
     points = linearise(sim1.trajectory.parameters, sim1.trajectory, fmu=fmu_paths[2])
-    expected = np.concatenate([p.poles for p in points])
-    found = traces(figures.splane_figure(sim1), "poles")
-    shown = np.concatenate([np.asarray(t["x"]) + 1j * np.asarray(t["y"]) for t in found])
-    np.testing.assert_allclose(np.sort_complex(shown), np.sort_complex(expected), rtol=1e-12)
     by_name = {p.name: p for p in points}
-    for trace in found:  # one trace per regime, coloured by it
-        regimes = {by_name[name].regime for name in trace["meta"]["points"]}
-        assert len(regimes) == 1 and trace["meta"]["regimes"] == sorted(regimes)
-        assert trace["name"] == figures.legend_regime(*regimes)
-        assert set(trace["marker"]["color"]) == {figures.regime_colour(*regimes)}
-    assert len({figures.regime_colour(r) for t in found for r in t["meta"]["regimes"]}) == \
-        len(found)
+    every = figures.splane_figure(sim1, groups=list(figures.POINT_GROUPS))
+    found = traces(every, "poles")
+    shown = np.concatenate([np.asarray(t["x"]) + 1j * np.asarray(t["y"]) for t in found])
+    expected = np.concatenate([p.poles for p in points])
+    np.testing.assert_allclose(np.sort_complex(shown), np.sort_complex(expected), rtol=1e-12)
+    for trace in found:  # one trace (legend entry) per point, coloured by its regime
+        (name,) = trace["meta"]["points"]
+        assert trace["marker"]["color"] == figures.regime_colour(by_name[name].regime)
+        assert trace["marker"]["symbol"] == figures.POINT_SYMBOLS[figures.point_group(name)]
+    default = traces(figures.splane_figure(sim1), "poles")
+    assert [t["meta"]["points"][0] for t in default] == ["release", "above rest",
+                                                         "equilibrium"]
     # MODEL.md section 7: the release y-mode near 290 rad/s with zeta 0.12
     release = by_name["release"].mode("y")
     assert release.wn == pytest.approx(290, rel=0.02)
     assert release.zeta == pytest.approx(0.12, abs=0.01)
+
+
+def test_splane_is_true_to_scale_and_labels_its_grid(sim1):
+    fig = figures.splane_figure(sim1)
+    layout = fig["layout"]
+    assert layout["yaxis"]["scaleanchor"] == "x" and layout["yaxis"]["scaleratio"] == 1
+    (x0, x1), (y0, y1) = layout["xaxis"]["range"], layout["yaxis"]["range"]
+    assert x1 - x0 == pytest.approx(y1 - y0)  # a square window: rays at their true angle
+    poles = np.concatenate([np.asarray(t["x"]) + 1j * np.asarray(t["y"])
+                            for t in traces(fig, "poles")])
+    assert np.all((poles.real > x0) & (poles.real < x1) & (np.abs(poles.imag) < y1))
+    rays = only(fig, "zeta-grid")
+    for k, zeta in enumerate(figures.ZETA_GRID):  # each ray at angle acos(zeta) from -Re
+        x, y = rays["x"][6 * k + 1], rays["y"][6 * k + 1]
+        assert -x / math.hypot(x, y) == pytest.approx(zeta)
+    labels = [a["text"] for a in layout["annotations"]]
+    assert [f"{z:g}" for z in figures.ZETA_GRID] == labels[:len(figures.ZETA_GRID)]
+    assert only(fig, "zeta-grid")["name"].startswith("ζ rays")
 
 
 def test_stiffer_radials_overshoot_more_and_their_poles_move_out(sim1, stiff):
@@ -110,22 +148,35 @@ def test_stiffer_radials_overshoot_more_and_their_poles_move_out(sim1, stiff):
 
     def release_poles(run):
         trace = next(t for t in traces(figures.splane_figure(run), "poles")
-                     if "release" in t["meta"]["points"])
-        k = trace["meta"]["points"].index("release")
-        return np.abs(np.asarray(trace["y"])[4 * k:4 * k + 4])
+                     if t["meta"]["points"] == ["release"])
+        return np.abs(np.asarray(trace["y"]))
 
     assert np.all(release_poles(stiff) > release_poles(sim1))
 
 
-def test_compare_mode_overlays_the_pinned_run(sim1, stiff):
+def test_compare_mode_overlays_up_to_three_pinned_runs(dashboard, sim1, stiff):
     fig = figures.response_figure(stiff, pinned=sim1)
-    np.testing.assert_allclose(only(fig, "y", "pinned")["y"], figures.displacement_mm(sim1, "y"))
-    np.testing.assert_allclose(only(fig, "y")["y"], figures.displacement_mm(stiff, "y"))
+    t, y = decimate(figures.time_ms(sim1), figures.displacement_mm(sim1, "y"))
+    np.testing.assert_allclose(only(fig, "y", "pinned")["y"], y)
     pinned_poles = only(figures.splane_figure(stiff, pinned=sim1), "poles", "pinned")
-    assert len(pinned_poles["x"]) == sum(len(p.poles) for p in sim1.operating_points)
+    shown = figures.shown_points(sim1, figures.DEFAULT_POINTS)
+    assert len(pinned_poles["x"]) == sum(len(p.poles) for p in shown)
     path = figures.path_figure(stiff, pinned=sim1)
     assert len(traces(path, "x", "pinned")) == len(traces(path, "path", "pinned")) == 1
     assert not traces(figures.path_figure(stiff), "x", "pinned")
+    three = figures.response_figure(stiff, pinned=[sim1, stiff, sim1])
+    lines = traces(three, "y", "pinned")
+    assert [t["meta"]["pin"] for t in lines] == [0, 1, 2]
+    assert len({t["line"]["dash"] for t in lines}) == 3
+    design = dashboard.initial_design()
+    pins = []
+    for k in range(4):
+        pins = Dashboard.pin("pin", {**design, "web.dragScale": 1.0 + k}, pins)
+    assert [p["web.dragScale"] for p in pins] == [2.0, 3.0, 4.0]  # the oldest dropped
+    assert Dashboard.pin("unpin", design, pins) == []
+    table = tables.pins_table(design, pins, controls.controlled(dashboard.reference))
+    assert dict(table.rows)["web.dragScale"][1:] == tuple(
+        tables.Cell(f"{v:g} x") for v in (1.0, 2.0, 3.0, 4.0))
 
 
 def test_field_overlay_and_column(dashboard, sim1):
@@ -176,13 +227,28 @@ def test_metrics_table_reads_step_metrics_and_says_not_settled(dashboard):
     assert rows["rise_time"][1].text == f"{overdamped.metrics.rise_time * 1e3:.2f} ms"
 
 
-def test_equivalents_table_holds_each_method(sim1):
+def test_equivalents_table_says_where_a_method_does_not_apply(dashboard, sim1):
     table = tables.view_tables(sim1)["equivalents"]
     assert [key for key, _ in table.rows] == [e.method for e in sim1.equivalents]
-    overshoot = dict(table.rows)["overshoot"][1].text
+    rows = dict(table.rows)
     first = sim1.equivalents[0]
-    assert overshoot == f"ζ = {first.zeta:.3f}, ωn = {first.wn:.0f} rad/s"
-    assert sim1.equivalents[0].zeta == pytest.approx(0.4, abs=0.01)  # MODEL.md section 7
+    assert rows["overshoot"][1].text == f"ζ = {first.zeta:.3f}, ωn = {first.wn:.0f} rad/s"
+    assert first.zeta == pytest.approx(0.4, abs=0.01)  # MODEL.md section 7
+    # the least-squares fit leaves 7.5 % of the step unexplained for Simulation 1
+    assert rows["least-squares"][1].text.startswith("does not apply: rms residual 7.")
+    assert rows["least-squares"][1].kind == "na"
+    creeping = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+                                  "web.dragScale": 4.0})
+    assert creeping.equivalents[2].zeta > 100  # the fit's number, meaningless here
+    assert dict(tables.view_tables(creeping)["equivalents"].rows)["least-squares"][1] \
+        .text.startswith("does not apply")
+    critical = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+                                  "web.dragScale": 2.0})
+    assert dict(tables.view_tables(critical)["equivalents"].rows)["least-squares"][1] \
+        .text.startswith("ζ = 1.0")
+    wild = dashboard.analyse({**dashboard.initial_design(), "web.dragScale": 20.0})
+    assert all(cells[1].text.startswith("does not apply: the run is outside")
+               for _, cells in tables.view_tables(wild)["equivalents"].rows)
 
 
 def test_html_and_dash_tables_show_the_same_cells(sim1):
@@ -205,7 +271,7 @@ def test_out_of_range_values_are_refused_with_the_declared_range(dashboard):
     numbers[ids.index(controls.number_id("radial.E"))] = 5000.0  # GPa; the FMU stops at 1000
     numbers[ids.index(controls.number_id("spider.mass"))] = None  # an empty box
     design, message, classes = dashboard.read_design(numbers, ids, [])
-    assert design is no_update  # nothing reaches the store, so nothing reaches the FMU
+    assert design is None  # nothing reaches the store, so nothing reaches the FMU
     high = settable(dashboard.simulator.fmu)["radial.E"].max / 1e9
     assert "= 5000 GPa refused: the FMU accepts" in message and f"{high:g} GPa" in message
     assert "spider mass m: enter a number" in message
@@ -227,7 +293,9 @@ def test_presets_fill_the_boxes_and_switches(dashboard):
     assert sorted(switches) == sorted(name for name, _ in controls.SWITCHES)
     design, message, _ = dashboard.read_design(boxes, ids, switches)
     assert message == ""
-    assert design == controls.controlled(preset_parameters(dashboard.simulator, "consistent"))
+    assert design == {**controls.controlled(preset_parameters(dashboard.simulator,
+                                                              "consistent")),
+                      "stop_time": STOP_TIME}
     boxes, _ = dashboard.preset_inputs("1d", ids)
     assert boxes[ids.index(controls.number_id("release.x0"))] == 0.0
 
@@ -241,23 +309,68 @@ def test_slider_positions():
 
 # --- callbacks keep no state -------------------------------------------------------------------
 
+def figure_json(view):
+    return json.dumps(view, default=lambda v: v.tolist() if isinstance(v, np.ndarray)
+                      else v.to_plotly_json())
+
+
 def test_redraw_depends_on_its_inputs_only(dashboard):
     design = dashboard.initial_design()
     other = {**design, **TUNED}
-    first = dashboard.redraw(design, None)
-    dashboard.redraw(other, design)  # another session, in compare mode
-    again = dashboard.redraw(design, None)
-    for a, b in zip(first[:len(GRAPHS)], again[:len(GRAPHS)]):
-        assert json.dumps(a, default=np.ndarray.tolist) == json.dumps(b, default=np.ndarray.tolist)
-    assert str(first[len(GRAPHS)]) == str(again[len(GRAPHS)])
-    assert Dashboard.pin("pin", design) == design and Dashboard.pin("unpin", design) is None
+    first = dashboard.redraw(design, [])
+    dashboard.redraw(other, [design])  # another session, in compare mode
+    again = dashboard.redraw(design, [])
+    status = 3  # the status line holds the timings
+    assert figure_json(first[:status] + first[status + 1:]) == \
+        figure_json(again[:status] + again[status + 1:])
+    assert first[:3] == ("", "message", "views")
 
 
-def test_a_failed_analysis_leaves_the_views_and_says_why(dashboard):
-    above = {**dashboard.initial_design(), "release.y0": 0.005}  # released above the rest point
-    out = dashboard.redraw(above, None)
-    assert all(view is no_update for view in out[:-1])
-    assert out[-1].startswith("launch failed:") and "release.y0 < 0" in out[-1]
+def test_redraw_draws_the_visible_tab_only_and_patches_after_the_first_draw(dashboard):
+    design = dashboard.initial_design()
+    out = dict(zip(VIEWS, dashboard.redraw(design, [], "explore")[4:]))
+    assert all(out[name] is not no_update for name in EXPLORE_VIEWS)
+    assert all(out[name] is no_update for name in MOTION_VIEWS + TEACHING_VIEWS)
+    patched = dict(zip(VIEWS, dashboard.redraw(design, [], "explore", patch=True)[4:]))
+    assert isinstance(patched["response"], Patch)
+    operations = patched["response"].to_plotly_json()["operations"]
+    assigned = {tuple(o["location"]) for o in operations if o["operation"] == "Assign"}
+    assert ("data",) in assigned and ("layout", "yaxis") in assigned
+    assert ("layout", "title") not in assigned  # the static layout is never resent
+    full = out["response"]
+    sent = json.loads(figure_json(patched["response"]))["operations"]
+    data = next(o["params"]["value"] for o in sent if o["location"] == ["data"])
+    assert data == json.loads(figure_json(full))["data"]
+    motion = dict(zip(VIEWS, dashboard.redraw(design, [], "motion")[4:]))
+    assert motion["response"] is no_update and motion["forces"]["data"]
+
+
+def test_a_not_valid_launch_shows_the_banner(dashboard):
+    message, kind, views, *_ = dashboard.redraw(
+        {**dashboard.initial_design(), "web.dragScale": 20.0}, [])
+    assert kind == "message invalid" and views == "views"
+    text = figure_json(message)
+    assert "past a radial anchor" in text and "drag opposes the velocity vector" in text
+
+
+def test_a_failed_launch_greys_the_views_and_says_why(dashboard):
+    failing = {**dashboard.initial_design(), "web.dragScale": 1000.0,
+               "radial.stiffnessScale": 0.01}
+    message, kind, views, status, *rest = dashboard.redraw(failing, [])
+    assert (kind, views, status) == ("message failed", "views stale", "launch failed")
+    assert all(view is no_update for view in rest)
+    text = figure_json(message)
+    assert "the launch failed" in text and "undo the last change" in text
+
+
+def test_stop_time_box(dashboard):
+    ids = [controls.number_id(c.name) for c in controls.CONTROLS]
+    shown = dashboard.preset_inputs("sim1", ids)[0]
+    design, message, _ = dashboard.read_design(shown, ids, [], 500)
+    assert design["stop_time"] == 0.5 and message == ""
+    for bad in (10, 33.3, None):
+        design, message, _ = dashboard.read_design(shown, ids, [], bad)
+        assert design is None and "stop time" in message and "20 to 2000 ms" in message
 
 
 def test_app_builds_and_serves_its_scripts_locally(dashboard):
@@ -272,25 +385,82 @@ def test_app_builds_and_serves_its_scripts_locally(dashboard):
 
 # --- teaching ----------------------------------------------------------------------------------
 
-def test_teaching_targets(dashboard, sim1):
-    verdicts = {v.key: v for v in teaching.assess(sim1, dashboard.reference_mass)}
-    assert not verdicts["overshoot"].met and verdicts["overshoot"].value == "25.6 %"
-    assert not verdicts["settling"].met and verdicts["rise"].met and verdicts["mass"].met
+def test_teaching_targets_limits_margins_and_the_mass_rule(dashboard, sim1):
+    verdicts = {v.target.key: v for v in teaching.assess(sim1)}
+    assert not verdicts["overshoot"].met and verdicts["overshoot"].kind == "fail"
+    assert verdicts["overshoot"].margin == "-15.6 %"
+    assert not verdicts["settling"].met and verdicts["rise"].met
     tuned = dashboard.analyse({**dashboard.initial_design(), **TUNED})
-    assert all(v.met for v in teaching.assess(tuned, dashboard.reference_mass))
+    assert all(v.met for v in teaching.assess(tuned))
+    assert teaching.targets_table(teaching.assess(tuned)).caption == "Design targets: 3 of 3 met"
+    assert teaching.mass_kept(tuned, dashboard.reference_mass)
     heavier = dashboard.analyse({**dashboard.initial_design(), **TUNED, "spider.mass": 3.2e-6})
-    assert not {v.key: v for v in teaching.assess(heavier, dashboard.reference_mass)}["mass"].met
-    caption = teaching.targets_table(teaching.assess(tuned, dashboard.reference_mass)).caption
-    assert caption == "Design targets: 4 of 4 met"
-    for _, text in teaching.EXPLANATIONS:  # two sentences each
-        assert text.count(". ") + 1 == 2 and text.endswith(".")
+    assert not teaching.mass_kept(heavier, dashboard.reference_mass)
+    assert "broken" in teachview.mass_rule(heavier, dashboard.reference_mass)
+
+
+def test_second_order_requirements(sim1):
+    need = teaching.requirements(sim1)
+    assert need.zeta_min == pytest.approx(0.5912, abs=1e-4)  # 10 % overshoot
+    # the +-1 BL band is 1.75/12 of the step: exp(-sigma * 40 ms) = 1.75/12
+    assert need.sigma_min == pytest.approx(math.log(12 / 1.75) / 0.040, rel=1e-9)
+    assert need.wn_min(0.5) == pytest.approx((1 - 0.4167 * 0.5 + 2.917 * 0.25) / 0.010)
+    zeta, wn, method = teaching.equivalent(sim1)
+    assert method == "overshoot" and zeta == pytest.approx(0.398, abs=0.002)
+    assert not need.allows(zeta, wn) and need.allows(0.7, 250)
+    rows = dict(teaching.requirements_table(sim1, teaching.assess(sim1)).rows)
+    assert rows["overshoot"][1].text == "ζ ≥ 0.59" and rows["overshoot"][2].text == "ζ = 0.40"
+    region = only(teachview.splane(sim1, [], False), "region")
+    s = np.asarray(region["x"]) + 1j * np.asarray(region["y"])
+    angles = np.degrees(np.arccos(np.clip(-s.real / np.abs(s), -1, 1)))
+    assert angles.max() == pytest.approx(np.degrees(np.arccos(need.zeta_min)), abs=0.01)
+    assert np.abs(s).min() >= need.sigma_min / 1.0 - 1e-9
+
+
+def test_hints_are_launches_and_applying_one_gives_what_it_says(dashboard):
+    start = teaching.lesson_design("start", dashboard.consistent)
+    design = {**start, "stop_time": 0.2}
+    run = dashboard.analyse(design)
+    found = teaching.hints(run, design, dashboard.metrics_of)
+    failing = {v.target.key for v in teaching.assess(run) if not v.met}
+    assert failing == {"overshoot", "settling"} and {h.target for h in found} <= failing
+    assert found
+    for hint in found:
+        applied = dashboard.analyse({**design, hint.name: hint.value})
+        for key, (before, after) in hint.effects.items():
+            metric = {t.key: t.metric for t in teaching.TARGETS}[key]
+            assert getattr(applied.metrics, metric) == pytest.approx(after, rel=1e-12)
+        before, after = hint.effects[hint.target]
+        assert after < before  # it moves its target the right way
+        assert f"×{hint.value:g}" in hint.text()
+
+
+def test_lessons_start_from_the_consistent_formulation(dashboard):
+    for key, _, _, _ in teaching.LESSONS:
+        design = teaching.lesson_design(key, dashboard.consistent)
+        assert design["formulation.dragOpposesVelocity"] and design["radial.xFactor"] == 1.0
+    runs = {key: dashboard.analyse({**teaching.lesson_design(key, dashboard.consistent),
+                                    "stop_time": 0.2})
+            for key in ("start", "under", "critical", "over", "solution")}
+    assert all(r.validity.valid for r in runs.values())
+    overshoot = {k: r.metrics.overshoot for k, r in runs.items()}
+    assert overshoot["under"] > overshoot["start"] > 0.2
+    assert overshoot["critical"] < 0.005 and overshoot["over"] < 0.005
+    assert all(v.met for v in teaching.assess(runs["solution"]))
+    assert not all(v.met for v in teaching.assess(runs["start"]))
+
+
+def test_prediction_text(sim1):
+    text = teachview.prediction_text(sim1, 20, 50)
+    assert "overshoot: predicted 20 %, actual 25.6 %, error -5.6 %" in text
+    assert "settling: predicted 50 ms, actual 66.9 ms, error -16.9 ms" in text
 
 
 # --- export ------------------------------------------------------------------------------------
 
 def test_snapshot_is_self_contained(tmp_path, dashboard, sim1, stiff):
     path = export.write_snapshot(tmp_path / "snap.html", stiff, field=dashboard.field,
-                                 pinned=sim1, reference_mass=dashboard.reference_mass)
+                                 pinned=[sim1], reference_mass=dashboard.reference_mass)
     page = path.read_text(encoding="utf-8")
     assert page.count("<script src=") == 0
     assert "plotly.js v" in page  # inlined, once
@@ -310,7 +480,7 @@ def test_png_of_each_figure(tmp_path, sim1):
 
 def test_page_png_download_is_a_zip_of_every_figure(dashboard):
     design = dashboard.initial_design()
-    download = dashboard.pngs(design, design)
+    download = dashboard.pngs(design, [design])
     assert download["filename"].endswith(".zip") and download["base64"]
     with zipfile.ZipFile(io.BytesIO(base64.b64decode(download["content"]))) as archive:
         assert sorted(archive.namelist()) == sorted(f"{name}.png" for name in GRAPHS)

@@ -12,21 +12,40 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import OrderedDict
 from typing import Callable, Mapping
 
 import dash
-from dash import ALL, MATCH, Input, Output, State, ctx, dcc, html, no_update
+from dash import ALL, MATCH, Input, Output, Patch, State, ctx, dcc, html, no_update
 from werkzeug.serving import make_server
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
 from ..parameters import settable
 from ..simulator import Simulator
-from . import controls, export, figures, tables, teaching
-from .run import OUTPUT_INTERVAL, Run, analyse, analyse_field, preset_parameters
+from ..validity import check_failure
+from . import controls, export, figures, tables, teaching, teachview
+from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
+                  preset_parameters)
 
-DESIGN, PINNED = "design", "pinned"
+DESIGN, PINNED, REVEALED, DRAWN = "design", "pinned", "revealed", "drawn"
+#: The page's tabs and the figures each shows; only the visible tab's views are redrawn.
+TABS = {"explore": ("response", "splane"), "motion": ("path", "forces"),
+        "teaching": ("teach-response", "teach-splane")}
 GRAPHS = ("response", "splane", "path", "forces")
+#: At most this many pinned runs; pinning one more drops the oldest.
+MAX_PINS = 3
+#: The design store's key for the stop time (s); every other key is an FMU parameter.
+STOP_KEY = "stop_time"
+#: Layout keys a figure never changes after its first draw: a redraw patches the others.
+STATIC_LAYOUT = ("title", "height", "template", "margin", "legend", "uirevision")
+#: Views redrawn per tab, in the order of the redraw callback's outputs.
+EXPLORE_VIEWS = ("response", "splane", "metrics", "equivalents", "poles", "pins")
+MOTION_VIEWS = ("path", "forces")
+TEACHING_VIEWS = ("teach-response", "teach-splane", "targets", "mass-rule", "coefficients",
+                  "requirements", "hints", "prediction")
+VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS
+FIGURE_VIEWS = {name for names in TABS.values() for name in names}
 PAGE_STYLE = """
 body { font-family: Arial, sans-serif; margin: 0; color: #222; background: #fafafa; }
 header { padding: 10px 18px; background: #24425e; color: white; }
@@ -43,19 +62,33 @@ header h1 { font-size: 20px; margin: 0; } header p { margin: 2px 0 0; font-size:
 .control .refused input { border: 2px solid #d62728; background: #fdecea; }
 .preset-row { display: flex; gap: 6px; margin-bottom: 8px; }
 .preset-row > div { flex: 1; }
-.buttons { display: flex; flex-wrap: wrap; gap: 6px; margin: 8px 0; }
+.buttons { display: flex; flex-wrap: wrap; gap: 6px; margin: 8px 0; align-items: center; }
 button { padding: 5px 10px; cursor: pointer; }
 .views { flex: 1; min-width: 0; }
-.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(460px, 1fr)); gap: 10px; }
-.graphs > div { background: white; border: 1px solid #e3e3e3; }
+.views.stale .tab-content, .views.stale #tabs-content { opacity: 0.35; filter: grayscale(1);
+  pointer-events: none; }
+.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(460px, 1fr)); gap: 10px;
+  margin-top: 8px; }
+.graphs > div { background: white; border: 1px solid #e3e3e3; min-width: 0; }
+.graphs > .cell { padding: 4px 8px; }
 .tables { display: flex; flex-wrap: wrap; gap: 24px; align-items: flex-start; margin-top: 10px; }
 table.data { border-collapse: collapse; font-size: 13px; background: white; }
 table.data th, table.data td { border: 1px solid #ddd; padding: 3px 8px; text-align: left; }
 table.data th { background: #f0f3f6; }
+td.ok { background: #e3f4e3; color: #1b5e20; } td.close { background: #fff4d6; color: #7a5200; }
+td.fail { background: #fde3e3; color: #9b111e; font-weight: bold; } td.na { color: #777; }
 .note { color: #666; font-size: 12px; max-width: 46em; }
 #refusals { color: #b00020; font-weight: bold; min-height: 1em; white-space: pre-line; }
+#message { min-height: 1em; margin: 4px 0; }
+#message.invalid { background: #fff4d6; border: 2px solid #e0a800; padding: 8px 12px; }
+#message.failed { background: #fde3e3; border: 2px solid #d62728; padding: 8px 12px; }
 #status { color: #555; font-size: 12px; min-height: 1em; }
-.teaching { max-width: 60em; background: white; padding: 6px 18px; }
+.teaching { background: white; padding: 6px 18px; }
+.predict-row { display: flex; flex-wrap: wrap; gap: 8px; align-items: center; font-size: 13px; }
+.predict-row .guess { width: 150px; }
+.prediction { font-weight: bold; margin: 6px 0; min-height: 1em; }
+.hint { margin: 6px 0; font-size: 13px; } .hint button { margin-right: 8px; }
+.rule { font-size: 13px; }
 """
 INDEX = f"""<!DOCTYPE html>
 <html><head>{{%metas%}}<title>{{%title%}}</title>{{%favicon%}}{{%css%}}
@@ -78,7 +111,8 @@ class Dashboard:
     Notes
     -----
     The callback methods take and return plain data (what Dash passes), so tests call them
-    without a browser. None of them keeps anything between calls.
+    without a browser. None of them keeps anything between calls but a cache of analysed
+    launches, a pure function of the design (so sessions never see each other's state).
     """
 
     def __init__(self, simulator: Simulator | None = None,
@@ -87,17 +121,40 @@ class Dashboard:
         self.simulator = simulator or Simulator()
         self.variables = settable(self.simulator.fmu)
         self.reference = preset_parameters(self.simulator, "sim1")
+        self.consistent = controls.controlled(preset_parameters(self.simulator, "consistent"))
         self.field = (analyse_field(field, float(self.reference["spider.bodyLength"]))
                       if field is not None else None)
         self.output_interval = output_interval
         self._lock = threading.Lock()
+        self._cache: OrderedDict = OrderedDict()
 
     # -- runs ------------------------------------------------------------------------------------
 
-    def analyse(self, values: Mapping) -> Run:
-        """One launch through the shared simulator, analysed (serialised by a lock)."""
+    def analyse(self, design: Mapping) -> Run:
+        """One launch of a design through the shared simulator, analysed (serialised by a
+        lock, remembered for the last :data:`CACHE_SIZE` designs)."""
+        values = dict(design)
+        stop = float(values.pop(STOP_KEY, STOP_TIME))
+        key = (stop, tuple(sorted(values.items())))
         with self._lock:
-            return analyse(self.simulator, values, output_interval=self.output_interval)
+            if key not in self._cache:
+                self._cache[key] = analyse(self.simulator, values, stop_time=stop,
+                                           output_interval=self.output_interval)
+                while len(self._cache) > CACHE_SIZE:
+                    self._cache.popitem(last=False)
+            self._cache.move_to_end(key)
+            return self._cache[key]
+
+    def metrics_of(self, design: Mapping):
+        """Step metrics of a design's launch (no linearisation), None if it fails."""
+        values = dict(design)
+        stop = float(values.pop(STOP_KEY, STOP_TIME))
+        try:
+            with self._lock:
+                return launch_metrics(self.simulator, values, stop_time=stop,
+                                      output_interval=self.output_interval)[3]
+        except SlingctlError:
+            return None
 
     @property
     def reference_mass(self) -> float:
@@ -106,121 +163,244 @@ class Dashboard:
 
     def initial_design(self) -> dict:
         """The design a new page starts with: Simulation 1's controlled parameters."""
-        return controls.controlled(self.reference)
+        return {**controls.controlled(self.reference), STOP_KEY: STOP_TIME}
 
     # -- callbacks -------------------------------------------------------------------------------
 
     def preset_inputs(self, preset: str, number_ids: list[dict]) -> tuple[list, list]:
         """Box values and switches of a preset (on choosing it, and on Reset)."""
-        shown = controls.display_values(preset_parameters(self.simulator, preset))
+        return self._inputs(preset_parameters(self.simulator, preset), number_ids)
+
+    def lesson_inputs(self, lesson: str, number_ids: list[dict]) -> tuple[list, list]:
+        """Box values and switches of a lesson preset (:data:`teaching.LESSONS`)."""
+        return self._inputs(teaching.lesson_design(lesson, self.consistent), number_ids)
+
+    @staticmethod
+    def _inputs(parameters: Mapping, number_ids: list[dict]) -> tuple[list, list]:
+        shown = controls.display_values(parameters)
         return [shown["numbers"][i["name"]] for i in number_ids], shown["switches"]
 
-    def read_design(self, numbers: list, number_ids: list[dict], switches: list) -> tuple:
-        """The design store from the boxes, or a refusal: (store, message, box classes).
+    def read_design(self, numbers: list, number_ids: list[dict], switches: list,
+                    stop_ms=STOP_TIME * 1e3) -> tuple[dict | None, str, list]:
+        """The design from the boxes, or a refusal: (design or None, message, box classes).
 
-        A value outside its declared range (or not a number) is refused: the store keeps the
-        last accepted design, so the refused value never reaches the FMU.
+        A value outside its declared range (or not a number) is refused: the design is None
+        and the page keeps the last accepted one, so the refused value never reaches the FMU.
         """
         given = {i["name"]: value for i, value in zip(number_ids, numbers)}
         values, refusals = controls.read_inputs(self.variables, given, switches or [])
+        stop, refused_stop = controls.read_stop_time(stop_ms)
         classes = ["number refused" if i["name"] in refusals else "number" for i in number_ids]
-        if refusals:
-            return no_update, "\n".join(refusals.values()), classes
-        return values, "", classes
+        messages = list(refusals.values()) + ([refused_stop] if refused_stop else [])
+        if messages:
+            return None, "\n".join(messages), classes
+        return {**values, STOP_KEY: stop}, "", classes
 
-    def redraw(self, design: Mapping, pinned: Mapping | None) -> tuple:
-        """Every view of a design: figures, tables, targets and a status line.
+    def redraw(self, design: Mapping, pinned: list | None, tab: str = "explore", *,
+               zoom: str = "all", points=figures.DEFAULT_POINTS, predict: bool = False,
+               revealed: Mapping | None = None, predictions=(None, None),
+               patch: bool = False) -> tuple:
+        """The views of the visible tab for a design, the message and the status.
 
         Returns
         -------
         tuple
-            Figures in :data:`GRAPHS` order, the metrics and equivalents tables, the targets
-            and the status text; on a failed launch no view changes and the status says why.
+            The message (children, class), the views' class, the status text, then one value
+            per :data:`VIEWS` (no_update for the other tabs' views; figures as a ``Patch``
+            of their data and changing layout when `patch`). A failed launch leaves every
+            view, greys them out and says why and what to change in the message area.
         """
         start = time.perf_counter()
         try:
             run = self.analyse(design)
-            pin = self.analyse(pinned) if pinned else None
+            pins = [self.analyse(p) for p in pinned or []]
         except SlingctlError as exc:
-            return (*[no_update] * (len(GRAPHS) + 3), f"launch failed: {exc}")
+            failure = check_failure(str(exc))
+            return (_message(failure), "message failed", "views stale", "launch failed",
+                    *[no_update] * len(VIEWS))
         computed = time.perf_counter()
-        figs = figures.view_figures(run, field=self.field, pinned=pin)
-        blocks = tables.view_tables(run, field=self.field, pinned=pin)
-        targets = teaching.targets_view(teaching.assess(run, self.reference_mass))
+        time_range = controls.ZOOMS.get(zoom, controls.ZOOMS["all"])[1]
+        views = dict.fromkeys(VIEWS, no_update)
+        if tab == "explore":
+            views.update(self._explore(run, pins, design, pinned or [], time_range, points))
+        elif tab == "motion":
+            views.update(path=figures.path_figure(run, field=self.field, pinned=pins,
+                                                  time_range=time_range),
+                         forces=figures.forces_figure(run, time_range=time_range))
+        else:
+            hidden = predict and (revealed is None or dict(revealed) != dict(design))
+            views.update(self._teaching(run, pins, design, time_range, hidden, predict,
+                                        predictions))
+        if patch:
+            views = {k: _patched(v) if k in FIGURE_VIEWS and v is not no_update else v
+                     for k, v in views.items()}
         drawn = time.perf_counter()
         status = (f"launch and analysis {1e3 * (computed - start):.0f} ms, views "
                   f"{1e3 * (drawn - computed):.0f} ms"
-                  + (" — compare mode: the pinned run is dashed grey" if pin else ""))
-        return (*[figs[name] for name in GRAPHS], tables.dash_table(blocks["metrics"]),
-                tables.dash_table(blocks["equivalents"]), targets, status)
+                  + (f" — compare mode: {len(pins)} pinned run(s), grey" if pins else ""))
+        if run.validity.valid:
+            message, kind = "", "message"
+        else:
+            message, kind = _message(run.validity), "message invalid"
+        return (message, kind, "views", status, *[views[name] for name in VIEWS])
+
+    def _explore(self, run, pins, design, pinned, time_range, points) -> dict:
+        blocks = tables.view_tables(run, field=self.field, pinned=pins)
+        return {"response": figures.response_figure(run, field=self.field, pinned=pins,
+                                                    time_range=time_range),
+                "splane": figures.splane_figure(run, pinned=pins, groups=points),
+                "metrics": tables.dash_table(blocks["metrics"]),
+                "equivalents": tables.dash_table(blocks["equivalents"]),
+                "poles": tables.dash_table(tables.poles_table(run, points)),
+                "pins": tables.dash_table(tables.pins_table(
+                    design, pinned, controls.controlled(self.reference)))}
+
+    def _teaching(self, run, pins, design, time_range, hidden, predict, predictions) -> dict:
+        verdicts = teaching.assess(run)
+        failing = [v for v in verdicts if not v.met]
+        found = [] if hidden else teaching.hints(run, design, self.metrics_of)
+        si = self.simulator.calculated_parameters(
+            {k: v for k, v in design.items() if k != STOP_KEY},
+            [name for name, *_ in teachview.COEFFICIENTS])
+        prediction = ("Enter your predictions, then press Reveal." if hidden else
+                      teachview.prediction_text(run, *predictions) if predict else "")
+        return {
+            "teach-response": teachview.response(run, pins, time_range, hidden),
+            "teach-splane": teachview.splane(run, pins, hidden),
+            "targets": tables.dash_table(teaching.targets_table(verdicts, hidden)),
+            "mass-rule": teachview.mass_rule(run, self.reference_mass),
+            "coefficients": tables.dash_table(teachview.coefficients_table(run, si)),
+            "requirements": tables.dash_table(teaching.requirements_table(run, verdicts,
+                                                                          hidden)),
+            "hints": teachview.hint_buttons(found, len(failing), hidden),
+            "prediction": prediction}
 
     @staticmethod
-    def pin(trigger: str | None, design: Mapping) -> Mapping | None:
-        """The pinned store: the current design on Pin, nothing on Unpin."""
-        return dict(design) if trigger == "pin" else None
+    def pin(trigger: str | None, design: Mapping, pinned: list | None) -> list:
+        """The pinned store: the current design added on Pin (the oldest dropped beyond
+        :data:`MAX_PINS`), nothing on Unpin."""
+        if trigger != "pin":
+            return []
+        return ([*(pinned or []), dict(design)])[-MAX_PINS:]
 
-    def snapshot(self, design: Mapping, pinned: Mapping | None) -> dict:
+    def snapshot(self, design: Mapping, pinned: list | None) -> dict:
         """dcc.Download data of the current view's offline HTML snapshot."""
-        run, pin = self.analyse(design), self.analyse(pinned) if pinned else None
-        page = export.snapshot_html(run, field=self.field, pinned=pin,
+        run, pins = self.analyse(design), [self.analyse(p) for p in pinned or []]
+        page = export.snapshot_html(run, field=self.field, pinned=pins,
                                     reference_mass=self.reference_mass)
         return dcc.send_string(page, "slingshot-web-snapshot.html")
 
-    def pngs(self, design: Mapping, pinned: Mapping | None) -> dict:
+    def pngs(self, design: Mapping, pinned: list | None) -> dict:
         """dcc.Download data of a zip of a PNG of each figure of the current view."""
-        run, pin = self.analyse(design), self.analyse(pinned) if pinned else None
-        archive = export.png_zip(figures.view_figures(run, field=self.field, pinned=pin))
+        run, pins = self.analyse(design), [self.analyse(p) for p in pinned or []]
+        archive = export.png_zip(figures.view_figures(run, field=self.field, pinned=pins))
         return dcc.send_bytes(archive, "slingshot-web-figures.zip")
+
+
+#: Analysed designs the server remembers (pinned runs and tab switches cost nothing).
+CACHE_SIZE = 64
+
+
+def _message(validity) -> list:
+    """The main message area's text for a run that is not valid or failed."""
+    title = "Launch failed" if validity.failed else "Not a physical launch"
+    return [html.B(f"{title}: "), html.Span(validity.reason.rstrip(". ") + ".",
+                                                          id="message-reason"),
+            html.Br(), html.B("What to do: "), html.Span(validity.advice, id="message-advice")]
+
+
+def _patched(figure: dict) -> Patch:
+    """A figure as a partial update: its data and the layout keys that can change."""
+    patch = Patch()
+    patch["data"] = figure["data"]
+    for key, value in figure["layout"].items():
+        if key not in STATIC_LAYOUT:
+            patch["layout"][key] = value
+    return patch
 
 
 def layout(dashboard: Dashboard) -> html.Div:
     """The page."""
     buttons = html.Div([
         html.Button("Pin this run (compare)", id="pin",
-                    title="keep this run and overlay the next ones on it"),
-        html.Button("Unpin", id="unpin"),
+                    title=f"keep this run and overlay the next ones on it (up to {MAX_PINS})"),
+        html.Button("Unpin all", id="unpin"),
         html.Button("Download HTML snapshot", id="export-html",
                     title="the current view as one self-contained, offline HTML file"),
         html.Button("Download PNGs", id="export-png", title="a PNG of each figure (zip)"),
     ], className="buttons")
+    points = dcc.Checklist(id="points", value=list(figures.DEFAULT_POINTS), inline=True,
+                           options=[{"label": f" {label} ", "value": key}
+                                    for key, (label, _) in figures.POINT_GROUPS.items()])
+    graph = {"config": {"displaylogo": False}}
     explore = html.Div([
-        html.Div([dcc.Graph(id=name, config={"displaylogo": False}) for name in GRAPHS],
-                 className="graphs"),
-        html.Div([html.Div(id="metrics"), html.Div(id="equivalents")], className="tables"),
+        html.Div([html.Div(dcc.Graph(id="response", **graph)),
+                  html.Div([dcc.Graph(id="splane", **graph),
+                            html.Div([html.Span("operating points: ", className="note"),
+                                      points], className="cell")])], className="graphs"),
+        html.Div([html.Div(id="metrics"), html.Div(id="poles"), html.Div(id="equivalents"),
+                  html.Div(id="pins")], className="tables"),
     ])
+    motion = html.Div(html.Div([html.Div(dcc.Graph(id=name, **graph))
+                                for name in TABS["motion"]], className="graphs"))
+    stop_ms = dashboard.initial_design()[STOP_KEY] * 1e3
     return html.Div([
         html.Header([html.H1("Slingshot spider web: the launch as a step response"),
                      html.P("Each change re-runs the launch through the FMU. Values outside "
                             "the FMU's declared ranges are refused.")]),
         html.Div([
-            html.Div([controls.panel(dashboard.reference), buttons], className="sidebar"),
+            html.Div([controls.panel(dashboard.reference, stop_ms), buttons],
+                     className="sidebar"),
             html.Div([
-                html.Div(id="refusals"), html.Div(id="status"),
+                html.Div(id="refusals"), html.Div(id="message", className="message"),
+                html.Div(id="status"),
                 dcc.Loading(html.Div([dcc.Download(id="download-html"),
                                       dcc.Download(id="download-png")]), type="dot"),
-                dcc.Tabs([dcc.Tab(explore, label="Explore", value="explore"),
-                          dcc.Tab(teaching.panel(), label="Teaching", value="teaching")],
+                dcc.Tabs([dcc.Tab(explore, label="Step response", value="explore"),
+                          dcc.Tab(motion, label="Motion and forces", value="motion"),
+                          dcc.Tab(teachview.panel(), label="Teaching", value="teaching")],
                          value="explore", id="tabs"),
-            ], className="views"),
+            ], className="views", id="views"),
         ], className="main"),
         dcc.Store(id=DESIGN, storage_type="memory", data=dashboard.initial_design()),
-        dcc.Store(id=PINNED, storage_type="memory", data=None),
+        dcc.Store(id=PINNED, storage_type="memory", data=[]),
+        dcc.Store(id=REVEALED, storage_type="memory", data=None),
+        dcc.Store(id=DRAWN, storage_type="memory", data=[]),
     ])
 
 
 def create_app(dashboard: Dashboard) -> dash.Dash:
     """The Dash app of a dashboard, its scripts and styles served from this machine."""
     app = dash.Dash(__name__, title="slingshot-web dashboard", serve_locally=True,
-                    update_title=None, index_string=INDEX)
+                    update_title=None, index_string=INDEX, suppress_callback_exceptions=True)
     app.layout = layout(dashboard)
     numbers = {"role": controls.NUMBER, "name": ALL}
 
     @app.callback(Output(numbers, "value", allow_duplicate=True),
-                  Output(controls.SWITCHES_ID, "value"),
+                  Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
                   Input(controls.PRESET_ID, "value"), Input(controls.RESET_ID, "n_clicks"),
                   State(numbers, "id"), prevent_initial_call=True)
     def _preset(preset, _reset, ids):
         return dashboard.preset_inputs(preset, ids)
+
+    @app.callback(Output(numbers, "value", allow_duplicate=True),
+                  Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
+                  Input({"role": teachview.LESSON_ID, "name": ALL}, "n_clicks"),
+                  State(numbers, "id"), prevent_initial_call=True)
+    def _lesson(clicks, ids):
+        if not any(clicks):
+            return no_update, no_update
+        return dashboard.lesson_inputs(ctx.triggered_id["name"], ids)
+
+    @app.callback(Output(numbers, "value", allow_duplicate=True),
+                  Input({"role": teachview.HINT, "name": ALL, "value": ALL}, "n_clicks"),
+                  State(numbers, "id"), State(numbers, "value"), prevent_initial_call=True)
+    def _hint(clicks, ids, values):
+        if not any(clicks):
+            return no_update
+        chosen = ctx.triggered_id
+        return [chosen["value"] if i["name"] == chosen["name"] else v
+                for i, v in zip(ids, values)]
 
     app.clientside_callback(controls.SYNC_MULTIPLE_JS,
                             Output({"role": controls.SLIDER, "name": MATCH}, "value"),
@@ -229,24 +409,42 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                             Input({"role": controls.NUMBER, "name": MATCH}, "value"),
                             prevent_initial_call=True)
 
-    @app.callback(Output(DESIGN, "data"), Output("refusals", "children"),
+    @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output("refusals", "children"),
                   Output(numbers, "className"),
+                  Output("message", "children"), Output("message", "className"),
+                  Output("views", "className"), Output("status", "children"),
+                  *[Output(name, "children" if name not in FIGURE_VIEWS else "figure")
+                    for name in VIEWS],
                   Input(numbers, "value"), Input(controls.SWITCHES_ID, "value"),
-                  State(numbers, "id"), prevent_initial_call=True)
-    def _read(values, switches, ids):
-        return dashboard.read_design(values, ids, switches)
+                  Input(controls.STOP_ID, "value"), Input(PINNED, "data"),
+                  Input("tabs", "value"), Input(controls.ZOOM_ID, "value"),
+                  Input("points", "value"), Input(teachview.PREDICT_ID, "value"),
+                  Input(REVEALED, "data"), State(numbers, "id"),
+                  State(teachview.PREDICT_OVERSHOOT, "value"),
+                  State(teachview.PREDICT_SETTLING, "value"), State(DRAWN, "data"))
+    def _update(values, switches, stop, pinned, tab, zoom, points, predict, revealed, ids,
+                overshoot, settling, drawn):
+        design, refusal, classes = dashboard.read_design(values, ids, switches, stop)
+        if design is None:
+            return (no_update, no_update, refusal, classes, *[no_update] * (4 + len(VIEWS)))
+        # a tab's figures are drawn whole once, then patched (their data, changing layout)
+        patch = tab in (drawn or []) and ctx.triggered_id != "tabs"
+        out = dashboard.redraw(design, pinned, tab, zoom=zoom, points=points or [],
+                               predict=bool(predict), revealed=revealed,
+                               predictions=(overshoot, settling), patch=patch)
+        if out[2] == "views stale":
+            return (no_update, no_update, "", classes, *out)
+        return (design, sorted({*(drawn or []), tab}), "", classes, *out)
 
-    @app.callback(*[Output(name, "figure") for name in GRAPHS],
-                  Output("metrics", "children"), Output("equivalents", "children"),
-                  Output("targets", "children"), Output("status", "children"),
-                  Input(DESIGN, "data"), Input(PINNED, "data"))
-    def _redraw(design, pinned):
-        return dashboard.redraw(design, pinned)
+    @app.callback(Output(REVEALED, "data"), Input(teachview.REVEAL_ID, "n_clicks"),
+                  State(DESIGN, "data"), prevent_initial_call=True)
+    def _reveal(_clicks, design):
+        return design
 
     @app.callback(Output(PINNED, "data"), Input("pin", "n_clicks"), Input("unpin", "n_clicks"),
-                  State(DESIGN, "data"), prevent_initial_call=True)
-    def _pin(_pin, _unpin, design):
-        return dashboard.pin(ctx.triggered_id, design)
+                  State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
+    def _pin(_pin, _unpin, design, pinned):
+        return dashboard.pin(ctx.triggered_id, design, pinned)
 
     @app.callback(Output("download-html", "data"), Input("export-html", "n_clicks"),
                   State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
@@ -259,8 +457,6 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return dashboard.pngs(design, pinned)
 
     return app
-
-
 def serve(app: dash.Dash, port: int = 0, announce: Callable[[str], None] = print,
           host: str = "127.0.0.1") -> None:
     """Serve the app on `host` until interrupted (port 0: a free one), threaded.

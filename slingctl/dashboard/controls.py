@@ -91,6 +91,13 @@ SLIDER = "slider"
 SWITCHES_ID = "switches"
 PRESET_ID = "preset"
 RESET_ID = "reset"
+STOP_ID = "stop-time"
+ZOOM_ID = "time-zoom"
+#: The stop-time box: ms, its range and its step (a whole number of output intervals).
+STOP_RANGE_MS = (20.0, 2000.0)
+STOP_STEP_MS = 0.25
+#: The time-zoom choices: label and the time axis's range in ms (None: the whole launch).
+ZOOMS = {"launch": ("0–60 ms (the launch)", (0.0, 60.0)), "all": ("whole run", None)}
 
 
 def number_id(name: str) -> dict:
@@ -206,6 +213,20 @@ def read_inputs(variables: Mapping[str, VariableInfo], numbers: Mapping,
     return values, refusals
 
 
+def read_stop_time(shown) -> tuple[float | None, str]:
+    """The stop time in s from its box (ms), or None and a refusal message.
+
+    Accepted: a number in :data:`STOP_RANGE_MS` that is a whole number of
+    :data:`STOP_STEP_MS` (the page's output interval).
+    """
+    low, high = STOP_RANGE_MS
+    steps = shown / STOP_STEP_MS if isinstance(shown, (int, float)) else math.nan
+    if not (low <= steps * STOP_STEP_MS <= high and abs(steps - round(steps)) < 1e-9):
+        return None, (f"stop time = {shown} ms refused: enter {low:g} to {high:g} ms in steps "
+                      f"of {STOP_STEP_MS:g} ms; the plots show the last accepted design")
+    return round(steps) * STOP_STEP_MS * 1e-3, ""
+
+
 def _range_message(control: Control, info: VariableInfo, raw: float) -> str:
     unit = f" {control.unit}" if control.unit else ""
     low, high = (to_display(control, bound) for bound in (info.min, info.max))
@@ -213,13 +234,16 @@ def _range_message(control: Control, info: VariableInfo, raw: float) -> str:
             f"({control.name}); the plots show the last accepted design")
 
 
-def panel(parameters: Mapping) -> html.Div:
-    """The controls column: preset and reset, every number box and slider, the switches.
+def panel(parameters: Mapping, stop_ms: float) -> html.Div:
+    """The controls column: preset and reset, every number box and slider, the switches,
+    the stop time and the time axis's zoom.
 
     Parameters
     ----------
     parameters : mapping
         The full parameter set the page starts with (SI).
+    stop_ms : float
+        The stop time the page starts with, ms.
 
     Returns
     -------
@@ -239,6 +263,17 @@ def panel(parameters: Mapping) -> html.Div:
                                       options=[{"label": text, "value": name}
                                                for name, text in SWITCHES]))
         sections.append(html.Fieldset([html.Legend(title), *rows]))
+    sections.append(html.Fieldset([
+        html.Legend("Run"),
+        html.Div([html.Label("stop time", className="label", htmlFor=STOP_ID),
+                  dcc.Input(id=STOP_ID, type="number", value=stop_ms, debounce=True,
+                            step="any", className="number"),
+                  html.Span("ms", className="unit")], className="control"),
+        html.Div([html.Label("time axis", className="label"),
+                  dcc.RadioItems(id=ZOOM_ID, value="all", inline=True,
+                                 options=[{"label": text, "value": key}
+                                          for key, (text, _) in ZOOMS.items()])],
+                 className="control")]))
     return html.Div(sections, className="controls")
 
 
@@ -252,6 +287,6 @@ def _row(control: Control, shown: float) -> html.Div:
         marks = {d: f"{10.0 ** d:g}x" for d in range(int(low), int(high) + 1)}
         parts.append(html.Div(dcc.Slider(
             id=slider_id(control.name), min=low, max=high, step=SLIDER_STEP, marks=marks,
-            value=slider_position(shown), updatemode="mouseup", allow_direct_input=False),
+            value=slider_position(shown), updatemode="drag", allow_direct_input=False),
             className="slider"))
     return html.Div(parts, className="control")

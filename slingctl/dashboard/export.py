@@ -20,14 +20,16 @@ import plotly.io as pio
 
 from ..errors import SlingctlError
 from ..fileio import write_text
-from . import figures, tables, teaching
+from . import figures, tables, teaching, teachview
 from .run import FieldRun, Run
 
 #: Width of the exported PNGs in pixels (the height is each figure's own).
 PNG_WIDTH = 1100
 SNAPSHOT_STYLE = """
 body { font-family: Arial, sans-serif; margin: 1.5em; color: #222; }
-.grid { display: grid; grid-template-columns: repeat(auto-fit, minmax(560px, 1fr)); gap: 1em; }
+.grid { display: grid; grid-template-columns: repeat(auto-fit, minmax(min(100%, 560px), 1fr));
+  gap: 1em; }
+.grid > div { min-width: 0; overflow: hidden; }
 table.data { border-collapse: collapse; font-size: 13px; }
 table.data th, table.data td { border: 1px solid #ddd; padding: 3px 8px; text-align: left; }
 table.data th { background: #f3f3f3; }
@@ -36,7 +38,7 @@ table.data th { background: #f3f3f3; }
 """
 
 
-def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned: Run | None = None,
+def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
                   reference_mass: float | None = None) -> str:
     """The current view as one self-contained HTML page.
 
@@ -46,8 +48,8 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned: Run | None
         The launch shown.
     field : FieldRun, optional
         A measured launch overlaid and tabulated.
-    pinned : Run, optional
-        A pinned launch overlaid (compare mode).
+    pinned : Run or sequence of Run, optional
+        Pinned launches overlaid (compare mode).
     reference_mass : float, optional
         The teaching challenge's spider mass, kg; with it the design targets are included.
 
@@ -57,13 +59,15 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned: Run | None
         HTML with plotly.js inlined once; every figure, the metrics, equivalents and design
         tables (and the targets).
     """
+    # each figure fills its grid cell and follows the window's width (responsive)
     plots = [pio.to_html(fig, full_html=False, include_plotlyjs=k == 0, validate=False,
-                         config={"displaylogo": False}, div_id=f"snapshot-{name}")
+                         config={"displaylogo": False, "responsive": True},
+                         default_width="100%", div_id=f"snapshot-{name}")
              for k, (name, fig) in enumerate(figures.view_figures(
                  run, field=field, pinned=pinned).items())]
     blocks = list(tables.view_tables(run, field=field, pinned=pinned).values())
     if reference_mass is not None:
-        blocks.append(teaching.targets_table(teaching.assess(run, reference_mass)))
+        blocks.append(teaching.targets_table(teaching.assess(run)))
     blocks.append(tables.design_table(run.parameters))
     stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     title = "Slingshot-web launch: snapshot"
@@ -71,9 +75,20 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned: Run | None
             f"<style>{SNAPSHOT_STYLE}</style></head><body><h1>{title}</h1>"
             f"<p class=\"note\">Exported {html_text.escape(stamp)} by slingctl's dashboard. "
             "Self-contained: opens offline.</p>"
+            + _validity_banner(run) +
             f"<div class=\"grid\">{''.join(plots)}</div>"
             f"<div class=\"tables\">{''.join(tables.html_table(t) for t in blocks)}</div>"
+            + (f"<p>{html_text.escape(teachview.mass_rule(run, reference_mass))}</p>"
+               if reference_mass is not None else "") +
             "</body></html>\n")
+
+
+def _validity_banner(run: Run) -> str:
+    if run.validity.valid:
+        return ""
+    esc = html_text.escape
+    return (f'<p class="invalid"><b>Not a physical launch:</b> {esc(run.validity.reason)}. '
+            f"<b>What to do:</b> {esc(run.validity.advice)}</p>")
 
 
 def write_snapshot(path: str | os.PathLike, run: Run, **options) -> Path:

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from ..linearise import regime_label
+from .decimate import decimate
 from .run import RISE_LIMITS, FieldRun, Run
 
 MM = 1e3  # m to mm
@@ -34,6 +35,8 @@ UJ = 1e6  # J to µJ
 CURRENT, PINNED, FIELD = "current", "pinned", "field"
 LINE = {CURRENT: {"color": "#1f77b4", "width": 2.5},
         PINNED: {"color": "#7f7f7f", "width": 2, "dash": "dash"}}
+#: Dash patterns of the up to three pinned runs.
+PIN_DASHES = ("dash", "dot", "dashdot")
 FIELD_MARKER = {"color": "#d62728", "size": 5}
 HEIGHT = 420
 GRID_COLOUR = "#e6e6e6"
@@ -44,7 +47,7 @@ TEMPLATE = {"layout": {"paper_bgcolor": "white", "plot_bgcolor": "white",
                        "font": {"family": "Arial, sans-serif", "size": 12},
                        "xaxis": _AXIS, "yaxis": _AXIS, "hovermode": "closest"}}
 #: Damping-ratio rays and the number of natural-frequency circles of the s-plane grid.
-ZETA_GRID = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
+ZETA_GRID = (0.2, 0.4, 0.6, 0.8)
 WN_CIRCLES = 4
 #: The forces on the spider, each the sum of these FMU outputs (``<name>.x`` and ``<name>.y``).
 FORCES = (("radial lines", ("force.radial1", "force.radial2")),
@@ -59,8 +62,17 @@ PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e
 REGIME_COLOURS = {regime_label(signs): colour for signs, colour in zip(
     [(r1, r2, t) for t in (-1, 1) for r1 in (1, -1) for r2 in (1, -1)] + [(0, 0, 0)], PALETTE)}
 OTHER_REGIME_COLOUR = "#444444"
-POLE_SYMBOLS = ("x", "cross", "diamond", "star", "triangle-up", "square", "hexagon",
-                "triangle-down", "pentagon", "bowtie")
+#: The s-plane's choice of operating points: key (a linearise point name, or "regimes" for
+#: the further regime points), the page's label, the marker symbol.
+POINT_GROUPS = {"release": ("release", "x"), "mid-launch": ("mid-launch", "diamond"),
+                "above rest": ("arrest (just above the rest point)", "cross"),
+                "below rest": ("just below the rest point", "triangle-down"),
+                "equilibrium": ("rest point", "star"),
+                "regimes": ("other regimes of the launch", "square")}
+POINT_LABELS = {"above rest": "arrest", "equilibrium": "rest point"}
+POINT_SYMBOLS = {key: symbol for key, (_, symbol) in POINT_GROUPS.items()}
+#: The operating points the s-plane shows first.
+DEFAULT_POINTS = ("release", "above rest", "equilibrium")
 
 
 def time_ms(run: Run) -> np.ndarray:
@@ -74,6 +86,13 @@ def displacement_mm(run: Run, axis: str) -> np.ndarray:
     return (position - position[0]) * MM
 
 
+def pins(pinned) -> list:
+    """The pinned runs as a list: None, one Run, or a sequence of Runs."""
+    if pinned is None:
+        return []
+    return [pinned] if isinstance(pinned, Run) else list(pinned)
+
+
 def _figure(data: list, title: str, height: int = HEIGHT, legend_columns: int = 2,
             **layout) -> dict:
     # the legend goes below the x-axis title, about 75 px under the plot area
@@ -82,7 +101,7 @@ def _figure(data: list, title: str, height: int = HEIGHT, legend_columns: int = 
               "font": {"size": 11}}
     base = {"title": {"text": title, "x": 0.02}, "height": height, "template": TEMPLATE,
             "margin": {"l": 60, "r": 60, "t": 50, "b": 40}, "uirevision": "keep",
-            "legend": legend}
+            "legend": legend, "shapes": [], "annotations": []}
     return {"data": data, "layout": {**base, **layout}}
 
 
@@ -91,19 +110,49 @@ def _scatter(x, y, name: str, kind: str, which: str, **style) -> dict:
             "meta": {"kind": kind, "run": which}, **style}
 
 
-def _run_lines(run: Run, which: str, name: str, kind: str, axes: dict | None = None) -> dict:
-    """x(t), y(t) (``kind`` "x" or "y") or the path ("path") of a run as a line trace."""
+def pin_line(k: int) -> dict:
+    """Line style of the k-th pinned run (grey, dashed or dotted)."""
+    return {**LINE[PINNED], "dash": PIN_DASHES[k % len(PIN_DASHES)]}
+
+
+def pin_name(k: int) -> str:
+    """Legend name of the k-th pinned run."""
+    return f"pinned {k + 1}"
+
+
+def _run_lines(run: Run, which: str, name: str, kind: str, axes: dict | None = None,
+               line: dict | None = None) -> dict:
+    """x(t), y(t) (``kind`` "x" or "y") or the path ("path") of a run as a line trace, at
+    screen resolution (:func:`slingctl.dashboard.decimate.decimate`)."""
     x = displacement_mm(run, "x") if kind == "path" else time_ms(run)
     y = displacement_mm(run, "y" if kind == "path" else kind)
-    return _scatter(x, y, name, kind, which, mode="lines", line=LINE[which], **(axes or {}))
+    if kind != "path":
+        x, y = decimate(x, y)
+    return _scatter(x, y, name, kind, which, mode="lines", line=line or LINE[which],
+                    **(axes or {}))
+
+
+def _pinned_lines(pinned, kind: str, axes: dict | None = None, **style) -> list[dict]:
+    traces = []
+    for k, pin in enumerate(pins(pinned)):
+        trace = _run_lines(pin, PINNED, pin_name(k), kind, {**(axes or {}), **style},
+                           pin_line(k))
+        trace["meta"]["pin"] = k
+        traces.append(trace)
+    return traces
+
+
+def _time_axis(time_range) -> dict:
+    axis = {"title": {"text": "time from release (ms)"}}
+    return {**axis, "range": list(time_range)} if time_range else {**axis, "autorange": True}
 
 
 def _field_name(field: FieldRun) -> str:
     return f"field ({field.record.source.stem})"
 
 
-def response_figure(run: Run, *, field: FieldRun | None = None,
-                    pinned: Run | None = None) -> dict:
+def response_figure(run: Run, *, field: FieldRun | None = None, pinned=None,
+                    time_range=None, title: str = "Launch as a step response: y(t)") -> dict:
     """y(t) from the release in mm (left axis) and body lengths (right), with the metrics.
 
     Parameters
@@ -114,17 +163,19 @@ def response_figure(run: Run, *, field: FieldRun | None = None,
         and the paper's settling extremum.
     field : FieldRun, optional
         A measured launch to overlay (markers).
-    pinned : Run, optional
-        A pinned launch to overlay (dashed grey).
+    pinned : Run or sequence of Run, optional
+        Pinned launches to overlay (grey, dashed and dotted).
+    time_range : (float, float), optional
+        The time axis's range in ms (default: the whole launch).
+    title : str
+        The figure's title.
 
     Returns
     -------
     dict
         A plotly figure.
     """
-    data = []
-    if pinned is not None:
-        data.append(_run_lines(pinned, PINNED, "pinned run", "y"))
+    data = _pinned_lines(pinned, "y")
     if field is not None:
         record = field.record
         data.append(_scatter(record.t * MS, record.y * MM, _field_name(field), "y", FIELD,
@@ -145,8 +196,7 @@ def response_figure(run: Run, *, field: FieldRun | None = None,
              "y1": step, "line": {"color": "#2ca02c", "dash": "dot", "width": 1},
              "name": "final value", "showlegend": True}
     return _figure(
-        data, "Launch as a step response: y(t)", shapes=[band, final],
-        xaxis={"title": {"text": "time from release (ms)"}},
+        data, title, shapes=[band, final], xaxis=_time_axis(time_range),
         yaxis={"title": {"text": "y − y0 (mm)"}, "range": [low, high]},
         yaxis2={"title": {"text": f"body lengths (BL = {bl:g} mm)"}, "overlaying": "y",
                 "side": "right", "range": [low / bl, high / bl], "showgrid": False,
@@ -189,8 +239,8 @@ def _metric_markers(run: Run) -> list[dict]:
     return markers
 
 
-def path_figure(run: Run, *, field: FieldRun | None = None,
-                pinned: Run | None = None) -> dict:
+def path_figure(run: Run, *, field: FieldRun | None = None, pinned=None,
+                time_range=None) -> dict:
     """x(t) and the path in the x–y plane, from the release point, mm.
 
     Parameters
@@ -199,8 +249,10 @@ def path_figure(run: Run, *, field: FieldRun | None = None,
         The launch.
     field : FieldRun, optional
         A measured launch to overlay.
-    pinned : Run, optional
-        A pinned launch to overlay.
+    pinned : Run or sequence of Run, optional
+        Pinned launches to overlay.
+    time_range : (float, float), optional
+        Range of the x(t) panel's time axis in ms.
 
     Returns
     -------
@@ -209,11 +261,10 @@ def path_figure(run: Run, *, field: FieldRun | None = None,
         rest point marked.
     """
     right = {"xaxis": "x2", "yaxis": "y2"}
-    data = []
-    for which, r, name in ((PINNED, pinned, "pinned run"), (CURRENT, run, "this run")):
-        if r is not None:
-            data += [_run_lines(r, which, name, "x"),
-                     _run_lines(r, which, name, "path", {**right, "showlegend": False})]
+    data = (_pinned_lines(pinned, "x")
+            + _pinned_lines(pinned, "path", right, showlegend=False)
+            + [_run_lines(run, CURRENT, "this run", "x"),
+               _run_lines(run, CURRENT, "this run", "path", {**right, "showlegend": False})])
     if field is not None:
         record = field.record
         data += [_scatter(record.t * MS, record.x * MM, _field_name(field), "x", FIELD,
@@ -225,19 +276,21 @@ def path_figure(run: Run, *, field: FieldRun | None = None,
                          marker={"symbol": "star", "size": 13, "color": "black"}, **right))
     return _figure(
         data, "Sideways motion x(t) and the path",
-        xaxis={"domain": [0, 0.44], "title": {"text": "time from release (ms)"}},
+        xaxis={"domain": [0, 0.44], **_time_axis(time_range)},
         yaxis={"title": {"text": "x − x0 (mm)"}},
         xaxis2={"domain": [0.56, 1], "anchor": "y2", "title": {"text": "x − x0 (mm)"}},
         yaxis2={"anchor": "x2", "title": {"text": "y − y0 (mm)"}})
 
 
-def forces_figure(run: Run) -> dict:
+def forces_figure(run: Run, *, time_range=None) -> dict:
     """The forces on the spider along y and x (mN) and the energies (µJ) over time.
 
     Parameters
     ----------
     run : Run
         The launch.
+    time_range : (float, float), optional
+        The time axis's range in ms.
 
     Returns
     -------
@@ -249,13 +302,13 @@ def forces_figure(run: Run) -> dict:
     for (label, outputs), colour in zip(FORCES, PALETTE):
         for axis, y_axis in (("y", "y"), ("x", "y2")):
             force = sum(tr[f"{name}.{axis}"] for name in outputs) * MN
-            data.append(_scatter(t, force, label, f"force.{axis}", CURRENT, yaxis=y_axis,
+            data.append(_scatter(*decimate(t, force), label, f"force.{axis}", CURRENT, yaxis=y_axis,
                                  mode="lines", legendgroup=label, showlegend=axis == "y",
                                  line={"color": colour}))
     energies = [(label, tr[name] * UJ) for label, name in ENERGIES]
     energies.append(("total", sum(e for _, e in energies)))
     for (label, energy), colour in zip(energies, PALETTE[4:]):
-        data.append(_scatter(t, energy, f"{label} energy", f"energy.{label}", CURRENT,
+        data.append(_scatter(*decimate(t, energy), f"{label} energy", f"energy.{label}", CURRENT,
                              yaxis="y3", mode="lines",
                              line={"color": colour, "dash": "dot" if label == "total"
                                    else "solid"}))
@@ -265,7 +318,7 @@ def forces_figure(run: Run) -> dict:
             for name, domain, text in panels}
     return _figure(data, "Forces on the spider and energies", height=int(HEIGHT * 1.5),
                    legend_columns=3,
-                   xaxis={"anchor": "y3", "title": {"text": "time from release (ms)"}}, **axes)
+                   xaxis={"anchor": "y3", **_time_axis(time_range)}, **axes)
 
 
 def regime_colour(regime: str) -> str:
@@ -273,58 +326,78 @@ def regime_colour(regime: str) -> str:
     return REGIME_COLOURS.get(regime, OTHER_REGIME_COLOUR)
 
 
-def legend_regime(regime: str) -> str:
-    """A regime's label without the tension line's state, which its phase already says."""
-    return regime.split(", tension ")[0]
+def point_group(name: str) -> str:
+    """Which of :data:`POINT_GROUPS` an operating point (by its name) belongs to."""
+    return name if name in POINT_GROUPS else "regimes"
 
 
-def splane_figure(run: Run, *, pinned: Run | None = None) -> dict:
-    """The poles of every operating point in the s-plane, on a grid of ζ rays and ωn circles.
+def shown_points(run: Run, groups) -> list:
+    """The run's operating points of the chosen :data:`POINT_GROUPS` keys, in run order."""
+    return [p for p in run.operating_points if point_group(p.name) in groups]
+
+
+def splane_figure(run: Run, *, pinned=None, groups=DEFAULT_POINTS) -> dict:
+    """The poles of chosen operating points in the s-plane, true to scale.
 
     Parameters
     ----------
     run : Run
-        The launch; one trace per regime, coloured by it, each operating point of the regime
-        with its own marker symbol (the hover text names it).
-    pinned : Run, optional
-        A pinned launch; its poles are open circles in the regimes' colours.
+        The launch: one trace (and legend entry) per shown operating point, its marker
+        symbol the point's, its colour the point's regime.
+    pinned : Run or sequence of Run, optional
+        Pinned launches: the same points' poles as open circles.
+    groups : sequence of str
+        Which operating points: keys of :data:`POINT_GROUPS` (default release, arrest and
+        rest point).
 
     Returns
     -------
     dict
-        A plotly figure; the right half-plane (anti-damped) is shaded.
+        A plotly figure with equal scales on both axes (the ζ rays are at their true angle,
+        the ωn circles round), zoomed on the shown poles; the right half-plane (anti-damped)
+        is shaded.
     """
-    runs = [(CURRENT, run)] + ([(PINNED, pinned)] if pinned is not None else [])
-    poles = np.concatenate([p.poles for _, r in runs for p in r.operating_points])
-    x_range, y_range, radius = _splane_window(poles)
-    data, annotations = _splane_grid(x_range, y_range, radius)
-    regimes = dict.fromkeys(p.regime for p in run.operating_points)
-    data += [_pole_trace([p for p in run.operating_points if p.regime == regime], CURRENT)
-             for regime in regimes]
-    if pinned is not None:
-        data.append(_pole_trace(list(pinned.operating_points), PINNED))
+    points = shown_points(run, groups) or list(run.operating_points[:1])
+    pinned_points = [(k, shown_points(pin, groups)) for k, pin in enumerate(pins(pinned))]
+    poles = np.concatenate([p.poles for p in points]
+                           + [p.poles for _, pts in pinned_points for p in pts])
+    x_range, y_range = splane_window(poles)
+    data, annotations = splane_grid(x_range, y_range)
+    data += [_pole_trace(point, CURRENT) for point in points]
+    for k, pts in pinned_points:
+        if pts:
+            trace = _pinned_poles(pts, k)
+            data.append(trace)
     shapes = [{"type": "rect", "xref": "x", "yref": "paper", "x0": 0, "x1": x_range[1],
                "y0": 0, "y1": 1, "fillcolor": "#d62728", "opacity": 0.07, "line": {"width": 0},
                "layer": "below"}]
-    annotations.append({"x": x_range[1], "y": y_range[1], "xanchor": "right", "yanchor": "top",
-                        "text": "anti-damped", "showarrow": False,
+    annotations.append({"x": x_range[1], "y": y_range[0], "xanchor": "right",
+                        "yanchor": "bottom", "text": "anti-<br>damped", "showarrow": False,
                         "font": {"size": 10, "color": "#d62728"}})
-    return _figure(
-        data, "Poles of each regime (linearised)", shapes=shapes, annotations=annotations,
-        xaxis={"title": {"text": "Re s (1/s)"}, "range": list(x_range), "zeroline": True,
-               "zerolinecolor": "#999999"},
-        yaxis={"title": {"text": "Im s (rad/s)"}, "range": list(y_range), "zeroline": True,
-               "zerolinecolor": "#999999"})
+    return _figure(data, "Poles at the operating points (linearised)", shapes=shapes,
+                   annotations=annotations, legend_columns=1, **splane_axes(x_range, y_range))
 
 
-def _splane_window(poles: np.ndarray) -> tuple[tuple, tuple, float]:
-    """Axis ranges that show every pole with a margin, and the grid's radius."""
-    im = float(np.max(np.abs(poles.imag)))
-    re_low, re_high = min(0.0, float(np.min(poles.real))), max(0.0, float(np.max(poles.real)))
-    span = max(abs(re_low), re_high, 0.1 * im, 1.0)
-    height = max(im, span) * 1.15
-    x_range = (re_low - 0.25 * span, re_high + 0.25 * span)
-    return x_range, (-height, height), math.hypot(max(-x_range[0], x_range[1]), height)
+def splane_axes(x_range, y_range) -> dict:
+    """Axes of an s-plane figure: the given ranges at one scale (ζ rays true)."""
+    return {"xaxis": {"title": {"text": "Re s (1/s)"}, "range": list(x_range),
+                      "zeroline": True, "zerolinecolor": "#999999", "constrain": "domain"},
+            "yaxis": {"title": {"text": "Im s (rad/s)"}, "range": list(y_range),
+                      "zeroline": True, "zerolinecolor": "#999999", "scaleanchor": "x",
+                      "scaleratio": 1, "constrain": "domain"}}
+
+
+def splane_window(poles: np.ndarray, minimum: float = 20.0) -> tuple[tuple, tuple]:
+    """Axis ranges that show every pole with a margin (a square window: one scale)."""
+    poles = np.asarray(poles, dtype=complex)
+    poles = poles[np.isfinite(poles)]
+    im = float(np.max(np.abs(poles.imag))) if poles.size else minimum
+    re_low = min(0.0, float(np.min(poles.real))) if poles.size else -minimum
+    re_high = max(0.0, float(np.max(poles.real))) if poles.size else 0.0
+    half = max(im, 0.5 * (re_high - re_low), minimum) * 1.15
+    centre = 0.5 * (re_low + re_high)
+    left = min(centre - half, re_low - 0.1 * half)
+    return (left, left + 2 * half), (-half, half)
 
 
 def _nice_step(value: float) -> float:
@@ -333,62 +406,84 @@ def _nice_step(value: float) -> float:
     return next(m * power for m in (1, 2, 5, 10) if m * power >= value)
 
 
-def _splane_grid(x_range, y_range, radius: float) -> tuple[list[dict], list[dict]]:
+def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
+    """ζ rays and ωn circles over a window, and their labels.
+
+    ζ labels (the bare number) sit where each ray leaves the window (top or left edge), ωn
+    labels under the negative real axis where each circle crosses it: the two sets never share
+    a place, and the legend names them.
+    """
     grid = {"color": "#cccccc", "width": 1}
-    label = {"showarrow": False, "font": {"size": 10, "color": "#888888"}}
+    label = {"showarrow": False, "font": {"size": 10, "color": "#777777"}}
+    top, left = y_range[1], x_range[0]
+    radius = math.hypot(left, top) * 1.5
     rays_x, rays_y, annotations = [], [], []
     for zeta in ZETA_GRID:
         wd = math.sqrt(1.0 - zeta**2)
         rays_x += [0.0, -zeta * radius, None, 0.0, -zeta * radius, None]
         rays_y += [0.0, wd * radius, None, 0.0, -wd * radius, None]
-        reach = 0.9 * min(y_range[1] / wd, -x_range[0] / zeta)
-        annotations.append({"x": -zeta * reach, "y": wd * reach, "text": f"ζ={zeta:g}", **label})
-    step = _nice_step(y_range[1] / WN_CIRCLES)
+        reach = min(top / wd, -left / zeta)  # where the ray leaves the window
+        at_top = top / wd <= -left / zeta
+        annotations.append({"x": -zeta * reach, "y": wd * reach, "text": f"{zeta:g}",
+                            "xanchor": "center" if at_top else "left",
+                            "yanchor": "top" if at_top else "middle", **label})
+    step = _nice_step(max(-left, top) / WN_CIRCLES)
     angles = np.linspace(0.5 * math.pi, 1.5 * math.pi, 91)
     circles_x, circles_y = [], []
-    for wn in np.arange(1, WN_CIRCLES + 1) * step:
+    for wn in np.arange(1, 2 * WN_CIRCLES + 1) * step:
         circles_x += list(wn * np.cos(angles)) + [None]
         circles_y += list(wn * np.sin(angles)) + [None]
-        if wn < y_range[1]:
-            x = max(0.5 * x_range[0], -wn)
-            annotations.append({"x": x, "y": math.sqrt(wn**2 - x**2), "yshift": 8,
-                                "text": f"ωn={wn:g}", **label})
-    data = [_scatter(rays_x, rays_y, "ζ grid", "zeta-grid", CURRENT, mode="lines", line=grid,
-                     hoverinfo="skip", showlegend=False),
-            _scatter(circles_x, circles_y, "ωn grid", "wn-grid", CURRENT, mode="lines",
-                     line=grid, hoverinfo="skip", showlegend=False)]
+        if -wn > left:
+            annotations.append({"x": -wn, "y": 0.0, "yanchor": "top", "yshift": -2,
+                                "text": f"{wn:g}", **label})
+    data = [_scatter(rays_x, rays_y, "ζ rays (ζ at the edge)", "zeta-grid", CURRENT,
+                     mode="lines", line=grid, hoverinfo="skip"),
+            _scatter(circles_x, circles_y, "ωn circles (rad/s, on the real axis)", "wn-grid",
+                     CURRENT, mode="lines", line={**grid, "dash": "dot"}, hoverinfo="skip")]
     return data, annotations
 
 
-def _pole_trace(points: list, which: str) -> dict:
-    """One marker per pole of `points`: crosses and symbols (current run) or open circles."""
-    poles = np.concatenate([p.poles for p in points])
-    texts, symbols, colours = [], [], []
-    for k, point in enumerate(points):
-        for mode in point.modes:
-            for p in mode.poles:
-                texts.append(f"<b>{point.name}</b> ({which} run)<br>{point.regime}<br>"
-                             f"{mode.label} mode: ωn = {mode.wn:.1f} rad/s, ζ = {mode.zeta:.3f}"
-                             f"<br>s = {p.real:.2f} {'+' if p.imag >= 0 else '−'} "
-                             f"{abs(p.imag):.2f}j")
-                symbols.append(POLE_SYMBOLS[k % len(POLE_SYMBOLS)])
-                colours.append(regime_colour(point.regime))
-    if which == CURRENT:
-        marker = {"symbol": symbols, "size": 11, "color": colours, "line": {"width": 1}}
-        name = legend_regime(points[0].regime)
-    else:
-        marker = {"symbol": "circle-open", "size": 12, "color": colours, "line": {"width": 2}}
-        name = "pinned run (open circles)"
-    trace = _scatter(poles.real, poles.imag, name, "poles", which, mode="markers",
-                     marker=marker, hovertext=texts, hoverinfo="text")
-    trace["meta"]["points"] = [p.name for p in points]
-    trace["meta"]["regimes"] = sorted({p.regime for p in points})
+def _hover(point, mode, p, which: str) -> str:
+    return (f"<b>{point.name}</b> ({which} run)<br>{point.regime}<br>{mode.label} mode: "
+            f"ωn = {mode.wn:.1f} rad/s, ζ = {mode.zeta:.3f}<br>s = {p.real:.2f} "
+            f"{'+' if p.imag >= 0 else '−'} {abs(p.imag):.2f}j")
+
+
+def _pole_trace(point, which: str) -> dict:
+    """The poles of one operating point: its own marker symbol, its regime's colour."""
+    poles = np.array([p for mode in point.modes for p in mode.poles])
+    texts = [_hover(point, mode, p, which) for mode in point.modes for p in mode.poles]
+    symbol = POINT_SYMBOLS.get(point_group(point.name), "circle")
+    trace = _scatter(poles.real, poles.imag, f"{POINT_LABELS.get(point.name, point.name)} "
+                     f"({legend_regime(point.regime)})", "poles", which, mode="markers",
+                     marker={"symbol": symbol, "size": 11, "color": regime_colour(point.regime),
+                             "line": {"width": 1, "color": "#333333"}},
+                     hovertext=texts, hoverinfo="text")
+    trace["meta"]["points"] = [point.name]
+    trace["meta"]["regimes"] = [point.regime]
     return trace
 
 
-def view_figures(run: Run, *, field: FieldRun | None = None,
-                 pinned: Run | None = None) -> dict[str, dict]:
-    """Every figure of the page for one launch.
+def _pinned_poles(points: list, k: int) -> dict:
+    poles = np.array([p for point in points for mode in point.modes for p in mode.poles])
+    texts = [_hover(point, mode, p, pin_name(k)) for point in points for mode in point.modes
+             for p in mode.poles]
+    trace = _scatter(poles.real, poles.imag, f"{pin_name(k)} (open circles)", "poles", PINNED,
+                     mode="markers", marker={"symbol": "circle-open", "size": 12 + 3 * k,
+                                             "color": "#7f7f7f", "line": {"width": 2}},
+                     hovertext=texts, hoverinfo="text")
+    trace["meta"].update(pin=k, points=[p.name for p in points])
+    return trace
+
+
+def legend_regime(regime: str) -> str:
+    """A regime's label without the tension line's state, which its phase already says."""
+    return regime.split(", tension ")[0]
+
+
+def view_figures(run: Run, *, field: FieldRun | None = None, pinned=None, time_range=None,
+                 groups=DEFAULT_POINTS) -> dict[str, dict]:
+    """Every figure of the Explore and Motion tabs for one launch.
 
     Parameters
     ----------
@@ -396,15 +491,20 @@ def view_figures(run: Run, *, field: FieldRun | None = None,
         The launch.
     field : FieldRun, optional
         A measured launch to overlay.
-    pinned : Run, optional
-        A pinned launch to overlay (compare mode).
+    pinned : Run or sequence of Run, optional
+        Pinned launches to overlay (compare mode).
+    time_range : (float, float), optional
+        Range of the time axes in ms (default the whole launch).
+    groups : sequence of str
+        The s-plane's operating points (:data:`POINT_GROUPS` keys).
 
     Returns
     -------
     dict of str to dict
         Plotly figures ``"response"``, ``"splane"``, ``"path"`` and ``"forces"``.
     """
-    return {"response": response_figure(run, field=field, pinned=pinned),
-            "splane": splane_figure(run, pinned=pinned),
-            "path": path_figure(run, field=field, pinned=pinned),
-            "forces": forces_figure(run)}
+    return {"response": response_figure(run, field=field, pinned=pinned,
+                                        time_range=time_range),
+            "splane": splane_figure(run, pinned=pinned, groups=groups),
+            "path": path_figure(run, field=field, pinned=pinned, time_range=time_range),
+            "forces": forces_figure(run, time_range=time_range)}

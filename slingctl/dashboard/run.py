@@ -17,6 +17,7 @@ from ..metrics import StepMetrics, step_metrics
 from ..parameters import settable
 from ..simulator import Simulator
 from ..trajectory import Trajectory
+from ..validity import Validity, check_launch
 
 #: Launch horizon of the page, s (MODEL.md section 5: simulations end at 200 ms).
 STOP_TIME = 0.2
@@ -47,6 +48,9 @@ class Run:
         The launch's linearisations (:func:`slingctl.linearise.linearise`).
     equivalents : tuple of SecondOrderEstimate
         Equivalent second-order systems of the whole launch.
+    validity : Validity
+        Whether the launch stays inside what its formulation represents
+        (:func:`slingctl.validity.check_launch`).
     """
 
     parameters: Mapping
@@ -54,6 +58,7 @@ class Run:
     metrics: StepMetrics
     operating_points: tuple
     equivalents: tuple
+    validity: Validity
 
     @property
     def body_length(self) -> float:
@@ -120,6 +125,26 @@ def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = O
     SlingctlError
         If a value is out of range or the launch fails.
     """
+    checked, parameters, trajectory, metrics = launch_metrics(
+        simulator, values, output_interval=output_interval, stop_time=stop_time)
+    points = linearise(checked, trajectory, fmu=simulator.fmu)
+    equivalents = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
+                                          operating_points=points)
+    return Run(parameters=parameters, trajectory=trajectory, metrics=metrics,
+               operating_points=tuple(points), equivalents=tuple(equivalents),
+               validity=check_launch(trajectory, simulator.variables))
+
+
+def launch_metrics(simulator: Simulator, values: Mapping, *,
+                   output_interval: float = OUTPUT_INTERVAL,
+                   stop_time: float = STOP_TIME) -> tuple:
+    """One launch and its step metrics only (what the teaching hints need).
+
+    Returns
+    -------
+    tuple
+        The checked values set, every parameter (SI), the Trajectory and its StepMetrics.
+    """
     checked = simulator.resolve(BASE_PRESET, overrides=values)
     parameters = {**default_parameters(simulator), **checked}
     trajectory = simulator.launch(checked, stop_time=stop_time, output_interval=output_interval)
@@ -127,11 +152,7 @@ def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = O
                            rise_limits=RISE_LIMITS,
                            absolute_band=float(parameters["spider.bodyLength"]),
                            t0=trajectory.release_time)
-    points = linearise(checked, trajectory, fmu=simulator.fmu)
-    equivalents = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
-                                          operating_points=points)
-    return Run(parameters=parameters, trajectory=trajectory, metrics=metrics,
-               operating_points=tuple(points), equivalents=tuple(equivalents))
+    return checked, parameters, trajectory, metrics
 
 
 @dataclass(frozen=True, eq=False)

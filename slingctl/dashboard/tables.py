@@ -12,14 +12,18 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
+import numpy as np
 from dash import html
 
+from ..equivalent import second_order_step_response
 from ..metrics import StepMetrics
-from . import controls
+from . import controls, figures
 from .run import FieldRun, Run
 
 CURRENT, PINNED, FIELD = "current", "pinned", "field"
 COLUMN_TITLES = {CURRENT: "this run", PINNED: "pinned run", FIELD: "field"}
+#: Largest rms residual (fraction of the step) at which the least-squares fit stands for the run.
+LEAST_SQUARES_RESIDUAL = 0.05
 #: Metric rows: StepMetrics attribute, label, definition, display unit, factor to it.
 METRIC_ROWS = (
     ("rise_time", "rise time", "10 % → 90 % of the final value (classical = paper)", "ms", 1e3),
@@ -39,10 +43,11 @@ SETTLING_ROWS = ("settling_time_relative", "settling_time_absolute", "settling_t
 
 @dataclass(frozen=True)
 class Cell:
-    """One table cell: its text and a tooltip (empty for none)."""
+    """One table cell: its text, a tooltip (empty for none) and a CSS class (e.g. "ok")."""
 
     text: str
     title: str = ""
+    kind: str = ""
 
 
 @dataclass(frozen=True)
@@ -108,34 +113,124 @@ def metrics_table(columns: Mapping[str, StepMetrics]) -> Table:
                  "Table 2.")
 
 
-def equivalents_table(columns: Mapping[str, Sequence]) -> Table:
-    """Equivalent second-order ζ and ωn of each run by each method.
+def pin_key(k: int) -> str:
+    """Column key of the k-th pinned run."""
+    return f"{PINNED}{k + 1}"
+
+
+def column_title(key: str) -> str:
+    """Header text of a column key."""
+    if key.startswith(PINNED) and key != PINNED:
+        return f"pinned {key[len(PINNED):]}"
+    return COLUMN_TITLES[key]
+
+
+def applicability(estimate, samples, run_valid: bool = True) -> str:
+    """Why an equivalent second-order estimate does not apply to a run ("" if it does).
 
     Parameters
     ----------
-    columns : mapping of str to sequence of SecondOrderEstimate
-        ``{column key: estimates}`` as :func:`slingctl.equivalent.equivalent_second_order`
-        returns them (the same methods in the same order for each column).
+    estimate : SecondOrderEstimate
+        One method's estimate.
+    samples : (t, y, final value)
+        The run's times from the release, positions and final value (for the least-squares
+        residual).
+    run_valid : bool
+        Whether the run is inside its formulation (:mod:`slingctl.validity`).
+
+    Returns
+    -------
+    str
+        Empty when the method's "applies when" holds for this run, else the reason: the
+        estimate is NaN (its note says why), the run is not valid, or the least-squares
+        residual is above :data:`LEAST_SQUARES_RESIDUAL` of the step.
+    """
+    if not run_valid:
+        return "the run is outside what its formulation represents"
+    if not (math.isfinite(estimate.zeta) and math.isfinite(estimate.wn)):
+        return estimate.note
+    if estimate.method == "least-squares":
+        t, y, final = samples
+        step = final - y[0]
+        fit = y[0] + step * second_order_step_response(t, estimate.zeta, estimate.wn)
+        rms = math.sqrt(float(np.mean((fit - y) ** 2))) / abs(step)
+        if rms > LEAST_SQUARES_RESIDUAL:
+            return (f"rms residual {rms:.1%} of the step (above {LEAST_SQUARES_RESIDUAL:.0%}): "
+                    "no second-order response fits this run")
+    return ""
+
+
+def run_samples(run) -> tuple:
+    """(t from the release, y, final value) of a Run or a FieldRun, from the release on."""
+    if isinstance(run, FieldRun):
+        return run.record.t, run.record.y, float(run.record.y[-1])
+    tr = run.trajectory
+    free = tr.time >= tr.release_time
+    return tr.time[free] - tr.release_time, tr.y[free], 0.0
+
+
+def equivalents_table(columns: Mapping) -> Table:
+    """Equivalent second-order ζ and ωn of each run by each method, where the method applies.
+
+    Parameters
+    ----------
+    columns : mapping of str to Run or FieldRun
+        ``{column key: run}``; each run's ``equivalents`` (the same methods in the same order).
 
     Returns
     -------
     Table
-        Rows keyed by method; the method's cell has when it applies as tooltip, each value
-        cell its note.
+        Rows keyed by method; the method's cell has when it applies as tooltip; a value cell
+        reads "does not apply: <why>" when :func:`applicability` says so.
     """
-    first = next(iter(columns.values()))
+    runs = list(columns.values())
+    first = runs[0].equivalents
+    verdicts = [(r.equivalents, run_samples(r), getattr(r, "validity", None)) for r in runs]
     rows = []
     for k, estimate in enumerate(first):
         cells = [Cell(estimate.method, estimate.applies)]
-        for estimates in columns.values():
+        for estimates, samples, validity in verdicts:
             e = estimates[k]
-            text = (f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s"
-                    if math.isfinite(e.zeta) and math.isfinite(e.wn) else "—")
-            cells.append(Cell(text, e.note))
+            why = applicability(e, samples, validity is None or validity.valid)
+            text = (f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s" if not why else
+                    f"does not apply: {why}")
+            cells.append(Cell(text, e.note, "" if not why else "na"))
         rows.append((estimate.method, tuple(cells)))
     return Table("equivalents", "Equivalent second-order system", _header("method", columns),
-                 tuple(rows), "Hover a method for when it applies, a value for what it was "
-                 "computed from.")
+                 tuple(rows), "Each method's 'applies when' (hover the method) is checked on "
+                 "the run; where it fails the method gives no number.")
+
+
+def poles_table(run: Run, groups) -> Table:
+    """ζ and ωn of each mode of the s-plane's operating points."""
+    rows = []
+    for point in figures.shown_points(run, groups):
+        for mode in point.modes:
+            rows.append((f"{point.name}--{mode.label}", (
+                Cell(figures.POINT_LABELS.get(point.name, point.name), point.regime),
+                Cell(mode.label), Cell(f"{mode.zeta:.3f}"), Cell(f"{mode.wn:.0f}"))))
+    return Table("poles", "Modes at the shown operating points",
+                 (("point", "point"), ("mode", "mode"), ("zeta", "ζ"), ("wn", "ωn (rad/s)")),
+                 tuple(rows), "Negative ζ: the mode grows (anti-damped).")
+
+
+def pins_table(current: Mapping, pinned: Sequence[Mapping], reference: Mapping) -> Table:
+    """The parameters of this run and each pinned run that differ from `reference`."""
+    designs = [current, *pinned]
+    rows = []
+    for c in controls.CONTROLS:
+        if any(not math.isclose(d[c.name], reference[c.name]) for d in designs):
+            rows.append((c.name, (Cell(c.label, c.name),
+                                  *[Cell(_with_unit(c, d[c.name])) for d in designs])))
+    for name, text in controls.SWITCHES:
+        if any(bool(d[name]) != bool(reference[name]) for d in designs):
+            rows.append((name, (Cell(text, name),
+                                *[Cell("on" if d[name] else "off") for d in designs])))
+    columns = (("parameter", "parameter"), (CURRENT, "this run"),
+               *[(pin_key(k), f"pinned {k + 1}") for k in range(len(pinned))])
+    return Table("pins", "Runs compared: what differs from Simulation 1", columns,
+                 tuple(rows) or (("same", (Cell("every parameter as Simulation 1"),
+                                           *[Cell("") for _ in designs])),))
 
 
 def design_table(parameters: Mapping) -> Table:
@@ -148,8 +243,7 @@ def design_table(parameters: Mapping) -> Table:
                  tuple(rows))
 
 
-def view_tables(run: Run, *, field: FieldRun | None = None,
-                pinned: Run | None = None) -> dict[str, Table]:
+def view_tables(run: Run, *, field: FieldRun | None = None, pinned=None) -> dict[str, Table]:
     """The metrics and equivalents tables of the page for one launch.
 
     Parameters
@@ -158,21 +252,20 @@ def view_tables(run: Run, *, field: FieldRun | None = None,
         The launch.
     field : FieldRun, optional
         A measured launch: a column of its own (read as the paper reads it).
-    pinned : Run, optional
-        A pinned launch: a column of its own.
+    pinned : Run or sequence of Run, optional
+        Pinned launches: a column each.
 
     Returns
     -------
     dict of str to Table
         ``"metrics"`` and ``"equivalents"``.
     """
-    metrics = {CURRENT: run.metrics}
-    equivalents = {CURRENT: run.equivalents}
-    if pinned is not None:
-        metrics[PINNED], equivalents[PINNED] = pinned.metrics, pinned.equivalents
+    runs = {CURRENT: run}
+    runs.update({pin_key(k): pin for k, pin in enumerate(figures.pins(pinned))})
     if field is not None:
-        metrics[FIELD], equivalents[FIELD] = field.metrics, field.equivalents
-    return {"metrics": metrics_table(metrics), "equivalents": equivalents_table(equivalents)}
+        runs[FIELD] = field
+    return {"metrics": metrics_table({k: r.metrics for k, r in runs.items()}),
+            "equivalents": equivalents_table(runs)}
 
 
 def _with_unit(control: controls.Control, value: float) -> str:
@@ -181,7 +274,7 @@ def _with_unit(control: controls.Control, value: float) -> str:
 
 
 def _header(first: str, columns: Mapping) -> tuple:
-    return ((first, first),) + tuple((key, COLUMN_TITLES[key]) for key in columns)
+    return ((first, first),) + tuple((key, column_title(key)) for key in columns)
 
 
 def cell_id(table: Table, row: str, column: str) -> str:
@@ -193,7 +286,8 @@ def dash_table(table: Table) -> html.Div:
     """The table as Dash components (each cell with its id and tooltip)."""
     keys = [key for key, _ in table.columns]
     head = html.Tr([html.Th(text) for _, text in table.columns])
-    body = [html.Tr([html.Td(cell.text, title=cell.title or None, id=cell_id(table, row, key))
+    body = [html.Tr([html.Td(cell.text, title=cell.title or None, id=cell_id(table, row, key),
+                             className=cell.kind or None)
                      for key, cell in zip(keys, cells)]) for row, cells in table.rows]
     parts = [html.H4(table.caption), html.Table([html.Thead(head), html.Tbody(body)],
                                                 className="data", id=f"{table.key}-table")]
@@ -207,7 +301,8 @@ def html_table(table: Table) -> str:
     esc = html_text.escape
     head = "".join(f"<th>{esc(text)}</th>" for _, text in table.columns)
     body = "".join(
-        "<tr>" + "".join(f'<td title="{esc(c.title)}">{esc(c.text)}</td>' for c in cells)
+        "<tr>" + "".join(f'<td title="{esc(c.title)}" class="{esc(c.kind)}">{esc(c.text)}</td>'
+                         for c in cells)
         + "</tr>" for _, cells in table.rows)
     note = f'<p class="note">{esc(table.note)}</p>' if table.note else ""
     return (f'<div class="table-block"><h4>{esc(table.caption)}</h4><table class="data">'

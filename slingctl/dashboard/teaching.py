@@ -1,22 +1,35 @@
-"""Teaching mode: a design challenge with targets, and what each design choice does to ζ and ωn.
+"""Teaching mode, the numbers: the design challenge's targets, what each implies for an
+equivalent second-order system, hints computed from the model, and the lesson presets.
 
-The challenge: tune the web (stiffness, tension line, drag) so that the launch stays fast but
-halts quickly, without changing the spider. :func:`assess` says which targets a run meets; the
-page shows the verdicts live beside short explanations.
+The challenge: tune the web (radial and tension-line stiffness, drag) so that the launch stays
+fast but halts quickly; the spider stays the same (a rule, not a target). It starts from the
+physically consistent formulation (MODEL.md section 4) with Simulation 1's web: there drag only
+ever brakes, so "more drag, more damping" holds, while the reference formulation's projected
+drag anti-damps x and, from about three times the reference drag, creates energy
+(:mod:`slingctl.validity`). The page's widgets live in :mod:`.teachview`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable, Mapping
 
-from dash import html
-
+from ..metrics import zeta_from_overshoot
+from . import tables
 from .run import Run
-from .tables import Cell, Table, dash_table
 
 #: Relative change of the spider's mass still counted as "unchanged".
 MASS_TOLERANCE = 1e-9
+#: A met target within this fraction of its limit is drawn as "close".
+CLOSE_FRACTION = 0.1
+#: What a hint tries: each of these controls times each factor, one launch each.
+HINT_CONTROLS = (("radial.stiffnessScale", "radial stiffness"),
+                 ("tension.stiffnessScale", "tension-line stiffness"),
+                 ("web.dragScale", "web drag"))
+HINT_FACTORS = (1.5, 1 / 1.5)
+#: Significant digits of a hint's new value (the page's box then holds exactly what was tried).
+HINT_DIGITS = 3
 
 
 @dataclass(frozen=True)
@@ -46,104 +59,292 @@ class Target:
     unit: str
     factor: float
 
+    def shown(self, value: float) -> str:
+        """A value of the metric in the display unit ("—" when it does not exist)."""
+        return f"{value * self.factor:.1f} {self.unit}" if math.isfinite(value) else "—"
+
 
 TARGETS = (
-    Target("overshoot", "overshoot below 10 %", "overshoot", 0.10, "%", 100.0),
-    Target("settling", "settled within ±1 body length by 40 ms (classical definition)",
-           "settling_time_absolute", 0.040, "ms", 1e3),
-    Target("rise", "still an ultrafast launch: rise time (10–90 %) below 10 ms",
-           "rise_time", 0.010, "ms", 1e3),
+    Target("overshoot", "overshoot", "overshoot", 0.10, "%", 100.0),
+    Target("settling", "settled within ±1 body length (classical)", "settling_time_absolute",
+           0.040, "ms", 1e3),
+    Target("rise", "rise time 10–90 % (still an ultrafast launch)", "rise_time", 0.010, "ms",
+           1e3),
 )
-MASS_TARGET = "the same spider: mass unchanged"
+MASS_RULE = "Rule: the same spider — its mass stays as in the challenge"
 
-#: What each design choice does to the damping ratio and natural frequency: two sentences each.
-EXPLANATIONS = (
-    ("Radial stiffness (Kr: E, d, L or the multiple)",
-     "Stiffer radial lines pull harder for the same stretch, so the launch's natural frequency "
-     "rises, ωn ≈ √(Kr/m), and the spider reaches the rest point sooner (shorter rise time). "
-     "The drag stays the same, so the damping ratio falls, ζ ∝ Cw/√(Kr·m): the spider "
-     "overshoots further and rings for longer."),
-    ("Tension line (Kt)",
-     "The tension line is slack during the launch and pulls only once the spider has passed "
-     "the rest point, so it sets the natural frequency of the arrest, ωn ≈ √(Kt/m), and "
-     "leaves the launch untouched. A stiffer line stops the spider in a shorter distance (less "
-     "overshoot), but its own ζ falls, so the arrest swings faster rather than dies sooner."),
-    ("Drag (Cw, or the air's viscosity µ)",
-     "Web drag is the web's only damping: ζ grows in proportion to Cw (Cw = 4πµ times the "
-     "silk's length) while ωn stays where the stiffness puts it. More drag removes the "
-     "overshoot and shortens the settling, but it also slows the launch, and from about 2.5 "
-     "times the reference drag on the web is overdamped: the spider creeps to the rest point."),
+#: Lesson presets: key, label, what it shows, multiples of Simulation 1's web in the
+#: consistent formulation.
+LESSONS = (
+    ("start", "Challenge start", "Simulation 1's web, consistent formulation: overshoot "
+     "25 %, rings for 90 ms", {}),
+    ("under", "Under-damped", "half the web drag: ζ ≈ 0.2, overshoot about 40 %",
+     {"web.dragScale": 0.5}),
+    ("critical", "Critically damped", "twice the web drag: no overshoot, the fastest approach "
+     "without one", {"web.dragScale": 2.0}),
+    ("over", "Over-damped", "four times the web drag: the spider creeps to the rest point",
+     {"web.dragScale": 4.0}),
+    ("solution", "A solution", "radial ×2, tension line ×3, drag ×2.5: every target met",
+     {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}),
 )
+#: Controls a lesson sets (the others stay at the consistent preset's values).
+LESSON_CONTROLS = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """Whether a run meets one target, and the run's value."""
+    """One target against one run.
 
-    key: str
-    text: str
+    Attributes
+    ----------
+    target : Target
+    value : float
+        The run's metric (NaN when it does not exist).
+    met : bool
+    why : str
+        Why the metric does not exist (empty otherwise).
+    """
+
+    target: Target
+    value: float
     met: bool
-    value: str
+    why: str = ""
+
+    @property
+    def margin(self) -> str:
+        """Limit minus value in the display unit, signed ("—" when undefined)."""
+        if not math.isfinite(self.value):
+            return "—"
+        return f"{(self.target.limit - self.value) * self.target.factor:+.1f} {self.target.unit}"
+
+    @property
+    def kind(self) -> str:
+        """"ok", "close" (met within :data:`CLOSE_FRACTION` of the limit) or "fail"."""
+        if not self.met:
+            return "fail"
+        return "close" if self.value > (1 - CLOSE_FRACTION) * self.target.limit else "ok"
 
 
-def assess(run: Run, reference_mass: float) -> list[Verdict]:
-    """Which targets a run meets.
+def assess(run: Run) -> list[Verdict]:
+    """Each of :data:`TARGETS` against a run (a NaN metric does not meet its target)."""
+    out = []
+    for target in TARGETS:
+        value = float(getattr(run.metrics, target.metric))
+        out.append(Verdict(target, value, math.isfinite(value) and value < target.limit,
+                           run.metrics.reasons.get(target.metric, "")))
+    return out
+
+
+def mass_kept(run: Run, reference_mass: float) -> bool:
+    """Whether the run's spider is the challenge's (the mass rule)."""
+    mass = float(run.parameters["spider.mass"])
+    return abs(mass - reference_mass) <= MASS_TOLERANCE * reference_mass
+
+
+def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table:
+    """The verdicts as a table: target, limit, this run, margin, status (coloured)."""
+    rows = []
+    for v in verdicts:
+        status = "?" if hidden else ("✔ met" if v.met else "✘ not met")
+        value = "?" if hidden else (v.target.shown(v.value) if math.isfinite(v.value)
+                                    else v.why or "—")
+        rows.append((v.target.key, (
+            tables.Cell(v.target.text), tables.Cell(f"< {v.target.shown(v.target.limit)}"),
+            tables.Cell(value), tables.Cell("?" if hidden else v.margin),
+            tables.Cell(status, kind="" if hidden else v.kind))))
+    met = "?" if hidden else sum(v.met for v in verdicts)
+    return tables.Table("targets", f"Design targets: {met} of {len(verdicts)} met",
+                        (("target", "target"), ("limit", "limit"), ("value", "this run"),
+                         ("margin", "margin"), ("status", "status")), tuple(rows))
+
+
+# -- the second-order reading ----------------------------------------------------------------
+
+def rise_factor(zeta: float) -> float:
+    """ωn·tr of a second-order step's 10–90 % rise, ``1 - 0.4167 ζ + 2.917 ζ²``
+    (the usual fit, good to a few % for 0.3 < ζ < 0.8)."""
+    return 1.0 - 0.4167 * zeta + 2.917 * zeta**2
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """What the targets ask of an equivalent second-order system.
+
+    Attributes
+    ----------
+    zeta_min : float
+        ζ that gives the overshoot limit, ``-ln OS / sqrt(pi² + ln² OS)``.
+    sigma_min : float
+        ζωn (1/s) whose envelope ``exp(-ζωn t)`` falls inside the ±1 BL band by the settling
+        limit: ``ln(step / BL) / ts``.
+    rise_time : float
+        The rise limit, s: ωn ≥ :func:`rise_factor` (ζ) / tr.
+    """
+
+    zeta_min: float
+    sigma_min: float
+    rise_time: float
+
+    def wn_min(self, zeta: float) -> float:
+        """Smallest ωn for the rise limit at damping ratio `zeta`, rad/s."""
+        return rise_factor(zeta) / self.rise_time
+
+    def allows(self, zeta: float, wn: float) -> bool:
+        """Whether an equivalent (ζ, ωn) lies in the allowed region."""
+        return (zeta >= self.zeta_min and zeta * wn >= self.sigma_min
+                and wn >= self.wn_min(zeta))
+
+
+def requirements(run: Run) -> Requirements:
+    """The :class:`Requirements` of :data:`TARGETS` for a run's step and body length."""
+    by_key = {t.key: t for t in TARGETS}
+    band = run.body_length / abs(run.metrics.step)
+    return Requirements(float(zeta_from_overshoot(by_key["overshoot"].limit)),
+                        math.log(1.0 / band) / by_key["settling"].limit,
+                        by_key["rise"].limit)
+
+
+def equivalent(run: Run) -> tuple[float, float, str] | None:
+    """The run's equivalent (ζ, ωn, method): the first estimate that applies, in the order
+    overshoot, least-squares (:func:`slingctl.dashboard.tables.applicability`); None if none."""
+    samples = tables.run_samples(run)
+    by_method = {e.method: e for e in run.equivalents}
+    for method in ("overshoot", "least-squares"):
+        e = by_method.get(method)
+        if e is not None and not tables.applicability(e, samples, run.validity.valid):
+            return e.zeta, e.wn, method
+    return None
+
+
+def requirements_table(run: Run, verdicts: list[Verdict], hidden: bool = False) -> tables.Table:
+    """Each target's second-order requirement beside the run's equivalent ζ, ωn, ζωn."""
+    need = requirements(run)
+    eq = None if hidden else equivalent(run)
+    zeta, wn = (eq[0], eq[1]) if eq else (math.nan, math.nan)
+    zeta_for_rise = zeta if math.isfinite(zeta) else need.zeta_min
+    lines = (
+        ("overshoot", f"ζ ≥ {need.zeta_min:.2f}", f"ζ = {zeta:.2f}", zeta >= need.zeta_min),
+        ("settling", f"ζωn ≥ {need.sigma_min:.0f} 1/s (ts ≈ ln(step/BL)/(ζωn))",
+         f"ζωn = {zeta * wn:.0f} 1/s", zeta * wn >= need.sigma_min),
+        ("rise", f"ωn ≥ {need.wn_min(zeta_for_rise):.0f} rad/s (at ζ = {zeta_for_rise:.2f})",
+         f"ωn = {wn:.0f} rad/s", wn >= need.wn_min(zeta_for_rise)),
+    )
+    launched = {v.target.key: v.met for v in verdicts}
+    rows = []
+    for key, required, current, predicted in lines:
+        if eq is None:
+            reading, kind = "no equivalent system applies" if not hidden else "?", ""
+        elif predicted == launched[key]:
+            reading, kind = ("met" if predicted else "not met") + ", as the launch", \
+                "ok" if predicted else "fail"
+        else:
+            reading, kind = (f"second order says {'met' if predicted else 'not met'}, the "
+                             f"launch {'meets' if launched[key] else 'does not'}: the web is "
+                             "not second order here", "close")
+        rows.append((key, (tables.Cell(key), tables.Cell(required),
+                           tables.Cell("?" if hidden or eq is None else current),
+                           tables.Cell(reading, kind=kind))))
+    method = f" (equivalent by the {eq[2]} method)" if eq else ""
+    return tables.Table("requirements", "What the targets ask of a second-order system",
+                        (("target", "target"), ("requirement", "requirement"),
+                         ("current", f"this run{method}"), ("reading", "reading")),
+                        tuple(rows), "The s-plane below shades where these requirements "
+                        "hold; the web is piecewise, so the reading can disagree with "
+                        "the launch.")
+
+
+# -- hints -----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Hint:
+    """One computed suggestion: set `name` to `value`, and what that did in a launch.
+
+    Attributes
+    ----------
+    target : str
+        The failing target's key this hint moves.
+    name, label : str
+        The control (an FMU scale parameter) and what the page calls it.
+    old, value : float
+        Its current and suggested multiple.
+    effects : dict
+        ``{target key: (value before, value after)}`` for every target, SI.
+    """
+
+    target: str
+    name: str
+    label: str
+    old: float
+    value: float
+    effects: dict
+
+    def text(self) -> str:
+        """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 18.3 %; costs: rise 9.6 → 10.4 ms"."""
+        by_key = {t.key: t for t in TARGETS}
+        main = by_key[self.target]
+        before, after = self.effects[self.target]
+        parts = [f"{self.label} ×{self.old:g} → ×{self.value:g}: {main.text.split(' (')[0]} "
+                 f"{main.shown(before)} → {main.shown(after)}"]
+        others = [f"{by_key[k].key} {by_key[k].shown(b)} → {by_key[k].shown(a)}"
+                  + ("" if _meets(by_key[k], a) else " ✘")
+                  for k, (b, a) in self.effects.items() if k != self.target]
+        return parts[0] + "; the others: " + ", ".join(others)
+
+
+def _meets(target: Target, value: float) -> bool:
+    return math.isfinite(value) and value < target.limit
+
+
+def _badness(target: Target, value: float) -> float:
+    """How far a value is from meeting its target (inf when the metric does not exist)."""
+    return value / target.limit if math.isfinite(value) else math.inf
+
+
+def hints(run: Run, design: Mapping, metrics_of: Callable[[Mapping], object]) -> list[Hint]:
+    """For each failing target, the single control change that moves it most.
 
     Parameters
     ----------
     run : Run
-        The launch.
-    reference_mass : float
-        The spider's mass the challenge starts from, kg.
+        The current launch.
+    design : mapping
+        Its design (the page's values; the tried designs change one scale of it).
+    metrics_of : callable
+        Design -> StepMetrics of its launch (or None if the launch fails): one call per
+        control and factor of :data:`HINT_CONTROLS` x :data:`HINT_FACTORS`.
 
     Returns
     -------
-    list of Verdict
-        One per :data:`TARGETS` entry (a NaN metric, e.g. a run that never settles, does not
-        meet its target), then the mass target.
+    list of Hint
+        One per failing target for which some change improves it (at most one per target).
     """
-    verdicts = []
-    for target in TARGETS:
-        value = getattr(run.metrics, target.metric)
-        met = math.isfinite(value) and value < target.limit
-        shown = (f"{value * target.factor:.1f} {target.unit}" if math.isfinite(value) else
-                 run.metrics.reasons.get(target.metric, "undefined"))
-        verdicts.append(Verdict(target.key, target.text, met, shown))
-    mass = float(run.parameters["spider.mass"])
-    verdicts.append(Verdict("mass", MASS_TARGET,
-                            abs(mass - reference_mass) <= MASS_TOLERANCE * reference_mass,
-                            f"{mass * 1e6:g} mg (the challenge's spider: "
-                            f"{reference_mass * 1e6:g} mg)"))
-    return verdicts
+    failing = [v for v in assess(run) if not v.met]
+    if not failing:
+        return []
+    tried = []
+    for name, label in HINT_CONTROLS:
+        old = float(design[name])
+        for factor in HINT_FACTORS:
+            value = float(f"{old * factor:.{HINT_DIGITS}g}")
+            metrics = metrics_of({**design, name: value})
+            if metrics is not None:
+                tried.append((name, label, old, value, metrics))
+    out = []
+    for verdict in failing:
+        target = verdict.target
+        best = min(tried, key=lambda c: _badness(target, getattr(c[4], target.metric)),
+                   default=None)
+        if best is None or not (_badness(target, getattr(best[4], target.metric))
+                                < _badness(target, verdict.value)):
+            continue
+        name, label, old, value, metrics = best
+        effects = {t.key: (float(getattr(run.metrics, t.metric)),
+                           float(getattr(metrics, t.metric))) for t in TARGETS}
+        out.append(Hint(target.key, name, label, old, value, effects))
+    return out
 
 
-def targets_table(verdicts: list[Verdict]) -> Table:
-    """The verdicts as a table: target, met or not, the run's value."""
-    rows = tuple((v.key, (Cell(v.text), Cell("✔ met" if v.met else "✘ not met"), Cell(v.value)))
-                 for v in verdicts)
-    met = sum(v.met for v in verdicts)
-    return Table("targets", f"Design targets: {met} of {len(verdicts)} met",
-                 (("target", "target"), ("status", "status"), ("value", "this run")), rows)
-
-
-def panel() -> html.Div:
-    """The teaching tab: the challenge, a placeholder for the live verdicts, the explanations."""
-    return html.Div([
-        html.H3("Design challenge: a fast launch that halts quickly"),
-        html.P("The real web launches the spider in under 10 ms and halts it within tens of "
-               "milliseconds. Starting from Simulation 1 (overshoot about 26 %), change the "
-               "web — radial and tension-line stiffness, drag — with the controls on the left "
-               "until every target below is met. The spider stays the same: do not change its "
-               "mass."),
-        html.Div(id="targets"),
-        html.H3("What each choice does to ζ and ωn"),
-        *[html.Div([html.H4(title), html.P(text)], className="explanation")
-          for title, text in EXPLANATIONS],
-        html.P("Watch the s-plane on the Explore tab as you go: poles move away from the origin "
-               "as ωn rises, and towards the real axis as ζ rises.", className="note"),
-    ], className="teaching")
-
-
-def targets_view(verdicts: list[Verdict]) -> html.Div:
-    """The live part of the teaching tab."""
-    return dash_table(targets_table(verdicts))
+def lesson_design(key: str, consistent: Mapping) -> dict:
+    """The design of lesson `key`: the consistent preset's values with its multiples."""
+    multiples = next(m for k, _, _, m in LESSONS if k == key)
+    return {**consistent, **{name: multiples.get(name, 1.0) for name in LESSON_CONTROLS}}

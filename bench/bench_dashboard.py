@@ -1,0 +1,162 @@
+"""Benchmark: the dashboard's redraw latency in headless Chromium, and the server's share of it.
+
+A change is typing a new value into the web-drag number box and pressing Enter. Its latency
+is the time from the key press until the metrics table shows the new run *and* every figure of
+the visible tab has finished drawing (plotly.js's ``plotly_afterplot`` event), with no further
+drawing for ``QUIET_MS`` after it. The server's share is the time Dash's update requests of
+that change spent on the server (``responseStart - requestStart`` of each, as Chromium times
+them). Each change moves the drag to a new value (1.02x, 1.04x, ...), so every one re-runs the
+launch.
+
+Baseline, in the same script and browser: a minimal Dash page whose number box drives one
+callback that echoes the value into a text element (the same measurement): the round trip of
+Dash and the browser on this machine, with no work in it. The dashboard's median is printed
+in ms and as a ratio to it. Results go to ``bench/results/bench_dashboard.json``.
+
+Usage: ``python bench/bench_dashboard.py [--changes 25] [--warmup 3] [--tab explore]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import platform
+import queue
+import re
+import statistics
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--no-first-run"]
+QUIET_MS = 250
+BOX = "[id='{\"name\":\"web.dragScale\",\"role\":\"number\"}']"
+WATCH_JS = """(target) => {
+    window.__bench = {mutated: 0, plotted: {}};
+    new MutationObserver(() => { window.__bench.mutated = performance.now(); })
+        .observe(document.querySelector(target), {subtree: true, childList: true,
+                                                  characterData: true});
+    const hook = () => document.querySelectorAll('.js-plotly-plot').forEach(g => {
+        if (g.__benchHooked) return;
+        g.__benchHooked = true;
+        g.on('plotly_afterplot', () => { window.__bench.plotted[g.parentElement.id || g.id]
+                                         = performance.now(); });
+    });
+    hook();
+    window.__benchHook = hook;
+}"""
+# every visible graph drew after t0, the target changed after t0, and nothing since QUIET_MS
+DONE_JS = """([t0, quiet]) => {
+    window.__benchHook();
+    const b = window.__bench, now = performance.now();
+    const graphs = [...document.querySelectorAll('.js-plotly-plot')]
+        .filter(g => g.offsetParent !== null).map(g => g.parentElement.id || g.id);
+    const times = graphs.map(id => b.plotted[id] || 0);
+    const last = Math.max(b.mutated, ...times);
+    if (b.mutated <= t0 || times.some(t => t <= t0) || now - last < quiet) return null;
+    return last - t0;
+}"""
+
+
+def start_dashboard() -> tuple[subprocess.Popen, str]:
+    """`slingctl dashboard --port 0` and its address."""
+    proc = subprocess.Popen([sys.executable, "-m", "slingctl", "dashboard", "--port", "0"],
+                            cwd=ROOT, stdout=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    lines = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in proc.stdout], daemon=True).start()
+    match = re.search(r"(http://127\.0\.0\.1:\d+/)", lines.get(timeout=120))
+    return proc, match.group(1)
+
+
+def start_baseline() -> str:
+    """A minimal Dash page (number box -> one callback -> text) on a free port."""
+    import dash
+    from dash import Input, Output, dcc, html
+    from werkzeug.serving import make_server
+    app = dash.Dash(__name__, serve_locally=True)
+    app.layout = html.Div([dcc.Input(id={"name": "web.dragScale", "role": "number"},
+                                     type="number", value=1, debounce=True),
+                           html.Div(id="echo")])
+
+    @app.callback(Output("echo", "children"),
+                  Input({"name": "web.dragScale", "role": "number"}, "value"))
+    def _echo(value):
+        return f"value {value}"
+    logging.getLogger("werkzeug").setLevel(logging.WARNING)
+    server = make_server("127.0.0.1", 0, app.server, threaded=True)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return f"http://127.0.0.1:{server.server_port}/"
+
+
+def measure(browser, url: str, target: str, changes: int, warmup: int,
+            tab: str | None = None) -> dict:
+    """Median latency (ms) of `changes` changes after `warmup`, and the server's share."""
+    page = browser.new_page(viewport={"width": 1500, "height": 1100})
+    page.goto(url)
+    page.wait_for_function(f"document.querySelector('{target}')?.innerText.length > 0",
+                           timeout=120_000)
+    if tab:
+        page.click(f"text={tab}")
+    page.wait_for_timeout(1500)
+    page.evaluate(WATCH_JS, target)
+    server_ms: list[float] = []
+    page.on("requestfinished", lambda r: server_ms.append(
+        r.timing["responseStart"] - r.timing["requestStart"])
+        if "_dash-update-component" in r.url else None)
+    latencies, shares = [], []
+    for k in range(warmup + changes):
+        server_ms.clear()
+        page.fill(BOX, f"{1 + 0.02 * (k + 1):.2f}")
+        t0 = page.evaluate("performance.now()")
+        page.press(BOX, "Enter")
+        page.wait_for_function(DONE_JS, arg=[t0, QUIET_MS], timeout=60_000, polling=10)
+        latency = page.evaluate(DONE_JS, [t0, QUIET_MS])
+        if k >= warmup:
+            latencies.append(latency)
+            shares.append(sum(server_ms))
+    page.close()
+    return {"median_ms": statistics.median(latencies), "server_median_ms":
+            statistics.median(shares), "latencies_ms": latencies, "server_ms": shares}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--changes", type=int, default=25)
+    parser.add_argument("--warmup", type=int, default=3)
+    parser.add_argument("--tab", default=None, help="tab label to click first (e.g. Teaching)")
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+    proc, url = start_dashboard()
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            base = measure(browser, start_baseline(), "#echo", args.changes, args.warmup)
+            dash_run = measure(browser, url, "#metrics", args.changes, args.warmup, args.tab)
+            browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    result = {"machine": platform.node(), "load_average": os.getloadavg(),
+              "changes": args.changes, "warmup": args.warmup, "tab": args.tab or "Explore",
+              "baseline": base, "dashboard": dash_run,
+              "ratio": dash_run["median_ms"] / base["median_ms"]}
+    out = ROOT / "bench" / "results" / "bench_dashboard.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2))
+    print(f"load average {result['load_average'][0]:.1f}; {args.changes} changes after "
+          f"{args.warmup} warm-up, tab {result['tab']}")
+    print(f"baseline (minimal Dash echo):  median {base['median_ms']:7.1f} ms "
+          f"(server {base['server_median_ms']:.1f} ms)")
+    print(f"dashboard, box -> all redrawn: median {dash_run['median_ms']:7.1f} ms "
+          f"(server {dash_run['server_median_ms']:.1f} ms) = {result['ratio']:.2f} x baseline")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,232 @@
+"""Teaching mode, the page: the Teaching tab's layout, its two figures and its live blocks.
+
+The tab shows the step response beside the targets (with the pinned runs), each target's
+second-order requirement beside the run's equivalent ζ and ωn, the allowed region on an
+s-plane with the equivalent poles in it, hints computed from the model, the web's Kr, Kt and
+Cw in SI units, lesson presets and a "predict, then reveal" mode.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+from dash import dcc, html
+
+from . import figures, tables, teaching
+from .run import Run
+
+#: Where the lessons that use this tab live (the documentation fills it in).
+LESSONS_URL = "docs/lessons.md"
+#: Component ids of the tab.
+LESSON_ID = "lesson"
+HINT = "hint"
+PREDICT_ID, PREDICT_OVERSHOOT, PREDICT_SETTLING = "predict", "predict-overshoot", \
+    "predict-settling"
+REVEAL_ID = "reveal"
+#: The calculated parameters shown in SI beside their multiples.
+COEFFICIENTS = (("radial.stiffness", "Kr", "radial.stiffnessScale", "N/m"),
+                ("tension.stiffness", "Kt", "tension.stiffnessScale", "N/m"),
+                ("web.dragCoefficient", "Cw", "web.dragScale", "kg/s"))
+REGION_COLOUR = "#2ca02c"
+
+
+def panel() -> html.Div:
+    """The Teaching tab's fixed parts and the placeholders the callback fills."""
+    lessons = [html.Button(label, id={"role": LESSON_ID, "name": key}, title=text,
+                           className="lesson")
+               for key, label, text, _ in teaching.LESSONS]
+    return html.Div([
+        html.H3("Design challenge: a fast launch that halts quickly"),
+        html.P(["Press ", html.B("Challenge start"), " (Simulation 1's web in the physically "
+                "consistent formulation, where drag only ever brakes). Then change the web — "
+                "radial and tension-line stiffness, drag — until every target is met. ",
+                html.A("Lessons for this tab", href=LESSONS_URL, id="lessons-link",
+                       target="_blank"), "."]),
+        html.Div([html.Span("Lessons: ", className="label"), *lessons], className="buttons"),
+        html.Div([
+            dcc.Checklist(id=PREDICT_ID, options=[{"label": " predict, then reveal",
+                                                   "value": "on"}], value=[],
+                          inline=True),
+            html.Label("overshoot (%)", htmlFor=PREDICT_OVERSHOOT),
+            html.Div(dcc.Input(id=PREDICT_OVERSHOOT, type="number", step="any"),
+                     className="guess"),
+            html.Label("settling ±1 BL (ms)", htmlFor=PREDICT_SETTLING),
+            html.Div(dcc.Input(id=PREDICT_SETTLING, type="number", step="any"),
+                     className="guess"),
+            html.Button("Reveal", id=REVEAL_ID),
+        ], className="predict-row"),
+        html.Div(id="prediction", className="prediction"),
+        html.Div([
+            html.Div(dcc.Graph(id="teach-response", config={"displaylogo": False}),
+                     className="cell"),
+            html.Div([html.Div(id="targets"), html.P(id="mass-rule", className="rule"),
+                      html.Div(id="coefficients")], className="cell"),
+        ], className="graphs"),
+        html.Div([
+            html.Div(dcc.Graph(id="teach-splane", config={"displaylogo": False}),
+                     className="cell"),
+            html.Div([html.Div(id="requirements"), html.H4("Hints from the model"),
+                      html.Div(id="hints")], className="cell"),
+        ], className="graphs"),
+        html.Details([html.Summary("What each choice does to ζ and ωn"),
+                      *[html.Div([html.H4(title), html.P(text)], className="explanation")
+                        for title, text in EXPLANATIONS]]),
+    ], className="teaching")
+
+
+#: What each design choice does to the damping ratio and natural frequency.
+EXPLANATIONS = (
+    ("Radial stiffness Kr",
+     "Stiffer radial lines pull harder for the same stretch: the launch's ωn ≈ √(Kr/m) "
+     "rises and the rise time falls. The drag stays, so ζ ∝ Cw/√(Kr·m) falls: more "
+     "overshoot."),
+    ("Tension line Kt",
+     "The tension line is slack during the launch and pulls once the spider has passed the "
+     "rest point: it sets the arrest's ωn ≈ √(Kt/m) and stops the spider in a shorter "
+     "distance, but its own ζ falls."),
+    ("Drag Cw",
+     "Web drag is the web's damping: ζ grows in proportion to Cw while ωn stays. In the "
+     "consistent formulation more drag removes the overshoot and, from about twice the "
+     "reference, the spider creeps to the rest point. In the reference formulation the "
+     "projected drag anti-damps x: past about three times the reference the launch creates "
+     "energy and the page says the run is not valid."),
+)
+
+
+def response(run: Run, pinned, time_range, hidden: bool) -> dict:
+    """y(t) with the targets drawn: the overshoot limit, the settling band and deadline, the
+    rise deadline. `hidden` hides this run's traces (predict mode, before the reveal)."""
+    fig = figures.response_figure(run, pinned=pinned, time_range=time_range,
+                                  title="This run against the targets")
+    step = run.metrics.step * figures.MM
+    by_key = {t.key: t for t in teaching.TARGETS}
+    limit = step * (1 + by_key["overshoot"].limit)
+    line = {"color": "#d62728", "width": 1.5, "dash": "dash"}
+    fig["layout"]["shapes"] = fig["layout"]["shapes"] + [
+        {"type": "line", "xref": "paper", "x0": 0, "x1": 1, "yref": "y", "y0": limit,
+         "y1": limit, "line": line, "name": "overshoot limit", "showlegend": True},
+        {"type": "line", "xref": "x", "x0": by_key["settling"].limit * figures.MS,
+         "x1": by_key["settling"].limit * figures.MS, "yref": "paper", "y0": 0, "y1": 1,
+         "line": {**line, "color": "#2ca02c"}, "name": "settled by", "showlegend": True},
+        {"type": "line", "xref": "x", "x0": by_key["rise"].limit * figures.MS,
+         "x1": by_key["rise"].limit * figures.MS, "yref": "paper", "y0": 0, "y1": 1,
+         "line": {**line, "color": "#9467bd"}, "name": "risen by", "showlegend": True}]
+    if hidden:
+        for trace in fig["data"]:
+            if trace["meta"]["run"] == figures.CURRENT and trace["meta"]["kind"] != "axis":
+                trace["visible"] = False
+        fig["layout"]["title"] = {"text": "Predict first: this run is hidden until Reveal",
+                                  "x": 0.02}
+    return fig
+
+
+def _region(need: teaching.Requirements, radius: float) -> dict:
+    """The allowed region (upper and lower half) as one filled polygon trace."""
+    zetas = np.linspace(need.zeta_min, 0.999, 60)
+    inner = np.array([max(need.sigma_min / z, need.wn_min(z)) for z in zetas])
+    inner = np.minimum(inner, radius)
+    unit = -zetas + 1j * np.sqrt(1 - zetas**2)
+    # one closed ring sector across the real axis: inner edge down, outer arc back up
+    outline = np.concatenate([inner * unit, np.conj(inner * unit)[::-1],
+                              np.conj(radius * unit), (radius * unit)[::-1]])
+    return figures._scatter(outline.real, outline.imag, "allowed by the targets", "region",
+                            figures.CURRENT, mode="lines", fill="toself",
+                            fillcolor="rgba(44,160,44,0.18)",
+                            line={"color": REGION_COLOUR, "width": 1}, hoverinfo="skip")
+
+
+def _equivalent_poles(zeta: float, wn: float) -> np.ndarray:
+    if zeta >= 1.0:
+        root = math.sqrt(zeta**2 - 1.0)
+        return np.array([-wn * (zeta - root), -wn * (zeta + root)], dtype=complex)
+    wd = wn * math.sqrt(1.0 - zeta**2)
+    return np.array([-zeta * wn + 1j * wd, -zeta * wn - 1j * wd])
+
+
+def splane(run: Run, pinned, hidden: bool) -> dict:
+    """The allowed region of the targets' requirements and the equivalent poles in it."""
+    need = teaching.requirements(run)
+    runs = [("this run", figures.CURRENT, run, None)] * (not hidden)
+    runs += [(figures.pin_name(k), figures.PINNED, pin, k)
+             for k, pin in enumerate(figures.pins(pinned))]
+    marks = []
+    for name, which, r, k in runs:
+        eq = teaching.equivalent(r)
+        if eq is not None:
+            marks.append((name, which, k, eq, _equivalent_poles(eq[0], eq[1])))
+    corner = need.sigma_min / need.zeta_min  # where the ζ ray meets the ζωn line
+    poles = np.concatenate([p for *_, p in marks] + [np.array(
+        [corner * (-need.zeta_min + 1j * math.sqrt(1 - need.zeta_min**2)),
+         -need.wn_min(need.zeta_min) * 1.2 + 0j])])
+    x_range, y_range = figures.splane_window(poles)
+    data, annotations = figures.splane_grid(x_range, y_range)
+    data.append(_region(need, math.hypot(x_range[0], y_range[1]) * 1.5))
+    for name, which, k, (zeta, wn, method), p in marks:
+        marker = ({"symbol": "x", "size": 13, "color": "#1f77b4", "line": {"width": 2}}
+                  if which == figures.CURRENT else
+                  {"symbol": "circle-open", "size": 12 + 3 * k, "color": "#7f7f7f",
+                   "line": {"width": 2}})
+        trace = figures._scatter(p.real, p.imag, f"{name}: ζ = {zeta:.2f}, ωn = {wn:.0f}",
+                                 "equivalent-poles", which, mode="markers", marker=marker,
+                                 hovertext=[f"{name} ({method}): ζ = {zeta:.3f}, ωn = "
+                                            f"{wn:.1f} rad/s"] * len(p), hoverinfo="text")
+        if k is not None:
+            trace["meta"]["pin"] = k
+        data.append(trace)
+    return figures._figure(data, "Equivalent poles and the region the targets allow",
+                           annotations=annotations, legend_columns=1,
+                           **figures.splane_axes(x_range, y_range))
+
+
+def coefficients_table(run: Run, si: Mapping) -> tables.Table:
+    """Kr, Kt, Cw in SI beside their multiples of the reference."""
+    rows = tuple((name, (tables.Cell(symbol, name), tables.Cell(f"{si[name]:.4g} {unit}"),
+                         tables.Cell(f"×{run.parameters[scale]:g}")))
+                 for name, symbol, scale, unit in COEFFICIENTS)
+    return tables.Table("coefficients", "The web in SI units",
+                        (("symbol", ""), ("si", "value"), ("multiple", "multiple")), rows)
+
+
+def hint_buttons(found: list[teaching.Hint], failing: int, hidden: bool) -> list:
+    """The hints as text with an Apply button each."""
+    if hidden:
+        return [html.P("Hints appear after the reveal.", className="note")]
+    if not failing:
+        return [html.P("Every target is met.", className="note")]
+    if not found:
+        return [html.P("No single change of ×1.5 or ÷1.5 improves a failing target: combine "
+                       "controls.", className="note")]
+    return [html.Div([html.Button("Apply", id={"role": HINT, "name": h.name, "value": h.value},
+                                  className="apply"),
+                      html.Span(h.text(), className="hint-text",
+                                id=f"hint-{h.target}")], className="hint")
+            for h in found]
+
+
+def mass_rule(run: Run, reference_mass: float) -> str:
+    """The mass rule and whether the run keeps it."""
+    kept = teaching.mass_kept(run, reference_mass)
+    mass = float(run.parameters["spider.mass"])
+    return (f"{teaching.MASS_RULE} ({reference_mass * 1e6:g} mg): this run "
+            f"{mass * 1e6:g} mg — {'kept ✔' if kept else 'broken ✘: set it back'}")
+
+
+def prediction_text(run: Run, overshoot, settling) -> str:
+    """The student's predictions against the revealed run, with the errors."""
+    parts = []
+    m = run.metrics
+    for label, guess, value, factor, unit in (
+            ("overshoot", overshoot, m.overshoot, 100.0, "%"),
+            ("settling", settling, m.settling_time_absolute, 1e3, "ms")):
+        if not isinstance(guess, (int, float)):
+            parts.append(f"{label}: no prediction entered")
+            continue
+        actual = value * factor
+        if not math.isfinite(actual):
+            parts.append(f"{label}: predicted {guess:g} {unit}, the run never settles")
+            continue
+        parts.append(f"{label}: predicted {guess:g} {unit}, actual {actual:.1f} {unit}, "
+                     f"error {guess - actual:+.1f} {unit}")
+    return "Revealed — " + "; ".join(parts)

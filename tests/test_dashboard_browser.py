@@ -1,13 +1,13 @@
 """The dashboard in headless Chromium: `slingctl dashboard` as a subprocess, the page driven by
 playwright. A stiffer radial line raises the overshoot and moves the poles out; an
 out-of-range value is refused in the page; the HTML snapshot opens offline from a file and the
-PNGs download; two browser sessions keep their own designs."""
+PNGs download; two browser sessions keep their own designs. Issue 14: the validity banner, a
+failed launch greyed out with its reason, the snapshot's figures inside their cells, the Teaching
+tab's response, requirements, region, hints and predict-then-reveal."""
 
 import json
-import os
 import queue
 import re
-import shutil
 import subprocess
 import sys
 import threading
@@ -29,9 +29,6 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
 START_TIMEOUT = 90  # s for the server to print its address
 WAIT_MS = 60_000  # for the page to react
-# the README's screenshot is written only on request (the suite writes nothing into the checkout):
-#   SLINGCTL_SCREENSHOT=docs/dashboard.png python -m pytest tests/test_dashboard_browser.py -k stiffer
-SCREENSHOT = os.environ.get("SLINGCTL_SCREENSHOT")
 OVERSHOOT = "#" + "metrics--overshoot--current"
 STATUS_RE = re.compile(r"serving (http://127\.0\.0\.1:\d+/)")
 # |Im p| of every pole of the current run in the page's s-plane figure
@@ -166,14 +163,15 @@ def test_stiffer_radials_overshoot_more_and_out_of_range_is_refused(server, brow
     container = page.locator(box("radial.E")).locator("xpath=..")  # Dash's input wrapper
     assert "refused" in container.get_attribute("class").split()
     page.wait_for_timeout(500)  # time enough for a redraw to be asked for, were it wanted
-    asked = [r for r in requests[refused_at:] if "response.figure" in (r.post_data or "")]
-    assert asked == []  # no redraw was asked for: nothing was sent to the FMU
+    answers = [r.response().text() for r in requests[refused_at:]
+               if "_dash-update-component" in r.url and r.response() is not None]
+    assert answers  # the boxes were read by the server ...
+    for answer in answers:  # ... which redrew nothing and kept the design: no launch ran
+        assert '"figure"' not in answer and '"design"' not in answer
     assert page.inner_text(OVERSHOOT) == after
 
     shot = tmp_path / "dashboard.png"
     page.screenshot(path=str(shot), full_page=False)
-    if SCREENSHOT:
-        shutil.copyfile(shot, SCREENSHOT)
     assert shot.read_bytes()[:4] == b"\x89PNG"
     hosts = {re.match(r"^(\w+://[^/]*)", r.url).group(1) for r in requests}
     assert hosts == {server.rstrip("/")}  # everything from the local server
@@ -239,3 +237,147 @@ def test_two_sessions_keep_their_own_designs(server, browser, expected):
     assert b.inner_text(OVERSHOOT) == start
     first.close()
     second.close()
+
+
+# --- issue 14 -----------------------------------------------------------------------------------
+
+def tab(page, label):
+    page.locator("#tabs .tab", has_text=label).click()
+
+
+def test_reference_drag_x20_shows_the_validity_banner(server, browser, expected):
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    set_box(page, "web.dragScale", 20)
+    wait_for_text(page, OVERSHOOT, expected(**{"web.dragScale": 20.0}))
+    page.wait_for_function("document.querySelector('#message').className.includes('invalid')",
+                           timeout=WAIT_MS)
+    reason = page.inner_text("#message-reason")
+    assert "past a radial anchor" in reason and "Lre = 33.95 mm" in reason
+    assert "energy" in reason and "dissipated energy goes negative" in reason
+    assert "drag opposes the velocity vector" in page.inner_text("#message-advice")
+    # the advice names a control that is on the page: switching it on clears the banner
+    page.get_by_label("drag opposes the velocity vector").check()
+    page.wait_for_function("document.querySelector('#message').innerText === ''",
+                           timeout=WAIT_MS)
+    context.close()
+
+
+def test_a_failed_launch_greys_every_view_and_says_why(server, browser, expected):
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    before = page.inner_text(OVERSHOOT)
+    set_box(page, "web.dragScale", 1000)
+    page.wait_for_function("document.querySelector('#message').className.includes('invalid')",
+                           timeout=WAIT_MS)
+    set_box(page, "radial.stiffnessScale", 0.01)
+    page.wait_for_function("document.querySelector('#views').className.includes('stale')",
+                           timeout=WAIT_MS)
+    assert "the launch failed" in page.inner_text("#message-reason")
+    assert "undo the last change" in page.inner_text("#message-advice")
+    assert "failed" in page.get_attribute("#message", "class")
+    content = page.locator("#views .tab-content, #views #tabs-content").first
+    assert content.evaluate("e => Number(getComputedStyle(e).opacity)") < 0.5
+    assert content.evaluate("e => getComputedStyle(e).filter").startswith("grayscale")
+    assert page.is_visible("#" + controls.STOP_ID)  # the run's controls are on the page
+    set_box(page, "radial.stiffnessScale", 1)
+    wait_for_text(page, OVERSHOOT, expected(**{"web.dragScale": 1000.0}))
+    page.wait_for_function("!document.querySelector('#views').className.includes('stale')",
+                           timeout=WAIT_MS)
+    assert page.inner_text(OVERSHOOT) != before
+    set_box(page, "web.dragScale", 1)
+    page.fill("#" + controls.STOP_ID, "300")
+    page.press("#" + controls.STOP_ID, "Enter")
+    page.wait_for_function("""() => { const d = document.querySelector('#response .js-plotly-plot')
+        .data.find(t => t.meta && t.meta.kind === 'y' && t.meta.run === 'current');
+        return d && Math.max(...d.x) > 299; }""", timeout=WAIT_MS)
+    context.close()
+
+
+@pytest.mark.parametrize("width", [1500, 1100])
+def test_snapshot_figures_fit_their_cells(server, browser, width, tmp_path):
+    context = browser.new_context(accept_downloads=True, viewport={"width": width,
+                                                                   "height": 1000})
+    page = open_page(context, server)
+    with page.expect_download(timeout=WAIT_MS) as download:
+        page.click("#export-html")
+    snapshot = tmp_path / "snapshot.html"
+    download.value.save_as(snapshot)
+    offline = context.new_page()
+    offline.goto(snapshot.as_uri())
+    offline.wait_for_function("document.querySelectorAll('.js-plotly-plot .main-svg').length "
+                              ">= 4", timeout=WAIT_MS)
+    offline.wait_for_timeout(500)
+    boxes = offline.evaluate("""() => [...document.querySelectorAll('.grid > div')].map(cell => {
+        const c = cell.getBoundingClientRect();
+        return {cell: [c.left, c.right], svgs: [...cell.querySelectorAll('.main-svg')]
+                .map(s => { const b = s.getBoundingClientRect(); return [b.left, b.right]; })};
+    })""")
+    assert len(boxes) == 4
+    for box_ in boxes:
+        left, right = box_["cell"]
+        assert right - left > 300
+        for svg_left, svg_right in box_["svgs"]:
+            assert left - 0.5 <= svg_left and svg_right <= right + 0.5
+    assert offline.evaluate("document.documentElement.scrollWidth") <= width
+    context.close()
+
+
+def test_splane_labels_do_not_collide(server, browser):
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    rects = page.evaluate("""() => [...document.querySelectorAll('#splane .annotation-text')]
+        .map(a => { const r = a.getBoundingClientRect();
+                    return [r.left, r.top, r.right, r.bottom]; })""")
+    assert len(rects) >= 6
+    for i, a in enumerate(rects):
+        for b in rects[i + 1:]:
+            overlap = min(a[2], b[2]) > max(a[0], b[0]) and min(a[3], b[3]) > max(a[1], b[1])
+            assert not overlap, (a, b)
+    context.close()
+
+
+def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
+    sim = Simulator(fmu_paths[2])
+    context = browser.new_context(viewport={"width": 1500, "height": 1300})
+    page = open_page(context, server)
+    tab(page, "Teaching")
+    page.click(element({"role": "lesson", "name": "start"}))
+    page.wait_for_function("document.querySelector('#teach-response .js-plotly-plot') && "
+                           "document.querySelector('#targets--overshoot--value')",
+                           timeout=WAIT_MS)
+    start = controls.controlled(preset_parameters(sim, "consistent"))
+    run = analyse(sim, start)
+    wait_for_text(page, "#targets--overshoot--value",
+                  f"{run.metrics.overshoot * 100:.1f} %")
+    y = page.evaluate("""() => document.querySelector('#teach-response .js-plotly-plot').data
+        .find(t => t.meta.kind === 'y' && t.meta.run === 'current').y.length""")
+    assert y > 100  # y(t) is drawn beside the targets
+    assert "ζ ≥ 0.59" in page.inner_text("#requirements--overshoot--requirement")
+    region = page.evaluate("""() => document.querySelector('#teach-splane .js-plotly-plot')
+        .data.filter(t => t.meta.kind === 'region' && t.fill === 'toself').length""")
+    assert region == 1
+    assert page.locator("#teach-splane .js-fill").count() >= 1  # drawn, shaded
+
+    # a computed hint, applied, moves its target to the value it announced
+    hint = page.inner_text("#hint-overshoot")
+    announced = re.search(r"overshoot [\d.]+ % → ([\d.]+) %", hint).group(1)
+    page.locator("#hints button").first.click()
+    wait_for_text(page, "#targets--overshoot--value", f"{announced} %")
+    assert float(announced) < run.metrics.overshoot * 100
+
+    # predict, then reveal
+    page.get_by_label("predict, then reveal").check()
+    page.wait_for_function("document.querySelector('#prediction').innerText.includes('Reveal')",
+                           timeout=WAIT_MS)
+    assert page.inner_text("#targets--overshoot--value") == "?"
+    page.fill("#predict-overshoot", "20")
+    page.fill("#predict-settling", "30")
+    page.click("#reveal")
+    page.wait_for_function("document.querySelector('#prediction').innerText"
+                           ".startsWith('Revealed')", timeout=WAIT_MS)
+    text = page.inner_text("#prediction")
+    assert f"overshoot: predicted 20 %, actual {announced} %, error " \
+        f"{20 - float(announced):+.1f} %" in text
+    assert "settling: predicted 30 ms" in text
+    context.close()

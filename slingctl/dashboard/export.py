@@ -27,7 +27,7 @@ from .run import FieldRun, Run
 PNG_WIDTH = 1100
 SNAPSHOT_STYLE = """
 body { font-family: Arial, sans-serif; margin: 1.5em; color: #222; }
-.grid { display: grid; grid-template-columns: repeat(auto-fit, minmax(min(100%, 560px), 1fr));
+.grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(min(100%, 560px), 1fr));
   gap: 1em; }
 .grid > div { min-width: 0; overflow: hidden; }
 table.data { border-collapse: collapse; font-size: 13px; }
@@ -59,7 +59,8 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
         HTML with plotly.js inlined once; every figure, the metrics, equivalents and design
         tables (and the targets).
     """
-    # each figure fills its grid cell and follows the window's width (responsive)
+    # each figure fills its grid cell and follows the window's width (responsive); the grid
+    # has its columns before the first figure is drawn (auto-fill keeps empty tracks)
     plots = [pio.to_html(fig, full_html=False, include_plotlyjs=k == 0, validate=False,
                          config={"displaylogo": False, "responsive": True},
                          default_width="100%", div_id=f"snapshot-{name}")

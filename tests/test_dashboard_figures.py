@@ -485,3 +485,17 @@ def test_page_png_download_is_a_zip_of_every_figure(dashboard):
     with zipfile.ZipFile(io.BytesIO(base64.b64decode(download["content"]))) as archive:
         assert sorted(archive.namelist()) == sorted(f"{name}.png" for name in GRAPHS)
         assert all(archive.read(name)[:4] == b"\x89PNG" for name in archive.namelist())
+
+
+def test_teaching_splane_shows_the_root_locus_of_the_control_being_changed(dashboard, sim1):
+    traces_ = dashboard.locus(dashboard.initial_design(), "web.dragScale")
+    release = next(t for t in traces_ if "release" in t["name"])
+    k = teachview.LOCUS_MULTIPLES.index(1.0)
+    pole = np.asarray(next(p for p in sim1.operating_points
+                           if p.name == "release").mode("y").poles)
+    upper = pole[np.argmax(pole.imag)]
+    assert release["x"][k] == pytest.approx(upper.real, rel=1e-9)
+    assert release["y"][k] == pytest.approx(upper.imag, rel=1e-9)
+    assert np.all(np.diff(release["x"]) < 0)  # more drag: the release poles move left
+    fig = teachview.splane(sim1, [], False, traces_)
+    assert len(traces(fig, "locus")) == 2

@@ -22,13 +22,14 @@ from werkzeug.serving import make_server
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
 from ..parameters import settable
+from ..rootlocus import poles_vs_parameter
 from ..simulator import Simulator
 from ..validity import check_failure
 from . import controls, export, figures, tables, teaching, teachview
 from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
                   preset_parameters)
 
-DESIGN, PINNED, REVEALED, DRAWN = "design", "pinned", "revealed", "drawn"
+DESIGN, PINNED, REVEALED, DRAWN, LOCUS = "design", "pinned", "revealed", "drawn", "locus"
 #: The page's tabs and the figures each shows; only the visible tab's views are redrawn.
 TABS = {"explore": ("response", "splane"), "motion": ("path", "forces"),
         "teaching": ("teach-response", "teach-splane")}
@@ -127,6 +128,7 @@ class Dashboard:
         self.output_interval = output_interval
         self._lock = threading.Lock()
         self._cache: OrderedDict = OrderedDict()
+        self._loci: OrderedDict = OrderedDict()
 
     # -- runs ------------------------------------------------------------------------------------
 
@@ -199,7 +201,7 @@ class Dashboard:
     def redraw(self, design: Mapping, pinned: list | None, tab: str = "explore", *,
                zoom: str = "all", points=figures.DEFAULT_POINTS, predict: bool = False,
                revealed: Mapping | None = None, predictions=(None, None),
-               patch: bool = False) -> tuple:
+               locus_control: str = "web.dragScale", patch: bool = False) -> tuple:
         """The views of the visible tab for a design, the message and the status.
 
         Returns
@@ -230,7 +232,7 @@ class Dashboard:
         else:
             hidden = predict and (revealed is None or dict(revealed) != dict(design))
             views.update(self._teaching(run, pins, design, time_range, hidden, predict,
-                                        predictions))
+                                        predictions, locus_control))
         if patch:
             views = {k: _patched(v) if k in FIGURE_VIEWS and v is not no_update else v
                      for k, v in views.items()}
@@ -255,7 +257,23 @@ class Dashboard:
                 "pins": tables.dash_table(tables.pins_table(
                     design, pinned, controls.controlled(self.reference)))}
 
-    def _teaching(self, run, pins, design, time_range, hidden, predict, predictions) -> dict:
+    def locus(self, design: Mapping, name: str) -> list:
+        """The root-locus traces of scale `name` about a design (cached: changing that
+        control alone reuses them)."""
+        values = {k: v for k, v in design.items() if k not in (STOP_KEY, name)}
+        key = (name, tuple(sorted(values.items())))
+        with self._lock:
+            if key not in self._loci:
+                poles = poles_vs_parameter(name, teachview.LOCUS_MULTIPLES,
+                                           base={**values}, fmu=self.simulator.fmu)
+                self._loci[key] = teachview.locus_traces(poles, dict(
+                    teaching.HINT_CONTROLS)[name])
+                while len(self._loci) > CACHE_SIZE:
+                    self._loci.popitem(last=False)
+            return self._loci[key]
+
+    def _teaching(self, run, pins, design, time_range, hidden, predict, predictions,
+                  locus_control) -> dict:
         verdicts = teaching.assess(run)
         failing = [v for v in verdicts if not v.met]
         found = [] if hidden else teaching.hints(run, design, self.metrics_of)
@@ -266,7 +284,8 @@ class Dashboard:
                       teachview.prediction_text(run, *predictions) if predict else "")
         return {
             "teach-response": teachview.response(run, pins, time_range, hidden),
-            "teach-splane": teachview.splane(run, pins, hidden),
+            "teach-splane": teachview.splane(run, pins, hidden,
+                                             self.locus(design, locus_control)),
             "targets": tables.dash_table(teaching.targets_table(verdicts, hidden)),
             "mass-rule": teachview.mass_rule(run, self.reference_mass),
             "coefficients": tables.dash_table(teachview.coefficients_table(run, si)),
@@ -366,6 +385,7 @@ def layout(dashboard: Dashboard) -> html.Div:
         dcc.Store(id=PINNED, storage_type="memory", data=[]),
         dcc.Store(id=REVEALED, storage_type="memory", data=None),
         dcc.Store(id=DRAWN, storage_type="memory", data=[]),
+        dcc.Store(id=LOCUS, storage_type="memory", data="web.dragScale"),
     ])
 
 
@@ -409,7 +429,8 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                             Input({"role": controls.NUMBER, "name": MATCH}, "value"),
                             prevent_initial_call=True)
 
-    @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output("refusals", "children"),
+    @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output(LOCUS, "data"),
+                  Output("refusals", "children"),
                   Output(numbers, "className"),
                   Output("message", "children"), Output("message", "className"),
                   Output("views", "className"), Output("status", "children"),
@@ -421,20 +442,26 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                   Input("points", "value"), Input(teachview.PREDICT_ID, "value"),
                   Input(REVEALED, "data"), State(numbers, "id"),
                   State(teachview.PREDICT_OVERSHOOT, "value"),
-                  State(teachview.PREDICT_SETTLING, "value"), State(DRAWN, "data"))
+                  State(teachview.PREDICT_SETTLING, "value"), State(DRAWN, "data"),
+                  State(DESIGN, "data"), State(LOCUS, "data"))
     def _update(values, switches, stop, pinned, tab, zoom, points, predict, revealed, ids,
-                overshoot, settling, drawn):
+                overshoot, settling, drawn, last, locus):
         design, refusal, classes = dashboard.read_design(values, ids, switches, stop)
         if design is None:
-            return (no_update, no_update, refusal, classes, *[no_update] * (4 + len(VIEWS)))
+            return (no_update, no_update, no_update, refusal, classes,
+                    *[no_update] * (4 + len(VIEWS)))
         # a tab's figures are drawn whole once, then patched (their data, changing layout)
         patch = tab in (drawn or []) and ctx.triggered_id != "tabs"
+        # the root locus follows the scale that changed last
+        changed = [n for n, _ in teaching.HINT_CONTROLS if last and last.get(n) != design[n]]
+        locus = changed[0] if changed else locus
         out = dashboard.redraw(design, pinned, tab, zoom=zoom, points=points or [],
                                predict=bool(predict), revealed=revealed,
-                               predictions=(overshoot, settling), patch=patch)
+                               predictions=(overshoot, settling), locus_control=locus,
+                               patch=patch)
         if out[2] == "views stale":
-            return (no_update, no_update, "", classes, *out)
-        return (design, sorted({*(drawn or []), tab}), "", classes, *out)
+            return (no_update, no_update, no_update, "", classes, *out)
+        return (design, sorted({*(drawn or []), tab}), locus, "", classes, *out)
 
     @app.callback(Output(REVEALED, "data"), Input(teachview.REVEAL_ID, "n_clicks"),
                   State(DESIGN, "data"), prevent_initial_call=True)

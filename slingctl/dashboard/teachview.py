@@ -145,8 +145,34 @@ def _equivalent_poles(zeta: float, wn: float) -> np.ndarray:
     return np.array([-zeta * wn + 1j * wd, -zeta * wn - 1j * wd])
 
 
-def splane(run: Run, pinned, hidden: bool) -> dict:
-    """The allowed region of the targets' requirements and the equivalent poles in it."""
+def locus_traces(locus: Mapping, label: str) -> list[dict]:
+    """The y-mode poles of the release and arrest points along a control's root locus
+    (:func:`slingctl.rootlocus.poles_vs_parameter` over :data:`LOCUS_MULTIPLES`)."""
+    out = []
+    for name, colour in (("release", "#ff7f0e"), ("above rest", "#9467bd")):
+        poles = np.asarray(locus.get(name, []), dtype=complex)
+        if not poles.size:
+            continue
+        upper = poles[:, 2:][np.arange(len(poles)), np.argmax(poles[:, 2:].imag, axis=1)]
+        point = figures.POINT_LABELS.get(name, name)
+        out.append(figures._scatter(
+            upper.real, upper.imag, f"root locus, {label} ×{LOCUS_MULTIPLES[0]:g}–"
+            f"×{LOCUS_MULTIPLES[-1]:g}: {point} y-mode", "locus", figures.CURRENT,
+            mode="lines+markers", line={"color": colour, "width": 1.5},
+            marker={"size": 5, "color": colour},
+            hovertext=[f"{label} ×{m:g}: s = {p.real:.1f} + {p.imag:.1f}j"
+                       for m, p in zip(LOCUS_MULTIPLES, upper)], hoverinfo="text"))
+    return out
+
+
+#: Multiples of the control the root locus runs over (fixed, so that changing the control
+#: itself reuses the locus).
+LOCUS_MULTIPLES = (0.25, 0.5, 1.0, 2.0, 4.0)
+
+
+def splane(run: Run, pinned, hidden: bool, locus: list | None = None) -> dict:
+    """The allowed region of the targets' requirements, the equivalent poles in it and the
+    root locus of the control being changed (traces of :func:`locus_traces`)."""
     need = teaching.requirements(run)
     runs = [("this run", figures.CURRENT, run, None)] * (not hidden)
     runs += [(figures.pin_name(k), figures.PINNED, pin, k)
@@ -159,10 +185,11 @@ def splane(run: Run, pinned, hidden: bool) -> dict:
     corner = need.sigma_min / need.zeta_min  # where the ζ ray meets the ζωn line
     poles = np.concatenate([p for *_, p in marks] + [np.array(
         [corner * (-need.zeta_min + 1j * math.sqrt(1 - need.zeta_min**2)),
-         -need.wn_min(need.zeta_min) * 1.2 + 0j])])
+         -need.wn_min(need.zeta_min) * 1.6 + 0j])])
     x_range, y_range = figures.splane_window(poles)
     data, annotations = figures.splane_grid(x_range, y_range)
     data.append(_region(need, math.hypot(x_range[0], y_range[1]) * 1.5))
+    data += locus or []
     for name, which, k, (zeta, wn, method), p in marks:
         marker = ({"symbol": "x", "size": 13, "color": "#1f77b4", "line": {"width": 2}}
                   if which == figures.CURRENT else

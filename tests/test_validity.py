@@ -73,7 +73,7 @@ def test_a_failed_launch(sim):
                                         "radial.stiffnessScale": 0.01}), stop_time=0.2)
     v = check_failure(str(error.value))
     assert v.failed and not v.valid
-    assert str(error.value) in v.reason
+    assert str(error.value).rstrip(".") in v.reason
     assert sweep_columns(v) == {"valid": False, "invalid_reason": v.reason}
 
 

@@ -87,9 +87,11 @@ def time_grid(stop_time: float, output_interval: float, columns: int = 1) -> np.
     than :data:`MEMORY_LIMIT`.
     """
     if not (math.isfinite(stop_time) and stop_time > 0):
-        raise SlingctlError(f"stop time must be a positive number of seconds, not {stop_time!r}")
+        raise SlingctlError("stop time must be a positive number of seconds, not "
+                            f"{float(stop_time)!r}")
     if not (math.isfinite(output_interval) and 0 < output_interval <= stop_time):
-        raise SlingctlError(f"output interval must be in (0, stop time], not {output_interval!r}")
+        raise SlingctlError("output interval must be in (0, stop time], not "
+                            f"{float(output_interval)!r}")
     steps = round(stop_time / output_interval)
     check_memory(steps + 1, columns)
     if abs(steps * output_interval - stop_time) > 1e-9 * stop_time:

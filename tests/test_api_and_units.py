@@ -46,6 +46,8 @@ def test_out_of_range_messages_have_no_numpy_reprs(sim):
     with pytest.raises(SlingctlError) as caught:
         sim.launch({"spider.mass": np.float64(10.0)}, stop_time=0.01)
     assert str(caught.value).startswith("spider.mass = 10.0 kg is outside")
+    with pytest.raises(SlingctlError, match=r"positive number of seconds, not -1\.0$"):
+        sim.launch(stop_time=np.float64(-1.0))
 
 
 @pytest.mark.parametrize("text, declared, value", [

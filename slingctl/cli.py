@@ -42,8 +42,18 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every command module's subcommand registered."""
+def _command_modules(argv: list[str] | None) -> list[str]:
+    """The command modules to register: only the one `argv` names (importing every command
+    costs seconds of start-up), else (no argv, --help, a mistyped name) all of them."""
+    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__)
+                   if not m.name.startswith("_"))
+    words = [word for word in argv or () if not word.startswith("-")]
+    first = words[0].replace("-", "_") if words else None
+    return [first] if first in names else names
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The top-level parser with the subcommands of :func:`_command_modules` registered."""
     parser = OneLineParser(
         prog="slingctl", description="Slingshot-spider web launches as step responses: "
         "simulate the FMU, report control metrics, poles and damping.",
@@ -51,18 +61,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"slingctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                 parser_class=OneLineParser)
-    for module_info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        if module_info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{commands.__name__}.{module_info.name}")
-        module.register(sub)
+    for name in _command_modules(argv):
+        importlib.import_module(f"{commands.__name__}.{name}").register(sub)
     parser.set_defaults(commands=sub.choices)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv)
     args, unknown = parser.parse_known_args(argv)
     if unknown:  # said by the command's own parser: "slingctl metrics: error: ..."
         args.commands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")

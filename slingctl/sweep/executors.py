@@ -24,6 +24,32 @@ def worker_count(workers: int | None) -> int:
     return workers
 
 
+#: Sweeps of at most this many launches run in the sweep's own process: starting a pool of
+#: worker processes (about a second) costs more than the launches (some 0.2 ms each).
+INLINE_LAUNCHES = 1000
+
+
+class InlineExecutor(cf.Executor):
+    """Runs each submitted call at once, in this process (a sweep too small for a pool)."""
+
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:
+        future: cf.Future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+            future.set_exception(exc)
+        return future
+
+
+def local_executor(workers: int | None = None, launches: int | None = None) -> cf.Executor:
+    """Where a sweep of `launches` runs by default: :func:`process_pool` of `workers`, or, when
+    no number of workers is asked for and the sweep is small (at most :data:`INLINE_LAUNCHES`),
+    this process."""
+    if workers is None and launches is not None and launches <= INLINE_LAUNCHES:
+        return InlineExecutor()
+    return process_pool(workers)
+
+
 def process_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
     """A pool of `workers` fresh processes (default: every core).
 

@@ -17,7 +17,7 @@ from ..parameters import resolve, settable
 from ..serialization import jsonable
 from ..simulator import INTERFACES, time_grid
 from .evaluate import OUTPUT_INTERVAL, RISE_SAMPLES, LaunchSettings, columns
-from .executors import as_executor, process_pool, worker_count
+from .executors import as_executor, local_executor, worker_count
 from .results import SweepResult
 from .store import ResultFile, format_row
 from .worker import Chunk, cached_launcher, run_chunk
@@ -95,9 +95,11 @@ def _record(fmu: Path, interface: str, base, settings: LaunchSettings, sets, nam
     return provenance.record("slingctl sweep", fmu, interface, columns(names), **items)
 
 
-def _executor(executor, workers: int | None):
-    """A context giving the executor to use: `executor`, or a new pool shut down on exit."""
-    return process_pool(workers) if executor is None else nullcontext(as_executor(executor))
+def _executor(executor, workers: int | None, launches: int):
+    """A context giving the executor to use: `executor`, or a new local one (a pool, or this
+    process for a small sweep) shut down on exit."""
+    return (local_executor(workers, launches) if executor is None
+            else nullcontext(as_executor(executor)))
 
 
 def _progress_bar(total: int, initial: int, enabled: bool):
@@ -148,7 +150,8 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
         Where the chunks run (it is not shut down). Default: a new local process pool. Dask
         workers must see the FMU at the same absolute path as this process.
     workers : int, optional
-        Processes of the default pool (default: every core).
+        Processes of the default pool (default: every core, and a sweep of at most
+        ``executors.INLINE_LAUNCHES`` sets runs in this process, without a pool).
     chunk_size : int, optional
         Launches per task (default :func:`chunk_size_for`).
     resume : bool
@@ -208,7 +211,7 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
                         tuple((i, sets[i]) for i in pending[k:k + size]))
                   for k in range(0, len(pending), size)]
         if chunks:
-            with _executor(executor, workers) as runner, \
+            with _executor(executor, workers, len(pending)) as runner, \
                     _progress_bar(len(sets), len(store.done), progress) as bar:
                 _run_chunks(runner, chunks, store, bar)
         rows = store.finish()

@@ -12,7 +12,7 @@ from ..errors import SlingctlError
 from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
 from ..serialization import jsonable
 from ..parameters import PRESETS
-from ..simulator import Simulator
+from ..simulator import Simulator, time_grid
 from ..units import parse_quantity, quantity_type
 
 
@@ -42,6 +42,13 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
 def simulator(args: argparse.Namespace) -> Simulator:
     """The Simulator the options ask for."""
     return Simulator(fmu=args.fmu, fmi_version=args.fmi_version, interface=args.interface)
+
+
+def check_launch_options(args: argparse.Namespace, sim: Simulator) -> None:
+    """Refuse bad --preset/--set values and horizon/grid before a command starts its work."""
+    sim.resolve(args.preset, None, args.assignments)
+    time_grid(args.stop_time, args.output_interval, columns=1 + len(sim.real_outputs)
+              + len(sim.bool_outputs))
 
 
 def launch(args: argparse.Namespace, sim: Simulator | None = None):

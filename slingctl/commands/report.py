@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
     field = _field(args.field)
     with _common.simulator(args) as sim:
+        _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
         _progress(f"launching preset {args.preset}")
         _, trajectory = _common.launch(args, sim)
         report = build_report(sim, trajectory, field, progress=_progress, settings={

@@ -69,11 +69,8 @@ class Trajectory:
         return out
 
     def to_dataframe(self):
-        """A pandas DataFrame indexed by time (pandas is an optional dependency)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise SlingctlError("to_dataframe needs pandas: pip install 'slingctl[pandas]'") from None
+        """A pandas DataFrame indexed by time."""
+        import pandas as pd  # a dependency, imported on use: launches do not need it
         return pd.DataFrame({n: self.values[n] for n in self.values},
                             index=pd.Index(self.time, name="time"))
 

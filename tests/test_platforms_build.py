@@ -13,6 +13,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import fmpy
 import pytest
 from fmpy.validation import validate_fmu
 
@@ -102,7 +103,7 @@ def glibc_versions(path: Path) -> list[tuple[int, ...]]:
 def test_the_default_build_is_the_host_only():
     """No --platforms: one compiler, the system's, for the platform fmpy detects."""
     compilers = build_fmu.compilers_for("host")
-    assert [(c.cross, c.platform.name) for c in compilers] == [(False, "x86_64-linux")]
+    assert [(c.cross, c.platform.name) for c in compilers] == [(False, fmpy.platform_tuple)]
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -16,7 +16,12 @@ LOG_CATEGORIES = {
     "logStatusWarning": "Warnings (always reported)",
     "logStatusError": "Errors: bad input or call sequence (always reported)",
 }
-DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "stepSize": "0.0001"}
+DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "tolerance": "1e-08",
+                      "stepSize": "0.0001"}
+#: The states' nominal sizes, as fmi2/3GetNominalsOfContinuousStates return them
+#: (STATE_NOMINALS in fmu_src/web_instance.c; tests/test_fmu_conformance.py checks they agree).
+STATE_NOMINALS = {"position.x": "0.01", "velocity.x": "1", "position.y": "0.01",
+                  "velocity.y": "1", "energy.dissipated": "1e-05"}
 
 # quantity (FMI 3 declared type) of every unit the table uses
 QUANTITIES = {
@@ -96,6 +101,8 @@ def _type_attrs(v: Variable, derivative_index: str | None, declared_types: bool)
             attrs["declaredType"] = QUANTITIES[v.unit]
         else:
             attrs["unit"] = v.unit
+    if v.name in STATE_NOMINALS:
+        attrs["nominal"] = STATE_NOMINALS[v.name]
     if derivative_index is not None:
         attrs["derivative"] = derivative_index
     return attrs

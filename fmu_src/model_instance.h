@@ -16,7 +16,10 @@
     int ahead;            /* 1: the solver is past `time`, at aheadTime (solver.last spans */   \
     double aheadTime;     /* both), integrated with the inputs aheadInputs */                   \
     ModelInputs aheadInputs;                                                                    \
-    ModelOutputs o;
+    ModelOutputs o;                                                                             \
+    double relTol;             /* the tolerance the solver uses (see fmu_model_set_tolerance) */\
+    double importerTolerance;  /* the importer's, where it defined one */                       \
+    bool importerToleranceDefined;
 
 #define MODEL_STATE_MAGIC "SLWEB02"
 #define MODEL_HAS_MODEL_EXCHANGE 1

@@ -29,16 +29,30 @@ void fmu_model_parameters_changed(InstanceData *d) { d->d = model_derive(&d->p);
 
 const char *fmu_model_check_inputs(const InstanceData *d) { return model_check_inputs(&d->p, &d->u); }
 
+/* Which tolerance the solver uses: the importer's, when it defines one (setupExperiment /
+ * enterInitializationMode with toleranceDefined), whatever solver.tolerance is set to before or
+ * after it; solver.tolerance only when the importer defines none. Chosen at
+ * exitInitializationMode, and logged there. */
 Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
     if (isfinite(tolerance) && tolerance >= 1e-14 && tolerance <= 1e-2) {
-        inst->data.p.tolerance = tolerance;
+        inst->data.importerTolerance = tolerance;
+        inst->data.importerToleranceDefined = true;
         return STATUS_OK;
     }
     instance_log(inst, STATUS_WARNING, "logStatusWarning",
-                 "the importer's tolerance %g is outside [1e-14, 1e-2]; "
-                 "solver.tolerance = %g is used",
-                 tolerance, inst->data.p.tolerance);
+                 "the importer's tolerance %g is outside [1e-14, 1e-2], so it is ignored: "
+                 "solver.tolerance is used",
+                 tolerance);
     return STATUS_WARNING;
+}
+
+static void choose_tolerance(Instance *inst) {
+    InstanceData *d = &inst->data;
+    d->relTol = d->importerToleranceDefined ? d->importerTolerance : d->p.tolerance;
+    instance_log(inst, STATUS_OK, "logEvents",
+                 "relative tolerance %g (%s)", d->relTol,
+                 d->importerToleranceDefined ? "the importer's; solver.tolerance is not used"
+                                             : "solver.tolerance; the importer defined none");
 }
 
 /* An error (logged) where the outputs would not be finite, e.g. with the spider on a line
@@ -64,7 +78,7 @@ static void set_tolerances(InstanceData *d) {
     const double velocity = position * (rate > 0.0 ? rate : 1.0);
     const double energy = fmax(d->o.energyElastic, 0.5 * d->p.mass * velocity * velocity);
     const double nominal[N_STATES] = {position, velocity, position, velocity, energy};
-    for (int i = 0; i < N_STATES; i++) d->absTol[i] = d->p.tolerance * nominal[i];
+    for (int i = 0; i < N_STATES; i++) d->absTol[i] = d->relTol * nominal[i];
 }
 
 Status fmu_model_exit_initialization(Instance *inst) {
@@ -72,6 +86,7 @@ Status fmu_model_exit_initialization(Instance *inst) {
     const char *problem = model_check_consistency(&d->p, &d->u);
     if (problem) return instance_fail(inst, "invalid parameters: %s", problem);
     if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    choose_tolerance(inst);
     set_tolerances(d);
     memset(&d->solver, 0, sizeof d->solver);
     d->ahead = 0;
@@ -126,7 +141,7 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
                                   SolverObserver observe, void *observerContext) {
     const bool sameInputs = memcmp(&d->aheadInputs, &d->u, sizeof d->u) == 0;
     if (!(d->ahead && sameInputs && tEnd <= d->aheadTime)) {
-        const SolverProblem problem = {rhs, events, d, d->p.tolerance,
+        const SolverProblem problem = {rhs, events, d, d->relTol,
                                        {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
                                         d->absTol[4]},
                                        observe, observerContext, true};
@@ -167,7 +182,7 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
-            solver_failure(status, t, d->solver.hNext, tEnd, d->p.tolerance, detail,
+            solver_failure(status, t, d->solver.hNext, tEnd, d->relTol, detail,
                            sizeof detail);
             *d = before;
             instance_log(inst, STATUS_DISCARD, "logStatusWarning",
@@ -239,11 +254,15 @@ Status instance_get_event_indicators(Instance *inst, double *indicators, size_t 
     return STATUS_OK;
 }
 
+/* The nominal size of each state, as modelDescription.xml declares it (buildtools/
+ * model_description.py, STATE_NOMINALS; a test checks they agree): for importers that scale
+ * their error control. The solver's own absolute tolerances follow the parameters. */
+static const double STATE_NOMINALS[N_STATES] = {1e-2, 1.0, 1e-2, 1.0, 1e-5};
+
 Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
     if (check_size(inst, "getNominalsOfContinuousStates: number of states", n, N_STATES))
         return STATUS_ERROR;
-    for (size_t i = 0; i < n; i++)
-        nominals[i] = inst->data.absTol[i] > 0.0 ? inst->data.absTol[i] / inst->data.p.tolerance : 1.0;
+    for (size_t i = 0; i < n; i++) nominals[i] = STATE_NOMINALS[i];
     return STATUS_OK;
 }
 
@@ -330,7 +349,7 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
     if (state) {
         base = inst->data.s[known - VR_STATE0];
         scale = inst->data.absTol[known - VR_STATE0] > 0.0
-                    ? inst->data.absTol[known - VR_STATE0] / inst->data.p.tolerance
+                    ? inst->data.absTol[known - VR_STATE0] / inst->data.relTol
                     : 1e-3;
     } else {
         if (instance_get_real(inst, known, &base) != STATUS_OK) return STATUS_ERROR;
@@ -411,6 +430,9 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
 void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->s[i]);
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->absTol[i]);
+    codec_double(codec, &d->relTol);
+    codec_double(codec, &d->importerTolerance);
+    codec_bool(codec, &d->importerToleranceDefined);
     codec_double(codec, &d->solver.hNext);
     codec_long(codec, &d->solver.steps);
     codec_long(codec, &d->solver.rejectedSteps);
@@ -455,9 +477,14 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     if (!isfinite(d->solver.hNext) || d->solver.hNext < 0.0)
         return "the time or the solver's step is not valid";
     if (!ahead_valid(d)) return "the solver's last step does not hold the communication point";
-    if (d->mode & MODES_INITIALIZED)
+    if (d->mode & MODES_INITIALIZED) {
         for (int i = 0; i < N_STATES; i++)
             if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
+        if (!(d->relTol >= 1e-14 && d->relTol <= 1e-2)) return "the relative tolerance is not valid";
+    }
+    if (d->importerToleranceDefined &&
+        !(d->importerTolerance >= 1e-14 && d->importerTolerance <= 1e-2))
+        return "the importer's tolerance is not valid";
     {
         const ModelDerived fresh = model_derive(&d->p);
         if (memcmp(&fresh, &d->d, sizeof fresh) != 0)

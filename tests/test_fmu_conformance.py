@@ -11,7 +11,7 @@ import re
 import struct
 import zlib
 
-from ctypes import POINTER, byref, c_bool, c_double
+from ctypes import POINTER, byref, c_bool, c_double, c_size_t
 
 import numpy as np
 import pytest
@@ -353,3 +353,66 @@ def test_initial_unknowns_have_derivatives_with_respect_to_their_parameters(unzi
         assert get([unz.vr("position.y")], [unz.vr("release.y0")], [1.0])[0] == pytest.approx(1.0, rel=1e-9)
     finally:
         inst.free()
+
+
+# -- 13.11: which tolerance wins; DefaultExperiment tolerance; nominal attributes ----------------
+
+
+def _launch_y(unz, version, values: dict, tolerance, set_after: bool) -> tuple[np.ndarray, list]:
+    """position.y of a 200 ms launch, with solver.tolerance set before or after the importer's
+    tolerance is given; the messages logged (logging on)."""
+    inst = Instance(unz, logging_on=True)
+    try:
+        if not set_after:
+            assert inst.set(values) == OK
+        assert inst.enter_init(0.0, tolerance) == OK
+        if set_after:
+            assert inst.set(values) == OK
+        assert inst.exit_init() == OK
+        return inst.run(0.0, 200)[:, unz.real_outputs.index(unz.vr("position.y"))], inst.messages()
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_the_importers_tolerance_wins_over_solver_tolerance_in_both_orders(unzipped, version):
+    """13.11: importer 1e-12 with solver.tolerance 1e-3 used to run at 1e-3. The rule: the
+    importer's tolerance, where it defines one, is used; solver.tolerance only where it defines
+    none. The choice is logged (logEvents)."""
+    unz = unzipped[version]
+    loose = {"solver.tolerance": 1e-3}
+    tight, _ = _launch_y(unz, version, {"solver.tolerance": 1e-12}, None, False)
+    coarse, _ = _launch_y(unz, version, loose, None, False)
+    assert np.abs(coarse - tight).max() > 1e-7  # the two tolerances are told apart
+    for set_after in (False, True):
+        y, messages = _launch_y(unz, version, loose, 1e-12, set_after)
+        assert bits(y) == bits(tight), set_after
+        assert any("relative tolerance 1e-12 (the importer's" in m for m in messages), messages
+    _, messages = _launch_y(unz, version, loose, None, False)
+    assert any("relative tolerance 0.001 (solver.tolerance" in m for m in messages), messages
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzipped, version):
+    """13.11 / issue 8 item 3: DefaultExperiment gives the tolerance solver.tolerance defaults
+    to, and every state's nominal attribute equals what GetNominalsOfContinuousStates returns,
+    before and after initialisation."""
+    unz = unzipped[version]
+    md = unz.md
+    assert float(md.defaultExperiment.tolerance) == float(unz.by_name["solver.tolerance"].start)
+    states = [unz.by_name[n] for n in STATE_NAMES]
+    declared_nominals = [float(v.nominal) for v in states]
+    inst = Instance(unz, kind="me")
+    try:
+        def get():
+            nominals = (c_double * 5)()
+            function = f"fmi{version}GetNominalsOfContinuousStates"
+            assert inst.raw(function, [POINTER(c_double), c_size_t], nominals, 5) == OK
+            return list(nominals)
+
+        before = get()
+        inst.initialize({"release.x0": -1.8e-3})
+        after = get()
+    finally:
+        inst.free()
+    assert before == declared_nominals and after == declared_nominals

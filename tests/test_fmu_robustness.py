@@ -64,6 +64,9 @@ class Unzipped:
         return {v.name: v for v in self.md.modelVariables}
 
     def vr(self, name: str) -> int:
+        if name == "time" and name not in self.by_name:
+            return 0  # the FMI 2 description leaves the optional independent variable out;
+            #           the binary answers its value reference, as the FMI 3 one declares it
         return self.by_name[name].valueReference
 
     @property

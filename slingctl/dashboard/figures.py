@@ -39,6 +39,8 @@ LINE = {CURRENT: {"color": "#1f77b4", "width": 2.5},
 PIN_DASHES = ("dash", "dot", "dashdot")
 FIELD_MARKER = {"color": "#d62728", "size": 5}
 HEIGHT = 420
+#: The s-plane's height: its plot area is square (one scale on both axes), above its legend.
+SPLANE_HEIGHT = 560
 GRID_COLOUR = "#e6e6e6"
 _AXIS = {"gridcolor": GRID_COLOUR, "zeroline": False, "showline": True, "linecolor": "#888888",
          "ticks": "outside", "automargin": True}
@@ -375,7 +377,8 @@ def splane_figure(run: Run, *, pinned=None, groups=DEFAULT_POINTS) -> dict:
                         "yanchor": "bottom", "text": "anti-<br>damped", "showarrow": False,
                         "font": {"size": 10, "color": "#d62728"}})
     return _figure(data, "Poles at the operating points (linearised)", shapes=shapes,
-                   annotations=annotations, legend_columns=1, **splane_axes(x_range, y_range))
+                   annotations=annotations, legend_columns=1, height=SPLANE_HEIGHT,
+                   **splane_axes(x_range, y_range))
 
 
 def splane_axes(x_range, y_range) -> dict:
@@ -395,9 +398,8 @@ def splane_window(poles: np.ndarray, minimum: float = 20.0) -> tuple[tuple, tupl
     re_low = min(0.0, float(np.min(poles.real))) if poles.size else -minimum
     re_high = max(0.0, float(np.max(poles.real))) if poles.size else 0.0
     half = max(im, 0.5 * (re_high - re_low), minimum) * 1.15
-    centre = 0.5 * (re_low + re_high)
-    left = min(centre - half, re_low - 0.1 * half)
-    return (left, left + 2 * half), (-half, half)
+    right = re_high + 0.15 * half  # the stable half-plane, where the rays are, fills the rest
+    return (right - 2 * half, right), (-half, half)
 
 
 def _nice_step(value: float) -> float:

@@ -60,6 +60,8 @@ def take(out: Path) -> list[Path]:
             page.fill(box, "3")
             page.press(box, "Enter")
             _settle(page)
+            page.click("header")  # leave the box, back to the top of the page
+            page.evaluate("window.scrollTo(0, 0)")
             page.screenshot(path=str(paths[0]))
             page.locator("#tabs .tab", has_text="Teaching").click()
             page.click("#unpin")

@@ -185,7 +185,8 @@ def splane(run: Run, pinned, hidden: bool, locus: list | None = None) -> dict:
     corner = need.sigma_min / need.zeta_min  # where the ζ ray meets the ζωn line
     poles = np.concatenate([p for *_, p in marks] + [np.array(
         [corner * (-need.zeta_min + 1j * math.sqrt(1 - need.zeta_min**2)),
-         -need.wn_min(need.zeta_min) * 1.6 + 0j])])
+         -need.wn_min(need.zeta_min) * 1.6 + 0j])]
+                           + [np.asarray(t["x"]) + 1j * np.asarray(t["y"]) for t in locus or []])
     x_range, y_range = figures.splane_window(poles)
     data, annotations = figures.splane_grid(x_range, y_range)
     data.append(_region(need, math.hypot(x_range[0], y_range[1]) * 1.5))
@@ -204,6 +205,7 @@ def splane(run: Run, pinned, hidden: bool, locus: list | None = None) -> dict:
         data.append(trace)
     return figures._figure(data, "Equivalent poles and the region the targets allow",
                            annotations=annotations, legend_columns=1,
+                           height=figures.SPLANE_HEIGHT,
                            **figures.splane_axes(x_range, y_range))
 
 

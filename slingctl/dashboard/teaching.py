@@ -78,7 +78,7 @@ MASS_RULE = "Rule: the same spider — its mass stays as in the challenge"
 LESSONS = (
     ("start", "Challenge start", "Simulation 1's web, consistent formulation: overshoot "
      "25 %, rings for 90 ms", {}),
-    ("under", "Under-damped", "half the web drag: ζ ≈ 0.2, overshoot about 40 %",
+    ("under", "Under-damped", "half the web drag: ζ ≈ 0.26, overshoot about 44 %",
      {"web.dragScale": 0.5}),
     ("critical", "Critically damped", "twice the web drag: no overshoot, the fastest approach "
      "without one", {"web.dragScale": 2.0}),

@@ -91,8 +91,9 @@ def column_units(columns: Iterable[str], fmu: str | Path) -> dict[str, str]:
     for name in columns:
         if name in COLUMN_UNITS:
             units[name] = COLUMN_UNITS[name]
-        elif name in declared:
-            units[name] = declared[name].unit or "1"
+        elif name in declared:  # a switch has no unit, a plain number's is "1"
+            info = declared[name]
+            units[name] = "" if info.type == "Boolean" else info.unit or "1"
     return units
 
 

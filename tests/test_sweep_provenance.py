@@ -168,3 +168,19 @@ def test_launch_csv_has_a_sidecar_with_units(fmu_paths, tmp_path, capsys):
     assert data["set"] == ["radial.E=3.5GPa"] and data["values"]["radial.E"] == 3.5e9
     assert list(data["units"]) == path.read_text().splitlines()[0].split(",")
     assert data["units"]["time"] == "s" and data["units"]["position.y"] == "m"
+
+
+def test_analysis_tables_and_numbers_say_what_made_them(fmu_paths, tmp_path, capsys):
+    out = tmp_path / "formulations"
+    assert main(["analysis", "formulations", "--quick", "--out", str(out), "--fmu",
+                 str(fmu_paths[2])]) == 0
+    assert "wrote 6 files" in capsys.readouterr().out  # the sidecar is one of them
+    table = provenance.read(out / "formulations.csv")
+    assert table["made_by"] == "slingctl analysis formulations"
+    assert table["options"]["quick"] is True and table["fmu_path"] == str(fmu_paths[2])
+    header = (out / "formulations.csv").read_text().splitlines()[0].split(",")
+    assert set(table["units"]) <= set(header) and table["units"]["peak"] == "m"
+    numbers = json.loads((out / "formulations.json").read_text())
+    assert numbers["made_with"]["fmu_binary_sha256"] == table["fmu_binary_sha256"]
+    assert numbers["units"]["rise_time"] == "s"
+    assert numbers["units"]["formulation.trueTensionDirection"] == ""  # a switch has no unit

@@ -2,7 +2,7 @@
 
 Every file is written atomically (`slingctl.fileio`), so a reader never sees half a file, and
 every CSV table gets the sidecar ``<table>.csv.json`` (`slingctl.provenance`) that records what
-made it and the unit of each column.
+made it and the unit of each column; every JSON document carries the same record inside.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import csv
+import json
 
 from .. import provenance
 from ..errors import SlingctlError
@@ -18,7 +19,7 @@ from ..serialization import write_json
 from ..tables import markdown_table
 
 __all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
-           "write_json", "write_sidecars"]
+           "write_json", "record_outputs"]
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -87,8 +88,26 @@ def write_csv(frame, path: Path) -> Path:
     return Path(path)
 
 
-def write_sidecars(files, made_by: str, fmu, options: dict) -> list[Path]:
-    """Write the sidecar of every CSV table in `files`; returns the sidecars' paths.
+def _keys(data) -> list[str]:
+    """Every key of a JSON document, at any depth, in order of first appearance."""
+    keys: dict[str, None] = {}
+    stack = [data]
+    while stack:
+        item = stack.pop(0)
+        if isinstance(item, dict):
+            keys.update(dict.fromkeys(map(str, item)))
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return list(keys)
+
+
+def record_outputs(files, made_by: str, fmu, options: dict) -> list[Path]:
+    """Make every table and number file in `files` say what made it; returns new files.
+
+    A CSV table gets its sidecar ``<table>.csv.json`` (with the unit of each column); a JSON
+    document gets the same record inside, under ``"made_with"``, and ``"units"``: the unit of
+    each of its keys that has one.
 
     Parameters
     ----------
@@ -103,10 +122,16 @@ def write_sidecars(files, made_by: str, fmu, options: dict) -> list[Path]:
     """
     sidecars = []
     for path in map(Path, files):
-        if path.suffix != ".csv":
-            continue
-        with open(path, newline="", encoding="utf-8") as handle:
-            header = next(csv.reader(handle), [])
-        data = provenance.record(made_by, fmu, "cs", header, options=options)
-        sidecars.append(provenance.write(path, data))
+        if path.suffix == ".csv":
+            with open(path, newline="", encoding="utf-8") as handle:
+                header = next(csv.reader(handle), [])
+            data = provenance.record(made_by, fmu, "cs", header, options=options)
+            sidecars.append(provenance.write(path, data))
+        elif path.suffix == ".json":
+            document = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(document, dict):
+                continue
+            record = provenance.record(made_by, fmu, "cs", _keys(document), options=options)
+            units = record.pop("units")
+            write_json(path, {**document, "made_with": record, "units": units})
     return sidecars

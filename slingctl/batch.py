@@ -140,6 +140,28 @@ class BatchLauncher:
         return event_metrics(events, initial_value=events["initial"], final_value=final_value,
                              t0=release_time, **bands)
 
+    @staticmethod
+    def metric_arrays(numbers: np.ndarray, *, release_time: float,
+                      final_value: float = 0.0) -> dict[str, np.ndarray]:
+        """The main metrics of many launches at once, from their rows of :meth:`launch`
+        numbers (each as :class:`StepMetrics` names it; NaN where it does not exist).
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``rise_time``, ``peak``, ``peak_time``, ``overshoot``, ``settling_time_relative``,
+            ``settling_time_absolute``, ``settling_time_paper``.
+        """
+        column = {name: numbers[:, i] for i, name in enumerate(FIELDS)}
+        step = final_value - column["initial"]
+        return {"rise_time": column["rise_end"] - column["rise_start"],
+                "peak": column["peak"] * step,
+                "peak_time": column["peak_time"] - release_time,
+                "overshoot": np.maximum(column["peak"] - 1.0, 0.0),
+                "settling_time_relative": column["settling_relative"] - release_time,
+                "settling_time_absolute": column["settling_absolute"] - release_time,
+                "settling_time_paper": column["settling_paper"] - release_time}
+
     def trajectory(self, values: Mapping, times, stop_time: float | None = None) -> np.ndarray:
         """States (x, vx, y, vy, energy.dissipated) of one launch of `values` at `times`."""
         names = list(values)

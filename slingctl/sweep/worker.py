@@ -92,6 +92,34 @@ def run_chunk(chunk: Chunk) -> list[list[str]]:
             for (index, parameters), result in zip(chunk.items, results)]
 
 
+def run_block(fmu: str, settings: LaunchSettings, names: tuple, rows, outputs: tuple):
+    """Launch one block of a study: `rows` (a float array, one column per name of `names`) on
+    top of the settings' preset and overrides, in one call of the batch library.
+
+    Returns
+    -------
+    ndarray
+        One row per launch, one column per metric of `outputs` (as
+        :meth:`slingctl.batch.BatchLauncher.metric_arrays` names them); NaN where the metric
+        does not exist or the launch failed.
+    """
+    import numpy as np
+
+    from ..parameters import resolve
+    launcher = cached_launcher(fmu, "cs")
+    if launcher is None:
+        raise SlingctlError(f"{fmu}: a study needs slingctl's batch library for this FMU "
+                            "(build it with `python build_fmu.py`)")
+    base = resolve(launcher.fmu, settings.preset, settings.overrides)
+    extra = [name for name in base if name not in names]
+    matrix = np.column_stack([np.asarray(rows, dtype=float)]
+                             + [np.full(len(rows), float(base[name])) for name in extra])
+    numbers, _ = launcher.launch(list(names) + extra, matrix, stop_time=settings.stop_time)
+    release = float(base.get("release.time", launcher.variables["release.time"].start or 0.0))
+    arrays = launcher.metric_arrays(numbers, release_time=release)
+    return np.column_stack([arrays[name] for name in outputs])
+
+
 def _exit_with(sentinel: int) -> None:
     multiprocessing.connection.wait([sentinel])
     remove_extractions()

@@ -1,0 +1,86 @@
+"""`slingctl sobol`: Sobol indices of the launch metrics from a large Saltelli sample, streamed
+through a process pool or a Dask cluster to disk (slingctl.sweep.study)."""
+
+from __future__ import annotations
+
+import argparse
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..errors import SlingctlError
+from ..modeldesc import default_fmu_path
+from ..parameters import PRESETS
+from . import _common
+
+EPILOG = """examples:
+  slingctl sobol --n 1024 -o study/                       # 7,168 launches on all local cores
+  slingctl sobol --n 131072 --local-cluster 2 -o study/   # 917,504 launches on a Dask LocalCluster
+  slingctl sobol --n 131072 --scheduler tcp://10.0.0.5:8786 --fmu /shared/SlingshotWeb.fmu
+
+On a remote cluster: start `dask-scheduler` on one machine and `dask-worker tcp://HOST:8786
+--nthreads 1` on each worker machine (as many per machine as it has cores), each with slingctl
+installed and the FMU (built with its batch library) at the same path; the results stay on the
+machine that runs this command.
+"""
+
+
+@contextmanager
+def _executor(args):
+    """(executor, number of workers) as the options ask: Dask, or a local process pool."""
+    from ..sweep.executors import dask_client, process_pool, worker_count
+    if args.scheduler is not None or args.local_cluster is not None:
+        with dask_client(scheduler=args.scheduler, local_workers=args.local_cluster) as client:
+            yield client, max(1, sum(client.nthreads().values()))
+    else:
+        with process_pool(args.workers) as pool:
+            yield pool, worker_count(args.workers)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..sweep.study import sobol_study
+    if args.n < 2 or args.n & (args.n - 1):
+        raise SlingctlError(f"--n must be a power of 2 (e.g. 131072 = 2^17), not {args.n}")
+    fmu = args.fmu or default_fmu_path(args.fmi_version)
+    with _executor(args) as (executor, workers):
+        result = sobol_study(args.output, n=args.n, executor=executor, fmu=fmu, workers=workers,
+                             preset=args.preset, stop_time=args.stop_time, seed=args.seed)
+    summary = {"folder": str(result.folder), "launches": result.launches,
+               "seconds": result.seconds, "rate": result.rate,
+               "client_peak_rss_bytes": result.peak_rss}
+    if args.json:
+        _common.print_json({**summary, "indices": result.indices.to_dict("records")})
+    else:
+        print(result.indices.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+        print(f"wrote {result.folder}/indices.csv, outputs.npy, study.json: {result.launches} "
+              f"launches in {result.seconds:.1f} s ({result.rate:.0f}/s), client peak memory "
+              f"{result.peak_rss / 2**20:.0f} MiB")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("sobol", help="Sobol indices with confidence intervals from a large "
+                            "Saltelli sample, on local processes or a Dask cluster",
+                            description="Sobol first-order and total indices (95 % bootstrap "
+                            "intervals) of rise time, peak, peak time, overshoot and the settling "
+                            "times for the factors of `slingctl analysis sensitivity` (moduli, web "
+                            "drag, release point), from n x 7 launches streamed to disk.",
+                            epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--n", type=int, default=1024,
+                        help="base sample size, a power of 2 (launches: 7 n; default 1024)")
+    parser.add_argument("--preset", choices=sorted(PRESETS), default="sim1",
+                        help="parameters the factors vary from (default: sim1)")
+    parser.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
+    parser.add_argument("--fmi-version", choices=("2", "3"), default="2",
+                        help="which built FMU to use when --fmu is not given")
+    parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
+    parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),
+                        help="output folder (default: sobol-study/)")
+    parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    runner = parser.add_mutually_exclusive_group()
+    runner.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    runner.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
+    runner.add_argument("--local-cluster", type=int, metavar="N",
+                        help="run on a new Dask LocalCluster of N worker processes")
+    parser.set_defaults(run=run)

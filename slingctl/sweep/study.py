@@ -1,0 +1,172 @@
+"""A Sobol study of up to millions of launches, streamed through any executor to disk.
+
+The Saltelli sample (:mod:`slingctl.analysis.sobol`) is cut into blocks of plain arrays; a
+block is one call of the batch library in a worker (:func:`slingctl.sweep.worker.run_block`)
+and comes back as an array of metrics, written at its offset into ``outputs.npy`` (a memory
+map) as soon as it arrives. At most a few blocks per worker are in flight, so the client holds
+the sample, the map and those blocks whatever the number of launches: some 80 MB for 10^6.
+The executor is a local process pool, or a Dask cluster (a ``LocalCluster`` or a remote
+``dask-scheduler``, see the README): the same code runs on both.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+import resource
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import SlingctlError
+from ..fileio import write_text
+from .evaluate import LaunchSettings
+from .worker import run_block
+
+#: The metrics a study records, in the columns of ``outputs.npy``.
+OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolute",
+           "settling_time_paper")
+#: Metrics that do not exist for some launches (never reaches 90 %, never settles): capped at
+#: the horizon for the variance decomposition, and their capped fraction reported.
+CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
+#: Launches per block (about a second of work on one core).
+BLOCK = 4096
+#: Blocks in flight per worker.
+IN_FLIGHT = 3
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """A finished study.
+
+    Attributes
+    ----------
+    folder : Path
+        Where ``outputs.npy``, ``indices.csv`` and ``study.json`` are.
+    launches, failed : int
+        Launches run, and how many of them failed (their outputs are NaN).
+    seconds : float
+        Wall-clock seconds of the launches (sampling and analysis excluded).
+    peak_rss : float
+        Peak resident memory of this (the client's) process, bytes.
+    indices : pandas.DataFrame
+        ``output, factor, S1, S1_conf, ST, ST_conf``.
+    """
+
+    folder: Path
+    launches: int
+    failed: int
+    seconds: float
+    peak_rss: float
+    indices: object
+
+    @property
+    def rate(self) -> float:
+        """Launches per second."""
+        return self.launches / self.seconds
+
+
+def peak_rss() -> float:
+    """Peak resident memory of this process so far, bytes."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
+
+
+def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str],
+               points: np.ndarray, outputs: np.ndarray, block: int = BLOCK,
+               workers: int = 2) -> None:
+    """Launch every row of `points` in blocks on `executor` (with `workers` workers), writing
+    each block's metrics into `outputs` (an array or memory map of ``len(points)`` rows) as it
+    arrives."""
+    window = IN_FLIGHT * max(1, workers)
+    starts = iter(range(0, len(points), block))
+    running: dict = {}
+
+    def submit() -> bool:
+        start = next(starts, None)
+        if start is None:
+            return False
+        future = executor.submit(run_block, fmu, settings, tuple(names),
+                                 points[start:start + block], OUTPUTS)
+        running[future] = start
+        return True
+
+    while len(running) < window and submit():
+        pass
+    try:
+        while running:
+            done, _ = cf.wait(list(running), return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                start = running.pop(future)
+                values = future.result()
+                outputs[start:start + len(values)] = values
+                submit()
+    finally:
+        for future in running:
+            future.cancel()
+
+
+def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None,
+                preset: str = "sim1", stop_time: float = 0.2, seed: int = 0,
+                block: int = BLOCK) -> StudyResult:
+    """Sobol first-order and total indices of the launch metrics from a Saltelli sample.
+
+    Parameters
+    ----------
+    folder : path-like
+        Output folder (created): ``outputs.npy`` (launches x :data:`OUTPUTS`, NaN where a
+        metric does not exist), ``indices.csv`` and ``study.json`` (counts, rate, capped
+        fractions, the client's peak memory).
+    n : int
+        Base points of the sample (a power of 2): ``n * (len(factors) + 2)`` launches.
+    executor : concurrent.futures.Executor or distributed.Client
+        Where the blocks run.
+    workers : int
+        How many workers it has (IN_FLIGHT blocks each are kept in flight).
+    fmu : path
+        The FMU (its batch library must be built); workers must see it at this path.
+    factors : sequence of slingctl.analysis.sobol.Factor, optional
+        Default: those of ``slingctl analysis sensitivity`` (radial and tension moduli, web
+        drag, release point).
+    preset, stop_time, seed
+        Base parameters, horizon, seed of the sample and of the bootstrap.
+    """
+    from ..analysis import sobol
+    from ..analysis.sensitivity import FACTORS
+    from .executors import as_executor
+
+    factors = tuple(FACTORS if factors is None else factors)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    points = sobol.sample(factors, n, seed=seed)
+    outputs = np.lib.format.open_memmap(folder / "outputs.npy", mode="w+", dtype=float,
+                                        shape=(len(points), len(OUTPUTS)))
+    settings = LaunchSettings(preset=preset, stop_time=stop_time)
+    started = time.perf_counter()
+    run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
+               [f.parameter for f in factors], points, outputs, block, workers)
+    seconds = time.perf_counter() - started
+    outputs.flush()
+    failed = int(np.sum(np.isnan(outputs[:, OUTPUTS.index("peak")])))
+    if failed:
+        raise SlingctlError(f"{failed} of {len(points)} launches failed: narrow the factors' "
+                            "ranges (their values are in the sample)")
+    columns, capped = {}, {}
+    for k, name in enumerate(OUTPUTS):
+        values = np.asarray(outputs[:, k])
+        if name in CAPPED:
+            missing = ~np.isfinite(values)
+            capped[name] = float(missing.mean())
+            values = np.where(missing, stop_time, values)
+        columns[name] = values
+    table = sobol.indices(factors, columns, seed)
+    write_text(folder / "indices.csv", table.to_csv(index=False))
+    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
+    write_text(folder / "study.json", json.dumps({
+        "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
+        "preset": preset, "seconds": seconds, "rate": result.rate, "capped": capped,
+        "client_peak_rss_bytes": result.peak_rss}, indent=2) + "\n")
+    return result
+

@@ -106,6 +106,19 @@ def test_lessons_ran_with_every_solution_checked_right(site):
         assert "WRONG" not in text and "Traceback" not in text, f"{name}: a check failed"
 
 
+def test_every_figure_of_a_lesson_is_shown(site):
+    """Each code cell that draws (pyplot or a slingctl figure builder) leaves an image."""
+    for name in LESSONS:
+        source = (ROOT / "docs" / "lessons" / f"{name}.md").read_text()
+        cells = re.findall(r"```\{code-cell\}.*?```", source, re.S)
+        drawing = [c for c in cells if "plt.show()" in c or "display(fig)" in c]
+        html = (site / "lessons" / f"{name}.html").read_text()
+        images = re.findall(r'<img[^>]+src="(\.\./_images/[^"]+\.png)"', html)
+        assert len(images) == len(drawing), f"{name}: {len(drawing)} figures drawn, {len(images)} shown"
+        for image in images:
+            assert (site / "lessons" / image).stat().st_size > 5000, f"{name}: {image} is empty"
+
+
 def test_no_page_references_an_outside_asset(site):
     """No <script src>, <link href>, <img src> or CSS url() points off the site."""
     outside = re.compile(r"""(?:<script[^>]+src|<link[^>]+href|<img[^>]+src|url\()\s*=?\s*["']?(https?:)?//""")

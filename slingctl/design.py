@@ -39,6 +39,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from .errors import SlingctlError
+from .fielddata import default_field_data_path
 from .parameters import parse_assignment
 from .simulator import Simulator
 from .sweep import factorial, run_sweep
@@ -576,21 +577,29 @@ def pareto_front(grid: Sequence[DesignPoint], reference: DesignPoint,
     return ParetoFront(designs, objectives, front, where, dominated_by)
 
 
-def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
-                   requirements: Sequence[Requirement], *, field=None) -> dict:
-    """The reference's companions on the front: Simulation 2 and the design fitted to the field
-    recording (:mod:`slingctl.analysis.fit`: Kr, Kt, Cw and x0 by least squares)."""
+def _field_fit(fmu: Path, field) -> dict:
+    """Parameter values of the least-squares fit of Kr, Kt, Cw and x0 to a field recording."""
     from .analysis.field import load_field
     from .analysis.fit import DEFAULT_PARAMETERS, PAPER_PRESET, paper_values
     from .analysis.fitting import DisplacementModel, fit, fit_parameters
     from .analysis.runs import Launcher
-    from .parameters import resolve
     measured = load_field(field)
     with Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4) as launcher:
         model = DisplacementModel(launcher, fit_parameters(DEFAULT_PARAMETERS), measured.t)
         result = fit(model, measured.y, paper_values(launcher, DEFAULT_PARAMETERS))
-        fitted = launcher.values(model.overrides(result.values))
-    designs = {"Simulation 2": resolve(fmu, "sim2"), "field fit": fitted}
+        return launcher.values(model.overrides(result.values))
+
+
+def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
+                   requirements: Sequence[Requirement], *, field=None) -> dict:
+    """The reference's companions on the front: Simulation 2 and the design fitted to the field
+    recording (:mod:`slingctl.analysis.fit`: Kr, Kt, Cw and x0 by least squares). `field` is a
+    recording's path; default the shared one, and without it (an installed package outside
+    the checkout) no field fit."""
+    from .parameters import resolve
+    designs = {"Simulation 2": resolve(fmu, "sim2")}
+    if field is not None or default_field_data_path().is_file():
+        designs["field fit"] = _field_fit(fmu, field)
     placed = {}
     with Simulator(fmu) as sim:
         for name, values in designs.items():

@@ -64,13 +64,22 @@ def _unit_definitions(variables: list[Variable]) -> list[str]:
 
 
 def _fmi3_type_definitions(variables: list[Variable]) -> list[str]:
-    """One Float64Type per quantity, carrying the unit (FMI 3 declared types)."""
+    """One Float64Type per quantity, carrying the unit (FMI 3 declared types), and one per
+    state quantity that also carries the states' nominal (fmi-sim's schema, like its unit, has
+    no nominal on a Float64 variable itself)."""
     used = sorted({v.unit for v in variables if v.unit and v.type == "REAL"})
     lines = ["  <TypeDefinitions>"]
     lines += [f"    <Float64Type{_attrs({'name': QUANTITIES[u], 'quantity': QUANTITIES[u], 'unit': u})}/>"
               for u in used]
+    lines += [f"    <Float64Type{_attrs({'name': _state_type(v), 'quantity': QUANTITIES[v.unit], 'unit': v.unit, 'nominal': STATE_NOMINALS[v.name]})}/>"
+              for v in variables if v.name in STATE_NOMINALS]
     lines.append("  </TypeDefinitions>")
     return lines
+
+
+def _state_type(v: Variable) -> str:
+    """The FMI 3 declared type of state `v`: its quantity with its nominal."""
+    return f"{QUANTITIES[v.unit]}.{v.name}"
 
 
 def _log_categories() -> list[str]:
@@ -98,10 +107,10 @@ def _type_attrs(v: Variable, derivative_index: str | None, declared_types: bool)
         attrs["max"] = v.max
     if v.type == "REAL" and v.unit:
         if declared_types:
-            attrs["declaredType"] = QUANTITIES[v.unit]
+            attrs["declaredType"] = _state_type(v) if v.name in STATE_NOMINALS else QUANTITIES[v.unit]
         else:
             attrs["unit"] = v.unit
-    if v.name in STATE_NOMINALS:
+    if v.name in STATE_NOMINALS and not declared_types:
         attrs["nominal"] = STATE_NOMINALS[v.name]
     if derivative_index is not None:
         attrs["derivative"] = derivative_index

@@ -356,8 +356,7 @@ NO_STATUS(fmi2GetStringStatus, fmi2String)
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ENTER("fmi2EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
     ME_ONLY("fmi2EnterEventMode");
-    inst->data.mode = MODE_EVENT;
-    return fmi2OK;
+    return to_fmi2(instance_enter_event_mode(inst));
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
@@ -377,8 +376,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
     ENTER("fmi2EnterContinuousTimeMode", MODE_EVENT);
     ME_ONLY("fmi2EnterContinuousTimeMode");
-    inst->data.mode = MODE_CONTINUOUS;
-    return fmi2OK;
+    return to_fmi2(instance_enter_continuous_time_mode(inst));
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,

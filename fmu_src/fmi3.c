@@ -546,8 +546,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
     ENTER("fmi3EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
     ME_ONLY("fmi3EnterEventMode");
-    inst->data.mode = MODE_EVENT;
-    return fmi3OK;
+    return to_fmi3(instance_enter_event_mode(inst));
 }
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
@@ -572,8 +571,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
     ENTER("fmi3EnterContinuousTimeMode", MODE_EVENT);
     ME_ONLY("fmi3EnterContinuousTimeMode");
-    inst->data.mode = MODE_CONTINUOUS;
-    return fmi3OK;
+    return to_fmi3(instance_enter_continuous_time_mode(inst));
 }
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,

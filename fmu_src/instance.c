@@ -222,6 +222,20 @@ Status instance_exit_initialization(Instance *inst) {
     return STATUS_OK;
 }
 
+Status instance_enter_event_mode(Instance *inst) {
+    inst->data.mode = MODE_EVENT;
+    inst->data.outputsValid = false;
+    return STATUS_OK;
+}
+
+Status instance_enter_continuous_time_mode(Instance *inst) {
+    inst->data.outputsValid = false;
+    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    inst->data.mode = MODE_CONTINUOUS;
+    inst->data.outputsValid = false;
+    return STATUS_OK;
+}
+
 Status instance_terminate(Instance *inst) {
     inst->data.mode = MODE_TERMINATED;
     return STATUS_OK;

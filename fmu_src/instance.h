@@ -137,6 +137,11 @@ Status instance_setup_experiment(Instance *inst, double startTime, bool toleranc
 Status instance_enter_initialization(Instance *inst);
 Status instance_exit_initialization(Instance *inst);
 Status instance_terminate(Instance *inst);
+/* Model Exchange mode changes. Discrete outputs change only outside continuous-time mode: the
+ * model latches them whenever it computes its outputs there, and entering continuous-time mode
+ * computes them once more (the values the event iteration ended with). */
+Status instance_enter_event_mode(Instance *inst);
+Status instance_enter_continuous_time_mode(Instance *inst);
 
 /* Variables by value reference. */
 Status instance_get_real(Instance *inst, unsigned vr, double *value);

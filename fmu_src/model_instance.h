@@ -19,7 +19,8 @@
     ModelOutputs o;                                                                             \
     double relTol;             /* the tolerance the solver uses (see fmu_model_set_tolerance) */\
     double importerTolerance;  /* the importer's, where it defined one */                       \
-    bool importerToleranceDefined;
+    bool importerToleranceDefined;                                                              \
+    bool latchedTaut[N_LINES]; /* taut.* as of the last event (Model Exchange) */
 
 #define MODEL_STATE_MAGIC "SLWEB02"
 #define MODEL_HAS_MODEL_EXCHANGE 1

@@ -55,12 +55,26 @@ static void choose_tolerance(Instance *inst) {
                                              : "solver.tolerance; the importer defined none");
 }
 
+/* taut.* are discrete (FMI Booleans cannot be continuous): in continuous-time mode they keep
+ * the values of the last event, elsewhere (initialisation, event mode, the communication points
+ * of Co-Simulation) they follow the state and are latched. A line's switch is an event (its
+ * stretch is an event indicator), so they are never stale for longer than the importer's root
+ * search. */
+static void latch_taut(InstanceData *d) {
+    bool *taut[N_LINES] = {&d->o.tautRadial1, &d->o.tautRadial2, &d->o.tautTension};
+    for (int i = 0; i < N_LINES; i++) {
+        if (d->mode == MODE_CONTINUOUS) *taut[i] = d->latchedTaut[i];
+        else d->latchedTaut[i] = *taut[i];
+    }
+}
+
 /* An error (logged) where the outputs would not be finite, e.g. with the spider on a line
  * anchor, where the line directions are undefined. */
 Status fmu_model_update_outputs(Instance *inst) {
     InstanceData *d = &inst->data;
     sync_release_state(inst);
     model_outputs(&d->p, &d->d, &d->u, d->s, held(inst), &d->o);
+    latch_taut(d);
     if (!instance_outputs_finite(inst)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "the outputs are undefined at x = %g m, y = %g m: the spider sits on a line "
@@ -430,6 +444,7 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
 void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->s[i]);
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->absTol[i]);
+    for (int i = 0; i < N_LINES; i++) codec_bool(codec, &d->latchedTaut[i]);
     codec_double(codec, &d->relTol);
     codec_double(codec, &d->importerTolerance);
     codec_bool(codec, &d->importerToleranceDefined);

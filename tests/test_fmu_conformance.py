@@ -401,7 +401,9 @@ def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzi
     md = unz.md
     assert float(md.defaultExperiment.tolerance) == float(unz.by_name["solver.tolerance"].start)
     states = [unz.by_name[n] for n in STATE_NAMES]
-    declared_nominals = [float(v.nominal) for v in states]
+    # FMI 3 gives the nominal through the state's declared type (as its unit, for fmi-sim)
+    declared_nominals = [float(v.nominal if v.nominal is not None else v.declaredType.nominal)
+                         for v in states]
     inst = Instance(unz, kind="me")
     try:
         def get():
@@ -416,3 +418,37 @@ def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzi
     finally:
         inst.free()
     assert before == declared_nominals and after == declared_nominals
+
+
+# -- 13.5: taut.* are discrete: latched at events ------------------------------------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_taut_outputs_change_only_at_events_in_model_exchange(unzipped, version):
+    """13.5: taut.* are declared discrete (FMI Booleans cannot be continuous), but they followed
+    the state in continuous-time mode and flipped during an importer's root search. Now they
+    hold the value of the last event until the next event mode."""
+    unz = unzipped[version]
+    inst = Instance(unz, kind="me")
+    slack = (c_double * 5)(0.0, 0.0, -0.012, 0.0, 0.0)  # the tension line is slack here
+    taut = (c_double * 5)(0.0, 0.0, 0.005, 0.0, 0.0)    # and taut here
+    set_states = f"fmi{version}SetContinuousStates"
+    try:
+        inst.initialize()
+        fmu = inst.fmu
+        fmu.newDiscreteStates() if version == 2 else fmu.updateDiscreteStates()
+        assert inst.call("enterContinuousTimeMode") == OK
+        assert inst.raw(set_states, [POINTER(c_double), c_size_t], slack, 5) == OK
+        tension = unz.vr("taut.tension")
+        stretch = inst.get_real(["stretch.tension"])[0]
+        assert stretch < 0 and fmu.getBoolean([tension]) == [False]
+        assert inst.raw(set_states, [POINTER(c_double), c_size_t], taut, 5) == OK
+        assert inst.get_real(["stretch.tension"])[0] > 0  # continuous outputs follow the state
+        assert fmu.getBoolean([tension]) == [False]       # the discrete one waits for the event
+        assert inst.call("enterEventMode") == OK
+        assert fmu.getBoolean([tension]) == [True]
+        assert inst.call("enterContinuousTimeMode") == OK
+        assert inst.raw(set_states, [POINTER(c_double), c_size_t], slack, 5) == OK
+        assert fmu.getBoolean([tension]) == [True]
+    finally:
+        inst.free()

@@ -81,7 +81,16 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
     ax = fig.add_subplot()
     every = np.concatenate([p.ravel() for p in locus.poles.values()])
     every = every[np.isfinite(every)]
+    # the view: the reference poles and the crossings with room around them, not the far ends
+    marked = np.concatenate([np.asarray(p, dtype=complex).ravel()
+                             for p in locus.reference_poles.values()]
+                            + [np.asarray(c.poles, dtype=complex) for c in locus.crossings]
+                            + [np.zeros(0, complex)])
     radius = 1.1 * float(np.abs(every).max()) if every.size else 1.0
+    if marked.size:
+        radius = min(radius, 1.6 * float(np.abs(marked).max()))
+    beyond = int(np.sum(np.abs(every) > radius))
+    every = every[np.abs(every) <= radius]
     low = min(float(every.real.min()), -0.05 * radius) if every.size else -radius
     high = max(float(every.real.max()), 0.0) if every.size else 0.0
     span = high - low
@@ -102,14 +111,26 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
         reference = locus.reference_poles.get(point)
         if reference is not None:
             ax.plot(reference.real, reference.imag, "o", mfc="none", mec="black", ms=9, mew=1.2)
+    for c in locus.crossings:
+        if c.kind != "exact":
+            continue
+        p = np.array(c.poles)
+        ax.plot(p.real, p.imag, "x", color="red", ms=8, mew=1.5)
+        top = p[np.argmax(p.imag)]
+        ax.annotate(f"zeta={c.level:g} at x{c.multiple:.3g}" if math.isfinite(c.multiple)
+                    else f"zeta={c.level:g} at {c.value:.3g}", (top.real, top.imag),
+                    textcoords="offset points", xytext=(6, 2), fontsize=6.5, color="red",
+                    ha="left", va="center")
+    ax.plot([], [], "x", color="red", label="damping-ratio crossing")
     fig.colorbar(scatter, ax=ax, label=locus.parameter)
     ax.plot([], [], "o", mfc="none", mec="black", label=f"reference ({locus.parameter} = "
             f"{locus.reference_value:g})")
     ax.legend(fontsize=7, loc="upper left", title="operating point (marker)", title_fontsize=7)
     ax.set_xlabel("Re s (1/s)")
     ax.set_ylabel("Im s (rad/s)")
-    ax.set_title(title or f"Root locus of the web's regimes as {locus.parameter} varies",
-                 fontsize=10)
+    hidden = f" ({beyond} poles beyond |s| = {radius:.0f} not shown)" if beyond else ""
+    ax.set_title((title or f"Root locus of the web's regimes as {locus.parameter} varies")
+                 + hidden, fontsize=10)
     return fig
 
 

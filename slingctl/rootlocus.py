@@ -58,6 +58,8 @@ class Crossing:
         between two values: the operating point itself moves with the parameter).
     bracket : tuple of float
         The grid values on either side.
+    poles : tuple of complex
+        The mode's two poles at ``value`` (exact crossings; empty otherwise).
     """
 
     point: str
@@ -68,6 +70,7 @@ class Crossing:
     direction: str
     kind: str
     bracket: tuple
+    poles: tuple = ()
 
     def sentence(self, parameter: str) -> str:
         """E.g. ``"above rest y-mode reaches zeta = 0.5 at web.dragScale x 2.29 (2.29; zeta
@@ -82,7 +85,8 @@ class Crossing:
                 f"({self.value:.4g}; zeta {self.direction} with {parameter})")
 
     def to_dict(self) -> dict:
-        return {**self.__dict__, "bracket": list(self.bracket)}
+        return {**self.__dict__, "bracket": list(self.bracket),
+                "poles": [{"re": p.real, "im": p.imag} for p in self.poles]}
 
 
 @dataclass(frozen=True)
@@ -207,32 +211,37 @@ def _crossings(parameter, values, log, zeta, levels, base_values, fmu, reference
                         continue
                     lo, hi = to_axis(values[k]), to_axis(values[k + 1])
                     u = lo - d[k] * (hi - lo) / (d[k + 1] - d[k])  # linear first guess
-                    kind = "interpolated"
+                    kind, poles = "interpolated", ()
                     if refine:
-                        u, kind = _refine(parameter, name, j, level, lo, hi, from_axis,
-                                          base_values, fmu, u)
+                        u, kind, poles = _refine(parameter, name, j, level, lo, hi, from_axis,
+                                                 base_values, fmu, u)
                     value = float(from_axis(u))
                     found.append(Crossing(name, axis, level, value,
                                           value / reference if reference else math.nan,
                                           "rising" if d[k + 1] > d[k] else "falling", kind,
-                                          (float(values[k]), float(values[k + 1]))))
+                                          (float(values[k]), float(values[k + 1])), poles))
     return found
 
 
 def _refine(parameter, name, j, level, lo, hi, from_axis, base_values, fmu, guess):
-    """(axis value, kind) of a crossing: ``"exact"`` where linearise() gives the level there,
-    ``"jump"`` where zeta jumps across it (the point's state moves discontinuously with the
-    parameter, as the regime points' middle-of-first-visit states do)."""
-    def offset(u):
+    """(axis value, kind, poles) of a crossing: ``"exact"`` where linearise() gives the level
+    there (with the mode's poles), ``"jump"`` where zeta jumps across it (the point's state
+    moves discontinuously with the parameter, as the regime points' middle-of-first-visit
+    states do)."""
+    def mode(u):
         points = _points_at(parameter, float(from_axis(u)), base_values, fmu)
         if name not in points:
             raise _Absent
-        return points[name].mode("xy"[j]).zeta - level
+        return points[name].mode("xy"[j])
     try:
-        u = brentq(offset, lo, hi, xtol=CROSSING_RTOL * max(abs(lo), abs(hi), 1e-12))
-        return u, ("exact" if abs(offset(u)) < JUMP_TOLERANCE else "jump")
+        u = brentq(lambda u: mode(u).zeta - level, lo, hi,
+                   xtol=CROSSING_RTOL * max(abs(lo), abs(hi), 1e-12))
+        found = mode(u)
+        if abs(found.zeta - level) < JUMP_TOLERANCE:
+            return u, "exact", tuple(found.poles)
+        return u, "jump", ()
     except (_Absent, ValueError):  # the point vanishes in between
-        return guess, "jump"
+        return guess, "jump", ()
 
 
 class _Absent(Exception):

@@ -65,7 +65,9 @@ def test_zeta_crossings_are_where_linearise_puts_them(fmu_paths, locus):
             continue
         values = resolve(fmu_paths[2], "sim1", {PARAMETER: c.value})
         points = {p.name: p for p in linearise(values, fmu=fmu_paths[2])}
-        assert points[c.point].mode(c.axis).zeta == pytest.approx(c.level, abs=1e-4), c
+        mode = points[c.point].mode(c.axis)
+        assert mode.zeta == pytest.approx(c.level, abs=1e-4), c
+        np.testing.assert_array_equal(c.poles, mode.poles)
     half = [c for c in locus.crossings if (c.point, c.axis, c.level) == ("above rest", "y", 0.5)]
     assert len(half) == 1 and half[0].direction == "falling"
     # zeta of a fixed-drag oscillator scales as 1/sqrt(Kt): 0.224 at x1 reaches 0.5 near x0.2

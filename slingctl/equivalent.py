@@ -87,6 +87,16 @@ def second_order_step_response(t, zeta: float, wn: float) -> np.ndarray:
     -------
     numpy.ndarray
         The response, 0 at t = 0 and tending to 1.
+
+    Examples
+    --------
+    A damping ratio of 0.4 overshoots by 25.4 %, at the peak time pi / (wn sqrt(1 - zeta^2)):
+
+    >>> import numpy as np
+    >>> wn, zeta = 160.0, 0.4
+    >>> tp = np.pi / (wn * np.sqrt(1 - zeta**2))
+    >>> round(float(second_order_step_response([tp], zeta, wn)[0]), 4)
+    1.2538
     """
     a = wn * np.clip(np.asarray(t, dtype=float), 0.0, None)
     if zeta < 1.0:

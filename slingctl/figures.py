@@ -99,7 +99,19 @@ def response_figure(trajectory: Trajectory, metrics: StepMetrics,
 
 
 def x_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) -> Figure:
-    """x(t) from release, model and (if given) field launch."""
+    """x(t) from release, model and (if given) field launch.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A launch with every output (times in s, positions in m).
+    field : FieldTrajectory, optional
+        The measured launch to overlay.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure()
     ax = fig.add_subplot()
     ax.plot(_release_ms(trajectory), (trajectory.x - trajectory.x[0]) * 1e3,
@@ -114,7 +126,19 @@ def x_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) -> Fi
 
 
 def path_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) -> Figure:
-    """The x-y path from the release point, model and (if given) field launch."""
+    """The x-y path from the release point, model and (if given) field launch.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A launch with every output (times in s, positions in m).
+    field : FieldTrajectory, optional
+        The measured launch to overlay.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure()
     ax = fig.add_subplot()
     x0, y0 = trajectory.x[0], trajectory.y[0]
@@ -131,7 +155,17 @@ def path_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) ->
 
 
 def forces_figure(trajectory: Trajectory) -> Figure:
-    """The forces on the spider over time, x and y components in two panels, mN."""
+    """The forces on the spider over time, x and y components in two panels, mN.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A launch with every output (forces in N, energies in J).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure((7.5, 5.6))
     top, bottom = fig.subplots(2, 1, sharex=True)
     t = _release_ms(trajectory)
@@ -147,7 +181,17 @@ def forces_figure(trajectory: Trajectory) -> Figure:
 
 
 def energy_figure(trajectory: Trajectory) -> Figure:
-    """Kinetic, elastic and dissipated energy and their sum over time, uJ."""
+    """Kinetic, elastic and dissipated energy and their sum over time, uJ.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A launch with every output (forces in N, energies in J).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure()
     ax = fig.add_subplot()
     t = _release_ms(trajectory)
@@ -233,7 +277,20 @@ def _nice_steps(radius: float) -> list[float]:
 
 
 def to_png(fig: Figure, dpi: int = 110) -> bytes:
-    """The figure rendered as PNG bytes (Agg)."""
+    """The figure rendered as PNG bytes (Agg).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Any figure (pyplot or not).
+    dpi : int
+        Resolution, dots per inch.
+
+    Returns
+    -------
+    bytes
+        The PNG file's content.
+    """
     FigureCanvasAgg(fig)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi)

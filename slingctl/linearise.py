@@ -350,6 +350,23 @@ def relative_difference(analytic, numeric, scales=STATE_SCALES) -> float:
     (default STATE_SCALES, 1 mm, 1 m/s): each entry's error measured against the largest term of
     its row, so entries that vanish analytically (coupling terms at symmetric states) do not
     divide by zero.
+
+    Parameters
+    ----------
+    analytic, numeric : array_like
+        Two matrices of the same shape (rows: equations, columns: states in SI units).
+    scales : array_like
+        Typical size of each column's state (m for positions, m/s for velocities).
+
+    Returns
+    -------
+    float
+        The largest relative difference (dimensionless).
+
+    Examples
+    --------
+    >>> relative_difference([[1.0, 0.0], [0.0, 2.0]], [[1.0, 1e-9], [0.0, 2.0]], scales=[1.0, 1.0])
+    1e-09
     """
     a, n = np.asarray(analytic, dtype=float), np.asarray(numeric, dtype=float)
     error = np.abs(a - n) * scales
@@ -433,6 +450,23 @@ def regime_label(stretches: Sequence[float]) -> str:
 
     The phase word follows the tension line: ``launch`` while it is slack, ``arrest`` once it is
     taut (for small x that is below and above the rest point), ``rest`` at its rest length.
+
+    Parameters
+    ----------
+    stretches : sequence of float
+        Length minus rest length of radial 1, radial 2 and the tension line, m.
+
+    Returns
+    -------
+    str
+        E.g. ``"launch: radials taut, tension slack"``.
+
+    Examples
+    --------
+    >>> regime_label([1e-3, 2e-3, -5e-3])
+    'launch: radials taut, tension slack'
+    >>> regime_label([-1e-4, 2e-3, 1e-3])
+    'arrest: radial 1 slack, radial 2 taut, tension taut'
     """
     r1, r2, t = (_line_word(d) for d in stretches)
     if r1 == r2 == t == "at rest length":
@@ -520,7 +554,18 @@ def _chosen_states(trajectory: Trajectory) -> list[tuple[str, np.ndarray, float,
 
 
 def format_poles(mode: Mode) -> str:
-    """A mode's poles as text: ``-35.5 +- 288.1j`` or ``-75.64, -0.01`` (s^-1)."""
+    """A mode's poles as text: ``-35.5 +- 288.1j`` or ``-75.64, -0.01`` (s^-1).
+
+    Parameters
+    ----------
+    mode : Mode
+        A pole pair of :func:`linearise`.
+
+    Returns
+    -------
+    str
+        The pair with 4 significant digits, in s^-1.
+    """
     p1, p2 = mode.poles
     if p1.imag:
         return f"{p1.real:.4g} +- {abs(p1.imag):.4g}j"

@@ -30,6 +30,16 @@ def search_folders() -> list[Path]:
 def fmu_path(fmi_version: str = "2") -> Path:
     """The slingshot-web FMU for FMI version "2" or "3", to run here or open in another tool.
 
+    Parameters
+    ----------
+    fmi_version : {"2", "3"}
+        The FMI version of the FMU.
+
+    Returns
+    -------
+    pathlib.Path
+        The FMU file, from the installed package or a checkout's ``build/``.
+
     Raises
     ------
     SlingctlError

@@ -363,7 +363,23 @@ def _settling(t, r, band, interpolate, name, band_text, reasons):
 
 
 def local_extrema(r):
-    """Indices of interior local extrema (first sample of a plateau)."""
+    """Indices of interior local extrema (first sample of a plateau).
+
+    Parameters
+    ----------
+    r : array_like
+        A sampled response, 1-D (any unit).
+
+    Returns
+    -------
+    numpy.ndarray
+        Indices of the samples where the sign of the slope changes, increasing.
+
+    Examples
+    --------
+    >>> local_extrema([0.0, 1.0, 2.0, 1.5, 1.5, 1.8, 1.0])
+    array([2, 3, 5])
+    """
     slope = np.sign(np.diff(r))
     moving = np.flatnonzero(slope)
     turns = slope[moving[1:]] != slope[moving[:-1]]
@@ -494,6 +510,11 @@ def second_order_overshoot(zeta):
     -------
     float or numpy.ndarray
         Overshoot as a fraction (0.163 for ``zeta = 0.5``).
+
+    Examples
+    --------
+    >>> round(float(second_order_overshoot(0.5)), 4)
+    0.163
     """
     z = _damping_ratio(zeta)
     under = z < 1.0
@@ -546,6 +567,13 @@ def zeta_from_overshoot(overshoot):
     -------
     float or numpy.ndarray
         Damping ratio (about 0.48 for the field launch's 0.1793).
+
+    Examples
+    --------
+    >>> round(float(zeta_from_overshoot(0.1793)), 3)
+    0.48
+    >>> round(float(zeta_from_overshoot(second_order_overshoot(0.3))), 12)
+    0.3
     """
     os_ = np.asarray(overshoot, dtype=float)
     if np.any(~((os_ >= 0) & (os_ < 1))):

@@ -33,7 +33,18 @@ PRESET_DESCRIPTIONS = {
 
 
 def settable(fmu: Path) -> dict[str, VariableInfo]:
-    """Parameters and inputs of the FMU, by name."""
+    """Parameters and inputs of the FMU, by name.
+
+    Parameters
+    ----------
+    fmu : pathlib.Path
+        The FMU file.
+
+    Returns
+    -------
+    dict of str to VariableInfo
+        Every variable a user may set, with its type, unit (SI), start value and range.
+    """
     return {n: v for n, v in variables(fmu).items() if v.causality in ("parameter", "input")}
 
 
@@ -51,7 +62,25 @@ def _plain(value) -> str:
 
 
 def check_value(info: VariableInfo, value: Value) -> Value:
-    """Return `value` converted to the variable's type, or raise naming the valid range."""
+    """Return `value` converted to the variable's type, or raise naming the valid range.
+
+    Parameters
+    ----------
+    info : VariableInfo
+        The variable (from :func:`settable`).
+    value : float, int or bool
+        The value in the variable's SI unit.
+
+    Returns
+    -------
+    float, int or bool
+        `value` as the variable's type.
+
+    Raises
+    ------
+    SlingctlError
+        If the value is not of the type, not finite, or outside ``[info.min, info.max]``.
+    """
     if info.type == "Boolean":
         if not isinstance(value, (bool, int)) or value not in (0, 1, True, False):
             raise SlingctlError(f"{info.name} is a switch: give true or false, not {_plain(value)}")
@@ -72,7 +101,26 @@ def check_value(info: VariableInfo, value: Value) -> Value:
 
 
 def parse_assignment(text: str, fmu: Path) -> tuple[str, Value]:
-    """Parse ``NAME=VALUE [UNIT]`` (e.g. ``radial.E=4.5 GPa``, ``release.x0=-1.8 mm``)."""
+    """Parse ``NAME=VALUE [UNIT]`` (e.g. ``radial.E=4.5 GPa``, ``release.x0=-1.8 mm``).
+
+    Parameters
+    ----------
+    text : str
+        The assignment; a unit, if given, must convert to the variable's SI unit.
+    fmu : pathlib.Path
+        The FMU whose variables are known.
+
+    Returns
+    -------
+    tuple of (str, value)
+        The name and the checked value in SI units.
+
+    Raises
+    ------
+    SlingctlError
+        For a malformed assignment, an unknown name (with close matches), a wrong unit or a
+        value out of range.
+    """
     if "=" not in text:
         raise SlingctlError(f"'{text}' is not NAME=VALUE (e.g. radial.E=4.5GPa)")
     name, raw = (part.strip() for part in text.split("=", 1))
@@ -94,6 +142,23 @@ def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | No
 
     Every value is checked against the FMU's declared type and range before any launch; an
     override may be a number or a string with a unit (``{"radial.E": "4.5GPa"}``).
+
+    Parameters
+    ----------
+    fmu : pathlib.Path
+        The FMU whose variables are known.
+    preset : str
+        A key of :data:`PRESETS` (``sim1``, ``sim2``, ``consistent``, ``1d``).
+    overrides : mapping, optional
+        Name to value (SI number, or a string with a unit).
+    assignments : sequence of str
+        ``NAME=VALUE[UNIT]`` strings, applied last.
+
+    Returns
+    -------
+    dict
+        Name to checked value (SI units) of every parameter the preset, overrides and
+        assignments set; the FMU's defaults apply to the others.
     """
     if preset not in PRESETS:
         raise SlingctlError(f"unknown preset '{preset}' (choose from {', '.join(PRESETS)})")

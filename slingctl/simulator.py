@@ -36,7 +36,18 @@ MEMORY_LIMIT = 2 * 1024**3
 
 
 def check_memory(samples: int, columns: int) -> None:
-    """Refuse a launch whose `samples` x `columns` float64 outputs exceed :data:`MEMORY_LIMIT`."""
+    """Refuse a launch whose `samples` x `columns` float64 outputs exceed :data:`MEMORY_LIMIT`.
+
+    Parameters
+    ----------
+    samples, columns : int
+        Rows (time samples) and columns (outputs) of the record.
+
+    Raises
+    ------
+    SlingctlError
+        If ``8 * samples * columns`` bytes exceed :data:`MEMORY_LIMIT`.
+    """
     need = samples * columns * 8
     if need > MEMORY_LIMIT:
         raise SlingctlError(f"{samples:,} samples x {columns} outputs would need "
@@ -85,6 +96,31 @@ def time_grid(stop_time: float, output_interval: float, columns: int = 1) -> np.
 
     The grid is refused before it is allocated when `columns` outputs on it would take more
     than :data:`MEMORY_LIMIT`.
+
+    Parameters
+    ----------
+    stop_time : float
+        The horizon, s (> 0).
+    output_interval : float
+        The spacing h, s, in (0, stop_time].
+    columns : int
+        How many outputs will be recorded on the grid (for the memory check).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``stop_time / output_interval + 1`` times in s, from 0 to exactly `stop_time`.
+
+    Raises
+    ------
+    SlingctlError
+        For a non-positive or non-finite time, a grid that does not end on `stop_time`, or one
+        too large for memory.
+
+    Examples
+    --------
+    >>> time_grid(0.2, 0.05)
+    array([0.  , 0.05, 0.1 , 0.15, 0.2 ])
     """
     if not (math.isfinite(stop_time) and stop_time > 0):
         raise SlingctlError("stop time must be a positive number of seconds, not "

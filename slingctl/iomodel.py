@@ -111,7 +111,7 @@ def check_names(fmu, inputs: Sequence[str], outputs: Sequence[str]) -> tuple[tup
     Inputs must be among :data:`INPUTS`; outputs Real outputs of the FMU.
     """
     me = _instance(fmu)
-    real_outputs = [n for n in me.sim.real_outputs]
+    real_outputs = list(me.sim.real_outputs)
     for kind, names, known in (("input", inputs, INPUTS), ("output", outputs, real_outputs)):
         if not names:
             raise SlingctlError(f"give at least one {kind}")

@@ -184,3 +184,12 @@ def test_the_report_says_the_answer(example, capsys, fmu_paths, tmp_path):
                  "-o", str(folder)]) == 2
     assert "cannot read the requirement" in capsys.readouterr().err
     assert not folder.exists()
+
+
+def test_a_spec_the_reference_meets_needs_no_change(fmu_paths):
+    base = resolve(fmu_paths[2], "sim1")
+    axes = [Axis("web.dragScale", 0.5, 2.0, 1.0)]
+    result = design_to_spec([parse_requirement("rise<20ms")], axes, base, fmu=fmu_paths[2],
+                            grid=3, workers=2)
+    assert result.reference.feasible and result.answer.distance == 0.0
+    assert result.sentence().startswith("the reference design already meets rise<20ms")

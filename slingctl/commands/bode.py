@@ -41,8 +41,8 @@ def _models(args, sim, trajectory):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..frequency import LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response, \
-        parse_controller
+    from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
+                             parse_controller)
     gains, controller = parse_controller(args.controller)
     if args.plot is not None:
         from ..controlfigures import check_figure_path

@@ -4,7 +4,6 @@ launch/halt Pareto front."""
 from __future__ import annotations
 
 import argparse
-import math
 
 from ..errors import SlingctlError
 from . import _common

@@ -119,6 +119,28 @@ def test_every_figure_of_a_lesson_is_shown(site):
             assert (site / "lessons" / image).stat().st_size > 5000, f"{name}: {image} is empty"
 
 
+def test_dashboard_serves_the_lessons_it_links(site, tmp_path):
+    """The Teaching tab's link resolves on the dashboard's own server to the built lessons; a
+    missing site answers 404 with the build command."""
+    from flask import Flask
+
+    from slingctl.dashboard import docsite, teachview
+
+    server = Flask("dashboard")
+    docsite.register(server, site)
+    client = server.test_client()
+    page = client.get(teachview.LESSONS_URL)
+    assert page.status_code == 200
+    assert "Lesson 1: the launch as a step response" in page.get_data(as_text=True)
+    assert client.get(docsite.PREFIX + "_static/mathjax/tex-chtml.js").status_code == 200
+    assert client.get(docsite.PREFIX + "no-such-page.html").status_code == 404
+
+    empty = Flask("no docs")
+    docsite.register(empty, tmp_path)
+    missing = empty.test_client().get(teachview.LESSONS_URL)
+    assert missing.status_code == 404 and "sphinx" in missing.get_data(as_text=True)
+
+
 def test_no_page_references_an_outside_asset(site):
     """No <script src>, <link href>, <img src> or CSS url() points off the site."""
     outside = re.compile(r"""(?:<script[^>]+src|<link[^>]+href|<img[^>]+src|url\()\s*=?\s*["']?(https?:)?//""")

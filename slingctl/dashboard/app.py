@@ -25,7 +25,7 @@ from ..parameters import settable
 from ..rootlocus import poles_vs_parameter
 from ..simulator import Simulator
 from ..validity import check_failure
-from . import controls, export, figures, tables, teaching, teachview
+from . import controls, docsite, export, figures, tables, teaching, teachview
 from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
                   preset_parameters)
 
@@ -394,6 +394,7 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
     app = dash.Dash(__name__, title="slingshot-web dashboard", serve_locally=True,
                     update_title=None, index_string=INDEX, suppress_callback_exceptions=True)
     app.layout = layout(dashboard)
+    docsite.register(app.server)                   # /docs/: the lessons the Teaching tab links
     numbers = {"role": controls.NUMBER, "name": ALL}
 
     @app.callback(Output(numbers, "value", allow_duplicate=True),

@@ -14,11 +14,11 @@ from typing import Mapping
 import numpy as np
 from dash import dcc, html
 
-from . import figures, tables, teaching
+from . import docsite, figures, tables, teaching
 from .run import Run
 
-#: Where the lessons that use this tab live (the documentation fills it in).
-LESSONS_URL = "docs/lessons.md"
+#: Where the lessons that use this tab live: the built documentation, served by the dashboard.
+LESSONS_URL = docsite.PREFIX + docsite.LESSONS_PAGE
 #: Component ids of the tab.
 LESSON_ID = "lesson"
 HINT = "hint"

@@ -17,7 +17,7 @@
 
 static fmi2Status to_fmi2(Status s) { return (fmi2Status)s; }
 
-static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
+static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi2CallbackLogger logger = (fmi2CallbackLogger)loggerFunction;
     logger(environment, instanceName, (fmi2Status)status, category, message);
@@ -35,7 +35,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                               fmi2Boolean loggingOn) {
-    void *logger = functions ? (void *)functions->logger : NULL;
+    const LoggerFunction logger = functions ? (LoggerFunction)functions->logger : NULL;
     void *env = functions ? functions->componentEnvironment : NULL;
     Instance *inst;
     (void)fmuResourceLocation;

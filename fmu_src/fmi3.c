@@ -21,7 +21,7 @@
 
 static fmi3Status to_fmi3(Status s) { return (fmi3Status)s; }
 
-static void emit(void *environment, void *loggerFunction, const char *instanceName, Status status,
+static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
     const fmi3LogMessageCallback logger = (fmi3LogMessageCallback)loggerFunction;
     (void)instanceName;
@@ -41,7 +41,7 @@ static fmi3Instance instantiate(fmi3String instanceName, fmi3String token, Insta
                        "modelDescription.xml (" MODEL_GUID ")");
         return NULL;
     }
-    inst = instance_new(instanceName, kind, loggingOn, NULL, NULL, emit, env, (void *)logMessage);
+    inst = instance_new(instanceName, kind, loggingOn, NULL, NULL, emit, env, (LoggerFunction)logMessage);
     if (inst) inst->fmiVersion = 3;
     if (!inst && logMessage)
         logMessage(env, fmi3Error, "logStatusError", "fmi3Instantiate: out of memory");

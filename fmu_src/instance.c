@@ -60,7 +60,7 @@ static void set_start_values(Instance *inst) {
 
 Instance *instance_new(const char *instanceName, InstanceKind kind, bool loggingOn,
                        void *(*allocate)(size_t, size_t), void (*freeMemory)(void *),
-                       InstanceLogger emit, void *loggerEnvironment, void *loggerFunction) {
+                       InstanceLogger emit, void *loggerEnvironment, LoggerFunction loggerFunction) {
     const char *name = instanceName ? instanceName : "";
     Instance *inst;
     if ((allocate == NULL) != (freeMemory == NULL)) return NULL;

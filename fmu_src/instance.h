@@ -37,7 +37,10 @@ typedef enum {
      MODE_TERMINATED)
 #define MODES_INITIALIZED (MODE_STEP | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
 
-typedef void (*InstanceLogger)(void *environment, void *loggerFunction, const char *instanceName,
+/* The importer's logger, kept as a generic function pointer (ISO C converts function pointers
+ * only to function pointers); the glue's emit casts it back to its FMI type. */
+typedef void (*LoggerFunction)(void);
+typedef void (*InstanceLogger)(void *environment, LoggerFunction loggerFunction, const char *instanceName,
                                Status status, const char *category, const char *message);
 
 /* The part of an instance that an FMU state saves: plain values only. The model's fields come
@@ -56,7 +59,7 @@ typedef struct {
     bool loggingOn;
     char *instanceName;
     void *loggerEnvironment;
-    void *loggerFunction;
+    LoggerFunction loggerFunction;
     InstanceLogger emit;
     void *(*allocate)(size_t, size_t);
     void (*freeMemory)(void *);
@@ -65,7 +68,7 @@ typedef struct {
 /* Creation and destruction. allocate/freeMemory may be NULL (calloc/free are used). */
 Instance *instance_new(const char *instanceName, InstanceKind kind, bool loggingOn,
                        void *(*allocate)(size_t, size_t), void (*freeMemory)(void *),
-                       InstanceLogger emit, void *loggerEnvironment, void *loggerFunction);
+                       InstanceLogger emit, void *loggerEnvironment, LoggerFunction loggerFunction);
 void instance_free(Instance *inst);
 
 /* Logging: messages never contain '%', so loggers that treat them as a format are safe. */

@@ -319,8 +319,8 @@ static Role role_of(unsigned vr) {
 /* The analytic partial of a state derivative, an acceleration, the dissipated power or a state
  * with respect to a state or an input (model_jacobian / model_input_jacobian); false for the
  * other unknowns. */
-static bool analytic_partial(const Instance *inst, const double J[N_STATES][N_STATES],
-                             const double B[N_STATES][N_INPUTS], unsigned unknown, unsigned known,
+static bool analytic_partial(const Instance *inst, double J[N_STATES][N_STATES],
+                             double B[N_STATES][N_INPUTS], unsigned unknown, unsigned known,
                              double *partial) {
     const bool isState = role_of(known) == ROLE_STATE;
     const int col = (int)(isState ? known - VR_STATE0 : known - VR_INPUT0);

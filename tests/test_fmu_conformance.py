@@ -9,7 +9,11 @@ from __future__ import annotations
 import math
 import re
 import struct
+import subprocess
+import sys
+import zipfile
 import zlib
+from pathlib import Path
 
 from ctypes import POINTER, byref, c_bool, c_double, c_size_t
 
@@ -452,3 +456,33 @@ def test_taut_outputs_change_only_at_events_in_model_exchange(unzipped, version)
         assert fmu.getBoolean([tension]) == [True]
     finally:
         inst.free()
+
+
+# -- issue 8 item 3: no warnings under -Wall -Wextra -Wpedantic ---------------------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_the_shipped_sources_compile_without_a_warning(fmu_paths, tmp_path, version):
+    """Each C file of the FMU's sources/ compiles with -std=c99 -Wall -Wextra -Wpedantic and no
+    warning, with the host gcc and with zig's clang for Windows and macOS (the FMI headers are
+    included as system headers: the standard's own fmi3FunctionTypes.h has old-style
+    prototypes that clang warns about). The object/function pointer conversions of the logger
+    used to give 4 warnings."""
+    import fmpy
+    headers = Path(fmpy.__file__).parent / "c-code"
+    with zipfile.ZipFile(fmu_paths[version]) as archive:
+        names = [n for n in archive.namelist() if n.startswith("sources/")]
+        archive.extractall(tmp_path, names)
+    sources = tmp_path / "sources"
+    compilers = [["gcc"]] + [[sys.executable, "-m", "ziglang", "cc", "-target", target]
+                             for target in ("x86_64-windows-gnu", "aarch64-macos")]
+    warnings = []
+    for compiler in compilers:
+        for source in sorted(sources.glob("*.c")):
+            result = subprocess.run(
+                [*compiler, "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-c",
+                 "-isystem", str(headers), f"-I{sources}", str(source),
+                 "-o", str(tmp_path / "object.o")], capture_output=True, text=True, timeout=300)
+            assert result.returncode == 0, result.stderr
+            warnings += [line for line in result.stderr.splitlines() if "warning" in line]
+    assert not warnings, "\n".join(warnings)

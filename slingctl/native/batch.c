@@ -63,7 +63,10 @@ typedef struct {
 } MessageBuffer;
 
 /* Keeps the first error message of a launch. */
-static void keep_message(void *environment, void *loggerFunction, const char *instanceName,
+/* instance_log needs a logger function; the messages go to keep_message, so it is never called. */
+static void unused_logger(void) {}
+
+static void keep_message(void *environment, LoggerFunction loggerFunction, const char *instanceName,
                          Status status, const char *category, const char *message) {
     MessageBuffer *buffer = environment;
     (void)loggerFunction;
@@ -120,7 +123,7 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
                                     char *messages, size_t messageSize) {
     MessageBuffer buffer = {messages, messageSize};
     Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
-                                  keep_message, &buffer, &buffer);
+                                  keep_message, &buffer, unused_logger);
     size_t failed = 0;
     if (!inst) return nSets;
     for (size_t k = 0; k < nSets; k++) {
@@ -195,7 +198,7 @@ EXPORT int slingctl_batch_trajectory(size_t nColumns, const double *values, cons
                                      size_t messageSize) {
     MessageBuffer buffer = {message, messageSize};
     Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
-                                  keep_message, &buffer, &buffer);
+                                  keep_message, &buffer, unused_logger);
     Sampler sp = {times, nTimes, 0, states};
     int failed = 1;
     message[0] = '\0';

@@ -24,8 +24,9 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-backg
                  "--disable-component-update", "--disable-sync", "--no-first-run",
                  "--disable-default-apps", "--disable-extensions"]
 VIEWPORT = {"width": 1280, "height": 900}
-SHOTS = {"home.png": "index.html",
-         "lesson.png": "lessons/03-designing-the-web.html#one-knob-at-a-time-fig-6"}
+#: file name -> (page, id of the section scrolled to the top, or None)
+SHOTS = {"home.png": ("index.html", None),
+         "lesson.png": ("lessons/03-designing-the-web.html", "one-knob-at-a-time-fig-6")}
 OUT = Path(__file__).resolve().parent / "screenshots"
 
 
@@ -83,11 +84,13 @@ def take_screenshots(site: Path, out: Path = OUT) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = []
     with serve(site) as base, offline_page(base) as (page, blocked):
-        for name, path in SHOTS.items():
+        for name, (path, section) in SHOTS.items():
             page.goto(base + path, wait_until="networkidle")
             page.wait_for_timeout(500)                     # MathJax typesets after load
-            if "#" in path:                                # show the section's heading too
-                page.evaluate("window.scrollBy(0, -120)")
+            page.add_style_tag(content="#pst-back-to-top { display: none !important; }")
+            if section:                                    # its heading below the top bar
+                page.evaluate(f"window.scrollTo(0, document.getElementById('{section}')"
+                              ".getBoundingClientRect().top + window.scrollY - 130)")
             target = out / name
             temporary = target.with_suffix(".tmp.png")
             page.screenshot(path=str(temporary))

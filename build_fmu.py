@@ -33,6 +33,7 @@ from buildtools.controller_description import (fmi2_controller_description,
 from buildtools.controller_description import MODEL_IDENTIFIER as CONTROLLER_IDENTIFIER
 from buildtools.binaries import build_binaries, compile_all
 from buildtools.documentation import documentation_page
+from buildtools.provenance import write_licenses
 from buildtools.model_description import (MODEL_IDENTIFIER, fmi2_model_description,
                                           fmi3_build_description, fmi3_model_description)
 from buildtools.platforms import select
@@ -135,6 +136,7 @@ def build_one(version: str, build_dir: Path, sanitize: bool, compilers: list[Com
         (folder / "modelDescription.xml").write_text(xml)
         (folder / "documentation").mkdir()
         (folder / "documentation" / "index.html").write_text(documentation_page(variables, version))
+        write_licenses(folder / "documentation")
         fmu = build_dir / filename
         write_zip(folder, fmu)
     return fmu

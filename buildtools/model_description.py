@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
-from . import dependencies
+from . import dependencies, provenance
 from .variable_table import Variable
 
 MODEL_NAME = "SlingshotWeb"
@@ -150,7 +150,8 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            "<fmiModelDescription" + _attrs({
                "fmiVersion": "2.0", "modelName": MODEL_NAME, "guid": guid,
-               "description": DESCRIPTION, "generationTool": "slingshot-web build_fmu.py",
+               "description": DESCRIPTION, **provenance.attributes(),
+               "generationTool": "slingshot-web build_fmu.py",
                "version": version, "variableNamingConvention": "structured",
                "numberOfEventIndicators": 3}) + ">",
            "  <ModelExchange" + _attrs(common) + ">", *source_files, "  </ModelExchange>",
@@ -193,7 +194,8 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            "<fmiModelDescription" + _attrs({
                "fmiVersion": "3.0", "modelName": MODEL_NAME, "instantiationToken": token,
-               "description": DESCRIPTION, "generationTool": "slingshot-web build_fmu.py",
+               "description": DESCRIPTION, **provenance.attributes(),
+               "generationTool": "slingshot-web build_fmu.py",
                "version": version, "variableNamingConvention": "structured"}) + ">",
            "  <ModelExchange" + _attrs({**common, "needsCompletedIntegratorStep": "false"}) + "/>",
            "  <CoSimulation" + _attrs({**common, "canHandleVariableCommunicationStepSize": "true",

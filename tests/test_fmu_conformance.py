@@ -7,18 +7,21 @@ Each test names the item it checks. The instances come from ``test_fmu_robustnes
 from __future__ import annotations
 
 import math
+import os
 import re
 import struct
 import subprocess
 import sys
 import zipfile
 import zlib
+from datetime import datetime, timezone
 from pathlib import Path
 
 from ctypes import POINTER, byref, c_bool, c_double, c_size_t
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
 
 from test_fmu_robustness import DISCARD, ERROR, OK, Instance, bits, unzipped  # noqa: F401
@@ -486,3 +489,43 @@ def test_the_shipped_sources_compile_without_a_warning(fmu_paths, tmp_path, vers
             assert result.returncode == 0, result.stderr
             warnings += [line for line in result.stderr.splitlines() if "warning" in line]
     assert not warnings, "\n".join(warnings)
+
+
+# -- issue 8 item 3: authorship, license, reproducible generation time ---------------------------
+
+
+def _model_description(fmu: Path) -> str:
+    with zipfile.ZipFile(fmu) as archive:
+        return archive.read("modelDescription.xml").decode()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmu_names_author_license_copyright_and_ships_its_license(fmu_paths, version):
+    md = read_model_description(str(fmu_paths[version]))
+    assert md.author and md.license == "MIT" and "Copyright" in md.copyright
+    with zipfile.ZipFile(fmu_paths[version]) as archive:
+        text = archive.read("documentation/licenses/LICENSE.txt").decode()
+    assert text.startswith("MIT License") and md.copyright in text
+
+
+def test_generation_time_is_reproducible(tmp_path):
+    """generationDateAndTime is SOURCE_DATE_EPOCH when set, else the commit time of HEAD: two
+    builds of the same sources give byte-identical model descriptions."""
+    root = Path(__file__).resolve().parents[1]
+
+    def build(folder: str, epoch: str | None) -> str:
+        env = {k: v for k, v in os.environ.items() if k != "SOURCE_DATE_EPOCH"}
+        if epoch is not None:
+            env["SOURCE_DATE_EPOCH"] = epoch
+        subprocess.run([sys.executable, "build_fmu.py", "--fmi-version", "3.0", "--build-dir",
+                        str(tmp_path / folder)], cwd=root, env=env, check=True,
+                       capture_output=True, timeout=600)
+        return _model_description(tmp_path / folder / "SlingshotWeb3.fmu")
+
+    first, second = build("a", "1700000000"), build("b", "1700000000")
+    assert first == second
+    assert 'generationDateAndTime="2023-11-14T22:13:20Z"' in first
+    commit = subprocess.run(["git", "log", "-1", "--format=%cI"], cwd=root, capture_output=True,
+                            text=True, check=True).stdout.strip()
+    stamp = datetime.fromisoformat(commit).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    assert f'generationDateAndTime="{stamp}"' in build("c", None)

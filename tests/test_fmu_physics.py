@@ -31,7 +31,7 @@ DERIVATIVES = tuple(f"der({name})" for name in STATES)
 OUTPUTS = STATES + ("acceleration.x", "acceleration.y") + rm.FORCE_NAMES + (
     "energy.kinetic", "energy.elastic", "power.dissipation")
 PEAKS_MM = {"sim1": 15.07, "sim2": 14.81}
-TRAJECTORY_TOL = 1e-9  # m
+TRAJECTORY_TOL = 1e-12  # m; measured at most 1.5e-13 m (solver.tolerance 1e-12), the README's number
 PEAK_RTOL = 1e-6
 
 
@@ -227,15 +227,20 @@ def test_force_outputs_match_reference_at_fmu_states(fmu_paths, fmi, overrides):
 # communication step
 
 
+#: 1 ms and 0.01 ms communication steps at the default tolerance: the internal steps do not
+#: follow the communication points, so only rounding differs (measured at most 1.1e-17 m).
+COMMUNICATION_STEP_TOL = 1e-15
+
+
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
-def test_result_independent_of_communication_step(fmu_paths, fmi):
-    """1 ms and 0.01 ms steps agree at the common points to 1e3 · solver.tolerance · |y0|."""
-    tolerance = 1e-10
-    coarse = _states(_cs(fmu_paths[fmi], tolerance=tolerance, step=1e-3))
-    fine = _states(_cs(fmu_paths[fmi], tolerance=tolerance, step=1e-5))[::100]
-    bound = 1e3 * tolerance * abs(rm.DEFAULTS["release.y0"])
+@pytest.mark.parametrize("overrides", [(), (("release.x0", -1.8e-3),)], ids=["sim1", "sim2"])
+def test_result_independent_of_communication_step(fmu_paths, fmi, overrides):
+    """1 ms and 0.01 ms steps at the default solver.tolerance (1e-8) agree at the common points
+    to COMMUNICATION_STEP_TOL, the README's number."""
+    coarse = _states(_cs(fmu_paths[fmi], overrides, tolerance=1e-8, step=1e-3))
+    fine = _states(_cs(fmu_paths[fmi], overrides, tolerance=1e-8, step=1e-5))[::100]
     assert coarse.shape == fine.shape
-    assert np.abs(coarse[:, [0, 2]] - fine[:, [0, 2]]).max() < bound
+    assert np.abs(coarse[:, [0, 2]] - fine[:, [0, 2]]).max() < COMMUNICATION_STEP_TOL
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)

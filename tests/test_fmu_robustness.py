@@ -292,7 +292,7 @@ def test_interleaved_instances_match_separate_runs(unzipped, version):
         for i, record in enumerate(rows):
             assert bits(np.array(record)) == bits(separate[i]), f"configuration {i} differs"
         # the three configurations really are different launches
-        assert bits(separate[0]) != bits(separate[1]) != bits(separate[2])
+        assert len({bits(run) for run in separate}) == 3  # every pair differs
     finally:
         for inst in instances:
             inst.free()

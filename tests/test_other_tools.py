@@ -51,7 +51,7 @@ CASES = {
 }
 VR_OF = {"release.x0": VR_RELEASE_X0}
 
-CS_TOL = 1e-9            # m: same FMU code, same communication grid; only rounding may differ
+CS_TOL = 1e-15           # m: same FMU code, same communication grid; measured at most 1.1e-17 m
 
 FMI_SIM_VERSION = "0.7.0"
 FMI_SIM_HINT = (

@@ -20,7 +20,8 @@
     double relTol;             /* the tolerance the solver uses (see fmu_model_set_tolerance) */\
     double importerTolerance;  /* the importer's, where it defined one */                       \
     bool importerToleranceDefined;                                                              \
-    bool latchedTaut[N_LINES]; /* taut.* as of the last event (Model Exchange) */
+    bool latchedTaut[N_LINES]; /* taut.* as of the last event (Model Exchange) */              \
+    bool heldInputsLogged;     /* said once that inputs wait for release.time */
 
 #define MODEL_STATE_MAGIC "SLWEB02"
 #define MODEL_HAS_MODEL_EXCHANGE 1

@@ -18,7 +18,7 @@
 VAR(0,   REAL,    "time",                              INDEPENDENT, CONTINUOUS, NONE,       "s",     0.0,       0.0,     0.0,    time,                   "Simulation time; the spider lets go at release.time")
 
 /* spider */
-VAR(1,   REAL,    "spider.mass",                       PARAMETER,   FIXED,      EXACT,      "kg",    1.6e-6,    1e-9,    1.0,    p.mass,                 "Spider mass m (MODEL.md section 3; 1.6 mg)")
+VAR(1,   REAL,    "spider.mass",                       PARAMETER,   FIXED,      EXACT,      "kg",    1.6e-6,    1e-9,    1.0,    p.mass,                 "Spider mass m (1.6 mg in the reference)")
 VAR(2,   REAL,    "spider.diameter",                   PARAMETER,   FIXED,      EXACT,      "m",     1.3e-3,    1e-5,    0.1,    p.spiderDiameter,       "Spider characteristic length Ds used for its drag area")
 VAR(3,   REAL,    "spider.bodyLength",                 PARAMETER,   FIXED,      EXACT,      "m",     1.75e-3,   1e-5,    0.1,    p.bodyLength,           "Body length BL: the unit for normalised displacement and the settling band (no effect on the dynamics)")
 VAR(4,   REAL,    "spider.dragCoefficient",            PARAMETER,   FIXED,      EXACT,      "1",     1.25,      0.0,     100.0,  p.spiderDragCoefficient, "Sphere drag coefficient Cd at Re about 280")

@@ -179,7 +179,21 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
     return SOLVER_OK;
 }
 
+/* Says once per instance that inputs set while the spider is held have no effect until the
+ * release. */
+static void note_held_inputs(Instance *inst, double currentTime) {
+    InstanceData *d = &inst->data;
+    if (d->heldInputsLogged || !(currentTime < d->p.releaseTime)) return;
+    if (d->u.forceX == 0.0 && d->u.forceY == 0.0 && d->u.tensionRestLengthChange == 0.0) return;
+    d->heldInputsLogged = true;
+    instance_log(inst, STATUS_WARNING, "logStatusWarning",
+                 "the inputs are ignored until release.time = %g s: the spider holds the web "
+                 "still before it, and they act from then on",
+                 d->p.releaseTime);
+}
+
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
+    note_held_inputs(inst, currentTime);
     return web_do_step_observed(inst, currentTime, tEnd, NULL, NULL);
 }
 

@@ -529,3 +529,59 @@ def test_generation_time_is_reproducible(tmp_path):
                             text=True, check=True).stdout.strip()
     stamp = datetime.fromisoformat(commit).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     assert f'generationDateAndTime="{stamp}"' in build("c", None)
+
+
+# -- 13.12: the FMU's documentation page stands alone ---------------------------------------------
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_documentation_page_stands_alone(fmu_paths, version):
+    """No reference to files outside the FMU; the anchor geometry, held inputs, step-size
+    advice, what happens before release.time, x oscillating in the reference formulation, the
+    tolerance rule; type names of the page's own FMI version and Booleans as false/true."""
+    from html.parser import HTMLParser
+
+    with zipfile.ZipFile(fmu_paths[version]) as archive:
+        page = archive.read("documentation/index.html").decode()
+    assert "MODEL.md" not in page
+    for phrase in ("(&minus;Lre, 0) and (+Lre, 0)", "(0, &minus;Lte)",
+                   "held constant over each communication step", "0.1 ms resolves the launch",
+                   "the inputs are ignored", "x keeps oscillating", "the importer's",
+                   "Discard"):
+        assert phrase in " ".join(page.split()), phrase
+
+    cells: list[list[str]] = []
+
+    class Rows(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            if tag == "tr":
+                cells.append([])
+
+        def handle_data(self, data):
+            if cells:
+                cells[-1].append(data)
+
+    Rows().feed(page)
+    rows = {row[0]: row for row in cells[1:]}
+    real, integer = ("Real", "Integer") if version == 2 else ("Float64", "Int32")
+    assert rows["spider.mass"][3] == real and rows["radial.count"][3] == integer
+    assert rows["formulation.trueTensionDirection"][3:5] == ["Boolean", "false"]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_inputs_before_the_release_are_ignored_and_said_once(unzipped, version):
+    """13.12: before release.time the spider holds still whatever the inputs; one warning says
+    so (not one per step)."""
+    inst = Instance(unzipped[version])
+    try:
+        inst.initialize({"release.time": 0.01})
+        start = inst.get_real(["position.x", "position.y"])
+        assert inst.set_real(["input.force.x"], [1e-5]) == OK
+        mark = len(inst.log)
+        for k in range(5):
+            assert inst.step(k * 1e-3, 1e-3) == OK
+        assert inst.get_real(["position.x", "position.y"]) == start
+        said = [m for m in inst.messages(mark) if "inputs are ignored until release.time" in m]
+        assert len(said) == 1, inst.messages(mark)
+    finally:
+        inst.free()

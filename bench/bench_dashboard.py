@@ -13,7 +13,9 @@ callback that echoes the value into a text element (the same measurement): the r
 Dash and the browser on this machine, with no work in it. The dashboard's median is printed
 in ms and as a ratio to it. Results go to ``bench/results/bench_dashboard.json``.
 
-Usage: ``python bench/bench_dashboard.py [--changes 25] [--warmup 3] [--tab explore]``
+On the Teaching tab (``--tab Teaching``) the table watched is the targets table.
+
+Usage: ``python bench/bench_dashboard.py [--changes 25] [--warmup 3] [--tab Teaching]``
 """
 
 from __future__ import annotations
@@ -100,10 +102,11 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     """Median latency (ms) of `changes` changes after `warmup`, and the server's share."""
     page = browser.new_page(viewport={"width": 1500, "height": 1100})
     page.goto(url)
-    page.wait_for_function(f"document.querySelector('{target}')?.innerText.length > 0",
-                           timeout=120_000)
+    ready = "document.querySelector('{}')?.innerText.length > 0"
+    page.wait_for_function(ready.format("#metrics" if tab else target), timeout=120_000)
     if tab:
-        page.click(f"text={tab}")
+        page.locator("#tabs .tab", has_text=tab).click()
+        page.wait_for_function(ready.format(target), timeout=120_000)
     page.wait_for_timeout(1500)
     page.evaluate(WATCH_JS, target)
     server_ms: list[float] = []
@@ -138,7 +141,8 @@ def main() -> None:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             base = measure(browser, start_baseline(), "#echo", args.changes, args.warmup)
-            dash_run = measure(browser, url, "#metrics", args.changes, args.warmup, args.tab)
+            target = "#targets" if args.tab == "Teaching" else "#metrics"
+            dash_run = measure(browser, url, target, args.changes, args.warmup, args.tab)
             browser.close()
     finally:
         proc.terminate()

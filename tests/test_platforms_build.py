@@ -123,13 +123,12 @@ def test_fmpy_validates_the_all_platform_fmu(all_platforms_build, name):
 
 def test_linux_libraries_need_glibc_2_17_at_most(libraries, all_platforms_build):
     """Highest GLIBC_x.y symbol version in each Linux library's dynamic symbol table (FMUs and
-    stepping loops, both architectures) <= 2.17, and only libc and libm are needed. (The loop
-    calls no C library function at all; each FMU binary does.)"""
+    slingctl's native libraries, both architectures) <= 2.17, and only libc and libm are needed.
+    (The stepping loop calls no C library function at all; each FMU binary does.)"""
     fmus = [p for (_, folder), p in libraries.items() if folder in ("linux64", "x86_64-linux",
                                                                       "aarch64-linux")]
-    loops = [all_platforms_build / "native" / p / "slingctl_csloop.so"
-             for p in ("x86_64-linux", "aarch64-linux")]
-    assert len(fmus) == 8 and all(glibc_versions(path) for path in fmus)
+    loops = sorted(all_platforms_build.glob("native/*-linux/*.so"))  # and any other native one
+    assert len(fmus) == 8 and all(glibc_versions(path) for path in fmus) and len(loops) >= 2
     for path in fmus + loops:
         highest = max(glibc_versions(path), default=(0,))
         assert highest <= GLIBC_BASELINE, (path, highest)

@@ -87,8 +87,11 @@ def test_wheel_holds_both_fmus_with_every_platform_and_the_loops(wheel, tmp_path
             with zipfile.ZipFile(tmp_path / "slingctl" / "_built" / fmu) as inner:
                 assert {n.split("/")[1] for n in inner.namelist()
                         if n.startswith("binaries/")} == folders
-    assert {n.removeprefix("slingctl/_built/native/") for n in names
-            if n.startswith("slingctl/_built/native/")} == LOOPS
+    native = {n.removeprefix("slingctl/_built/native/") for n in names
+              if n.startswith("slingctl/_built/native/")}
+    assert LOOPS <= native  # and any other native library, for the same five platforms
+    assert {(n.split("/")[0], Path(n).suffix) for n in native} == \
+        {(n.split("/")[0], Path(n).suffix) for n in LOOPS}
 
 
 def test_installed_package_finds_its_own_fmus(installed, tmp_path):

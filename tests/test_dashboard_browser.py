@@ -18,11 +18,12 @@ import pytest
 from playwright.sync_api import sync_playwright
 
 from slingctl.dashboard import controls, tables
-from slingctl.dashboard.app import GRAPHS
 from slingctl.dashboard.run import analyse, preset_parameters
 from slingctl.fielddata import default_field_data_path
 from slingctl.simulator import Simulator
 
+#: The figures of the page's PNG download.
+GRAPHS = ("response", "splane", "path", "forces")
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",

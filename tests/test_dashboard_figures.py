@@ -13,8 +13,8 @@ import pytest
 from dash import Patch, no_update
 
 from slingctl.dashboard import controls, export, figures, tables, teaching, teachview
-from slingctl.dashboard.app import (EXPLORE_VIEWS, GRAPHS, MOTION_VIEWS, TEACHING_VIEWS, VIEWS,
-                                    Dashboard, create_app)
+from slingctl.dashboard.app import (EXPLORE_VIEWS, MOTION_VIEWS, TEACHING_VIEWS, VIEWS, Dashboard,
+                                    create_app)
 from slingctl.dashboard.decimate import COLUMNS, decimate, minmax_indices
 from slingctl.dashboard.run import OUTPUT_INTERVAL, STOP_TIME, preset_parameters
 from slingctl.fielddata import default_field_data_path, load_field_data
@@ -23,6 +23,8 @@ from slingctl.metrics import step_metrics
 from slingctl.parameters import settable
 from slingctl.simulator import Simulator
 
+#: The figures of the page's PNG download.
+GRAPHS = ("response", "splane", "path", "forces")
 # Kr x2, Kt x3, Cw x2.5: meets every teaching target (overshoot 5.5 %, settled 10.5 ms,
 # rise 9.45 ms for the reference web)
 TUNED = {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}
@@ -499,3 +501,14 @@ def test_teaching_splane_shows_the_root_locus_of_the_control_being_changed(dashb
     assert np.all(np.diff(release["x"]) < 0)  # more drag: the release poles move left
     fig = teachview.splane(sim1, [], False, traces_)
     assert len(traces(fig, "locus")) == 2
+
+
+def test_no_target_is_met_by_a_run_that_is_not_physical(dashboard):
+    wild = dashboard.analyse({**dashboard.initial_design(), "web.dragScale": 20.0})
+    verdicts = teaching.assess(wild)
+    assert math.isfinite(verdicts[0].value)  # the overshoot has a number ...
+    assert not any(v.met for v in verdicts)  # ... but it describes no web
+    rows = dict(teaching.targets_table(verdicts).rows)
+    assert rows["overshoot"][4].text == "✘ not physical"
+    assert teaching.equivalent(wild) is None
+    assert teaching.hints(wild, {}, dashboard.metrics_of) == []

@@ -33,7 +33,6 @@ DESIGN, PINNED, REVEALED, DRAWN, LOCUS = "design", "pinned", "revealed", "drawn"
 #: The page's tabs and the figures each shows; only the visible tab's views are redrawn.
 TABS = {"explore": ("response", "splane"), "motion": ("path", "forces"),
         "teaching": ("teach-response", "teach-splane")}
-GRAPHS = ("response", "splane", "path", "forces")
 #: At most this many pinned runs; pinning one more drops the oldest.
 MAX_PINS = 3
 #: The design store's key for the stop time (s); every other key is an FMU parameter.
@@ -291,7 +290,7 @@ class Dashboard:
             "coefficients": tables.dash_table(teachview.coefficients_table(run, si)),
             "requirements": tables.dash_table(teaching.requirements_table(run, verdicts,
                                                                           hidden)),
-            "hints": teachview.hint_buttons(found, len(failing), hidden),
+            "hints": teachview.hint_buttons(found, len(failing), hidden, run.validity.valid),
             "prediction": prediction}
 
     @staticmethod

@@ -304,7 +304,8 @@ def forces_figure(run: Run, *, time_range=None) -> dict:
     for (label, outputs), colour in zip(FORCES, PALETTE):
         for axis, y_axis in (("y", "y"), ("x", "y2")):
             force = sum(tr[f"{name}.{axis}"] for name in outputs) * MN
-            data.append(_scatter(*decimate(t, force), label, f"force.{axis}", CURRENT, yaxis=y_axis,
+            data.append(_scatter(*decimate(t, force), label, f"force.{axis}", CURRENT,
+                                 yaxis=y_axis,
                                  mode="lines", legendgroup=label, showlegend=axis == "y",
                                  line={"color": colour}))
     energies = [(label, tr[name] * UJ) for label, name in ENERGIES]

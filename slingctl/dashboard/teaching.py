@@ -126,13 +126,20 @@ class Verdict:
 
 
 def assess(run: Run) -> list[Verdict]:
-    """Each of :data:`TARGETS` against a run (a NaN metric does not meet its target)."""
+    """Each of :data:`TARGETS` against a run. A NaN metric does not meet its target, and no
+    target is met by a run outside what its formulation represents (:mod:`slingctl.validity`):
+    its numbers describe no web."""
     out = []
     for target in TARGETS:
         value = float(getattr(run.metrics, target.metric))
-        out.append(Verdict(target, value, math.isfinite(value) and value < target.limit,
-                           run.metrics.reasons.get(target.metric, "")))
+        met = run.validity.valid and math.isfinite(value) and value < target.limit
+        why = ("" if run.validity.valid else NOT_PHYSICAL)
+        out.append(Verdict(target, value, met, why or run.metrics.reasons.get(target.metric, "")))
     return out
+
+
+#: A verdict's reason when the run is not valid.
+NOT_PHYSICAL = "not a physical run (see the message above)"
 
 
 def mass_kept(run: Run, reference_mass: float) -> bool:
@@ -145,7 +152,8 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
     """The verdicts as a table: target, limit, this run, margin, status (coloured)."""
     rows = []
     for v in verdicts:
-        status = "?" if hidden else ("✔ met" if v.met else "✘ not met")
+        failed = "✘ not physical" if v.why == NOT_PHYSICAL else "✘ not met"
+        status = "?" if hidden else ("✔ met" if v.met else failed)
         value = "?" if hidden else (v.target.shown(v.value) if math.isfinite(v.value)
                                     else v.why or "—")
         rows.append((v.target.key, (
@@ -279,7 +287,7 @@ class Hint:
     effects: dict
 
     def text(self) -> str:
-        """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 18.3 %; costs: rise 9.6 → 10.4 ms"."""
+        """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 10.9 %; the others: ..."."""
         by_key = {t.key: t for t in TARGETS}
         main = by_key[self.target]
         before, after = self.effects[self.target]
@@ -316,10 +324,11 @@ def hints(run: Run, design: Mapping, metrics_of: Callable[[Mapping], object]) ->
     Returns
     -------
     list of Hint
-        One per failing target for which some change improves it (at most one per target).
+        One per failing target for which some change improves it (at most one per target);
+        none for a run that is not valid.
     """
     failing = [v for v in assess(run) if not v.met]
-    if not failing:
+    if not failing or not run.validity.valid:  # no hint starts from a run that is no web
         return []
     tried = []
     for name, label in HINT_CONTROLS:

@@ -218,10 +218,14 @@ def coefficients_table(run: Run, si: Mapping) -> tables.Table:
                         (("symbol", ""), ("si", "value"), ("multiple", "multiple")), rows)
 
 
-def hint_buttons(found: list[teaching.Hint], failing: int, hidden: bool) -> list:
+def hint_buttons(found: list[teaching.Hint], failing: int, hidden: bool,
+                 valid: bool = True) -> list:
     """The hints as text with an Apply button each."""
     if hidden:
         return [html.P("Hints appear after the reveal.", className="note")]
+    if not valid:
+        return [html.P("This run is not a physical launch: follow the advice above first.",
+                       className="note")]
     if not failing:
         return [html.P("Every target is met.", className="note")]
     if not found:

@@ -157,3 +157,20 @@ def test_without_the_native_loop_a_launch_warns_once_and_works(installed, tmp_pa
                         "(build it with `python build_fmu.py`); using the slower Python loop"]
     data = np.genfromtxt(work / "sim2.csv", delimiter=",", names=True)
     assert (data["positiony"].max() - data["positiony"][0]) * 1e3 == pytest.approx(14.81, abs=0.01)
+
+
+def test_fmu_command_in_the_checkout_and_its_bad_input(fmu_paths, tmp_path):
+    """`slingctl fmu path` names the checkout's build/ FMUs; exporting onto a file is one line
+    on stderr, exit status 2, and nothing written."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    paths = subprocess.run([sys.executable, "-m", "slingctl", "fmu", "path"], cwd=tmp_path,
+                           env=env, capture_output=True, text=True)
+    assert paths.returncode == 0, paths.stderr
+    assert paths.stdout.split() == [str(ROOT / "build" / "SlingshotWeb.fmu"),
+                                    str(ROOT / "build" / "SlingshotWeb3.fmu")]
+    (tmp_path / "taken").write_text("a file")
+    export = subprocess.run([sys.executable, "-m", "slingctl", "fmu", "export", "taken"],
+                            cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert export.returncode == 2
+    assert export.stderr == "slingctl fmu: error: cannot export into taken: it is not a folder\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]

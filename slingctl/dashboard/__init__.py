@@ -11,8 +11,10 @@ The figure builders work without the page, e.g. in a notebook::
     write_snapshot("sim2-drag2.html", run)
 
 Modules: ``run`` (a launch and its analysis), ``figures`` and ``tables`` (the views),
-``controls`` (parameters in display units, range checks), ``teaching`` (the design challenge),
-``export`` (HTML snapshot, PNGs), ``app`` (layout, callbacks, server).
+``decimate`` (traces at screen resolution), ``controls`` (parameters in display units, range
+checks), ``teaching`` (the design challenge's targets, requirements, hints, lessons),
+``teachview`` (the Teaching tab), ``export`` (HTML snapshot, PNGs), ``app`` (layout, callbacks,
+server), ``screenshots`` (the README's pictures, on request).
 """
 
 from .export import png_zip, snapshot_html, write_pngs, write_snapshot

@@ -1,10 +1,15 @@
 """The Dash app: the page's layout, its callbacks, and a local server for it.
 
-State lives in the browser, per page: the design and the pinned run are ``dcc.Store``
-components (memory storage), and every callback is a function of its inputs alone. The server
-keeps only what all sessions share and nobody changes: one :class:`~slingctl.simulator.Simulator`
-(loaded once; callbacks may run in threads, so a lock guards it), the FMU's declared ranges and
-the field record. Two pages with different designs therefore never see each other's.
+State lives in the browser, per page: the design, the pinned runs, the revealed design, the
+tabs already drawn and the root locus's control are ``dcc.Store`` components (memory storage),
+and every callback is a function of its inputs alone. The server keeps only what all sessions
+share and nobody changes: one :class:`~slingctl.simulator.Simulator` (loaded once; callbacks
+may run in threads, so a lock guards it), the FMU's declared ranges, the field record, and
+caches of analysed designs and root loci (pure functions of the design). Two pages with
+different designs therefore never see each other's.
+
+One change is one server round trip: the boxes are read and range-checked and the visible
+tab's views drawn in one callback; a tab's figures are sent whole once, then as a ``Patch``.
 """
 
 from __future__ import annotations

@@ -150,15 +150,18 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
 
 /* Integrates from the state s at *t, or from where the solver already is when it is ahead with
  * the same inputs, until tEnd lies inside the last step, and reads the state at tEnd from it.
- * The solver's own steps do not depend on the communication points. */
+ * The solver's own steps do not depend on the communication points. On a failure the solver's
+ * memory is as before and *failedStep is the step size it had come down to. */
 static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES], double tEnd,
-                                  SolverObserver observe, void *observerContext) {
+                                  SolverObserver observe, void *observerContext,
+                                  double *failedStep) {
     const bool sameInputs = memcmp(&d->aheadInputs, &d->u, sizeof d->u) == 0;
     if (!(d->ahead && sameInputs && tEnd <= d->aheadTime)) {
         const SolverProblem problem = {rhs, events, d, d->relTol,
                                        {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
                                         d->absTol[4]},
                                        observe, observerContext, true};
+        const SolverMemory before = d->solver;
         double front[N_STATES];
         SolverStatus status;
         if (d->ahead && sameInputs) {
@@ -168,7 +171,11 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
             memcpy(front, s, sizeof front);
         }
         status = solver_advance(&problem, &d->solver, t, front, tEnd);
-        if (status != SOLVER_OK) return status;
+        if (status != SOLVER_OK) {
+            *failedStep = d->solver.hNext;
+            d->solver = before;
+            return status;
+        }
         d->ahead = 1;
         d->aheadTime = *t;
         d->aheadInputs = d->u;
@@ -204,15 +211,14 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
     memcpy(s, d->s, sizeof s);
     if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
     if (t < tEnd) {
-        const InstanceData before = *d;
-        const SolverStatus status = advance_dense(d, &t, s, tEnd, observe, observerContext);
+        double failedStep = 0.0;
+        const SolverStatus status =
+            advance_dense(d, &t, s, tEnd, observe, observerContext, &failedStep);
         if (status != SOLVER_OK) {
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
-            solver_failure(status, t, d->solver.hNext, tEnd, d->relTol, detail,
-                           sizeof detail);
-            *d = before;
+            solver_failure(status, t, failedStep, tEnd, d->relTol, detail, sizeof detail);
             instance_log(inst, STATUS_DISCARD, "logStatusWarning",
                          "doStep from t = %.9g s discarded: the FMU stays at that time. The "
                          "solver failed %s",

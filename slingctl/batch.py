@@ -45,7 +45,7 @@ def _library() -> ctypes.CDLL:
     library.slingctl_batch_metric_count.restype = c_size_t
     library.slingctl_batch_launch.argtypes = [
         c_size_t, c_size_t, c_void_p, c_void_p, c_void_p, c_double, c_double, c_double,
-        c_double, c_double, c_double, c_void_p, c_void_p, c_size_t]
+        c_double, c_double, c_double, c_int, c_void_p, c_void_p, c_size_t]
     library.slingctl_batch_launch.restype = c_size_t
     library.slingctl_batch_trajectory.argtypes = [
         c_size_t, c_void_p, c_void_p, c_void_p, c_double, c_void_p, c_size_t, c_void_p,
@@ -101,8 +101,12 @@ class BatchLauncher:
 
     def launch(self, names: Sequence[str], rows: np.ndarray, *, stop_time: float,
                final_value: float = 0.0, rise_limits=(0.1, 0.9), settling_band: float = 0.02,
-               absolute_band: float = 1.75e-3) -> tuple[np.ndarray, list[str]]:
+               absolute_band: float = 1.75e-3,
+               with_metrics: bool = True) -> tuple[np.ndarray, list[str]]:
         """Launch every row of `rows` (values of `names`) from 0 to `stop_time`.
+
+        With ``with_metrics=False`` the launches only integrate (every number is NaN): the
+        cost of the integration alone, for benchmarks.
 
         Returns
         -------
@@ -121,7 +125,8 @@ class BatchLauncher:
         low, high = rise_limits
         self.library.slingctl_batch_launch(
             len(rows), len(names), rows.ctypes.data, vrs.ctypes.data, kinds.ctypes.data,
-            stop_time, final_value, low, high, settling_band, absolute_band, out.ctypes.data,
+            stop_time, final_value, low, high, settling_band, absolute_band, int(with_metrics),
+            out.ctypes.data,
             messages, MESSAGE_SIZE)
         raw = messages.raw
         texts = [raw[k * MESSAGE_SIZE:(k + 1) * MESSAGE_SIZE].split(b"\0", 1)[0]

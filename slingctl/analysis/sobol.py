@@ -95,7 +95,7 @@ def parameter_sets(factors: Sequence[Factor], points: np.ndarray) -> list[dict]:
 
 
 def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
-            seed: int = 0) -> pd.DataFrame:
+            seed: int = 0, resamples: int = RESAMPLES) -> pd.DataFrame:
     """First-order and total indices with confidence intervals, per output and factor.
 
     Parameters
@@ -105,6 +105,8 @@ def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
         Each output's values on the rows of `sample` (all finite).
     seed : int
         Seed of the bootstrap.
+    resamples : int
+        Bootstrap resamples (SALib holds about five arrays of N x resamples values at once).
 
     Returns
     -------
@@ -123,7 +125,7 @@ def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)
                 result = sobol_analyze.analyze(problem, values, calc_second_order=False,
-                                               num_resamples=RESAMPLES, conf_level=CONFIDENCE,
+                                               num_resamples=resamples, conf_level=CONFIDENCE,
                                                seed=seed)
         for i, f in enumerate(factors):
             rows.append({"output": output, "factor": f.name,

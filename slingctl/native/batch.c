@@ -115,12 +115,13 @@ static bool set_values(Instance *inst, const double *values, const unsigned *vrs
  * for value reference vrs[j]) from t = 0 to stopTime; the final value of y is yEq (absolute) or,
  * with finalIsRest, the rest point 0. Writes N_METRICS numbers per set to `metrics` (times
  * absolute, r = (y - y(0)) / (yEq - y(0))) and each set's first error message (empty if none) to
- * `messages` (messageSize bytes each). Returns the number of failed sets. */
+ * `messages` (messageSize bytes each). With withMetrics == 0 the launches only integrate (the
+ * metrics stay NaN; for timing). Returns the number of failed sets. */
 EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double *values,
                                     const unsigned *vrs, const int *kinds, double stopTime,
                                     double yEq, double riseLow, double riseHigh,
-                                    double relativeBand, double absoluteBand, double *metrics,
-                                    char *messages, size_t messageSize) {
+                                    double relativeBand, double absoluteBand, int withMetrics,
+                                    double *metrics, char *messages, size_t messageSize) {
     MessageBuffer buffer = {messages, messageSize};
     Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
@@ -147,14 +148,15 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
             track_energy(&launch, d->s, true);
             out[M_INITIAL] = d->s[IY];
             out[M_ENERGY_STORED] = d->o.energyElastic;
-            ok = web_do_step_observed(inst, 0.0, stopTime, observe_launch, &launch) ==
-                 STATUS_OK;
+            ok = web_do_step_observed(inst, 0.0, stopTime, withMetrics ? observe_launch : NULL,
+                                      &launch) == STATUS_OK;
         }
         if (!ok) {
             failed++;
             if (buffer.message[0] == '\0') snprintf(buffer.message, messageSize, "launch failed");
             continue;
         }
+        if (!withMetrics) continue;
         out[M_RISE_START] = em->riseStart;
         out[M_RISE_END] = em->riseEnd;
         out[M_PEAK] = em->peak;

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import json
-import resource
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +36,9 @@ CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 BLOCK = 4096
 #: Blocks in flight per worker.
 IN_FLIGHT = 3
+#: Bootstrap resamples of the confidence intervals: SALib holds about five arrays of
+#: N x resamples values, so this bounds the analysis' memory (some 250 MB at N = 2^17).
+RESAMPLES = 40
 
 
 @dataclass(frozen=True)
@@ -70,8 +73,13 @@ class StudyResult:
 
 
 def peak_rss() -> float:
-    """Peak resident memory of this process so far, bytes."""
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
+    """Peak resident memory of this process so far, bytes (NaN where the OS does not say)."""
+    try:
+        import resource
+    except ImportError:  # Windows
+        return float("nan")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return float(peak) if sys.platform == "darwin" else peak * 1024.0  # macOS: bytes
 
 
 def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str],
@@ -161,7 +169,7 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
             capped[name] = float(missing.mean())
             values = np.where(missing, stop_time, values)
         columns[name] = values
-    table = sobol.indices(factors, columns, seed)
+    table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
     write_text(folder / "indices.csv", table.to_csv(index=False))
     result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
     write_text(folder / "study.json", json.dumps({

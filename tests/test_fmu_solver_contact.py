@@ -33,6 +33,7 @@ def driver(tmp_path_factory) -> Path:
     output = tmp_path_factory.mktemp("contact") / "solver_contact_driver"
     command = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                f"-I{ROOT / 'fmu_src'}", str(DRIVER), str(ROOT / "fmu_src" / "solver.c"),
+               str(ROOT / "fmu_src" / "dense.c"),
                "-lm", "-o", str(output)]
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

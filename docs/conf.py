@@ -48,7 +48,9 @@ html_theme_options = {
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
-html_sidebars = {"**": ["sidebar-nav-bs"]}
+# the section navigation only where there is a section: the lessons (others use the full width)
+html_sidebars = {"**": [], **{f"lessons/{page.stem}": ["sidebar-nav-bs"]
+                              for page in (DOCS / "lessons").glob("*.md")}}
 html_last_updated_fmt = None
 html_show_sourcelink = False
 html_copy_source = False

@@ -89,7 +89,7 @@ class FmuVariables(SphinxDirective):
         return [table]
 
 
-HELP_WIDTH = "100"  # columns argparse wraps the help to, whatever the terminal
+HELP_WIDTH = "88"  # columns argparse wraps the help to, whatever the terminal
 
 
 @contextmanager

@@ -15,6 +15,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
 from packaging.tags import sys_tags
@@ -31,6 +32,8 @@ LOOPS = {"x86_64-linux/slingctl_csloop.so", "aarch64-linux/slingctl_csloop.so",
          "x86_64-windows/slingctl_csloop.dll", "x86_64-darwin/slingctl_csloop.dylib",
          "aarch64-darwin/slingctl_csloop.dylib"}
 FIELD = ROOT.parent / "shared" / "data" / "TCR71A_kinematics.csv"
+WARNING = (f"slingctl: warning: no usable native stepping loop for {fmpy.platform_tuple} (build "
+           "it with `python build_fmu.py`); using the slower Python loop")
 
 
 @pytest.fixture(scope="module")
@@ -153,8 +156,7 @@ def test_without_the_native_loop_a_launch_warns_once_and_works(installed, tmp_pa
                            "sim2.csv")
     assert result.returncode == 0, result.stderr
     warnings = [line for line in result.stderr.splitlines() if "warning" in line]
-    assert warnings == ["slingctl: warning: no usable native stepping loop for x86_64-linux "
-                        "(build it with `python build_fmu.py`); using the slower Python loop"]
+    assert warnings == [WARNING]
     data = np.genfromtxt(work / "sim2.csv", delimiter=",", names=True)
     assert (data["positiony"].max() - data["positiony"][0]) * 1e3 == pytest.approx(14.81, abs=0.01)
 
@@ -174,3 +176,25 @@ def test_fmu_command_in_the_checkout_and_its_bad_input(fmu_paths, tmp_path):
     assert export.returncode == 2
     assert export.stderr == "slingctl fmu: error: cannot export into taken: it is not a folder\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_python_loop_gives_the_native_loops_trajectory(fmu_paths, monkeypatch, caplog, version):
+    """The fallback steps exactly as csloop.c does: the same FMU calls, bit-identical samples
+    (Real and Boolean outputs), after one warning record."""
+    from slingctl import Simulator, simulator
+    with Simulator(fmi_version=version) as sim:
+        native = sim.launch(preset="sim2")
+    monkeypatch.setattr(simulator, "native_library", lambda name: None)
+    simulator._grid_loops.cache_clear()
+    try:
+        with caplog.at_level("WARNING", logger="slingctl"):
+            with Simulator(fmi_version=version) as sim:
+                fallback = sim.launch(preset="sim2")
+                assert isinstance(next(iter(sim._loops.values())), simulator.PythonLoop)
+    finally:
+        simulator._grid_loops.cache_clear()
+    assert [r.getMessage() for r in caplog.records if r.name == "slingctl"] == [WARNING]
+    assert native.names == fallback.names and len(native.names) > 20
+    for name in native.names:
+        np.testing.assert_array_equal(fallback.values[name], native.values[name])

@@ -150,7 +150,25 @@ class Design:
 
 
 def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:
-    """The arrest regime of the launch with parameter values `values` (default FMU: the web's)."""
+    """The arrest regime of the launch with parameter values `values` (default FMU: the web's).
+
+    Parameters
+    ----------
+    values : mapping
+        The web's parameter values (SI).
+    fmu : path, optional
+        The web FMU.
+
+    Returns
+    -------
+    Arrest
+        The y-subsystem of the "above rest" point and the launch's speed there.
+
+    Raises
+    ------
+    SlingctlError
+        If the arrest point is off the launch axis (y coupled to x).
+    """
     models = linearise_io(values, fmu=fmu or web_fmu(), inputs=(LINE_INPUT,), outputs=MEASURED)
     point = next(m for m in models if m.name == "above rest")
     y = slice(2, 4)   # (x, vx, y, vy): on the launch axis the y-motion is decoupled from x
@@ -181,7 +199,26 @@ def _delay(sample_period: float) -> control.StateSpace:
 
 def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
                   sample_period: float) -> control.StateSpace:
-    """The loop broken at the controller output (negative feedback convention)."""
+    """The loop broken at the controller output (negative feedback convention).
+
+    Parameters
+    ----------
+    plant_d : control.StateSpace
+        The arrest plant discretised at `sample_period` (line change in m to y in m, vy in m/s).
+    kp : float
+        Proportional gain, m of line per m of height.
+    td : float
+        Derivative time, s (the derivative acts on the measured velocity).
+    tf : float
+        Time constant of the derivative filter, s.
+    sample_period : float
+        The controller's sample period, s.
+
+    Returns
+    -------
+    control.StateSpace
+        The discrete loop transfer, one sample of delay included.
+    """
     return -(_controller(kp, td, tf, sample_period) * plant_d) * _delay(sample_period)
 
 
@@ -208,7 +245,26 @@ def _mode(z_poles: np.ndarray, sample_period: float, near: complex) -> tuple[flo
 
 def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
             sample_period: float) -> LinearPrediction:
-    """The linear arrest with these gains (kp = td = 0: the open loop)."""
+    """The linear arrest with these gains (kp = td = 0: the open loop).
+
+    Parameters
+    ----------
+    arrest_model : Arrest
+        From :func:`arrest`.
+    kp : float
+        Proportional gain, m of line per m of height.
+    td : float
+        Derivative time, s (the derivative acts on the measured velocity).
+    tf : float
+        Time constant of the derivative filter, s.
+    sample_period : float
+        The controller's sample period, s.
+
+    Returns
+    -------
+    LinearPrediction
+        Overshoot, peak time (s), line travel (m) and rate (m/s), zeta and wn (rad/s).
+    """
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
     A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period)
     u0 = -kp * td * arrest_model.speed          # the filter settled on the arrival speed
@@ -232,7 +288,26 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
 
 def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
             sample_period: float) -> tuple[float, float]:
-    """Gain margin (dB) and phase margin (deg) of the loop; inf where a margin does not exist."""
+    """Gain margin (dB) and phase margin (deg) of the loop; inf where a margin does not exist.
+
+    Parameters
+    ----------
+    arrest_model : Arrest
+        From :func:`arrest`.
+    kp : float
+        Proportional gain, m of line per m of height.
+    td : float
+        Derivative time, s (the derivative acts on the measured velocity).
+    tf : float
+        Time constant of the derivative filter, s.
+    sample_period : float
+        The controller's sample period, s.
+
+    Returns
+    -------
+    tuple of float
+        Gain margin in dB and phase margin in degrees.
+    """
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
     with warnings.catch_warnings():   # scipy's conditioning note on the loop's polynomial form
         warnings.simplefilter("ignore")
@@ -245,6 +320,24 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
 def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
            sample_period: float = SAMPLE_PERIOD, fmu: Path | None = None) -> Design:
     """The derivative time that meets `target` on the linear arrest (module docstring).
+
+    Parameters
+    ----------
+    values : mapping
+        The web's parameter values (SI).
+    target : float
+        The overshoot to stay below, a fraction.
+    kp : float
+        Proportional gain, m/m.
+    sample_period : float
+        The controller's sample period, s (also the filter time constant).
+    fmu : path, optional
+        The web FMU.
+
+    Returns
+    -------
+    Design
+        Gains, margins (dB, deg) and the open- and closed-loop linear predictions.
 
     Raises
     ------
@@ -277,7 +370,18 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
 
 
 def check_sample_period(sample_period: float, step: float) -> None:
-    """An error unless the controller's sample period is a whole number of communication steps."""
+    """An error unless the controller's sample period is a whole number of communication steps.
+
+    Parameters
+    ----------
+    sample_period, step : float
+        The controller's sample period and the master's communication step, s.
+
+    Raises
+    ------
+    SlingctlError
+        If `sample_period` is not a positive whole multiple of `step`.
+    """
     ratio = sample_period / step
     if not (step > 0.0 and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio):
         raise SlingctlError(f"the controller's sample period {sample_period:g} s is not a "
@@ -287,7 +391,22 @@ def check_sample_period(sample_period: float, step: float) -> None:
 def system(web_values: Mapping, controller_values: Mapping, *, stop_time: float = 0.2,
            web: Path | None = None, controller: Path | None = None) -> System:
     """The web and the controller, connected (see :data:`CONNECTIONS`); default FMUs: the
-    built FMI 2.0 ones."""
+    built FMI 2.0 ones.
+
+    Parameters
+    ----------
+    web_values, controller_values : mapping
+        Parameter values of the two FMUs (SI).
+    stop_time : float
+        The experiment's stop time, s.
+    web, controller : path, optional
+        The two FMUs.
+
+    Returns
+    -------
+    System
+        The system, ready for :func:`slingctl.ssp.write_ssp` or :func:`slingctl.master.run_system`.
+    """
     return System("SpiderReelsTensionLine",
                   (Component("web", Path(web or web_fmu()), dict(web_values)),
                    Component("controller", Path(controller or controller_fmu()),
@@ -308,7 +427,23 @@ class Achieved:
 
 
 def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: float) -> Achieved:
-    """Step metrics of a launch (rest point as final value) and the line's travel and rate."""
+    """Step metrics of a launch (rest point as final value) and the line's travel and rate.
+
+    Parameters
+    ----------
+    time : numpy.ndarray
+        Sample times, s, evenly spaced.
+    y : numpy.ndarray
+        The web's ``position.y``, m.
+    line : numpy.ndarray
+        The controller's output (line change), m.
+    body_length : float
+        Half-width of the absolute settling band, m.
+
+    Returns
+    -------
+    Achieved
+    """
     m = step_metrics(time, y, final_value=0.0, absolute_band=body_length)
     return Achieved(overshoot=m.overshoot, rise_time=m.rise_time,
                     settling_time_absolute=m.settling_time_absolute,
@@ -319,7 +454,19 @@ def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: flo
 
 def figure(open_loop, closed_loop, body_length: float):
     """y(t) and the line change, open against closed loop (two :class:`~slingctl.master.Result`
-    with ``web.position.y`` and ``controller.output``)."""
+    with ``web.position.y`` and ``controller.output``).
+
+    Parameters
+    ----------
+    open_loop, closed_loop : slingctl.master.Result
+        The two co-simulations.
+    body_length : float
+        Half-width of the band drawn around the rest point, m.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from .figures import _figure, _label
 
     fig = _figure((7.5, 5.0))

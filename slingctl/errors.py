@@ -74,7 +74,20 @@ def user_message(exc: BaseException) -> str | None:
 
 
 def bug_report(command: str, version: str) -> str:
-    """The line printed under the traceback of an unexpected exception."""
+    """The line printed under the traceback of an unexpected exception.
+
+    Parameters
+    ----------
+    command : str
+        The slingctl command that failed.
+    version : str
+        slingctl's version.
+
+    Returns
+    -------
+    str
+        One line asking for a bug report, naming both.
+    """
     return (f"slingctl {command}: this is a bug in slingctl {version}, not a mistake of yours: "
             f"please report it, with the command line and the traceback above, to "
             f"{REPORT_BUGS_TO}")

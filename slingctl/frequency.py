@@ -94,7 +94,18 @@ class PairResponse:
 
 
 def frequency_grid(models: Sequence[IOModel]) -> np.ndarray:
-    """Log-spaced frequencies from a tenth of the slowest nonzero pole to ten times the fastest."""
+    """Log-spaced frequencies from a tenth of the slowest nonzero pole to ten times the fastest.
+
+    Parameters
+    ----------
+    models : sequence of IOModel
+        The models whose poles (s^-1) set the range.
+
+    Returns
+    -------
+    numpy.ndarray
+        Frequencies in rad/s, increasing.
+    """
     radii = np.abs(np.concatenate([np.linalg.eigvals(m.A) for m in models]))
     radii = radii[radii > 1e-9]
     low, high = (0.1 * radii.min(), 10.0 * radii.max()) if radii.size else (1.0, 1e4)
@@ -193,6 +204,28 @@ def pid(kp: float = 0.0, ki: float = 0.0, kd: float = 0.0, tf: float = 0.0) -> c
     Units: metres of line per metre of height (kp), per metre-second (ki), per metre/second
     (kd, s); tf is the derivative filter's time constant in s (0: no filter, then kd needs
     care: an improper K).
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain, m/m.
+    ki : float
+        Integral gain, 1/s (m of line per m of height and second).
+    kd : float
+        Derivative gain, s.
+    tf : float
+        Time constant of the derivative filter, s.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``K(s)``, from height (m) to line change (m).
+
+    Examples
+    --------
+    >>> K = pid(kp=0.2, kd=0.05, tf=5e-4)
+    >>> round(float(abs(K(0.0))), 6)
+    0.2
     """
     for name, value in (("kp", kp), ("ki", ki), ("kd", kd), ("tf", tf)):
         if not math.isfinite(value):
@@ -215,6 +248,16 @@ _TERM = re.compile(r"^\s*(kp|ki|kd|tf)\s*=\s*([-+0-9.eE]+)\s*$")
 
 def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
     """``"kp=1,ki=0,kd=1e-3,tf=1e-4"`` -> (its gains, :func:`pid` of them).
+
+    Parameters
+    ----------
+    text : str
+        Comma-separated ``NAME=NUMBER`` terms, names among kp, ki, kd, tf (units as :func:`pid`).
+
+    Returns
+    -------
+    tuple of (dict, control.TransferFunction)
+        The gains given, and the controller.
 
     Raises
     ------
@@ -291,6 +334,16 @@ def channel_transfer_function(system: control.StateSpace) -> control.TransferFun
     states and forces enter accelerations) are removed rather than left as round-off, which
     would put a spurious -180 deg crossing at 1e9 rad/s; then common poles and zeros (a mode
     the input cannot reach, e.g. the x-mode on the launch axis) cancel (``control.minreal``).
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        One input and one output (SI units).
+
+    Returns
+    -------
+    control.TransferFunction
+        The same input/output behaviour, minimal.
     """
     A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
     n = A.shape[0]

@@ -95,7 +95,18 @@ class IOModel:
 
 
 def signal_name(name: str) -> str:
-    """An FMU variable name as a python-control signal name (which allows no dots)."""
+    """An FMU variable name as a python-control signal name (which allows no dots).
+
+    Parameters
+    ----------
+    name : str
+        E.g. ``"position.y"``.
+
+    Returns
+    -------
+    str
+        The name python-control's systems carry for it.
+    """
     return name.replace(".", "_")
 
 
@@ -109,6 +120,18 @@ def check_names(fmu, inputs: Sequence[str], outputs: Sequence[str]) -> tuple[tup
     """`inputs` and `outputs` as tuples, or a SlingctlError naming the unknown ones.
 
     Inputs must be among :data:`INPUTS`; outputs Real outputs of the FMU.
+
+    Parameters
+    ----------
+    fmu : path
+        The FMU whose outputs are known.
+    inputs, outputs : sequence of str
+        FMU variable names.
+
+    Returns
+    -------
+    tuple of (tuple, tuple)
+        The inputs and the outputs.
     """
     me = _instance(fmu)
     real_outputs = list(me.sim.real_outputs)

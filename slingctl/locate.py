@@ -63,7 +63,18 @@ def fmu_path(fmi_version: str = "2") -> Path:
 
 
 def native_library(name: str) -> Path | None:
-    """The native library `name` (no suffix) for this platform, or None if none was built."""
+    """The native library `name` (no suffix) for this platform, or None if none was built.
+
+    Parameters
+    ----------
+    name : str
+        E.g. ``"slingctl_csloop"``.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The shared library (``.so``, ``.dylib`` or ``.dll``) in the package or ``build/``.
+    """
     for folder in search_folders():
         path = folder / "native" / fmpy.platform_tuple / f"{name}{fmpy.sharedLibraryExtension}"
         if path.is_file():

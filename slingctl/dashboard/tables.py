@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
-from dash import html
+from dash import dcc
 
 from ..equivalent import second_order_step_response
 from ..metrics import StepMetrics
@@ -282,28 +282,28 @@ def cell_id(table: Table, row: str, column: str) -> str:
     return f"{table.key}--{row}--{column}"
 
 
-def dash_table(table: Table) -> html.Div:
-    """The table as Dash components (each cell with its id and tooltip)."""
-    keys = [key for key, _ in table.columns]
-    head = html.Tr([html.Th(text) for _, text in table.columns])
-    body = [html.Tr([html.Td(cell.text, title=cell.title or None, id=cell_id(table, row, key),
-                             className=cell.kind or None)
-                     for key, cell in zip(keys, cells)]) for row, cells in table.rows]
-    parts = [html.H4(table.caption), html.Table([html.Thead(head), html.Tbody(body)],
-                                                className="data", id=f"{table.key}-table")]
-    if table.note:
-        parts.append(html.P(table.note, className="note"))
-    return html.Div(parts, className="table-block")
+def dash_table(table: Table) -> dcc.Markdown:
+    """The table for the page: its HTML (:func:`html_table` with the cell ids) in one
+    component, which the browser renders much faster than a component per cell."""
+    return dcc.Markdown(html_table(table, ids=True), dangerously_allow_html=True,
+                        className="table-md")
 
 
-def html_table(table: Table) -> str:
-    """The table as an HTML fragment (for the offline snapshot)."""
+def html_table(table: Table, ids: bool = False) -> str:
+    """The table as an HTML fragment (the snapshot's; with `ids`, each cell has its
+    :func:`cell_id` and the table ``"<key>-table"``, as the page needs)."""
     esc = html_text.escape
+    keys = [key for key, _ in table.columns]
+
+    def cell(row, key, c):
+        where = f' id="{esc(cell_id(table, row, key))}"' if ids else ""
+        return f'<td{where} title="{esc(c.title)}" class="{esc(c.kind)}">{esc(c.text)}</td>'
+
     head = "".join(f"<th>{esc(text)}</th>" for _, text in table.columns)
-    body = "".join(
-        "<tr>" + "".join(f'<td title="{esc(c.title)}" class="{esc(c.kind)}">{esc(c.text)}</td>'
-                         for c in cells)
-        + "</tr>" for _, cells in table.rows)
+    body = "".join("<tr>" + "".join(cell(row, key, c) for key, c in zip(keys, cells)) + "</tr>"
+                   for row, cells in table.rows)
     note = f'<p class="note">{esc(table.note)}</p>' if table.note else ""
-    return (f'<div class="table-block"><h4>{esc(table.caption)}</h4><table class="data">'
-            f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>{note}</div>")
+    table_id = f' id="{esc(table.key)}-table"' if ids else ""
+    return (f'<div class="table-block"><h4>{esc(table.caption)}</h4><table class="data"'
+            f"{table_id}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>{note}"
+            "</div>")

@@ -118,6 +118,27 @@ def parse_requirement(text: str) -> Requirement:
 
     Metrics: overshoot, undershoot (``%`` or a fraction), rise, peak_time, settling_abs
     (the +-1 body length band), settling_rel (2 %), settling_paper (s, ms, us), peak (m, mm).
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"overshoot<10%"``, ``"settling_abs<40ms"``.
+
+    Returns
+    -------
+    Requirement
+        With its limit in SI units (a fraction for overshoot).
+
+    Raises
+    ------
+    SlingctlError
+        For text that does not parse, an unknown metric or a unit the metric does not take.
+
+    Examples
+    --------
+    >>> r = parse_requirement("settling_abs<40ms")
+    >>> r.column, r.op, round(r.limit, 6)
+    ('settling_time_absolute', '<', 0.04)
     """
     match = _REQUIREMENT.match(text.lower())
     if not match:
@@ -153,6 +174,19 @@ def parse_axes(texts: Sequence[str], fmu: Path, base: Mapping) -> list[Axis]:
     ``NAME`` alone ranges over :data:`DEFAULT_MULTIPLES` of its reference value; ``LO:HI`` are
     values in the parameter's unit. Each end is checked against the FMU's range; the reference
     value must be positive (a log multiple of 0 does not exist); no parameter twice.
+
+    Parameters
+    ----------
+    texts : sequence of str
+        ``NAME`` or ``NAME=LO:HI`` (values with optional units).
+    fmu : pathlib.Path
+        The web FMU (names, units and ranges).
+    base : mapping
+        The reference design's parameter values (SI).
+
+    Returns
+    -------
+    list of Axis
     """
     from .paramrange import parse_range
     from .parameters import settable
@@ -334,7 +368,19 @@ class DesignResult:
 
 
 def value_text(r: Requirement, value: float) -> str:
-    """A metric's value as text in the requirement's natural unit (%, ms, mm)."""
+    """A metric's value as text in the requirement's natural unit (%, ms, mm).
+
+    Parameters
+    ----------
+    r : Requirement
+        The requirement whose metric `value` is.
+    value : float
+        In SI units (a fraction for overshoot).
+
+    Returns
+    -------
+    str
+    """
     if not math.isfinite(value):
         return "none: the launch never settles or the metric does not exist"
     kind = METRICS[r.name][1]
@@ -358,7 +404,20 @@ def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axi
 
 
 def grid_designs(axes: Sequence[Axis], n: int) -> list[dict]:
-    """The factorial grid of `n` log-spaced values per axis."""
+    """The factorial grid of `n` log-spaced values per axis.
+
+    Parameters
+    ----------
+    axes : sequence of Axis
+        The varied parameters, from :func:`parse_axes`.
+    n : int
+        Values per axis, from each axis's low to its high end.
+
+    Returns
+    -------
+    list of dict
+        ``n ** len(axes)`` parameter sets (name to value, SI).
+    """
     if n < 2:
         raise SlingctlError(f"a design grid needs at least 2 values per parameter, not {n}")
     return factorial({a.name: [float(f"{v:.12g}") for v in np.geomspace(a.low, a.high, n)]
@@ -483,7 +542,30 @@ class FeasibilityMap:
 def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
                      at: Mapping, *, fmu, n: int = 13,
                      workers: int | None = None) -> list[FeasibilityMap]:
-    """A map for each pair of `axes`, the other varied parameters at their values in `at`."""
+    """A map for each pair of `axes`, the other varied parameters at their values in `at`.
+
+    Parameters
+    ----------
+    requirements : sequence of Requirement
+        From :func:`parse_requirement`.
+    axes : sequence of Axis
+        The varied parameters (at least two).
+    base : mapping
+        The reference design's parameter values (SI).
+    at : mapping
+        Values of the varied parameters not on a map's axes (e.g. the answer's).
+    fmu : pathlib.Path
+        The web FMU.
+    n : int
+        Log-spaced values per axis of a map.
+    workers : int, optional
+        Processes of the sweep.
+
+    Returns
+    -------
+    list of FeasibilityMap
+        One per pair of axes.
+    """
     maps = []
     for a, b in itertools.combinations(axes, 2):
         xs, ys = np.geomspace(a.low, a.high, n), np.geomspace(b.low, b.high, n)
@@ -507,7 +589,24 @@ DOMINANCE_RTOL = 1e-6
 
 def dominates(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
     """Whether objectives `a` dominate `b` (all minimised): no worse in every objective and
-    better in one, beyond the relative tolerance `rtol`."""
+    better in one, beyond the relative tolerance `rtol`.
+
+    Parameters
+    ----------
+    a, b : array_like
+        Objective values of two designs, in the same units.
+    rtol : float
+        Relative differences below this are ties.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> dominates([9.0, 30.0], [9.5, 30.0]), dominates([9.0, 40.0], [9.5, 30.0])
+    (True, False)
+    """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     slack = rtol * np.maximum(np.abs(a), np.abs(b))
     return bool(np.all(a <= b + slack) and np.any(a < b - slack))
@@ -515,7 +614,25 @@ def dominates(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
 
 def non_dominated(objectives, rtol: float = DOMINANCE_RTOL) -> np.ndarray:
     """Boolean mask of the rows of `objectives` (all minimised) that no other row dominates
-    (:func:`dominates`). Rows with a NaN are never on the front."""
+    (:func:`dominates`). Rows with a NaN are never on the front.
+
+    Parameters
+    ----------
+    objectives : array_like
+        ``(designs, objectives)``.
+    rtol : float
+        Relative tolerance of dominance.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One entry per row.
+
+    Examples
+    --------
+    >>> non_dominated([[9.0, 40.0], [10.0, 30.0], [10.5, 35.0]])
+    array([ True,  True, False])
+    """
     f = np.asarray(objectives, dtype=float)
     finite = np.all(np.isfinite(f), axis=1)
     rows = np.flatnonzero(finite)
@@ -564,7 +681,21 @@ def _objectives(point: DesignPoint) -> np.ndarray:
 
 def pareto_front(grid: Sequence[DesignPoint], reference: DesignPoint,
                  placed: Mapping[str, DesignPoint]) -> ParetoFront:
-    """The non-dominated designs of `grid` and the reference, with `placed` designs on it."""
+    """The non-dominated designs of `grid` and the reference, with `placed` designs on it.
+
+    Parameters
+    ----------
+    grid : sequence of DesignPoint
+        The evaluated designs.
+    reference : DesignPoint
+        The reference design.
+    placed : mapping of str to DesignPoint
+        Named designs to place on the picture (e.g. Simulation 2, the answer).
+
+    Returns
+    -------
+    ParetoFront
+    """
     designs = [p for p in list(grid) + [reference]
                if p.valid and np.all(np.isfinite(_objectives(p)))]
     if not designs:
@@ -595,7 +726,25 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
     """The reference's companions on the front: Simulation 2 and the design fitted to the field
     recording (:mod:`slingctl.analysis.fit`: Kr, Kt, Cw and x0 by least squares). `field` is a
     recording's path; default the shared one, and without it (an installed package outside
-    the checkout) no field fit."""
+    the checkout) no field fit.
+
+    Parameters
+    ----------
+    fmu : pathlib.Path
+        The web FMU.
+    base : mapping
+        The reference design's parameter values (SI).
+    axes : sequence of Axis
+        The varied parameters, from :func:`parse_axes`.
+    requirements : sequence of Requirement
+        From :func:`parse_requirement`.
+    field : path, optional
+        The field recording.
+
+    Returns
+    -------
+    dict of str to DesignPoint
+    """
     from .parameters import resolve
     designs = {"Simulation 2": resolve(fmu, "sim2")}
     if field is not None or default_field_data_path().is_file():
@@ -615,7 +764,29 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
                      *, fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
                      pareto: bool = True, field=None) -> tuple[DesignResult, ParetoFront | None]:
     """:func:`design_to_spec`, then the Pareto front of its grid with the reference, the answer,
-    Simulation 2 and the field-fitted design placed on it (None without `pareto`)."""
+    Simulation 2 and the field-fitted design placed on it (None without `pareto`).
+
+    Parameters
+    ----------
+    requirements : sequence of Requirement
+        From :func:`parse_requirement`.
+    axes : sequence of Axis
+        The varied parameters, from :func:`parse_axes`.
+    base : mapping
+        The reference design's parameter values (SI).
+    fmu : pathlib.Path
+        The web FMU.
+    grid, workers, refine
+        As for :func:`design_to_spec`.
+    pareto : bool
+        Whether to compute the front.
+    field : path, optional
+        The field recording for the fitted design.
+
+    Returns
+    -------
+    tuple of (DesignResult, ParetoFront or None)
+    """
     result = design_to_spec(requirements, axes, base, fmu=fmu, grid=grid, workers=workers,
                             refine=refine)
     if not pareto:
@@ -628,7 +799,18 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
 
 
 def front_sentences(front: ParetoFront) -> list[str]:
-    """Where each placed design sits on the front, in words."""
+    """Where each placed design sits on the front, in words.
+
+    Parameters
+    ----------
+    front : ParetoFront
+        From :func:`pareto_front`.
+
+    Returns
+    -------
+    list of str
+        One sentence per placed design.
+    """
     lines = []
     for name, (rise, settling) in front.placed.items():
         where = ("on the front" if front.dominated_by[name] == 0 else

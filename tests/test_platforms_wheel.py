@@ -38,7 +38,8 @@ WARNING = (f"slingctl: warning: no usable native stepping loop for {fmpy.platfor
 
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
-    """`pip wheel` of a copy of the checkout's files (the checkout itself stays untouched)."""
+    """`python -m build` of a copy of the checkout's files (the checkout itself stays untouched):
+    the sdist, then the wheel built from the sdist, so a file the sdist lacks fails here."""
     source = tmp_path_factory.mktemp("source")
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
                            capture_output=True, check=True).stdout.decode().split("\0")
@@ -47,10 +48,9 @@ def wheel(tmp_path_factory) -> Path:
             (source / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, source / name)
     dist = tmp_path_factory.mktemp("dist")
-    result = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-build-isolation",
-                             "--no-deps", "--quiet", "-w", str(dist), str(source)],
-                            capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr[-3000:]
+    result = subprocess.run([sys.executable, "-m", "build", "--no-isolation", "--outdir",
+                             str(dist), str(source)], capture_output=True, text=True)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     (built,) = dist.glob("*.whl")
     return built
 

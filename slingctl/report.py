@@ -149,10 +149,17 @@ class Report:
 def derived_coefficients(simulator: Simulator, values: Mapping) -> dict[str, dict]:
     """Kr, Kt, Cw and Cs as the FMU computes them for `values` (its calculated parameters).
 
+    Parameters
+    ----------
+    simulator : Simulator
+        The loaded FMU.
+    values : mapping
+        Parameter values (SI).
+
     Returns
     -------
     dict
-        ``{name: {"value", "unit", "description"}}`` for each of :data:`DERIVED`.
+        ``{name: {"value", "unit", "description"}}`` for each of :data:`DERIVED` (SI units).
     """
     computed = simulator.calculated_parameters(values, list(DERIVED))
     declared = simulator.variables
@@ -161,7 +168,20 @@ def derived_coefficients(simulator: Simulator, values: Mapping) -> dict[str, dic
 
 
 def effective_parameters(fmu: Path, values: Mapping) -> dict[str, float | int | bool]:
-    """Every settable parameter's value in the launch: the FMU's default unless set."""
+    """Every settable parameter's value in the launch: the FMU's default unless set.
+
+    Parameters
+    ----------
+    fmu : pathlib.Path
+        The FMU.
+    values : mapping
+        The values set (SI).
+
+    Returns
+    -------
+    dict
+        Name to value (SI) of every parameter and input.
+    """
     out = {}
     for name, info in settable(fmu).items():
         value = values.get(name, info.start)
@@ -170,12 +190,36 @@ def effective_parameters(fmu: Path, values: Mapping) -> dict[str, float | int | 
 
 
 def both_conventions(t, y, **options) -> dict[str, StepMetrics]:
-    """:func:`step_metrics` in each convention, keyed by convention."""
+    """:func:`step_metrics` in each convention, keyed by convention.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Sample times (s) and the response (m).
+    **options
+        Further keywords of :func:`~slingctl.metrics.step_metrics`.
+
+    Returns
+    -------
+    dict of str to StepMetrics
+        ``"interpolated"`` and ``"on-sample"``.
+    """
     return {c: step_metrics(t, y, convention=c, **options) for c in CONVENTIONS}
 
 
 def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
-    """Model against field, metric by metric: values, difference and relative difference."""
+    """Model against field, metric by metric: values, difference and relative difference.
+
+    Parameters
+    ----------
+    model, field : StepMetrics
+        The simulated and the measured launch's metrics (SI units).
+
+    Returns
+    -------
+    list of dict
+        One row per metric.
+    """
     rows = []
     for attribute, label, *_ in METRIC_ROWS:
         a, b = getattr(model, attribute), getattr(field, attribute)
@@ -185,7 +229,20 @@ def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
 
 
 def trajectory_error(trajectory: Trajectory, field: FieldTrajectory) -> dict:
-    """RMS and largest ``|model - field|`` of y - y(0) over the frames both cover, m."""
+    """RMS and largest ``|model - field|`` of y - y(0) over the frames both cover, m.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        The simulated launch.
+    field : FieldTrajectory
+        The measured launch.
+
+    Returns
+    -------
+    dict
+        The frames compared, the last frame's time (s), and the RMS and largest difference (m).
+    """
     t = trajectory.time - trajectory.release_time
     inside = field.t <= t[-1]
     model = np.interp(field.t[inside], t, trajectory.y - trajectory.y[0])
@@ -196,7 +253,19 @@ def trajectory_error(trajectory: Trajectory, field: FieldTrajectory) -> dict:
 
 
 def energy_balance(trajectory: Trajectory) -> dict:
-    """The sum kinetic + elastic + dissipated over the launch, J, and its drift."""
+    """The sum kinetic + elastic + dissipated over the launch, J, and its drift.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A launch with the energy outputs.
+
+    Returns
+    -------
+    dict
+        The initial, smallest and largest total energy (J) and the largest drift relative to
+        the initial total.
+    """
     total = sum(trajectory[f"energy.{n}"] for n in ("kinetic", "elastic", "dissipated"))
     return {"initial": float(total[0]), "min": float(total.min()), "max": float(total.max()),
             "max_relative_drift": float(np.abs(total - total[0]).max() / total[0])}
@@ -304,7 +373,25 @@ def with_design(report: Report, result, front=None) -> Report:
 
 def draw_figures(trajectory: Trajectory, metrics: StepMetrics, field: FieldTrajectory,
                  points, band: float) -> dict[str, bytes]:
-    """Every figure of :data:`FIGURES` as PNG bytes, by file stem."""
+    """Every figure of :data:`FIGURES` as PNG bytes, by file stem.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        The simulated launch.
+    metrics : StepMetrics
+        Its metrics (marked on the response).
+    field : FieldTrajectory or None
+        The measured launch to overlay.
+    points : sequence of OperatingPoint
+        For the s-plane figure.
+    band : float
+        Half-width of the settling band drawn, m.
+
+    Returns
+    -------
+    dict of str to bytes
+    """
     drawn = {
         "response": figures.response_figure(trajectory, metrics, field, band=band),
         "poles": figures.poles_figure(points),
@@ -485,7 +572,18 @@ ul { font-size: 0.9em; }
 
 
 def render_html(report: Report) -> str:
-    """The report as one self-contained HTML page (figures embedded as base64 PNG)."""
+    """The report as one self-contained HTML page (figures embedded as base64 PNG).
+
+    Parameters
+    ----------
+    report : Report
+        From :func:`build_report`.
+
+    Returns
+    -------
+    str
+        The HTML document.
+    """
     title = report.blocks[0].text
     body = "\n".join(_html_block(b, report.figures) for b in report.blocks)
     return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
@@ -516,7 +614,18 @@ def _html_block(block, pngs: Mapping[str, bytes]) -> str:
 
 
 def render_markdown(report: Report) -> str:
-    """The report as Markdown, referring to the figures as PNG files beside it."""
+    """The report as Markdown, referring to the figures as PNG files beside it.
+
+    Parameters
+    ----------
+    report : Report
+        From :func:`build_report`.
+
+    Returns
+    -------
+    str
+        The Markdown document.
+    """
     return "\n".join(_markdown_block(b) for b in report.blocks)
 
 
@@ -539,6 +648,21 @@ def check_output_folder(folder: str | os.PathLike) -> Path:
 
     The folder's parent must exist and be writable; the folder itself may be missing or a
     previous report (holding only :data:`REPORT_FILES`), which is then replaced.
+
+    Parameters
+    ----------
+    folder : path-like
+        Where the report will go.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder, resolved.
+
+    Raises
+    ------
+    SlingctlError
+        If it cannot be written, or holds files that are not a report's.
     """
     folder = Path(folder)
     parent = folder.resolve().parent
@@ -565,6 +689,18 @@ def write_report(report: Report, folder: str | os.PathLike) -> Path:
 
     Everything goes into a temporary folder beside `folder`, which is renamed into place at the
     end (a previous report there is replaced); on any failure nothing new is left behind.
+
+    Parameters
+    ----------
+    report : Report
+        From :func:`build_report`.
+    folder : path-like
+        The report's folder.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder written.
     """
     folder = check_output_folder(folder)
     try:

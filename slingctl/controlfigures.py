@@ -22,7 +22,22 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def check_figure_path(path) -> Path:
-    """`path` as a Path if its suffix is one :func:`save` writes and its folder exists."""
+    """`path` as a Path if its suffix is one :func:`save` writes and its folder exists.
+
+    Parameters
+    ----------
+    path : path-like
+        A ``.png``, ``.svg`` or ``.pdf`` file to write.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    SlingctlError
+        For another suffix or a folder that does not exist.
+    """
     path = Path(path)
     if path.suffix.lower() not in FIGURE_SUFFIXES:
         raise SlingctlError(f"a figure is written as {', '.join(FIGURE_SUFFIXES)}: not {path}")
@@ -33,7 +48,22 @@ def check_figure_path(path) -> Path:
 
 
 def save(fig: Figure, path, dpi: int = 110) -> Path:
-    """Write `fig` to `path` (PNG, SVG or PDF by suffix), atomically."""
+    """Write `fig` to `path` (PNG, SVG or PDF by suffix), atomically.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : path-like
+        Where to write it (checked by :func:`check_figure_path`).
+    dpi : int
+        Resolution of a PNG, dots per inch.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
     path = check_figure_path(path)
     FigureCanvasAgg(fig)
     with atomic_path(path) as tmp:
@@ -43,7 +73,19 @@ def save(fig: Figure, path, dpi: int = 110) -> Path:
 
 def bode_figure(responses: Sequence, title: str = "Frequency response") -> Figure:
     """Magnitude (dB re the output/input units) and phase against frequency, one curve per
-    :class:`~slingctl.frequency.PairResponse`, resonance peaks marked."""
+    :class:`~slingctl.frequency.PairResponse`, resonance peaks marked.
+
+    Parameters
+    ----------
+    responses : sequence of PairResponse
+        From :func:`slingctl.frequency.pair_response` (frequencies in rad/s).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(8.5, 6.0), layout="constrained")
     mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)
     for k, r in enumerate(responses):
@@ -76,6 +118,12 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
     ----------
     locus : slingctl.rootlocus.RootLocus
         Poles per point and parameter value; the reference value is marked with a black ring.
+    title : str, optional
+        The figure's title (default: the parameter's name).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(9.5, 6.0), layout="constrained")
     ax = fig.add_subplot()
@@ -175,6 +223,13 @@ def pareto_figure(front, x_label: str, y_label: str) -> Figure:
     Parameters
     ----------
     front : slingctl.design.ParetoFront
+        The designs, their front and the placed designs.
+    x_label, y_label : str
+        Axis labels (with units) of the two objectives.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = Figure(figsize=(7.5, 5.2), layout="constrained")
     ax = fig.add_subplot()

@@ -308,7 +308,25 @@ def linearise_io(values: Mapping | None = None, trajectory=None, *, fmu=None,
                  preset: str = "sim1", inputs=INPUTS, outputs=OUTPUTS) -> list[IOModel]:
     """:func:`~slingctl.linearise.linearise`, then the input/output model at each point.
 
-    Parameters are those of :func:`~slingctl.linearise.linearise` and :func:`io_model_at`.
+    Parameters
+    ----------
+    values : mapping, optional
+        Parameter values (SI); default the trajectory's, or the preset's.
+    trajectory : Trajectory, optional
+        The launch; default: run it.
+    fmu : path, optional
+        The web FMU.
+    preset : str
+        Used when neither `values` nor `trajectory` is given.
+    inputs : sequence of str
+        Columns of B and D, among :data:`INPUTS` (N for forces, m for the line).
+    outputs : sequence of str
+        Rows of C and D: Real outputs of the FMU by name.
+
+    Returns
+    -------
+    list of IOModel
+        One per operating point of :func:`~slingctl.linearise.linearise`, in its order.
     """
     path = _fmu_path(fmu)
     check_names(path, inputs, outputs)

@@ -51,7 +51,27 @@ class Result:
 
 
 def steps(stop_time: float, step: float) -> int:
-    """The number of steps of size `step` to `stop_time`; an error unless it is whole."""
+    """The number of steps of size `step` to `stop_time`; an error unless it is whole.
+
+    Parameters
+    ----------
+    stop_time, step : float
+        The horizon and the communication step, s.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    SlingctlError
+        If either is not positive or `stop_time` is not a whole number of steps.
+
+    Examples
+    --------
+    >>> steps(0.2, 5e-4)
+    400
+    """
     if not (step > 0.0 and stop_time > 0.0):
         raise SlingctlError(f"the step ({step!r} s) and stop time ({stop_time!r} s) must be "
                             "positive")

@@ -94,7 +94,13 @@ def _variable(component: Component, name: str, causalities: Sequence[str],
 
 def check_system(system: System) -> None:
     """Raise SlingctlError naming the first problem: a missing FMU, a duplicate component, an
-    unknown or wrongly directed connector, a parameter that is not one."""
+    unknown or wrongly directed connector, a parameter that is not one.
+
+    Parameters
+    ----------
+    system : System
+        The components, their parameter values and connections.
+    """
     names = [c.name for c in system.components]
     if len(set(names)) != len(names):
         raise SlingctlError(f"component names must be unique: {names}")
@@ -173,6 +179,18 @@ def write_ssp(path: str | Path, system: System) -> Path:
     """Check `system` and write it as an SSP 1.0 archive at `path` (atomically).
 
     The FMUs are copied into ``resources/``; two components may share one FMU file.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.ssp`` file to write.
+    system : System
+        The system (checked by :func:`check_system`).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
     """
     check_system(system)
     with atomic_path(path) as tmp:
@@ -223,6 +241,17 @@ def _parameters(folder: Path, element: ET.Element, name: str) -> dict:
 
 def read_ssp(path: str | Path, folder: str | Path) -> System:
     """Unpack the SSP at `path` into `folder` and return its checked system.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.ssp`` archive.
+    folder : path-like
+        Where to unpack it (its FMUs are used from there).
+
+    Returns
+    -------
+    System
 
     Raises
     ------

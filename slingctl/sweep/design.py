@@ -47,10 +47,25 @@ def axis(name: str, values: Sequence) -> list[ParameterSet]:
 def product(*designs: Sequence[Mapping]) -> list[ParameterSet]:
     """Every combination of one set from each design, the last design varying fastest.
 
+    Parameters
+    ----------
+    *designs : sequence of mapping
+        Designs (lists of parameter sets), each over its own parameters.
+
+    Returns
+    -------
+    list of dict
+        The merged parameter sets.
+
     Raises
     ------
     SlingctlError
         If two designs set the same parameter.
+
+    Examples
+    --------
+    >>> product([{"a": 1}, {"a": 2}], [{"b": 3}])
+    [{'a': 1, 'b': 3}, {'a': 2, 'b': 3}]
     """
     names = [set().union(*(set(s) for s in d)) for d in designs]
     for (i, a), (j, b) in itertools.combinations(enumerate(names), 2):

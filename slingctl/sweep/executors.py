@@ -57,6 +57,15 @@ def process_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
     client) and a loaded FMU: they fork from a fork server that has imported the worker module
     once (importing slingctl takes seconds on a loaded machine), or are spawned where there is
     no fork server.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Number of processes.
+
+    Returns
+    -------
+    concurrent.futures.ProcessPoolExecutor
     """
     workers = worker_count(workers)
     if "forkserver" in multiprocessing.get_all_start_methods():

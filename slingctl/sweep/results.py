@@ -13,6 +13,16 @@ def read_results(path):
 
     Empty cells (a metric that does not exist, no error) read as NaN; the text columns
     (status, error, convention, reasons) are strings even when all empty.
+
+    Parameters
+    ----------
+    path : path-like
+        The sweep's CSV file.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per parameter set; values and metrics in SI units.
     """
     import pandas as pd  # a dependency, imported here: sweep workers never read results
     # pandas 3 parses floats exactly by default; pandas 2 only with its round-trip parser

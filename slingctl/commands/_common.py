@@ -39,6 +39,22 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
         group.add_argument("--json", action="store_true", help="print machine-readable JSON")
 
 
+def add_runner_options(container) -> None:
+    """--workers, --scheduler, --local-cluster: where launches run (one of them at most).
+
+    Parameters
+    ----------
+    container : argparse.ArgumentParser or argparse._ArgumentGroup
+        The parser or argument group the mutually exclusive options are added to.
+    """
+    runner = container.add_mutually_exclusive_group()
+    runner.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    runner.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
+    runner.add_argument("--local-cluster", type=int, metavar="N",
+                        help="run on a new Dask LocalCluster of N worker processes")
+
+
 def simulator(args: argparse.Namespace) -> Simulator:
     """The Simulator the options ask for."""
     return Simulator(fmu=args.fmu, fmi_version=args.fmi_version, interface=args.interface)

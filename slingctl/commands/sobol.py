@@ -77,10 +77,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),
                         help="output folder (default: sobol-study/)")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
-    runner = parser.add_mutually_exclusive_group()
-    runner.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
-    runner.add_argument("--scheduler", metavar="ADDRESS",
-                        help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
-    runner.add_argument("--local-cluster", type=int, metavar="N",
-                        help="run on a new Dask LocalCluster of N worker processes")
+    _common.add_runner_options(parser)
     parser.set_defaults(run=run)

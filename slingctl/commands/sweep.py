@@ -256,10 +256,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                      "version, FMU, preset, --set, design and seed, grid) and exit")
     where = parser.add_argument_group("where the launches run")
     where.add_argument("--chunk-size", type=int, help="launches per task (default: up to 50)")
-    runner = where.add_mutually_exclusive_group()
-    runner.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
-    runner.add_argument("--scheduler", metavar="ADDRESS",
-                        help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
-    runner.add_argument("--local-cluster", type=int, metavar="N",
-                        help="run on a new Dask LocalCluster of N worker processes")
+    _common.add_runner_options(where)
     parser.set_defaults(run=run)

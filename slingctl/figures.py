@@ -49,6 +49,12 @@ def _release_ms(trajectory: Trajectory) -> np.ndarray:
     return (trajectory.time - trajectory.release_time) * 1e3
 
 
+def _plot_field(ax, horizontal: np.ndarray, vertical: np.ndarray) -> None:
+    """The field recording's trace (s or m, drawn in ms or mm) in the style every panel shares."""
+    ax.plot(horizontal * 1e3, vertical * 1e3, "o-", color=FIELD_COLOUR, ms=2.5, lw=0.8,
+            label="field data")
+
+
 def response_figure(trajectory: Trajectory, metrics: StepMetrics,
                     field: FieldTrajectory | None = None, *,
                     band: float = 1.75e-3) -> Figure:
@@ -81,8 +87,7 @@ def response_figure(trajectory: Trajectory, metrics: StepMetrics,
                label=f"final value {step_mm:.2f} mm")
     ax.plot(t, (trajectory.y - trajectory.y[0]) * 1e3, color=MODEL_COLOUR, lw=1.6, label="model")
     if field is not None:
-        ax.plot(field.t * 1e3, field.y * 1e3, "o-", color=FIELD_COLOUR, ms=2.5, lw=0.8,
-                label="field data")
+        _plot_field(ax, field.t, field.y)
     rise = [(metrics.rise_start_time, 0.1), (metrics.rise_end_time, 0.9)]
     ax.plot([r[0] * 1e3 for r in rise], [r[1] * step_mm for r in rise], "D", color="tab:orange",
             ms=6, label=f"rise 10-90 %: {metrics.rise_time * 1e3:.2f} ms")
@@ -117,8 +122,7 @@ def x_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) -> Fi
     ax.plot(_release_ms(trajectory), (trajectory.x - trajectory.x[0]) * 1e3,
             color=MODEL_COLOUR, label="model")
     if field is not None:
-        ax.plot(field.t * 1e3, field.x * 1e3, "o-", color=FIELD_COLOUR, ms=2.5, lw=0.8,
-                label="field data")
+        _plot_field(ax, field.t, field.x)
     ax.axhline(-trajectory.x[0] * 1e3, color="tab:green", lw=0.8, ls="--",
                label="rest point (model)")
     _label(ax, "time from release (ms)", "x - x(0) (mm)", "Sideways motion")
@@ -145,8 +149,7 @@ def path_figure(trajectory: Trajectory, field: FieldTrajectory | None = None) ->
     ax.plot((trajectory.x - x0) * 1e3, (trajectory.y - y0) * 1e3, color=MODEL_COLOUR, lw=1.0,
             label="model")
     if field is not None:
-        ax.plot(field.x * 1e3, field.y * 1e3, "o-", color=FIELD_COLOUR, ms=2.5, lw=0.8,
-                label="field data")
+        _plot_field(ax, field.x, field.y)
     ax.plot(0.0, 0.0, "o", color="tab:orange", ms=7, label="release")
     ax.plot(-x0 * 1e3, -y0 * 1e3, "+", color="tab:green", ms=12, mew=2,
             label="rest point (model)")

@@ -181,15 +181,17 @@ def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:
     return Arrest(plant, float(point.state[3]), abs(y0))
 
 
-def _filter_pole(sample_period: float, tf: float) -> float:
-    return math.exp(-sample_period / tf) if tf > 0.0 else 0.0
+def _derivative_filter(kp: float, td: float, tf: float,
+                       sample_period: float) -> tuple[float, float]:
+    """(pole, gain) of pid.h's filtered derivative term: ``d[k] = pole d[k-1] - gain vy[k]``."""
+    pole = math.exp(-sample_period / tf) if tf > 0.0 else 0.0
+    return pole, (1.0 - pole) * kp * td
 
 
 def _controller(kp: float, td: float, tf: float, sample_period: float) -> control.StateSpace:
     """The controller FMU's law (pid.h, no limits) from (y, vy) to the line change: one state,
     the filtered derivative term of the previous sample."""
-    a = _filter_pole(sample_period, tf)
-    gain = (1.0 - a) * kp * td
+    a, gain = _derivative_filter(kp, td, tf, sample_period)
     return control.ss([[a]], [[0.0, -gain]], [[a]], [[-kp, -gain]], sample_period)
 
 
@@ -225,8 +227,7 @@ def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
 def _closed_loop_matrix(plant_d: control.StateSpace, kp: float, td: float, tf: float,
                         sample_period: float) -> np.ndarray:
     """State matrix over (y, vy, derivative term, line input held by the web)."""
-    a = _filter_pole(sample_period, tf)
-    gain = (1.0 - a) * kp * td
+    a, gain = _derivative_filter(kp, td, tf, sample_period)
     phi, gamma, c = plant_d.A, plant_d.B[:, 0], plant_d.C
     A = np.zeros((4, 4))
     A[:2, :2], A[:2, 3] = phi, gamma

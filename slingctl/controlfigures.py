@@ -14,7 +14,7 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
 from .errors import SlingctlError
-from .fileio import atomic_path
+from .fileio import atomic_path, check_output_file
 from .figures import _s_plane_grid
 
 #: File types :func:`save` writes.
@@ -22,7 +22,7 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def check_figure_path(path) -> Path:
-    """`path` as a Path if its suffix is one :func:`save` writes and its folder exists.
+    """`path` as a Path if its suffix is one :func:`save` writes and it can be written.
 
     Parameters
     ----------
@@ -36,15 +36,12 @@ def check_figure_path(path) -> Path:
     Raises
     ------
     SlingctlError
-        For another suffix or a folder that does not exist.
+        For another suffix, or a path :func:`slingctl.fileio.check_output_file` refuses.
     """
     path = Path(path)
     if path.suffix.lower() not in FIGURE_SUFFIXES:
         raise SlingctlError(f"a figure is written as {', '.join(FIGURE_SUFFIXES)}: not {path}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise SlingctlError(f"cannot write {path}: folder {folder} does not exist")
-    return path
+    return check_output_file(path, "figure")
 
 
 def save(fig: Figure, path, dpi: int = 110) -> Path:

@@ -206,9 +206,13 @@ def response_figure(run: Run, *, field: FieldRun | None = None, pinned=None,
 
 
 def _padded(values: np.ndarray, fraction: float = 0.05) -> tuple[float, float]:
+    """The values' range padded by `fraction`, then widened to whole steps of a tenth of it
+    (1, 2 or 5 times a power of ten): a small change of the run keeps the axis, its tick
+    labels and shapes as they were, and plotly.js redraws only the traces."""
     low, high = float(np.min(values)), float(np.max(values))
     pad = fraction * (high - low or 1.0)
-    return low - pad, high + pad
+    step = _nice_step(1.2 * (high - low + 2 * pad) / 10)
+    return math.floor((low - pad) / step) * step, math.ceil((high + pad) / step) * step
 
 
 def _metric_markers(run: Run) -> list[dict]:
@@ -399,6 +403,9 @@ def splane_window(poles: np.ndarray, minimum: float = 20.0) -> tuple[tuple, tupl
     re_low = min(0.0, float(np.min(poles.real))) if poles.size else -minimum
     re_high = max(0.0, float(np.max(poles.real))) if poles.size else 0.0
     half = max(im, 0.5 * (re_high - re_low), minimum) * 1.15
+    # widened to whole steps of about a tenth: a small change keeps the window and grid
+    step = _nice_step(half / 10)
+    half = math.ceil(half / step) * step
     right = re_high + 0.15 * half  # the stable half-plane, where the rays are, fills the rest
     return (right - 2 * half, right), (-half, half)
 

@@ -30,8 +30,12 @@ def output_path(text: str) -> Path:
 
 
 def check_writable_folder(folder: Path, target: Path) -> None:
-    """Refuse a folder this process cannot create files in (also for root, e.g. /sys)."""
-    _create_temporary(target).unlink()
+    """Refuse a folder this process cannot create files in (also for root, e.g. /sys).
+
+    The probe is a temporary file named after `target` created in `folder` (which need not be
+    `target`'s parent: an existing ancestor of a results folder still to be made).
+    """
+    _create_temporary(Path(folder) / Path(target).name).unlink()
 
 
 def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:

@@ -276,3 +276,13 @@ def test_output_files_get_the_umask_mode(work, fmu_paths):
     for name in ("l.csv", "l.csv.json", "s.csv", "s.csv.json"):
         assert (work / name).stat().st_mode & 0o777 == 0o644, name
     assert (work / "g.csv").stat().st_mode & 0o777 == 0o640
+
+
+def test_a_results_folder_below_missing_folders_is_accepted_an_unwritable_one_refused(work):
+    from slingctl.analysis.output import check_results_folder
+    before = _snapshot(work)
+    check_results_folder(work / "new" / "deeper" / "results")  # made later, parents and all
+    check_results_folder(work / "a-folder")
+    assert _snapshot(work) == before  # the probe leaves nothing behind
+    with pytest.raises(errors.SlingctlError, match="cannot write"):
+        check_results_folder(_read_only_folder(work) / "new" / "results")

@@ -58,6 +58,14 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
         For an empty path, an existing folder, a missing parent folder, or a parent that is
         not a folder.
     """
+    path = _file_path(path, what)
+    check_writable_folder(path.parent, path)
+    return path
+
+
+def _file_path(path: str | os.PathLike, what: str) -> Path:
+    """`path`, refused if it cannot be a file (the checks of :func:`check_output_file` but
+    the write probe)."""
     if str(path).strip() == "":
         raise SlingctlError(f"the {what} path is empty: give a file name, e.g. -o results.csv")
     path = Path(path)
@@ -70,7 +78,6 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
                             "first)")
     if not folder.is_dir():
         raise SlingctlError(f"cannot write {path}: {folder} is not a folder")
-    check_writable_folder(folder, path)
     return path
 
 
@@ -92,8 +99,8 @@ def _create_temporary(path: Path) -> Path:
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; it replaces `path` only if the block succeeds."""
-    path = check_output_file(path)
-    tmp = _create_temporary(path)
+    path = _file_path(path, "output file")
+    tmp = _create_temporary(path)  # refuses a folder it cannot write to, as the probe would
     try:
         yield tmp
         os.replace(tmp, path)

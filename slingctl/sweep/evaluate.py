@@ -227,7 +227,7 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     numbers, messages = launcher.launch(names, launcher.matrix(names, base, checked),
                                         stop_time=settings.stop_time)
     release = base.get("release.time", launcher.variables["release.time"].start or 0.0)
-    for k, row, message in zip(launched, numbers, messages):
+    for k, values, row, message in zip(launched, checked, numbers, messages):
         if message:
             results[k] = _failed(message, None)
             continue
@@ -235,6 +235,6 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
         flags = sweep_columns(check_extremes(
             events["x_max"], (events["energy_stored"], events["energy_max"],
                               events["dissipated_min"]),
-            {**base, **checked[launched.index(k)]}, launcher.variables))
+            {**base, **values}, launcher.variables))
         results[k] = _result(launcher.metrics(row, release_time=release), None, flags)
     return results

@@ -196,6 +196,11 @@ def _checked(known, values: Mapping) -> dict:
     return {name: check_value(known[name], value) for name, value in values.items()}
 
 
+def release_time(launcher, values: Mapping) -> float:
+    """The release time (s) of a batch launch with these parameter `values` (else the FMU's)."""
+    return float(values.get("release.time", launcher.variables["release.time"].start or 0.0))
+
+
 def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     """Launch parameter sets in one call of the batch library; their result columns.
 
@@ -226,7 +231,7 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     names = list(dict.fromkeys([*base, *(name for values in checked for name in values)]))
     numbers, messages = launcher.launch(names, launcher.matrix(names, base, checked),
                                         stop_time=settings.stop_time)
-    release = base.get("release.time", launcher.variables["release.time"].start or 0.0)
+    release = release_time(launcher, base)
     for k, values, row, message in zip(launched, checked, numbers, messages):
         if message:
             results[k] = _failed(message, None)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from ..errors import SlingctlError
 from ..simulator import Simulator, remove_extractions
-from .evaluate import LaunchSettings, evaluate, evaluate_batch, row_values
+from .evaluate import LaunchSettings, evaluate, evaluate_batch, release_time, row_values
 from .store import format_row
 
 _local = threading.local()
@@ -115,8 +115,7 @@ def run_block(fmu: str, settings: LaunchSettings, names: tuple, rows, outputs: t
     matrix = np.column_stack([np.asarray(rows, dtype=float)]
                              + [np.full(len(rows), float(base[name])) for name in extra])
     numbers, _ = launcher.launch(list(names) + extra, matrix, stop_time=settings.stop_time)
-    release = float(base.get("release.time", launcher.variables["release.time"].start or 0.0))
-    arrays = launcher.metric_arrays(numbers, release_time=release)
+    arrays = launcher.metric_arrays(numbers, release_time=release_time(launcher, base))
     return np.column_stack([arrays[name] for name in outputs])
 
 

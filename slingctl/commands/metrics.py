@@ -8,14 +8,8 @@ import math
 from ..metrics import CONVENTIONS, step_metrics
 from ..validity import check_launch
 from ..provenance import column_units
-from ..units import COLUMN_UNITS
 from . import _common
 
-
-def metric_units() -> dict[str, str]:
-    """The unit of each key of ``StepMetrics.to_dict()`` (the "units" key of --json)."""
-    keys = step_metrics([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]).to_dict()
-    return {k: COLUMN_UNITS[k] for k in keys if k in COLUMN_UNITS}
 
 #: (field of StepMetrics, label as the report names it, unit label, factor from SI) in table
 #: order. Every time is from the release and every displacement from the release position y(0),
@@ -71,12 +65,12 @@ def run(args: argparse.Namespace) -> int:
     model = _both_conventions(trajectory.time, trajectory.y, final, band,
                               trajectory.release_time)
     validity = check_launch(trajectory, sim.variables)
+    model_json = {c: m.to_dict() for c, m in model.items()}
     result = {"final_value": args.final_value, "absolute_band": band,
-              "validity": validity.to_dict(),
-              "model": {c: m.to_dict() for c, m in model.items()},
+              "validity": validity.to_dict(), "model": model_json,
               "parameters": trajectory.parameters,
-              "units": {**metric_units(), "absolute_band": "m",
-                        **column_units(trajectory.parameters, sim.fmu)}}
+              "units": {**column_units(next(iter(model_json.values())), sim.fmu),
+                        "absolute_band": "m", **column_units(trajectory.parameters, sim.fmu)}}
     columns = {f"model {c}": m for c, m in model.items()}
     if field is not None:
         measured = _both_conventions(field.t, field.y, None, band, None)

@@ -576,7 +576,7 @@ Status instance_serialize(Instance *inst, const void *state, char *buffer, size_
         InstanceData data = *(const InstanceData *)state;
         StateCodec codec = {out, total, 0, false, false};
         unsigned long long format = STATE_FORMAT, fmi = (unsigned long long)inst->fmiVersion,
-                           payload = payload_size(), crc;
+                           payload = total - STATE_HEADER - STATE_TRAILER, crc;
         codec_bytes(&codec, (unsigned char *)STATE_MAGIC, sizeof STATE_MAGIC);
         codec_unsigned(&codec, &format, 4);
         codec_unsigned(&codec, &fmi, 4);
@@ -644,7 +644,7 @@ Status instance_deserialize(Instance *inst, const char *buffer, size_t size, voi
     codec_unsigned(&codec, &payload, 4);
     if (memcmp(magic, STATE_MAGIC, sizeof magic) != 0)
         return refuse_bytes(inst, "the bytes are not a serialized state of this model");
-    if (format != STATE_FORMAT || payload != payload_size())
+    if (format != STATE_FORMAT || payload != total - STATE_HEADER - STATE_TRAILER)
         return refuse_bytes(inst, "the state was serialized in another format version of this "
                                   "FMU");
     if (fmi != (unsigned long long)inst->fmiVersion) {

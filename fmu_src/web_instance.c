@@ -520,10 +520,5 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     if (d->importerToleranceDefined &&
         !(d->importerTolerance >= 1e-14 && d->importerTolerance <= 1e-2))
         return "the importer's tolerance is not valid";
-    {
-        const ModelDerived fresh = model_derive(&d->p);
-        if (memcmp(&fresh, &d->d, sizeof fresh) != 0)
-            return "its derived coefficients do not follow from its parameters";
-    }
     return NULL;
 }

@@ -139,8 +139,7 @@ class Dashboard:
     def analyse(self, design: Mapping) -> Run:
         """One launch of a design through the shared simulator, analysed (serialised by a
         lock, remembered for the last :data:`CACHE_SIZE` designs)."""
-        values = dict(design)
-        stop = float(values.pop(STOP_KEY, STOP_TIME))
+        values, stop = _split(design)
         key = (stop, tuple(sorted(values.items())))
         with self._lock:
             if key not in self._cache:
@@ -151,10 +150,13 @@ class Dashboard:
             self._cache.move_to_end(key)
             return self._cache[key]
 
+    def _runs(self, design: Mapping, pinned: list | None) -> tuple[Run, list[Run]]:
+        """The analysed launches of a design and of the pinned designs."""
+        return self.analyse(design), [self.analyse(p) for p in pinned or []]
+
     def metrics_of(self, design: Mapping):
         """Step metrics of a design's launch (no linearisation), None if it fails."""
-        values = dict(design)
-        stop = float(values.pop(STOP_KEY, STOP_TIME))
+        values, stop = _split(design)
         try:
             with self._lock:
                 return launch_metrics(self.simulator, values, stop_time=stop,
@@ -218,8 +220,7 @@ class Dashboard:
         """
         start = time.perf_counter()
         try:
-            run = self.analyse(design)
-            pins = [self.analyse(p) for p in pinned or []]
+            run, pins = self._runs(design, pinned)
         except SlingctlError as exc:
             failure = check_failure(str(exc))
             return (_message(failure), "message failed", "views stale", "launch failed",
@@ -282,7 +283,7 @@ class Dashboard:
         failing = [v for v in verdicts if not v.met]
         found = [] if hidden else teaching.hints(run, design, self.metrics_of)
         si = self.simulator.calculated_parameters(
-            {k: v for k, v in design.items() if k != STOP_KEY},
+            _split(design)[0],
             [name for name, *_ in teachview.COEFFICIENTS])
         prediction = ("Enter your predictions, then press Reveal." if hidden else
                       teachview.prediction_text(run, *predictions) if predict else "")
@@ -308,20 +309,26 @@ class Dashboard:
 
     def snapshot(self, design: Mapping, pinned: list | None) -> dict:
         """dcc.Download data of the current view's offline HTML snapshot."""
-        run, pins = self.analyse(design), [self.analyse(p) for p in pinned or []]
+        run, pins = self._runs(design, pinned)
         page = export.snapshot_html(run, field=self.field, pinned=pins,
                                     reference_mass=self.reference_mass)
         return dcc.send_string(page, "slingshot-web-snapshot.html")
 
     def pngs(self, design: Mapping, pinned: list | None) -> dict:
         """dcc.Download data of a zip of a PNG of each figure of the current view."""
-        run, pins = self.analyse(design), [self.analyse(p) for p in pinned or []]
+        run, pins = self._runs(design, pinned)
         archive = export.png_zip(figures.view_figures(run, field=self.field, pinned=pins))
         return dcc.send_bytes(archive, "slingshot-web-figures.zip")
 
 
 #: Analysed designs the server remembers (pinned runs and tab switches cost nothing).
 CACHE_SIZE = 64
+
+
+def _split(design: Mapping) -> tuple[dict, float]:
+    """A design store's FMU parameters and its stop time (s)."""
+    values = dict(design)
+    return values, float(values.pop(STOP_KEY, STOP_TIME))
 
 
 def _message(validity) -> list:

@@ -71,6 +71,8 @@ TARGETS = (
     Target("rise", "rise time 10–90 % (still an ultrafast launch)", "rise_time", 0.010, "ms",
            1e3),
 )
+#: :data:`TARGETS` by key.
+TARGETS_BY_KEY = {t.key: t for t in TARGETS}
 MASS_RULE = "Rule: the same spider — its mass stays as in the challenge"
 
 #: Lesson presets: key, label, what it shows, multiples of Simulation 1's web in the
@@ -132,7 +134,7 @@ def assess(run: Run) -> list[Verdict]:
     out = []
     for target in TARGETS:
         value = float(getattr(run.metrics, target.metric))
-        met = run.validity.valid and math.isfinite(value) and value < target.limit
+        met = run.validity.valid and _meets(target, value)
         why = ("" if run.validity.valid else NOT_PHYSICAL)
         out.append(Verdict(target, value, met, why or run.metrics.reasons.get(target.metric, "")))
     return out
@@ -205,7 +207,7 @@ class Requirements:
 
 def requirements(run: Run) -> Requirements:
     """The :class:`Requirements` of :data:`TARGETS` for a run's step and body length."""
-    by_key = {t.key: t for t in TARGETS}
+    by_key = TARGETS_BY_KEY
     band = run.body_length / abs(run.metrics.step)
     return Requirements(float(zeta_from_overshoot(by_key["overshoot"].limit)),
                         math.log(1.0 / band) / by_key["settling"].limit,
@@ -288,7 +290,7 @@ class Hint:
 
     def text(self) -> str:
         """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 10.9 %; the others: ..."."""
-        by_key = {t.key: t for t in TARGETS}
+        by_key = TARGETS_BY_KEY
         main = by_key[self.target]
         before, after = self.effects[self.target]
         parts = [f"{self.label} ×{self.old:g} → ×{self.value:g}: {main.text.split(' (')[0]} "

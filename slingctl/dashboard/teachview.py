@@ -101,7 +101,7 @@ def response(run: Run, pinned, time_range, hidden: bool) -> dict:
     fig = figures.response_figure(run, pinned=pinned, time_range=time_range,
                                   title="This run against the targets")
     step = run.metrics.step * figures.MM
-    by_key = {t.key: t for t in teaching.TARGETS}
+    by_key = teaching.TARGETS_BY_KEY
     limit = step * (1 + by_key["overshoot"].limit)
     line = {"color": "#d62728", "width": 1.5, "dash": "dash"}
     fig["layout"]["shapes"] = fig["layout"]["shapes"] + [

@@ -8,8 +8,9 @@ log categories, variable attributes) come from :mod:`buildtools.model_descriptio
 
 from __future__ import annotations
 
-from .model_description import (CAUSALITY, INITIAL, VARIABILITY, _attrs, _fmi3_type_definitions,
-                                _log_categories, _type_attrs, _unit_definitions)
+from .model_description import (CAUSALITY, INITIAL, TYPE_TAGS, VARIABILITY, _attrs,
+                                _fmi3_type_definitions, _log_categories, _type_attrs,
+                                _unit_definitions)
 from .variable_table import Variable
 
 MODEL_NAME = "SlingshotController"
@@ -17,8 +18,6 @@ MODEL_IDENTIFIER = "SlingshotController"
 DESCRIPTION = ("Discrete PID controller (filtered derivative on the measurement, travel and rate "
                "limits, anti-windup) for the spider's tension line")
 DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "stepSize": "0.0005"}
-_TAGS2 = {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"}
-_TAGS3 = {"REAL": "Float64", "INTEGER": "Int32", "BOOLEAN": "Boolean"}
 _CAPABILITIES = {"canHandleVariableCommunicationStepSize": "true"}
 
 
@@ -47,7 +46,7 @@ def fmi2_controller_description(variables: list[Variable], guid: str, sources: l
             "name": v.name, "valueReference": v.vr, "description": v.description,
             "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
             "initial": INITIAL[v.initial]}) + ">")
-        out.append(f"      <{_TAGS2[v.type]}{_attrs(_type_attrs(v, None, False))}/>")
+        out.append(f"      <{TYPE_TAGS['2.0'][v.type]}{_attrs(_type_attrs(v, None, False))}/>")
         out.append("    </ScalarVariable>")
     out += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
     out += [f'      <Unknown index="{index[v.name]}" dependencies=""/>' for v in outputs]
@@ -71,7 +70,7 @@ def fmi3_controller_description(variables: list[Variable], token: str, release: 
         attrs = {"name": v.name, "valueReference": v.vr, "description": v.description,
                  "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
                  "initial": INITIAL[v.initial], **_type_attrs(v, None, True)}
-        out.append(f"    <{_TAGS3[v.type]}{_attrs(attrs)}/>")
+        out.append(f"    <{TYPE_TAGS['3.0'][v.type]}{_attrs(attrs)}/>")
     out += ["  </ModelVariables>", "  <ModelStructure>"]
     out += [f'    <Output valueReference="{v.vr}" dependencies=""/>' for v in outputs]
     out += [f'    <InitialUnknown valueReference="{v.vr}" dependencies=""/>' for v in outputs]

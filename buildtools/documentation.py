@@ -8,10 +8,8 @@ from __future__ import annotations
 
 from html import escape
 
+from .model_description import TYPE_TAGS, _start
 from .variable_table import Variable
-
-_TYPE_NAMES = {"2.0": {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"},
-               "3.0": {"REAL": "Float64", "INTEGER": "Int32", "BOOLEAN": "Boolean"}}
 
 _MODEL = """<h2>Model</h2>
 <p>A point-mass spider (<code>spider.mass</code>) on two lumped radial springs of stiffness
@@ -75,24 +73,16 @@ FMI version and a CRC-32; bytes that were changed, or that come from the FMU of 
 version, are refused with a message.</p>"""
 
 
-def _start(v: Variable) -> str:
-    if v.causality not in ("PARAMETER", "INPUT"):
-        return ""
-    if v.type == "BOOLEAN":
-        return "false" if v.start in ("0", "false") else "true"
-    return v.start
-
-
 def documentation_page(variables: list[Variable], fmi_version: str) -> str:
     """A self-contained HTML page describing the model and every variable."""
-    types = _TYPE_NAMES[fmi_version]
+    types = TYPE_TAGS[fmi_version]
     rows = []
     for v in variables:
         if fmi_version == "2.0" and v.causality == "INDEPENDENT":
             continue  # the FMI 2 model description leaves the optional time variable out
         valid = f"[{v.min}, {v.max}]" if v.has_range else ""
         rows.append("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in (
-            v.name, v.vr, v.causality.lower(), types[v.type], v.unit, _start(v), valid,
+            v.name, v.vr, v.causality.lower(), types[v.type], v.unit, _start(v) or "", valid,
             v.description)) + "</tr>")
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>SlingshotWeb (FMI {fmi_version})</title>

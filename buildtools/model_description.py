@@ -45,6 +45,9 @@ CAUSALITY = {"PARAMETER": "parameter", "CALCULATED": "calculatedParameter", "INP
 VARIABILITY = {"FIXED": "fixed", "TUNABLE": "tunable", "CONTINUOUS": "continuous",
                "DISCRETE": "discrete"}
 INITIAL = {"EXACT": "exact", "CALCULATED": "calculated", "NONE": None}
+#: element name of each variable type, by FMI version
+TYPE_TAGS = {"2.0": {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"},
+             "3.0": {"REAL": "Float64", "INTEGER": "Int32", "BOOLEAN": "Boolean"}}
 
 
 def _attrs(pairs: dict) -> str:
@@ -167,7 +170,7 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
             "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],
             "initial": INITIAL[v.initial]}) + ">")
         derivative = str(index[v.derivative_of]) if v.derivative_of else None
-        tag = {"REAL": "Real", "INTEGER": "Integer", "BOOLEAN": "Boolean"}[v.type]
+        tag = TYPE_TAGS["2.0"][v.type]
         out.append(f"      <{tag}{_attrs(_type_attrs(v, derivative, False))}/>")
         out.append("    </ScalarVariable>")
     out += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
@@ -204,7 +207,7 @@ def fmi3_model_description(variables: list[Variable], token: str, version: str) 
            "  <DefaultExperiment" + _attrs(DEFAULT_EXPERIMENT) + "/>",
            "  <ModelVariables>"]
     for v in variables:
-        tag = {"REAL": "Float64", "INTEGER": "Int32", "BOOLEAN": "Boolean"}[v.type]
+        tag = TYPE_TAGS["3.0"][v.type]
         derivative = str(by_name[v.derivative_of].vr) if v.derivative_of else None
         attrs = {"name": v.name, "valueReference": v.vr, "description": v.description,
                  "causality": CAUSALITY[v.causality], "variability": VARIABILITY[v.variability],

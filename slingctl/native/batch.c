@@ -62,10 +62,10 @@ typedef struct {
     size_t size;
 } MessageBuffer;
 
-/* Keeps the first error message of a launch. */
 /* instance_log needs a logger function; the messages go to keep_message, so it is never called. */
 static void unused_logger(void) {}
 
+/* Keeps the first error message of a launch. */
 static void keep_message(void *environment, LoggerFunction loggerFunction, const char *instanceName,
                          Status status, const char *category, const char *message) {
     MessageBuffer *buffer = environment;

@@ -371,10 +371,7 @@ def splane_figure(run: Run, *, pinned=None, groups=DEFAULT_POINTS) -> dict:
     x_range, y_range = splane_window(poles)
     data, annotations = splane_grid(x_range, y_range)
     data += [_pole_trace(point, CURRENT) for point in points]
-    for k, pts in pinned_points:
-        if pts:
-            trace = _pinned_poles(pts, k)
-            data.append(trace)
+    data += [_pinned_poles(pts, k) for k, pts in pinned_points if pts]
     shapes = [{"type": "rect", "xref": "x", "yref": "paper", "x0": 0, "x1": x_range[1],
                "y0": 0, "y1": 1, "fillcolor": "#d62728", "opacity": 0.07, "line": {"width": 0},
                "layer": "below"}]

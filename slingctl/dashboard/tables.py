@@ -227,7 +227,7 @@ def pins_table(current: Mapping, pinned: Sequence[Mapping], reference: Mapping) 
             rows.append((name, (Cell(text, name),
                                 *[Cell("on" if d[name] else "off") for d in designs])))
     columns = (("parameter", "parameter"), (CURRENT, "this run"),
-               *[(pin_key(k), f"pinned {k + 1}") for k in range(len(pinned))])
+               *[(pin_key(k), column_title(pin_key(k))) for k in range(len(pinned))])
     return Table("pins", "Runs compared: what differs from Simulation 1", columns,
                  tuple(rows) or (("same", (Cell("every parameter as Simulation 1"),
                                            *[Cell("") for _ in designs])),))

@@ -27,18 +27,30 @@ void dense_build(DenseStep *step, double t, double h, const double s0[N_STATES],
     }
 }
 
-double dense_component(const DenseStep *step, int i, double theta) {
-    const double u = 1.0 - theta;
-    if (theta <= 0.0) return step->s0[i];
-    if (theta >= 1.0) return step->s1[i];
+/* Component i of the interpolant at theta strictly inside the step (u = 1 - theta). */
+static double inside(const DenseStep *step, int i, double theta, double u) {
     return step->s0[i] +
            theta * (step->s1[i] - step->s0[i] +
                     u * (step->c[0][i] + theta * (step->c[1][i] + u * step->c[2][i])));
 }
 
+double dense_component(const DenseStep *step, int i, double theta) {
+    if (theta <= 0.0) return step->s0[i];
+    if (theta >= 1.0) return step->s1[i];
+    return inside(step, i, theta, 1.0 - theta);
+}
+
+/* The ends are tested once for the whole state, not per component. */
 void dense_state(const DenseStep *step, double time, double s[N_STATES]) {
     const double theta = step->h > 0.0 ? (time - step->t) / step->h : 1.0;
-    for (int i = 0; i < N_STATES; i++) s[i] = dense_component(step, i, theta);
+    if (theta <= 0.0) {
+        memcpy(s, step->s0, sizeof step->s0);
+    } else if (theta >= 1.0) {
+        memcpy(s, step->s1, sizeof step->s1);
+    } else {
+        const double u = 1.0 - theta;
+        for (int i = 0; i < N_STATES; i++) s[i] = inside(step, i, theta, u);
+    }
 }
 
 double dense_root(const DenseStep *step, int i, double level, double lo, double hi) {

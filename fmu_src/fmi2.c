@@ -112,15 +112,26 @@ fmi2Status fmi2Reset(fmi2Component c) {
     return to_fmi2(instance_reset(inst));
 }
 
-/* Get/set: loop over the value references, stop at the first failure. */
-#define ARRAY_ACCESS(function, modes, call)                                                     \
+/* Get/set: the entry checks, then a loop over the value references that stops at the first
+ * failure. */
+#define ARRAY_CHECKS(function, modes)                                                           \
     ENTER(function, modes);                                                                     \
     if (nvr > 0 && (!vr || !value)) {                                                           \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": the value reference or value array is NULL");                  \
         return fmi2Error;                                                                       \
-    }                                                                                           \
-    {   /* all or nothing: a refused value leaves every variable as it was */                   \
+    }
+
+/* A get changes no variable (it may only bring the cached outputs up to date), so it needs no
+ * copy to roll back to; the instance reads the whole array in one call. */
+#define GET_ARRAY(function, call)                                                               \
+    ARRAY_CHECKS(function, GET_MODES)                                                           \
+    return to_fmi2(call)
+
+/* A set is all or nothing: a refused value leaves every variable as it was. */
+#define SET_ARRAY(function, call)                                                               \
+    ARRAY_CHECKS(function, SET_MODES)                                                           \
+    {                                                                                           \
         const InstanceData before = inst->data;                                                 \
         for (size_t i = 0; i < nvr; i++) {                                                      \
             const Status st = call;                                                             \
@@ -139,24 +150,31 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
-    ARRAY_ACCESS("fmi2GetReal", GET_MODES, instance_get_real(inst, vr[i], &value[i]));
+    GET_ARRAY("fmi2GetReal", instance_get_reals(inst, vr, nvr, value));
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[]) {
-    ARRAY_ACCESS("fmi2GetInteger", GET_MODES, instance_get_integer(inst, vr[i], &value[i]));
+    GET_ARRAY("fmi2GetInteger", instance_get_integers(inst, vr, nvr, value));
 }
 
-static Status get_boolean(Instance *inst, unsigned vr, fmi2Boolean *value) {
-    bool b = false;
-    const Status st = instance_get_boolean(inst, vr, &b);
-    *value = b ? fmi2True : fmi2False;
-    return st;
+/* FMI 2 Booleans are ints: read through a buffer of C booleans, a chunk at a time. */
+static Status get_booleans(Instance *inst, const fmi2ValueReference *vr, size_t n,
+                           fmi2Boolean *value) {
+    enum { CHUNK = 64 };
+    bool chunk[CHUNK];
+    for (size_t i = 0; i < n; i += CHUNK) {
+        const size_t m = n - i < CHUNK ? n - i : CHUNK;
+        const Status st = instance_get_booleans(inst, vr + i, m, chunk);
+        if (st != STATUS_OK) return st;
+        for (size_t k = 0; k < m; k++) value[i + k] = chunk[k] ? fmi2True : fmi2False;
+    }
+    return STATUS_OK;
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[]) {
-    ARRAY_ACCESS("fmi2GetBoolean", GET_MODES, get_boolean(inst, vr[i], &value[i]));
+    GET_ARRAY("fmi2GetBoolean", get_booleans(inst, vr, nvr, value));
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -172,17 +190,17 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[]) {
-    ARRAY_ACCESS("fmi2SetReal", SET_MODES, instance_set_real(inst, vr[i], value[i]));
+    SET_ARRAY("fmi2SetReal", instance_set_real(inst, vr[i], value[i]));
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[]) {
-    ARRAY_ACCESS("fmi2SetInteger", SET_MODES, instance_set_integer(inst, vr[i], value[i]));
+    SET_ARRAY("fmi2SetInteger", instance_set_integer(inst, vr[i], value[i]));
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[]) {
-    ARRAY_ACCESS("fmi2SetBoolean", SET_MODES,
+    SET_ARRAY("fmi2SetBoolean",
                  instance_set_boolean(inst, vr[i], value[i] != fmi2False));
 }
 

@@ -153,8 +153,9 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 #define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 #define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
 
-/* Scalar variables only: one value per value reference. */
-#define ARRAY_ACCESS(function, modes, call)                                                     \
+/* Get/set of scalar variables only (one value per value reference): the entry checks, then a
+ * loop over the value references that stops at the first failure. */
+#define ARRAY_CHECKS(function, modes)                                                           \
     ENTER(function, modes);                                                                     \
     if (nValues != nValueReferences) {                                                          \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
@@ -166,8 +167,18 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": the value reference or value array is NULL");                  \
         return fmi3Error;                                                                       \
-    }                                                                                           \
-    {   /* all or nothing: a refused value leaves every variable as it was */                   \
+    }
+
+/* A get changes no variable (it may only bring the cached outputs up to date), so it needs no
+ * copy to roll back to; the instance reads the whole array in one call. */
+#define GET_ARRAY(function, call)                                                               \
+    ARRAY_CHECKS(function, GET_MODES)                                                           \
+    return to_fmi3(call)
+
+/* A set is all or nothing: a refused value leaves every variable as it was. */
+#define SET_ARRAY(function, call)                                                               \
+    ARRAY_CHECKS(function, SET_MODES)                                                           \
+    {                                                                                           \
         const InstanceData before = inst->data;                                                 \
         for (size_t i = 0; i < nValueReferences; i++) {                                         \
             const Status st = call;                                                             \
@@ -181,37 +192,37 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3GetFloat64", GET_MODES,
-                 instance_get_real(inst, valueReferences[i], &values[i]));
+    GET_ARRAY("fmi3GetFloat64",
+              instance_get_reals(inst, valueReferences, nValueReferences, values));
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3SetFloat64", SET_MODES,
+    SET_ARRAY("fmi3SetFloat64",
                  instance_set_real(inst, valueReferences[i], values[i]));
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Int32 values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3GetInt32", GET_MODES,
-                 instance_get_integer(inst, valueReferences[i], &values[i]));
+    GET_ARRAY("fmi3GetInt32",
+              instance_get_integers(inst, valueReferences, nValueReferences, values));
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Int32 values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3SetInt32", SET_MODES,
+    SET_ARRAY("fmi3SetInt32",
                  instance_set_integer(inst, valueReferences[i], values[i]));
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Boolean values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3GetBoolean", GET_MODES,
-                 instance_get_boolean(inst, valueReferences[i], &values[i]));
+    GET_ARRAY("fmi3GetBoolean",
+              instance_get_booleans(inst, valueReferences, nValueReferences, values));
 }
 
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Boolean values[], size_t nValues) {
-    ARRAY_ACCESS("fmi3SetBoolean", SET_MODES,
+    SET_ARRAY("fmi3SetBoolean",
                  instance_set_boolean(inst, valueReferences[i], values[i]));
 }
 

@@ -166,9 +166,18 @@ Status instance_fail(Instance *inst, const char *format, const char *detail) {
 
 /* ---- life cycle --------------------------------------------------------------------------- */
 
+/* Which causalities fmu_model_update_outputs computes (the others are set, range-checked, or
+ * follow from parameters in their ranges). */
+#define COMPUTED_PARAMETER 0
+#define COMPUTED_INPUT 0
+#define COMPUTED_CALCULATED 0
+#define COMPUTED_OUTPUT 1
+#define COMPUTED_LOCAL 1
+#define COMPUTED_INDEPENDENT 0
+
 bool instance_outputs_finite(const Instance *inst) {
 #define FINITE_CHECK(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)        \
-    if (!isfinite(FIELD(member))) return false;
+    if (COMPUTED_##caus && !isfinite(FIELD(member))) return false;
 #define VAR(vr, type, ...) ONLY_REAL_##type(FINITE_CHECK(vr, type, __VA_ARGS__))
 #include "variables.h"
 #undef VAR
@@ -272,6 +281,38 @@ static void after_set(Instance *inst, bool isParameter) {
     inst->data.outputsValid = false;
 }
 
+/* Where the variables of each type live, for the getters: indexed by value reference + 1, the
+ * offset of the member in InstanceData + 1, or 0 where no variable of the type has the reference
+ * (entry 0 only sizes the table when a model has no variable of the type). A lookup, not a
+ * switch: a get of many variables costs no indirect jump per value. */
+#define OFFSET_ENTRY(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)        \
+    [(vr) + 1] = offsetof(InstanceData, member) + 1,
+static const size_t REAL_AT[] = {
+    0,
+#define VAR(vr, type, ...) ONLY_REAL_##type(OFFSET_ENTRY(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+};
+static const size_t INTEGER_AT[] = {
+    0,
+#define VAR(vr, type, ...) ONLY_INTEGER_##type(OFFSET_ENTRY(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+};
+static const size_t BOOLEAN_AT[] = {
+    0,
+#define VAR(vr, type, ...) ONLY_BOOLEAN_##type(OFFSET_ENTRY(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+};
+#undef OFFSET_ENTRY
+
+/* The member a table puts at value reference vr of the instance, or NULL where it has none. */
+#define MEMBER_AT(table, vr)                                                                    \
+    ((vr) < sizeof table / sizeof table[0] - 1 && table[(vr) + 1]                               \
+         ? (void *)((char *)&inst->data + table[(vr) + 1] - 1)                                  \
+         : NULL)
+
 /* Each accessor expands the table with one macro per type; the others expand to nothing. */
 #define NOTHING(...)
 
@@ -291,8 +332,6 @@ static void after_set(Instance *inst, bool isParameter) {
     }
 #define RANGE_CHECK_BOOLEAN(name, unit, lo, hi)
 
-#define GET_CASE(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)            \
-    case vr: *value = FIELD(member); return STATUS_OK;
 #define SET_CASE(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)            \
     case vr: {                                                                                  \
         const Status st = check_settable(inst, name, SETTABLE_##caus);                         \
@@ -314,22 +353,29 @@ static void after_set(Instance *inst, bool isParameter) {
         return STATUS_OK;                                                                       \
     }
 
-Status instance_get_real(Instance *inst, unsigned vr, double *value) {
+/* The state an output is, where it is one: it needs no evaluation of the other outputs. */
+static const double *state_output(const Instance *inst, unsigned vr) {
 #ifdef MODEL_STATE_OUTPUT_FIRST
-    /* an output that is a state needs no evaluation of the other outputs */
     if ((inst->data.mode & MODES_INITIALIZED) && vr >= MODEL_STATE_OUTPUT_FIRST &&
-        vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES) {
-        *value = inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
-        return STATUS_OK;
-    }
+        vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES)
+        return &inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
 #endif
-    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    switch (vr) {
-#define VAR(vr, type, ...) ONLY_REAL_##type(GET_CASE(vr, type, __VA_ARGS__))
-#include "variables.h"
-#undef VAR
-    default: return unknown_reference(inst, "Real/Float64", vr);
+    (void)inst;
+    (void)vr;
+    return NULL;
+}
+
+Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values) {
+    for (size_t i = 0; i < n; i++) {
+        const double *at = state_output(inst, vr[i]);
+        if (!at) {
+            if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+            at = MEMBER_AT(REAL_AT, vr[i]);
+            if (!at) return unknown_reference(inst, "Real/Float64", vr[i]);
+        }
+        values[i] = *at;
     }
+    return STATUS_OK;
 }
 
 Status instance_set_real(Instance *inst, unsigned vr, double value) {
@@ -341,14 +387,13 @@ Status instance_set_real(Instance *inst, unsigned vr, double value) {
     }
 }
 
-Status instance_get_integer(Instance *inst, unsigned vr, int *value) {
-    (void)value; /* a model may have no variables of this type */
-    switch (vr) {
-#define VAR(vr, type, ...) ONLY_INTEGER_##type(GET_CASE(vr, type, __VA_ARGS__))
-#include "variables.h"
-#undef VAR
-    default: return unknown_reference(inst, "Integer/Int32", vr);
+Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
+    for (size_t i = 0; i < n; i++) {
+        const int *at = MEMBER_AT(INTEGER_AT, vr[i]);
+        if (!at) return unknown_reference(inst, "Integer/Int32", vr[i]);
+        values[i] = *at;
     }
+    return STATUS_OK;
 }
 
 Status instance_set_integer(Instance *inst, unsigned vr, int value) {
@@ -361,15 +406,15 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
     }
 }
 
-Status instance_get_boolean(Instance *inst, unsigned vr, bool *value) {
-    (void)value; /* a model may have no variables of this type */
-    if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    switch (vr) {
-#define VAR(vr, type, ...) ONLY_BOOLEAN_##type(GET_CASE(vr, type, __VA_ARGS__))
-#include "variables.h"
-#undef VAR
-    default: return unknown_reference(inst, "Boolean", vr);
+Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
+    for (size_t i = 0; i < n; i++) {
+        const bool *at;
+        if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+        at = MEMBER_AT(BOOLEAN_AT, vr[i]);
+        if (!at) return unknown_reference(inst, "Boolean", vr[i]);
+        values[i] = *at;
     }
+    return STATUS_OK;
 }
 
 Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {

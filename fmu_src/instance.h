@@ -88,7 +88,8 @@ Status instance_null_argument(Instance *inst, const char *function, const char *
 /* Marks the instance broken (Error state) after logging format with detail. */
 Status instance_fail(Instance *inst, const char *format, const char *detail);
 
-/* True when every Real variable of the table is a finite number. */
+/* True when every Real output and local variable of the table (what fmu_model_update_outputs
+ * computes) is a finite number. */
 bool instance_outputs_finite(const Instance *inst);
 
 /* Brings the cached outputs up to date (fmu_model_update_outputs when they are stale). */
@@ -146,12 +147,14 @@ Status instance_terminate(Instance *inst);
 Status instance_enter_event_mode(Instance *inst);
 Status instance_enter_continuous_time_mode(Instance *inst);
 
-/* Variables by value reference. */
-Status instance_get_real(Instance *inst, unsigned vr, double *value);
+/* Variables by value reference. A get reads n of them in order, brings the cached outputs up to
+ * date at most once, and stops with an error (logged) at the first reference that is not a
+ * variable of its type. A set changes one variable. */
+Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values);
 Status instance_set_real(Instance *inst, unsigned vr, double value);
-Status instance_get_integer(Instance *inst, unsigned vr, int *value);
+Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values);
 Status instance_set_integer(Instance *inst, unsigned vr, int value);
-Status instance_get_boolean(Instance *inst, unsigned vr, bool *value);
+Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values);
 Status instance_set_boolean(Instance *inst, unsigned vr, bool value);
 
 /* Co-simulation. */

@@ -370,7 +370,7 @@ static Status moved_value(const Instance *inst, unsigned known, double base, dou
     } else {
         st = instance_set_real(&trial, known, base + delta);
     }
-    return st == STATUS_OK ? instance_get_real(&trial, unknown, value) : st;
+    return st == STATUS_OK ? instance_get_reals(&trial, &unknown, 1, value) : st;
 }
 
 /* d unknown / d known by central differences of the model's outputs on copies of the instance
@@ -386,7 +386,7 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
                     ? inst->data.absTol[known - VR_STATE0] / inst->data.relTol
                     : 1e-3;
     } else {
-        if (instance_get_real(inst, known, &base) != STATUS_OK) return STATUS_ERROR;
+        if (instance_get_reals(inst, &known, 1, &base) != STATUS_OK) return STATUS_ERROR;
         scale = 1e-3;
     }
     h = 1e-6 * fmax(fabs(base), scale);
@@ -395,12 +395,12 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
             *partial = (up - down) / (2.0 * h);
             return STATUS_OK;
         }
-        if (instance_get_real(inst, unknown, &down) != STATUS_OK) return STATUS_ERROR;
+        if (instance_get_reals(inst, &unknown, 1, &down) != STATUS_OK) return STATUS_ERROR;
         *partial = (up - down) / h;
         return STATUS_OK;
     }
     if (moved_value(inst, known, base, -h, unknown, &down) != STATUS_OK ||
-        instance_get_real(inst, unknown, &up) != STATUS_OK) {
+        instance_get_reals(inst, &unknown, 1, &up) != STATUS_OK) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "getDirectionalDerivative: the outputs are undefined next to the current "
                      "value of known %u",

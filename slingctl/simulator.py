@@ -308,6 +308,7 @@ class Simulator:
             raise SlingctlError(f"cannot load the FMU {self.fmu} ({detail}): rebuild it with "
                                 "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
+        self._last_checked: tuple[tuple, dict] | None = None
 
     # -- life cycle -----------------------------------------------------------------------------
 
@@ -433,9 +434,18 @@ class Simulator:
             Record only these outputs (faster); default every output of the FMU.
         """
         values = self.resolve(preset, overrides, assignments) if values is None else \
-            self.resolve("sim1", values)  # checked: a misspelt name gets "did you mean"
+            self._checked(values)  # a misspelt name gets "did you mean"
         with self._lock:
             return self._launch(values, stop_time, output_interval, outputs)
+
+    def _checked(self, values: Mapping) -> dict:
+        """`values` checked like `resolve`'s overrides; the last answer again for the same values
+        (of the same types), as a sweep or a benchmark launches one set again and again."""
+        key = tuple((name, type(value), value) for name, value in values.items())
+        last = self._last_checked
+        if last is None or last[0] != key:
+            last = self._last_checked = (key, self.resolve("sim1", values))
+        return last[1]
 
     def _launch(self, values: dict, stop_time: float, output_interval: float,
                 outputs: Sequence[str] | None) -> Trajectory:
@@ -455,7 +465,7 @@ class Simulator:
         reals, bools, failure = self._loops[key].run(times)
         if failure:
             raise SlingctlError(f"the launch failed at {failure}: {self._log.last()}")
-        return self._trajectory(times, reals, bools.astype(bool), values, reals_wanted,
+        return self._trajectory(times, reals, bools.astype(bool, copy=False), values, reals_wanted,
                                 bools_wanted)
 
     def _select(self, outputs: Sequence[str] | None) -> tuple[list[str], list[str]]:

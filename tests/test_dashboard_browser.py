@@ -3,7 +3,8 @@ playwright. A stiffer radial line raises the overshoot and moves the poles out; 
 out-of-range value is refused in the page; the HTML snapshot opens offline from a file and the
 PNGs download; two browser sessions keep their own designs. Issue 14: the validity banner, a
 failed launch greyed out with its reason, the snapshot's figures inside their cells, the Teaching
-tab's response, requirements, region, hints and predict-then-reveal."""
+tab's response, requirements, region, hints and predict-then-reveal. A slow answer never undoes a
+newer one (one launch held on an in-process server while the page asks for the next)."""
 
 import json
 import queue
@@ -16,8 +17,10 @@ from pathlib import Path
 
 import pytest
 from playwright.sync_api import sync_playwright
+from werkzeug.serving import make_server
 
 from slingctl.dashboard import controls, tables
+from slingctl.dashboard.app import Dashboard, create_app
 from slingctl.dashboard.run import analyse, preset_parameters
 from slingctl.fielddata import default_field_data_path
 from slingctl.simulator import Simulator
@@ -381,4 +384,93 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     assert f"overshoot: predicted 20 %, actual {announced} %, error " \
         f"{20 - float(announced):+.1f} %" in text
     assert "settling: predicted 30 ms" in text
+    context.close()
+
+
+# --- answers applied in the order asked ----------------------------------------------------------
+
+class HeldDashboard(Dashboard):
+    """A dashboard whose redraw of one chosen web-drag multiple waits for the test's release,
+    so that the page's next request overtakes it (a slow launch, made deterministic)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.held = None
+        self.arrived, self.release = threading.Event(), threading.Event()
+
+    def hold(self, drag):
+        """Hold the next redraw of drag multiple `drag` until :attr:`release` is set."""
+        self.arrived.clear()
+        self.release.clear()
+        self.held = drag
+
+    def redraw(self, design, *args, **kwargs):
+        if design["web.dragScale"] == self.held:
+            self.held = None
+            self.arrived.set()
+            assert self.release.wait(WAIT_MS / 1e3)
+        return super().redraw(design, *args, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def held(fmu_paths):
+    """(address, dashboard) of the app of a :class:`HeldDashboard`, served in this process."""
+    dashboard = HeldDashboard(Simulator(fmu_paths[2]))
+    server = make_server("127.0.0.1", 0, create_app(dashboard).server, threaded=True)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_port}/", dashboard
+    dashboard.release.set()
+    server.shutdown()
+    thread.join()
+
+
+def overtake(page, dashboard, drag, then):
+    """Ask for drag multiple `drag` (held on the server), then do `then` while it is held."""
+    dashboard.hold(drag)
+    set_box(page, "web.dragScale", drag)
+    assert dashboard.arrived.wait(WAIT_MS / 1e3)
+    then()
+
+
+def test_a_slow_answer_never_undoes_a_newer_one(held, browser, expected):
+    url, dashboard = held
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, url)
+    newer = expected(**{"web.dragScale": 3.0})
+    older = expected(**{"web.dragScale": 2.0})
+    assert newer != older
+
+    def ask_for_newer():
+        set_box(page, "web.dragScale", 3)
+        wait_for_text(page, OVERSHOOT, newer)  # answered while the older call is held
+        dashboard.release.set()
+
+    overtake(page, dashboard, 2, ask_for_newer)
+    # the older answer arrives last: it is dropped (counted) or, were it applied, shown
+    page.wait_for_function(f"(window.slingctlAnswers && window.slingctlAnswers.dropped > 0) || "
+                           f"document.querySelector({json.dumps(OVERSHOOT)}).innerText != "
+                           f"{json.dumps(newer)}", timeout=WAIT_MS)
+    assert page.inner_text(OVERSHOOT) == newer
+    assert page.input_value(box("web.dragScale")) == "3"
+    context.close()
+
+
+def test_a_refusal_does_not_stop_the_last_accepted_design_from_being_drawn(held, browser,
+                                                                          expected):
+    url, dashboard = held
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, url)
+
+    def refuse():
+        set_box(page, "radial.E", 5000)  # refused at once, while the accepted change is held
+        page.wait_for_function("document.querySelector('#refusals').innerText"
+                               ".includes('refused')", timeout=WAIT_MS)
+        dashboard.release.set()
+
+    overtake(page, dashboard, 4, refuse)
+    wait_for_text(page, OVERSHOOT, expected(**{"web.dragScale": 4.0}))  # its views are drawn
+    assert "5000 GPa refused" in page.inner_text("#refusals")  # ... and the refusal stays
+    container = page.locator(box("radial.E")).locator("xpath=..")
+    assert "refused" in container.get_attribute("class").split()
     context.close()

@@ -30,7 +30,7 @@ from ..parameters import settable
 from ..rootlocus import poles_vs_parameter
 from ..simulator import Simulator
 from ..validity import check_failure
-from . import controls, docsite, export, figures, tables, teaching, teachview
+from . import controls, docsite, export, figures, ordering, tables, teaching, teachview
 from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
                   preset_parameters)
 
@@ -403,7 +403,8 @@ def layout(dashboard: Dashboard) -> html.Div:
 def create_app(dashboard: Dashboard) -> dash.Dash:
     """The Dash app of a dashboard, its scripts and styles served from this machine."""
     app = dash.Dash(__name__, title="slingshot-web dashboard", serve_locally=True,
-                    update_title=None, index_string=INDEX, suppress_callback_exceptions=True)
+                    update_title=None, index_string=INDEX, suppress_callback_exceptions=True,
+                    hooks=ordering.HOOKS)               # a late answer never undoes a newer one
     app.layout = layout(dashboard)
     docsite.register(app.server)                   # /docs/: the lessons the Teaching tab links
     numbers = {"role": controls.NUMBER, "name": ALL}

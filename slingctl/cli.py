@@ -14,7 +14,7 @@ import pkgutil
 import sys
 import traceback
 
-from . import __version__, commands
+from . import __version__, commands, poolserver
 from .errors import bug_report, user_message
 
 EPILOG = """examples:
@@ -42,13 +42,18 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
+def _command_word(argv: list[str] | None) -> str | None:
+    """The command `argv` names, as its module is named (None if it names none)."""
+    words = [word for word in argv or () if not word.startswith("-")]
+    return words[0].replace("-", "_") if words else None
+
+
 def _command_modules(argv: list[str] | None) -> list[str]:
     """The command modules to register: only the one `argv` names (importing every command
     costs seconds of start-up), else (no argv, --help, a mistyped name) all of them."""
     names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__)
                    if not m.name.startswith("_"))
-    words = [word for word in argv or () if not word.startswith("-")]
-    first = words[0].replace("-", "_") if words else None
+    first = _command_word(argv)
     return [first] if first in names else names
 
 
@@ -70,6 +75,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
     argv = sys.argv[1:] if argv is None else argv
+    if _command_word(argv) in commands.LOCAL_POOL_COMMANDS and any(
+            word.split("=")[0] == "--workers" for word in argv):
+        poolserver.start()  # its imports overlap with the command's (see slingctl.poolserver)
     parser = build_parser(argv)
     args, unknown = parser.parse_known_args(argv)
     if unknown:  # said by the command's own parser: "slingctl metrics: error: ..."

@@ -186,3 +186,31 @@ def test_a_command_imports_only_its_own_module():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True)
     assert result.stdout.strip() == "['sweep']"
+
+
+def test_pool_workers_run_blas_on_one_thread_unless_told_otherwise(monkeypatch):
+    """A local pool's workers (forked from slingctl.poolserver's fork server) each get one
+    BLAS/OpenMP thread: two workers on two cores, not two workers plus their idle BLAS threads."""
+    import os
+    from slingctl.sweep import process_pool
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    with process_pool(1) as pool:
+        seen = pool.submit(os.getenv, "OPENBLAS_NUM_THREADS").result()
+    assert seen == "1"
+    assert os.getenv("OPENBLAS_NUM_THREADS") is None  # this process is left as it was
+
+
+def test_a_pool_command_starts_the_fork_server_before_importing_the_command():
+    """`slingctl sweep --workers N` starts the pool's fork server first, so its imports run
+    beside the command's own; without --workers (a small sweep may run in-process) it does not."""
+    import subprocess
+    import sys
+    code = ("import sys, multiprocessing.forkserver as f; import slingctl.cli as cli; "
+            
+            "cli.build_parser = lambda argv: print(f._forkserver._forkserver_pid is not None) "
+            "or sys.exit(0); cli.main(sys.argv[1:])")
+    started = [subprocess.run([sys.executable, "-c", code, *argv], capture_output=True,
+                              text=True, check=True).stdout.strip()
+               for argv in (["sweep", "--workers", "2"], ["sweep", "--workers=2"],
+                            ["sweep", "--grid", "radial.E=1GPa"], ["launch", "--workers", "2"])]
+    assert started == ["True", "True", "False", "False"]

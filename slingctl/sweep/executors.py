@@ -7,11 +7,11 @@ Both are ``concurrent.futures`` executors, so the sweep has one code path. Dask 
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing
 import os
 from contextlib import contextmanager
 from typing import Iterator
 
+from .. import poolserver
 from ..errors import SlingctlError
 from . import worker
 
@@ -51,12 +51,8 @@ def local_executor(workers: int | None = None, launches: int | None = None) -> c
 
 
 def process_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
-    """A pool of `workers` fresh processes (default: every core).
-
-    The processes are not forked from this one, which may hold threads (a progress bar, a Dask
-    client) and a loaded FMU: they fork from a fork server that has imported the worker module
-    once (importing slingctl takes seconds on a loaded machine), or are spawned where there is
-    no fork server.
+    """A pool of `workers` fresh processes (default: every core), forked from
+    :mod:`slingctl.poolserver`'s fork server where there is one.
 
     Parameters
     ----------
@@ -67,14 +63,9 @@ def process_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
     -------
     concurrent.futures.ProcessPoolExecutor
     """
-    workers = worker_count(workers)
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload([worker.__name__])
-    else:
-        context = multiprocessing.get_context("spawn")
-    return cf.ProcessPoolExecutor(max_workers=workers, initializer=worker.init_pool_process,
-                                  mp_context=context)
+    return cf.ProcessPoolExecutor(max_workers=worker_count(workers),
+                                  initializer=worker.init_pool_process,
+                                  mp_context=poolserver.context())
 
 
 def as_executor(runner) -> cf.Executor:

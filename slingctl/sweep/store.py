@@ -188,8 +188,7 @@ def _read_rows(path: Path, columns: tuple[str, ...]) -> dict[int, list[str]]:
         raise SlingctlError(f"{path} has other columns than this sweep's: it holds another "
                             "sweep (use another output file, or --overwrite)")
     rows: dict[int, list[str]] = {}
-    for number, line in enumerate(lines[1:], start=2):
-        cells = _parse(line)
+    for number, cells in enumerate(csv.reader(lines[1:]), start=2):
         if len(cells) != len(columns) or not cells[0].isdigit():
             raise SlingctlError(f"{path} line {number} is not a row of this sweep")
         rows.setdefault(int(cells[0]), cells)

@@ -431,6 +431,24 @@ def _no_extremum_in_band(count, absolute_band):
             f"within +-{absolute_band:g} of the final value")
 
 
+def both_conventions(t, y, **options) -> dict[str, StepMetrics]:
+    """:func:`step_metrics` in each convention, keyed by convention.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Sample times (s) and the response (m).
+    **options
+        Further keywords of :func:`step_metrics`.
+
+    Returns
+    -------
+    dict of str to StepMetrics
+        ``"interpolated"`` and ``"on-sample"``.
+    """
+    return {c: step_metrics(t, y, convention=c, **options) for c in CONVENTIONS}
+
+
 def event_metrics(events, *, initial_value, final_value, t0=0.0, rise_limits=(0.1, 0.9),
                   settling_band=0.02, absolute_band=1.75e-3) -> StepMetrics:
     """Step metrics from events located on a continuous response (convention ``"events"``).

@@ -30,7 +30,7 @@ from .equivalent import equivalent_second_order
 from .errors import SlingctlError
 from .fielddata import FieldTrajectory
 from .linearise import linearise
-from .metrics import CONVENTIONS, StepMetrics, step_metrics
+from .metrics import StepMetrics, both_conventions
 from .parameters import settable
 from .serialization import jsonable
 from .simulator import Simulator
@@ -187,24 +187,6 @@ def effective_parameters(fmu: Path, values: Mapping) -> dict[str, float | int | 
         value = values.get(name, info.start)
         out[name] = {"Boolean": bool, "Integer": int}.get(info.type, float)(value)
     return out
-
-
-def both_conventions(t, y, **options) -> dict[str, StepMetrics]:
-    """:func:`step_metrics` in each convention, keyed by convention.
-
-    Parameters
-    ----------
-    t, y : array_like
-        Sample times (s) and the response (m).
-    **options
-        Further keywords of :func:`~slingctl.metrics.step_metrics`.
-
-    Returns
-    -------
-    dict of str to StepMetrics
-        ``"interpolated"`` and ``"on-sample"``.
-    """
-    return {c: step_metrics(t, y, convention=c, **options) for c in CONVENTIONS}
 
 
 def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:

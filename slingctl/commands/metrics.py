@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..metrics import CONVENTIONS, step_metrics
+from ..metrics import both_conventions
 from ..validity import check_launch
 from ..provenance import column_units
 from . import _common
@@ -26,11 +26,6 @@ ROWS = (("rise_time", "rise time 10-90 %", "ms", 1e3),
         ("step", "final value y_eq - y(0)", "mm", 1e3))
 ORIGIN = ("times in ms from the release (the field record's first frame); displacements in mm "
           "from the release position y(0)")
-
-def _both_conventions(t, y, final, band, t0) -> dict:
-    return {c: step_metrics(t, y, final_value=final, absolute_band=band, convention=c, t0=t0)
-            for c in CONVENTIONS}
-
 
 def _cell(metrics, name: str, factor: float) -> str:
     value = getattr(metrics, name)
@@ -62,8 +57,8 @@ def run(args: argparse.Namespace) -> int:
     sim, trajectory = _common.launch(args)
     band = float(trajectory.parameters.get("spider.bodyLength",
                                            sim.variables["spider.bodyLength"].start))
-    model = _both_conventions(trajectory.time, trajectory.y, final, band,
-                              trajectory.release_time)
+    model = both_conventions(trajectory.time, trajectory.y, final_value=final,
+                             absolute_band=band, t0=trajectory.release_time)
     validity = check_launch(trajectory, sim.variables)
     model_json = {c: m.to_dict() for c, m in model.items()}
     result = {"final_value": args.final_value, "absolute_band": band,
@@ -73,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
                         "absolute_band": "m", **column_units(trajectory.parameters, sim.fmu)}}
     columns = {f"model {c}": m for c, m in model.items()}
     if field is not None:
-        measured = _both_conventions(field.t, field.y, None, band, None)
+        measured = both_conventions(field.t, field.y, absolute_band=band)
         result["field"] = {"source": str(field.source), "final_value": "last",
                            **{c: m.to_dict() for c, m in measured.items()}}
         columns.update({f"field {c}": m for c, m in measured.items()})

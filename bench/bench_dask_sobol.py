@@ -4,10 +4,10 @@ against the same study on a local process pool of 2, and the client's peak memor
 Each study runs as its own ``slingctl sobol`` process (the client: sample, memory-mapped
 outputs, the LocalCluster's scheduler); its launch rate excludes start-up and the analysis.
 The pool and Dask are compared on the same ``--compare-n`` sample, run one after the other in
-this script; then the large study (``--n``, default 2^17 base points, 917,504 launches) runs on
-Dask alone. The machine is shared: the load before and after is printed.
+this script; then the large study (``--n``, default 2^18 base points: the sensitivity
+analysis' 5 factors, N (5 + 2) = 1,835,008 launches) runs on Dask alone. The machine is shared: the load before and after is printed.
 
-Usage: ``python bench/bench_dask_sobol.py [--n 131072] [--compare-n 16384] [--skip-compare]``
+Usage: ``python bench/bench_dask_sobol.py [--n 262144] [--compare-n 16384] [--skip-compare]``
 (``--n 0`` skips the large study).
 """
 
@@ -30,7 +30,7 @@ def study(n: int, where: list[str], folder: Path) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=2**17)
+    parser.add_argument("--n", type=int, default=2**18)
     parser.add_argument("--compare-n", type=int, default=2**14)
     parser.add_argument("--skip-compare", action="store_true")
     args = parser.parse_args()

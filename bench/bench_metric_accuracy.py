@@ -62,7 +62,7 @@ def main() -> None:
         names = list(values)
         numbers, _ = launcher.launch(names, np.array([[float(values[n]) for n in names]]),
                                      stop_time=0.2)
-        events = launcher.metrics(numbers[0], release_time=0.0)
+        events = launcher.metrics(launcher.events(numbers[0]), release_time=0.0)
         trajectory = sim.launch(values, output_interval=5e-4, outputs=["position.y"])
         grid = step_metrics(trajectory.time, trajectory.y, final_value=0.0)
         for label, metrics in (("events", events), ("0.5 ms grid", grid)):

@@ -138,10 +138,10 @@ class BatchLauncher:
         """One launch's row of :meth:`launch` numbers by the names of :data:`FIELDS`."""
         return dict(zip(FIELDS, numbers.tolist()))
 
-    def metrics(self, numbers: np.ndarray, *, release_time: float, final_value: float = 0.0,
+    @staticmethod
+    def metrics(events: dict, *, release_time: float, final_value: float = 0.0,
                 **bands) -> StepMetrics:
-        """The :class:`StepMetrics` of one launch's row of :meth:`launch` numbers."""
-        events = self.events(numbers)
+        """The :class:`StepMetrics` of one launch's :meth:`events`."""
         return event_metrics(events, initial_value=events["initial"], final_value=final_value,
                              t0=release_time, **bands)
 

@@ -37,7 +37,8 @@ def _launch_one(launcher, values, stop=0.2):
     numbers, messages = launcher.launch(names, launcher.matrix(names, values, [{}]),
                                         stop_time=stop)
     assert messages == [""]
-    return numbers[0], launcher.metrics(numbers[0], release_time=values["release.time"])
+    return numbers[0], launcher.metrics(launcher.events(numbers[0]),
+                                        release_time=values["release.time"])
 
 
 @pytest.mark.parametrize("fmi", (2, 3))

@@ -241,5 +241,5 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
             events["x_max"], (events["energy_stored"], events["energy_max"],
                               events["dissipated_min"]),
             {**base, **values}, launcher.variables))
-        results[k] = _result(launcher.metrics(row, release_time=release), None, flags)
+        results[k] = _result(launcher.metrics(events, release_time=release), None, flags)
     return results

@@ -3,7 +3,7 @@ bare interpreter and an interpreter importing numpy, run in the same script.
 
 The sweep is a 10 x 10 log-spaced grid of radial stiffness and web drag (Simulation 2) with no
 worker count given, so it runs in its own process (a pool costs more to start than 100
-launches take). Medians of ``--repeats`` alternating runs; the machine is shared: the load
+launches take); the same sweep with ``--workers 2`` shows what starting a pool costs. Medians of ``--repeats`` alternating runs; the machine is shared: the load
 before and after is printed.
 
 Usage: ``python bench/bench_startup.py [--repeats 7]``
@@ -32,6 +32,8 @@ def main() -> None:
              "python -c 'import numpy'": [sys.executable, "-c", "import numpy"]}
     with tempfile.TemporaryDirectory(prefix="bench-startup-") as tmp:
         cases["slingctl sweep, 100 launches"] = slingctl(*SWEEP, "-o", str(Path(tmp) / "s.csv"))
+        cases["the same on a pool of 2 (--workers 2)"] = slingctl(
+            *SWEEP, "--workers", "2", "-o", str(Path(tmp) / "p.csv"))
         times = {name: [] for name in cases}
         for _ in range(args.repeats):
             for name, command in cases.items():

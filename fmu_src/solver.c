@@ -247,11 +247,15 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
     const double minStep = 1e-14 * fmax(1.0, fabs(tEnd));
     double windowStart = *t;
     int sides[N_LINES] = {0, 0, 0};
+    const bool atLastEnd = m->steps > 0 && memcmp(s, m->last.s1, sizeof a.s) == 0;
     memcpy(a.s, s, sizeof a.s);
-    eval(pr, m, a.s, a.ds);
+    if (atLastEnd && pr->continues && m->haveEndDerivative)
+        memcpy(a.ds, m->endDerivative, sizeof a.ds); /* first same as last, across calls too */
+    else
+        eval(pr, m, a.s, a.ds);
+    m->haveEndDerivative = false; /* until this call ends */
     if (!all_finite(a.ds, N_STATES)) return SOLVER_NOT_FINITE;
-    if (m->steps > 0 && memcmp(a.s, m->last.s1, sizeof a.s) == 0)
-        memcpy(sides, m->sides, sizeof sides); /* where the last call ended: its sides hold */
+    if (atLastEnd) memcpy(sides, m->sides, sizeof sides); /* where the last call ended */
     /* with pastEnd the first step does not depend on where this call ends either */
     if (!(m->hNext > 0.0)) m->hNext = initial_step(pr, &a, pr->pastEnd ? INFINITY : tEnd - *t);
     for (long taken = 0; *t < tEnd; taken++) {
@@ -299,6 +303,8 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
         }
     }
     memcpy(m->sides, sides, sizeof sides);
+    memcpy(m->endDerivative, a.ds, sizeof a.ds);
+    m->haveEndDerivative = m->steps > 0;
     memcpy(s, a.s, sizeof a.s);
     return SOLVER_OK;
 }

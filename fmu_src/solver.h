@@ -25,6 +25,8 @@ typedef struct {
     void *observerContext;
     bool pastEnd; /* the last step is not clipped to tEnd: the call ends on the first step end
                      at or after tEnd, and memory.last interpolates back to tEnd */
+    bool continues; /* the right-hand side is the one of the last call: where the call starts
+                       at the end of the last step, its derivative there is reused */
 } SolverProblem;
 
 /* What the integrator carries from one call to the next (plain values, copyable). */
@@ -33,6 +35,8 @@ typedef struct {
     long steps, rejectedSteps, rhsCalls, switches;
     DenseStep last;     /* the last accepted step with its continuous output */
     int sides[N_LINES]; /* first_switch's sides at last.s1, for a call that continues there */
+    bool haveEndDerivative;        /* endDerivative holds the derivative at last.s1 (not part */
+    double endDerivative[N_STATES]; /* of a serialized state: a read state has none) */
 } SolverMemory;
 
 typedef enum {

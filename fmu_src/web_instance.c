@@ -160,7 +160,7 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
         const SolverProblem problem = {rhs, events, d, d->relTol,
                                        {d->absTol[0], d->absTol[1], d->absTol[2], d->absTol[3],
                                         d->absTol[4]},
-                                       observe, observerContext, true};
+                                       observe, observerContext, true, d->ahead && sameInputs};
         const SolverMemory before = d->solver;
         double front[N_STATES];
         SolverStatus status;
@@ -462,6 +462,7 @@ Status instance_directional_derivative(Instance *inst, const unsigned *unknowns,
 /* ---- FMU state --------------------------------------------------------------------------- */
 
 void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
+    if (codec->reading) d->solver.haveEndDerivative = false; /* recomputed when needed */
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->s[i]);
     for (int i = 0; i < N_STATES; i++) codec_double(codec, &d->absTol[i]);
     for (int i = 0; i < N_LINES; i++) codec_bool(codec, &d->latchedTaut[i]);

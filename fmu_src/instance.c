@@ -307,11 +307,9 @@ static const size_t BOOLEAN_AT[] = {
 };
 #undef OFFSET_ENTRY
 
-/* The member a table puts at value reference vr of the instance, or NULL where it has none. */
-#define MEMBER_AT(table, vr)                                                                    \
-    ((vr) < sizeof table / sizeof table[0] - 1 && table[(vr) + 1]                               \
-         ? (void *)((char *)&inst->data + table[(vr) + 1] - 1)                                  \
-         : NULL)
+/* The entry a table has for value reference vr (0: none), and the member of type T at an entry. */
+#define OFFSET_AT(table, vr) ((vr) < sizeof table / sizeof table[0] - 1 ? table[(vr) + 1] : 0)
+#define MEMBER(T, at) (*(const T *)((const char *)&inst->data + (at) - 1))
 
 /* Each accessor expands the table with one macro per type; the others expand to nothing. */
 #define NOTHING(...)
@@ -366,14 +364,16 @@ static const double *state_output(const Instance *inst, unsigned vr) {
 }
 
 Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values) {
-    for (size_t i = 0; i < n; i++) {
-        const double *at = state_output(inst, vr[i]);
-        if (!at) {
-            if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-            at = MEMBER_AT(REAL_AT, vr[i]);
-            if (!at) return unknown_reference(inst, "Real/Float64", vr[i]);
-        }
-        values[i] = *at;
+    size_t i = 0;
+    if (!inst->data.outputsValid) { /* states first need no refresh; the outputs repeat them */
+        for (const double *state; i < n && (state = state_output(inst, vr[i])) != NULL; i++)
+            values[i] = *state;
+        if (i < n && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    }
+    for (; i < n; i++) {
+        const size_t at = OFFSET_AT(REAL_AT, vr[i]);
+        if (!at) return unknown_reference(inst, "Real/Float64", vr[i]);
+        values[i] = MEMBER(double, at);
     }
     return STATUS_OK;
 }
@@ -389,9 +389,9 @@ Status instance_set_real(Instance *inst, unsigned vr, double value) {
 
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
     for (size_t i = 0; i < n; i++) {
-        const int *at = MEMBER_AT(INTEGER_AT, vr[i]);
+        const size_t at = OFFSET_AT(INTEGER_AT, vr[i]);
         if (!at) return unknown_reference(inst, "Integer/Int32", vr[i]);
-        values[i] = *at;
+        values[i] = MEMBER(int, at);
     }
     return STATUS_OK;
 }
@@ -407,12 +407,11 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
+    if (n > 0 && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     for (size_t i = 0; i < n; i++) {
-        const bool *at;
-        if (instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-        at = MEMBER_AT(BOOLEAN_AT, vr[i]);
+        const size_t at = OFFSET_AT(BOOLEAN_AT, vr[i]);
         if (!at) return unknown_reference(inst, "Boolean", vr[i]);
-        values[i] = *at;
+        values[i] = MEMBER(bool, at);
     }
     return STATUS_OK;
 }

@@ -123,8 +123,7 @@ static const char *mode_name(Mode mode) {
     }
 }
 
-bool instance_allowed(Instance *inst, const char *function, int allowedModes) {
-    if (inst->data.mode & allowedModes) return true;
+bool instance_refuse_call(Instance *inst, const char *function) {
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s must not be called in state %s (FMI call sequence)", function,
                  mode_name(inst->data.mode));

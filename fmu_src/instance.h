@@ -75,8 +75,11 @@ void instance_free(Instance *inst);
 void instance_log(Instance *inst, Status status, const char *category, const char *format, ...);
 
 /* Call-sequence guard: logs and returns false (and the error status) when the current mode is
- * not in allowedModes. */
-bool instance_allowed(Instance *inst, const char *function, int allowedModes);
+ * not in allowedModes. Inline: every FMI call passes it, most of them per communication point. */
+bool instance_refuse_call(Instance *inst, const char *function); /* logs; false */
+static inline bool instance_allowed(Instance *inst, const char *function, int allowedModes) {
+    return (inst->data.mode & allowedModes) || instance_refuse_call(inst, function);
+}
 
 /* Switches debug logging; every category must be one of modelDescription.xml's. */
 Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,

@@ -182,6 +182,8 @@ class _CoSimulationLoop:
         self.bool_dtype = np.int32 if version == "2" else np.bool_
         self.real_vrs = np.array(real_vrs, dtype=np.uint32)
         self.bool_vrs = np.array(bool_vrs, dtype=np.uint32)
+        # the arrays above live as long as the loop, so their addresses are taken once
+        self._real_vrs_at, self._bool_vrs_at = self.real_vrs.ctypes.data, self.bool_vrs.ctypes.data
 
     def run(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, str | None]:
         """Step through `times`; returns the samples and the failing call, if any."""
@@ -190,8 +192,8 @@ class _CoSimulationLoop:
         bools = np.zeros((len(times), len(self.bool_vrs)), dtype=self.bool_dtype)
         rows = c_size_t(0)
         status = self.grid(self.instance, *self.functions, times.ctypes.data, len(times),
-                           self.real_vrs.ctypes.data, len(self.real_vrs), reals.ctypes.data,
-                           self.bool_vrs.ctypes.data, len(self.bool_vrs), bools.ctypes.data,
+                           self._real_vrs_at, len(self.real_vrs), reals.ctypes.data,
+                           self._bool_vrs_at, len(self.bool_vrs), bools.ctypes.data,
                            ctypes.byref(rows))
         done = rows.value
         if status > 1:
@@ -494,8 +496,8 @@ class Simulator:
         return self._trajectory(times, reals, bools, values, real_names, bool_names)
 
     def _trajectory(self, times, reals, bools, values, real_names, bool_names) -> Trajectory:
-        columns = {n: reals[:, i] for i, n in enumerate(real_names)}
-        columns.update({n: bools[:, i] for i, n in enumerate(bool_names)})
+        columns = dict(zip(real_names, reals.T))  # views: the rows of the transposes
+        columns.update(zip(bool_names, bools.T))
         release = float(values.get("release.time", self.variables["release.time"].start or 0.0))
         return Trajectory(time=times, values=columns, parameters=dict(values),
                           release_time=release)

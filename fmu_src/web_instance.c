@@ -148,13 +148,13 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
     }
 }
 
-/* Integrates from the state s at *t, or from where the solver already is when it is ahead with
- * the same inputs, until tEnd lies inside the last step, and reads the state at tEnd from it.
- * The solver's own steps do not depend on the communication points. On a failure the solver's
- * memory is as before and *failedStep is the step size it had come down to. */
-static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES], double tEnd,
-                                  SolverObserver observe, void *observerContext,
-                                  double *failedStep) {
+/* Integrates from the state d->s at *t, or from where the solver already is when it is ahead
+ * with the same inputs, until tEnd lies inside the last step, and reads the state at tEnd from it
+ * into d->s. The solver's own steps do not depend on the communication points. On a failure the
+ * state and the solver's memory are as before and *failedStep is the step size it had come down
+ * to. */
+static SolverStatus advance_dense(InstanceData *d, double *t, double tEnd, SolverObserver observe,
+                                  void *observerContext, double *failedStep) {
     const bool sameInputs = memcmp(&d->aheadInputs, &d->u, sizeof d->u) == 0;
     if (!(d->ahead && sameInputs && tEnd <= d->aheadTime)) {
         const SolverProblem problem = {rhs, events, d, d->relTol,
@@ -168,7 +168,7 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
             *t = d->aheadTime;
             memcpy(front, d->solver.last.s1, sizeof front);
         } else {
-            memcpy(front, s, sizeof front);
+            memcpy(front, d->s, sizeof front);
         }
         status = solver_advance(&problem, &d->solver, t, front, tEnd);
         if (status != SOLVER_OK) {
@@ -180,8 +180,10 @@ static SolverStatus advance_dense(InstanceData *d, double *t, double s[N_STATES]
         d->aheadTime = *t;
         d->aheadInputs = d->u;
     }
-    if (tEnd >= d->aheadTime) memcpy(s, d->solver.last.s1, sizeof d->solver.last.s1);
-    else dense_state(&d->solver.last, tEnd, s);
+    /* in place: a copy through a local array would be read back across the stores that wrote
+     * it, which no store forwarding covers */
+    if (tEnd >= d->aheadTime) memcpy(d->s, d->solver.last.s1, sizeof d->solver.last.s1);
+    else dense_state(&d->solver.last, tEnd, d->s);
     *t = tEnd;
     return SOLVER_OK;
 }
@@ -207,13 +209,12 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
 Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
                             SolverObserver observe, void *observerContext) {
     InstanceData *d = &inst->data;
-    double t = currentTime, s[N_STATES];
-    memcpy(s, d->s, sizeof s);
+    double t = currentTime;
     if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
     if (t < tEnd) {
         double failedStep = 0.0;
         const SolverStatus status =
-            advance_dense(d, &t, s, tEnd, observe, observerContext, &failedStep);
+            advance_dense(d, &t, tEnd, observe, observerContext, &failedStep);
         if (status != SOLVER_OK) {
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
@@ -226,7 +227,6 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
             return STATUS_DISCARD;
         }
     }
-    memcpy(d->s, s, sizeof s);
     return STATUS_OK;
 }
 

@@ -134,7 +134,9 @@ static Forces forces(const ModelParameters *p, const ModelDerived *d, const Geom
     return f;
 }
 
-static void sum_forces(const Forces *f, const ModelInputs *u, double total[2]) {
+/* Inline: the two totals stay in registers for the division by the mass (stored as two 8-byte
+ * halves and read back as one 16-byte pair they would wait for the stores to retire). */
+static inline void sum_forces(const Forces *f, const ModelInputs *u, double total[2]) {
     for (int k = 0; k < 2; k++)
         total[k] = f->radial1[k] + f->radial2[k] + f->tension[k] + f->webDrag[k] +
                    f->spiderDrag[k];

@@ -404,7 +404,7 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
     """The Dash app of a dashboard, its scripts and styles served from this machine."""
     app = dash.Dash(__name__, title="slingshot-web dashboard", serve_locally=True,
                     update_title=None, index_string=INDEX, suppress_callback_exceptions=True,
-                    hooks=ordering.HOOKS)               # a late answer never undoes a newer one
+                    hooks=ordering.renderer_hooks(f"{DESIGN}.data"))  # late answers never win
     app.layout = layout(dashboard)
     docsite.register(app.server)                   # /docs/: the lessons the Teaching tab links
     numbers = {"role": controls.NUMBER, "name": ALL}
@@ -435,11 +435,14 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return [chosen["value"] if i["name"] == chosen["name"] else v
                 for i, v in zip(ids, values)]
 
-    app.clientside_callback(controls.SYNC_MULTIPLE_JS,
-                            Output({"role": controls.SLIDER, "name": MATCH}, "value"),
+    sliders = {"role": controls.SLIDER, "name": MATCH}
+    app.clientside_callback(controls.SLIDER_TO_BOX_JS,
                             Output({"role": controls.NUMBER, "name": MATCH}, "value"),
-                            Input({"role": controls.SLIDER, "name": MATCH}, "value"),
-                            Input({"role": controls.NUMBER, "name": MATCH}, "value"),
+                            Input(sliders, "value"),
+                            State({"role": controls.NUMBER, "name": MATCH}, "value"),
+                            prevent_initial_call=True)
+    app.clientside_callback(controls.BOX_TO_SLIDER_JS, Input(numbers, "value"),
+                            State({"role": controls.SLIDER, "name": ALL}, "value"),
                             prevent_initial_call=True)
 
     @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output(LOCUS, "data"),
@@ -456,9 +459,10 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                   Input(REVEALED, "data"), State(numbers, "id"),
                   State(teachview.PREDICT_OVERSHOOT, "value"),
                   State(teachview.PREDICT_SETTLING, "value"), State(DRAWN, "data"),
-                  State(DESIGN, "data"), State(LOCUS, "data"))
+                  State(DESIGN, "data"), State(LOCUS, "data"), State(numbers, "className"),
+                  State("refusals", "children"))
     def _update(values, switches, stop, pinned, tab, zoom, points, predict, revealed, ids,
-                overshoot, settling, drawn, last, locus):
+                overshoot, settling, drawn, last, locus, shown_classes, shown_refusal):
         design, refusal, classes = dashboard.read_design(values, ids, switches, stop)
         if design is None:
             return (no_update, no_update, no_update, refusal, classes,
@@ -467,14 +471,19 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         patch = tab in (drawn or []) and ctx.triggered_id != "tabs"
         # the root locus follows the scale that changed last
         changed = [n for n, _ in teaching.HINT_CONTROLS if last and last.get(n) != design[n]]
-        locus = changed[0] if changed else locus
+        last_locus, locus = locus, changed[0] if changed else locus
         out = dashboard.redraw(design, pinned, tab, zoom=zoom, points=points or [],
                                predict=bool(predict), revealed=revealed,
                                predictions=(overshoot, settling), locus_control=locus,
                                patch=patch)
+        # a redraw sends the boxes' classes and the refusal line only when a refusal is cleared
+        cleared = ((no_update, [no_update] * len(classes))
+                   if not shown_refusal and shown_classes == classes else ("", classes))
         if out[2] == "views stale":
-            return (no_update, no_update, no_update, "", classes, *out)
-        return (design, sorted({*(drawn or []), tab}), locus, "", classes, *out)
+            return (no_update, no_update, no_update, *cleared, *out)
+        now_drawn = sorted({*(drawn or []), tab})
+        return (design, now_drawn if now_drawn != drawn else no_update,
+                locus if locus != last_locus else no_update, *cleared, *out)
 
     @app.callback(Output(REVEALED, "data"), Input(teachview.REVEAL_ID, "n_clicks"),
                   State(DESIGN, "data"), prevent_initial_call=True)

@@ -133,23 +133,47 @@ def slider_position(multiple) -> float | None:
     return min(high, max(low, round(math.log10(multiple), 4)))
 
 
-#: Browser-side callback keeping a multiple's slider and number box in step (no server round
-#: trip): the slider sets the box to 10**position (three digits); a positive number in the box
-#: moves the slider (clipped to it); anything else in the box leaves the slider where it is.
-SYNC_MULTIPLE_JS = """
-function (position, multiple) {
-    const ctx = window.dash_clientside.callback_context;
-    const skip = window.dash_clientside.no_update;
-    if (ctx.triggered.some(t => t.prop_id.includes('"role":"%(slider)s"'))) {
-        return [skip, Number(Math.pow(10, position).toPrecision(3))];
+#: Browser-side helpers of the multiples' sliders (no server round trip): a positive multiple's
+#: slider position (log10, clipped to the slider, four decimals) and a position's multiple
+#: (three digits).
+_SLIDER_JS = """
+const low = %(low)r, high = %(high)r;
+const position = (multiple) => Math.round(
+    Math.min(high, Math.max(low, Math.log10(multiple))) * 1e4) / 1e4;
+const multiple = (place) => Number(Math.pow(10, place).toPrecision(3));
+""" % {"low": SLIDER_DECADES[0], "high": SLIDER_DECADES[1]}
+
+#: Browser-side callback, slider -> box: the box gets 10**position (three digits), unless the
+#: box already holds a multiple at that position (the slider followed the box: keep its value).
+SLIDER_TO_BOX_JS = """
+function (place, shown) {
+    %s
+    if (typeof shown === "number" && shown > 0 && position(shown) === place) {
+        return window.dash_clientside.no_update;
     }
-    if (typeof multiple !== "number" || !(multiple > 0)) {
-        return [skip, skip];
-    }
-    const place = Math.min(%(high)r, Math.max(%(low)r, Math.log10(multiple)));
-    return [Math.round(place * 1e4) / 1e4, skip];
+    return multiple(place);
 }
-""" % {"slider": SLIDER, "low": SLIDER_DECADES[0], "high": SLIDER_DECADES[1]}
+""" % _SLIDER_JS
+
+#: Browser-side callback, boxes -> sliders, with no output (so the redraw, which waits for the
+#: outputs of the boxes' values, does not wait for it): a positive multiple typed into a box
+#: moves its slider (clipped to it), after the current task, unless the slider already stands
+#: where the box came from (the box followed the slider); anything else leaves the slider.
+BOX_TO_SLIDER_JS = """
+function (shown, places) {
+    %s
+    const ctx = window.dash_clientside.callback_context;
+    const names = ctx.states_list[0].map(s => s.id.name);
+    for (const trigger of ctx.triggered) {
+        const id = JSON.parse(trigger.prop_id.slice(0, trigger.prop_id.lastIndexOf(".")));
+        const k = names.indexOf(id.name), value = trigger.value;
+        if (k < 0 || typeof value !== "number" || !(value > 0)) continue;
+        if (places[k] !== null && multiple(places[k]) === value) continue;
+        const slider = ctx.states_list[0][k].id;
+        setTimeout(() => window.dash_clientside.set_props(slider, {value: position(value)}));
+    }
+}
+""" % _SLIDER_JS
 
 
 def display_values(parameters: Mapping) -> dict:

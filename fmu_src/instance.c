@@ -282,8 +282,8 @@ static void after_set(Instance *inst, bool isParameter) {
 
 /* Where the variables of each type live, for the getters: indexed by value reference + 1, the
  * offset of the member in InstanceData + 1, or 0 where no variable of the type has the reference
- * (entry 0 only sizes the table when a model has no variable of the type). A lookup, not a
- * switch: a get of many variables costs no indirect jump per value. */
+ * (entry 0 is no reference: it keeps the initializer valid for a model without variables of the
+ * type). A lookup, not a switch: a get of many variables costs no indirect jump per value. */
 #define OFFSET_ENTRY(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)        \
     [(vr) + 1] = offsetof(InstanceData, member) + 1,
 static const size_t REAL_AT[] = {

@@ -112,8 +112,8 @@ fmi2Status fmi2Reset(fmi2Component c) {
     return to_fmi2(instance_reset(inst));
 }
 
-/* Get/set: the entry checks, then a loop over the value references that stops at the first
- * failure. */
+/* Get/set: the entry checks (call sequence, NULL arrays); each stops at the first failing value
+ * reference. */
 #define ARRAY_CHECKS(function, modes)                                                           \
     ENTER(function, modes);                                                                     \
     if (nvr > 0 && (!vr || !value)) {                                                           \
@@ -201,7 +201,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[]) {
     SET_ARRAY("fmi2SetBoolean",
-                 instance_set_boolean(inst, vr[i], value[i] != fmi2False));
+              instance_set_boolean(inst, vr[i], value[i] != fmi2False));
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

@@ -153,8 +153,8 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 #define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
 #define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
 
-/* Get/set of scalar variables only (one value per value reference): the entry checks, then a
- * loop over the value references that stops at the first failure. */
+/* Get/set of scalar variables only (one value per value reference): the entry checks (call
+ * sequence, array sizes, NULL arrays); each stops at the first failing value reference. */
 #define ARRAY_CHECKS(function, modes)                                                           \
     ENTER(function, modes);                                                                     \
     if (nValues != nValueReferences) {                                                          \
@@ -199,7 +199,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues) {
     SET_ARRAY("fmi3SetFloat64",
-                 instance_set_real(inst, valueReferences[i], values[i]));
+              instance_set_real(inst, valueReferences[i], values[i]));
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -211,7 +211,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Int32 values[], size_t nValues) {
     SET_ARRAY("fmi3SetInt32",
-                 instance_set_integer(inst, valueReferences[i], values[i]));
+              instance_set_integer(inst, valueReferences[i], values[i]));
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -223,7 +223,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Boolean values[], size_t nValues) {
     SET_ARRAY("fmi3SetBoolean",
-                 instance_set_boolean(inst, valueReferences[i], values[i]));
+              instance_set_boolean(inst, valueReferences[i], values[i]));
 }
 
 /* Types this FMU has no variables of: any value reference is an error. */

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -58,13 +59,15 @@ def _read_description(path: str):
 
 @lru_cache(maxsize=8)
 def _read(path: str, mtime: float) -> tuple:
+    """The model description, its variables by name and those a user may set (parameters and
+    inputs) by name; each VariableInfo is frozen."""
     md = _read_description(path)
-    infos = tuple(VariableInfo(
+    infos = {v.name: VariableInfo(
         name=v.name, vr=v.valueReference, type=_type_name(v), causality=v.causality,
         unit=v.unit or (v.declaredType.unit if v.declaredType is not None else "") or "",
         start=_number(v.start), min=_number(v.min), max=_number(v.max),
-        description=v.description or "") for v in md.modelVariables)
-    return md, infos
+        description=v.description or "") for v in md.modelVariables}
+    return md, infos, {n: v for n, v in infos.items() if v.causality in ("parameter", "input")}
 
 
 def model_description(fmu: Path):
@@ -74,11 +77,17 @@ def model_description(fmu: Path):
 
 def variables(fmu: Path) -> dict[str, VariableInfo]:
     """Every variable of the FMU by name."""
-    return {v.name: v for v in _read(str(fmu), _mtime(fmu))[1]}
+    return dict(_read(str(fmu), _mtime(fmu))[1])
+
+
+def settable_variables(fmu: Path) -> dict[str, VariableInfo]:
+    """The parameters and inputs of the FMU by name."""
+    return dict(_read(str(fmu), _mtime(fmu))[2])
 
 
 def _mtime(fmu: Path) -> float:
-    if not Path(fmu).exists():
+    try:
+        return os.stat(fmu).st_mtime
+    except FileNotFoundError:
         raise SlingctlError(f"FMU not found: {fmu}. Build it with `python build_fmu.py` "
-                            "(or pass the path of an existing FMU)")
-    return Path(fmu).stat().st_mtime
+                            "(or pass the path of an existing FMU)") from None

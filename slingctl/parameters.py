@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Mapping
 
 from .errors import SlingctlError
-from .modeldesc import VariableInfo, variables
+from .modeldesc import VariableInfo, settable_variables
 from .units import parse_quantity
 
 Value = float | int | bool
@@ -45,7 +45,7 @@ def settable(fmu: Path) -> dict[str, VariableInfo]:
     dict of str to VariableInfo
         Every variable a user may set, with its type, unit (SI), start value and range.
     """
-    return {n: v for n, v in variables(fmu).items() if v.causality in ("parameter", "input")}
+    return settable_variables(fmu)
 
 
 def _unknown(name: str, known: Mapping[str, VariableInfo]) -> SlingctlError:

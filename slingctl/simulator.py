@@ -310,7 +310,6 @@ class Simulator:
             raise SlingctlError(f"cannot load the FMU {self.fmu} ({detail}): rebuild it with "
                                 "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
-        self._last_checked: tuple[tuple, dict] | None = None
 
     # -- life cycle -----------------------------------------------------------------------------
 
@@ -436,18 +435,9 @@ class Simulator:
             Record only these outputs (faster); default every output of the FMU.
         """
         values = self.resolve(preset, overrides, assignments) if values is None else \
-            self._checked(values)  # a misspelt name gets "did you mean"
+            self.resolve("sim1", values)  # checked: a misspelt name gets "did you mean"
         with self._lock:
             return self._launch(values, stop_time, output_interval, outputs)
-
-    def _checked(self, values: Mapping) -> dict:
-        """`values` checked like `resolve`'s overrides; the last answer again for the same values
-        (of the same types), as a sweep or a benchmark launches one set again and again."""
-        key = tuple((name, type(value), value) for name, value in values.items())
-        last = self._last_checked
-        if last is None or last[0] != key:
-            last = self._last_checked = (key, self.resolve("sim1", values))
-        return last[1]
 
     def _launch(self, values: dict, stop_time: float, output_interval: float,
                 outputs: Sequence[str] | None) -> Trajectory:

@@ -33,7 +33,7 @@ import numpy as np
 from fmpy import simulate_fmu
 
 from slingctl import Simulator, step_metrics
-from slingctl.modeldesc import default_fmu_path
+from slingctl.locate import fmu_path
 from slingctl.sweep import dask_client, latin_hypercube, process_pool, run_sweep
 from slingctl.sweep.evaluate import OUTPUT_INTERVAL, LaunchSettings, evaluate
 
@@ -152,7 +152,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    fmu = default_fmu_path("2")
+    fmu = fmu_path("2")
     sets = design(args.launches)
     results = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                            "note": "shared with other engineers' jobs: see load averages; "

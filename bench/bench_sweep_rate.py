@@ -39,9 +39,9 @@ def one_core_rates(binary: Path, launches: int) -> dict:
     import numpy as np
 
     from slingctl.batch import BatchLauncher
-    from slingctl.modeldesc import default_fmu_path
+    from slingctl.locate import fmu_path
     from slingctl.parameters import resolve
-    fmu = default_fmu_path()
+    fmu = fmu_path()
     launcher = BatchLauncher(fmu)
     base = resolve(fmu, "sim2")
     names = list(base) + ["radial.stiffnessScale"]

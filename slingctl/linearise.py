@@ -47,7 +47,7 @@ import numpy as np
 
 from . import parameters as params
 from .errors import SlingctlError
-from .modeldesc import default_fmu_path
+from .locate import fmu_path
 from .simulator import Simulator
 from .trajectory import Trajectory
 
@@ -234,7 +234,7 @@ class _ModelExchange:
 
 
 def _fmu_path(fmu) -> Path:
-    return (Path(fmu) if fmu is not None else default_fmu_path("2")).resolve()
+    return (Path(fmu) if fmu is not None else fmu_path("2")).resolve()
 
 
 @lru_cache(maxsize=4)

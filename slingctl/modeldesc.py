@@ -10,7 +10,6 @@ from pathlib import Path
 from fmpy import read_model_description
 
 from .errors import SlingctlError
-from .locate import fmu_path
 
 
 
@@ -27,11 +26,6 @@ class VariableInfo:
     min: float | None
     max: float | None
     description: str
-
-
-def default_fmu_path(fmi_version: str = "2") -> Path:
-    """The FMU for FMI version "2" or "3": installed with the package, or built in build/."""
-    return fmu_path(fmi_version)
 
 
 def _type_name(variable) -> str:

@@ -25,8 +25,8 @@ from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
 from .errors import SlingctlError
-from .locate import native_library
-from .modeldesc import default_fmu_path, model_description, variables
+from .locate import fmu_path, native_library
+from .modeldesc import model_description, variables
 from .pyloop import PythonLoop
 from .trajectory import Trajectory
 
@@ -286,7 +286,7 @@ class Simulator:
                  interface: str = "cs") -> None:
         if interface not in INTERFACES:
             raise SlingctlError(f"interface must be 'cs' or 'me', not {interface!r}")
-        self.fmu = Path(fmu) if fmu is not None else default_fmu_path(fmi_version)
+        self.fmu = Path(fmu) if fmu is not None else fmu_path(fmi_version)
         self.model_description = model_description(self.fmu)
         self.fmi_version = self.model_description.fmiVersion[0]
         self.interface = interface

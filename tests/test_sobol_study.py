@@ -5,7 +5,6 @@ import concurrent.futures as cf
 import json
 
 import numpy as np
-import pytest
 
 from slingctl.analysis import sobol
 from slingctl.analysis.sensitivity import FACTORS

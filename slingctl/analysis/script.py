@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import user_message
 from ..fileio import output_path
-from ..modeldesc import default_fmu_path
+from ..locate import fmu_path
 from . import ANALYSES, load
 from .output import check_results_folder, record_outputs
 
@@ -37,7 +37,7 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
     summary["files"] = [*summary["files"], *record_outputs(
-        summary["files"], prog, args.fmu or default_fmu_path(), options)]
+        summary["files"], prog, args.fmu or fmu_path(), options)]
     print(f"{name}: wrote {len(summary['files'])} files to {summary['folder']}/")
     for line in summary.get("headlines", []):
         print(f"  {line}")

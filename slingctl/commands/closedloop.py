@@ -11,7 +11,6 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
-from ..errors import SlingctlError
 from ..fileio import atomic_path
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp

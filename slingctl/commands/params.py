@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..modeldesc import default_fmu_path, variables
+from ..locate import fmu_path
+from ..modeldesc import variables
 from ..parameters import PRESET_DESCRIPTIONS, settable
 from ..simulator import Simulator
 from . import _common
@@ -56,7 +57,7 @@ def calculated(fmu) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    fmu = args.fmu or default_fmu_path(args.fmi_version)
+    fmu = args.fmu or fmu_path(args.fmi_version)
     known = settable(fmu)
     derived = calculated(fmu)
     if args.json:

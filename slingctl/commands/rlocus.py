@@ -29,9 +29,9 @@ def add_design_options(parser: argparse.ArgumentParser) -> None:
 
 def reference_design(args: argparse.Namespace):
     """(FMU path, the reference design's parameter values) of the options."""
-    from ..modeldesc import default_fmu_path
+    from ..locate import fmu_path
     from ..parameters import resolve
-    fmu = (args.fmu if args.fmu is not None else default_fmu_path(args.fmi_version)).resolve()
+    fmu = (args.fmu if args.fmu is not None else fmu_path(args.fmi_version)).resolve()
     if not fmu.is_file():
         raise SlingctlError(f"FMU not found: {fmu}. Build it with `python build_fmu.py`")
     return fmu, resolve(fmu, args.preset, None, args.assignments)

@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..modeldesc import default_fmu_path
+from ..locate import fmu_path
 from ..parameters import PRESETS
 from . import _common
 
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from ..sweep.study import sobol_study
     if args.n < 2 or args.n & (args.n - 1):
         raise SlingctlError(f"--n must be a power of 2 (e.g. 131072 = 2^17), not {args.n}")
-    fmu = args.fmu or default_fmu_path(args.fmi_version)
+    fmu = args.fmu or fmu_path(args.fmi_version)
     with _executor(args) as (executor, workers):
         result = sobol_study(args.output, n=args.n, executor=executor, fmu=fmu, workers=workers,
                              preset=args.preset, stop_time=args.stop_time, seed=args.seed)

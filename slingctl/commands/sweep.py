@@ -12,7 +12,7 @@ from pathlib import Path
 from .. import provenance
 from ..errors import SlingctlError
 from ..fileio import check_output_file, output_path
-from ..modeldesc import default_fmu_path
+from ..locate import fmu_path
 from ..parameters import parse_assignment, resolve, settable
 from ..sweep import design, run_sweep
 from ..sweep.evaluate import OUTPUT_INTERVAL
@@ -192,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
     if args.describe is not None:
         return describe(args.describe, args.json)
     check_output_file(args.output, "sweep results file")
-    fmu = args.fmu or default_fmu_path(args.fmi_version)
+    fmu = args.fmu or fmu_path(args.fmi_version)
     base = resolve(fmu, args.preset, None, args.assignments)
     seed = _seed(args)
     sets = parameter_sets(args, fmu, base, seed)

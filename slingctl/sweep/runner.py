@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..modeldesc import default_fmu_path
+from ..locate import fmu_path
 from ..parameters import resolve, settable
 from ..serialization import jsonable
 from ..simulator import INTERFACES, time_grid
@@ -195,7 +195,7 @@ def run_sweep(parameter_sets: Sequence[Mapping], *, output, base: str | Mapping 
         raise SlingctlError(f"the chunk size must be at least 1, not {chunk_size}")
     if executor is None:
         worker_count(workers)  # a bad count fails before the output file is touched
-    fmu = (Path(fmu) if fmu is not None else default_fmu_path(fmi_version)).resolve()
+    fmu = (Path(fmu) if fmu is not None else fmu_path(fmi_version)).resolve()
     names = _input_names(sets)
     _check_names(fmu, names)
     settings = _settings(fmu, base, stop_time, output_interval, rise_samples)

@@ -10,6 +10,8 @@ different designs therefore never see each other's.
 
 One change is one server round trip: the boxes are read and range-checked and the visible
 tab's views drawn in one callback; a tab's figures are sent whole once, then as a ``Patch``.
+The sliders follow the boxes in the browser without holding that request back, and the page's
+request hooks (:mod:`.ordering`) apply the answers in the order they were asked for.
 """
 
 from __future__ import annotations
@@ -435,10 +437,9 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return [chosen["value"] if i["name"] == chosen["name"] else v
                 for i, v in zip(ids, values)]
 
-    sliders = {"role": controls.SLIDER, "name": MATCH}
     app.clientside_callback(controls.SLIDER_TO_BOX_JS,
                             Output({"role": controls.NUMBER, "name": MATCH}, "value"),
-                            Input(sliders, "value"),
+                            Input({"role": controls.SLIDER, "name": MATCH}, "value"),
                             State({"role": controls.NUMBER, "name": MATCH}, "value"),
                             prevent_initial_call=True)
     app.clientside_callback(controls.BOX_TO_SLIDER_JS, Input(numbers, "value"),

@@ -258,10 +258,10 @@ class Dashboard:
         return {"response": figures.response_figure(run, field=self.field, pinned=pins,
                                                     time_range=time_range),
                 "splane": figures.splane_figure(run, pinned=pins, groups=points),
-                "metrics": tables.dash_table(blocks["metrics"]),
-                "equivalents": tables.dash_table(blocks["equivalents"]),
-                "poles": tables.dash_table(tables.poles_table(run, points)),
-                "pins": tables.dash_table(tables.pins_table(
+                "metrics": tables.page_html(blocks["metrics"]),
+                "equivalents": tables.page_html(blocks["equivalents"]),
+                "poles": tables.page_html(tables.poles_table(run, points)),
+                "pins": tables.page_html(tables.pins_table(
                     design, pinned, controls.controlled(self.reference)))}
 
     def locus(self, design: Mapping, name: str) -> list:
@@ -293,11 +293,11 @@ class Dashboard:
             "teach-response": teachview.response(run, pins, time_range, hidden),
             "teach-splane": teachview.splane(run, pins, hidden,
                                              self.locus(design, locus_control)),
-            "targets": tables.dash_table(teaching.targets_table(verdicts, hidden)),
+            "targets": tables.page_html(teaching.targets_table(verdicts, hidden)),
             "mass-rule": teachview.mass_rule(run, self.reference_mass),
-            "coefficients": tables.dash_table(teachview.coefficients_table(run, si)),
-            "requirements": tables.dash_table(teaching.requirements_table(run, verdicts,
-                                                                          hidden)),
+            "coefficients": tables.page_html(teachview.coefficients_table(run, si)),
+            "requirements": tables.page_html(teaching.requirements_table(run, verdicts,
+                                                                         hidden)),
             "hints": teachview.hint_buttons(found, len(failing), hidden, run.validity.valid),
             "prediction": prediction}
 
@@ -370,8 +370,8 @@ def layout(dashboard: Dashboard) -> html.Div:
                   html.Div([dcc.Graph(id="splane", **graph),
                             html.Div([html.Span("operating points: ", className="note"),
                                       points], className="cell")])], className="graphs"),
-        html.Div([html.Div(id="metrics"), html.Div(id="poles"), html.Div(id="equivalents"),
-                  html.Div(id="pins")], className="tables"),
+        html.Div([tables.table_place(key) for key in ("metrics", "poles", "equivalents", "pins")],
+                 className="tables"),
     ])
     motion = html.Div(html.Div([html.Div(dcc.Graph(id=name, **graph))
                                 for name in TABS["motion"]], className="graphs"))

@@ -1,7 +1,8 @@
 """The dashboard's tables as plain data, and their two renderings: Dash components and HTML.
 
-A :class:`Table` is rows of :class:`Cell` (text and a tooltip); the page renders it with
-:func:`dash_table`, the offline snapshot with :func:`html_table`. The builders here turn step
+A :class:`Table` is rows of :class:`Cell` (text and a tooltip); the page shows it in a
+:func:`dash_table` component (its place made once by :func:`table_place`, each redraw sending
+only the new HTML), the offline snapshot with :func:`html_table`. The builders here turn step
 metrics, equivalent second-order systems and the design into tables.
 """
 
@@ -283,10 +284,21 @@ def cell_id(table: Table, row: str, column: str) -> str:
 
 
 def dash_table(table: Table) -> dcc.Markdown:
-    """The table for the page: its HTML (:func:`html_table` with the cell ids) in one
-    component, which the browser renders much faster than a component per cell."""
-    return dcc.Markdown(html_table(table, ids=True), dangerously_allow_html=True,
+    """The table for the page: its HTML (:func:`page_html`) in one component whose id is
+    the table's key, which the browser renders much faster than a component per cell."""
+    return dcc.Markdown(page_html(table), id=table.key, dangerously_allow_html=True,
                         className="table-md")
+
+
+def table_place(key: str) -> dcc.Markdown:
+    """The page's place for the table `key`, empty until the first redraw, which (like every
+    later one) sets only its text, :func:`page_html`: the page keeps the component."""
+    return dash_table(Table(key, "", (), ()))
+
+
+def page_html(table: Table) -> str:
+    """The table's HTML in the page: :func:`html_table` with the cell ids."""
+    return html_table(table, ids=True)
 
 
 def html_table(table: Table, ids: bool = False) -> str:

@@ -61,13 +61,13 @@ def panel() -> html.Div:
         html.Div([
             html.Div(dcc.Graph(id="teach-response", config={"displaylogo": False}),
                      className="cell"),
-            html.Div([html.Div(id="targets"), html.P(id="mass-rule", className="rule"),
-                      html.Div(id="coefficients")], className="cell"),
+            html.Div([tables.table_place("targets"), html.P(id="mass-rule", className="rule"),
+                      tables.table_place("coefficients")], className="cell"),
         ], className="graphs"),
         html.Div([
             html.Div(dcc.Graph(id="teach-splane", config={"displaylogo": False}),
                      className="cell"),
-            html.Div([html.Div(id="requirements"), html.H4("Hints from the model"),
+            html.Div([tables.table_place("requirements"), html.H4("Hints from the model"),
                       html.Div(id="hints")], className="cell"),
         ], className="graphs"),
         html.Details([html.Summary("What each choice does to ζ and ωn"),

@@ -33,10 +33,9 @@ import sys
 import threading
 from pathlib import Path
 
+from slingctl.dashboard.browser import launch_chromium
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--no-first-run"]
 QUIET_MS = 250
 BOX = "[id='{\"name\":\"web.dragScale\",\"role\":\"number\"}']"
 WATCH_JS = """(target) => {
@@ -139,7 +138,7 @@ def main() -> None:
     proc, url = start_dashboard()
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = launch_chromium(p)
             base = measure(browser, start_baseline(), "#echo", args.changes, args.warmup)
             target = "#targets" if args.tab == "Teaching" else "#metrics"
             dash_run = measure(browser, url, target, args.changes, args.warmup, args.tab)

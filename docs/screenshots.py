@@ -19,10 +19,8 @@ import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run",
-                 "--disable-default-apps", "--disable-extensions"]
+from slingctl.dashboard.browser import launch_chromium
+
 VIEWPORT = {"width": 1280, "height": 900}
 #: file name -> (page, id of the section scrolled to the top, or None)
 SHOTS = {"home.png": ("index.html", None),
@@ -70,7 +68,7 @@ def offline_page(base: str):
             r.abort()
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        browser = launch_chromium(p)
         try:
             context = browser.new_context(viewport=VIEWPORT)
             context.route("**/*", route)

@@ -21,6 +21,7 @@ from werkzeug.serving import make_server
 
 from slingctl.dashboard import controls, tables
 from slingctl.dashboard.app import Dashboard, create_app
+from slingctl.dashboard.browser import launch_chromium
 from slingctl.dashboard.run import analyse, preset_parameters
 from slingctl.fielddata import default_field_data_path
 from slingctl.simulator import Simulator
@@ -28,9 +29,6 @@ from slingctl.simulator import Simulator
 #: The figures of the page's PNG download.
 GRAPHS = ("response", "splane", "path", "forces")
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
 START_TIMEOUT = 90  # s for the server to print its address
 WAIT_MS = 60_000  # for the page to react
 OVERSHOOT = "#" + "metrics--overshoot--current"
@@ -71,7 +69,7 @@ def server(fmu_paths):
 @pytest.fixture(scope="module")
 def browser():
     with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        chromium = launch_chromium(p)
         yield chromium
         chromium.close()
 

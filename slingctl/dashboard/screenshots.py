@@ -23,11 +23,9 @@ from pathlib import Path
 from werkzeug.serving import make_server
 
 from .app import Dashboard, create_app
+from .browser import launch_chromium
 from .controls import number_id
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--no-first-run"]
 OUT = Path(__file__).resolve().parents[2] / "docs"
 WAIT_MS = 60_000
 
@@ -51,7 +49,7 @@ def take(out: Path) -> list[Path]:
     paths = [out / "dashboard.png", out / "teaching.png", out / "teaching-splane.png"]
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = launch_chromium(p)
             page = browser.new_page(viewport={"width": 1500, "height": 1100})
             page.goto(url)
             page.wait_for_selector("#metrics--overshoot--current", timeout=WAIT_MS)

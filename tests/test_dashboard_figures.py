@@ -253,15 +253,14 @@ def test_equivalents_table_says_where_a_method_does_not_apply(dashboard, sim1):
                for _, cells in tables.view_tables(wild)["equivalents"].rows)
 
 
-def test_html_and_dash_tables_show_the_same_cells(sim1):
+def test_html_and_page_tables_show_the_same_cells(sim1):
     table = tables.view_tables(sim1)["metrics"]
     text = tables.html_table(table)
     for _, cells in table.rows:
         for cell in cells:
             assert f">{cell.text}</td>" in text.replace("&#x27;", "'")
-    rendered = tables.dash_table(table).to_plotly_json()
-    assert tables.cell_id(table, "overshoot", "current") in json.dumps(
-        rendered, default=lambda c: c.to_plotly_json())
+    page = tables.page_html(table)
+    assert tables.cell_id(table, "overshoot", "current") in page
 
 
 # --- controls ----------------------------------------------------------------------------------

@@ -1,8 +1,8 @@
-"""The dashboard's tables as plain data, and their two renderings: Dash components and HTML.
+"""The dashboard's tables as plain data, and their two renderings: the page's and the snapshot's.
 
-A :class:`Table` is rows of :class:`Cell` (text and a tooltip); the page shows it in a
-:func:`dash_table` component (its place made once by :func:`table_place`, each redraw sending
-only the new HTML), the offline snapshot with :func:`html_table`. The builders here turn step
+A :class:`Table` is rows of :class:`Cell` (text and a tooltip); the page shows it in a place made
+once by :func:`table_place`, each redraw sending only its HTML (:func:`page_html`), the offline
+snapshot with :func:`html_table`. The builders here turn step
 metrics, equivalent second-order systems and the design into tables.
 """
 
@@ -283,17 +283,11 @@ def cell_id(table: Table, row: str, column: str) -> str:
     return f"{table.key}--{row}--{column}"
 
 
-def dash_table(table: Table) -> dcc.Markdown:
-    """The table for the page: its HTML (:func:`page_html`) in one component whose id is
-    the table's key, which the browser renders much faster than a component per cell."""
-    return dcc.Markdown(page_html(table), id=table.key, dangerously_allow_html=True,
-                        className="table-md")
-
-
 def table_place(key: str) -> dcc.Markdown:
-    """The page's place for the table `key`, empty until the first redraw, which (like every
-    later one) sets only its text, :func:`page_html`: the page keeps the component."""
-    return dash_table(Table(key, "", (), ()))
+    """The page's place for the table `key`: one component whose id is the key, empty until
+    the first redraw, which (like every later one) sets only its text, :func:`page_html` (the
+    page keeps the component; one HTML component renders much faster than one per cell)."""
+    return dcc.Markdown("", id=key, dangerously_allow_html=True, className="table-md")
 
 
 def page_html(table: Table) -> str:

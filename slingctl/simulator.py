@@ -122,6 +122,11 @@ def time_grid(stop_time: float, output_interval: float, columns: int = 1) -> np.
     >>> time_grid(0.2, 0.05)
     array([0.  , 0.05, 0.1 , 0.15, 0.2 ])
     """
+    return _grid_times(float(stop_time), _grid_steps(stop_time, output_interval, columns))
+
+
+def _grid_steps(stop_time: float, output_interval: float, columns: int) -> int:
+    """The number of intervals of a checked grid (see `time_grid` for the checks)."""
     if not (math.isfinite(stop_time) and stop_time > 0):
         raise SlingctlError("stop time must be a positive number of seconds, not "
                             f"{float(stop_time)!r}")
@@ -133,7 +138,36 @@ def time_grid(stop_time: float, output_interval: float, columns: int = 1) -> np.
     if abs(steps * output_interval - stop_time) > 1e-9 * stop_time:
         raise SlingctlError(f"stop time {stop_time} s is not a whole number of output intervals "
                             f"of {output_interval} s")
+    return steps
+
+
+def _grid_times(stop_time: float, steps: int) -> np.ndarray:
     return np.arange(steps + 1) * (stop_time / steps)
+
+
+#: Launch grids of up to this many samples are made once per process and shared.
+SHARED_GRID_SAMPLES = 100_001
+
+
+@lru_cache(maxsize=16)
+def _shared_grid(stop_time: float, steps: int) -> np.ndarray:
+    times = _grid_times(stop_time, steps)
+    times.flags.writeable = False
+    return times
+
+
+def launch_grid(stop_time: float, output_interval: float, columns: int) -> np.ndarray:
+    """`time_grid`, read-only: a launch's ``Trajectory.time``.
+
+    Launches on the same grid of up to :data:`SHARED_GRID_SAMPLES` samples share one array
+    (made once per process), so a launch does not remake its sample times.
+    """
+    steps = _grid_steps(stop_time, output_interval, columns)
+    if steps + 1 <= SHARED_GRID_SAMPLES:
+        return _shared_grid(float(stop_time), steps)
+    times = _grid_times(float(stop_time), steps)
+    times.flags.writeable = False
+    return times
 
 
 LOOP_LIBRARY = "slingctl_csloop"
@@ -173,33 +207,41 @@ class _CoSimulationLoop:
     """The time loop of one Co-Simulation instance: one C call steps the whole grid."""
 
     def __init__(self, slave, version: str, real_vrs: list[int], bool_vrs: list[int]) -> None:
-        dll, self.instance = slave.dll, slave.component
+        dll = slave.dll
         names = (("fmi2DoStep", "fmi2GetReal", "fmi2GetBoolean") if version == "2"
                  else ("fmi3DoStep", "fmi3GetFloat64", "fmi3GetBoolean"))
-        self.functions = [ctypes.cast(dll[n], c_void_p) for n in names]
         loops = _grid_loops()
         self.grid = loops.slingctl_fmi2_grid if version == "2" else loops.slingctl_fmi3_grid
         self.bool_dtype = np.int32 if version == "2" else np.bool_
         self.real_vrs = np.array(real_vrs, dtype=np.uint32)
         self.bool_vrs = np.array(bool_vrs, dtype=np.uint32)
-        # the arrays above live as long as the loop, so their addresses are taken once
-        self._real_vrs_at, self._bool_vrs_at = self.real_vrs.ctypes.data, self.bool_vrs.ctypes.data
+        self._rows = c_size_t(0)
+        # the arguments that stay the same from call to call, converted to ctypes once (the
+        # arrays above live as long as the loop, so their addresses do not change)
+        self._instance_and_functions = (c_void_p(slave.component),
+                                        *(ctypes.cast(dll[n], c_void_p) for n in names))
+        self._real_vrs = (c_void_p(self.real_vrs.ctypes.data), c_size_t(len(real_vrs)))
+        self._bool_vrs = (c_void_p(self.bool_vrs.ctypes.data), c_size_t(len(bool_vrs)))
+        self._rows_at = ctypes.byref(self._rows)
 
     def run(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, str | None]:
         """Step through `times`; returns the samples and the failing call, if any."""
         times = np.ascontiguousarray(times, dtype=float)
         reals = np.empty((len(times), len(self.real_vrs)))
-        bools = np.zeros((len(times), len(self.bool_vrs)), dtype=self.bool_dtype)
-        rows = c_size_t(0)
-        status = self.grid(self.instance, *self.functions, times.ctypes.data, len(times),
-                           self._real_vrs_at, len(self.real_vrs), reals.ctypes.data,
-                           self._bool_vrs_at, len(self.bool_vrs), bools.ctypes.data,
-                           ctypes.byref(rows))
-        done = rows.value
+        bools = np.empty((len(times), len(self.bool_vrs)), dtype=self.bool_dtype)
+        status = self.grid(*self._instance_and_functions, times.ctypes.data, len(times),
+                           *self._real_vrs, _address(reals), *self._bool_vrs, _address(bools),
+                           self._rows_at)
+        done = self._rows.value
         if status > 1:
             where = "reading the outputs" if done == 0 else f"doStep at t = {times[done - 1]:.6g} s"
             return reals[:done], bools[:done], where
         return reals, bools, None
+
+
+def _address(array: np.ndarray) -> int:
+    """The address of a new (writable, C-contiguous) array's data; cheaper than ``.ctypes.data``."""
+    return ctypes.addressof(ctypes.c_char.from_buffer(array)) if array.size else 0
 
 
 class _Extractions:
@@ -443,8 +485,8 @@ class Simulator:
                 outputs: Sequence[str] | None) -> Trajectory:
         self._open_instance()
         reals_wanted, bools_wanted = self._select(outputs)
-        times = time_grid(stop_time, output_interval,
-                          columns=1 + len(reals_wanted) + len(bools_wanted))
+        times = launch_grid(stop_time, output_interval,
+                            columns=1 + len(reals_wanted) + len(bools_wanted))
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted)

@@ -307,10 +307,7 @@ static const size_t BOOLEAN_AT[] = {
 #undef OFFSET_ENTRY
 
 /* The entry a table has for value reference vr (0: none), and the member of type T at an entry. */
-static size_t table_entry(const size_t *table, size_t entries, unsigned vr) {
-    return vr < entries - 1 ? table[vr + 1] : 0;
-}
-#define OFFSET_AT(table, vr) table_entry(table, sizeof table / sizeof table[0], vr)
+#define OFFSET_AT(table, vr) ((vr) < sizeof table / sizeof table[0] - 1 ? table[(vr) + 1] : 0)
 #define MEMBER(T, at) (*(const T *)((const char *)&inst->data + (at) - 1))
 
 /* Each accessor expands the table with one macro per type; the others expand to nothing. */
@@ -365,48 +362,18 @@ static const double *state_output(const Instance *inst, unsigned vr) {
     return NULL;
 }
 
-/* True when `plan` holds the list vr[0..n). */
-static bool plan_matches(const GetPlan *plan, const unsigned *vr, size_t n) {
-    return n > 0 && n == plan->n && memcmp(vr, plan->vr, n * sizeof *vr) == 0;
-}
-
-/* Checks every reference of vr[0..n) against a getter's table (of `entries` entries) and keeps
- * the list in `plan` when it fits (else the plan holds none); the error of the first unknown
- * reference, if any. */
-static Status plan_list(Instance *inst, const size_t *table, size_t entries, const char *typeName,
-                        GetPlan *plan, const unsigned *vr, size_t n) {
-    const bool fits = n <= GET_PLAN_SIZE;
-    plan->n = 0;
-    for (size_t k = 0; k < n; k++) {
-        const size_t at = table_entry(table, entries, vr[k]);
-        if (!at) return unknown_reference(inst, typeName, vr[k]);
-        if (fits) {
-            plan->vr[k] = vr[k];
-            plan->at[k] = at;
-        }
-    }
-    if (fits) plan->n = n;
-    return STATUS_OK;
-}
-#define PLAN_LIST(table, typeName, plan, vr, n)                                                 \
-    (plan_matches(plan, vr, n) ? STATUS_OK                                                     \
-                               : plan_list(inst, table, sizeof table / sizeof table[0],        \
-                                           typeName, plan, vr, n))
-
 Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values) {
-    const GetPlan *plan = &inst->realPlan;
     size_t i = 0;
-    if (PLAN_LIST(REAL_AT, "Real/Float64", &inst->realPlan, vr, n) != STATUS_OK)
-        return STATUS_ERROR;
     if (!inst->data.outputsValid) { /* states first need no refresh; the outputs repeat them */
         for (const double *state; i < n && (state = state_output(inst, vr[i])) != NULL; i++)
             values[i] = *state;
         if (i < n && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     }
-    if (plan->n == n)
-        for (; i < n; i++) values[i] = MEMBER(double, plan->at[i]);
-    else
-        for (; i < n; i++) values[i] = MEMBER(double, OFFSET_AT(REAL_AT, vr[i]));
+    for (; i < n; i++) {
+        const size_t at = OFFSET_AT(REAL_AT, vr[i]);
+        if (!at) return unknown_reference(inst, "Real/Float64", vr[i]);
+        values[i] = MEMBER(double, at);
+    }
     return STATUS_OK;
 }
 
@@ -439,14 +406,12 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
-    const GetPlan *plan = &inst->booleanPlan;
-    if (PLAN_LIST(BOOLEAN_AT, "Boolean", &inst->booleanPlan, vr, n) != STATUS_OK)
-        return STATUS_ERROR;
     if (n > 0 && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    if (plan->n == n)
-        for (size_t i = 0; i < n; i++) values[i] = MEMBER(bool, plan->at[i]);
-    else
-        for (size_t i = 0; i < n; i++) values[i] = MEMBER(bool, OFFSET_AT(BOOLEAN_AT, vr[i]));
+    for (size_t i = 0; i < n; i++) {
+        const size_t at = OFFSET_AT(BOOLEAN_AT, vr[i]);
+        if (!at) return unknown_reference(inst, "Boolean", vr[i]);
+        values[i] = MEMBER(bool, at);
+    }
     return STATUS_OK;
 }
 

@@ -53,18 +53,8 @@ typedef struct {
     InstanceKind kind; /* a state fits only an instance of the same kind */
 } InstanceData;
 
-/* The value references of the last list a getter read, and where their members are: an importer
- * reads the same list at every communication point, and a list resolved once needs no lookup. */
-enum { GET_PLAN_SIZE = 32 };
-typedef struct {
-    size_t n; /* 0: none kept (a longer list than GET_PLAN_SIZE is never kept) */
-    unsigned vr[GET_PLAN_SIZE];
-    size_t at[GET_PLAN_SIZE]; /* the getters' offset-table entries of vr */
-} GetPlan;
-
 typedef struct {
     InstanceData data;
-    GetPlan realPlan, booleanPlan; /* not part of a state: they depend on no value */
     int fmiVersion; /* 2 or 3, set by the glue: a serialised state names it */
     bool loggingOn;
     char *instanceName;

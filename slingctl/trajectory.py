@@ -21,7 +21,8 @@ class Trajectory:
     Attributes
     ----------
     time : ndarray
-        Sample times in s (the release is at ``release_time``).
+        Sample times in s (the release is at ``release_time``); from `Simulator.launch`
+        read-only, one array shared by the launches on the same grid.
     values : mapping of str to ndarray
         One array per output variable (``position.y``, ``force.tension.y``, ``taut.tension``...).
     parameters : mapping

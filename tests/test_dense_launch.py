@@ -75,35 +75,3 @@ def test_an_unknown_value_reference_in_a_list_is_refused_with_its_message(
         assert bits(inst.outputs()) == bits(expected)
     finally:
         inst.free()
-
-
-@pytest.mark.parametrize("version", [2, 3])
-def test_a_list_read_again_or_changed_reads_its_own_values(unzipped, version):
-    """The FMU keeps the last list each getter resolved; a list read again, the same references
-    in another order, one swapped for an unknown, and a list too long to keep all read (or are
-    refused) exactly as each reference read alone."""
-    unz = unzipped[version]
-    inst = Instance(unz)
-    getter = "getReal" if version == 2 else "getFloat64"
-    try:
-        inst.initialize(SIM2)
-        assert inst.step(0.0, 0.01) == OK
-        vrs = list(unz.real_outputs)
-        alone = {vr: inst.get_real([vr])[0] for vr in vrs}
-        forward, backward = vrs, vrs[::-1]
-        long_list = (vrs * 2)[:40]  # longer than the FMU keeps (32)
-        for listed in (forward, forward, backward, forward, long_list, long_list, forward):
-            assert bits(inst.get_real(listed)) == bits([alone[vr] for vr in listed])
-        mark = len(inst.log)
-        swapped = forward[:-1] + [999]
-        assert inst.call(getter, swapped) == ERROR
-        assert "value reference 999 is not a variable" in inst.last_error(mark)
-        assert bits(inst.get_real(forward)) == bits([alone[vr] for vr in forward])
-        flags = [unz.vr(n) for n in ("taut.radial1", "taut.radial2", "taut.tension")]
-        one_by_one = [inst.fmu.getBoolean([vr])[0] for vr in flags]
-        for listed in (flags, flags, flags[::-1], flags):
-            assert list(inst.fmu.getBoolean(listed)) == [one_by_one[flags.index(v)] for v in listed]
-        assert inst.call("getBoolean", flags[:2] + [998]) == ERROR
-        assert list(inst.fmu.getBoolean(flags)) == one_by_one
-    finally:
-        inst.free()

@@ -136,6 +136,35 @@ def parse_assignment(text: str, fmu: Path) -> tuple[str, Value]:
     return name, check_value(info, parse_quantity(raw, info.unit, name))
 
 
+def checked_values(values: Mapping[str, Value | str], known: Mapping[str, VariableInfo],
+                   fmu: Path) -> dict[str, Value]:
+    """`values` checked against `known` (from :func:`settable`), each as the variable's type.
+
+    Parameters
+    ----------
+    values : mapping
+        Name to value (SI number, or a string with a unit such as ``"4.5GPa"``).
+    known : mapping of str to VariableInfo
+        The settable variables of `fmu`.
+    fmu : pathlib.Path
+        The FMU (for values given as strings).
+
+    Raises
+    ------
+    SlingctlError
+        For an unknown name (with close matches), a wrong unit or a value out of range.
+    """
+    checked: dict[str, Value] = {}
+    for name, value in values.items():
+        if name not in known:
+            raise _unknown(name, known)
+        if isinstance(value, str):  # a value with a unit, e.g. "4.5GPa", or a switch "true"
+            checked[name] = parse_assignment(f"{name}={value}", fmu)[1]
+        else:
+            checked[name] = check_value(known[name], value)
+    return checked
+
+
 def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,
             assignments: list[str] | tuple[str, ...] = ()) -> dict[str, Value]:
     """The parameter values of a launch: a preset, then overrides, then NAME=VALUE strings.
@@ -162,15 +191,7 @@ def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | No
     """
     if preset not in PRESETS:
         raise SlingctlError(f"unknown preset '{preset}' (choose from {', '.join(PRESETS)})")
-    known = settable(fmu)
-    values: dict[str, Value] = {}
-    for name, value in {**PRESETS[preset], **(overrides or {})}.items():
-        if name not in known:
-            raise _unknown(name, known)
-        if isinstance(value, str):  # a value with a unit, e.g. "4.5GPa", or a switch "true"
-            values[name] = parse_assignment(f"{name}={value}", fmu)[1]
-        else:
-            values[name] = check_value(known[name], value)
+    values = checked_values({**PRESETS[preset], **(overrides or {})}, settable(fmu), fmu)
     for text in assignments:
         name, value = parse_assignment(text, fmu)
         values[name] = value

@@ -28,7 +28,7 @@ from .errors import SlingctlError
 from .locate import fmu_path, native_library
 from .modeldesc import model_description, variables
 from .pyloop import PythonLoop
-from .trajectory import Trajectory
+from .trajectory import Columns, Trajectory
 
 INTERFACES = ("cs", "me")
 #: Most memory the samples of one launch may take, in bytes (checked before allocating).
@@ -149,6 +149,11 @@ def _grid_times(stop_time: float, steps: int) -> np.ndarray:
 SHARED_GRID_SAMPLES = 100_001
 
 
+@lru_cache(maxsize=64)
+def _checked_steps(stop_time: float, output_interval: float, columns: int) -> int:
+    return _grid_steps(stop_time, output_interval, columns)  # a refusal is never cached
+
+
 @lru_cache(maxsize=16)
 def _shared_grid(stop_time: float, steps: int) -> np.ndarray:
     times = _grid_times(stop_time, steps)
@@ -162,7 +167,7 @@ def launch_grid(stop_time: float, output_interval: float, columns: int) -> np.nd
     Launches on the same grid of up to :data:`SHARED_GRID_SAMPLES` samples share one array
     (made once per process), so a launch does not remake its sample times.
     """
-    steps = _grid_steps(stop_time, output_interval, columns)
+    steps = _checked_steps(stop_time, output_interval, columns)
     if steps + 1 <= SHARED_GRID_SAMPLES:
         return _shared_grid(float(stop_time), steps)
     times = _grid_times(float(stop_time), steps)
@@ -223,13 +228,17 @@ class _CoSimulationLoop:
         self._real_vrs = (c_void_p(self.real_vrs.ctypes.data), c_size_t(len(real_vrs)))
         self._bool_vrs = (c_void_p(self.bool_vrs.ctypes.data), c_size_t(len(bool_vrs)))
         self._rows_at = ctypes.byref(self._rows)
+        self._times, self._times_at = None, 0  # the last grid and its address (grids are shared)
 
     def run(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, str | None]:
         """Step through `times`; returns the samples and the failing call, if any."""
-        times = np.ascontiguousarray(times, dtype=float)
+        if times is not self._times:
+            self._times = np.ascontiguousarray(times, dtype=float)
+            self._times_at = self._times.ctypes.data
+        times = self._times
         reals = np.empty((len(times), len(self.real_vrs)))
         bools = np.empty((len(times), len(self.bool_vrs)), dtype=self.bool_dtype)
-        status = self.grid(*self._instance_and_functions, times.ctypes.data, len(times),
+        status = self.grid(*self._instance_and_functions, self._times_at, len(times),
                            *self._real_vrs, _address(reals), *self._bool_vrs, _address(bools),
                            self._rows_at)
         done = self._rows.value
@@ -352,6 +361,9 @@ class Simulator:
             raise SlingctlError(f"cannot load the FMU {self.fmu} ({detail}): rebuild it with "
                                 "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
+        self._places: dict[tuple, dict[str, tuple[int, int]]] = {}  # Columns of each output set
+        self._release_start = self.variables["release.time"].start or 0.0
+        self._settable = params.settable(self.fmu)  # what this instance's launches check against
 
     # -- life cycle -----------------------------------------------------------------------------
 
@@ -477,7 +489,7 @@ class Simulator:
             Record only these outputs (faster); default every output of the FMU.
         """
         values = self.resolve(preset, overrides, assignments) if values is None else \
-            self.resolve("sim1", values)  # checked: a misspelt name gets "did you mean"
+            params.checked_values(values, self._settable, self.fmu)  # "did you mean" for a typo
         with self._lock:
             return self._launch(values, stop_time, output_interval, outputs)
 
@@ -499,8 +511,7 @@ class Simulator:
         reals, bools, failure = self._loops[key].run(times)
         if failure:
             raise SlingctlError(f"the launch failed at {failure}: {self._log.last()}")
-        return self._trajectory(times, reals, bools.astype(bool, copy=False), values, reals_wanted,
-                                bools_wanted)
+        return self._trajectory(times, reals, bools, values, reals_wanted, bools_wanted)
 
     def _select(self, outputs: Sequence[str] | None) -> tuple[list[str], list[str]]:
         if outputs is None:
@@ -528,8 +539,11 @@ class Simulator:
         return self._trajectory(times, reals, bools, values, real_names, bool_names)
 
     def _trajectory(self, times, reals, bools, values, real_names, bool_names) -> Trajectory:
-        columns = dict(zip(real_names, reals.T))  # views: the rows of the transposes
-        columns.update(zip(bool_names, bools.T))
-        release = float(values.get("release.time", self.variables["release.time"].start or 0.0))
-        return Trajectory(time=times, values=columns, parameters=dict(values),
-                          release_time=release)
+        key = (tuple(real_names), tuple(bool_names))
+        places = self._places.get(key)
+        if places is None:
+            places = self._places[key] = {**{n: (0, i) for i, n in enumerate(real_names)},
+                                          **{n: (1, i) for i, n in enumerate(bool_names)}}
+        release = values.get("release.time", self._release_start)
+        return Trajectory(time=times, values=Columns(places, (reals, bools)),
+                          parameters=dict(values), release_time=float(release))

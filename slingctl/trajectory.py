@@ -6,12 +6,50 @@ import csv
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
+from typing import Iterator, Mapping
 
 import numpy as np
 
 from .errors import SlingctlError
 from .fileio import atomic_path
+
+
+class Columns(Mapping):
+    """Outputs by name over sample arrays with one column per output, each column made on use.
+
+    A launch records its outputs as rows of a few 2-D arrays; this mapping gives column ``i`` of
+    array ``k`` under its name as a view (Boolean columns as ``bool``), made the first time it
+    is read, so a launch does not make two dozen views of which a caller reads a few.
+
+    Parameters
+    ----------
+    places : mapping of str to (int, int)
+        Each output's array and column, in output order.
+    arrays : sequence of ndarray
+        The sample arrays, shape (times, columns).
+    """
+
+    def __init__(self, places: Mapping[str, tuple[int, int]], arrays) -> None:
+        self._places, self._arrays, self._made = places, arrays, {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        column = self._made.get(name)
+        if column is None:
+            array, i = self._places[name]
+            column = self._arrays[array][:, i]
+            if column.dtype != np.float64 and column.dtype != np.bool_:
+                column = column.astype(bool)  # FMI 2 Booleans are ints
+            self._made[name] = column
+        return column
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._places)
+
+    def __len__(self) -> int:
+        return len(self._places)
+
+    def __repr__(self) -> str:
+        return f"Columns({', '.join(self._places)})"
 
 
 @dataclass(frozen=True, eq=False)

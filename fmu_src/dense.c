@@ -11,10 +11,13 @@ static const double D1 = -12715105075.0 / 11282082432.0, D3 = 87487479700.0 / 32
 
 enum { MAX_ROOT_ITERATIONS = 100 };
 
+void dense_set_inverse(DenseStep *step) { step->invH = step->h > 0.0 ? 1.0 / step->h : 0.0; }
+
 void dense_build(DenseStep *step, double t, double h, const double s0[N_STATES],
                  const double s1[N_STATES], const double k[7][N_STATES]) {
     step->t = t;
     step->h = h;
+    dense_set_inverse(step);
     memcpy(step->s0, s0, sizeof step->s0);
     memcpy(step->s1, s1, sizeof step->s1);
     for (int i = 0; i < N_STATES; i++) {
@@ -42,7 +45,7 @@ double dense_component(const DenseStep *step, int i, double theta) {
 
 /* The ends are tested once for the whole state, not per component. */
 void dense_state(const DenseStep *step, double time, double s[N_STATES]) {
-    const double theta = step->h > 0.0 ? (time - step->t) / step->h : 1.0;
+    const double theta = step->h > 0.0 ? (time - step->t) * step->invH : 1.0;
     if (theta <= 0.0) {
         memcpy(s, step->s0, sizeof step->s0);
     } else if (theta >= 1.0) {

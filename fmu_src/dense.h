@@ -14,9 +14,13 @@
  * s(theta) = s0 + theta (s1 - s0 + (1 - theta) (c0 + theta (c1 + (1 - theta) c2))). */
 typedef struct {
     double t, h;
+    double invH; /* 1 / h (0 for h = 0): a time inside the step needs no division */
     double s0[N_STATES], s1[N_STATES];
     double c[3][N_STATES];
 } DenseStep;
+
+/* Sets invH from h (for a step read back from a saved state). */
+void dense_set_inverse(DenseStep *step);
 
 /* The interpolant of a step of size h from s0 to s1 with stages k[0] (at s0) .. k[6] (at s1). */
 void dense_build(DenseStep *step, double t, double h, const double s0[N_STATES],

@@ -476,6 +476,7 @@ void fmu_model_state_fields(InstanceData *d, StateCodec *codec) {
     codec_long(codec, &d->solver.switches);
     codec_double(codec, &d->solver.last.t);
     codec_double(codec, &d->solver.last.h);
+    if (codec->reading) dense_set_inverse(&d->solver.last); /* not saved: follows from h */
     for (int i = 0; i < N_STATES; i++) {
         codec_double(codec, &d->solver.last.s0[i]);
         codec_double(codec, &d->solver.last.s1[i]);

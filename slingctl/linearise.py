@@ -189,11 +189,7 @@ class _ModelExchange:
         values = dict(values)
         if values == self.values:
             return
-        known = params.settable(self.sim.fmu)
-        for name, value in values.items():
-            if name not in known:
-                raise SlingctlError(f"unknown parameter '{name}' (`slingctl params` lists them)")
-            values[name] = params.check_value(known[name], value)
+        values = params.checked_values(values, params.settable(self.sim.fmu), self.sim.fmu)
         self.values = None
         sim, inst = self.sim, self.sim.instance
         sim.initialize(values)

@@ -54,7 +54,7 @@ from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
-from ..parameters import check_value, resolve, settable
+from ..parameters import checked_values, resolve, settable
 from ..simulator import Simulator
 from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
 
@@ -188,14 +188,6 @@ def _failed(message: str, interval) -> dict:
             "output_interval": interval, **sweep_columns(check_failure(message))}
 
 
-def _checked(known, values: Mapping) -> dict:
-    """A set's values converted and range-checked as `resolve` does (raises SlingctlError)."""
-    unknown = [name for name in values if name not in known]
-    if unknown:
-        raise SlingctlError(f"unknown parameter '{unknown[0]}' (`slingctl params` lists them)")
-    return {name: check_value(known[name], value) for name, value in values.items()}
-
-
 def release_time(launcher, values: Mapping) -> float:
     """The release time (s) of a batch launch with these parameter `values` (else the FMU's)."""
     return float(values.get("release.time", launcher.variables["release.time"].start or 0.0))
@@ -224,7 +216,7 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     launched, checked = [], []
     for k, values in enumerate(sets):
         try:
-            checked.append(_checked(known, values))
+            checked.append(checked_values(values, known, launcher.fmu))
             launched.append(k)
         except SlingctlError as exc:
             results[k] = _failed(str(exc), None)

@@ -180,7 +180,6 @@ class _ModelExchange:
         self.derivative_vrs = [known[f"der({n})"].vr for n in STATES]
         self.input_vrs = [known[n].vr for n in INPUTS]
         self.stretch_vrs = [known[f"stretch.{n}"].vr for n in _LINES]
-        self.release_time = known["release.time"].start or 0.0
         self.values: dict | None = None
         self.lock = threading.Lock()
 
@@ -198,7 +197,7 @@ class _ModelExchange:
             pass
         sim.call(inst.enterContinuousTimeMode, "enterContinuousTimeMode")
         # the spider is free from the release time on
-        release = float(values.get("release.time", self.release_time))
+        release = params.release_time(values, self.sim.variables)
         sim.call(lambda: inst.setTime(release), "setTime")
         self.values = values
 

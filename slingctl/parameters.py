@@ -165,6 +165,12 @@ def checked_values(values: Mapping[str, Value | str], known: Mapping[str, Variab
     return checked
 
 
+def release_time(values: Mapping[str, Value], variables: Mapping[str, VariableInfo]) -> float:
+    """When the spider lets go (s) in a launch with parameter `values`: their
+    ``release.time``, else the FMU's start value of it (`variables` of that FMU)."""
+    return float(values.get("release.time", variables["release.time"].start or 0.0))
+
+
 def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,
             assignments: list[str] | tuple[str, ...] = ()) -> dict[str, Value]:
     """The parameter values of a launch: a preset, then overrides, then NAME=VALUE strings.

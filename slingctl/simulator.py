@@ -362,7 +362,6 @@ class Simulator:
                                 "`python build_fmu.py`") from None
         self._loops: dict[tuple, _CoSimulationLoop | PythonLoop] = {}
         self._places: dict[tuple, dict[str, tuple[int, int]]] = {}  # Columns of each output set
-        self._release_start = self.variables["release.time"].start or 0.0
         self._settable = params.settable(self.fmu)  # what this instance's launches check against
 
     # -- life cycle -----------------------------------------------------------------------------
@@ -544,6 +543,6 @@ class Simulator:
         if places is None:
             places = self._places[key] = {**{n: (0, i) for i, n in enumerate(real_names)},
                                           **{n: (1, i) for i, n in enumerate(bool_names)}}
-        release = values.get("release.time", self._release_start)
         return Trajectory(time=times, values=Columns(places, (reals, bools)),
-                          parameters=dict(values), release_time=float(release))
+                          parameters=dict(values),
+                          release_time=params.release_time(values, self.variables))

@@ -54,7 +54,7 @@ from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
-from ..parameters import checked_values, resolve, settable
+from ..parameters import checked_values, release_time, resolve, settable
 from ..simulator import Simulator
 from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
 
@@ -188,11 +188,6 @@ def _failed(message: str, interval) -> dict:
             "output_interval": interval, **sweep_columns(check_failure(message))}
 
 
-def release_time(launcher, values: Mapping) -> float:
-    """The release time (s) of a batch launch with these parameter `values` (else the FMU's)."""
-    return float(values.get("release.time", launcher.variables["release.time"].start or 0.0))
-
-
 def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     """Launch parameter sets in one call of the batch library; their result columns.
 
@@ -223,7 +218,7 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     names = list(dict.fromkeys([*base, *(name for values in checked for name in values)]))
     numbers, messages = launcher.launch(names, launcher.matrix(names, base, checked),
                                         stop_time=settings.stop_time)
-    release = release_time(launcher, base)
+    release = release_time(base, launcher.variables)
     for k, values, row, message in zip(launched, checked, numbers, messages):
         if message:
             results[k] = _failed(message, None)

@@ -16,8 +16,9 @@ import threading
 from dataclasses import dataclass
 
 from ..errors import SlingctlError
+from ..parameters import release_time
 from ..simulator import Simulator, remove_extractions
-from .evaluate import LaunchSettings, evaluate, evaluate_batch, release_time, row_values
+from .evaluate import LaunchSettings, evaluate, evaluate_batch, row_values
 from .store import format_row
 
 _local = threading.local()
@@ -115,7 +116,7 @@ def run_block(fmu: str, settings: LaunchSettings, names: tuple, rows, outputs: t
     matrix = np.column_stack([np.asarray(rows, dtype=float)]
                              + [np.full(len(rows), float(base[name])) for name in extra])
     numbers, _ = launcher.launch(list(names) + extra, matrix, stop_time=settings.stop_time)
-    arrays = launcher.metric_arrays(numbers, release_time=release_time(launcher, base))
+    arrays = launcher.metric_arrays(numbers, release_time=release_time(base, launcher.variables))
     return np.column_stack([arrays[name] for name in outputs])
 
 

@@ -154,11 +154,13 @@ def _checked_steps(stop_time: float, output_interval: float, columns: int) -> in
     return _grid_steps(stop_time, output_interval, columns)  # a refusal is never cached
 
 
-@lru_cache(maxsize=16)
-def _shared_grid(stop_time: float, steps: int) -> np.ndarray:
+def _read_only_grid(stop_time: float, steps: int) -> np.ndarray:
     times = _grid_times(stop_time, steps)
     times.flags.writeable = False
     return times
+
+
+_shared_grid = lru_cache(maxsize=16)(_read_only_grid)
 
 
 def launch_grid(stop_time: float, output_interval: float, columns: int) -> np.ndarray:
@@ -168,11 +170,8 @@ def launch_grid(stop_time: float, output_interval: float, columns: int) -> np.nd
     (made once per process), so a launch does not remake its sample times.
     """
     steps = _checked_steps(stop_time, output_interval, columns)
-    if steps + 1 <= SHARED_GRID_SAMPLES:
-        return _shared_grid(float(stop_time), steps)
-    times = _grid_times(float(stop_time), steps)
-    times.flags.writeable = False
-    return times
+    make = _shared_grid if steps + 1 <= SHARED_GRID_SAMPLES else _read_only_grid
+    return make(float(stop_time), steps)
 
 
 LOOP_LIBRARY = "slingctl_csloop"

@@ -310,6 +310,15 @@ static const size_t BOOLEAN_AT[] = {
 #define OFFSET_AT(table, vr) ((vr) < sizeof table / sizeof table[0] - 1 ? table[(vr) + 1] : 0)
 #define MEMBER(T, at) (*(const T *)((const char *)&inst->data + (at) - 1))
 
+/* A getter's copy of the members vr[i..n) of type T into values[i..n), returning the error of
+ * the first reference the table does not have. */
+#define COPY_MEMBERS(table, T, typeName)                                                        \
+    for (; i < n; i++) {                                                                        \
+        const size_t at = OFFSET_AT(table, vr[i]);                                              \
+        if (!at) return unknown_reference(inst, typeName, vr[i]);                               \
+        values[i] = MEMBER(T, at);                                                              \
+    }
+
 /* Each accessor expands the table with one macro per type; the others expand to nothing. */
 #define NOTHING(...)
 
@@ -369,11 +378,7 @@ Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *
             values[i] = *state;
         if (i < n && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
     }
-    for (; i < n; i++) {
-        const size_t at = OFFSET_AT(REAL_AT, vr[i]);
-        if (!at) return unknown_reference(inst, "Real/Float64", vr[i]);
-        values[i] = MEMBER(double, at);
-    }
+    COPY_MEMBERS(REAL_AT, double, "Real/Float64");
     return STATUS_OK;
 }
 
@@ -387,11 +392,8 @@ Status instance_set_real(Instance *inst, unsigned vr, double value) {
 }
 
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
-    for (size_t i = 0; i < n; i++) {
-        const size_t at = OFFSET_AT(INTEGER_AT, vr[i]);
-        if (!at) return unknown_reference(inst, "Integer/Int32", vr[i]);
-        values[i] = MEMBER(int, at);
-    }
+    size_t i = 0;
+    COPY_MEMBERS(INTEGER_AT, int, "Integer/Int32");
     return STATUS_OK;
 }
 
@@ -406,12 +408,9 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
+    size_t i = 0;
     if (n > 0 && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    for (size_t i = 0; i < n; i++) {
-        const size_t at = OFFSET_AT(BOOLEAN_AT, vr[i]);
-        if (!at) return unknown_reference(inst, "Boolean", vr[i]);
-        values[i] = MEMBER(bool, at);
-    }
+    COPY_MEMBERS(BOOLEAN_AT, bool, "Boolean");
     return STATUS_OK;
 }
 

@@ -207,7 +207,6 @@ def test_a_pool_command_starts_the_fork_server_before_importing_the_command():
     import subprocess
     import sys
     code = ("import sys, multiprocessing.forkserver as f; import slingctl.cli as cli; "
-            
             "cli.build_parser = lambda argv: print(f._forkserver._forkserver_pid is not None) "
             "or sys.exit(0); cli.main(sys.argv[1:])")
     started = [subprocess.run([sys.executable, "-c", code, *argv], capture_output=True,

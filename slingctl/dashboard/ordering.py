@@ -51,7 +51,6 @@ REQUEST_POST = """(payload, response) => {
 }"""
 
 
-
 def renderer_hooks(whole: str) -> dict:
     """The ``hooks`` of a ``dash.Dash`` whose answers are applied in the order asked for.
 

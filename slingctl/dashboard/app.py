@@ -507,6 +507,8 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return dashboard.pngs(design, pinned)
 
     return app
+
+
 def serve(app: dash.Dash, port: int = 0, announce: Callable[[str], None] = print,
           host: str = "127.0.0.1") -> None:
     """Serve the app on `host` until interrupted (port 0: a free one), threaded.

@@ -188,7 +188,7 @@ class _ModelExchange:
         values = dict(values)
         if values == self.values:
             return
-        values = params.checked_values(values, params.settable(self.sim.fmu), self.sim.fmu)
+        values = self.sim.checked(values)
         self.values = None
         sim, inst = self.sim, self.sim.instance
         sim.initialize(values)

@@ -409,6 +409,12 @@ class Simulator:
         """Checked parameter values for a preset plus overrides (see `parameters.resolve`)."""
         return params.resolve(self.fmu, preset, overrides, assignments)
 
+    def checked(self, values: Mapping) -> dict:
+        """`values` checked against the FMU's settable variables (read when it opened): each
+        converted to its variable's type and range-checked; an unknown name gets close matches
+        (see `parameters.checked_values`)."""
+        return params.checked_values(values, self._settable, self.fmu)
+
     def _apply(self, values: Mapping) -> None:
         inst = self._instance
         if self.fmi_version == "2":
@@ -486,8 +492,8 @@ class Simulator:
         outputs : sequence of str, optional
             Record only these outputs (faster); default every output of the FMU.
         """
-        values = self.resolve(preset, overrides, assignments) if values is None else \
-            params.checked_values(values, self._settable, self.fmu)  # "did you mean" for a typo
+        values = (self.resolve(preset, overrides, assignments) if values is None
+                  else self.checked(values))
         with self._lock:
             return self._launch(values, stop_time, output_interval, outputs)
 

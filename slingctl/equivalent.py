@@ -38,6 +38,8 @@ from .trajectory import Trajectory
 #: Half-cycles smaller than this fraction of the step are noise to the logarithmic decrement
 #: (the field record's jitter is about 0.05 % of its step).
 NOISE_FLOOR = 0.01
+#: Within this distance of 1 - zeta^2 = 0 the fit's gradient takes its critically damped form.
+CRITICAL_BAND = 1e-6
 #: Operating points whose y-modes stand for the launch and the arrest half-cycles.
 LAUNCH_POINT, ARREST_POINT = "mid-launch", "above rest"
 
@@ -107,6 +109,30 @@ def second_order_step_response(t, zeta: float, wn: float) -> np.ndarray:
     root = math.sqrt(zeta * zeta - 1.0)
     fast, slow = -zeta - root, -zeta + root
     return 1.0 + (fast * np.exp(slow * a) - slow * np.exp(fast * a)) / (slow - fast)
+
+
+def _step_response_gradient(t: np.ndarray, zeta: float, wn: float) -> np.ndarray:
+    """d/dzeta and d/dwn of :func:`second_order_step_response`, one row per time.
+
+    With ``a = wn t`` and ``wd = sqrt(1 - zeta^2)``: ``dS/dwn = t e^(-zeta a) sin(wd a) / wd``
+    (``t`` times the impulse response) and ``dS/dzeta = e^(-zeta a) (a cos(wd a) -
+    sin(wd a) / wd) / wd^2``; for zeta > 1 the same with ``wd = i r``, ``r = sqrt(zeta^2 - 1)``,
+    and within ``CRITICAL_BAND`` of zeta = 1 their limits there, ``t a e^(-a)`` and
+    ``-a^3 e^(-a) / 3`` (the closed forms cancel catastrophically as ``wd -> 0``).
+    """
+    a = wn * np.clip(t, 0.0, None)
+    gap = 1.0 - zeta * zeta
+    if abs(gap) < CRITICAL_BAND:
+        decay = np.exp(-a)
+        return np.column_stack([-a ** 3 * decay / 3.0, t * a * decay])
+    if gap > 0.0:
+        wd = math.sqrt(gap)
+        decay, cos, sin_wd = np.exp(-zeta * a), np.cos(wd * a), np.sin(wd * a) / wd
+        return np.column_stack([decay * (a * cos - sin_wd) / gap, t * decay * sin_wd])
+    r = math.sqrt(-gap)
+    slow, fast = np.exp((r - zeta) * a), np.exp((-r - zeta) * a)
+    cosh, sinh_r = 0.5 * (slow + fast), 0.5 * (slow - fast) / r
+    return np.column_stack([(a * cosh - sinh_r) / gap, t * sinh_r])
 
 
 def _samples(trajectory) -> tuple[np.ndarray, np.ndarray]:
@@ -194,7 +220,10 @@ def _from_least_squares(t, y, final_value, guess) -> SecondOrderEstimate:
     def residual(p):
         return (y0 + step * second_order_step_response(t, p[0], p[1]) - y) / abs(step)
 
-    fit = least_squares(residual, guess, bounds=([0.0, 1e-9], [np.inf, np.inf]),
+    def jacobian(p):
+        return math.copysign(1.0, step) * _step_response_gradient(t, p[0], p[1])
+
+    fit = least_squares(residual, guess, jac=jacobian, bounds=([0.0, 1e-9], [np.inf, np.inf]),
                         x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14)
     rms = math.sqrt(np.mean(fit.fun ** 2))
     zeta, wn = (float(v) for v in fit.x)

@@ -38,7 +38,7 @@ import ctypes
 import math
 import threading
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -393,9 +393,9 @@ class OperatingPoint:
         this point, s; NaN for the equilibrium.
     A : numpy.ndarray
         4x4 state matrix over (x, vx, y, vy), the FMU's analytic Jacobian.
-    system : control.StateSpace
-        ``(A, B, C, D)`` with B the Jacobian with respect to ``input.force.x`` and
-        ``input.force.y`` (N), C picking x and y.
+    B : numpy.ndarray
+        4x2 input matrix, the FMU's analytic Jacobian with respect to ``input.force.x`` and
+        ``input.force.y`` (N).
     poles : numpy.ndarray
         Eigenvalues of A, s^-1, in the order of ``modes``.
     modes : list of Mode
@@ -412,11 +412,20 @@ class OperatingPoint:
     state: np.ndarray
     time: float
     A: np.ndarray
-    system: control.StateSpace
+    B: np.ndarray
     poles: np.ndarray
     modes: list
     fd_max_rel_error: float
     notes: list
+
+    @cached_property
+    def system(self) -> control.StateSpace:
+        """``ss(A, B, C, 0)`` with C picking x and y (built on first use: python-control's
+        constructor costs more than the point's Jacobians)."""
+        C = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+        return control.ss(self.A, self.B, C, np.zeros((2, len(INPUTS))),
+                          inputs=["force_x", "force_y"], outputs=["x", "y"],
+                          states=["x", "vx", "y", "vy"], name=self.name)
 
     def mode(self, axis: str) -> Mode:
         """The mode moving along ``"x"`` or ``"y"``."""
@@ -430,7 +439,7 @@ class OperatingPoint:
         """The point as plain JSON-able data (without the StateSpace object)."""
         return {"name": self.name, "regime": self.regime, "taut": list(self.taut),
                 "state": self.state.tolist(), "time": self.time, "A": self.A.tolist(),
-                "B": np.asarray(self.system.B).tolist(),
+                "B": self.B.tolist(),
                 "poles": [{"re": p.real, "im": p.imag} for p in self.poles],
                 "modes": [m.to_dict() for m in self.modes],
                 "fd_max_rel_error": self.fd_max_rel_error, "notes": list(self.notes)}
@@ -591,15 +600,12 @@ def _point(me: _ModelExchange, name: str, state: np.ndarray, time: float, notes:
     B = me.directional(me.input_vrs)
     fd = _finite_difference(me, state, None)
     modes = classify_modes(A)
-    C = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
-    system = control.ss(A, B, C, np.zeros((2, len(INPUTS))), inputs=["force_x", "force_y"],
-                        outputs=["x", "y"], states=["x", "vx", "y", "vy"], name=name)
     if name in ("above rest", "below rest"):
         notes = notes + [f"the x-mode assumes both radials taut, true only for |x| below their "
                          f"stretch {stretches[0]:.2g} m; beyond it one radial slackens"]
     return OperatingPoint(
         name=name, regime=regime_label(stretches), taut=tuple(bool(d > 0.0) for d in stretches),
-        state=state, time=time, A=A, system=system,
+        state=state, time=time, A=A, B=B,
         poles=np.array([p for m in modes for p in m.poles]), modes=modes,
         fd_max_rel_error=relative_difference(A, fd),
         notes=notes + _mode_notes(modes, A, values))

@@ -7,8 +7,8 @@ import control
 import numpy as np
 import pytest
 
-from slingctl.equivalent import (SecondOrderEstimate, equivalent_second_order,
-                                 second_order_step_response)
+from slingctl.equivalent import (CRITICAL_BAND, SecondOrderEstimate, _step_response_gradient,
+                                 equivalent_second_order, second_order_step_response)
 from slingctl.errors import SlingctlError
 from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.linearise import linearise
@@ -47,6 +47,33 @@ def test_overshoot_estimate_is_exact_on_a_second_order_launch():
     e = by_method(equivalent_second_order(synthetic_launch(ZETA, WN)))["overshoot"]
     assert e.zeta == pytest.approx(ZETA, rel=1e-6)
     assert e.wn == pytest.approx(WN, rel=1e-6)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.35, 1.0 - 0.3 * CRITICAL_BAND, 1.0,
+                                  1.0 + 0.3 * CRITICAL_BAND, 1.0 + 3 * CRITICAL_BAND, 1.5])
+def test_fit_gradient_matches_central_differences(zeta):
+    """The fit's analytic gradient against central differences of the response itself, on
+    each side of and inside the critically damped band (error from the band's limit form
+    <= 1e-6 of the largest entry)."""
+    t, h = np.linspace(0.0, 0.05, 401), 1e-6
+    numeric = np.column_stack([
+        (second_order_step_response(t, zeta + h, WN) - second_order_step_response(t, zeta - h, WN))
+        / (2 * h),
+        (second_order_step_response(t, zeta, WN * (1 + h))
+         - second_order_step_response(t, zeta, WN * (1 - h))) / (2 * WN * h)])
+    analytic = _step_response_gradient(t, zeta, WN)
+    for column in range(2):
+        scale = np.abs(numeric[:, column]).max()
+        np.testing.assert_allclose(analytic[:, column], numeric[:, column], rtol=0,
+                                   atol=2e-6 * scale)
+
+
+def test_fit_of_a_growing_oscillation_stops_at_zero_damping():
+    """The unbounded optimum (zeta = -0.05) is not a damped system: the bounded fit's is at
+    zeta = 0."""
+    e = by_method(equivalent_second_order(synthetic_launch(-0.05, WN, stop=0.05)))
+    assert e["least-squares"].zeta == pytest.approx(0.0, abs=1e-12)
+    assert 0.5 * WN < e["least-squares"].wn < 2 * WN
 
 
 def test_least_squares_fit_recovers_zeta_and_wn():

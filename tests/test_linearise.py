@@ -103,6 +103,7 @@ def test_point_matrices_poles_and_fd_errors(sim1):
     mass = 1.6e-6
     for p in sim1[1].values():
         np.testing.assert_allclose(np.asarray(p.system.A), p.A, rtol=0, atol=0)
+        np.testing.assert_array_equal(np.asarray(p.system.B), p.B)
         np.testing.assert_allclose(np.asarray(p.system.B),
                                    [[0, 0], [1 / mass, 0], [0, 0], [0, 1 / mass]], rtol=1e-12)
         np.testing.assert_array_equal(np.asarray(p.system.C), [[1, 0, 0, 0], [0, 0, 1, 0]])

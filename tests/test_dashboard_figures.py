@@ -11,6 +11,7 @@ import zipfile
 import numpy as np
 import pytest
 from dash import Patch, no_update
+from plotly.io.json import to_json_plotly
 
 from slingctl.dashboard import controls, export, figures, tables, teaching, teachview
 from slingctl.dashboard.app import (EXPLORE_VIEWS, MOTION_VIEWS, TEACHING_VIEWS, VIEWS, Dashboard,
@@ -143,6 +144,13 @@ def test_splane_is_true_to_scale_and_labels_its_grid(sim1):
     labels = [a["text"] for a in layout["annotations"]]
     assert [f"{z:g}" for z in figures.ZETA_GRID] == labels[:len(figures.ZETA_GRID)]
     assert only(fig, "zeta-grid")["name"].startswith("ζ rays")
+    # each ray (3 entries) and circle (92) ends in a break: NaN, sent as plotly's JSON null
+    circles = only(fig, "wn-grid")
+    for grid, period in ((rays, 3), (circles, 92)):
+        x = grid["x"]
+        assert x.dtype == float and np.flatnonzero(np.isnan(x)).tolist() == list(
+            range(period - 1, x.size, period))
+        assert json.loads(to_json_plotly(grid))["x"][period - 1] is None
 
 
 def test_stiffer_radials_overshoot_more_and_their_poles_move_out(sim1, stiff):
@@ -210,7 +218,6 @@ def test_forces_and_energies_are_the_fmu_outputs(sim1):
 
 
 def test_figures_serialise_to_plotly_json(sim1, stiff, dashboard):
-    from plotly.io.json import to_json_plotly
     import plotly.graph_objects as go
     for name, fig in figures.view_figures(stiff, field=dashboard.field, pinned=sim1).items():
         assert json.loads(to_json_plotly(fig))["layout"]["title"]["text"]

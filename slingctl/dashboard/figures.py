@@ -418,7 +418,8 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
 
     ζ labels (the bare number) sit where each ray leaves the window (top or left edge), ωn
     labels under the negative real axis where each circle crosses it: the two sets never share
-    a place, and the legend names them.
+    a place, and the legend names them. NaN separates the rays and the circles (float arrays,
+    sent as JSON nulls, plotly's line breaks, without a per-element conversion).
     """
     grid = {"color": "#cccccc", "width": 1}
     label = {"showarrow": False, "font": {"size": 10, "color": "#777777"}}
@@ -427,8 +428,8 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
     rays_x, rays_y, annotations = [], [], []
     for zeta in ZETA_GRID:
         wd = math.sqrt(1.0 - zeta**2)
-        rays_x += [0.0, -zeta * radius, None, 0.0, -zeta * radius, None]
-        rays_y += [0.0, wd * radius, None, 0.0, -wd * radius, None]
+        rays_x += [0.0, -zeta * radius, math.nan, 0.0, -zeta * radius, math.nan]
+        rays_y += [0.0, wd * radius, math.nan, 0.0, -wd * radius, math.nan]
         reach = min(top / wd, -left / zeta)  # where the ray leaves the window
         at_top = top / wd <= -left / zeta
         annotations.append({"x": -zeta * reach, "y": wd * reach, "text": f"{zeta:g}",
@@ -438,8 +439,8 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
     angles = np.linspace(0.5 * math.pi, 1.5 * math.pi, 91)
     circles_x, circles_y = [], []
     for wn in np.arange(1, 2 * WN_CIRCLES + 1) * step:
-        circles_x += list(wn * np.cos(angles)) + [None]
-        circles_y += list(wn * np.sin(angles)) + [None]
+        circles_x += [*wn * np.cos(angles), math.nan]
+        circles_y += [*wn * np.sin(angles), math.nan]
         if -wn > left:
             annotations.append({"x": -wn, "y": 0.0, "yanchor": "top", "yshift": -2,
                                 "text": f"{wn:g}", **label})

@@ -13,7 +13,10 @@ text says which:
     opposite sides are not compared), wn from their spacing.
 ``least-squares``
     zeta and wn of the second-order step response (from the launch's y0 to its final value) that
-    fits the whole record best (``scipy.optimize.least_squares``).
+    fits the whole record best (``scipy.optimize.least_squares``, with the response's analytic
+    gradient). A record that creeps like a first-order lag has no best zeta (the fit runs
+    towards zeta -> inf): at the bound ``LEAST_SQUARES_MAX_ZETA`` the estimate is NaN and its
+    note gives the lag's time constant.
 ``bilinear``
     A bilinear oscillator (one linear stiffness per half-cycle) built from the y-modes of the
     launch and arrest operating points of :func:`slingctl.linearise.linearise`:
@@ -38,6 +41,9 @@ from .trajectory import Trajectory
 #: Half-cycles smaller than this fraction of the step are noise to the logarithmic decrement
 #: (the field record's jitter is about 0.05 % of its step).
 NOISE_FLOOR = 0.01
+#: Upper bound of the least-squares zeta: a fit that reaches it has a record that is a first-order
+#: lag to within the fit (poles 4 zeta^2 = 400 times apart), whose zeta and wn it cannot tell.
+LEAST_SQUARES_MAX_ZETA = 10.0
 #: Within this distance of 1 - zeta^2 = 0 the fit's gradient takes its critically damped form.
 CRITICAL_BAND = 1e-6
 #: Operating points whose y-modes stand for the launch and the arrest half-cycles.
@@ -223,13 +229,20 @@ def _from_least_squares(t, y, final_value, guess) -> SecondOrderEstimate:
     def jacobian(p):
         return math.copysign(1.0, step) * _step_response_gradient(t, p[0], p[1])
 
-    fit = least_squares(residual, guess, jac=jacobian, bounds=([0.0, 1e-9], [np.inf, np.inf]),
+    fit = least_squares(residual, guess, jac=jacobian,
+                        bounds=([0.0, 1e-9], [LEAST_SQUARES_MAX_ZETA, np.inf]),
                         x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14)
     rms = math.sqrt(np.mean(fit.fun ** 2))
     zeta, wn = (float(v) for v in fit.x)
-    return SecondOrderEstimate("least-squares", zeta, wn, applies,
-                               f"fit to {t.size} samples over {t[-1] * 1e3:.1f} ms, rms residual "
-                               f"{100 * rms:.2f} % of the step")
+    fitted = f"fit to {t.size} samples over {t[-1] * 1e3:.1f} ms, rms residual {100 * rms:.2f} %"
+    if zeta >= LEAST_SQUARES_MAX_ZETA * (1.0 - 1e-9):
+        lag = 1.0 / (wn * (zeta - math.sqrt(zeta * zeta - 1.0)))  # the slow pole's
+        return SecondOrderEstimate(
+            "least-squares", math.nan, math.nan, applies,
+            f"the record creeps like a first-order lag (time constant {lag * 1e3:.3g} ms): the "
+            f"fit runs to its bound zeta = {LEAST_SQUARES_MAX_ZETA:g} ({fitted}), so zeta and wn "
+            "are not determined, only the lag")
+    return SecondOrderEstimate("least-squares", zeta, wn, applies, f"{fitted} of the step")
 
 
 def _from_bilinear(points: Sequence[OperatingPoint] | None) -> SecondOrderEstimate:

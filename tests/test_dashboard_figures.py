@@ -248,9 +248,9 @@ def test_equivalents_table_says_where_a_method_does_not_apply(dashboard, sim1):
     assert rows["least-squares"][1].kind == "na"
     creeping = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
                                   "web.dragScale": 4.0})
-    assert creeping.equivalents[2].zeta > 100  # the fit's number, meaningless here
+    assert math.isnan(creeping.equivalents[2].zeta)  # a first-order lag: no zeta to give
     assert dict(tables.view_tables(creeping)["equivalents"].rows)["least-squares"][1] \
-        .text.startswith("does not apply")
+        .text.startswith("does not apply: the record creeps like a first-order lag")
     critical = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
                                   "web.dragScale": 2.0})
     assert dict(tables.view_tables(critical)["equivalents"].rows)["least-squares"][1] \

@@ -2,13 +2,15 @@
 and field damping ratios of MODEL.md section 7, the bilinear estimate and the NaN notes."""
 
 import math
+import re
 
 import control
 import numpy as np
 import pytest
 
-from slingctl.equivalent import (CRITICAL_BAND, SecondOrderEstimate, _step_response_gradient,
-                                 equivalent_second_order, second_order_step_response)
+from slingctl.equivalent import (CRITICAL_BAND, LEAST_SQUARES_MAX_ZETA, SecondOrderEstimate,
+                                 _step_response_gradient, equivalent_second_order,
+                                 second_order_step_response)
 from slingctl.errors import SlingctlError
 from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.linearise import linearise
@@ -74,6 +76,20 @@ def test_fit_of_a_growing_oscillation_stops_at_zero_damping():
     e = by_method(equivalent_second_order(synthetic_launch(-0.05, WN, stop=0.05)))
     assert e["least-squares"].zeta == pytest.approx(0.0, abs=1e-12)
     assert 0.5 * WN < e["least-squares"].wn < 2 * WN
+
+
+def test_fit_of_a_first_order_lag_gives_its_time_constant_not_zeta():
+    """A pure exponential creep is the limit zeta -> inf: the fit stops at its bound and
+    reports the lag's time constant instead of an arbitrary zeta and wn."""
+    tau = 0.02
+    t = np.linspace(0.0, 0.2, 801)
+    lag = Trajectory(time=t, values={"position.y": Y0 * np.exp(-t / tau)}, release_time=0.0)
+    e = by_method(equivalent_second_order(lag))["least-squares"]
+    assert math.isnan(e.zeta) and math.isnan(e.wn)
+    shown = re.match(r"the record creeps like a first-order lag \(time constant ([\d.]+) ms\)",
+                     e.note)
+    assert float(shown.group(1)) == pytest.approx(tau * 1e3, rel=0.02)
+    assert f"bound zeta = {LEAST_SQUARES_MAX_ZETA:g}" in e.note
 
 
 def test_least_squares_fit_recovers_zeta_and_wn():

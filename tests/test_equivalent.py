@@ -55,8 +55,8 @@ def test_overshoot_estimate_is_exact_on_a_second_order_launch():
                                   1.0 + 0.3 * CRITICAL_BAND, 1.0 + 3 * CRITICAL_BAND, 1.5])
 def test_fit_gradient_matches_central_differences(zeta):
     """The fit's analytic gradient against central differences of the response itself, on
-    each side of and inside the critically damped band (error from the band's limit form
-    <= 1e-6 of the largest entry)."""
+    each side of and inside the critically damped band (to 2e-6 of the column's largest entry,
+    which covers the band's limit form)."""
     t, h = np.linspace(0.0, 0.05, 401), 1e-6
     numeric = np.column_stack([
         (second_order_step_response(t, zeta + h, WN) - second_order_step_response(t, zeta - h, WN))

@@ -339,6 +339,49 @@ def test_splane_labels_do_not_collide(server, browser):
     context.close()
 
 
+TICK_LABELS_INSIDE = """(ids) => ids.map(id => {
+    const svg = document.querySelector('#' + id + ' .main-svg').getBoundingClientRect();
+    const labels = [...document.querySelectorAll(['.xtick', '.ytick', '.y2tick']
+                                                 .map(c => '#' + id + ' ' + c + ' text'))]
+        .map(t => t.getBoundingClientRect()).filter(r => r.width > 0);
+    return [id, labels.length, labels.every(r => r.left >= svg.left - 0.5 &&
+        r.right <= svg.right + 0.5 && r.top >= svg.top - 0.5 && r.bottom <= svg.bottom + 0.5)];
+})"""
+
+
+def test_tick_labels_lie_inside_their_figures(server, browser):
+    """The axes let tick labels overflow (plotly.js does not measure them to hide any), so
+    automargin must keep every one inside its figure, on both tabs that draw axes."""
+    context = browser.new_context(viewport={"width": 1100, "height": 1000})
+    page = open_page(context, server)
+    set_box(page, "web.dragScale", 3)   # a creeping run: a longer time axis, other poles
+    page.wait_for_timeout(1500)
+    shown = page.evaluate(TICK_LABELS_INSIDE, ["response", "splane"])
+    tab(page, "Motion")
+    page.wait_for_function("document.querySelectorAll('#forces .js-plotly-plot').length == 1",
+                           timeout=WAIT_MS)
+    page.wait_for_timeout(1000)
+    shown += page.evaluate(TICK_LABELS_INSIDE, ["path", "forces"])
+    assert len(shown) == 4
+    for name, count, all_inside in shown:
+        assert count >= 8, name
+        assert all_inside, name
+    context.close()
+
+
+def test_the_page_keeps_the_browsers_own_trim_and_number_parsing(server, browser):
+    """Dash's polyfill replaces them with slower regular-expression versions; the page puts
+    the browser's own back (plotly.js parses every colour with them)."""
+    context = browser.new_context()
+    page = open_page(context, server)
+    natives = page.evaluate("""() => [String.prototype.trim, String.prototype.trimEnd,
+        parseInt, parseFloat, Number.parseInt].map(f => /\[native code\]/.test(String(f)))""")
+    assert natives == [True] * 5
+    assert page.evaluate("[' 12 '.trim(), parseInt('08'), parseFloat(' -0.5')]") == [
+        "12", 8, -0.5]
+    context.close()
+
+
 def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     sim = Simulator(fmu_paths[2])
     context = browser.new_context(viewport={"width": 1500, "height": 1300})

@@ -97,10 +97,19 @@ td.fail { background: #fde3e3; color: #9b111e; font-weight: bold; } td.na { colo
 .hint { margin: 6px 0; font-size: 13px; } .hint button { margin-right: 8px; }
 .rule { font-size: 13px; }
 """
+#: Dash's polyfill (core-js 2) replaces the browser's string trimming and number parsing,
+#: because they no longer count U+180E as white space (Unicode 6.3), with regular-expression
+#: versions that cost plotly.js's colour parsing ~4 ms a redraw; the page puts the browser's
+#: own back once the scripts have loaded.
+KEEP_NATIVES = """<script>window.__natives = [String.prototype, window, Number].flatMap(o =>
+  ["trim", "trimStart", "trimEnd", "trimLeft", "trimRight", "parseInt", "parseFloat"]
+  .filter(k => typeof o[k] === "function").map(k => [o, k, o[k]]));</script>"""
+RESTORE_NATIVES = "<script>window.__natives.forEach(([o, k, f]) => { o[k] = f; });</script>"
 INDEX = f"""<!DOCTYPE html>
 <html><head>{{%metas%}}<title>{{%title%}}</title>{{%favicon%}}{{%css%}}
-<style>{PAGE_STYLE}</style></head>
-<body>{{%app_entry%}}<footer>{{%config%}}{{%scripts%}}{{%renderer%}}</footer></body></html>"""
+<style>{PAGE_STYLE}</style>{KEEP_NATIVES}</head>
+<body>{{%app_entry%}}<footer>{{%config%}}{{%scripts%}}{RESTORE_NATIVES}{{%renderer%}}</footer>
+</body></html>"""
 
 
 class Dashboard:

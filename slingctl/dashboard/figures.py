@@ -42,8 +42,10 @@ HEIGHT = 420
 #: The s-plane's height: its plot area is square (one scale on both axes), above its legend.
 SPLANE_HEIGHT = 560
 GRID_COLOUR = "#e6e6e6"
+#: Tick labels never overflow (automargin makes room for them), so plotly.js need not measure
+#: each one to hide those past the figure's edge, its default: ~5 ms of a dashboard redraw.
 _AXIS = {"gridcolor": GRID_COLOUR, "zeroline": False, "showline": True, "linecolor": "#888888",
-         "ticks": "outside", "automargin": True}
+         "ticks": "outside", "automargin": True, "ticklabeloverflow": "allow"}
 #: A small explicit template: plotly.js and plotly.py draw the figure alike.
 TEMPLATE = {"layout": {"paper_bgcolor": "white", "plot_bgcolor": "white",
                        "font": {"family": "Arial, sans-serif", "size": 12},

@@ -48,6 +48,7 @@ import numpy as np
 from . import parameters as params
 from .errors import SlingctlError
 from .locate import fmu_path
+from .modeldesc import fmu_mtime
 from .simulator import Simulator
 from .trajectory import Trajectory
 
@@ -244,10 +245,7 @@ def _cached_simulator(path: str, mtime: float) -> Simulator:
 
 def _instance(fmu) -> _ModelExchange:
     path = _fmu_path(fmu)
-    if not path.is_file():
-        raise SlingctlError(f"FMU not found: {path}. Build it with `python build_fmu.py` "
-                            "(or pass the path of an existing FMU)")
-    return _cached_instance(str(path), path.stat().st_mtime)
+    return _cached_instance(str(path), fmu_mtime(path))
 
 
 def _checked_state(state) -> np.ndarray:

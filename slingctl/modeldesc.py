@@ -66,20 +66,22 @@ def _read(path: str, mtime: float) -> tuple:
 
 def model_description(fmu: Path):
     """fmpy's ModelDescription of an FMU (cached while the file is unchanged)."""
-    return _read(str(fmu), _mtime(fmu))[0]
+    return _read(str(fmu), fmu_mtime(fmu))[0]
 
 
 def variables(fmu: Path) -> dict[str, VariableInfo]:
     """Every variable of the FMU by name."""
-    return dict(_read(str(fmu), _mtime(fmu))[1])
+    return dict(_read(str(fmu), fmu_mtime(fmu))[1])
 
 
 def settable_variables(fmu: Path) -> dict[str, VariableInfo]:
     """The parameters and inputs of the FMU by name."""
-    return dict(_read(str(fmu), _mtime(fmu))[2])
+    return dict(_read(str(fmu), fmu_mtime(fmu))[2])
 
 
-def _mtime(fmu: Path) -> float:
+def fmu_mtime(fmu: Path) -> float:
+    """The FMU file's modification time (the key of caches of what is read from it); a missing
+    file is a :class:`SlingctlError` that says how to build it."""
     try:
         return os.stat(fmu).st_mtime
     except FileNotFoundError:

@@ -351,7 +351,7 @@ TICK_LABELS_INSIDE = """(ids) => ids.map(id => {
 
 def test_tick_labels_lie_inside_their_figures(server, browser):
     """The axes let tick labels overflow (plotly.js does not measure them to hide any), so
-    automargin must keep every one inside its figure, on both tabs that draw axes."""
+    automargin must keep every one inside its figure, in the six figures of the three tabs."""
     context = browser.new_context(viewport={"width": 1100, "height": 1000})
     page = open_page(context, server)
     set_box(page, "web.dragScale", 3)   # a creeping run: a longer time axis, other poles
@@ -362,7 +362,12 @@ def test_tick_labels_lie_inside_their_figures(server, browser):
                            timeout=WAIT_MS)
     page.wait_for_timeout(1000)
     shown += page.evaluate(TICK_LABELS_INSIDE, ["path", "forces"])
-    assert len(shown) == 4
+    tab(page, "Teaching")
+    page.wait_for_function("document.querySelectorAll('#teach-splane .js-plotly-plot').length "
+                           "== 1", timeout=WAIT_MS)
+    page.wait_for_timeout(1000)
+    shown += page.evaluate(TICK_LABELS_INSIDE, ["teach-response", "teach-splane"])
+    assert len(shown) == 6
     for name, count, all_inside in shown:
         assert count >= 8, name
         assert all_inside, name
@@ -375,7 +380,7 @@ def test_the_page_keeps_the_browsers_own_trim_and_number_parsing(server, browser
     context = browser.new_context()
     page = open_page(context, server)
     natives = page.evaluate("""() => [String.prototype.trim, String.prototype.trimEnd,
-        parseInt, parseFloat, Number.parseInt].map(f => /\[native code\]/.test(String(f)))""")
+        parseInt, parseFloat, Number.parseInt].map(f => String(f).includes("[native code]"))""")
     assert natives == [True] * 5
     assert page.evaluate("[' 12 '.trim(), parseInt('08'), parseFloat(' -0.5')]") == [
         "12", 8, -0.5]

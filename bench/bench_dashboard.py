@@ -8,6 +8,10 @@ that change spent on the server (``responseStart - requestStart`` of each, as Ch
 them). Each change moves the drag to a new value (1.02x, 1.04x, ...), so every one re-runs the
 launch.
 
+It also prints where a change's time goes: when its update request was sent and its answer
+had arrived (Chromium's resource timing), and when the watched table changed (the answer
+applied); the rest, to the latency, is the figures' drawing.
+
 Baseline, in the same script and browser: a minimal Dash page whose number box drives one
 callback that echoes the value into a text element (the same measurement): the round trip of
 Dash and the browser on this machine, with no work in it. The dashboard's median is printed
@@ -65,6 +69,18 @@ DONE_JS = """([t0, quiet]) => {
 }"""
 
 
+# where a change's time went: its update request sent, its answer arrived, the target changed
+PHASES_JS = """(t0) => {
+    const updates = performance.getEntriesByType('resource')
+        .filter(e => e.name.includes('_dash-update-component') && e.startTime >= t0);
+    performance.clearResourceTimings();
+    if (!updates.length) return null;
+    return [updates[0].startTime - t0, Math.max(...updates.map(e => e.responseEnd)) - t0,
+            window.__bench.mutated - t0];
+}"""
+PHASES = ("request_sent", "answer_arrived", "answer_applied")
+
+
 def start_dashboard() -> tuple[subprocess.Popen, str]:
     """`slingctl dashboard --port 0` and its address."""
     proc = subprocess.Popen([sys.executable, "-m", "slingctl", "dashboard", "--port", "0"],
@@ -112,7 +128,8 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     page.on("requestfinished", lambda r: server_ms.append(
         r.timing["responseStart"] - r.timing["requestStart"])
         if "_dash-update-component" in r.url else None)
-    latencies, shares = [], []
+    latencies, shares, phases = [], [], []
+    page.evaluate("performance.clearResourceTimings()")
     for k in range(warmup + changes):
         server_ms.clear()
         page.fill(BOX, f"{1 + 0.02 * (k + 1):.2f}")
@@ -120,12 +137,17 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
         page.press(BOX, "Enter")
         page.wait_for_function(DONE_JS, arg=[t0, QUIET_MS], timeout=60_000, polling=10)
         latency = page.evaluate(DONE_JS, [t0, QUIET_MS])
+        phase = page.evaluate(PHASES_JS, t0)
         if k >= warmup:
             latencies.append(latency)
             shares.append(sum(server_ms))
+            if phase:
+                phases.append(phase)
     page.close()
     return {"median_ms": statistics.median(latencies), "server_median_ms":
-            statistics.median(shares), "latencies_ms": latencies, "server_ms": shares}
+            statistics.median(shares), "latencies_ms": latencies, "server_ms": shares,
+            "phases_median_ms": {name: statistics.median(p[i] for p in phases)
+                                 for i, name in enumerate(PHASES)} if phases else {}}
 
 
 def main() -> None:
@@ -159,6 +181,11 @@ def main() -> None:
           f"(server {base['server_median_ms']:.1f} ms)")
     print(f"dashboard, box -> all redrawn: median {dash_run['median_ms']:7.1f} ms "
           f"(server {dash_run['server_median_ms']:.1f} ms) = {result['ratio']:.2f} x baseline")
+    if dash_run["phases_median_ms"]:
+        sent, arrived, applied = (dash_run["phases_median_ms"][name] for name in PHASES)
+        print(f"  where a change's time goes (medians): request sent at {sent:.0f} ms, answer "
+              f"arrived at {arrived:.0f}, applied (target changed) at {applied:.0f}, every "
+              f"figure drawn by {dash_run['median_ms']:.0f}")
 
 
 if __name__ == "__main__":

@@ -69,14 +69,14 @@ DONE_JS = """([t0, quiet]) => {
 }"""
 
 
-# where a change's time went: its update request sent, its answer arrived, the target changed
+# where a change's time went: its (first) update request sent, its answer arrived, the target
+# changed
 PHASES_JS = """(t0) => {
     const updates = performance.getEntriesByType('resource')
         .filter(e => e.name.includes('_dash-update-component') && e.startTime >= t0);
     performance.clearResourceTimings();
     if (!updates.length) return null;
-    return [updates[0].startTime - t0, Math.max(...updates.map(e => e.responseEnd)) - t0,
-            window.__bench.mutated - t0];
+    return [updates[0].startTime - t0, updates[0].responseEnd - t0, window.__bench.mutated - t0];
 }"""
 PHASES = ("request_sent", "answer_arrived", "answer_applied")
 

@@ -69,8 +69,7 @@ DONE_JS = """([t0, quiet]) => {
 }"""
 
 
-# where a change's time went: its (first) update request sent, its answer arrived, the target
-# changed
+# a change's moments: its first update request sent, that request answered, the target changed
 PHASES_JS = """(t0) => {
     const updates = performance.getEntriesByType('resource')
         .filter(e => e.name.includes('_dash-update-component') && e.startTime >= t0);

@@ -387,6 +387,27 @@ def test_the_page_keeps_the_browsers_own_trim_and_number_parsing(server, browser
     context.close()
 
 
+def test_a_change_on_the_teaching_tab_is_one_round_trip(server, browser):
+    """The hint buttons are drawn anew with each redraw, which fires their Apply callback with
+    nothing clicked; it runs in the browser, so a change asks the server once."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1300})
+    requests = []
+    page = open_page(context, server, requests)
+    tab(page, "Teaching")
+    page.wait_for_selector("#hints button", timeout=WAIT_MS)
+    page.wait_for_timeout(1000)
+    updates = [r for r in requests if "_dash-update-component" in r.url]
+    before = len(updates)
+    set_box(page, "web.dragScale", 1.3)
+    page.wait_for_function("document.querySelector('#status').innerText.length > 0",
+                           timeout=WAIT_MS)
+    page.wait_for_timeout(2000)
+    updates = [r for r in requests if "_dash-update-component" in r.url][before:]
+    assert len(updates) == 1
+    assert "design.data" in updates[0].post_data   # the redraw's
+    context.close()
+
+
 def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     sim = Simulator(fmu_paths[2])
     context = browser.new_context(viewport={"width": 1500, "height": 1300})

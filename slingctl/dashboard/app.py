@@ -436,15 +436,12 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
             return no_update, no_update
         return dashboard.lesson_inputs(ctx.triggered_id["name"], ids)
 
-    @app.callback(Output(numbers, "value", allow_duplicate=True),
-                  Input({"role": teachview.HINT, "name": ALL, "value": ALL}, "n_clicks"),
-                  State(numbers, "id"), State(numbers, "value"), prevent_initial_call=True)
-    def _hint(clicks, ids, values):
-        if not any(clicks):
-            return no_update
-        chosen = ctx.triggered_id
-        return [chosen["value"] if i["name"] == chosen["name"] else v
-                for i, v in zip(ids, values)]
+    app.clientside_callback(teachview.APPLY_HINT_JS,
+                            Output(numbers, "value", allow_duplicate=True),
+                            Input({"role": teachview.HINT, "name": ALL, "value": ALL},
+                                  "n_clicks"),
+                            State(numbers, "id"), State(numbers, "value"),
+                            prevent_initial_call=True)
 
     app.clientside_callback(controls.SLIDER_TO_BOX_JS,
                             Output({"role": controls.NUMBER, "name": MATCH}, "value"),

@@ -22,6 +22,19 @@ LESSONS_URL = docsite.PREFIX + docsite.LESSONS_PAGE
 #: Component ids of the tab.
 LESSON_ID = "lesson"
 HINT = "hint"
+#: Browser-side callback, a hint's Apply button -> the boxes: the button's id carries the
+#: control and its new value. The buttons are drawn anew with each redraw, which fires the
+#: callback (Dash does for a changed set of ALL-matched inputs) with nothing clicked: no update,
+#: and no round trip to the server.
+APPLY_HINT_JS = """
+function (clicks, ids, values) {
+    const chosen = window.dash_clientside.callback_context.triggered_id;
+    if (!clicks.some(Boolean) || !chosen || chosen.role !== "%s") {
+        return window.dash_clientside.no_update;
+    }
+    return ids.map((id, k) => id.name === chosen.name ? chosen.value : values[k]);
+}
+""" % HINT
 PREDICT_ID, PREDICT_OVERSHOOT, PREDICT_SETTLING = "predict", "predict-overshoot", \
     "predict-settling"
 REVEAL_ID = "reveal"

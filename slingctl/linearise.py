@@ -637,7 +637,7 @@ def linearise(values: Mapping | None = None, trajectory: Trajectory | None = Non
                   else params.resolve(path, preset))
     me = _instance(path)
     if trajectory is None:
-        trajectory = _cached_simulator(str(path), path.stat().st_mtime).launch(values)
+        trajectory = _cached_simulator(str(path), fmu_mtime(path)).launch(values)
     chosen = _chosen_states(trajectory)
     with me.lock:
         me.prepare(values)

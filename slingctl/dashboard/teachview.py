@@ -29,12 +29,12 @@ HINT = "hint"
 APPLY_HINT_JS = """
 function (clicks, ids, values) {
     const chosen = window.dash_clientside.callback_context.triggered_id;
-    if (!clicks.some(Boolean) || !chosen || chosen.role !== "%s") {
+    if (!clicks.some(Boolean) || !chosen) {
         return window.dash_clientside.no_update;
     }
     return ids.map((id, k) => id.name === chosen.name ? chosen.value : values[k]);
 }
-""" % HINT
+"""
 PREDICT_ID, PREDICT_OVERSHOOT, PREDICT_SETTLING = "predict", "predict-overshoot", \
     "predict-settling"
 REVEAL_ID = "reveal"

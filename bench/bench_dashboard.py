@@ -1,12 +1,17 @@
 """Benchmark: the dashboard's redraw latency in headless Chromium, and the server's share of it.
 
 A change is typing a new value into the web-drag number box and pressing Enter. Its latency
-is the time from the key press until the metrics table shows the new run *and* every figure of
-the visible tab has finished drawing (plotly.js's ``plotly_afterplot`` event), with no further
-drawing for ``QUIET_MS`` after it. The server's share is the time Dash's update requests of
-that change spent on the server (``responseStart - requestStart`` of each, as Chromium times
-them). Each change moves the drag to a new value (1.02x, 1.04x, ...), so every one re-runs the
-launch.
+is the time from the Enter key's event in the page (its ``timeStamp``: when the browser took
+the key) until the metrics table shows the new run *and* every figure of the visible tab has
+finished drawing (plotly.js's ``plotly_afterplot`` event), with no further drawing for
+``QUIET_MS`` after it. The page times all of it itself and the script waits on one promise per
+change, so the harness adds no work while a change runs (no polling from outside). Also kept,
+for comparison with older runs: the latency from just before Playwright's key-press call
+(``median_from_call_ms``), which adds Playwright's own round trip to the browser (about 9 ms).
+
+The server's share is the time Dash's update requests of that change spent on the server
+(``responseStart - requestStart`` of each, as Chromium times them). Each change moves the drag
+to a new value (1.02x, 1.04x, ...), so every one re-runs the launch.
 
 It also prints where a change's time goes: when its update request was sent and its answer
 had arrived (Chromium's resource timing), and when the watched table changed (the answer
@@ -43,39 +48,61 @@ ROOT = Path(__file__).resolve().parents[1]
 QUIET_MS = 250
 BOX = "[id='{\"name\":\"web.dragScale\",\"role\":\"number\"}']"
 WATCH_JS = """(target) => {
-    window.__bench = {mutated: 0, plotted: {}};
-    new MutationObserver(() => { window.__bench.mutated = performance.now(); })
+    const b = window.__bench = {mutated: 0, plotted: {}, key: 0, wake: null};
+    const note = () => { if (b.wake) b.wake(); };
+    document.addEventListener('keydown', e => { if (e.key === 'Enter') b.key = e.timeStamp; },
+                              true);
+    new MutationObserver(() => { b.mutated = performance.now(); note(); })
         .observe(document.querySelector(target), {subtree: true, childList: true,
                                                   characterData: true});
     const hook = () => document.querySelectorAll('.js-plotly-plot').forEach(g => {
         if (g.__benchHooked) return;
         g.__benchHooked = true;
-        g.on('plotly_afterplot', () => { window.__bench.plotted[g.parentElement.id || g.id]
-                                         = performance.now(); });
+        g.on('plotly_afterplot', () => { b.plotted[g.parentElement.id || g.id]
+                                         = performance.now(); note(); });
     });
     hook();
     window.__benchHook = hook;
 }"""
-# every visible graph drew after t0, the target changed after t0, and nothing since QUIET_MS
-DONE_JS = """([t0, quiet]) => {
-    window.__benchHook();
-    const b = window.__bench, now = performance.now();
-    const graphs = [...document.querySelectorAll('.js-plotly-plot')]
-        .filter(g => g.offsetParent !== null).map(g => g.parentElement.id || g.id);
-    const times = graphs.map(id => b.plotted[id] || 0);
-    const last = Math.max(b.mutated, ...times);
-    if (b.mutated <= t0 || times.some(t => t <= t0) || now - last < quiet) return null;
-    return last - t0;
-}"""
+# Resolves once every visible graph drew after the key, the target changed after it, and
+# nothing since for QUIET_MS: [latency from the key, from t0 (before the key-press call)]. It
+# checks only QUIET_MS after the last drawing event, so it does no work while a change runs.
+WAIT_JS = """([t0, quiet]) => new Promise((resolve, reject) => {
+    const b = window.__bench;
+    let timer = null;
+    const give_up = setTimeout(() => reject(new Error('no redraw within 60 s of the key')),
+                               60000);
+    const check = () => {
+        window.__benchHook();
+        const graphs = [...document.querySelectorAll('.js-plotly-plot')]
+            .filter(g => g.offsetParent !== null).map(g => g.parentElement.id || g.id);
+        const times = graphs.map(id => b.plotted[id] || 0);
+        const last = Math.max(b.mutated, ...times);
+        const start = b.key;
+        if (start <= t0 || b.mutated <= start || times.some(t => t <= start)
+            || performance.now() - last < quiet) {
+            b.wake();
+            return;
+        }
+        b.wake = null;
+        clearTimeout(give_up);
+        resolve([last - start, last - t0]);
+    };
+    b.wake = () => { clearTimeout(timer); timer = setTimeout(check, quiet); };
+    b.wake();
+})"""
 
 
-# a change's moments: its first update request sent, that request answered, the target changed
-PHASES_JS = """(t0) => {
+# a change's moments from the key: its first update request sent, that request answered,
+# the target changed
+PHASES_JS = """() => {
+    const start = window.__bench.key;
     const updates = performance.getEntriesByType('resource')
-        .filter(e => e.name.includes('_dash-update-component') && e.startTime >= t0);
+        .filter(e => e.name.includes('_dash-update-component') && e.startTime >= start);
     performance.clearResourceTimings();
     if (!updates.length) return null;
-    return [updates[0].startTime - t0, updates[0].responseEnd - t0, window.__bench.mutated - t0];
+    return [updates[0].startTime - start, updates[0].responseEnd - start,
+            window.__bench.mutated - start];
 }"""
 PHASES = ("request_sent", "answer_arrived", "answer_applied")
 
@@ -127,24 +154,25 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     page.on("requestfinished", lambda r: server_ms.append(
         r.timing["responseStart"] - r.timing["requestStart"])
         if "_dash-update-component" in r.url else None)
-    latencies, shares, phases = [], [], []
+    latencies, from_call, shares, phases = [], [], [], []
     page.evaluate("performance.clearResourceTimings()")
     for k in range(warmup + changes):
         server_ms.clear()
         page.fill(BOX, f"{1 + 0.02 * (k + 1):.2f}")
         t0 = page.evaluate("performance.now()")
         page.press(BOX, "Enter")
-        page.wait_for_function(DONE_JS, arg=[t0, QUIET_MS], timeout=60_000, polling=10)
-        latency = page.evaluate(DONE_JS, [t0, QUIET_MS])
-        phase = page.evaluate(PHASES_JS, t0)
+        latency, latency_from_call = page.evaluate(WAIT_JS, [t0, QUIET_MS])
+        phase = page.evaluate(PHASES_JS)
         if k >= warmup:
             latencies.append(latency)
+            from_call.append(latency_from_call)
             shares.append(sum(server_ms))
             if phase:
                 phases.append(phase)
     page.close()
     return {"median_ms": statistics.median(latencies), "server_median_ms":
-            statistics.median(shares), "latencies_ms": latencies, "server_ms": shares,
+            statistics.median(shares), "median_from_call_ms": statistics.median(from_call),
+            "latencies_ms": latencies, "latencies_from_call_ms": from_call, "server_ms": shares,
             "phases_median_ms": {name: statistics.median(p[i] for p in phases)
                                  for i, name in enumerate(PHASES)} if phases else {}}
 
@@ -180,6 +208,8 @@ def main() -> None:
           f"(server {base['server_median_ms']:.1f} ms)")
     print(f"dashboard, box -> all redrawn: median {dash_run['median_ms']:7.1f} ms "
           f"(server {dash_run['server_median_ms']:.1f} ms) = {result['ratio']:.2f} x baseline")
+    print(f"  the same from before Playwright's key-press call: echo "
+          f"{base['median_from_call_ms']:.1f} ms, dashboard {dash_run['median_from_call_ms']:.1f} ms")
     if dash_run["phases_median_ms"]:
         sent, arrived, applied = (dash_run["phases_median_ms"][name] for name in PHASES)
         print(f"  where a change's time goes (medians): request sent at {sent:.0f} ms, answer "

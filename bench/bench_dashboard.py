@@ -64,6 +64,10 @@ WATCH_JS = """(target) => {
     hook();
     window.__benchHook = hook;
 }"""
+# every visible graph has been drawn once (plotly.js loaded, nothing pending)
+GRAPHS_DRAWN_JS = """() => [...document.querySelectorAll('.dash-graph')]
+    .filter(g => g.offsetParent !== null)
+    .every(g => g.querySelector('.js-plotly-plot') && !g.querySelector('.dash-graph--pending'))"""
 # Resolves once every visible graph drew after the key, the target changed after it, and
 # nothing since for QUIET_MS: [latency from the key, from t0 (before the key-press call)]. It
 # checks only QUIET_MS after the last drawing event, so it does no work while a change runs.
@@ -148,6 +152,8 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     if tab:
         page.locator("#tabs .tab", has_text=tab).click()
         page.wait_for_function(ready.format(target), timeout=120_000)
+    # plotly.js loads on its own after the page: the first change must find every graph drawn
+    page.wait_for_function(GRAPHS_DRAWN_JS, timeout=120_000)
     page.wait_for_timeout(1500)
     page.evaluate(WATCH_JS, target)
     server_ms: list[float] = []

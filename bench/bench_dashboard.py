@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import os
 import platform
 import queue
@@ -40,6 +41,7 @@ import statistics
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 from slingctl.dashboard.browser import launch_chromium
@@ -142,6 +144,20 @@ def start_baseline() -> str:
     return f"http://127.0.0.1:{server.server_port}/"
 
 
+def machine_speed_ms(rounds: int = 2) -> float:
+    """Milliseconds of a fixed pure-Python loop (the fastest of `rounds`): this machine's
+    single-core speed at the moment, timed between changes. The VM's speed switches between
+    states about 1.5x apart for tens of seconds at a time, and the latency follows it."""
+    best = math.inf
+    for _ in range(rounds):
+        start = time.perf_counter()
+        total = 0
+        for i in range(300_000):
+            total += i * i % 7
+        best = min(best, time.perf_counter() - start)
+    return 1e3 * best
+
+
 def measure(browser, url: str, target: str, changes: int, warmup: int,
             tab: str | None = None) -> dict:
     """Median latency (ms) of `changes` changes after `warmup`, and the server's share."""
@@ -160,7 +176,7 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     page.on("requestfinished", lambda r: server_ms.append(
         r.timing["responseStart"] - r.timing["requestStart"])
         if "_dash-update-component" in r.url else None)
-    latencies, from_call, shares, phases = [], [], [], []
+    latencies, from_call, shares, phases, speeds = [], [], [], [], []
     page.evaluate("performance.clearResourceTimings()")
     for k in range(warmup + changes):
         server_ms.clear()
@@ -169,7 +185,9 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
         page.press(BOX, "Enter")
         latency, latency_from_call = page.evaluate(WAIT_JS, [t0, QUIET_MS])
         phase = page.evaluate(PHASES_JS)
+        speed = machine_speed_ms()  # after the change: it takes nothing from it
         if k >= warmup:
+            speeds.append(speed)
             latencies.append(latency)
             from_call.append(latency_from_call)
             shares.append(sum(server_ms))
@@ -179,6 +197,7 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
     return {"median_ms": statistics.median(latencies), "server_median_ms":
             statistics.median(shares), "median_from_call_ms": statistics.median(from_call),
             "latencies_ms": latencies, "latencies_from_call_ms": from_call, "server_ms": shares,
+            "machine_speed_ms": speeds,
             "phases_median_ms": {name: statistics.median(p[i] for p in phases)
                                  for i, name in enumerate(PHASES)} if phases else {}}
 
@@ -216,6 +235,9 @@ def main() -> None:
           f"(server {dash_run['server_median_ms']:.1f} ms) = {result['ratio']:.2f} x baseline")
     print(f"  the same from before Playwright's key-press call: echo "
           f"{base['median_from_call_ms']:.1f} ms, dashboard {dash_run['median_from_call_ms']:.1f} ms")
+    speeds = dash_run["machine_speed_ms"]
+    print(f"  machine speed over the dashboard's changes: a fixed Python loop took "
+          f"{statistics.median(speeds):.1f} ms (median; {min(speeds):.1f}-{max(speeds):.1f})")
     if dash_run["phases_median_ms"]:
         sent, arrived, applied = (dash_run["phases_median_ms"][name] for name in PHASES)
         print(f"  where a change's time goes (medians): request sent at {sent:.0f} ms, answer "

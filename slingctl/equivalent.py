@@ -66,6 +66,9 @@ class SecondOrderEstimate:
         When this estimate is the right one to use.
     note : str
         What it was computed from, or why it is NaN.
+    rms : float
+        The least-squares fit's rms residual as a fraction of the step (NaN for the other
+        methods, and when there is no step to fit).
     """
 
     method: str
@@ -73,6 +76,7 @@ class SecondOrderEstimate:
     wn: float
     applies: str
     note: str
+    rms: float = math.nan
 
     def to_dict(self) -> dict:
         """The estimate as a plain dict."""
@@ -241,8 +245,8 @@ def _from_least_squares(t, y, final_value, guess) -> SecondOrderEstimate:
             "least-squares", math.nan, math.nan, applies,
             f"the record creeps like a first-order lag (time constant {lag * 1e3:.3g} ms): the "
             f"fit runs to its bound zeta = {LEAST_SQUARES_MAX_ZETA:g} ({fitted}), so zeta and wn "
-            "are not determined, only the lag")
-    return SecondOrderEstimate("least-squares", zeta, wn, applies, f"{fitted} of the step")
+            "are not determined, only the lag", rms)
+    return SecondOrderEstimate("least-squares", zeta, wn, applies, f"{fitted} of the step", rms)
 
 
 def _from_bilinear(points: Sequence[OperatingPoint] | None) -> SecondOrderEstimate:

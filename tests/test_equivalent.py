@@ -156,6 +156,23 @@ def test_field_data_equivalent_damping():
     assert math.isfinite(e["log-decrement"].zeta)
 
 
+def test_least_squares_rms_is_the_fits_residual(sim1):
+    """The least-squares estimate carries its fit's rms residual (a fraction of the step),
+    recomputed here from python-control's step response of the fitted system; the other
+    methods have none."""
+    trajectory, points = sim1
+    e = by_method(equivalent_second_order(trajectory, operating_points=points))
+    fit = e["least-squares"]
+    free = trajectory.time >= trajectory.release_time
+    t, y = trajectory.time[free] - trajectory.release_time, trajectory.y[free]
+    _, s = control.step_response(control.tf([fit.wn**2], [1.0, 2 * fit.zeta * fit.wn,
+                                                          fit.wn**2]), T=t)
+    residual = (y[0] - y[0] * s - y) / abs(y[0])
+    assert fit.rms == pytest.approx(math.sqrt(np.mean(residual**2)), rel=1e-6)
+    assert 0.0 < fit.rms < 0.2
+    assert all(math.isnan(e[m].rms) for m in ("overshoot", "log-decrement", "bilinear"))
+
+
 def test_bad_input_raises_slingctl_error():
     with pytest.raises(SlingctlError, match="Trajectory or FieldTrajectory"):
         equivalent_second_order(np.zeros(10))

@@ -13,10 +13,8 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
-import numpy as np
 from dash import dcc
 
-from ..equivalent import second_order_step_response
 from ..metrics import StepMetrics
 from . import controls, figures
 from .run import FieldRun, Run
@@ -126,16 +124,13 @@ def column_title(key: str) -> str:
     return COLUMN_TITLES[key]
 
 
-def applicability(estimate, samples, run_valid: bool = True) -> str:
+def applicability(estimate, run_valid: bool = True) -> str:
     """Why an equivalent second-order estimate does not apply to a run ("" if it does).
 
     Parameters
     ----------
     estimate : SecondOrderEstimate
         One method's estimate.
-    samples : (t, y, final value)
-        The run's times from the release, positions and final value (for the least-squares
-        residual).
     run_valid : bool
         Whether the run is inside its formulation (:mod:`slingctl.validity`).
 
@@ -144,30 +139,16 @@ def applicability(estimate, samples, run_valid: bool = True) -> str:
     str
         Empty when the method's "applies when" holds for this run, else the reason: the
         estimate is NaN (its note says why), the run is not valid, or the least-squares
-        residual is above :data:`LEAST_SQUARES_RESIDUAL` of the step.
+        fit's rms residual is above :data:`LEAST_SQUARES_RESIDUAL` of the step.
     """
     if not run_valid:
         return "the run is outside what its formulation represents"
     if not (math.isfinite(estimate.zeta) and math.isfinite(estimate.wn)):
         return estimate.note
-    if estimate.method == "least-squares":
-        t, y, final = samples
-        step = final - y[0]
-        fit = y[0] + step * second_order_step_response(t, estimate.zeta, estimate.wn)
-        rms = math.sqrt(float(np.mean((fit - y) ** 2))) / abs(step)
-        if rms > LEAST_SQUARES_RESIDUAL:
-            return (f"rms residual {rms:.1%} of the step (above {LEAST_SQUARES_RESIDUAL:.0%}): "
-                    "no second-order response fits this run")
+    if estimate.method == "least-squares" and estimate.rms > LEAST_SQUARES_RESIDUAL:
+        return (f"rms residual {estimate.rms:.1%} of the step (above "
+                f"{LEAST_SQUARES_RESIDUAL:.0%}): no second-order response fits this run")
     return ""
-
-
-def run_samples(run) -> tuple:
-    """(t from the release, y, final value) of a Run or a FieldRun, from the release on."""
-    if isinstance(run, FieldRun):
-        return run.record.t, run.record.y, float(run.record.y[-1])
-    tr = run.trajectory
-    free = tr.time >= tr.release_time
-    return tr.time[free] - tr.release_time, tr.y[free], 0.0
 
 
 def equivalents_table(columns: Mapping) -> Table:
@@ -186,13 +167,13 @@ def equivalents_table(columns: Mapping) -> Table:
     """
     runs = list(columns.values())
     first = runs[0].equivalents
-    verdicts = [(r.equivalents, run_samples(r), getattr(r, "validity", None)) for r in runs]
+    verdicts = [(r.equivalents, getattr(r, "validity", None)) for r in runs]
     rows = []
     for k, estimate in enumerate(first):
         cells = [Cell(estimate.method, estimate.applies)]
-        for estimates, samples, validity in verdicts:
+        for estimates, validity in verdicts:
             e = estimates[k]
-            why = applicability(e, samples, validity is None or validity.valid)
+            why = applicability(e, validity is None or validity.valid)
             text = (f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s" if not why else
                     f"does not apply: {why}")
             cells.append(Cell(text, e.note, "" if not why else "na"))

@@ -217,11 +217,10 @@ def requirements(run: Run) -> Requirements:
 def equivalent(run: Run) -> tuple[float, float, str] | None:
     """The run's equivalent (ζ, ωn, method): the first estimate that applies, in the order
     overshoot, least-squares (:func:`slingctl.dashboard.tables.applicability`); None if none."""
-    samples = tables.run_samples(run)
     by_method = {e.method: e for e in run.equivalents}
     for method in ("overshoot", "least-squares"):
         e = by_method.get(method)
-        if e is not None and not tables.applicability(e, samples, run.validity.valid):
+        if e is not None and not tables.applicability(e, run.validity.valid):
             return e.zeta, e.wn, method
     return None
 

@@ -204,10 +204,14 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--changes", type=int, default=25)
-    parser.add_argument("--warmup", type=int, default=3)
-    parser.add_argument("--tab", default=None, help="tab label to click first (e.g. Teaching)")
+    parser.add_argument("--changes", type=int, default=25, help="timed changes (at least 1)")
+    parser.add_argument("--warmup", type=int, default=3, help="untimed changes first")
+    parser.add_argument("--tab", choices=("Teaching",), default=None,
+                        help="the tab to time instead of the first (Step response)")
     args = parser.parse_args()
+    if args.changes < 1 or args.warmup < 0:
+        parser.error(f"--changes must be at least 1 and --warmup at least 0 (got "
+                     f"{args.changes} and {args.warmup})")
     from playwright.sync_api import sync_playwright
     proc, url = start_dashboard()
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import resource
@@ -22,6 +23,21 @@ def machine() -> dict:
     return {"cpus": os.cpu_count(), "load": [round(v, 2) for v in os.getloadavg()],
             "python": platform.python_version(), "machine": platform.machine(),
             "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+
+
+def machine_speed_ms(rounds: int = 2) -> float:
+    """Milliseconds of a fixed pure-Python loop (the fastest of `rounds`): this machine's
+    single-core speed at the moment. This VM's speed switches between states about 1.5x apart
+    for tens of seconds at a time, and timings follow it (bench_dashboard.py records it after
+    each change)."""
+    best = math.inf
+    for _ in range(rounds):
+        start = time.perf_counter()
+        total = 0
+        for i in range(300_000):
+            total += i * i % 7
+        best = min(best, time.perf_counter() - start)
+    return 1e3 * best
 
 
 def build_baseline(folder: Path) -> Path:

@@ -30,9 +30,7 @@ Usage: ``python bench/bench_dashboard.py [--changes 25] [--warmup 3] [--tab Teac
 from __future__ import annotations
 
 import argparse
-import json
 import logging
-import math
 import os
 import platform
 import queue
@@ -41,12 +39,11 @@ import statistics
 import subprocess
 import sys
 import threading
-import time
-from pathlib import Path
+
+from _common import ROOT, machine_speed_ms, save
 
 from slingctl.dashboard.browser import launch_chromium
 
-ROOT = Path(__file__).resolve().parents[1]
 QUIET_MS = 250
 BOX = "[id='{\"name\":\"web.dragScale\",\"role\":\"number\"}']"
 WATCH_JS = """(target) => {
@@ -144,20 +141,6 @@ def start_baseline() -> str:
     return f"http://127.0.0.1:{server.server_port}/"
 
 
-def machine_speed_ms(rounds: int = 2) -> float:
-    """Milliseconds of a fixed pure-Python loop (the fastest of `rounds`): this machine's
-    single-core speed at the moment, timed between changes. The VM's speed switches between
-    states about 1.5x apart for tens of seconds at a time, and the latency follows it."""
-    best = math.inf
-    for _ in range(rounds):
-        start = time.perf_counter()
-        total = 0
-        for i in range(300_000):
-            total += i * i % 7
-        best = min(best, time.perf_counter() - start)
-    return 1e3 * best
-
-
 def measure(browser, url: str, target: str, changes: int, warmup: int,
             tab: str | None = None) -> dict:
     """Median latency (ms) of `changes` changes after `warmup`, and the server's share."""
@@ -185,9 +168,8 @@ def measure(browser, url: str, target: str, changes: int, warmup: int,
         page.press(BOX, "Enter")
         latency, latency_from_call = page.evaluate(WAIT_JS, [t0, QUIET_MS])
         phase = page.evaluate(PHASES_JS)
-        speed = machine_speed_ms()  # after the change: it takes nothing from it
         if k >= warmup:
-            speeds.append(speed)
+            speeds.append(machine_speed_ms())  # after the change: it takes nothing from it
             latencies.append(latency)
             from_call.append(latency_from_call)
             shares.append(sum(server_ms))
@@ -228,9 +210,7 @@ def main() -> None:
               "changes": args.changes, "warmup": args.warmup, "tab": args.tab or "Explore",
               "baseline": base, "dashboard": dash_run,
               "ratio": dash_run["median_ms"] / base["median_ms"]}
-    out = ROOT / "bench" / "results" / "bench_dashboard.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2))
+    save("bench_dashboard", result)
     print(f"load average {result['load_average'][0]:.1f}; {args.changes} changes after "
           f"{args.warmup} warm-up, tab {result['tab']}")
     print(f"baseline (minimal Dash echo):  median {base['median_ms']:7.1f} ms "

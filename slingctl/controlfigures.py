@@ -9,13 +9,12 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
 from .errors import SlingctlError
-from .fileio import atomic_path, check_output_file
-from .figures import _s_plane_grid
+from .fileio import check_output_file
+from .figures import _s_plane_grid, write_figure
 
 #: File types :func:`save` writes.
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
@@ -44,7 +43,7 @@ def check_figure_path(path) -> Path:
     return check_output_file(path, "figure")
 
 
-def save(fig: Figure, path, dpi: int = 110) -> Path:
+def save(fig: Figure, path, dpi: int = 110, outputs=None) -> Path:
     """Write `fig` to `path` (PNG, SVG or PDF by suffix), atomically.
 
     Parameters
@@ -55,6 +54,9 @@ def save(fig: Figure, path, dpi: int = 110) -> Path:
         Where to write it (checked by :func:`check_figure_path`).
     dpi : int
         Resolution of a PNG, dots per inch.
+    outputs : slingctl.outputs.Outputs, optional
+        The outputs of the command, which claimed `path`: the figure is written beside it and
+        takes its place when the command ends.
 
     Returns
     -------
@@ -62,9 +64,10 @@ def save(fig: Figure, path, dpi: int = 110) -> Path:
         The file written.
     """
     path = check_figure_path(path)
-    FigureCanvasAgg(fig)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix[1:].lower(), dpi=dpi)
+    if outputs is None:
+        return write_figure(fig, path, dpi=dpi)
+    with outputs.staged(path) as tmp:
+        write_figure(fig, tmp, path.suffix[1:], dpi=dpi)
     return path
 
 

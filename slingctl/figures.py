@@ -10,15 +10,19 @@ from __future__ import annotations
 
 import io
 import math
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from .fielddata import FieldTrajectory
+from .fileio import atomic_path
 from .metrics import StepMetrics
+from .ownership import figure_metadata
 from .trajectory import Trajectory
 
 SIZE = (7.5, 4.2)
@@ -296,5 +300,32 @@ def to_png(fig: Figure, dpi: int = 110) -> bytes:
     """
     FigureCanvasAgg(fig)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
+    fig.savefig(buffer, format="png", dpi=dpi, metadata=figure_metadata("png"))
     return buffer.getvalue()
+
+
+def write_figure(fig: Figure, path, fmt: str | None = None, dpi: int = 110) -> Path:
+    """Write `fig` to the file `path` atomically, marked as slingctl's (:mod:`slingctl.ownership`)
+    and without a date, so the same figure is the same bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Any figure (pyplot or not).
+    path : path-like
+        The file.
+    fmt : str, optional
+        png, svg or pdf (default: `path`'s suffix).
+    dpi : int
+        Resolution of a PNG, dots per inch.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    fmt = (fmt or Path(path).suffix[1:]).lower()
+    FigureCanvasAgg(fig)
+    with atomic_path(path) as tmp, rc_context({"svg.hashsalt": "slingctl"}):
+        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=figure_metadata(fmt))
+    return Path(path)

@@ -1,7 +1,9 @@
 """Write output files atomically: a reader never sees a half-written file, an error leaves none.
 
 A file is written under a temporary name in its folder and renamed over the target only when it
-is complete. Files get the mode the umask gives (0644 under umask 022), as any tool's.
+is complete. Before the rename the file's data is flushed to the disk (``fsync``), and after it
+the folder's entry, so that after a power loss the target holds the old file or the new one,
+never an empty one. Files get the mode the umask gives (0644 under umask 022), as any tool's.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ def check_writable_folder(folder: Path, target: Path) -> None:
     The probe is a temporary file named after `target` created in `folder` (which need not be
     `target`'s parent: an existing ancestor of a results folder still to be made).
     """
-    _create_temporary(Path(folder) / Path(target).name).unlink()
+    create_temporary(Path(folder) / Path(target).name).unlink()
 
 
 def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
@@ -81,8 +83,55 @@ def _file_path(path: str | os.PathLike, what: str) -> Path:
     return path
 
 
-def _create_temporary(path: Path) -> Path:
-    """A new empty file beside `path`, created with mode 0666 less the umask."""
+def sync_file(path: str | os.PathLike) -> None:
+    """Flush the data of the file `path` to the disk (``fsync``)."""
+    descriptor = os.open(path, os.O_RDWR | getattr(os, "O_BINARY", 0))
+    try:
+        os.fsync(descriptor)
+    finally:
+        os.close(descriptor)
+
+
+def sync_folder(folder: str | os.PathLike) -> None:
+    """Flush the entries of `folder` (a rename or a new file in it) to the disk.
+
+    Windows keeps a folder's entries with the file's own flush; it cannot open a folder.
+    """
+    if os.name == "nt":
+        return
+    descriptor = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(descriptor)
+    finally:
+        os.close(descriptor)
+
+
+def sync_tree(folder: str | os.PathLike) -> None:
+    """Flush every file and folder below `folder`, and `folder` itself, to the disk."""
+    for place, _, files in os.walk(folder, topdown=False):
+        for name in files:
+            sync_file(Path(place) / name)
+        sync_folder(place)
+
+
+def replace(source: str | os.PathLike, target: str | os.PathLike) -> None:
+    """Move the complete file or folder `source` over `target` durably.
+
+    `source` is flushed to the disk first, then renamed (atomic in one folder), then the
+    folder's entry is flushed: after a power loss `target` is the old one or the new one.
+    """
+    source, target = Path(source), Path(target)
+    if source.is_dir():
+        sync_tree(source)
+    else:
+        sync_file(source)
+    os.replace(source, target)
+    sync_folder(target.parent)
+
+
+def create_temporary(path: Path) -> Path:
+    """A new empty file beside `path` (``.<name>.XXXXXXXX.part``), created with mode 0666 less
+    the umask."""
     for _ in range(100):
         tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.part")
         try:
@@ -100,10 +149,10 @@ def _create_temporary(path: Path) -> Path:
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; it replaces `path` only if the block succeeds."""
     path = _file_path(path, "output file")
-    tmp = _create_temporary(path)  # refuses a folder it cannot write to, as the probe would
+    tmp = create_temporary(path)  # refuses a folder it cannot write to, as the probe would
     try:
         yield tmp
-        os.replace(tmp, path)
+        replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

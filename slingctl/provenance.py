@@ -201,18 +201,3 @@ def describe(data: Mapping) -> list[str]:
         lines.append("units: " + ", ".join(f"{c} [{u or 'text'}]" for c, u in units.items()))
     return lines
 
-
-def write_with_sidecar(path: str | Path, data_record: Mapping, write_data) -> Path:
-    """Write a results file with `write_data(path)` (atomic), then its sidecar.
-
-    If the sidecar cannot be written the results file is removed again, so a results file
-    never stands without its record.
-    """
-    path = Path(path)
-    written = write_data(path)
-    try:
-        write(path, data_record)
-    except BaseException:
-        path.unlink(missing_ok=True)
-        raise
-    return written

@@ -17,8 +17,6 @@ import html
 import json
 import math
 import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping
@@ -31,6 +29,7 @@ from .errors import SlingctlError
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
+from .outputs import Outputs
 from .parameters import settable
 from .serialization import jsonable
 from .simulator import Simulator
@@ -625,93 +624,55 @@ def _markdown_block(block) -> str:
 
 # -- writing -----------------------------------------------------------------------------------
 
-def check_output_folder(folder: str | os.PathLike) -> Path:
-    """Fail early, in one line, if a report cannot be written to `folder`.
+def claim_folder(outputs: Outputs, folder: str | os.PathLike) -> Path:
+    """Claim `folder` for a report among the command's `outputs`, before any work.
 
-    The folder's parent must exist and be writable; the folder itself may be missing or a
-    previous report (holding only :data:`REPORT_FILES`), which is then replaced.
-
-    Parameters
-    ----------
-    folder : path-like
-        Where the report will go.
-
-    Returns
-    -------
-    pathlib.Path
-        The folder, resolved.
+    The folder's parent must be a writable folder; the folder itself may be missing or a
+    previous report (holding only :data:`REPORT_FILES`, its ``report.json`` written by
+    slingctl), which is replaced when the command ends.
 
     Raises
     ------
     SlingctlError
-        If it cannot be written, or holds files that are not a report's.
+        If it cannot be written, holds files that are not a report's, is not slingctl's
+        (without overwrite) or another process writes it.
     """
-    folder = Path(folder)
-    parent = folder.resolve().parent
-    if folder.exists() and not folder.is_dir():
-        raise SlingctlError(f"cannot write the report to {folder}: it is a file, not a folder; "
-                            "give a folder with -o")
-    if not parent.is_dir():
-        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not an "
-                            "existing folder; create it or choose another -o")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not writable; "
-                            "choose another -o")
-    if folder.is_dir():
-        foreign = sorted(p.name for p in folder.iterdir() if p.name not in REPORT_FILES)
-        if foreign:
-            raise SlingctlError(f"{folder} holds files that are not a report's "
-                                f"({', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}); "
-                                "choose another -o or empty it")
-    return folder
+    return outputs.claim_folder(folder, REPORT_FILES, "report.json", "report")
 
 
-def write_report(report: Report, folder: str | os.PathLike) -> Path:
+def write_report(report: Report, folder: str | os.PathLike,
+                 outputs: Outputs | None = None) -> Path:
     """Write report.html, report.md, report.json and the PNGs into `folder`, all or nothing.
 
-    Everything goes into a temporary folder beside `folder`, which is renamed into place at the
-    end (a previous report there is replaced); on any failure nothing new is left behind.
+    Everything goes into a temporary folder beside `folder`, which takes its place at the end
+    (a previous report there is replaced); on any failure nothing new is left behind.
 
     Parameters
     ----------
     report : Report
         From :func:`build_report`.
     folder : path-like
-        The report's folder.
+        The report's folder (see :func:`claim_folder`).
+    outputs : slingctl.outputs.Outputs, optional
+        The outputs of a command that claimed `folder` (:func:`claim_folder`): the report takes
+        its place when the command ends. Default: now.
 
     Returns
     -------
     pathlib.Path
         The folder written.
     """
-    folder = check_output_folder(folder)
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part",
-                                        dir=folder.resolve().parent))
-    except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc.strerror}") from None
-    umask = os.umask(0)
-    os.umask(umask)
-    staging.chmod(0o777 & ~umask)  # mkdtemp makes it private; a report folder is not
-    old = staging.with_suffix(".old")  # where a previous report waits until the swap is done
-    try:
-        (staging / "report.html").write_text(render_html(report), encoding="utf-8")
-        (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
-        (staging / "report.json").write_text(
-            json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        for name, png in report.figures.items():
-            (staging / f"{name}.png").write_bytes(png)
-        if folder.exists():
-            folder.rename(old)
+    if outputs is None:
+        with Outputs("slingctl report") as own:
+            return write_report(report, claim_folder(own, folder), own)
+    with outputs.staged_folder(folder) as staging:
         try:
-            staging.rename(folder)
-        except BaseException:
-            if old.exists():
-                old.rename(folder)
-            raise
-    except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)  # gone once renamed into place
-        shutil.rmtree(old, ignore_errors=True)  # exists only once the new report is in place
-    return folder
+            (staging / "report.html").write_text(render_html(report), encoding="utf-8")
+            (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
+            (staging / "report.json").write_text(
+                json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            for name, png in report.figures.items():
+                (staging / f"{name}.png").write_bytes(png)
+        except OSError as exc:
+            raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+    return Path(folder)

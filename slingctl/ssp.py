@@ -19,6 +19,7 @@ from xml.sax.saxutils import quoteattr
 from .errors import SlingctlError
 from .fileio import atomic_path
 from .modeldesc import VariableInfo, variables
+from .ownership import MARK
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -195,6 +196,7 @@ def write_ssp(path: str | Path, system: System) -> Path:
     check_system(system)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.comment = MARK.encode()  # slingctl wrote it (slingctl.ownership)
             archive.writestr(SSD_NAME, _ssd(system))
             for fmu in dict.fromkeys(c.fmu for c in system.components):
                 archive.write(fmu, f"resources/{fmu.name}")

@@ -20,7 +20,9 @@ from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.figures import poles_figure, response_figure
 from slingctl.linearise import linearise
 from slingctl.metrics import CONVENTIONS, zeta_from_overshoot
-from slingctl.report import FIGURES, Heading, Paragraph, Report, write_report
+from slingctl.outputs import Outputs
+from slingctl.report import (FIGURES, Heading, Paragraph, Report, claim_folder,
+                             write_report)
 
 FIELD = default_field_data_path()
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -195,14 +197,31 @@ def small_report():
                   blocks=(Heading("A report", 1), Paragraph("text")))
 
 
+#: A report.json as slingctl writes it (its mark: slingctl_version, see slingctl.ownership).
+OLD_REPORT = '{"slingctl_version": "0.0.1", "answer": 41}'
+
+
 def test_write_report_replaces_a_previous_report(tmp_path):
     folder = tmp_path / "out"
     folder.mkdir()
-    (folder / "report.json").write_text("old")
+    (folder / "report.json").write_text(OLD_REPORT)
     write_report(small_report(), folder)
     assert json.loads((folder / "report.json").read_text()) == {"answer": 42}
     assert "<h1>A report</h1>" in (folder / "report.html").read_text()
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_write_report_replaces_a_report_slingctl_did_not_write_only_with_overwrite(tmp_path):
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "report.json").write_text('{"answer": "mine"}')
+    with pytest.raises(SlingctlError, match="not written by slingctl: replace it with "
+                                            "--overwrite"):
+        write_report(small_report(), folder)
+    assert (folder / "report.json").read_text() == '{"answer": "mine"}'
+    with Outputs("slingctl report", overwrite=True) as out:
+        write_report(small_report(), claim_folder(out, folder), out)
+    assert json.loads((folder / "report.json").read_text()) == {"answer": 42}
 
 
 def test_write_report_keeps_a_folder_with_other_files(tmp_path):
@@ -220,11 +239,11 @@ def test_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
     monkeypatch.setattr("slingctl.report.render_markdown", broken)
     folder = tmp_path / "out"
     folder.mkdir()
-    (folder / "report.json").write_text("previous")
+    (folder / "report.json").write_text(OLD_REPORT)
     with pytest.raises(SlingctlError, match="No space left"):
         write_report(small_report(), folder)
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
-    assert (folder / "report.json").read_text() == "previous"
+    assert (folder / "report.json").read_text() == OLD_REPORT
 
 
 def test_response_figure_marks_the_metrics(sim2_launch):

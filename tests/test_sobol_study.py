@@ -42,7 +42,8 @@ def test_study_writes_outputs_and_indices_with_intervals(fmu_paths, tmp_path):
     assert np.isfinite(peak[["S1", "S1_conf", "ST", "ST_conf"]].to_numpy()).all()
     assert (peak.ST_conf > 0).all()
     summary = json.loads((tmp_path / "study" / "study.json").read_text())
-    assert summary["launches"] == result.launches and summary["client_peak_rss_bytes"] > 0
+    assert summary["launches"] == result.launches and summary["seed"] == 0
+    assert result.peak_rss > 0
     # a row of the file is the batch launch of that sample point
     points = sobol.sample(FACTORS, 32)
     launcher = BatchLauncher(fmu_paths[2])

@@ -22,8 +22,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from . import claims as claims_module
-from ..fileio import write_text
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_json, write_markdown
 from .runs import HORIZON, REST_POINT, Launcher
 from .shape import shape_features
 
@@ -191,7 +190,7 @@ def run(out=None, *, quick: bool = False, fmu=None) -> dict:
     files += save_figure(figure6(curves), folder, "fig6")
     files += save_figure(figure7(frame), folder, "fig7")
     files.append(write_json(folder / "claims.json", results))
-    files.append(write_text(folder / "claims.md", claims_module.markdown(results)))
+    files.append(write_markdown(folder / "claims.md", claims_module.markdown(results)))
     counts = claims_module.tally(results)
     summary = {"folder": str(folder), "quick": quick, "multiples": multiples(quick),
                "runs": len(frame), "claims": counts,

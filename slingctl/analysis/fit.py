@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
+from ..seeds import seed_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
@@ -107,7 +108,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--fit-x", action="store_true", help="fit x(t) as well as y(t)")
     parser.add_argument("--noise", type=float, default=1e-4,
                         help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+    parser.add_argument("--seed", type=seed_type, default=0,
+                        help="seed of the synthetic noise (default 0)")
     parser.add_argument("--field", default=None,
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 

@@ -15,9 +15,9 @@ import math
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ..fileio import write_text
 from ..parameters import PRESETS
-from .output import markdown_table, results_folder, save_figure, write_csv, write_json
+from .output import (markdown_table, results_folder, save_figure, write_csv, write_json,
+                     write_markdown)
 from .runs import Launcher
 
 BASES = {"Simulation 1": "sim1", "Simulation 2": "sim2"}
@@ -115,7 +115,7 @@ def run(out=None, *, quick: bool = False, fmu=None) -> dict:
     folder = results_folder("formulations", out)
     frame, curves = compare(fmu, output_interval=1e-3 if quick else 2e-4)
     files = [write_csv(frame, folder / "formulations.csv"),
-             write_text(folder / "formulations.md", markdown(frame)),
+             write_markdown(folder / "formulations.md", markdown(frame)),
              *save_figure(figure(curves), folder, "formulations")]
     every = frame[frame.variant == "all (consistent)"]
     headlines = [f"{r.base}: consistent overshoot {r.overshoot * 100:.1f} % "

@@ -14,12 +14,14 @@ import json
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..fileio import atomic_path, check_writable_folder
+from ..figures import write_figure
+from ..fileio import atomic_path, check_writable_folder, write_text
+from ..ownership import mark_markdown
 from ..serialization import write_json
 from ..tables import markdown_table
 
 __all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
-           "write_json", "record_outputs"]
+           "write_json", "write_markdown", "record_outputs"]
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -72,13 +74,12 @@ def results_folder(name: str, out: str | Path | None = None) -> Path:
 
 def save_figure(fig, folder: Path, stem: str) -> list[Path]:
     """Write a matplotlib figure as ``<stem>.png`` and ``<stem>.svg``; returns both paths."""
-    paths = []
-    for fmt in FIGURE_FORMATS:
-        path = folder / f"{stem}.{fmt}"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=120)
-        paths.append(path)
-    return paths
+    return [write_figure(fig, folder / f"{stem}.{fmt}", dpi=120) for fmt in FIGURE_FORMATS]
+
+
+def write_markdown(path: Path, text: str) -> Path:
+    """Write a Markdown document, marked as slingctl's (:mod:`slingctl.ownership`)."""
+    return write_text(path, mark_markdown(text))
 
 
 def write_csv(frame, path: Path) -> Path:

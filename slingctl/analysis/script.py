@@ -9,6 +9,7 @@ from pathlib import Path
 from ..errors import user_message
 from ..fileio import output_path
 from ..locate import fmu_path
+from ..outputs import Outputs, add_overwrite_option
 from . import ANALYSES, load
 from .output import check_results_folder, record_outputs
 
@@ -24,20 +25,32 @@ def parser_for(name: str, prog: str):
                         help="small samples and coarse grids: a smoke run in seconds")
     parser.add_argument("--fmu", type=Path, default=None,
                         help="FMU to run (default: build/SlingshotWeb.fmu)")
+    add_overwrite_option(parser)
     module.add_arguments(parser)
     return parser
 
 
 def run_analysis(name: str, argv: list[str], prog: str) -> dict:
-    """Parse `argv` for the analysis `name`, run it and print what it wrote."""
+    """Parse `argv` for the analysis `name`, run it and print what it wrote.
+
+    The analysis writes into a temporary folder inside its results folder; its files replace
+    the old ones there only when it has succeeded, each by the rule of
+    :mod:`slingctl.ownership` (see :meth:`slingctl.outputs.Outputs.claim_results`).
+    """
     args = parser_for(name, prog).parse_args(argv)
     check_results_folder(args.out)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
-    summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
-    summary["files"] = [*summary["files"], *record_outputs(
-        summary["files"], prog, args.fmu or fmu_path(), options)]
+    with Outputs(prog, args.overwrite) as out:
+        folder = out.claim_results(args.out if args.out is not None else Path("results") / name)
+        with out.staged_folder(folder) as staging:
+            chosen = {**{k: v for k, v in vars(args).items() if k in accepted}, "out": staging}
+            summary = module.run(**chosen)
+            files = [*summary["files"], *record_outputs(
+                summary["files"], prog, args.fmu or fmu_path(), options)]
+    summary.update(folder=str(folder),
+                   files=[str(folder / Path(f).relative_to(staging)) for f in files])
     print(f"{name}: wrote {len(summary['files'])} files to {summary['folder']}/")
     for line in summary.get("headlines", []):
         print(f"  {line}")

@@ -27,10 +27,11 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
-from ..fileio import write_text
+from ..seeds import seed_type
 from ..sweep import run_sweep
 from . import sobol
-from .output import markdown_table, results_folder, save_figure, write_csv, write_json
+from .output import (markdown_table, results_folder, save_figure, write_csv, write_json,
+                     write_markdown)
 from .runs import HORIZON
 
 FACTORS = (
@@ -162,7 +163,8 @@ def add_arguments(parser) -> None:
                         help="largest base sample size, a power of 2 (default 4096; quick 64)")
     parser.add_argument("--levels", type=int, default=None,
                         help="sample sizes in the convergence check (default 5; quick 3)")
-    parser.add_argument("--seed", type=int, default=1, help="seed of the sample (default 1)")
+    parser.add_argument("--seed", type=seed_type, default=1,
+                        help="seed of the sample and of the bootstrap (default 1)")
     parser.add_argument("--workers", type=int, default=1,
                         help="launch processes (default 1: in this process)")
     parser.add_argument("--formulation", choices=list(FORMULATIONS), default="reference",
@@ -189,7 +191,7 @@ def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
     runs = len(points)
     files = [write_csv(flagged, folder / "runs.csv"), write_csv(history, folder / "convergence.csv"),
              write_csv(table, folder / "indices.csv"),
-             write_text(folder / "indices.md", markdown(table, fractions, steps[-1], runs)),
+             write_markdown(folder / "indices.md", markdown(table, fractions, steps[-1], runs)),
              *save_figure(indices_figure(table), folder, "indices"),
              *save_figure(convergence_figure(history), folder, "convergence")]
     summary = {"folder": str(folder), "formulation": formulation, "sizes": steps,

@@ -20,6 +20,7 @@ from SALib.analyze import sobol as sobol_analyze
 from SALib.sample import sobol as sobol_sample
 
 from ..errors import SlingctlError
+from ..seeds import check_seed, salib_seed
 
 #: Confidence level of the bootstrap intervals.
 CONFIDENCE = 0.95
@@ -85,7 +86,8 @@ def sample(factors: Sequence[Factor], n: int, seed: int = 0) -> np.ndarray:
     for f in factors:
         if not f.low < f.high or (f.log and f.low <= 0):
             raise SlingctlError(f"factor {f.name}: bad range [{f.low:g}, {f.high:g}]")
-    coordinates = sobol_sample.sample(_problem(factors), n, calc_second_order=False, seed=seed)
+    coordinates = sobol_sample.sample(_problem(factors), n, calc_second_order=False,
+                                      seed=check_seed(seed))
     return np.column_stack([f.value(coordinates[:, i]) for i, f in enumerate(factors)])
 
 
@@ -104,7 +106,7 @@ def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
     outputs : mapping of str to array
         Each output's values on the rows of `sample` (all finite).
     seed : int
-        Seed of the bootstrap.
+        Seed of the bootstrap (0 included: the same seed gives the same intervals).
     resamples : int
         Bootstrap resamples (SALib holds about five arrays of N x resamples values at once).
 
@@ -126,7 +128,7 @@ def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
                 warnings.simplefilter("ignore", RuntimeWarning)
                 result = sobol_analyze.analyze(problem, values, calc_second_order=False,
                                                num_resamples=resamples, conf_level=CONFIDENCE,
-                                               seed=seed)
+                                               seed=salib_seed(seed))
         for i, f in enumerate(factors):
             rows.append({"output": output, "factor": f.name,
                          **{k: float(result[k][i]) for k in ("S1", "S1_conf", "ST", "ST_conf")}})

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -41,12 +42,17 @@ def _models(args, sim, trajectory):
 
 
 def run(args: argparse.Namespace) -> int:
+    with Outputs("slingctl bode", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
     if args.plot is not None:
         from ..controlfigures import check_figure_path
-        check_figure_path(args.plot)
+        out.claim(check_figure_path(args.plot), "figure")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory)
     responses = [pair_response(m, i, o) for m in models for i in m.inputs for o in m.outputs]
@@ -54,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
     margins = [loop_margins(m, controller) for m in models] if loop else []
     if args.plot is not None:
         from ..controlfigures import bode_figure, save
-        save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot)
+        save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot,
+             outputs=out)
+        out.commit()
     if args.json:
         _common.print_json({"responses": [r.to_dict(curves=args.curves) for r in responses],
                             "controller": gains, "loop": {"output": LOOP_OUTPUT,
@@ -115,4 +123,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="with --json, also every omega, magnitude and phase")
     parser.add_argument("--plot", metavar="FILE",
                         help="write the Bode plot (.png, .svg or .pdf)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -11,8 +11,9 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
-from ..fileio import atomic_path
+from ..figures import write_figure
 from ..master import run_system, steps
+from ..outputs import Outputs, add_overwrite_option
 from ..ssp import read_ssp, write_ssp
 from . import _common
 
@@ -73,7 +74,10 @@ def run(args: argparse.Namespace) -> int:
     step = args.step
     sample_period = args.sample_period or step
     cl.check_sample_period(sample_period, step)
-    with tempfile.TemporaryDirectory(prefix="slingctl-closedloop-") as tmp:
+    with Outputs("slingctl closedloop", args.overwrite) as out, \
+            tempfile.TemporaryDirectory(prefix="slingctl-closedloop-") as tmp:
+        figure = out.claim(args.figure, "figure") if args.figure else None
+        ssp = out.claim(args.ssp, "SSP file") if args.ssp and not args.ssp_in else None
         if args.ssp_in:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
             web_values = dict(system.component("web").parameters)
@@ -101,11 +105,11 @@ def run(args: argparse.Namespace) -> int:
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
                             "closed, linear": closed_prediction, "closed, achieved": closed_run},
                   "verdict": _verdict(open_run, closed_run, args.target)}
-        if args.figure:
-            with atomic_path(args.figure) as path:
-                cl.figure(opened, closed, band).savefig(path, format="png", dpi=110)
-        if args.ssp and not args.ssp_in:
-            with atomic_path(args.ssp) as path:
+        if figure:
+            with out.staged(figure) as path:
+                write_figure(cl.figure(opened, closed, band), path, "png", dpi=110)
+        if ssp:
+            with out.staged(ssp) as path:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)
     if args.json:
         _common.print_json({**result, "table": {k: asdict(v) for k, v in result["table"].items()},
@@ -149,4 +153,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--figure", type=Path, metavar="PNG",
                         help="write the open against closed loop figure here")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

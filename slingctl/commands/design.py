@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 from .rlocus import add_design_options, reference_design
 
@@ -37,6 +38,11 @@ def _print(result, maps, front) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    with Outputs("slingctl design", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..design import design_and_front, feasibility_maps, parse_axes, parse_requirement
     if not args.require:
         raise SlingctlError("give at least one --require, e.g. --require 'overshoot<10%'")
@@ -50,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     if plots:
         from ..controlfigures import check_figure_path
         for path in plots:
-            check_figure_path(path)
+            out.claim(check_figure_path(path), "figure")
     fmu, base = reference_design(args)
     axes = parse_axes(args.vary, fmu, base)
     if args.field is not None and not args.field.is_file():
@@ -65,11 +71,13 @@ def run(args: argparse.Namespace) -> int:
         from ..controlfigures import feasibility_figure, save
         save(feasibility_figure(maps, {a.name: a.reference for a in axes},
                                 result.answer.values if result.answer else None),
-             args.plot_map)
+             args.plot_map, outputs=out)
     if args.plot_pareto is not None and front is not None:
         from ..controlfigures import pareto_figure, save
         save(pareto_figure(front, "rise time 10-90 % (ms)", "settling time, +-1 body length "
-                                                             "(ms)"), args.plot_pareto)
+                                                             "(ms)"), args.plot_pareto,
+             outputs=out)
+    out.commit()
     if args.json:
         _common.print_json({**result.to_dict(), "maps": [m.to_dict() for m in maps],
                             "pareto": front.to_dict() if front is not None else None,
@@ -117,4 +125,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common.add_field_option(parser)
     parser.add_argument("--plot-map", metavar="FILE", help="write the feasibility maps")
     parser.add_argument("--plot-pareto", metavar="FILE", help="write the Pareto front")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -8,8 +8,8 @@ import zipfile
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fileio import atomic_path
 from ..locate import FMU_FILES, fmu_path
+from ..outputs import Outputs, add_overwrite_option
 
 
 def platforms(fmu: Path) -> list[str]:
@@ -35,10 +35,14 @@ def run_export(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise SlingctlError(f"cannot create {folder}: {exc.strerror}") from None
     written = []
-    for version, source in sources.items():
-        with atomic_path(folder / source.name) as tmp:
-            shutil.copyfile(source, tmp)
-        written.append(f"{folder / source.name} (FMI {version}.0: {', '.join(platforms(source))})")
+    with Outputs("slingctl fmu export", args.overwrite) as out:
+        targets = {version: out.claim(folder / source.name, "FMU")
+                   for version, source in sources.items()}
+        for version, source in sources.items():
+            with out.staged(targets[version]) as tmp:
+                shutil.copyfile(source, tmp)
+            written.append(f"{targets[version]} (FMI {version}.0: "
+                           f"{', '.join(platforms(source))})")
     print("exported " + " and ".join(written))
     return 0
 
@@ -56,4 +60,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     export = actions.add_parser("export", help="copy both FMUs into a folder and list their "
                                 "platforms")
     export.add_argument("folder", metavar="DIR", help="folder to copy the FMUs into (created)")
+    add_overwrite_option(export)
     export.set_defaults(run=run_export)

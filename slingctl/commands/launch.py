@@ -6,23 +6,30 @@ import argparse
 from pathlib import Path
 
 from .. import provenance
-from ..fileio import check_output_file, output_path
+from ..fileio import output_path
+from ..outputs import Outputs, add_overwrite_option
+from ..serialization import write_json
 from . import _common
 
 
 def run(args: argparse.Namespace) -> int:
-    check_output_file(args.output, "CSV file")
-    sim, trajectory = _common.launch(args)
-    record = provenance.record(
-        "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
-        preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
-        stop_time_s=args.stop_time, output_interval_s=args.output_interval)
-    path = provenance.write_with_sidecar(args.output, record, trajectory.to_csv)
+    with Outputs("slingctl launch", args.overwrite) as out:
+        csv = out.claim(args.output, "CSV file")
+        sidecar = out.claim(provenance.sidecar_path(csv), "sidecar", sidecar=True)
+        sim, trajectory = _common.launch(args)
+        record = provenance.record(
+            "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
+            preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
+            stop_time_s=args.stop_time, output_interval_s=args.output_interval)
+        with out.staged(csv) as tmp:
+            trajectory.to_csv(tmp)
+        with out.staged(sidecar) as tmp:
+            write_json(tmp, record)
     if args.json:
-        _common.print_json({"csv": str(path), "samples": len(trajectory.time),
+        _common.print_json({"csv": str(csv), "samples": len(trajectory.time),
                             "outputs": trajectory.names, "parameters": trajectory.parameters})
     else:
-        print(f"wrote {path} ({len(trajectory.time)} samples x {len(trajectory.names)} outputs)")
+        print(f"wrote {csv} ({len(trajectory.time)} samples x {len(trajectory.names)} outputs)")
     return 0
 
 
@@ -37,4 +44,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common.add_launch_options(parser)
     parser.add_argument("-o", "--output", type=output_path, default=Path("launch.csv"),
                         help="CSV file to write (default: launch.csv)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

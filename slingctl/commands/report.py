@@ -8,7 +8,8 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import default_field_data_path
-from ..fileio import check_writable_folder, output_path
+from ..fileio import output_path
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
 #: Parameters a report's design section varies when --vary is not given.
@@ -41,15 +42,19 @@ def _field(path: Path):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import build_report, check_output_folder, write_report  # heavy: on demand
+    with Outputs("slingctl report", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
+    from ..report import build_report, claim_folder, write_report  # heavy: on demand
     if args.vary and not args.require:
         raise SlingctlError("--vary needs at least one --require")
     if args.require:
         from ..design import parse_requirement
         for text in args.require:
             parse_requirement(text)  # a bad requirement fails before any launch
-    check_output_folder(args.output)
-    check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
+    claim_folder(out, args.output)
     field = _field(args.field)
     with _common.simulator(args) as sim:
         _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
@@ -61,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
     if args.require:
         report = _with_design(args, sim.fmu, trajectory.parameters, report)
     _progress(f"writing {args.output}")
-    folder = write_report(report, args.output)
+    folder = write_report(report, args.output, out)
+    out.commit()
     if args.json:
         _common.print_json(report.data)
     else:
@@ -86,7 +92,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common.add_field_option(parser, default_field_data_path())
     parser.add_argument("-o", "--output", type=output_path, default=Path("report"),
                         help="folder to write (default: report/); a previous report there "
-                             "is replaced")
+                             "is replaced when the new one is complete")
+    add_overwrite_option(parser)
     parser.add_argument("--require", action="append", default=[], metavar="SPEC",
                         help="add a design section: the smallest change meeting these "
                              "requirements (as `slingctl design`, e.g. 'overshoot<10%%'; "

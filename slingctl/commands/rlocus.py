@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..parameters import PRESETS
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
 DEFAULT_VALUES = 41
@@ -38,6 +39,11 @@ def reference_design(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    with Outputs("slingctl rlocus", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..paramrange import parse_range
     from ..rootlocus import root_locus
     fmu, base = reference_design(args)
@@ -48,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
                             f"{', '.join(f'{z:g}' for z in levels)}")
     if args.plot is not None:
         from ..controlfigures import check_figure_path
-        check_figure_path(args.plot)
+        out.claim(check_figure_path(args.plot), "figure")
     kwargs = {} if levels is None else {"zeta_levels": levels}
     locus = root_locus(span.name, span.values(), base=base, fmu=fmu, log=span.log,
                        refine=not args.no_refine, **kwargs)
@@ -60,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
         locus = _only(locus, args.points)
     if args.plot is not None:
         from ..controlfigures import root_locus_figure, save
-        save(root_locus_figure(locus), args.plot)
+        save(root_locus_figure(locus), args.plot, outputs=out)
+        out.commit()
     if args.json:
         _common.print_json(locus.to_dict())
         return 0
@@ -125,4 +132,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "root finding")
     parser.add_argument("--plot", metavar="FILE", help="write the s-plane figure (.png, .svg, "
                                                        ".pdf)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

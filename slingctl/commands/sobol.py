@@ -8,8 +8,11 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..locate import fmu_path
+from ..outputs import Outputs, add_overwrite_option
 from ..parameters import PRESETS
+from ..seeds import seed_type
 from . import _common
 
 EPILOG = """examples:
@@ -37,21 +40,24 @@ def _executor(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweep.study import sobol_study
+    from ..sweep.study import STUDY_FILES, sobol_study
     if args.n < 2 or args.n & (args.n - 1):
         raise SlingctlError(f"--n must be a power of 2 (e.g. 131072 = 2^17), not {args.n}")
     fmu = args.fmu or fmu_path(args.fmi_version)
-    with _executor(args) as (executor, workers):
-        result = sobol_study(args.output, n=args.n, executor=executor, fmu=fmu, workers=workers,
-                             preset=args.preset, stop_time=args.stop_time, seed=args.seed)
-    summary = {"folder": str(result.folder), "launches": result.launches,
+    with Outputs("slingctl sobol", args.overwrite) as out:
+        folder = out.claim_folder(args.output, STUDY_FILES, "study.json", "Sobol study")
+        with _executor(args) as (executor, workers), out.staged_folder(folder) as staging:
+            result = sobol_study(staging, n=args.n, executor=executor, fmu=fmu,
+                                 workers=workers, preset=args.preset, stop_time=args.stop_time,
+                                 seed=args.seed)
+    summary = {"folder": str(folder), "launches": result.launches,
                "seconds": result.seconds, "rate": result.rate,
                "client_peak_rss_bytes": result.peak_rss}
     if args.json:
         _common.print_json({**summary, "indices": result.indices.to_dict("records")})
     else:
         print(result.indices.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
-        print(f"wrote {result.folder}/indices.csv, outputs.npy, study.json: {result.launches} "
+        print(f"wrote {folder}/indices.csv, outputs.npy, study.json: {result.launches} "
               f"launches in {result.seconds:.1f} s ({result.rate:.0f}/s), client peak memory "
               f"{result.peak_rss / 2**20:.0f} MiB")
     return 0
@@ -73,9 +79,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--fmi-version", choices=("2", "3"), default="2",
                         help="which built FMU to use when --fmu is not given")
     parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
-    parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),
-                        help="output folder (default: sobol-study/)")
+    parser.add_argument("--seed", type=seed_type, default=0,
+                        help="seed of the sample and of the bootstrap (default 0; recorded in "
+                        "study.json)")
+    parser.add_argument("-o", "--output", type=output_path, default=Path("sobol-study"),
+                        help="output folder (default: sobol-study/); an earlier study there is "
+                             "replaced only with --overwrite, when the new one is complete")
+    add_overwrite_option(parser)
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     _common.add_runner_options(parser)
     parser.set_defaults(run=run)

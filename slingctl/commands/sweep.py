@@ -14,9 +14,11 @@ from ..errors import SlingctlError
 from ..fileio import check_output_file, output_path
 from ..locate import fmu_path
 from ..parameters import parse_assignment, resolve, settable
+from ..seeds import SEED_LIMIT, seed_type
 from ..sweep import design, run_sweep
 from ..sweep.evaluate import OUTPUT_INTERVAL
 from ..sweep.executors import dask_client
+from ..sweep.store import partial_path
 from . import _common
 
 EPILOG = """examples:
@@ -154,11 +156,13 @@ def _seed(args) -> int | None:
     """The sample's seed: --seed, else the one a resumed file recorded, else a new one."""
     if not (args.lhs or args.sobol) or args.seed is not None:
         return args.seed
-    if args.resume and args.output.exists():
-        recorded = (provenance.read(args.output).get("design") or {}).get("seed")
-        if isinstance(recorded, int):
+    resumed = next((path for path in (partial_path(args.output), args.output)
+                    if path.exists()), None) if args.resume else None
+    if resumed is not None:
+        recorded = (provenance.read(resumed).get("design") or {}).get("seed")
+        if isinstance(recorded, int) and not isinstance(recorded, bool):
             return recorded
-    return secrets.randbelow(2**32)
+    return secrets.randbelow(SEED_LIMIT)
 
 
 def _design_record(args, seed: int | None) -> dict:
@@ -207,8 +211,12 @@ def run(args: argparse.Namespace) -> int:
                                output_interval=args.output_interval, fmu=fmu,
                                interface=args.interface, record=record)
     except KeyboardInterrupt:
-        print(f"slingctl sweep: interrupted; the finished launches are in {args.output}: "
-              "run the same command with --resume to continue", file=sys.stderr)
+        partial = partial_path(args.output)
+        where = (f"{partial} ({args.output} keeps the earlier sweep until this one is done)"
+                 if partial.exists() else str(args.output))
+        instead = " (in place of --overwrite)" if args.overwrite else ""
+        print(f"slingctl sweep: interrupted; the finished launches are in {where}: run the "
+              f"same command with --resume to continue{instead}", file=sys.stderr)
         return 130
     if args.json:
         _common.print_json({"csv": str(result.path), "launches": result.launches,
@@ -241,7 +249,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     spec.add_argument("--sobol", action="append", default=[], metavar="NAME=LO:HI[:log]",
                       help="a range of a scrambled Sobol sample (repeatable; N a power of 2)")
     spec.add_argument("--samples", type=int, help="number of sample points N")
-    spec.add_argument("--seed", type=int, help="seed of the sample (default: a new one, "
+    spec.add_argument("--seed", type=seed_type, help="seed of the sample (default: a new one, "
                       "recorded in the results' sidecar and reused by --resume)")
     out = parser.add_argument_group("output")
     out.add_argument("-o", "--output", type=output_path, default=Path("sweep.csv"),

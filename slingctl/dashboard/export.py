@@ -19,7 +19,7 @@ from typing import Mapping
 import plotly.io as pio
 
 from ..errors import SlingctlError
-from ..fileio import write_text
+from ..fileio import replace, write_text
 from . import figures, tables, teaching, teachview
 from .run import FieldRun, Run
 
@@ -120,7 +120,7 @@ def write_pngs(folder: str | os.PathLike, figs: Mapping[str, dict]) -> list[Path
         pio.write_images(list(figs.values()), drafts, format="png", width=PNG_WIDTH)
         paths = [folder / draft.name for draft in drafts]
         for draft, path in zip(drafts, paths):
-            os.replace(draft, path)
+            replace(draft, path)
     return paths
 
 

@@ -15,6 +15,7 @@ from typing import Collection, Mapping, Sequence
 import numpy as np
 
 from ..errors import SlingctlError
+from ..seeds import check_seed
 
 ParameterSet = dict[str, float]
 
@@ -158,6 +159,11 @@ def _check_sample(ranges: Mapping, n: int) -> None:
         raise SlingctlError(f"the number of samples must be at least 1, not {n}")
 
 
+def _generator(seed: int | None) -> np.random.Generator:
+    """The random generator of a sample: from `seed` (0 to 2**32 - 1), or fresh for None."""
+    return np.random.default_rng(None if seed is None else check_seed(seed))
+
+
 def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int | None = None,
                     log: Collection[str] = ()) -> list[ParameterSet]:
     """Latin-hypercube sample of `n` parameter sets over the ranges.
@@ -169,7 +175,8 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
     n : int
         Number of parameter sets.
     seed : int, optional
-        Seed of the random generator (the same seed gives the same sets).
+        Seed of the random generator, 0 to 2**32 - 1 (the same seed gives the same sets;
+        None a new sample each time).
     log : collection of str
         Names sampled uniformly in ``log(value)`` rather than in value (ranges over decades).
 
@@ -179,7 +186,7 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
         `n` parameter sets; each range is cut into `n` strata, each hit once.
     """
     _check_sample(ranges, n)
-    unit = _qmc().LatinHypercube(d=len(ranges), rng=np.random.default_rng(seed)).random(n)
+    unit = _qmc().LatinHypercube(d=len(ranges), rng=_generator(seed)).random(n)
     return _scaled(unit, ranges, log)
 
 
@@ -203,5 +210,5 @@ def sobol(ranges: Mapping[str, tuple[float, float]], n: int, seed: int | None = 
     if n & (n - 1):
         raise SlingctlError(f"the number of Sobol points must be a power of 2 (e.g. "
                             f"{1 << n.bit_length() - 1} or {1 << n.bit_length()}), not {n}")
-    engine = _qmc().Sobol(d=len(ranges), scramble=True, rng=np.random.default_rng(seed))
+    engine = _qmc().Sobol(d=len(ranges), scramble=True, rng=_generator(seed))
     return _scaled(engine.random_base2(n.bit_length() - 1), ranges, log)

@@ -12,7 +12,6 @@ The executor is a local process pool, or a Dask cluster (a ``LocalCluster`` or a
 from __future__ import annotations
 
 import concurrent.futures as cf
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -21,8 +20,11 @@ from typing import Sequence
 
 import numpy as np
 
+from .. import __version__, provenance
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..seeds import check_seed
+from ..serialization import write_json
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -36,6 +38,8 @@ CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 BLOCK = 4096
 #: Blocks in flight per worker.
 IN_FLIGHT = 3
+#: The files of a study's folder (the sidecar of the indices included).
+STUDY_FILES = frozenset({"outputs.npy", "indices.csv", "indices.csv.json", "study.json"})
 #: Bootstrap resamples of the confidence intervals: SALib holds about five arrays of
 #: N x resamples values, so this bounds the analysis' memory (some 250 MB at N = 2^17).
 RESAMPLES = 40
@@ -125,8 +129,8 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
     ----------
     folder : path-like
         Output folder (created): ``outputs.npy`` (launches x :data:`OUTPUTS`, NaN where a
-        metric does not exist), ``indices.csv`` and ``study.json`` (counts, rate, capped
-        fractions, the client's peak memory).
+        metric does not exist), ``indices.csv`` and ``study.json`` (:func:`study_record`).
+        The same arguments give the same bytes in all three.
     n : int
         Base points of the sample (a power of 2): ``n * (len(factors) + 2)`` launches.
     executor : concurrent.futures.Executor or distributed.Client
@@ -139,13 +143,14 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         Default: those of ``slingctl analysis sensitivity`` (radial and tension moduli, web
         drag, release point).
     preset, stop_time, seed
-        Base parameters, horizon, seed of the sample and of the bootstrap.
+        Base parameters, horizon, seed of the sample and of the bootstrap (0 to 2**32 - 1).
     """
     from ..analysis import sobol
     from ..analysis.sensitivity import FACTORS
     from .executors import as_executor
 
     factors = tuple(FACTORS if factors is None else factors)
+    seed = check_seed(seed)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     points = sobol.sample(factors, n, seed=seed)
@@ -171,10 +176,19 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         columns[name] = values
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
     write_text(folder / "indices.csv", table.to_csv(index=False))
-    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
-    write_text(folder / "study.json", json.dumps({
-        "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
-        "preset": preset, "seconds": seconds, "rate": result.rate, "capped": capped,
-        "client_peak_rss_bytes": result.peak_rss}, indent=2) + "\n")
-    return result
+    write_json(folder / "study.json",
+               study_record(n, len(points), factors, preset, stop_time, seed, fmu, capped))
+    return StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
+
+
+def study_record(n: int, launches: int, factors, preset: str, stop_time: float, seed: int,
+                 fmu, capped: dict) -> dict:
+    """What ``study.json`` holds: everything that made the study, so the same command makes
+    the same bytes (the seed of the sample and of the bootstrap included), and the capped
+    fractions. How long it took is no part of it (it is printed)."""
+    return {"made_by": "slingctl sobol", "slingctl_version": __version__,
+                     **provenance.fmu_identity(fmu, "cs"), "n": n, "launches": launches,
+                     "factors": [f.parameter for f in factors], "preset": preset,
+                     "stop_time_s": stop_time, "seed": seed, "bootstrap_resamples": RESAMPLES,
+                     "capped": capped}
 

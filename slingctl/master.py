@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
-from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
+from .archives import extract
 from .errors import SlingctlError
 from .modeldesc import model_description, variables
 from .ssp import System
@@ -92,7 +92,7 @@ class _Slave:
                                 "Co-Simulation FMU (the master runs those)")
         self.name = name
         self.vars = variables(fmu)
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(folder / name)),
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=str(extract(fmu, folder / name)),
                                modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
 
     def set(self, values: Mapping) -> None:

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import os
+import zipfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 from fmpy import read_model_description
 
+from .archives import check_archive
 from .errors import SlingctlError
 
 
@@ -41,7 +43,10 @@ def _number(text) -> float | None:
 
 
 def _read_description(path: str):
-    """fmpy's ModelDescription of `path`; a file that is not a readable FMU is a SlingctlError."""
+    """fmpy's ModelDescription of `path`; a file that is not a readable FMU is a SlingctlError,
+    and so is one that would unpack beyond the bounds of :mod:`slingctl.archives`."""
+    if zipfile.is_zipfile(path):
+        check_archive(path, "FMU")
     try:
         return read_model_description(path)
     except Exception as exc:  # noqa: BLE001 - zipfile, lxml, KeyError, OSError: all "not an FMU"

@@ -14,16 +14,17 @@ import threading
 from ctypes import c_int, c_size_t, c_void_p
 from functools import lru_cache
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import fmpy
 import numpy as np
-from fmpy import calloc, extract, free, simulate_fmu
+from fmpy import calloc, free, simulate_fmu
 from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
+from .archives import extract
 from .errors import SlingctlError
 from .locate import fmu_path, native_library
 from .modeldesc import model_description, variables
@@ -278,7 +279,7 @@ class _Extractions:
             if key not in self._folders:
                 folder = tempfile.mkdtemp(prefix="slingctl-fmu-")
                 try:
-                    extract(str(fmu), unzipdir=folder)
+                    extract(fmu, folder, "FMU")
                 except BaseException:
                     shutil.rmtree(folder, ignore_errors=True)
                     raise
@@ -476,7 +477,8 @@ class Simulator:
     def launch(self, values: Mapping | None = None, *, preset: str = "sim1",
                overrides: Mapping | None = None, assignments: Sequence[str] = (),
                stop_time: float = 0.2, output_interval: float = 1e-4,
-               outputs: Sequence[str] | None = None) -> Trajectory:
+               outputs: Sequence[str] | None = None,
+               progress: Callable[[float], None] | None = None) -> Trajectory:
         """Run one launch and return every output on the grid 0, h, ..., stop_time.
 
         Parameters
@@ -491,21 +493,25 @@ class Simulator:
             Horizon and output spacing in s.
         outputs : sequence of str, optional
             Record only these outputs (faster); default every output of the FMU.
+        progress : callable, optional
+            Called with the model time reached, in s, after each step of a Model Exchange
+            launch (a Co-Simulation launch runs in one native call and does not call it).
         """
         values = (self.resolve(preset, overrides, assignments) if values is None
                   else self.checked(values))
         with self._lock:
-            return self._launch(values, stop_time, output_interval, outputs)
+            return self._launch(values, stop_time, output_interval, outputs, progress)
 
     def _launch(self, values: dict, stop_time: float, output_interval: float,
-                outputs: Sequence[str] | None) -> Trajectory:
+                outputs: Sequence[str] | None,
+                progress: Callable[[float], None] | None = None) -> Trajectory:
         self._open_instance()
         reals_wanted, bools_wanted = self._select(outputs)
         times = launch_grid(stop_time, output_interval,
                             columns=1 + len(reals_wanted) + len(bools_wanted))
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
-                                   bools_wanted)
+                                   bools_wanted, progress)
         self._initialize(values)
         key = (tuple(reals_wanted), tuple(bools_wanted))
         if key not in self._loops:
@@ -528,14 +534,16 @@ class Simulator:
                 [n for n in self.bool_outputs if n in outputs])
 
     def _launch_me(self, values, times, stop_time, output_interval, real_names,
-                   bool_names) -> Trajectory:
+                   bool_names, progress=None) -> Trajectory:
         self.call(self._instance.reset, "reset")
         names = real_names + bool_names
+        stepped = None if progress is None else (lambda time, _: progress(time) or True)
         result = self.call(lambda: simulate_fmu(
             self._unzipped, fmi_type="ModelExchange", fmu_instance=self._instance,
             model_description=self.model_description, start_values=dict(values),
             stop_time=stop_time, output_interval=output_interval, output=names,
-            relative_tolerance=1e-10, terminate=False, initialize=True), "the launch")
+            relative_tolerance=1e-10, terminate=False, initialize=True,
+            step_finished=stepped), "the launch")
         reals = np.column_stack([np.interp(times, result["time"], result[n]) for n in real_names]
                                 + [np.empty((len(times), 0))])
         bools = np.column_stack([np.interp(times, result["time"], result[n].astype(float)) > 0.5

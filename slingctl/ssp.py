@@ -16,6 +16,7 @@ from typing import Sequence
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import quoteattr
 
+from .archives import extract
 from .errors import SlingctlError
 from .fileio import atomic_path
 from .modeldesc import VariableInfo, variables
@@ -264,11 +265,9 @@ def read_ssp(path: str | Path, folder: str | Path) -> System:
     path, folder = Path(path), Path(folder)
     if not path.is_file():
         raise SlingctlError(f"SSP file not found: {path}")
-    try:
-        with zipfile.ZipFile(path) as archive:
-            archive.extractall(folder)
-    except zipfile.BadZipFile:
-        raise SlingctlError(f"{path} is not an SSP (not a zip archive)") from None
+    if not zipfile.is_zipfile(path):
+        raise SlingctlError(f"{path} is not an SSP (not a zip archive)")
+    extract(path, folder, "SSP")
     if not (folder / SSD_NAME).is_file():
         raise SlingctlError(f"{path} holds no {SSD_NAME}")
     root = _parse(folder / SSD_NAME, "system structure")

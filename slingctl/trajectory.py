@@ -113,15 +113,27 @@ class Trajectory:
         return pd.DataFrame({n: self.values[n] for n in self.values},
                             index=pd.Index(self.time, name="time"))
 
-    def to_csv(self, path: str | os.PathLike) -> Path:
-        """Write time and every output as CSV, atomically (no partial file on failure)."""
+    def to_csv(self, path: str | os.PathLike, progress=None) -> Path:
+        """Write time and every output as CSV, atomically (no partial file on failure).
+
+        `progress`, if given, is called with the number of rows written since its last call,
+        every :data:`PROGRESS_ROWS` rows and at the end.
+        """
         with atomic_path(path) as tmp, open(tmp, "w", newline="") as handle:
             writer = csv.writer(handle)
             writer.writerow(["time"] + self.names)
             columns = [self.time] + [self.values[n] for n in self.names]
-            for row in zip(*columns):
+            for number, row in enumerate(zip(*columns), start=1):
                 writer.writerow([_cell(v) for v in row])
+                if progress is not None and number % PROGRESS_ROWS == 0:
+                    progress(PROGRESS_ROWS)
+            if progress is not None:
+                progress(len(self.time) % PROGRESS_ROWS)
         return Path(path)
+
+
+#: Rows between two calls of a CSV writer's progress callback.
+PROGRESS_ROWS = 10_000
 
 
 def _cell(value) -> str:

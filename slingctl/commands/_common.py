@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
+from ..launchsize import LaunchSize, launch_bar
 from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..simulator import Simulator, time_grid
@@ -67,11 +68,30 @@ def check_launch_options(args: argparse.Namespace, sim: Simulator) -> None:
               + len(sim.bool_outputs))
 
 
-def launch(args: argparse.Namespace, sim: Simulator | None = None):
-    """Run the launch the options describe; returns (simulator, trajectory)."""
+def launch_size(args: argparse.Namespace, sim: Simulator, csv: bool = False) -> LaunchSize:
+    """The estimated size of the launch the options describe (checks its grid)."""
+    columns = 1 + len(sim.real_outputs) + len(sim.bool_outputs)
+    samples = len(time_grid(args.stop_time, args.output_interval, columns=columns))
+    return LaunchSize(samples, columns, args.interface, csv)
+
+
+def launch(args: argparse.Namespace, sim: Simulator | None = None, csv: bool = False):
+    """Run the launch the options describe; returns (simulator, trajectory).
+
+    A launch far beyond the usual (:mod:`slingctl.launchsize`; `csv`: its record will be
+    written as CSV) is announced in one line on stderr first and shows its progress there.
+    """
     sim = sim or simulator(args)
     values = sim.resolve(args.preset, None, args.assignments)
-    return sim, sim.launch(values, stop_time=args.stop_time, output_interval=args.output_interval)
+    size = launch_size(args, sim, csv)
+    if size.large:
+        print(f"slingctl {args.command}: note: "
+              f"{size.note(args.stop_time, args.output_interval)}", file=sys.stderr, flush=True)
+    with launch_bar(size, args.stop_time) as bar:
+        reached = None if bar is None else (lambda time: bar.update(time - bar.n))
+        trajectory = sim.launch(values, stop_time=args.stop_time,
+                                output_interval=args.output_interval, progress=reached)
+    return sim, trajectory
 
 
 def print_json(data) -> None:

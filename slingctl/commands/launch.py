@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .. import provenance
 from ..fileio import output_path
+from ..launchsize import progress_bar
 from ..outputs import Outputs, add_overwrite_option
 from ..serialization import write_json
 from . import _common
@@ -16,13 +17,16 @@ def run(args: argparse.Namespace) -> int:
     with Outputs("slingctl launch", args.overwrite) as out:
         csv = out.claim(args.output, "CSV file")
         sidecar = out.claim(provenance.sidecar_path(csv), "sidecar", sidecar=True)
-        sim, trajectory = _common.launch(args)
+        sim = _common.simulator(args)
+        sim, trajectory = _common.launch(args, sim, csv=True)
         record = provenance.record(
             "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
             preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
             stop_time_s=args.stop_time, output_interval_s=args.output_interval)
-        with out.staged(csv) as tmp:
-            trajectory.to_csv(tmp)
+        with out.staged(csv) as tmp, progress_bar(
+                _common.launch_size(args, sim, csv=True), len(trajectory.time), "row",
+                "CSV") as bar:
+            trajectory.to_csv(tmp, progress=None if bar is None else bar.update)
         with out.staged(sidecar) as tmp:
             write_json(tmp, record)
     if args.json:

@@ -235,11 +235,36 @@ def _parameters(folder: Path, element: ET.Element, name: str) -> dict:
                                 f"{binding.get('source')}, which the SSP does not contain")
         for parameter in _parse(ssv, "parameter set").iter(f"{{{SSV}}}Parameter"):
             for value in parameter:
-                tag = value.tag.split("}")[-1]
-                text = value.get("value", "")
-                values[parameter.get("name")] = (text == "true" if tag == "Boolean" else
-                                                 int(text) if tag == "Integer" else float(text))
+                values[parameter.get("name")] = _value(value, parameter.get("name"), name)
     return values
+
+
+def _value(element: ET.Element, parameter: str, component: str):
+    """The value of one ssv:Parameter's value element (Real, Integer or Boolean)."""
+    tag = element.tag.split("}")[-1]
+    what = f"component '{component}' parameter {parameter}"
+    text = element.get("value", "").strip()
+    if tag == "Boolean":
+        if text not in _BOOLEANS:
+            raise SlingctlError(f"{what}: {text!r} is not a Boolean value (true or false): fix "
+                                "it in the SSP's parameter set")
+        return _BOOLEANS[text]
+    return _number(text, int if tag == "Integer" else float, what)
+
+
+_BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
+
+
+def _number(text: str, kind, what: str):
+    """`text` as an int or float, refused in one line if it is none (only ASCII is read:
+    ``"²".isdigit()`` holds, but ``int("²")`` fails)."""
+    try:
+        if not text.isascii():
+            raise ValueError(text)
+        return kind(text)
+    except ValueError:
+        raise SlingctlError(f"{what}: {text!r} is not a valid {kind.__name__} value: fix it "
+                            "in the SSP") from None
 
 
 def read_ssp(path: str | Path, folder: str | Path) -> System:
@@ -287,8 +312,9 @@ def read_ssp(path: str | Path, folder: str | Path) -> System:
                         for k in system.iter(f"{{{SSD}}}Connection"))
     experiment = root.find(f"{{{SSD}}}DefaultExperiment")
     times = {} if experiment is None else experiment.attrib
-    result = System(system.get("name", path.stem), tuple(components), connections,
-                    float(times.get("startTime", 0.0)), float(times.get("stopTime", 0.2)))
+    start, stop = (_number(times.get(key, default).strip(), float, f"DefaultExperiment {key}")
+                   for key, default in (("startTime", "0"), ("stopTime", "0.2")))
+    result = System(system.get("name", path.stem), tuple(components), connections, start, stop)
     check_system(result)
     return result
 

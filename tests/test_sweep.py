@@ -112,7 +112,7 @@ def test_result_file_resumes_without_a_truncated_line_and_finishes_sorted(tmp_pa
         store.append([["2", "0.5", "ok"], ["0", "0.1", "ok"]])
     with open(path, "a") as handle:
         handle.write("1,0.3,o")  # a kill in the middle of a line
-    with pytest.raises(SlingctlError, match="exists: resume that sweep"):
+    with pytest.raises(SlingctlError, match="r.csv exists"):
         ResultFile.open(path, columns)
     with pytest.raises(SlingctlError, match="other columns"):
         ResultFile.open(path, ("index", "b", "status"), resume=True)
@@ -124,6 +124,65 @@ def test_result_file_resumes_without_a_truncated_line_and_finishes_sorted(tmp_pa
     with pytest.raises(SlingctlError, match="line 2 is not a row"):
         path.write_text("index,a,status\n0,0.1\n")
         ResultFile.open(path, columns, resume=True)
+
+
+MULTIBYTE_WRITER = """
+import os, signal, sys
+from slingctl.sweep.store import ResultFile
+store = ResultFile.open(sys.argv[1], ("index", "a", "status", "error"))
+store.append([["0", "0.1", "failed", "needs 3 µJ"], ["1", "0.2", "ok", ""]])
+store._handle.buffer.write("2,0.3,failed,needs 4 µJ\\n".encode()[:-3])  # ends inside µ
+store._handle.flush()
+print("written", flush=True)
+signal.pause()
+"""
+
+
+def test_a_sweep_killed_inside_a_multibyte_character_resumes(tmp_path):
+    """A real kill while the last line ends half-way into "µ": the finished rows are kept."""
+    path, columns = tmp_path / "r.csv", ("index", "a", "status", "error")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])}
+    process = subprocess.Popen([sys.executable, "-c", MULTIBYTE_WRITER, str(path)], env=env,
+                               stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline().strip() == "written"
+    process.send_signal(signal.SIGKILL)
+    assert process.wait(timeout=30) == -signal.SIGKILL
+    assert path.read_bytes().endswith(b"needs 4 \xc2")
+    store = ResultFile.open(path, columns, resume=True)
+    assert sorted(store.done) == [0, 1] and store.done[0][3] == "needs 3 µJ"
+    store.append([["2", "0.3", "failed", "needs 4 µJ"]])
+    assert [row[0] for row in store.finish()] == ["0", "1", "2"]
+    assert path.read_text(encoding="utf-8").endswith("2,0.3,failed,needs 4 µJ\n")
+
+
+@pytest.mark.parametrize("index", ["²", "١", "0x1", "-1", " 1"])
+def test_an_index_that_is_not_ascii_digits_is_a_damaged_line(tmp_path, index):
+    path, columns = tmp_path / "r.csv", ("index", "a", "status")
+    path.write_text(f"index,a,status\n0,0.1,ok\n{index},0.3,ok\n", encoding="utf-8")
+    with pytest.raises(SlingctlError, match="line 3 is not a row of this sweep: delete that "
+                                            "line and resume again"):
+        ResultFile.open(path, columns, resume=True)
+
+
+def test_a_line_that_is_not_utf8_is_named_and_mended_without_losing_rows(tmp_path):
+    path, columns = tmp_path / "r.csv", ("index", "a", "status")
+    path.write_bytes(b"index,a,status\n0,0.1,ok\n1,\xff,ok\n2,0.3,ok\n")
+    with pytest.raises(SlingctlError, match="line 3 is not UTF-8 text") as error:
+        ResultFile.open(path, columns, resume=True)
+    assert "--overwrite would discard every finished row" in str(error.value)
+    path.write_bytes(b"index,a,status\n0,0.1,ok\n2,0.3,ok\n")  # the line deleted, as advised
+    assert sorted(ResultFile.open(path, columns, resume=True).done) == [0, 2]
+
+
+def test_cli_resume_of_a_hand_edited_index_is_one_line(fmu_paths, tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    assert main(["sweep", "--grid", "web.dragScale=1,2", "--no-progress", "-o", str(path)]) == 0
+    path.write_text(path.read_text().replace("\n1,", "\n²,"), encoding="utf-8")
+    assert main(["sweep", "--grid", "web.dragScale=1,2", "--no-progress", "-o", str(path),
+                 "--resume"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "line 3 is not a row of this sweep" in lines[-1], lines
 
 
 # -- one launch, one row -------------------------------------------------------------------------

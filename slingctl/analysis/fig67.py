@@ -22,7 +22,8 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from . import claims as claims_module
-from .output import results_folder, save_figure, write_csv, write_json, write_markdown
+from .output import (results_folder, save_figure, write_csv, write_json, write_markdown,
+                     write_summary)
 from .runs import HORIZON, REST_POINT, Launcher
 from .shape import shape_features
 
@@ -199,7 +200,7 @@ def run(out=None, *, quick: bool = False, fmu=None) -> dict:
                "not_valid": int((~frame.valid.astype(bool)).sum())}
     files.append(folder / "summary.json")
     summary["files"] = [str(f) for f in files]
-    write_json(folder / "summary.json", summary)
+    write_summary(folder / "summary.json", summary)
     summary["headlines"] = [f"{name}: {n['holds']} hold, {n['fails']} do not hold"
                             for name, n in counts.items()]
     return summary

@@ -26,7 +26,7 @@ from ..seeds import seed_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_summary
 from .runs import METRICS, Launcher, metrics_as_field
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
@@ -183,7 +183,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
                "condition_number": result.condition, "success": result.success,
                "message": result.message, "evaluations": result.evaluations,
                "metrics": errors.to_dict(orient="records"), "synthetic_check": synthetic}
-    files.append(write_json(folder / "fit.json", summary))
+    files.append(write_summary(folder / "fit.json", summary))
     headlines = [f"{r['name']} = {r['value']:.4g} ± {r['sigma']:.2g} {r['unit']} "
                  f"(Simulation 2: {r['simulation2']:.4g})" for r in summary["parameters"]]
     headlines.append(f"RMS residual {summary['rms_residual'] * 1e3:.3f} mm (Simulation 2: "

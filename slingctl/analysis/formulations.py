@@ -16,8 +16,8 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..parameters import PRESETS
-from .output import (markdown_table, results_folder, save_figure, write_csv, write_json,
-                     write_markdown)
+from .output import (markdown_table, results_folder, save_figure, write_csv, write_markdown,
+                     write_summary)
 from .runs import Launcher
 
 BASES = {"Simulation 1": "sim1", "Simulation 2": "sim2"}
@@ -122,5 +122,5 @@ def run(out=None, *, quick: bool = False, fmu=None) -> dict:
                  f"({r.delta_overshoot * 100:+.1f} points)" for _, r in every.iterrows()]
     summary = {"folder": str(folder), "quick": quick, "variants": variants(),
                "rows": frame.to_dict(orient="records")}
-    files.append(write_json(folder / "formulations.json", summary))
+    files.append(write_summary(folder / "formulations.json", summary))
     return {**summary, "files": [str(f) for f in files], "headlines": headlines}

@@ -21,7 +21,7 @@ from ..serialization import write_json
 from ..tables import markdown_table
 
 __all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
-           "write_json", "write_markdown", "record_outputs"]
+           "write_json", "write_markdown", "write_summary", "record_outputs"]
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -75,6 +75,16 @@ def results_folder(name: str, out: str | Path | None = None) -> Path:
 def save_figure(fig, folder: Path, stem: str) -> list[Path]:
     """Write a matplotlib figure as ``<stem>.png`` and ``<stem>.svg``; returns both paths."""
     return [write_figure(fig, folder / f"{stem}.{fmt}", dpi=120) for fmt in FIGURE_FORMATS]
+
+
+def write_summary(path: Path, summary: dict) -> Path:
+    """Write an analysis' summary as JSON, without its ``folder`` and with its ``files`` by
+    name: the document lies in that folder, which may be moved (or is written elsewhere first
+    and then moved into place, see :mod:`slingctl.outputs`)."""
+    document = {k: v for k, v in summary.items() if k != "folder"}
+    if "files" in document:
+        document["files"] = [Path(f).name for f in document["files"]]
+    return write_json(path, document)
 
 
 def write_markdown(path: Path, text: str) -> Path:

@@ -30,8 +30,8 @@ from ..errors import SlingctlError
 from ..seeds import seed_type
 from ..sweep import run_sweep
 from . import sobol
-from .output import (markdown_table, results_folder, save_figure, write_csv, write_json,
-                     write_markdown)
+from .output import (markdown_table, results_folder, save_figure, write_csv, write_markdown,
+                     write_summary)
 from .runs import HORIZON
 
 FACTORS = (
@@ -199,7 +199,7 @@ def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
                "factors": [vars(f) for f in FACTORS], "capped_fraction": fractions,
                "capped_value": HORIZON, "converged_if_change_below": CONVERGED, "indices": table.to_dict(orient="records"),
                "convergence": change.reset_index().to_dict(orient="records")}
-    files.append(write_json(folder / "sensitivity.json", summary))
+    files.append(write_summary(folder / "sensitivity.json", summary))
     top = table.loc[table.groupby("output").ST.idxmax()]
     headlines = [f"{r.output}: largest ST {r.factor} = {r.ST:.2f} ± {r.ST_conf:.2f}"
                  for r in top.itertuples()]

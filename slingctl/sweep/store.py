@@ -30,6 +30,7 @@ from .. import provenance
 from ..errors import SlingctlError
 from ..fileio import atomic_path, check_output_file, replace
 from ..outputlock import OutputLock
+from ..ownership import written_by
 
 
 def format_cell(value) -> str:
@@ -201,6 +202,9 @@ def _work_file(path: Path, resume: bool, overwrite: bool) -> tuple[Path, bool]:
     if partial.exists():
         raise SlingctlError(f"{partial} holds an unfinished sweep that is to replace {path}: "
                             "continue it (--resume) or start again (--overwrite)")
+    if path.exists() and written_by(path) is None:
+        raise SlingctlError(f"{path} exists and was not written by slingctl: replace it with "
+                            "--overwrite, or write elsewhere")
     if path.exists():
         raise SlingctlError(f"{path} exists: resume that sweep (--resume) or replace it "
                             "(--overwrite)")

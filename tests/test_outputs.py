@@ -122,7 +122,7 @@ def test_two_real_sweeps_into_one_file_the_second_is_refused(fmu_paths, tmp_path
                              stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
-        while not lock_path(path).exists():
+        while not (lock_path(path).exists() or _rows(path) >= 1):  # the sweep has begun
             assert first.poll() is None and time.monotonic() < deadline, "no sweep started"
             time.sleep(0.01)
         second = subprocess.run(command, env=ENV, cwd=tmp_path, capture_output=True, text=True,
@@ -275,9 +275,9 @@ def test_a_failing_launch_keeps_the_old_csv_and_sidecar(fmu_paths, tmp_path, cap
     assert main(["launch", "-o", str(csv)]) == 0
     old = {p: p.read_bytes() for p in (csv, sidecar_path(csv))}
 
-    def disk_full(path, data):
-        raise OSError(28, "No space left on device", str(path))
-    monkeypatch.setattr("slingctl.commands.launch.write_json", disk_full)
+    def disk_full(*args, **kwargs):
+        raise OSError(28, "No space left on device", "a.csv.json")
+    monkeypatch.setattr(json, "dumps", disk_full)  # writing the sidecar, after the CSV
     assert main(["launch", "-o", str(csv), "--set", "web.dragScale=2"]) == 2
     assert "No space left" in _error(capsys)
     assert {p: p.read_bytes() for p in old} == old

@@ -38,6 +38,31 @@ def add_overwrite_option(parser) -> None:
                              "them (without it, only files slingctl wrote are replaced)")
 
 
+def check_results_folder(out: str | os.PathLike | None) -> None:
+    """Refuse, before any work, an ``--out`` that cannot become a results folder (None: the
+    default folder, checked when it is claimed).
+
+    Raises
+    ------
+    SlingctlError
+        For an empty path, a path that is a file or below one, or a place that cannot be
+        written.
+    """
+    if out is None:
+        return
+    if str(out).strip() == "":
+        raise SlingctlError("the results folder path is empty: give a folder, e.g. --out "
+                            "results/mine")
+    folder = Path(out)
+    for place in (folder, *folder.absolute().parents):
+        if os.path.lexists(place) and not place.is_dir():
+            raise SlingctlError(f"cannot make the results folder {folder}: {place} is a "
+                                "file; give a folder with --out")
+        if place.exists():
+            check_writable_folder(place, folder)
+            return
+
+
 def _new_folder(beside: Path, name: str) -> Path:
     """An empty folder `beside`/.`name`.XXXX.part with the mode the umask gives."""
     try:
@@ -88,6 +113,7 @@ class Outputs:
         Returns
         -------
         pathlib.Path
+            `path`, claimed.
 
         Raises
         ------
@@ -159,14 +185,8 @@ class Outputs:
         :mod:`slingctl.ownership`, checked when the command ends (before any is replaced);
         the folder is locked by a file inside it, ``.slingctl-results.lock``.
         """
+        check_results_folder(folder)
         folder = Path(folder)
-        for place in (folder, *folder.absolute().parents):
-            if os.path.lexists(place) and not place.is_dir():
-                raise SlingctlError(f"cannot make the results folder {folder}: {place} is a "
-                                    "file; give a folder")
-            if place.exists():
-                check_writable_folder(place, folder)
-                break
         if not folder.exists():
             try:
                 folder.mkdir(parents=True)

@@ -15,39 +15,16 @@ import json
 from .. import provenance
 from ..errors import SlingctlError
 from ..figures import write_figure
-from ..fileio import atomic_path, check_writable_folder, write_text
+from ..fileio import atomic_path, write_text
+from ..outputs import check_results_folder
 from ..ownership import mark_markdown
 from ..serialization import write_json
 from ..tables import markdown_table
 
-__all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
+__all__ = ["FIGURE_FORMATS", "check_results_folder", "markdown_table", "results_folder", "save_figure", "write_csv",
            "write_json", "write_markdown", "write_summary", "record_outputs"]
 
 FIGURE_FORMATS = ("png", "svg")
-
-
-def check_results_folder(out: str | Path | None) -> None:
-    """Refuse, before any work, an ``--out`` that cannot become a results folder.
-
-    Raises
-    ------
-    SlingctlError
-        For an empty path, a path that is a file or below one, or a place that cannot be
-        written.
-    """
-    if out is None:
-        return
-    if str(out).strip() == "":
-        raise SlingctlError("the results folder path is empty: give a folder, e.g. --out "
-                            "results/mine")
-    folder = Path(out)
-    for place in (folder, *folder.parents):
-        if place.exists():
-            if not place.is_dir():
-                raise SlingctlError(f"cannot make the results folder {folder}: {place} is a "
-                                    "file; give a folder with --out")
-            check_writable_folder(place, folder)
-            return
 
 
 def results_folder(name: str, out: str | Path | None = None) -> Path:

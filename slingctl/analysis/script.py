@@ -11,7 +11,7 @@ from ..fileio import output_path
 from ..locate import fmu_path
 from ..outputs import Outputs, add_overwrite_option
 from . import ANALYSES, load
-from .output import check_results_folder, record_outputs
+from .output import record_outputs
 
 
 def parser_for(name: str, prog: str):
@@ -38,7 +38,6 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     :mod:`slingctl.ownership` (see :meth:`slingctl.outputs.Outputs.claim_results`).
     """
     args = parser_for(name, prog).parse_args(argv)
-    check_results_folder(args.out)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}

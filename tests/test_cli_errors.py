@@ -124,7 +124,7 @@ CASES = [
      "argument --out: the path is empty"),
     # -- sweep results files
     ("sweep-exists", ["sweep", *GRID, "-o", "existing.csv", *QUICK],
-     "existing.csv exists: resume that sweep"),
+     "existing.csv exists and was not written by slingctl: replace it with --overwrite"),
     ("sweep-resume-no-record", ["sweep", *GRID, "-o", "existing.csv", "--resume", *QUICK],
      "has no record of how it was made"),
     ("sweep-resume-damaged-record", ["sweep", *GRID, "-o", "damaged.csv", "--resume", *QUICK],

@@ -1,25 +1,29 @@
 """Design to a specification: the nearest design that meets every requirement, feasibility maps,
 and the launch/halt Pareto front.
 
-Requirements are read as text, ``METRIC OP LIMIT[UNIT]`` (``"overshoot<10%"``,
-``"settling_abs<40ms"``, ``"rise<=10ms"``), on the step metrics of the nonlinear FMU launch as a
-sweep reads them (:mod:`slingctl.sweep.evaluate`: final value the rest point, interpolated
-convention) and only on launches that :mod:`slingctl.validity` accepts.
+Requirements (:mod:`slingctl.requirements`, ``"overshoot<10%"``, ``"settling_abs<40ms"``) are
+on the step metrics of the nonlinear FMU launch as a sweep reads them
+(:mod:`slingctl.sweep.evaluate`: final value the rest point, interpolated convention) and only
+on launches that :mod:`slingctl.validity` accepts.
 
 The search is in log multiples of the reference design: a design is ``z_i = log10(p_i /
 p_i,ref)`` and its distance from the reference ``|z|`` (in decades). Each requirement's margin
 is its slack over the limit, relative to the limit (``(limit - value) / |limit|`` for ``<``),
-and a design is feasible when every requirement holds with a margin of :data:`REQUIRED_MARGIN`
-(launches read on a 0.1 ms grid). The steps:
+and a design is feasible when every requirement holds with a margin of at least the one asked
+for (default :data:`DEFAULT_MARGIN`; launches read on a 0.1 ms grid). The steps:
 
-1. a factorial grid of log multiples over the ranges, run as one sweep
-   (:func:`slingctl.sweep.run_sweep`);
+1. a factorial grid of log multiples over the ranges, each value rounded to
+   :data:`GRID_DIGITS` significant digits (so that a grid design prints as it was launched),
+   run as one sweep (:func:`slingctl.sweep.run_sweep`);
 2. from each of the nearest feasible grid designs, bisection along the ray from the reference
    to it (the first feasible point on the ray), then COBYLA (``scipy.optimize.minimize``) on
    ``|z|^2`` with the worst margin >= 0 as constraint and the ranges as bounds;
-3. the answer is the nearest design whose launch was evaluated and met every requirement, so
-   launching it again reproduces the claim. With no feasible grid design, the closest miss (the
-   largest worst margin, refined by Nelder-Mead) is reported instead, with what it misses.
+3. the nearest design whose launch was evaluated and met every requirement (the optimum) is
+   rounded to the fewest significant digits of :data:`PRINTED_DIGITS` at which a rounding of
+   it (each value down or up) was launched and is feasible: the answer, printed exactly as it
+   was launched, so that typing it back reproduces the claim. With no feasible grid design,
+   the closest miss (the largest worst margin, refined by Nelder-Mead) is reported instead,
+   with what it misses.
 
 The Pareto front is the non-dominated set of the grid's designs (and the reference) in rise
 time (launch) against settling time (halt), both minimised.
@@ -29,9 +33,9 @@ from __future__ import annotations
 
 import itertools
 import math
-import re
 import tempfile
 from dataclasses import dataclass
+from decimal import ROUND_CEILING, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -41,18 +45,12 @@ from scipy.optimize import minimize
 from .errors import SlingctlError
 from .fielddata import default_field_data_path
 from .parameters import parse_assignment
+from .progress import SILENT, Progress, advance
+from .requirements import DEFAULT_MARGIN, Requirement, value_text
 from .simulator import Simulator
 from .sweep import factorial, run_sweep
 from .sweep.evaluate import LaunchSettings, evaluate
 
-#: Requirement names: (metric column, kind of quantity).
-METRICS = {"overshoot": ("overshoot", "fraction"), "undershoot": ("undershoot", "fraction"),
-           "rise": ("rise_time", "time"), "peak_time": ("peak_time", "time"),
-           "settling_abs": ("settling_time_absolute", "time"),
-           "settling_rel": ("settling_time_relative", "time"),
-           "settling_paper": ("settling_time_paper", "time"), "peak": ("peak", "length")}
-UNITS = {"fraction": {"": 1.0, "%": 0.01}, "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6},
-         "length": {"m": 1.0, "mm": 1e-3, "um": 1e-6}}
 #: Default range of a varied parameter, as multiples of its reference value.
 DEFAULT_MULTIPLES = (0.1, 10.0)
 #: The two Pareto objectives (launch, halt): metric columns, both minimised.
@@ -60,100 +58,18 @@ PARETO_OBJECTIVES = ("rise_time", "settling_time_absolute")
 #: Output grid of the design launches, s: the metrics' read-off error is then below 4e-5 (times
 #: relative, overshoot as a fraction of the step; :mod:`slingctl.sweep.evaluate`).
 DESIGN_OUTPUT_INTERVAL = 1e-4
-#: A design counts as feasible when every requirement holds with this margin (relative to its
-#: limit), so that it still holds when the launch is read on a finer grid: a 10 % overshoot
-#: limit is met at 9.98 % or less.
-REQUIRED_MARGIN = 2e-3
+#: Significant digits of the grid's values.
+GRID_DIGITS = 3
+#: Significant digits tried for the answer, fewest first; beyond them the optimum's own values.
+PRINTED_DIGITS = (3, 4, 5, 6)
+#: Roundings of the optimum launched per number of digits, nearest the reference first.
+MAX_ROUNDINGS = 16
 #: Iteration limits of the refinement.
 BISECTION_STEPS = 14
 COBYLA_ITERATIONS = 80
 #: Initial trust radii of the successive COBYLA runs, as fractions of the distance.
 COBYLA_STEPS = (0.25, 0.05)
 NEAREST_STARTS = 3
-
-_REQUIREMENT = re.compile(r"^\s*([a-z_]+)\s*(<=|>=|<|>)\s*([-+]?(?:\d+\.?\d*|\.\d+)"
-                          r"(?:[eE][-+]?\d+)?)\s*([a-z%]*)\s*$")
-
-
-@dataclass(frozen=True)
-class Requirement:
-    """One requirement on a launch metric.
-
-    Attributes
-    ----------
-    text : str
-        As given, e.g. ``"overshoot<10%"``.
-    name : str
-        Its metric name (a key of :data:`METRICS`).
-    column : str
-        The step-metrics column it reads.
-    op : str
-        ``<``, ``<=``, ``>`` or ``>=``.
-    limit : float
-        In SI units (a fraction for overshoot).
-    """
-
-    text: str
-    name: str
-    column: str
-    op: str
-    limit: float
-
-    def margin(self, value: float) -> float:
-        """Slack over the limit relative to it (> 0 met); -1 for a metric that does not exist."""
-        if value is None or not math.isfinite(value):
-            return -1.0
-        scale = abs(self.limit) or 1.0
-        return (self.limit - value) / scale if self.op[0] == "<" else (value - self.limit) / scale
-
-    def met(self, value: float) -> bool:
-        if value is None or not math.isfinite(value):
-            return False
-        return {"<": value < self.limit, "<=": value <= self.limit, ">": value > self.limit,
-                ">=": value >= self.limit}[self.op]
-
-
-def parse_requirement(text: str) -> Requirement:
-    """``METRIC OP NUMBER[UNIT]`` as a :class:`Requirement`.
-
-    Metrics: overshoot, undershoot (``%`` or a fraction), rise, peak_time, settling_abs
-    (the +-1 body length band), settling_rel (2 %), settling_paper (s, ms, us), peak (m, mm).
-
-    Parameters
-    ----------
-    text : str
-        E.g. ``"overshoot<10%"``, ``"settling_abs<40ms"``.
-
-    Returns
-    -------
-    Requirement
-        With its limit in SI units (a fraction for overshoot).
-
-    Raises
-    ------
-    SlingctlError
-        For text that does not parse, an unknown metric or a unit the metric does not take.
-
-    Examples
-    --------
-    >>> r = parse_requirement("settling_abs<40ms")
-    >>> r.column, r.op, round(r.limit, 6)
-    ('settling_time_absolute', '<', 0.04)
-    """
-    match = _REQUIREMENT.match(text.lower())
-    if not match:
-        raise SlingctlError(f"cannot read the requirement '{text}': write METRIC<LIMIT, e.g. "
-                            "overshoot<10% or settling_abs<40ms")
-    name, op, number, unit = match.groups()
-    if name not in METRICS:
-        raise SlingctlError(f"unknown metric '{name}' in the requirement '{text}' (metrics: "
-                            f"{', '.join(METRICS)})")
-    column, kind = METRICS[name]
-    if unit not in UNITS[kind]:
-        raise SlingctlError(f"'{unit or 'no unit'}' is not a unit of {name} in '{text}' "
-                            f"(use {', '.join(u or 'none' for u in UNITS[kind])})")
-    return Requirement(text.strip(), name, column, op, float(number) * UNITS[kind][unit])
-
 
 @dataclass(frozen=True)
 class Axis:
@@ -229,7 +145,7 @@ class DesignPoint:
     margins : dict
         Each requirement's margin (> 0 met), by its text.
     feasible : bool
-        Valid launch and every requirement met with :data:`REQUIRED_MARGIN`.
+        Valid launch and every requirement met with the margin asked for.
     valid : bool
         The launch ran and :mod:`slingctl.validity` accepted it.
     note : str
@@ -258,13 +174,13 @@ def _columns(requirements: Sequence[Requirement]) -> list[str]:
 
 
 def _point(axes: Sequence[Axis], values: Mapping, row: Mapping,
-           requirements: Sequence[Requirement]) -> DesignPoint:
+           requirements: Sequence[Requirement], margin: float) -> DesignPoint:
     multiples = {a.name: float(values[a.name]) / a.reference for a in axes}
     distance = math.sqrt(sum(math.log10(m) ** 2 for m in multiples.values()))
     valid = row.get("status") == "ok" and bool(row.get("valid"))
     metrics = {c: _float(row.get(c)) for c in _columns(requirements)}
     margins = {r.text: (r.margin(metrics[r.column]) if valid else -1.0) for r in requirements}
-    feasible = valid and all(r.met(metrics[r.column]) and margins[r.text] >= REQUIRED_MARGIN
+    feasible = valid and all(r.met(metrics[r.column]) and margins[r.text] >= margin
                              for r in requirements)
     note = "" if valid else str(row.get("invalid_reason") or row.get("error") or "not valid")
     return DesignPoint({a.name: float(values[a.name]) for a in axes}, multiples, distance,
@@ -279,14 +195,15 @@ def _float(value) -> float:
 
 
 class _Evaluator:
-    """Single launches of designs given as log multiples, cached; every one kept."""
+    """Single launches of designs given as log multiples or values, cached; every one kept."""
 
     def __init__(self, fmu: Path, base: Mapping, axes: Sequence[Axis],
-                 requirements: Sequence[Requirement]) -> None:
+                 requirements: Sequence[Requirement], margin: float, bar=None) -> None:
         self.sim = Simulator(fmu)
         self.settings = LaunchSettings(preset="sim1", overrides=dict(base),
                                        output_interval=DESIGN_OUTPUT_INTERVAL)
-        self.axes, self.requirements = list(axes), list(requirements)
+        self.axes, self.requirements, self.margin = list(axes), list(requirements), margin
+        self.bar = bar
         self.cache: dict[tuple, DesignPoint] = {}
 
     def values(self, z: Sequence[float]) -> dict:
@@ -295,15 +212,69 @@ class _Evaluator:
     def __call__(self, z: Sequence[float]) -> DesignPoint:
         z = [min(max(float(zi), lo), hi) for zi, (lo, hi) in
              zip(z, (a.z_bounds() for a in self.axes))]
-        values = self.values(z)
-        key = tuple(values.values())
+        return self.at(self.values(z))
+
+    def at(self, values: Mapping) -> DesignPoint:
+        """The design with these values of the varied parameters, launched once."""
+        key = tuple(values[a.name] for a in self.axes)
         if key not in self.cache:
             row = evaluate(self.sim, self.settings, values)
-            self.cache[key] = _point(self.axes, values, row, self.requirements)
+            self.cache[key] = _point(self.axes, values, row, self.requirements, self.margin)
+            advance(self.bar)
         return self.cache[key]
 
     def close(self) -> None:
         self.sim.close()
+
+
+def significant(value: float, digits: int, direction: str = "nearest") -> float:
+    """`value` rounded to `digits` significant digits, ``"down"``, ``"up"`` or ``"nearest"``.
+
+    The rounding is decimal (of the value's shortest repr), so the result prints as it is.
+
+    Examples
+    --------
+    >>> significant(1.48724, 3, "up"), significant(1.48724, 3, "down"), significant(0.0125, 2)
+    (1.49, 1.48, 0.012)
+    """
+    if value == 0.0 or not math.isfinite(value):
+        return value
+    quantum = Decimal(1).scaleb(math.floor(math.log10(abs(value))) - digits + 1)
+    mode = {"down": ROUND_FLOOR, "up": ROUND_CEILING, "nearest": ROUND_HALF_EVEN}[direction]
+    return float(Decimal(repr(value)).quantize(quantum, rounding=mode))
+
+
+def shown(value: float) -> str:
+    """A design value as printed: every digit of the value the design launched (12 at most)."""
+    return f"{value:.12g}"
+
+
+def _roundings(point: DesignPoint, axes: Sequence[Axis], digits: int) -> list[dict]:
+    """The designs with each of `point`'s values rounded down or up to `digits` significant
+    digits, inside the axes' ranges, nearest the reference first (at most MAX_ROUNDINGS)."""
+    options = [sorted({significant(point.values[a.name], digits, way) for way in ("down", "up")})
+               for a in axes]
+    designs = []
+    for combination in itertools.product(*options):
+        if all(a.low <= v <= a.high for a, v in zip(axes, combination)):
+            distance = math.hypot(*(math.log10(v / a.reference) for a, v in zip(axes,
+                                                                                combination)))
+            designs.append((distance, dict(zip((a.name for a in axes), combination))))
+    return [values for _, values in sorted(designs, key=lambda d: d[0])][:MAX_ROUNDINGS]
+
+
+def _rounded_answer(evaluator: _Evaluator, optimum: DesignPoint) -> tuple[DesignPoint, int | None]:
+    """The optimum rounded toward feasibility: (the design, its significant digits), the
+    fewest digits of :data:`PRINTED_DIGITS` at which a rounding was launched and is feasible;
+    ``(optimum, None)`` when none is (it prints with every digit)."""
+    if optimum.distance == 0.0:  # the reference itself: nothing to type
+        return optimum, None
+    for digits in PRINTED_DIGITS:
+        for values in _roundings(optimum, evaluator.axes, digits):
+            point = evaluator.at(values)
+            if point.feasible:
+                return point, digits
+    return optimum, None
 
 
 @dataclass(frozen=True)
@@ -317,13 +288,20 @@ class DesignResult:
     reference : DesignPoint
         The reference design, evaluated.
     answer : DesignPoint or None
-        The nearest feasible design found (None: none in the ranges).
+        The design to use (None: none in the ranges): the optimum rounded toward feasibility to
+        `digits` significant digits and launched, or a nearer feasible grid design.
     closest_miss : DesignPoint or None
         When there is no answer: the design with the largest worst margin.
     grid : list of DesignPoint
         The grid's designs.
     evaluations : int
         Launches of the refinement (beyond the grid).
+    margin : float
+        The margin every requirement of a feasible design holds with (relative to its limit).
+    optimum : DesignPoint or None
+        The nearest feasible design the search found, with all its digits.
+    digits : int or None
+        Significant digits of the answer's values (None: the values as the search found them).
     """
 
     requirements: list
@@ -333,59 +311,57 @@ class DesignResult:
     closest_miss: DesignPoint | None
     grid: list
     evaluations: int
+    margin: float = DEFAULT_MARGIN
+    optimum: DesignPoint | None = None
+    digits: int | None = None
 
     @property
     def feasible(self) -> bool:
         return self.answer is not None
 
     def sentence(self) -> str:
-        """The answer in words: ``"the smallest change that meets the target is ..."``."""
+        """The answer in words: ``"the smallest change that meets the target is ..."``, with
+        the design's values exactly as they were launched."""
         spec = ", ".join(r.text for r in self.requirements)
         if self.reference.feasible:
-            return f"the reference design already meets {spec}: no change is needed"
+            return (f"the reference design already meets {spec} with a margin of "
+                    f"{self.margin * 100:g} %: no change is needed")
         if self.answer is not None:
-            changes = ", ".join(f"{name} x {m:.3g}" for name, m in self.answer.multiples.items())
-            return (f"the smallest change that meets {spec} is {changes} "
-                    f"({self.answer.distance:.3g} decades from the reference; "
-                    f"{_metric_text(self.answer, self.requirements)})")
+            values = ("values rounded to {} significant digits toward the requirements"
+                      .format(self.digits) if self.digits else "values as the search found them")
+            return (f"the smallest change that meets {spec} is "
+                    f"{design_text(self.answer, self.axes)} ({self.answer.distance:.3g} decades "
+                    f"from the reference; {_metric_text(self.answer, self.requirements)}; "
+                    f"{values}, launched: every requirement met with a margin of "
+                    f"{self.margin * 100:g} % of its limit)")
         miss = self.closest_miss
         ranges = ", ".join(f"{a.name} {a.low:g}..{a.high:g}" for a in self.axes)
         failing = [f"{r.text} (reaches {value_text(r, miss.metrics[r.column])})"
-                   for r in self.requirements if not r.met(miss.metrics[r.column])]
-        changes = ", ".join(f"{name} x {m:.3g}" for name, m in miss.multiples.items())
-        return (f"no design in the ranges ({ranges}) meets {spec}; the closest miss is "
-                f"{changes}, which fails {'; '.join(failing) or 'validity: ' + miss.note}")
+                   for r in self.requirements if not miss.margins[r.text] >= self.margin]
+        return (f"no design in the ranges ({ranges}) meets {spec} with a margin of "
+                f"{self.margin * 100:g} %; the closest miss is {design_text(miss, self.axes)}, "
+                f"which fails {'; '.join(failing) or 'validity: ' + miss.note}")
 
     def to_dict(self) -> dict:
         return {"requirements": [r.__dict__ for r in self.requirements],
                 "axes": [a.__dict__ for a in self.axes], "feasible": self.feasible,
-                "sentence": self.sentence(), "reference": self.reference.to_dict(),
+                "sentence": self.sentence(), "margin": self.margin,
+                "reference": self.reference.to_dict(),
                 "answer": self.answer.to_dict() if self.answer else None,
+                "answer_digits": self.digits,
+                "optimum": self.optimum.to_dict() if self.optimum else None,
                 "closest_miss": self.closest_miss.to_dict() if self.closest_miss else None,
                 "grid_designs": len(self.grid),
                 "grid_feasible": sum(p.feasible for p in self.grid),
                 "evaluations": self.evaluations}
 
 
-def value_text(r: Requirement, value: float) -> str:
-    """A metric's value as text in the requirement's natural unit (%, ms, mm).
-
-    Parameters
-    ----------
-    r : Requirement
-        The requirement whose metric `value` is.
-    value : float
-        In SI units (a fraction for overshoot).
-
-    Returns
-    -------
-    str
-    """
-    if not math.isfinite(value):
-        return "none: the launch never settles or the metric does not exist"
-    kind = METRICS[r.name][1]
-    return {"fraction": f"{value * 100:.3g} %", "time": f"{value * 1e3:.4g} ms",
-            "length": f"{value * 1e3:.4g} mm"}[kind]
+def design_text(point: DesignPoint, axes: Sequence[Axis]) -> str:
+    """A design's values as launched, ``"web.dragScale = 1.95"``, with the multiple of the
+    reference where the reference is not 1 (``"radial.E = 6.7e9 (x 1.49)"``)."""
+    return ", ".join(f"{a.name} = {shown(point.values[a.name])}"
+                     + ("" if a.reference == 1.0 else f" (x {point.multiples[a.name]:.4g})")
+                     for a in axes)
 
 
 def _metric_text(point: DesignPoint, requirements: Sequence[Requirement]) -> str:
@@ -393,18 +369,39 @@ def _metric_text(point: DesignPoint, requirements: Sequence[Requirement]) -> str
 
 
 def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axis],
-           requirements: Sequence[Requirement], workers: int | None) -> list[DesignPoint]:
+           requirements: Sequence[Requirement], workers: int | None, margin: float,
+           progress: Progress = SILENT) -> list[DesignPoint]:
     with tempfile.TemporaryDirectory(prefix="slingctl-design-") as folder:
         result = run_sweep(sets, output=Path(folder) / "designs.csv", base=dict(base),
-                           workers=workers, progress=False, fmu=fmu,
+                           workers=workers, progress=progress.shown, fmu=fmu,
                            output_interval=DESIGN_OUTPUT_INTERVAL)
         frame = result.to_dataframe()
     rows = frame.to_dict(orient="records")
-    return [_point(axes, s, row, requirements) for s, row in zip(sets, rows)]
+    return [_point(axes, s, row, requirements, margin) for s, row in zip(sets, rows)]
+
+
+def axis_values(axis: Axis, n: int) -> list[float]:
+    """`n` log-spaced values from the axis's low to its high end, each rounded to
+    :data:`GRID_DIGITS` significant digits (the ends inward, so they stay in the range), or to
+    more where that many would not keep them increasing.
+
+    Examples
+    --------
+    >>> axis_values(Axis("web.dragScale", 0.1, 10.0, 1.0), 5)
+    [0.1, 0.316, 1.0, 3.16, 10.0]
+    """
+    exact = np.geomspace(axis.low, axis.high, n)
+    for digits in range(GRID_DIGITS, 13):
+        values = ([significant(axis.low, digits, "up")]
+                  + [significant(float(v), digits) for v in exact[1:-1]]
+                  + [significant(axis.high, digits, "down")])
+        if all(a < b for a, b in zip(values, values[1:])):
+            return values
+    return [float(f"{v:.12g}") for v in exact]
 
 
 def grid_designs(axes: Sequence[Axis], n: int) -> list[dict]:
-    """The factorial grid of `n` log-spaced values per axis.
+    """The factorial grid of `n` log-spaced values per axis (:func:`axis_values`).
 
     Parameters
     ----------
@@ -420,8 +417,7 @@ def grid_designs(axes: Sequence[Axis], n: int) -> list[dict]:
     """
     if n < 2:
         raise SlingctlError(f"a design grid needs at least 2 values per parameter, not {n}")
-    return factorial({a.name: [float(f"{v:.12g}") for v in np.geomspace(a.low, a.high, n)]
-                      for a in axes})
+    return factorial({a.name: axis_values(a, n) for a in axes})
 
 
 def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> None:
@@ -439,7 +435,8 @@ def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> N
                 lo = mid
         z = hi * z_far
         # one constraint per requirement: each margin is smooth where the worst one has kinks
-        constraints = [{"type": "ineq", "fun": lambda z, text=r.text: evaluator(z).margins[text]}
+        constraints = [{"type": "ineq",
+                        "fun": lambda z, text=r.text: evaluator(z).margins[text] - evaluator.margin}
                        for r in evaluator.requirements]
         for k, (low, high) in enumerate(bounds):
             constraints += [{"type": "ineq", "fun": lambda z, k=k, low=low: z[k] - low},
@@ -461,8 +458,8 @@ def _closest_miss(evaluator: _Evaluator, start: DesignPoint) -> None:
 
 
 def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping, *,
-                   fmu, grid: int = 9, workers: int | None = None,
-                   refine: bool = True) -> DesignResult:
+                   fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
+                   margin: float = DEFAULT_MARGIN, progress: Progress = SILENT) -> DesignResult:
     """The nearest design (in log multiples) meeting every requirement, or the closest miss.
 
     Parameters
@@ -479,28 +476,47 @@ def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], ba
         Processes of the grid sweep.
     refine : bool
         Refine from the grid (bisection and COBYLA, or Nelder-Mead for a miss).
+    margin : float
+        Every requirement must hold with this slack, relative to its limit (0.01: a 10 %
+        overshoot limit is met at 9.9 % or less).
+    progress : Progress
+        Where the steps and the launches are shown (default: nowhere).
     """
     if not requirements:
         raise SlingctlError("give at least one requirement")
     if not axes:
         raise SlingctlError("give at least one parameter to vary")
-    points = _sweep(grid_designs(axes, grid), base, fmu, axes, requirements, workers)
-    evaluator = _Evaluator(fmu, base, axes, requirements)
-    try:
-        reference = evaluator([0.0] * len(axes))
-        feasible = sorted((p for p in points if p.feasible), key=lambda p: p.distance)
-        if refine and feasible and not reference.feasible:
-            _nearest_feasible(evaluator, feasible[:NEAREST_STARTS])
-        elif refine and not feasible:
-            _closest_miss(evaluator, max(points, key=lambda p: p.worst_margin))
-    finally:
-        evaluator.close()
-    evaluated = points + list(evaluator.cache.values())
-    candidates = [p for p in evaluated if p.feasible]
-    answer = min(candidates, key=lambda p: p.distance) if candidates else None
+    if not 0.0 <= margin < 1.0:
+        raise SlingctlError(f"the margin is a fraction of each limit from 0 to below 1, not "
+                            f"{margin:g}")
+    sets = grid_designs(axes, grid)
+    progress(f"launching the {len(sets)} designs of the grid")
+    points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress)
+    progress("refining from the nearest feasible grid designs" if any(p.feasible for p in points)
+             else "looking for the closest miss")
+    with progress.bar(None, "refinement") as bar:
+        evaluator = _Evaluator(fmu, base, axes, requirements, margin, bar)
+        try:
+            reference = evaluator([0.0] * len(axes))
+            feasible = sorted((p for p in points if p.feasible), key=lambda p: p.distance)
+            if refine and feasible and not reference.feasible:
+                _nearest_feasible(evaluator, feasible[:NEAREST_STARTS])
+            elif refine and not feasible:
+                _closest_miss(evaluator, max(points, key=lambda p: p.worst_margin))
+            evaluated = points + list(evaluator.cache.values())
+            candidates = [p for p in evaluated if p.feasible]
+            optimum = min(candidates, key=lambda p: p.distance) if candidates else None
+            answer, digits = (_rounded_answer(evaluator, optimum) if optimum is not None
+                              else (None, None))
+        finally:
+            evaluator.close()
+    nearer = [p for p in points if p.feasible and answer is not None
+              and p.distance < answer.distance]
+    if nearer:  # a grid design (as launched: few digits) nearer than the rounded optimum
+        answer, digits = min(nearer, key=lambda p: p.distance), None
     miss = None if answer else max(evaluated, key=lambda p: (p.worst_margin, -p.distance))
     return DesignResult(list(requirements), list(axes), reference, answer, miss, points,
-                        len(evaluator.cache))
+                        len(evaluator.cache), margin, optimum, digits)
 
 
 # ---- feasibility maps -------------------------------------------------------------------------
@@ -540,14 +556,15 @@ class FeasibilityMap:
 
 
 def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
-                     at: Mapping, *, fmu, n: int = 13,
-                     workers: int | None = None) -> list[FeasibilityMap]:
+                     at: Mapping, *, fmu, n: int = 13, workers: int | None = None,
+                     margin: float = DEFAULT_MARGIN,
+                     progress: Progress = SILENT) -> list[FeasibilityMap]:
     """A map for each pair of `axes`, the other varied parameters at their values in `at`.
 
     Parameters
     ----------
     requirements : sequence of Requirement
-        From :func:`parse_requirement`.
+        From :func:`slingctl.requirements.parse_requirement`.
     axes : sequence of Axis
         The varied parameters (at least two).
     base : mapping
@@ -560,6 +577,10 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
         Log-spaced values per axis of a map.
     workers : int, optional
         Processes of the sweep.
+    margin : float
+        As for :func:`design_to_spec`.
+    progress : Progress
+        Where the launches are shown (default: nowhere).
 
     Returns
     -------
@@ -568,10 +589,11 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
     """
     maps = []
     for a, b in itertools.combinations(axes, 2):
+        progress(f"feasibility map {a.name} x {b.name}: {n * n} launches")
         xs, ys = np.geomspace(a.low, a.high, n), np.geomspace(b.low, b.high, n)
         fixed = {c.name: float(at[c.name]) for c in axes if c.name not in (a.name, b.name)}
         sets = [{a.name: float(x), b.name: float(y), **fixed} for x in xs for y in ys]
-        points = _sweep(sets, base, fmu, axes, requirements, workers)
+        points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress)
         worst = np.array([p.worst_margin for p in points]).reshape(n, n)
         ok = np.array([p.feasible for p in points]).reshape(n, n)
         valid = np.array([p.valid for p in points]).reshape(n, n)
@@ -722,7 +744,8 @@ def _field_fit(fmu: Path, field) -> dict:
 
 
 def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
-                   requirements: Sequence[Requirement], *, field=None) -> dict:
+                   requirements: Sequence[Requirement], *, field=None,
+                   margin: float = DEFAULT_MARGIN) -> dict:
     """The reference's companions on the front: Simulation 2 and the design fitted to the field
     recording (:mod:`slingctl.analysis.fit`: Kr, Kt, Cw and x0 by least squares). `field` is a
     recording's path; default the shared one, and without it (an installed package outside
@@ -737,9 +760,11 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
     axes : sequence of Axis
         The varied parameters, from :func:`parse_axes`.
     requirements : sequence of Requirement
-        From :func:`parse_requirement`.
+        From :func:`slingctl.requirements.parse_requirement`.
     field : path, optional
         The field recording.
+    margin : float
+        As for :func:`design_to_spec`.
 
     Returns
     -------
@@ -756,27 +781,28 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
                                       output_interval=DESIGN_OUTPUT_INTERVAL)
             row = evaluate(sim, settings, {})
             full = {a.name: float(values.get(a.name, a.reference)) for a in axes}
-            placed[name] = _point(axes, full, row, requirements)
+            placed[name] = _point(axes, full, row, requirements, margin)
     return placed
 
 
 def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
                      *, fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
-                     pareto: bool = True, field=None) -> tuple[DesignResult, ParetoFront | None]:
+                     pareto: bool = True, field=None, margin: float = DEFAULT_MARGIN,
+                     progress: Progress = SILENT) -> tuple[DesignResult, ParetoFront | None]:
     """:func:`design_to_spec`, then the Pareto front of its grid with the reference, the answer,
     Simulation 2 and the field-fitted design placed on it (None without `pareto`).
 
     Parameters
     ----------
     requirements : sequence of Requirement
-        From :func:`parse_requirement`.
+        From :func:`slingctl.requirements.parse_requirement`.
     axes : sequence of Axis
         The varied parameters, from :func:`parse_axes`.
     base : mapping
         The reference design's parameter values (SI).
     fmu : pathlib.Path
         The web FMU.
-    grid, workers, refine
+    grid, workers, refine, margin, progress
         As for :func:`design_to_spec`.
     pareto : bool
         Whether to compute the front.
@@ -788,13 +814,14 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
     tuple of (DesignResult, ParetoFront or None)
     """
     result = design_to_spec(requirements, axes, base, fmu=fmu, grid=grid, workers=workers,
-                            refine=refine)
+                            refine=refine, margin=margin, progress=progress)
     if not pareto:
         return result, None
     placed = {"reference": result.reference}
     if result.answer is not None and not result.reference.feasible:
         placed["nearest feasible design"] = result.answer
-    placed.update(placed_designs(fmu, base, axes, requirements, field=field))
+    progress("placing Simulation 2 and the field fit on the Pareto front")
+    placed.update(placed_designs(fmu, base, axes, requirements, field=field, margin=margin))
     return result, pareto_front(result.grid, result.reference, placed)
 
 

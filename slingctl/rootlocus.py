@@ -109,8 +109,12 @@ class RootLocus:
     reference_value : float
         The parameter's value in the reference design.
     reference_poles : dict of str to numpy.ndarray
-        The poles of each point of the reference design.
+        The poles of each point of the reference design (linearised at the reference value
+        itself, which need not be one of `values`).
     crossings : list of Crossing
+    reference_zeta, reference_wn : dict of str to numpy.ndarray
+        Per operating point of the reference design, its x- and y-mode's damping ratio and
+        natural frequency (rad/s), shape ``(2,)``.
     """
 
     parameter: str
@@ -122,11 +126,16 @@ class RootLocus:
     reference_value: float
     reference_poles: dict
     crossings: list = field(default_factory=list)
+    reference_zeta: dict = field(default_factory=dict)
+    reference_wn: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         def complex_rows(a):
             return [[None if not np.isfinite(p) else {"re": p.real, "im": p.imag} for p in row]
                     for row in a]
+
+        def by_axis(pair):  # None: the reference launch does not visit the point
+            return None if pair is None else {"x": float(pair[0]), "y": float(pair[1])}
         return {"parameter": self.parameter, "values": self.values.tolist(), "log": self.log,
                 "reference_value": self.reference_value,
                 "points": {name: {"poles": complex_rows(self.poles[name]),
@@ -136,7 +145,9 @@ class RootLocus:
                                          "y": self.wn[name][:, 1].tolist()},
                                   "reference_poles": [
                                       {"re": p.real, "im": p.imag}
-                                      for p in self.reference_poles.get(name, [])]}
+                                      for p in self.reference_poles.get(name, [])],
+                                  "reference_zeta": by_axis(self.reference_zeta.get(name)),
+                                  "reference_wn": by_axis(self.reference_wn.get(name))}
                            for name in self.poles},
                 "crossings": [c.to_dict() | {"sentence": c.sentence(self.parameter)}
                               for c in self.crossings]}
@@ -281,9 +292,11 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
     poles, zeta, wn = _sample(parameter, values, base_values, path)
     known = params.settable(path)[parameter]
     reference = float(base_values.get(parameter, known.start))
-    reference_poles = {name: p.poles for name, p in
-                       _points_at(parameter, reference, base_values, path).items()}
+    at_reference = _points_at(parameter, reference, base_values, path)
+    modes = {name: [p.mode(axis) for axis in "xy"] for name, p in at_reference.items()}
     crossings = _crossings(parameter, values, log, zeta, zeta_levels, base_values, path,
                            reference, refine)
-    return RootLocus(parameter, values, log, poles, zeta, wn, reference, reference_poles,
-                     crossings)
+    return RootLocus(parameter, values, log, poles, zeta, wn, reference,
+                     {name: p.poles for name, p in at_reference.items()}, crossings,
+                     {name: np.array([m.zeta for m in pair]) for name, pair in modes.items()},
+                     {name: np.array([m.wn for m in pair]) for name, pair in modes.items()})

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from slingctl.cli import main
-from slingctl.design import (REQUIRED_MARGIN, Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
-                             parse_requirement, pareto_front)
+from slingctl.design import (Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
+                             pareto_front)
+from slingctl.requirements import DEFAULT_MARGIN, parse_requirement
 from slingctl.errors import SlingctlError
 from slingctl.metrics import step_metrics
 from slingctl.parameters import resolve
@@ -109,7 +110,7 @@ def test_feasibility_map_agrees_with_the_answer(fmu_paths, example):
     m = maps[0]
     assert m.worst_margin.shape == (4, 4)
     # feasible exactly where every margin reaches the required one
-    assert np.array_equal(m.feasible, (m.worst_margin >= REQUIRED_MARGIN) & m.valid)
+    assert np.array_equal(m.feasible, (m.worst_margin >= DEFAULT_MARGIN) & m.valid)
     assert m.fixed == {}  # two axes: nothing else fixed
 
 

@@ -13,6 +13,7 @@ from .. import closedloop as cl
 from .. import parameters as params
 from ..fileio import atomic_path
 from ..master import run_system, steps
+from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
 from . import _common
 
@@ -132,8 +133,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "e.g. controller.kp=0.5")
     parser.add_argument("--no-design", action="store_true",
                         help="use the controller's defaults and --controller-set, no design")
-    parser.add_argument("--target", type=float, default=cl.TARGET_OVERSHOOT,
-                        help="design target: overshoot as a fraction (default 0.10)")
+    parser.add_argument("--target", type=fraction_type("--target", positive=True),
+                        default=cl.TARGET_OVERSHOOT, metavar="OVERSHOOT",
+                        help="design target: overshoot, e.g. 10%% or the fraction 0.1 "
+                             "(default 10 %%)")
     parser.add_argument("--travel", type=float, default=cl.TRAVEL,
                         help="line travel limit either way, m (default 3e-3)")
     parser.add_argument("--rate", type=float, default=cl.RATE_LIMIT,

@@ -6,21 +6,39 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..requirements import DEFAULT_MARGIN, fraction_type
 from . import _common
 from .rlocus import add_design_options, reference_design
 
 
-def _print(result, maps, front) -> None:
+def check_command(result, args) -> str:
+    """The `slingctl metrics` command that launches the answer again (with the reference's
+    preset and --set options), or "" without an answer."""
+    import shlex
+    from ..design import shown
+    if result.answer is None:
+        return ""
+    reference = [f"--set {shlex.quote(a)}" for a in args.assignments
+                 if a.split("=", 1)[0].strip() not in result.answer.values]
+    sets = [f"--set {name}={shown(value)}" for name, value in result.answer.values.items()]
+    return " ".join(["slingctl metrics", f"--preset {args.preset}", *reference, *sets])
+
+
+def _print(result, maps, front, args) -> None:
+    from ..design import design_text, front_sentences, shown
+    from ..requirements import value_text
     print(result.sentence())
+    if result.answer is not None and not result.reference.feasible:
+        print(f"launch it again: {check_command(result, args)} (interpolated column)")
     ref = result.reference
-    from ..design import front_sentences, value_text
     print("\nreference design: " + ", ".join(
         f"{r.name} {value_text(r, ref.metrics[r.column])} "
-        f"({'met' if r.met(ref.metrics[r.column]) else 'missed'})" for r in result.requirements))
+        f"({'met' if ref.margins[r.text] >= result.margin else 'missed'})"
+        for r in result.requirements))
     print(f"grid: {len(result.grid)} designs, {sum(p.feasible for p in result.grid)} feasible; "
           f"{result.evaluations} refinement launches")
     for m in maps:
-        fixed = ", ".join(f"{k} = {v:.3g}" for k, v in m.fixed.items())
+        fixed = ", ".join(f"{k} = {shown(v)}" for k, v in m.fixed.items())
         print(f"feasibility map {m.x_name} x {m.y_name} ({fixed}): "
               f"{int(m.feasible.sum())} of {m.feasible.size} feasible")
     if front is not None:
@@ -28,16 +46,17 @@ def _print(result, maps, front) -> None:
               f"{len(front.designs)} designs non-dominated:")
         order = front.front[front.objectives[front.front, 0].argsort()]
         for i in order:
-            d = front.designs[i]
             print(f"  rise {front.objectives[i, 0] * 1e3:7.3f} ms  settling "
-                  f"{front.objectives[i, 1] * 1e3:7.3f} ms  " + ", ".join(
-                      f"{k} x {v:.3g}" for k, v in d.multiples.items()))
+                  f"{front.objectives[i, 1] * 1e3:7.3f} ms  "
+                  + design_text(front.designs[i], result.axes))
         for line in front_sentences(front):
             print(f"  {line}")
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design import design_and_front, feasibility_maps, parse_axes, parse_requirement
+    from ..design import design_and_front, feasibility_maps, parse_axes
+    from ..progress import for_command
+    from ..requirements import parse_requirement
     if not args.require:
         raise SlingctlError("give at least one --require, e.g. --require 'overshoot<10%'")
     if not args.vary:
@@ -55,12 +74,15 @@ def run(args: argparse.Namespace) -> int:
     axes = parse_axes(args.vary, fmu, base)
     if args.field is not None and not args.field.is_file():
         raise SlingctlError(f"field data file not found: {args.field}")
+    progress = for_command("design", quiet=args.json)
     result, front = design_and_front(requirements, axes, base, fmu=fmu, grid=args.grid,
                                      workers=args.workers, refine=not args.no_refine,
-                                     pareto=not args.no_pareto, field=args.field)
+                                     pareto=not args.no_pareto, field=args.field,
+                                     margin=args.margin, progress=progress)
     at = (result.answer or result.closest_miss).values
     maps = (feasibility_maps(requirements, axes, base, at, fmu=fmu, n=args.map_grid,
-                             workers=args.workers) if len(axes) > 1 else [])
+                             workers=args.workers, margin=args.margin, progress=progress)
+            if len(axes) > 1 else [])
     if args.plot_map is not None and maps:
         from ..controlfigures import feasibility_figure, save
         save(feasibility_figure(maps, {a.name: a.reference for a in axes},
@@ -71,14 +93,25 @@ def run(args: argparse.Namespace) -> int:
         save(pareto_figure(front, "rise time 10-90 % (ms)", "settling time, +-1 body length "
                                                              "(ms)"), args.plot_pareto)
     if args.json:
-        _common.print_json({**result.to_dict(), "maps": [m.to_dict() for m in maps],
+        _common.print_json({**result.to_dict(), "check_command": check_command(result, args),
+                            "maps": [m.to_dict() for m in maps],
                             "pareto": front.to_dict() if front is not None else None,
                             "parameters": base})
         return 0
-    _print(result, maps, front)
+    _print(result, maps, front, args)
     for path in plots:
         print(f"wrote {path}")
     return 0
+
+
+def add_margin_option(parser: argparse.ArgumentParser) -> None:
+    """--margin FRACTION: the slack every requirement must hold with (design, report)."""
+    parser.add_argument("--margin", type=fraction_type("--margin"), default=DEFAULT_MARGIN,
+                        metavar="FRACTION",
+                        help="slack every requirement must hold with, relative to its limit, "
+                             "e.g. 1%% (overshoot<10%% then needs 9.9 %% or less; default "
+                             f"{DEFAULT_MARGIN * 100:g} %%, above the launches' read-off "
+                             "error)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -86,13 +119,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "design", help="nearest design meeting a specification, feasibility maps, Pareto front",
         description="Find the design nearest the reference (in log multiples of the varied "
         "parameters) whose nonlinear FMU launch meets every requirement: a grid sweep, then "
-        "bisection and COBYLA from the nearest feasible grid designs; every claimed design "
-        "was launched. Without one, say so and give the closest miss. Also a feasibility "
+        "bisection and COBYLA from the nearest feasible grid designs; the answer is rounded "
+        "toward the requirements to few significant digits and printed as it was launched, "
+        "so typing it back reproduces it. Without one, say so and give the closest miss. Also a feasibility "
         "map for each pair of varied parameters (the others at the answer) and the "
         "non-dominated front of rise time against settling time over the grid, with the "
         "reference, Simulation 2 and the field-fitted design placed on it. Requirements: "
         "METRIC<LIMIT or >, <=, >= with METRIC one of overshoot, undershoot (%% or a "
-        "fraction), rise, peak_time, settling_abs (+-1 body length), settling_rel (2 %%), "
+        "fraction up to 1), rise, peak_time, settling_abs (+-1 body length), settling_rel (2 %%), "
         "settling_paper (s, ms, us), peak (m, mm).",
         epilog="example:\n  slingctl design --require 'overshoot<10%' --require "
                "'settling_abs<40ms' --require 'rise<10ms' \\\n    --vary radial.stiffnessScale "
@@ -105,6 +139,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--vary", action="append", default=[], metavar="NAME[=LO:HI]",
                         help="a parameter to vary, in its unit (default range 0.1 to 10 times "
                              "its reference value; repeatable)")
+    add_margin_option(parser)
     parser.add_argument("--grid", type=int, default=9,
                         help="values per parameter of the search grid (default 9)")
     parser.add_argument("--map-grid", type=int, default=21,

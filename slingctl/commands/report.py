@@ -9,24 +9,24 @@ from pathlib import Path
 from ..errors import SlingctlError
 from ..fielddata import default_field_data_path
 from ..fileio import check_writable_folder, output_path
+from ..progress import for_command
+from ..requirements import parse_requirement
 from . import _common
+from .design import add_margin_option
 
 #: Parameters a report's design section varies when --vary is not given.
 DESIGN_AXES = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
 
 
-def _progress(line: str) -> None:
-    print(f"slingctl report: {line} ...", file=sys.stderr, flush=True)
-
-
-def _with_design(args, fmu, base, report):
+def _with_design(args, fmu, base, report, progress):
     """The report with the answer of `slingctl design` for --require (and --vary)."""
-    from ..design import design_and_front, parse_axes, parse_requirement
+    from ..design import design_and_front, parse_axes
     from ..report import with_design
     requirements = [parse_requirement(t) for t in args.require]
     axes = parse_axes(args.vary or DESIGN_AXES, fmu, base)
-    _progress("designing to the specification")
-    result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field)
+    progress("designing to the specification")
+    result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field,
+                                     margin=args.margin, progress=progress)
     return with_design(report, result, front)
 
 
@@ -44,23 +44,22 @@ def run(args: argparse.Namespace) -> int:
     from ..report import build_report, check_output_folder, write_report  # heavy: on demand
     if args.vary and not args.require:
         raise SlingctlError("--vary needs at least one --require")
-    if args.require:
-        from ..design import parse_requirement
-        for text in args.require:
-            parse_requirement(text)  # a bad requirement fails before any launch
+    for text in args.require:
+        parse_requirement(text)  # a bad requirement fails before any launch
+    progress = for_command("report", quiet=args.json)
     check_output_folder(args.output)
     check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
     field = _field(args.field)
     with _common.simulator(args) as sim:
         _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
-        _progress(f"launching preset {args.preset}")
+        progress(f"launching preset {args.preset}")
         _, trajectory = _common.launch(args, sim)
-        report = build_report(sim, trajectory, field, progress=_progress, settings={
+        report = build_report(sim, trajectory, field, progress=progress, settings={
             "preset": args.preset, "assignments": list(args.assignments),
             "stop_time": args.stop_time, "output_interval": args.output_interval})
     if args.require:
-        report = _with_design(args, sim.fmu, trajectory.parameters, report)
-    _progress(f"writing {args.output}")
+        report = _with_design(args, sim.fmu, trajectory.parameters, report, progress)
+    progress(f"writing {args.output}")
     folder = write_report(report, args.output)
     if args.json:
         _common.print_json(report.data)
@@ -94,4 +93,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--vary", action="append", default=[], metavar="NAME[=LO:HI]",
                         help="a parameter the design section varies (default the radial, "
                              "tension and drag scales, 0.1 to 10 x)")
+    add_margin_option(parser)
     parser.set_defaults(run=run)

@@ -66,13 +66,14 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"root locus over {span.name} = {span.low:g} .. {span.high:g} ({span.n} values, "
           f"{'log' if span.log else 'linear'}); reference {locus.reference_value:g}")
-    print("\nreference design: zeta and wn (rad/s) of each operating point's modes")
-    index = _reference_index(locus)
-    for name in locus.poles:
-        cells = []
-        for j, axis in enumerate("xy"):
-            z, w = locus.zeta[name][index, j], locus.wn[name][index, j]
-            cells.append(f"{axis}: zeta {z:.3g} wn {w:.4g}")
+    print(f"\nreference design ({locus.parameter} = {locus.reference_value:g}): zeta and wn "
+          "(rad/s) of each operating point's modes")
+    for name in dict.fromkeys([*locus.reference_zeta, *locus.poles]):
+        if name not in locus.reference_zeta:
+            print(f"  {name:24s} not visited by the reference launch")
+            continue
+        cells = [f"{axis}: zeta {locus.reference_zeta[name][j]:.3g} wn "
+                 f"{locus.reference_wn[name][j]:.4g}" for j, axis in enumerate("xy")]
         print(f"  {name:24s} " + "   ".join(cells))
     print(f"\ndamping-ratio crossings ({len(locus.crossings)}):")
     for c in locus.crossings:
@@ -82,19 +83,14 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _reference_index(locus) -> int:
-    import numpy as np
-    return int(np.argmin(np.abs(np.log(locus.values / locus.reference_value))
-                         if locus.log and locus.reference_value > 0
-                         else np.abs(locus.values - locus.reference_value)))
-
-
 def _only(locus, names):
     from dataclasses import replace
     return replace(locus, poles={n: locus.poles[n] for n in names},
                    zeta={n: locus.zeta[n] for n in names}, wn={n: locus.wn[n] for n in names},
                    reference_poles={n: v for n, v in locus.reference_poles.items()
                                     if n in names},
+                   reference_zeta={n: v for n, v in locus.reference_zeta.items() if n in names},
+                   reference_wn={n: v for n, v in locus.reference_wn.items() if n in names},
                    crossings=[c for c in locus.crossings if c.point in names])
 
 

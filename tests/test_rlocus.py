@@ -3,9 +3,12 @@ value, the zeta crossings are where linearise() says, the arrest y-mode follows 
 the JSON and figure, and one-line errors for bad ranges."""
 
 import json
+import re
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from matplotlib.image import imread
 
 from slingctl.cli import main
@@ -107,3 +110,42 @@ def test_rlocus_bad_range_is_one_line_exit_2_nothing_written(fmu_paths, capsys, 
     assert captured.out == "" and len(lines) == 1
     assert lines[0].startswith("slingctl rlocus: error: ") and message in lines[0]
     assert not plot.exists() and list(tmp_path.iterdir()) == []
+
+
+def _printed_reference(out: str) -> dict:
+    """The "reference design" block of `slingctl rlocus`: point -> (x zeta, x wn, y zeta,
+    y wn) as printed, or None for a point the reference launch does not visit."""
+    block = out.split("reference design", 1)[1].split("\n\n", 1)[0].splitlines()[1:]
+    rows = {}
+    for line in block:
+        name, rest = line[2:26].strip(), line[26:]
+        numbers = re.findall(r"zeta (\S+) wn (\S+)", rest)
+        rows[name] = None if not numbers else tuple(v for pair in numbers for v in pair)
+    return rows
+
+
+@settings(max_examples=4, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(low=st.sampled_from([0.3, 0.5, 0.8]), high=st.sampled_from([1.5, 2.0, 3.0]),
+       reference=st.sampled_from([0.9, 1.0, 1.25]), n=st.sampled_from([2, 3]))
+def test_the_printed_reference_design_is_the_reference(fmu_paths, capsys, low, high, reference,
+                                                       n):
+    """Whether or not the reference value lies on the grid, the "reference design" lines are
+    linearise() at the reference value itself, and so is --json's reference_zeta/wn
+    (issue 23 item 4: the grid value nearest the reference was printed)."""
+    argv = ["rlocus", "--fmu", str(fmu_paths[2]), "--set", f"{PARAMETER}={reference}",
+            "--vary", f"{PARAMETER}={low}:{high}:{n}", "--no-refine"]
+    assert main(argv) == 0
+    printed = _printed_reference(capsys.readouterr().out)
+    assert main(argv + ["--json"]) == 0
+    points_json = json.loads(capsys.readouterr().out)["points"]
+    values = resolve(fmu_paths[2], "sim1", {PARAMETER: reference})
+    points = {p.name: p for p in linearise(values, fmu=fmu_paths[2])}
+    for name, point in points.items():
+        x, y = point.mode("x"), point.mode("y")
+        assert printed[name] == (f"{x.zeta:.3g}", f"{x.wn:.4g}", f"{y.zeta:.3g}", f"{y.wn:.4g}")
+    for name, point in points.items():
+        x, y = point.mode("x"), point.mode("y")
+        assert points_json[name]["reference_zeta"] == {"x": x.zeta, "y": y.zeta}
+        assert points_json[name]["reference_wn"] == {"x": x.wn, "y": y.wn}
+    assert all(printed[name] is None for name in set(printed) - set(points))

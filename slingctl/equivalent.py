@@ -21,6 +21,11 @@ text says which:
     A bilinear oscillator (one linear stiffness per half-cycle) built from the y-modes of the
     launch and arrest operating points of :func:`slingctl.linearise.linearise`:
     ``wn = 2 w1 w2 / (w1 + w2)`` (the period is the mean of the two half-cycles' periods).
+
+Whether an estimate stands for the record is one rule, :func:`does_not_apply`, which every
+surface (CLI, report, dashboard, lessons) uses: an estimate that is NaN, of a run that is not
+valid, or a least-squares fit that leaves more than :data:`LEAST_SQUARES_RESIDUAL` of the step
+unexplained gives "does not apply: <why>" instead of a number.
 """
 
 from __future__ import annotations
@@ -48,6 +53,9 @@ LEAST_SQUARES_MAX_ZETA = 10.0
 CRITICAL_BAND = 1e-6
 #: Operating points whose y-modes stand for the launch and the arrest half-cycles.
 LAUNCH_POINT, ARREST_POINT = "mid-launch", "above rest"
+#: Largest rms residual (fraction of the step) at which the least-squares fit stands for the
+#: record.
+LEAST_SQUARES_RESIDUAL = 0.05
 
 
 @dataclass(frozen=True)
@@ -81,6 +89,43 @@ class SecondOrderEstimate:
     def to_dict(self) -> dict:
         """The estimate as a plain dict."""
         return asdict(self)
+
+
+def does_not_apply(estimate: SecondOrderEstimate, run_valid: bool = True) -> str:
+    """``"does not apply: <why>"`` when `estimate` does not stand for its record, else "".
+
+    The one rule of every surface: the estimate is NaN (its note says why), the run is not
+    valid (:mod:`slingctl.validity`), or the least-squares fit's rms residual is above
+    :data:`LEAST_SQUARES_RESIDUAL` of the step.
+
+    Parameters
+    ----------
+    estimate : SecondOrderEstimate
+        One method's estimate.
+    run_valid : bool
+        Whether the run is inside its formulation (True for a measured record).
+
+    Returns
+    -------
+    str
+    """
+    if not run_valid:
+        return "does not apply: the run is outside what its formulation represents"
+    if not (math.isfinite(estimate.zeta) and math.isfinite(estimate.wn)):
+        return f"does not apply: {estimate.note}"
+    if estimate.method == "least-squares" and estimate.rms > LEAST_SQUARES_RESIDUAL:
+        return (f"does not apply: rms residual {100 * estimate.rms:.2f} % of the step (above "
+                f"{100 * LEAST_SQUARES_RESIDUAL:g} %): no second-order response fits this "
+                "record")
+    return ""
+
+
+def judged(estimate: SecondOrderEstimate, run_valid: bool = True) -> dict:
+    """The estimate as plain data under :func:`does_not_apply`: ``zeta`` and ``wn`` None where
+    it does not apply, and ``does_not_apply`` the message ("" where it applies)."""
+    verdict = does_not_apply(estimate, run_valid)
+    data = {**estimate.to_dict(), "does_not_apply": verdict}
+    return {**data, "zeta": None, "wn": None} if verdict else data
 
 
 def second_order_step_response(t, zeta: float, wn: float) -> np.ndarray:

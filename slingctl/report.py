@@ -26,7 +26,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from . import __version__, figures
-from .equivalent import equivalent_second_order
+from .equivalent import does_not_apply, equivalent_second_order, judged
 from .errors import SlingctlError
 from .fielddata import FieldTrajectory
 from .linearise import linearise
@@ -286,6 +286,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)
+    validity = check_launch(trajectory, simulator.variables)
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
     field_estimates = equivalent_second_order(field, final_value=None) if field else []
@@ -306,7 +307,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                   "settling_band": band,
                   "metrics": {c: m.to_dict() for c, m in model.items()},
                   "energy_balance": energy_balance(trajectory),
-                  "validity": check_launch(trajectory, simulator.variables).to_dict()},
+                  "validity": validity.to_dict()},
         "field": None if field is None else {
             "source": str(field.source), "frames": len(field.t),
             "duration": float(field.t[-1]), "frame_rate": float((len(field.t) - 1) / field.t[-1]),
@@ -317,15 +318,15 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
             "metrics": compare(model[COMPARISON_CONVENTION], measured[COMPARISON_CONVENTION]),
             "trajectory": trajectory_error(trajectory, field)},
         "operating_points": [p.to_dict() for p in points],
-        "equivalent_second_order": {"model": [e.to_dict() for e in estimates],
-                                    "field": [e.to_dict() for e in field_estimates]},
+        "equivalent_second_order": {"model": [judged(e, validity.valid) for e in estimates],
+                                    "field": [judged(e) for e in field_estimates]},
         "table2": table.to_dict() if table is not None else None,
     })
     say(f"drawing {len(FIGURES)} figures")
     pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
     units = {name: info.unit for name, info in settable(simulator.fmu).items()}
     return Report(data, pngs, _document(data, units, model, measured, points,
-                                        (estimates, field_estimates), table))
+                                        (estimates, field_estimates, validity.valid), table))
 
 
 def with_design(report: Report, result, front=None) -> Report:
@@ -434,8 +435,7 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
                   "a different question (MODEL.md section 7). The field recording is read the "
                   "same way (final value its last frame); the bilinear estimate needs the "
                   "model's operating points."),
-        _estimates_table(*estimates),
-        Items(tuple(f"{e.method}: applies to {e.applies}" for e in estimates[0])),
+        *_estimates_blocks(*estimates),
         Heading("Motion, forces and energy"),
         FigureBlock("x"),
         FigureBlock("path"),
@@ -514,16 +514,29 @@ def _poles_table(points) -> Table:
                   "tau (s)", "anti-damped", "FD check"), rows, "llrlrrrrrr")
 
 
-def _estimates_table(model, field) -> Table:
+def _estimates_blocks(model, field, valid: bool) -> tuple:
+    """The equivalent second-order table (no number where an estimate does not apply:
+    :func:`slingctl.equivalent.does_not_apply`), why the field's do not, and when each applies."""
+    def cells(e, run_valid=True):
+        if does_not_apply(e, run_valid):
+            return ("n/a", "n/a")
+        return (_number(e.zeta, 1, 3), _number(e.wn, 1, 1))
+
+    def source(e):
+        return does_not_apply(e, valid) or e.note
+
+    applies = Items(tuple(f"{e.method}: applies to {e.applies}" for e in model))
     if not field:
-        return Table(("Method", "model zeta", "model wn (rad/s)", "model: computed from"),
-                     tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1), m.note)
-                           for m in model), "lrrl")
-    return Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
-                  "model: computed from"),
-                 tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1),
-                        _number(f.zeta, 1, 3), _number(f.wn, 1, 1), m.note)
-                       for m, f in zip(model, field)), "lrrrrl")
+        return (Table(("Method", "model zeta", "model wn (rad/s)", "model: computed from"),
+                      tuple((m.method, *cells(m, valid), source(m)) for m in model), "lrrl"),
+                applies)
+    return (Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
+                   "model: computed from"),
+                  tuple((m.method, *cells(m, valid), *cells(f), source(m))
+                        for m, f in zip(model, field)), "lrrrrl"),
+            Items(tuple(f"field, {f.method}: {does_not_apply(f)}" for f in field
+                        if does_not_apply(f))),
+            applies)
 
 
 def _parameters_table(parameters: Mapping, units: Mapping[str, str], chosen: Mapping,

@@ -31,13 +31,14 @@ def _print_points(points) -> None:
             print(f"  note: {note}")
 
 
-def _print_estimates(title: str, estimates) -> None:
+def _print_estimates(title: str, estimates, run_valid: bool = True) -> None:
+    from ..equivalent import does_not_apply
     print(f"\n{title}:")
     print(f"  {'method':15s}{'zeta':>8s}{'wn [rad/s]':>12s}  note")
     for e in estimates:
-        zeta = "n/a" if math.isnan(e.zeta) else f"{e.zeta:.3f}"
-        wn = "n/a" if math.isnan(e.wn) else f"{e.wn:.1f}"
-        print(f"  {e.method:15s}{zeta:>8s}{wn:>12s}  {e.note}")
+        verdict = does_not_apply(e, run_valid)
+        zeta, wn = ("n/a", "n/a") if verdict else (f"{e.zeta:.3f}", f"{e.wn:.1f}")
+        print(f"  {e.method:15s}{zeta:>8s}{wn:>12s}  {verdict or e.note}")
     print("  when each applies:")
     for e in estimates:
         print(f"    {e.method}: {e.applies}")
@@ -47,9 +48,11 @@ def run(args: argparse.Namespace) -> int:
     final = _common.final_value(args)
     field = _common.load_field(args.field) if args.field else None
     sim, trajectory = _common.launch(args)
-    from ..equivalent import equivalent_second_order  # python-control: only for this command
+    from ..equivalent import equivalent_second_order, judged  # python-control: only here
     from ..iomodel import io_models
     from ..linearise import linearise
+    from ..validity import check_launch
+    valid = check_launch(trajectory, sim.variables).valid
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
     models = io_models(points, trajectory.parameters, fmu=sim.fmu,
                        outputs=args.outputs or ("position.x", "position.y"))
@@ -59,15 +62,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         result = {"operating_points": [{**p.to_dict(), "io": m.to_dict()}
                                        for p, m in zip(points, models)],
-                  "equivalent": [e.to_dict() for e in estimates],
+                  "equivalent": [judged(e, valid) for e in estimates],
                   "final_value": args.final_value, "parameters": trajectory.parameters}
         if field_estimates is not None:
             result["field"] = {"source": str(field.source),
-                               "equivalent": [e.to_dict() for e in field_estimates]}
+                               "equivalent": [judged(e) for e in field_estimates]}
         _common.print_json(result)
         return 0
     _print_points(points)
-    _print_estimates("equivalent second-order system of the launch", estimates)
+    _print_estimates("equivalent second-order system of the launch", estimates, valid)
     if field_estimates is not None:
         _print_estimates(f"equivalent second-order system of {field.source.name}",
                          field_estimates)

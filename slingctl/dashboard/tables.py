@@ -15,14 +15,13 @@ from typing import Mapping, Sequence
 
 from dash import dcc
 
+from ..equivalent import does_not_apply
 from ..metrics import StepMetrics
 from . import controls, figures
 from .run import FieldRun, Run
 
 CURRENT, PINNED, FIELD = "current", "pinned", "field"
 COLUMN_TITLES = {CURRENT: "this run", PINNED: "pinned run", FIELD: "field"}
-#: Largest rms residual (fraction of the step) at which the least-squares fit stands for the run.
-LEAST_SQUARES_RESIDUAL = 0.05
 #: Metric rows: StepMetrics attribute, label, definition, display unit, factor to it.
 METRIC_ROWS = (
     ("rise_time", "rise time", "10 % → 90 % of the final value (classical = paper)", "ms", 1e3),
@@ -124,33 +123,6 @@ def column_title(key: str) -> str:
     return COLUMN_TITLES[key]
 
 
-def applicability(estimate, run_valid: bool = True) -> str:
-    """Why an equivalent second-order estimate does not apply to a run ("" if it does).
-
-    Parameters
-    ----------
-    estimate : SecondOrderEstimate
-        One method's estimate.
-    run_valid : bool
-        Whether the run is inside its formulation (:mod:`slingctl.validity`).
-
-    Returns
-    -------
-    str
-        Empty when the method's "applies when" holds for this run, else the reason: the
-        estimate is NaN (its note says why), the run is not valid, or the least-squares
-        fit's rms residual is above :data:`LEAST_SQUARES_RESIDUAL` of the step.
-    """
-    if not run_valid:
-        return "the run is outside what its formulation represents"
-    if not (math.isfinite(estimate.zeta) and math.isfinite(estimate.wn)):
-        return estimate.note
-    if estimate.method == "least-squares" and estimate.rms > LEAST_SQUARES_RESIDUAL:
-        return (f"rms residual {estimate.rms:.1%} of the step (above "
-                f"{LEAST_SQUARES_RESIDUAL:.0%}): no second-order response fits this run")
-    return ""
-
-
 def equivalents_table(columns: Mapping) -> Table:
     """Equivalent second-order ζ and ωn of each run by each method, where the method applies.
 
@@ -163,7 +135,8 @@ def equivalents_table(columns: Mapping) -> Table:
     -------
     Table
         Rows keyed by method; the method's cell has when it applies as tooltip; a value cell
-        reads "does not apply: <why>" when :func:`applicability` says so.
+        reads "does not apply: <why>" when
+        :func:`slingctl.equivalent.does_not_apply` says so.
     """
     runs = list(columns.values())
     first = runs[0].equivalents
@@ -173,10 +146,9 @@ def equivalents_table(columns: Mapping) -> Table:
         cells = [Cell(estimate.method, estimate.applies)]
         for estimates, validity in verdicts:
             e = estimates[k]
-            why = applicability(e, validity is None or validity.valid)
-            text = (f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s" if not why else
-                    f"does not apply: {why}")
-            cells.append(Cell(text, e.note, "" if not why else "na"))
+            verdict = does_not_apply(e, validity is None or validity.valid)
+            text = verdict or f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s"
+            cells.append(Cell(text, e.note, "na" if verdict else ""))
         rows.append((estimate.method, tuple(cells)))
     return Table("equivalents", "Equivalent second-order system", _header("method", columns),
                  tuple(rows), "Each method's 'applies when' (hover the method) is checked on "

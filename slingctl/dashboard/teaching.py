@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
+from ..equivalent import does_not_apply
 from ..metrics import zeta_from_overshoot
 from . import tables
 from .run import Run
@@ -216,11 +217,11 @@ def requirements(run: Run) -> Requirements:
 
 def equivalent(run: Run) -> tuple[float, float, str] | None:
     """The run's equivalent (ζ, ωn, method): the first estimate that applies, in the order
-    overshoot, least-squares (:func:`slingctl.dashboard.tables.applicability`); None if none."""
+    overshoot, least-squares (:func:`slingctl.equivalent.does_not_apply`); None if none."""
     by_method = {e.method: e for e in run.equivalents}
     for method in ("overshoot", "least-squares"):
         e = by_method.get(method)
-        if e is not None and not tables.applicability(e, run.validity.valid):
+        if e is not None and not does_not_apply(e, run.validity.valid):
             return e.zeta, e.wn, method
     return None
 

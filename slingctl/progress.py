@@ -15,22 +15,22 @@ class Progress:
 
     Parameters
     ----------
-    command : str or None
-        The command's name as its lines start (``"design"``, ``"analysis sensitivity"``).
+    prog : str or None
+        How the command's lines start (``"slingctl design"``, ``"analysis/fig67.py"``).
     """
 
-    def __init__(self, command: str | None) -> None:
-        self.command = command
+    def __init__(self, prog: str | None) -> None:
+        self.prog = prog
 
     @property
     def shown(self) -> bool:
         """Whether anything is shown (bars included)."""
-        return self.command is not None
+        return self.prog is not None
 
     def __call__(self, step: str) -> None:
-        """Say that `step` starts: one line ``slingctl <command>: <step> ...``."""
+        """Say that `step` starts: one line ``<prog>: <step> ...``."""
         if self.shown:
-            print(f"slingctl {self.command}: {step} ...", file=sys.stderr, flush=True)
+            print(f"{self.prog}: {step} ...", file=sys.stderr, flush=True)
 
     @contextmanager
     def bar(self, total: int | None, what: str, unit: str = "launch"):
@@ -50,8 +50,8 @@ SILENT = Progress(None)
 
 
 def for_command(command: str, quiet: bool = False) -> Progress:
-    """The Progress of `command`, silent when `quiet` (e.g. under ``--json``)."""
-    return SILENT if quiet else Progress(command)
+    """The Progress of ``slingctl <command>``, silent when `quiet` (e.g. under ``--json``)."""
+    return SILENT if quiet else Progress(f"slingctl {command}")
 
 
 def advance(bar, n: int = 1) -> None:

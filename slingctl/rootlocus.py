@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 from . import parameters as params
 from .errors import SlingctlError
 from .linearise import _fmu_path, linearise
+from .progress import SILENT, Progress, advance
 
 #: Damping-ratio levels whose crossings are reported by default.
 ZETA_LEVELS = (0.2, 0.5, 0.7, 1.0)
@@ -186,13 +187,17 @@ def poles_vs_parameter(parameter: str, values: Sequence[float], *, base="sim1",
     return poles
 
 
-def _sample(parameter, values, base_values, fmu):
+def _sample(parameter, values, base_values, fmu, progress: Progress = SILENT):
     known = params.settable(fmu)
     if parameter not in known:
         raise SlingctlError(f"unknown parameter '{parameter}' (`slingctl params` lists them)")
     for v in values:
         params.check_value(known[parameter], v)
-    per_value = [_points_at(parameter, float(v), base_values, fmu) for v in values]
+    per_value = []
+    with progress.bar(len(values), "launch and linearise", unit="value") as bar:
+        for v in values:
+            per_value.append(_points_at(parameter, float(v), base_values, fmu))
+            advance(bar)
     names = list(dict.fromkeys(name for points in per_value for name in points))
     n = len(per_value)
     poles = {name: np.full((n, 4), np.nan + 0j) for name in names}
@@ -261,7 +266,7 @@ class _Absent(Exception):
 
 def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None,
                log: bool = True, zeta_levels: Sequence[float] = ZETA_LEVELS,
-               refine: bool = True) -> RootLocus:
+               refine: bool = True, progress: Progress = SILENT) -> RootLocus:
     """The parameter root locus of every operating point, with its damping-ratio crossings.
 
     Parameters
@@ -279,6 +284,8 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
         Damping ratios whose crossings are reported.
     refine : bool
         Refine each crossing with Brent's method on ``linearise()`` (else interpolate).
+    progress : Progress
+        Where the launches are shown (default: nowhere).
 
     Returns
     -------
@@ -289,11 +296,14 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
     if values.ndim != 1 or values.size < 2 or np.any(np.diff(values) <= 0):
         raise SlingctlError("a root locus needs at least two increasing parameter values")
     base_values = _base_values(base, path)
-    poles, zeta, wn = _sample(parameter, values, base_values, path)
+    poles, zeta, wn = _sample(parameter, values, base_values, path, progress)
     known = params.settable(path)[parameter]
     reference = float(base_values.get(parameter, known.start))
+    progress("linearising the reference design")
     at_reference = _points_at(parameter, reference, base_values, path)
     modes = {name: [p.mode(axis) for axis in "xy"] for name, p in at_reference.items()}
+    if refine:
+        progress("locating the damping-ratio crossings (root finding)")
     crossings = _crossings(parameter, values, log, zeta, zeta_levels, base_values, path,
                            reference, refine)
     return RootLocus(parameter, values, log, poles, zeta, wn, reference,

@@ -69,6 +69,10 @@ def test_script_quick_run_writes_files_that_parse(name, fmu_paths, tmp_path):
     for file_name in sorted(written):
         check_parses(out / file_name)
     assert f"wrote {len(written)} files" in done.stdout
+    # its steps were shown while it worked (issue 23 item 21), on stderr
+    assert re.search(rf"^analysis/{name}\.py: .+ \.\.\.$", done.stderr, re.M), done.stderr
+    if name == "sensitivity":  # quick numbers say they are not meaningful
+        assert "QUICK RUN" in done.stdout and "not meaningful" in done.stdout
 
 
 def test_command_runs_an_analysis(fmu_paths, tmp_path, capsys):

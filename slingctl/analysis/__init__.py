@@ -5,9 +5,10 @@ Each analysis module defines
 ``add_arguments(parser)``
     Its own command-line options (beyond ``--out``, ``--quick`` and ``--fmu``), whose ``dest``
     names are keyword arguments of ``run``.
-``run(out=None, *, quick=False, fmu=None, ...) -> dict``
+``run(out=None, *, quick=False, fmu=None, progress=SILENT, ...) -> dict``
     Computes the result, writes figures (PNG and SVG), tables (CSV, Markdown) and numbers (JSON)
-    into ``out`` (default ``results/<name>/``) and returns a summary with the list of files.
+    into ``out`` (default ``results/<name>/``) and returns a summary with the list of files;
+    its steps and launches are shown on `progress` (:class:`slingctl.progress.Progress`).
 
 They are run as ``slingctl analysis <name>`` or as the scripts in the repository's
 ``analysis/`` folder (both through `script`).  Shared pieces, one job each: `runs` (launches

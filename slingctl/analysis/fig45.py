@@ -19,6 +19,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..fielddata import FieldTrajectory
+from ..progress import SILENT, Progress
 from .field import load_field
 from .output import results_folder, save_figure, write_csv, write_json
 from .runs import Launcher, metrics_as_field
@@ -109,7 +110,8 @@ def add_arguments(parser) -> None:
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 
 
-def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
+def run(out=None, *, quick: bool = False, fmu=None, field=None,
+        progress: Progress = SILENT) -> dict:
     """Simulations 1 and 2 against the field launch; see the module docstring.
 
     `quick` samples the launches at 0.5 ms instead of 0.1 ms.
@@ -118,6 +120,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
     folder = results_folder("fig45", out)
     runs, rows, numbers = {}, [], {"field_metrics": field_metrics(measured), "simulations": {}}
     for label, preset in SIMULATIONS.items():
+        progress(f"launching {label}")
         with Launcher(preset, fmu=fmu, output_interval=5e-4 if quick else 1e-4) as launcher:
             trajectory = launcher.launch(outputs=None)
             metrics = launcher.metrics(trajectory)
@@ -135,6 +138,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
         for axis in ("x", "y"):
             values = getattr(trajectory, axis)
             series[f"{key}_{axis}"] = np.interp(measured.t, trajectory.time, values - values[0])
+    progress("drawing the figures")
     files = [write_csv(pd.DataFrame(rows), folder / "metrics.csv"),
              write_csv(series, folder / "field_vs_simulations.csv"),
              *save_figure(displacement_figure(runs, measured), folder, "fig45_displacement"),

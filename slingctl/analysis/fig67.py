@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 
 from . import claims as claims_module
 from ..fileio import write_text
+from ..progress import SILENT, Progress
 from .output import results_folder, save_figure, write_csv, write_json
 from .runs import HORIZON, REST_POINT, Launcher
 from .shape import shape_features
@@ -60,7 +61,8 @@ def _deviation_before_crossing(curves: dict, time: np.ndarray) -> dict:
     return {m: float(np.max(np.abs(y[:end] - reference[:end]))) for m, y in curves.items()}
 
 
-def sweep(grid: np.ndarray, fmu=None) -> tuple[pd.DataFrame, dict]:
+def sweep(grid: np.ndarray, fmu=None,
+          progress: Progress = SILENT) -> tuple[pd.DataFrame, dict]:
     """Launch every formulation x parameter x multiple.
 
     Parameters
@@ -69,6 +71,8 @@ def sweep(grid: np.ndarray, fmu=None) -> tuple[pd.DataFrame, dict]:
         Multiples to sweep (must contain 1); Kt also gets 0.
     fmu : path, optional
         The FMU.
+    progress : Progress
+        Where the launches are shown (default: nowhere).
 
     Returns
     -------
@@ -80,29 +84,36 @@ def sweep(grid: np.ndarray, fmu=None) -> tuple[pd.DataFrame, dict]:
         ``(formulation, parameter) -> Curves``.
     """
     rows, curves = [], {}
-    for formulation, (preset, fixed) in FORMULATIONS.items():
-        with Launcher(preset, fixed, fmu) as launcher:
-            base = launcher.values()
-            y0 = launcher.parameter("release.y0", base)
-            body_length = launcher.parameter("spider.bodyLength", base)
-            for symbol, name in SWEPT.items():
-                family = np.concatenate([[0.0], grid]) if symbol == "Kt" else grid
-                ys, family_rows = {}, []
-                for m in family:
-                    row, trajectory = launcher.row({name: float(m)})
-                    row.pop(name)
-                    row.update(shape_features(trajectory.time, trajectory.y, REST_POINT,
-                                              body_length))
-                    family_rows.append({"formulation": formulation, "parameter": symbol,
-                                        "multiple": float(m), **row})
-                    ys[float(m)] = trajectory.y
-                    time = trajectory.time
-                deviation = _deviation_before_crossing(ys, time)
-                for row in family_rows:
-                    row["deviation_before_crossing"] = deviation[row["multiple"]]
-                rows += family_rows
-                curves[(formulation, symbol)] = Curves(time, ys, y0, body_length)
+    launches = len(FORMULATIONS) * (len(SWEPT) * len(grid) + 1)  # Kt also at 0
+    with progress.bar(launches, "launches") as bar:
+        for formulation, (preset, fixed) in FORMULATIONS.items():
+            _sweep_formulation(formulation, preset, fixed, grid, fmu, bar, rows, curves)
     return pd.DataFrame(rows), curves
+
+
+def _sweep_formulation(formulation, preset, fixed, grid, fmu, bar, rows, curves) -> None:
+    """The launches of one formulation: its rows appended to `rows`, its curves to `curves`."""
+    with Launcher(preset, fixed, fmu, bar=bar) as launcher:
+        base = launcher.values()
+        y0 = launcher.parameter("release.y0", base)
+        body_length = launcher.parameter("spider.bodyLength", base)
+        for symbol, name in SWEPT.items():
+            family = np.concatenate([[0.0], grid]) if symbol == "Kt" else grid
+            ys, family_rows = {}, []
+            for m in family:
+                row, trajectory = launcher.row({name: float(m)})
+                row.pop(name)
+                row.update(shape_features(trajectory.time, trajectory.y, REST_POINT,
+                                          body_length))
+                family_rows.append({"formulation": formulation, "parameter": symbol,
+                                    "multiple": float(m), **row})
+                ys[float(m)] = trajectory.y
+                time = trajectory.time
+            deviation = _deviation_before_crossing(ys, time)
+            for row in family_rows:
+                row["deviation_before_crossing"] = deviation[row["multiple"]]
+            rows += family_rows
+            curves[(formulation, symbol)] = Curves(time, ys, y0, body_length)
 
 
 def figure6(curves: dict) -> Figure:
@@ -182,10 +193,11 @@ def add_arguments(parser) -> None:
     """No options beyond --out, --quick and --fmu."""
 
 
-def run(out=None, *, quick: bool = False, fmu=None) -> dict:
+def run(out=None, *, quick: bool = False, fmu=None, progress: Progress = SILENT) -> dict:
     """Sweep, draw Fig. 6 and 7, check the paper's claims; see the module docstring."""
     folder = results_folder("fig67", out)
-    frame, curves = sweep(multiples(quick), fmu)
+    frame, curves = sweep(multiples(quick), fmu, progress)
+    progress("checking the paper's claims, drawing Fig. 6 and 7")
     results = claims_module.evaluate(frame)
     files = [write_csv(frame, folder / "sweep.csv")]
     files += save_figure(figure6(curves), folder, "fig6")

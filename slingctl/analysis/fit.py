@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
+from ..progress import SILENT, Progress
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
@@ -136,7 +137,7 @@ def _parameter_rows(result: FitResult, paper: list, derived: dict, derived_paper
 
 def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
         DEFAULT_PARAMETERS), fit_x: bool = False, noise: float = 1e-4, seed: int = 0,
-        field=None) -> dict:
+        field=None, progress: Progress = SILENT) -> dict:
     """Synthetic check, then the fit to the field launch; see the module docstring.
 
     `quick` samples the launches at 0.5 ms instead of 0.1 ms.
@@ -148,7 +149,10 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     measured = load_field(field)
     folder = results_folder("fit", out)
     axes = ("y", "x") if fit_x else ("y",)
-    with Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4 if quick else 1e-4) as launcher:
+    progress("fitting a synthetic launch (the check), then the field launch")
+    with progress.bar(None, "launches") as bar, \
+            Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4 if quick else 1e-4,
+                     bar=bar) as launcher:
         model = DisplacementModel(launcher, fitted, measured.t, axes)
         paper = paper_values(launcher, names)
         synthetic = synthetic_check(model, noise, seed, paper)
@@ -167,6 +171,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     residuals = pd.DataFrame({"time": measured.t, "field_y": measured.y, "field_x": measured.x,
                               **{f"{label.lower().replace(' ', '')}_{axis}": curve[axis]
                                  for label, curve in curves.items() for axis in ("y", "x")}})
+    progress("drawing the figure")
     figure = fit_figure(measured, curves, axes)
     files = [write_csv(table, folder / "fit_parameters.csv"),
              write_csv(errors, folder / "fit_metrics.csv"),

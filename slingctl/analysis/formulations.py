@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from ..fileio import write_text
 from ..parameters import PRESETS
+from ..progress import SILENT, Progress
 from .output import markdown_table, results_folder, save_figure, write_csv, write_json
 from .runs import Launcher
 
@@ -42,8 +43,9 @@ def variants() -> dict:
             "all (consistent)": dict(switches)}
 
 
-def compare(fmu=None, output_interval: float = 2e-4) -> tuple[pd.DataFrame, dict]:
-    """Launch every variant from every base.
+def compare(fmu=None, output_interval: float = 2e-4,
+            progress: Progress = SILENT) -> tuple[pd.DataFrame, dict]:
+    """Launch every variant from every base (the launches shown on `progress`).
 
     Returns
     -------
@@ -54,15 +56,17 @@ def compare(fmu=None, output_interval: float = 2e-4) -> tuple[pd.DataFrame, dict
         ``base -> {variant: Trajectory}``.
     """
     rows, curves = [], {}
-    for base, preset in BASES.items():
-        curves[base] = {}
-        with Launcher(preset, fmu=fmu, output_interval=output_interval) as launcher:
-            for name, overrides in variants().items():
-                row, trajectory = launcher.row(overrides)
-                rows.append({"base": base, "variant": name,
-                             **{k: v for k, v in row.items() if k not in overrides},
-                             "y_end": float(trajectory.y[-1])})
-                curves[base][name] = trajectory
+    with progress.bar(len(BASES) * len(variants()), "launches") as bar:
+        for base, preset in BASES.items():
+            curves[base] = {}
+            with Launcher(preset, fmu=fmu, output_interval=output_interval,
+                          bar=bar) as launcher:
+                for name, overrides in variants().items():
+                    row, trajectory = launcher.row(overrides)
+                    rows.append({"base": base, "variant": name,
+                                 **{k: v for k, v in row.items() if k not in overrides},
+                                 "y_end": float(trajectory.y[-1])})
+                    curves[base][name] = trajectory
     frame = pd.DataFrame(rows)
     for column, *_ in SHOWN:
         reference = frame[frame.variant == "reference"].set_index("base")[column]
@@ -110,10 +114,11 @@ def add_arguments(parser) -> None:
     """No options beyond --out, --quick and --fmu."""
 
 
-def run(out=None, *, quick: bool = False, fmu=None) -> dict:
+def run(out=None, *, quick: bool = False, fmu=None, progress: Progress = SILENT) -> dict:
     """Compare the formulations; see the module docstring. `quick` samples at 1 ms."""
     folder = results_folder("formulations", out)
-    frame, curves = compare(fmu, output_interval=1e-3 if quick else 2e-4)
+    frame, curves = compare(fmu, output_interval=1e-3 if quick else 2e-4, progress=progress)
+    progress("drawing the figure")
     files = [write_csv(frame, folder / "formulations.csv"),
              write_text(folder / "formulations.md", markdown(frame)),
              *save_figure(figure(curves), folder, "formulations")]

@@ -18,6 +18,7 @@ from typing import Mapping
 
 
 from ..metrics import step_metrics
+from ..progress import advance
 from ..simulator import Simulator
 from ..trajectory import Trajectory
 from ..validity import DRAG_SWITCH, ENERGIES, RADIAL_REST_LENGTH, check_launch, sweep_columns
@@ -91,11 +92,15 @@ class Launcher:
         The FMU (default: the built FMI 2.0 FMU).
     stop_time, output_interval : float
         Horizon and output spacing in s.
+    bar : optional
+        A bar of :meth:`slingctl.progress.Progress.bar` each launch advances.
     """
 
     def __init__(self, preset: str = "sim2", fixed: Mapping | None = None, fmu=None, *,
-                 stop_time: float = HORIZON, output_interval: float = OUTPUT_INTERVAL) -> None:
+                 stop_time: float = HORIZON, output_interval: float = OUTPUT_INTERVAL,
+                 bar=None) -> None:
         self.simulator = Simulator(fmu=fmu)
+        self.bar = bar
         self.preset = preset
         self.fixed = dict(fixed or {})
         self.stop_time = stop_time
@@ -108,8 +113,11 @@ class Launcher:
 
     def launch(self, overrides: Mapping | None = None, outputs=RECORDED) -> Trajectory:
         """One launch of the base with `overrides`, recording `outputs` (None: all)."""
-        return self.simulator.launch(self.values(overrides), stop_time=self.stop_time,
-                                     output_interval=self.output_interval, outputs=outputs)
+        trajectory = self.simulator.launch(self.values(overrides), stop_time=self.stop_time,
+                                           output_interval=self.output_interval,
+                                           outputs=outputs)
+        advance(self.bar)
+        return trajectory
 
     def parameter(self, name: str, values: Mapping) -> float:
         """The value of a parameter in a resolved set, or the FMU's default for it."""

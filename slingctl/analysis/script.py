@@ -9,6 +9,7 @@ from pathlib import Path
 from ..errors import user_message
 from ..fileio import output_path
 from ..locate import fmu_path
+from ..progress import Progress
 from . import ANALYSES, load
 from .output import check_results_folder, record_outputs
 
@@ -34,7 +35,8 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     check_results_folder(args.out)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
-    summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})
+    summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted},
+                         **({"progress": Progress(prog)} if "progress" in accepted else {}))
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
     summary["files"] = [*summary["files"], *record_outputs(
         summary["files"], prog, args.fmu or fmu_path(), options)]

@@ -28,6 +28,7 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..progress import SILENT, Progress
 from ..sweep import run_sweep
 from . import sobol
 from .output import markdown_table, results_folder, save_figure, write_csv, write_json
@@ -93,13 +94,14 @@ def capped_outputs(frame: pd.DataFrame) -> tuple[dict, dict]:
     return outputs, capped
 
 
-def launch_sample(points: np.ndarray, path, formulation: str, fmu, workers: int) -> pd.DataFrame:
-    """Run the sample through the sweep runner; rows in sample order."""
+def launch_sample(points: np.ndarray, path, formulation: str, fmu, workers: int,
+                  progress: Progress = SILENT) -> pd.DataFrame:
+    """Run the sample through the sweep runner (its bar on `progress`); rows in sample order."""
     executor = cf.ThreadPoolExecutor(max_workers=1) if workers == 1 else None
     try:
         result = run_sweep(sobol.parameter_sets(FACTORS, points), output=path,
                            base=FORMULATIONS[formulation], executor=executor, workers=workers,
-                           overwrite=True, progress=False, stop_time=HORIZON, fmu=fmu)
+                           overwrite=True, progress=progress.shown, stop_time=HORIZON, fmu=fmu)
     finally:
         if executor is not None:
             executor.shutdown()
@@ -171,15 +173,17 @@ def add_arguments(parser) -> None:
 
 def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
         levels: int | None = None, seed: int = 1, workers: int = 1,
-        formulation: str = "reference") -> dict:
+        formulation: str = "reference", progress: Progress = SILENT) -> dict:
     """Sobol indices with a convergence check; see the module docstring."""
     if workers < 1:
         raise SlingctlError(f"the number of workers must be at least 1, not {workers}")
     steps = sizes(n_max or (64 if quick else 4096), levels or (3 if quick else 5))
     points = sobol.sample(FACTORS, steps[-1], seed)
     folder = results_folder("sensitivity", out)
-    frame = launch_sample(points, folder / "runs.csv", formulation, fmu, workers)
+    progress(f"launching the Saltelli sample: {len(points)} launches")
+    frame = launch_sample(points, folder / "runs.csv", formulation, fmu, workers, progress)
     outputs, capped = capped_outputs(frame)
+    progress(f"Sobol indices at {len(steps)} sample sizes (bootstrap intervals)")
     history = sobol.convergence(FACTORS, outputs, steps, seed)
     table = history[history.n == steps[-1]].drop(columns=["n", "runs"])
     change = sobol.largest_change(history)
@@ -187,18 +191,40 @@ def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
     fractions = {k: float(v.mean()) for k, v in capped.items()}
     flagged = frame.assign(**{f"{k}_capped": v for k, v in capped.items()}).reset_index()
     runs = len(points)
+    caveat = caveats(quick, steps[-1], change)
+    progress("drawing the figures")
     files = [write_csv(flagged, folder / "runs.csv"), write_csv(history, folder / "convergence.csv"),
              write_csv(table, folder / "indices.csv"),
-             write_text(folder / "indices.md", markdown(table, fractions, steps[-1], runs)),
+             write_text(folder / "indices.md", (f"> {caveat}\n\n" if caveat else "")
+                        + markdown(table, fractions, steps[-1], runs)),
              *save_figure(indices_figure(table), folder, "indices"),
              *save_figure(convergence_figure(history), folder, "convergence")]
     summary = {"folder": str(folder), "formulation": formulation, "sizes": steps,
                "launches": runs, "seed": seed, "confidence": sobol.CONFIDENCE,
                "factors": [vars(f) for f in FACTORS], "capped_fraction": fractions,
-               "capped_value": HORIZON, "converged_if_change_below": CONVERGED, "indices": table.to_dict(orient="records"),
-               "convergence": change.reset_index().to_dict(orient="records")}
+               "capped_value": HORIZON, "converged_if_change_below": CONVERGED,
+               "indices": table.to_dict(orient="records"),
+               "convergence": change.reset_index().to_dict(orient="records"),
+               "quick": quick, "caveat": caveat}
     files.append(write_json(folder / "sensitivity.json", summary))
     top = table.loc[table.groupby("output").ST.idxmax()]
     headlines = [f"{r.output}: largest ST {r.factor} = {r.ST:.2f} ± {r.ST_conf:.2f}"
+                 + ("" if change.converged[r.output] else " (not converged)")
                  for r in top.itertuples()]
-    return {**summary, "files": [str(f) for f in files], "headlines": headlines}
+    headlines.append("capped at the horizon (never reached 90 % or never settled): "
+                     + ", ".join(f"{k} {100 * v:.1f} %" for k, v in fractions.items()))
+    return {**summary, "files": [str(f) for f in files],
+            "headlines": ([caveat] if caveat else []) + headlines}
+
+
+def caveats(quick: bool, n: int, change: pd.DataFrame) -> str:
+    """What makes the indices no numbers to use: a quick run, or outputs not converged ("")."""
+    moving = [output for output, converged in change.converged.items() if not converged]
+    if quick:
+        return (f"QUICK RUN (N = {n}): a smoke test of the pipeline; these indices are not "
+                "converged and not meaningful (intervals as wide as the indices): run without "
+                "--quick for numbers")
+    if moving:
+        return (f"not converged at N = {n} (an index moved by more than {CONVERGED:g} between "
+                f"the two largest sizes): {', '.join(moving)}; raise --n-max")
+    return ""

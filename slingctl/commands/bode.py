@@ -17,11 +17,12 @@ def _number(value: float, digits: int = 4) -> str:
     return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
 
 
-def _models(args, sim, trajectory):
+def _models(args, sim, trajectory, progress):
     from ..iomodel import check_names, io_model_at, io_models
     from ..linearise import linearise
     inputs, outputs = check_names(sim.fmu, args.inputs or DEFAULT_INPUTS,
                                   args.outputs or DEFAULT_OUTPUTS)
+    progress("linearising at the launch's operating points")
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
     models = io_models(points, trajectory.parameters, fmu=sim.fmu, inputs=inputs,
                        outputs=outputs)
@@ -41,18 +42,30 @@ def _models(args, sim, trajectory):
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..progress import advance, for_command
+    progress = for_command("bode", quiet=args.json)
+    progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
     if args.plot is not None:
         from ..controlfigures import check_figure_path
         check_figure_path(args.plot)
+    progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
-    models = _models(args, sim, trajectory)
-    responses = [pair_response(m, i, o) for m in models for i in m.inputs for o in m.outputs]
+    models = _models(args, sim, trajectory, progress)
+    pairs = [(m, i, o) for m in models for i in m.inputs for o in m.outputs]
+    responses = []
+    with progress.bar(len(pairs), "frequency responses", unit="pair") as bar:
+        for m, i, o in pairs:
+            responses.append(pair_response(m, i, o))
+            advance(bar)
     loop = LOOP_INPUT in models[0].inputs and LOOP_OUTPUT in models[0].outputs
+    if loop:
+        progress("loop margins per operating point")
     margins = [loop_margins(m, controller) for m in models] if loop else []
     if args.plot is not None:
+        progress(f"drawing {args.plot}")
         from ..controlfigures import bode_figure, save
         save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot)
     if args.json:

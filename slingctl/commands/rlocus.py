@@ -49,9 +49,11 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from ..controlfigures import check_figure_path
         check_figure_path(args.plot)
+    from ..progress import for_command
     kwargs = {} if levels is None else {"zeta_levels": levels}
     locus = root_locus(span.name, span.values(), base=base, fmu=fmu, log=span.log,
-                       refine=not args.no_refine, **kwargs)
+                       refine=not args.no_refine, progress=for_command("rlocus", args.json),
+                       **kwargs)
     if args.points:
         unknown = [p for p in args.points if p not in locus.poles]
         if unknown:

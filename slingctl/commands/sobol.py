@@ -37,20 +37,25 @@ def _executor(args):
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..progress import for_command
     from ..sweep.study import sobol_study
     if args.n < 2 or args.n & (args.n - 1):
         raise SlingctlError(f"--n must be a power of 2 (e.g. 131072 = 2^17), not {args.n}")
     fmu = args.fmu or fmu_path(args.fmi_version)
     with _executor(args) as (executor, workers):
         result = sobol_study(args.output, n=args.n, executor=executor, fmu=fmu, workers=workers,
-                             preset=args.preset, stop_time=args.stop_time, seed=args.seed)
+                             preset=args.preset, stop_time=args.stop_time, seed=args.seed,
+                             progress=for_command("sobol", quiet=args.json))
     summary = {"folder": str(result.folder), "launches": result.launches,
                "seconds": result.seconds, "rate": result.rate,
-               "client_peak_rss_bytes": result.peak_rss}
+               "client_peak_rss_bytes": result.peak_rss, "capped": result.capped}
     if args.json:
         _common.print_json({**summary, "indices": result.indices.to_dict("records")})
     else:
         print(result.indices.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+        print(f"capped at the {args.stop_time * 1e3:g} ms horizon for the indices (the metric "
+              "does not exist: never reaches 90 %, never settles): " + ", ".join(
+                  f"{name} {100 * share:.1f} %" for name, share in result.capped.items()))
         print(f"wrote {result.folder}/indices.csv, outputs.npy, study.json: {result.launches} "
               f"launches in {result.seconds:.1f} s ({result.rate:.0f}/s), client peak memory "
               f"{result.peak_rss / 2**20:.0f} MiB")

@@ -15,7 +15,7 @@ import concurrent.futures as cf
 import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..progress import SILENT, Progress, advance
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -56,7 +57,10 @@ class StudyResult:
     peak_rss : float
         Peak resident memory of this (the client's) process, bytes.
     indices : pandas.DataFrame
-        ``output, factor, S1, S1_conf, ST, ST_conf``.
+        ``output, factor, S1, S1_conf, ST, ST_conf, capped_fraction``.
+    capped : dict
+        Per output of :data:`CAPPED`, the fraction of launches whose metric does not exist
+        (never reaches 90 %, never settles) and entered the indices capped at the horizon.
     """
 
     folder: Path
@@ -65,6 +69,7 @@ class StudyResult:
     seconds: float
     peak_rss: float
     indices: object
+    capped: dict = field(default_factory=dict)
 
     @property
     def rate(self) -> float:
@@ -84,10 +89,10 @@ def peak_rss() -> float:
 
 def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str],
                points: np.ndarray, outputs: np.ndarray, block: int = BLOCK,
-               workers: int = 2) -> None:
+               workers: int = 2, bar=None) -> None:
     """Launch every row of `points` in blocks on `executor` (with `workers` workers), writing
     each block's metrics into `outputs` (an array or memory map of ``len(points)`` rows) as it
-    arrives."""
+    arrives, and advancing `bar` (:meth:`slingctl.progress.Progress.bar`) by its launches."""
     window = IN_FLIGHT * max(1, workers)
     starts = iter(range(0, len(points), block))
     running: dict = {}
@@ -110,6 +115,7 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
                 start = running.pop(future)
                 values = future.result()
                 outputs[start:start + len(values)] = values
+                advance(bar, len(values))
                 submit()
     finally:
         for future in running:
@@ -118,7 +124,7 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
 
 def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None,
                 preset: str = "sim1", stop_time: float = 0.2, seed: int = 0,
-                block: int = BLOCK) -> StudyResult:
+                block: int = BLOCK, progress: Progress = SILENT) -> StudyResult:
     """Sobol first-order and total indices of the launch metrics from a Saltelli sample.
 
     Parameters
@@ -140,6 +146,8 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         drag, release point).
     preset, stop_time, seed
         Base parameters, horizon, seed of the sample and of the bootstrap.
+    progress : Progress
+        Where the launches are shown (default: nowhere).
     """
     from ..analysis import sobol
     from ..analysis.sensitivity import FACTORS
@@ -153,8 +161,9 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
                                         shape=(len(points), len(OUTPUTS)))
     settings = LaunchSettings(preset=preset, stop_time=stop_time)
     started = time.perf_counter()
-    run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
-               [f.parameter for f in factors], points, outputs, block, workers)
+    with progress.bar(len(points), "sobol") as bar:
+        run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
+                   [f.parameter for f in factors], points, outputs, block, workers, bar)
     seconds = time.perf_counter() - started
     outputs.flush()
     failed = int(np.sum(np.isnan(outputs[:, OUTPUTS.index("peak")])))
@@ -169,9 +178,11 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
             capped[name] = float(missing.mean())
             values = np.where(missing, stop_time, values)
         columns[name] = values
+    progress("Sobol indices (bootstrap intervals)")
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
+    table["capped_fraction"] = table.output.map(capped).fillna(0.0)
     write_text(folder / "indices.csv", table.to_csv(index=False))
-    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
+    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
     write_text(folder / "study.json", json.dumps({
         "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
         "preset": preset, "seconds": seconds, "rate": result.rate, "capped": capped,

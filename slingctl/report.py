@@ -329,7 +329,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                                         (estimates, field_estimates, validity.valid), table))
 
 
-def with_design(report: Report, result, front=None) -> Report:
+def with_design(report: Report, result, front=None, check: str = "") -> Report:
     """`report` with a section "Design to a specification" appended.
 
     Parameters
@@ -339,11 +339,15 @@ def with_design(report: Report, result, front=None) -> Report:
         The answer of ``slingctl design`` for the report's design as the reference.
     front : slingctl.design.ParetoFront, optional
         The launch/halt front with the named designs placed on it.
+    check : str
+        The command that launches the answer again (none if empty).
     """
     from .design import front_sentences
     sentence = result.sentence()
     blocks = [Heading("Design to a specification"),
               Paragraph(sentence[0].upper() + sentence[1:] + ".")]
+    if check:
+        blocks.append(Paragraph(f"To launch it again: {check} (its interpolated column)."))
     if front is not None:
         blocks += [Paragraph(f"Launch against halt: of {len(front.designs)} valid designs of the "
                              f"search grid, {len(front.front)} are non-dominated in rise time "

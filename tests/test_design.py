@@ -179,6 +179,8 @@ def test_the_report_says_the_answer(example, capsys, fmu_paths, tmp_path):
     assert "## Design to a specification" in text
     assert "The smallest change that meets overshoot<10%" in text
     assert "- reference: rise 9.5" in text
+    values = ", ".join(f"{name} = {value:.12g}" for name, value in result.answer.values.items())
+    assert f"is {values} (" in text  # every digit launched
     assert report.data["design"]["feasible"] is True and report.data["x"] == 1
     folder = tmp_path / "report"
     assert main(["report", "--fmu", str(fmu_paths[2]), "--require", "overshoot~3",

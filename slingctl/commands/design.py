@@ -18,10 +18,12 @@ def check_command(result, args) -> str:
     from ..design import shown
     if result.answer is None:
         return ""
+    fmu = ([f"--fmu {shlex.quote(str(args.fmu))}"] if args.fmu is not None
+           else [f"--fmi-version {args.fmi_version}"] if args.fmi_version != "2" else [])
     reference = [f"--set {shlex.quote(a)}" for a in args.assignments
                  if a.split("=", 1)[0].strip() not in result.answer.values]
     sets = [f"--set {name}={shown(value)}" for name, value in result.answer.values.items()]
-    return " ".join(["slingctl metrics", f"--preset {args.preset}", *reference, *sets])
+    return " ".join(["slingctl metrics", *fmu, f"--preset {args.preset}", *reference, *sets])
 
 
 def _print(result, maps, front, args) -> None:

@@ -12,7 +12,7 @@ from ..fileio import check_writable_folder, output_path
 from ..progress import for_command
 from ..requirements import parse_requirement
 from . import _common
-from .design import add_margin_option
+from .design import add_margin_option, check_command
 
 #: Parameters a report's design section varies when --vary is not given.
 DESIGN_AXES = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
@@ -27,7 +27,8 @@ def _with_design(args, fmu, base, report, progress):
     progress("designing to the specification")
     result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field,
                                      margin=args.margin, progress=progress)
-    return with_design(report, result, front)
+    check = check_command(result, args) if not result.reference.feasible else ""
+    return with_design(report, result, front, check)
 
 
 def _field(path: Path):

@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 from . import parameters as params
 from .errors import SlingctlError
 from .linearise import _fmu_path, linearise
+from .progress import SILENT, Progress, advance
 
 #: Damping-ratio levels whose crossings are reported by default.
 ZETA_LEVELS = (0.2, 0.5, 0.7, 1.0)
@@ -109,8 +110,12 @@ class RootLocus:
     reference_value : float
         The parameter's value in the reference design.
     reference_poles : dict of str to numpy.ndarray
-        The poles of each point of the reference design.
+        The poles of each point of the reference design (linearised at the reference value
+        itself, which need not be one of `values`).
     crossings : list of Crossing
+    reference_zeta, reference_wn : dict of str to numpy.ndarray
+        Per operating point of the reference design, its x- and y-mode's damping ratio and
+        natural frequency (rad/s), shape ``(2,)``.
     """
 
     parameter: str
@@ -122,11 +127,16 @@ class RootLocus:
     reference_value: float
     reference_poles: dict
     crossings: list = field(default_factory=list)
+    reference_zeta: dict = field(default_factory=dict)
+    reference_wn: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         def complex_rows(a):
             return [[None if not np.isfinite(p) else {"re": p.real, "im": p.imag} for p in row]
                     for row in a]
+
+        def by_axis(pair):  # None: the reference launch does not visit the point
+            return None if pair is None else {"x": float(pair[0]), "y": float(pair[1])}
         return {"parameter": self.parameter, "values": self.values.tolist(), "log": self.log,
                 "reference_value": self.reference_value,
                 "points": {name: {"poles": complex_rows(self.poles[name]),
@@ -136,7 +146,9 @@ class RootLocus:
                                          "y": self.wn[name][:, 1].tolist()},
                                   "reference_poles": [
                                       {"re": p.real, "im": p.imag}
-                                      for p in self.reference_poles.get(name, [])]}
+                                      for p in self.reference_poles.get(name, [])],
+                                  "reference_zeta": by_axis(self.reference_zeta.get(name)),
+                                  "reference_wn": by_axis(self.reference_wn.get(name))}
                            for name in self.poles},
                 "crossings": [c.to_dict() | {"sentence": c.sentence(self.parameter)}
                               for c in self.crossings]}
@@ -175,13 +187,17 @@ def poles_vs_parameter(parameter: str, values: Sequence[float], *, base="sim1",
     return poles
 
 
-def _sample(parameter, values, base_values, fmu):
+def _sample(parameter, values, base_values, fmu, progress: Progress = SILENT):
     known = params.settable(fmu)
     if parameter not in known:
         raise SlingctlError(f"unknown parameter '{parameter}' (`slingctl params` lists them)")
     for v in values:
         params.check_value(known[parameter], v)
-    per_value = [_points_at(parameter, float(v), base_values, fmu) for v in values]
+    per_value = []
+    with progress.bar(len(values), "launch and linearise", unit="value") as bar:
+        for v in values:
+            per_value.append(_points_at(parameter, float(v), base_values, fmu))
+            advance(bar)
     names = list(dict.fromkeys(name for points in per_value for name in points))
     n = len(per_value)
     poles = {name: np.full((n, 4), np.nan + 0j) for name in names}
@@ -250,7 +266,7 @@ class _Absent(Exception):
 
 def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None,
                log: bool = True, zeta_levels: Sequence[float] = ZETA_LEVELS,
-               refine: bool = True) -> RootLocus:
+               refine: bool = True, progress: Progress = SILENT) -> RootLocus:
     """The parameter root locus of every operating point, with its damping-ratio crossings.
 
     Parameters
@@ -268,6 +284,8 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
         Damping ratios whose crossings are reported.
     refine : bool
         Refine each crossing with Brent's method on ``linearise()`` (else interpolate).
+    progress : Progress
+        Where the launches are shown (default: nowhere).
 
     Returns
     -------
@@ -278,12 +296,17 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
     if values.ndim != 1 or values.size < 2 or np.any(np.diff(values) <= 0):
         raise SlingctlError("a root locus needs at least two increasing parameter values")
     base_values = _base_values(base, path)
-    poles, zeta, wn = _sample(parameter, values, base_values, path)
+    poles, zeta, wn = _sample(parameter, values, base_values, path, progress)
     known = params.settable(path)[parameter]
     reference = float(base_values.get(parameter, known.start))
-    reference_poles = {name: p.poles for name, p in
-                       _points_at(parameter, reference, base_values, path).items()}
+    progress("linearising the reference design")
+    at_reference = _points_at(parameter, reference, base_values, path)
+    modes = {name: [p.mode(axis) for axis in "xy"] for name, p in at_reference.items()}
+    if refine:
+        progress("locating the damping-ratio crossings (root finding)")
     crossings = _crossings(parameter, values, log, zeta, zeta_levels, base_values, path,
                            reference, refine)
-    return RootLocus(parameter, values, log, poles, zeta, wn, reference, reference_poles,
-                     crossings)
+    return RootLocus(parameter, values, log, poles, zeta, wn, reference,
+                     {name: p.poles for name, p in at_reference.items()}, crossings,
+                     {name: np.array([m.zeta for m in pair]) for name, pair in modes.items()},
+                     {name: np.array([m.wn for m in pair]) for name, pair in modes.items()})

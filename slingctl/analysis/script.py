@@ -10,6 +10,7 @@ from ..errors import user_message
 from ..fileio import output_path
 from ..locate import fmu_path
 from ..outputs import Outputs, add_overwrite_option
+from ..progress import Progress
 from . import ANALYSES, load
 from .output import record_outputs
 
@@ -44,7 +45,8 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     with Outputs(prog, args.overwrite) as out:
         folder = out.claim_results(args.out if args.out is not None else Path("results") / name)
         with out.staged_folder(folder) as staging:
-            chosen = {**{k: v for k, v in vars(args).items() if k in accepted}, "out": staging}
+            chosen = {**{k: v for k, v in vars(args).items() if k in accepted}, "out": staging,
+                      **({"progress": Progress(prog)} if "progress" in accepted else {})}
             summary = module.run(**chosen)
             files = [*summary["files"], *record_outputs(
                 summary["files"], prog, args.fmu or fmu_path(), options)]

@@ -4,9 +4,10 @@ The usual launch is small: 0.2 s of model time on the 0.1 ms grid is 2,001 sampl
 of CSV and a fraction of a second. A horizon typed without its unit (``--stop-time 200`` for
 200 ms) makes it a thousand times larger. Before a launch estimated at more than
 :data:`NOTE_BYTES` of CSV or :data:`NOTE_SECONDS` of work, a command prints one line with the
-estimate on stderr, and such a launch shows its progress there (the Model Exchange launch's
-model time, the CSV's rows). The Co-Simulation launch itself runs in one native call and takes
-about 1.5 µs per sample (at most some 15 s within the memory limit of a launch).
+estimate on stderr, and such a launch shows its progress there (:mod:`slingctl.progress`: the
+Model Exchange launch's model time, the CSV's rows). The Co-Simulation launch itself runs in
+one native call and takes about 1.5 µs per sample (at most some 15 s within the memory limit of
+a launch).
 
 The rates are those of the development machine (2 cores), rounded up: an estimate, not a
 promise.
@@ -14,8 +15,6 @@ promise.
 
 from __future__ import annotations
 
-import sys
-from contextlib import nullcontext
 from dataclasses import dataclass
 
 #: Bytes of CSV per cell (``repr`` of a float and a comma; 17.4 measured on a sim1 launch).
@@ -96,24 +95,3 @@ def _duration(seconds: float) -> str:
     if seconds >= 60:
         return f"{seconds / 60:.2g} min"
     return f"{seconds:.2g} s"
-
-
-def progress_bar(size: LaunchSize, total: float, unit: str, desc: str):
-    """A tqdm bar on stderr for a large launch (`size`), else a context giving None."""
-    if not size.large:
-        return nullcontext(None)
-    return _bar(total, unit, desc)
-
-
-def launch_bar(size: LaunchSize, stop_time: float):
-    """The bar of the model time of a large Model Exchange launch, else a context giving None
-    (a Co-Simulation launch runs in one native call: it reports only its end)."""
-    if not size.large or size.interface != "me":
-        return nullcontext(None)
-    return _bar(stop_time, "s", "launch (model time)")
-
-
-def _bar(total: float, unit: str, desc: str):
-    from tqdm.auto import tqdm
-    return tqdm(total=total, unit=unit, desc=desc, file=sys.stderr, dynamic_ncols=True,
-                unit_scale=True)

@@ -10,9 +10,10 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
-from ..launchsize import LaunchSize, launch_bar
+from ..launchsize import LaunchSize
 from ..serialization import jsonable
 from ..parameters import PRESETS
+from ..progress import SILENT, Progress, for_command
 from ..simulator import Simulator, time_grid
 from ..units import parse_quantity, quantity_type
 
@@ -87,11 +88,18 @@ def launch(args: argparse.Namespace, sim: Simulator | None = None, csv: bool = F
     if size.large:
         print(f"slingctl {args.command}: note: "
               f"{size.note(args.stop_time, args.output_interval)}", file=sys.stderr, flush=True)
-    with launch_bar(size, args.stop_time) as bar:
+    shown = large_launch_progress(args, size) if args.interface == "me" else SILENT
+    with shown.bar(args.stop_time, "launch (model time)", unit="s") as bar:
         reached = None if bar is None else (lambda time: bar.update(time - bar.n))
         trajectory = sim.launch(values, stop_time=args.stop_time,
                                 output_interval=args.output_interval, progress=reached)
     return sim, trajectory
+
+
+def large_launch_progress(args: argparse.Namespace, size: LaunchSize) -> Progress:
+    """The progress of the command for a large launch (`size`), else silence; silent under
+    --json too."""
+    return for_command(args.command, quiet=getattr(args, "json", False) or not size.large)
 
 
 def print_json(data) -> None:

@@ -7,7 +7,6 @@ from pathlib import Path
 
 from .. import provenance
 from ..fileio import output_path
-from ..launchsize import progress_bar
 from ..outputs import Outputs, add_overwrite_option
 from ..serialization import write_json
 from . import _common
@@ -23,9 +22,8 @@ def run(args: argparse.Namespace) -> int:
             "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
             preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
             stop_time_s=args.stop_time, output_interval_s=args.output_interval)
-        with out.staged(csv) as tmp, progress_bar(
-                _common.launch_size(args, sim, csv=True), len(trajectory.time), "row",
-                "CSV") as bar:
+        shown = _common.large_launch_progress(args, _common.launch_size(args, sim, csv=True))
+        with out.staged(csv) as tmp, shown.bar(len(trajectory.time), "CSV", unit="row") as bar:
             trajectory.to_csv(tmp, progress=None if bar is None else bar.update)
         with out.staged(sidecar) as tmp:
             write_json(tmp, record)

@@ -60,9 +60,12 @@ def held(output: Path, lock_file: Path | None = None):
 
 
 def _error(capsys) -> str:
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1, lines
-    return lines[0]
+    """The one error line on stderr (beside progress: "<prog>: <step> ..." and bars)."""
+    lines = [line for chunk in capsys.readouterr().err.strip().splitlines()
+             for line in chunk.split("\r") if line.strip()]
+    errors = [line for line in lines if not line.endswith(" ...") and "%|" not in line]
+    assert len(errors) == 1 and ": error: " in errors[0], lines
+    return errors[0]
 
 
 # -- item 9: one writer per output --------------------------------------------------------------

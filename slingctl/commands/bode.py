@@ -49,14 +49,14 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..progress import advance, for_command
+    if args.plot is not None:  # before any work
+        from ..controlfigures import check_figure_path
+        out.claim(check_figure_path(args.plot), "figure")
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
-    if args.plot is not None:
-        from ..controlfigures import check_figure_path
-        out.claim(check_figure_path(args.plot), "figure")
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory, progress)

@@ -19,8 +19,10 @@ error. The rule:
   (the constant term of the characteristic polynomial), its natural frequency by
   ``sqrt(1 + kp)`` = 1.095, within the 10 % the rise time may change; it returns the line to
   its rest length when the spider is back at rest;
-- ``td`` is the smallest derivative time for which the linear arrest, started from the rest
-  point at the launch's speed, overshoots less than the target (bisection);
+- ``td`` is the smallest derivative time for which the linear arrest overshoots less than the
+  target (bisection), started as :func:`predict` starts it: at the rest point at the launch's
+  speed, with the controller in the state the co-simulation starts it in (filter and output
+  zero; :data:`PREDICTION_ASSUMPTIONS` lists what else the prediction assumes);
 - the loop is accepted only with gain margin >= 6 dB and phase margin >= 45 deg (loop broken at
   the controller output, python-control's ``stability_margins``).
 
@@ -43,8 +45,10 @@ import numpy as np
 from . import locate
 from .errors import SlingctlError
 from .iomodel import linearise_io
+from .linearise import pole_damping
 from .metrics import step_metrics
 from .ssp import Component, Connection, System
+from .stability import stability
 
 CONTROLLER_FILE = "SlingshotController.fmu"
 
@@ -62,6 +66,18 @@ MIN_GAIN_MARGIN_DB = 6.0
 MIN_PHASE_MARGIN_DEG = 45.0
 #: Horizon of the linear arrest response, s.
 LINEAR_HORIZON = 0.2
+#: What :func:`predict` assumes besides the linear arrest model, stated with its output.
+PREDICTION_ASSUMPTIONS = (
+    "the arrest entered at the rest point at the launch's speed (the linear model of the "
+    "'above rest' snapshot: every line taut)",
+    "the controller in its initial state there (filter and output zero), as the controller "
+    "FMU starts; in the co-simulation it acts from the release on, and the line is already "
+    "reeled in when the spider reaches the rest point",
+    "no travel or rate limit on the line")
+#: Limits that no design reaches: the controller FMU's widest travel (m) and rate (m/s), for
+#: the unsaturated closed loop.
+UNLIMITED_TRAVEL = 1.0
+UNLIMITED_RATE = 1e3
 
 LINE_INPUT = "input.tensionRestLengthChange"
 MEASURED = ("position.y", "velocity.y")
@@ -119,6 +135,11 @@ class LinearPrediction:
     zeta, wn : float
         Damping ratio and natural frequency (rad/s) of the arrest y-mode (closed loop: the pole
         pair nearest the open loop's).
+    stability : str
+        The discrete closed loop's verdict (its poles mapped to the s-plane, ``ln z / Ts``,
+        the one-sample delay's pole at 0 left out): see :mod:`slingctl.stability`.
+    assumptions : tuple of str
+        What the prediction rests on (:data:`PREDICTION_ASSUMPTIONS`).
     """
 
     overshoot: float
@@ -127,6 +148,8 @@ class LinearPrediction:
     max_rate: float
     zeta: float
     wn: float
+    stability: str
+    assumptions: tuple = PREDICTION_ASSUMPTIONS
 
 
 @dataclass(frozen=True)
@@ -236,12 +259,16 @@ def _closed_loop_matrix(plant_d: control.StateSpace, kp: float, td: float, tf: f
     return A
 
 
-def _mode(z_poles: np.ndarray, sample_period: float, near: complex) -> tuple[float, float]:
-    """Damping ratio and natural frequency of the discrete pole nearest `near` (s-plane)."""
-    z = z_poles[np.abs(z_poles) > 0.0].astype(complex)    # the delay's pole at 0 has no s-image
-    poles = np.log(z) / sample_period
+def _s_plane(z_poles: np.ndarray, sample_period: float) -> np.ndarray:
+    """Discrete poles as s-plane poles ``ln z / Ts`` (the delay's pole at 0 has no image)."""
+    z = z_poles[np.abs(z_poles) > 0.0].astype(complex)
+    return np.log(z) / sample_period
+
+
+def _mode(poles: np.ndarray, near: complex) -> tuple[float, float]:
+    """Damping ratio and natural frequency of the s-plane pole nearest `near`."""
     s = poles[np.argmin(np.abs(poles - near))]
-    return float(-s.real / abs(s)), float(abs(s))
+    return pole_damping(s)[::-1]
 
 
 def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
@@ -268,8 +295,8 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
     """
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
     A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period)
-    u0 = -kp * td * arrest_model.speed          # the filter settled on the arrival speed
-    x = np.array([0.0, arrest_model.speed, u0, u0])
+    # (y, vy, filter, line held by the web): the controller as the co-simulation starts it
+    x = np.array([0.0, arrest_model.speed, 0.0, 0.0])
     n = int(round(LINEAR_HORIZON / sample_period))
     states = np.empty((n, 4))
     for k in range(n):
@@ -278,13 +305,14 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
     y, u = states[:, 0], states[:, 3]
     s_ol = np.linalg.eigvals(arrest_model.plant.A)
     near = s_ol[np.argmax(s_ol.imag)]
-    zeta, wn = _mode(np.linalg.eigvals(A), sample_period, near)
+    poles = _s_plane(np.linalg.eigvals(A), sample_period)
+    zeta, wn = _mode(poles, near)
     k_peak = int(np.argmax(y))
     return LinearPrediction(overshoot=float(y[k_peak] / arrest_model.release_distance),
                             peak_time=k_peak * sample_period,
                             max_output=float(np.abs(u).max()),
                             max_rate=float(np.abs(np.diff(u)).max() / sample_period),
-                            zeta=zeta, wn=wn)
+                            zeta=zeta, wn=wn, stability=stability(poles).verdict)
 
 
 def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
@@ -319,7 +347,8 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
 
 
 def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
-           sample_period: float = SAMPLE_PERIOD, fmu: Path | None = None) -> Design:
+           sample_period: float = SAMPLE_PERIOD, tf: float | None = None,
+           fmu: Path | None = None) -> Design:
     """The derivative time that meets `target` on the linear arrest (module docstring).
 
     Parameters
@@ -331,7 +360,11 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
     kp : float
         Proportional gain, m/m.
     sample_period : float
-        The controller's sample period, s (also the filter time constant).
+        The controller's sample period, s.
+    tf : float, optional
+        The derivative filter's time constant, s; default the sample period (the filter then
+        slows with the sampling, which costs phase: at Ts = 2 ms the margins fail with
+        tf = Ts and pass with tf = 0.5 ms).
     fmu : path, optional
         The web FMU.
 
@@ -346,7 +379,7 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
         No derivative time up to 1 s meets the target, or the design misses a margin.
     """
     model = arrest(values, fmu)
-    tf = sample_period
+    tf = sample_period if tf is None else tf
 
     def overshoot(td: float) -> float:
         return predict(model, kp, td, tf, sample_period).overshoot
@@ -362,9 +395,10 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
         low, high = (middle, high) if overshoot(middle) >= target else (low, middle)
     gm, pm = margins(model, kp, high, tf, sample_period)
     if gm < MIN_GAIN_MARGIN_DB or pm < MIN_PHASE_MARGIN_DEG:
-        raise SlingctlError(f"the design kp = {kp:g}, td = {high:.4g} s has gain margin "
-                            f"{gm:.1f} dB and phase margin {pm:.1f} deg (needs >= "
-                            f"{MIN_GAIN_MARGIN_DB:g} dB and {MIN_PHASE_MARGIN_DEG:g} deg)")
+        raise SlingctlError(f"the design kp = {kp:g}, td = {high:.4g} s, tf = {tf:.4g} s at "
+                            f"Ts = {sample_period:.4g} s has gain margin {gm:.1f} dB and "
+                            f"phase margin {pm:.1f} deg (needs >= {MIN_GAIN_MARGIN_DB:g} dB "
+                            f"and {MIN_PHASE_MARGIN_DEG:g} deg)")
     return Design(kp=kp, td=high, tf=tf, sample_period=sample_period, gain_margin_db=gm,
                   phase_margin_deg=pm, open_loop=predict(model, 0.0, 0.0, 0.0, sample_period),
                   closed_loop=predict(model, kp, high, tf, sample_period))
@@ -416,8 +450,42 @@ def system(web_values: Mapping, controller_values: Mapping, *, stop_time: float 
 
 
 @dataclass(frozen=True)
+class Limits:
+    """The line's limits as the controller FMU applies them: travel (m) and rate (m/s)."""
+
+    output_min: float
+    output_max: float
+    rate: float
+
+    @classmethod
+    def of(cls, controller: Mapping) -> "Limits":
+        """The limits in controller parameter values (the FMU's defaults where not given)."""
+        from .parameters import settable
+        known = settable(controller_fmu())
+        value = {n: controller.get(n, known[n].start) for n in
+                 ("controller.outputMin", "controller.outputMax", "controller.rateLimit")}
+        return cls(value["controller.outputMin"], value["controller.outputMax"],
+                   value["controller.rateLimit"])
+
+
+#: Relative distance from a limit within which the line counts as at it.
+LIMIT_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
 class Achieved:
-    """Metrics of a co-simulated launch (the nonlinear model)."""
+    """Metrics of a co-simulated launch (the nonlinear model).
+
+    Attributes
+    ----------
+    overshoot, rise_time, settling_time_absolute, settling_time_relative : float
+        Step metrics with the rest point as final value (fraction, s).
+    max_output, max_rate : float
+        Largest ``|line change|`` (m) and fastest change per sample (m/s).
+    time_at_travel_limit, time_at_rate_limit : float
+        How long the line sat at a travel limit, and for how many samples' worth of time it
+        moved at the rate limit, s (NaN when the limits are not given).
+    """
 
     overshoot: float
     rise_time: float
@@ -425,32 +493,71 @@ class Achieved:
     settling_time_relative: float
     max_output: float
     max_rate: float
+    time_at_travel_limit: float = math.nan
+    time_at_rate_limit: float = math.nan
 
 
-def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: float) -> Achieved:
+def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: float, *,
+             sample_period: float | None = None, limits: Limits | None = None) -> Achieved:
     """Step metrics of a launch (rest point as final value) and the line's travel and rate.
 
     Parameters
     ----------
     time : numpy.ndarray
-        Sample times, s, evenly spaced.
+        Sample times, s, evenly spaced (the communication points).
     y : numpy.ndarray
         The web's ``position.y``, m.
     line : numpy.ndarray
         The controller's output (line change), m.
     body_length : float
         Half-width of the absolute settling band, m.
+    sample_period : float, optional
+        The controller's sample period, a whole number of communication steps; default one
+        step. The rate is the change per sample over it.
+    limits : Limits, optional
+        The controller's limits, for the time spent at each.
 
     Returns
     -------
     Achieved
     """
     m = step_metrics(time, y, final_value=0.0, absolute_band=body_length)
+    step = float(time[1] - time[0])
+    every = max(1, int(round((sample_period or step) / step)))
+    changes = line[every:] - line[:-every]     # each window of one period holds one sample
+    per_sample = np.diff(line[::every])
+    at_travel = at_rate = math.nan
+    if limits is not None:
+        at_travel = float(np.count_nonzero(_at_limit(line, limits.output_min)
+                                           | _at_limit(line, limits.output_max)) * step)
+        at_rate = float(np.count_nonzero(_at_limit(np.abs(per_sample),
+                                                   limits.rate * every * step)) * every * step)
     return Achieved(overshoot=m.overshoot, rise_time=m.rise_time,
                     settling_time_absolute=m.settling_time_absolute,
                     settling_time_relative=m.settling_time_relative,
                     max_output=float(np.abs(line).max()),
-                    max_rate=float(np.abs(np.diff(line)).max() / (time[1] - time[0])))
+                    max_rate=float(np.abs(changes).max() / (every * step)),
+                    time_at_travel_limit=at_travel, time_at_rate_limit=at_rate)
+
+
+def _at_limit(values: np.ndarray, limit: float) -> np.ndarray:
+    return np.abs(values - limit) <= LIMIT_RTOL * abs(limit)
+
+
+def unsaturated(controller: Mapping) -> dict:
+    """The controller's parameter values with travel and rate limits that no design reaches.
+
+    Parameters
+    ----------
+    controller : mapping
+        Controller parameter values.
+
+    Returns
+    -------
+    dict
+    """
+    return {**controller, "controller.outputMin": -UNLIMITED_TRAVEL,
+            "controller.outputMax": UNLIMITED_TRAVEL, "controller.rateLimit": UNLIMITED_RATE}
 
 
 def figure(open_loop, closed_loop, body_length: float):

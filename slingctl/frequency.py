@@ -3,12 +3,19 @@
 Per operating point (:class:`~slingctl.iomodel.IOModel`) and input/output pair:
 
 - magnitude (output units per input unit) and phase (degrees, unwrapped) on a frequency grid;
-- the DC gain ``D - C A^-1 B`` (infinite when A has a pole at 0, e.g. below the rest point where
-  the radial lines' y-stiffness vanishes);
+- the DC gain ``D - C A^-1 B``, infinite when the channel has a pole at the origin (within
+  :func:`slingctl.stability.axis_tolerance` of the model's poles: below the rest point, where
+  the radial lines' y-stiffness vanishes, the pole 12 um below it is -0.009 s^-1 beside the
+  fastest 204 s^-1);
 - the resonance: the largest magnitude and its frequency (refined between grid points), and the
   peak over the DC gain (``M_r``; none for a response that only falls);
-- the bandwidth: the first frequency where the magnitude falls 3 dB below the DC gain
-  (undefined when the DC gain is zero or infinite).
+- the bandwidth: the first frequency where the magnitude falls 3 dB below the DC gain, as
+  python-control's ``bandwidth`` and MATLAB's ``bandwidth`` define it (``10^(-3/20)`` = 0.7079
+  of the DC gain, not ``1/sqrt(2)`` = 0.7071); undefined when the DC gain is zero or infinite.
+
+These describe a steady state, so they hold at an equilibrium of the web (a trim point,
+:mod:`slingctl.trim`); at a snapshot of a moving web or at a switching point they describe no
+steady state of the web (:attr:`slingctl.iomodel.IOModel.note` says so).
 
 Loop margins: the spider reels its tension line from the measured height. The loop is closed
 from ``position.y`` to ``input.tensionRestLengthChange`` as ``u = -K(s) y`` (negative feedback,
@@ -31,12 +38,16 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .errors import SlingctlError
 from .iomodel import IOModel
+from .stability import Stability, at_origin, axis_tolerance, stability
 
 #: The loop of :func:`loop_margins`: measured output and the actuated input.
 LOOP_OUTPUT = "position.y"
 LOOP_INPUT = "input.tensionRestLengthChange"
 #: Points per decade of :func:`frequency_grid`.
 POINTS_PER_DECADE = 100
+#: The bandwidth's level: 3 dB below the DC gain, as python-control's ``bandwidth`` (dbdrop=-3).
+BANDWIDTH_DROP_DB = -3.0
+BANDWIDTH_DROP = 10.0 ** (BANDWIDTH_DROP_DB / 20.0)
 
 
 @dataclass(frozen=True)
@@ -62,8 +73,8 @@ class PairResponse:
         ``peak_gain / |dc_gain|`` (``M_r``) when there is a peak above 0 rad/s and the DC gain
         is finite and nonzero, else NaN.
     bandwidth : float
-        First frequency (rad/s) where the magnitude drops below ``|dc_gain| / sqrt(2)``; NaN
-        when the DC gain is 0 or infinite (see ``note``).
+        First frequency (rad/s) where the magnitude drops 3 dB below ``|dc_gain|`` (to
+        ``BANDWIDTH_DROP`` of it); NaN when the DC gain is 0 or infinite (see ``note``).
     note : str
         Why a number is NaN, or empty.
     """
@@ -94,7 +105,8 @@ class PairResponse:
 
 
 def frequency_grid(models: Sequence[IOModel]) -> np.ndarray:
-    """Log-spaced frequencies from a tenth of the slowest nonzero pole to ten times the fastest.
+    """Log-spaced frequencies from a tenth of the slowest pole to ten times the fastest (poles
+    at the origin, within :func:`slingctl.stability.axis_tolerance`, left out).
 
     Parameters
     ----------
@@ -106,8 +118,11 @@ def frequency_grid(models: Sequence[IOModel]) -> np.ndarray:
     numpy.ndarray
         Frequencies in rad/s, increasing.
     """
-    radii = np.abs(np.concatenate([np.linalg.eigvals(m.A) for m in models]))
-    radii = radii[radii > 1e-9]
+    radii = []
+    for m in models:
+        poles = np.linalg.eigvals(m.A)
+        radii.extend(np.abs(poles[~at_origin(poles, axis_tolerance(poles))]))
+    radii = np.asarray(radii)
     low, high = (0.1 * radii.min(), 10.0 * radii.max()) if radii.size else (1.0, 1e4)
     decades = math.log10(high / low)
     return np.logspace(math.log10(low), math.log10(high),
@@ -119,10 +134,14 @@ def _response(system: control.StateSpace, omega: np.ndarray) -> np.ndarray:
 
 
 def _dc_gain(system: control.StateSpace) -> float:
+    """``D - C A^-1 B``; infinite when the channel (the modes its input and output see) has a
+    pole at the origin within the model's axis tolerance, 0 when the input does not act."""
     A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
-    if np.linalg.matrix_rank(A) < A.shape[0]:
-        # a pole at 0: the gain grows without bound unless the input cannot reach that mode
-        return 0.0 if not np.any(B) or not np.any(C) else math.inf
+    channel = channel_transfer_function(system)
+    if not np.any(np.asarray(channel.num[0][0])):
+        return 0.0
+    if np.any(at_origin(channel.poles(), axis_tolerance(np.linalg.eigvals(A)))):
+        return math.inf
     return float((D - C @ np.linalg.solve(A, B))[0, 0])
 
 
@@ -141,7 +160,7 @@ def _refined_peak(system, omega: np.ndarray, magnitude: np.ndarray,
 
 
 def _bandwidth(system, dc: float, omega: np.ndarray, magnitude: np.ndarray) -> float:
-    level = abs(dc) / math.sqrt(2.0)
+    level = abs(dc) * BANDWIDTH_DROP
     below = np.flatnonzero(magnitude < level)
     if below.size == 0:
         return math.nan
@@ -179,7 +198,8 @@ def pair_response(model: IOModel, input_name: str, output_name: str,
                             math.nan, math.nan, math.nan, math.nan, note)
     peak, peak_frequency = _refined_peak(system, omega, magnitude, dc)
     if math.isinf(dc):
-        note = "pole at 0 (no restoring stiffness here): infinite DC gain, no bandwidth"
+        note = ("pole at the origin (no restoring stiffness here, within the axis tolerance): "
+                "infinite DC gain, no bandwidth")
         bandwidth = ratio = math.nan
     elif dc == 0.0:
         note = "zero DC gain: no bandwidth"
@@ -297,8 +317,9 @@ class LoopMargins:
     closed_loop_poles : numpy.ndarray
         Poles of the closed loop ``u = -K y`` on the linear model (all four states and the
         controller's).
-    stable : bool
-        Every closed-loop pole in the open left half-plane.
+    stability : Stability
+        The closed loop's verdict: stable, marginally stable or unstable, with the stated
+        tolerance (:mod:`slingctl.stability`).
     note : str
     """
 
@@ -309,8 +330,13 @@ class LoopMargins:
     phase_crossover: float
     gain_crossover: float
     closed_loop_poles: np.ndarray
-    stable: bool
+    stability: Stability
     note: str
+
+    @property
+    def stable(self) -> bool:
+        """Asymptotically stable: every closed-loop pole left of the imaginary axis."""
+        return self.stability.stable
 
     def to_dict(self) -> dict:
         return {"point": self.point, "gain_margin": self.gain_margin,
@@ -318,7 +344,8 @@ class LoopMargins:
                 "phase_crossover": self.phase_crossover, "gain_crossover": self.gain_crossover,
                 "closed_loop_poles": [{"re": p.real, "im": p.imag}
                                       for p in self.closed_loop_poles],
-                "stable": self.stable, "note": self.note}
+                "stable": self.stable, "stability": self.stability.verdict,
+                "stability_reason": self.stability.describe(), "note": self.note}
 
 
 def _finite_or(value, default: float) -> float:
@@ -361,8 +388,8 @@ def channel_transfer_function(system: control.StateSpace) -> control.TransferFun
     return control.minreal(control.tf(num, den), tol=1e-6, verbose=False)
 
 
-def _unstable(poles: np.ndarray) -> np.ndarray:
-    return poles[poles.real > 1e-9 * np.maximum(np.abs(poles), 1.0)]
+def _listed(poles: np.ndarray) -> str:
+    return ", ".join(f"{p:.3g}" for p in poles)
 
 
 def loop_margins(model: IOModel, controller: control.TransferFunction) -> LoopMargins:
@@ -379,30 +406,33 @@ def loop_margins(model: IOModel, controller: control.TransferFunction) -> LoopMa
     Notes
     -----
     The margins are those of ``L = K G`` with ``G`` the channel's transfer function
-    (:func:`channel_transfer_function`). ``stable`` is the stability of the whole closed loop
-    on the linear model (every state and the controller's), so an open-loop mode the loop
-    cannot reach (the reference formulation's anti-damped x-mode) makes it false; the note
+    (:func:`channel_transfer_function`). ``stability`` is that of the whole closed loop on the
+    linear model (every state and the controller's), so an open-loop mode the loop cannot
+    reach (the reference formulation's anti-damped or undamped x-mode) decides it; the note
     says so.
     """
     plant = model.pair(LOOP_INPUT, LOOP_OUTPUT)
     closed = control.feedback(control.series(controller, plant), 1, sign=-1)
     poles = np.sort_complex(np.asarray(control.poles(closed), dtype=complex))
-    unreachable = _unstable(np.asarray(np.linalg.eigvals(model.A), dtype=complex))
-    stable = _unstable(poles).size == 0
+    verdict = stability(poles)
+    open_loop = stability(np.linalg.eigvals(model.A))
     notes = []
-    if unreachable.size:
-        notes.append(f"open-loop poles with Re > 0 ({', '.join(f'{p:.3g}' for p in unreachable)}"
-                     " s^-1, the anti-damped x-mode) stay: this loop does not move them")
-    elif not stable:
+    if open_loop.unstable.size:
+        notes.append(f"open-loop poles with Re > 0 ({_listed(open_loop.unstable)} s^-1, the "
+                     "anti-damped x-mode) stay: this loop does not move them")
+    elif open_loop.on_axis.size and not verdict.stable:
+        notes.append(f"open-loop poles on the imaginary axis ({_listed(open_loop.on_axis)} "
+                     "s^-1) stay: this loop does not move them")
+    elif verdict.verdict == "unstable":
         notes.append("the closed loop is unstable on the linear model")
     channel = channel_transfer_function(plant)
     if not np.any(np.asarray(channel.num[0][0])):
         notes.append("the tension line is slack here: the loop is open")
         return LoopMargins(model.name, math.inf, math.inf, math.inf, math.nan, math.nan, poles,
-                           stable, "; ".join(notes))
+                           verdict, "; ".join(notes))
     gm, pm, _, wpc, wgc, _ = control.stability_margins(control.series(controller, channel))
     gm = _finite_or(gm, math.inf)
     pm = _finite_or(pm, math.inf)
     return LoopMargins(model.name, gm, 20.0 * math.log10(gm) if gm > 0 else -math.inf, pm,
-                       _finite_or(wpc, math.nan), _finite_or(wgc, math.nan), poles, stable,
+                       _finite_or(wpc, math.nan), _finite_or(wgc, math.nan), poles, verdict,
                        "; ".join(notes))

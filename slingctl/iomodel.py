@@ -28,9 +28,9 @@ import numpy as np
 
 from . import parameters as params
 from .errors import SlingctlError
-from .linearise import (STATE_SCALES, STATES, OperatingPoint, _fd_steps, _fmu_path, _instance,
-                        _ModelExchange, _checked_state, linearise, regime_label,
-                        relative_difference)
+from .linearise import (ONE_SIDED, STATE_SCALES, STATES, SWITCHING, OperatingPoint, _fd_steps,
+                        _fmu_path, _instance, _ModelExchange, _checked_state, kind_note,
+                        linearise, point_kind, regime_label, relative_difference)
 
 #: The FMU's inputs, in the order of B's columns.
 INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -41,6 +41,8 @@ INPUT_SCALES = {"input.force.x": 1e-3, "input.force.y": 1e-3,
                 "input.tensionRestLengthChange": 1e-3}
 #: Central-difference step of a force input, N (the equations are affine in the forces).
 FD_FORCE_STEP = 1e-8
+#: Distance of :func:`one_sided_models`' states from their switching point along y, m.
+SIDE_OFFSET = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +53,12 @@ class IOModel:
     ----------
     name, regime : str
         The operating point's name and regime label (as :class:`~slingctl.linearise.OperatingPoint`).
+    kind : str
+        As :attr:`slingctl.linearise.OperatingPoint.kind` (snapshot, equilibrium, switching
+        point), or ``"one-sided"`` for a model of :func:`one_sided_models`.
+    note : str
+        Where the model holds, when not for small deviations at a steady state: a snapshot's
+        or a switching point's note, or the side a one-sided model applies to.
     state : numpy.ndarray
         ``(x, vx, y, vy)`` in m and m/s.
     inputs, outputs : tuple of str
@@ -67,6 +75,8 @@ class IOModel:
 
     name: str
     regime: str
+    kind: str
+    note: str
     state: np.ndarray
     inputs: tuple
     outputs: tuple
@@ -82,12 +92,13 @@ class IOModel:
         i, o = _index(self.inputs, input_name, "input"), _index(self.outputs, output_name, "output")
         return control.ss(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
                           inputs=[signal_name(input_name)], outputs=[signal_name(output_name)],
-                          name=f"{self.name}: {signal_name(input_name)} to "
+                          name=f"{signal_name(self.name)}: {signal_name(input_name)} to "
                                f"{signal_name(output_name)}")
 
     def to_dict(self) -> dict:
         """Plain JSON-able data (without the StateSpace object)."""
-        return {"name": self.name, "regime": self.regime, "state": self.state.tolist(),
+        return {"name": self.name, "regime": self.regime, "kind": self.kind, "note": self.note,
+                "state": self.state.tolist(),
                 "inputs": list(self.inputs), "outputs": list(self.outputs),
                 "states": list(STATES), "A": self.A.tolist(), "B": self.B.tolist(),
                 "C": self.C.tolist(), "D": self.D.tolist(),
@@ -266,10 +277,12 @@ def io_model_at(state, values: Mapping | None = None, *, fmu=None, inputs=INPUTS
         return _model(me, s, inputs, outputs, name)
 
 
-def _model(me: _ModelExchange, state: np.ndarray, inputs, outputs, name: str) -> IOModel:
+def _model(me: _ModelExchange, state: np.ndarray, inputs, outputs, name: str,
+           side: str = "") -> IOModel:
     probe = _Probe(me, inputs, outputs)
     me.set_state(state)
     stretches = me.stretches()
+    derivatives = me.derivatives()
     A, B, C, D = probe.analytic()
     numeric = probe.numeric(state)
     analytic = np.block([[A, B], [C, D]])
@@ -278,9 +291,57 @@ def _model(me: _ModelExchange, state: np.ndarray, inputs, outputs, name: str) ->
     errors["all"] = relative_difference(analytic, numeric, scales)
     system = control.ss(A, B, C, D, inputs=[signal_name(n) for n in inputs],
                         outputs=[signal_name(n) for n in outputs],
-                        states=[signal_name(n) for n in STATES], name=name)
-    return IOModel(name=name, regime=regime_label(stretches), state=state, inputs=inputs,
+                        states=[signal_name(n) for n in STATES], name=signal_name(name))
+    kind = ONE_SIDED if side else point_kind(state, derivatives, A, stretches)
+    return IOModel(name=name, regime=regime_label(stretches), kind=kind,
+                   note=side or kind_note(kind, state, derivatives), state=state, inputs=inputs,
                    outputs=outputs, A=A, B=B, C=C, D=D, system=system, fd_max_rel_error=errors)
+
+
+def one_sided_models(model: IOModel, values: Mapping, *, fmu=None) -> list[IOModel]:
+    """The models on either side of a switching point along the launch axis, at rest.
+
+    A switching point's Jacobian is the mean of its sides' (each Heaviside term on its switch
+    takes the value 1/2) and holds on neither: the web there follows one side's dynamics or
+    the other's, whichever its motion is in. For the rest point the sides are the arrest
+    regime (y > 0, the tension line taut) and the launch regime (y < 0, the tension line slack,
+    no y-stiffness to first order); along x one radial is slack on either side.
+
+    Parameters
+    ----------
+    model : IOModel
+        A model whose ``kind`` is ``"switching point"``; any other model is returned alone.
+    values : mapping
+        The parameter values (and constant inputs) `model` was made with.
+    fmu : path, optional
+        The web FMU.
+
+    Returns
+    -------
+    list of IOModel
+        One model per distinct side: at the state moved by SIDE_OFFSET along +y and -y (at
+        rest, with the same inputs), named ``"<name>, y > 0"`` and ``"<name>, y < 0"``, whose
+        ``note`` says where it applies; both sides in one model when they are the same regime.
+    """
+    if model.kind != SWITCHING:
+        return [model]
+    path = _fmu_path(fmu)
+    me = _instance(path)
+    sides = []
+    with me.lock:
+        me.prepare(dict(values))
+        for sign, text in ((1.0, "y > 0"), (-1.0, "y < 0")):
+            state = model.state + np.array([0.0, 0.0, sign * SIDE_OFFSET, 0.0])
+            me.set_state(state)
+            regime = regime_label(me.stretches())
+            if sides and sides[-1][2] == regime:
+                sides[-1] = (sides[-1][0], "y != 0", regime)
+                continue
+            sides.append((state, text, regime))
+        return [_model(me, state, model.inputs, model.outputs, f"{model.name}, {text}",
+                       side=f"one side of the switching point '{model.name}': holds while "
+                            f"the motion stays at {text} ({regime}), not across the switch")
+                for state, text, regime in sides]
 
 
 def io_models(points: Sequence[OperatingPoint], values: Mapping, *, fmu=None, inputs=INPUTS,

@@ -25,11 +25,16 @@ Operating points, as :func:`linearise` chooses them from a launch:
 ``equilibrium``
     The origin at rest. Every line is exactly at its rest length, so every Heaviside term sits on
     its switch and the FMU (as the reference) uses the value 1/2: the Jacobian there is the mean
-    of the one-sided ones; a degenerate point, reported with a note.
+    of the one-sided ones and describes neither side (a switching point, see below).
 regime points
     One per further regime (set of taut lines, from the trajectory's ``taut.*`` outputs) the
     launch visits, not already that of the release or mid-launch points: the middle sample of its
     first visit, named after the regime (e.g. ``"launch, radial 2 slack"``).
+
+Only the equilibrium is a state the web can rest in; the others are snapshots of a moving web
+(frozen-time Jacobians). :attr:`OperatingPoint.kind` says which, and each point's notes say what
+that means for the numbers read from it; :mod:`slingctl.trim` finds the equilibria under
+constant inputs.
 """
 
 from __future__ import annotations
@@ -38,11 +43,10 @@ import ctypes
 import math
 import threading
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
-import control
 import numpy as np
 
 from . import parameters as params
@@ -50,12 +54,11 @@ from .errors import SlingctlError
 from .locate import fmu_path
 from .modeldesc import fmu_mtime
 from .simulator import Simulator
+from .stability import AXIS_TOLERANCE, Stability, axis_tolerance, stability
 from .trajectory import Trajectory
 
 #: The mechanical states, in the order of the Jacobian's rows and columns.
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y")
-#: The inputs whose Jacobian columns make the B matrix.
-INPUTS = ("input.force.x", "input.force.y")
 #: Typical magnitudes of x, vx, y, vy in a launch (1 mm, 1 m/s): column weights of
 #: :func:`relative_difference`.
 STATE_SCALES = np.array([1e-3, 1.0, 1e-3, 1.0])
@@ -76,6 +79,12 @@ _N_FMU_STATES = 5  # the four mechanical states and energy.dissipated
 class Mode:
     """One pole pair of a linearisation.
 
+    Natural frequency and damping ratio are those of each pole, as python-control's and
+    MATLAB's ``damp`` give them: ``wn = |p|`` and ``zeta = -Re p / |p|`` (so a real pole has
+    ``zeta = 1`` when it decays, -1 when it grows, none at the origin). A complex pair's two
+    poles share them; a real pair's differ, and the mode's ``wn`` and ``zeta`` are its slower
+    pole's (the one that dominates the response).
+
     Attributes
     ----------
     label : str
@@ -83,16 +92,17 @@ class Mode:
         (overdamped, or no restoring stiffness).
     poles : tuple of complex
         The two poles, in s^-1.
-    wn : float
-        Natural frequency in rad/s: ``|p|`` for a complex pair, ``sqrt(p1 p2)`` for a real pair
-        (0 with a pole at 0; NaN for a pole pair of opposite signs, a negative stiffness).
-    zeta : float
-        Damping ratio, ``-(p1 + p2) / (2 wn)``: negative when anti-damped, above 1 for a real
-        pair; NaN when ``wn`` is 0 or NaN.
+    damp : tuple of (float, float)
+        ``(wn, zeta)`` of each pole, in the order of `poles` (rad/s, dimensionless; zeta NaN
+        for a pole at 0).
+    wn, zeta : float
+        The dominant pole's (the larger real part): for a complex pair the pair's.
     time_constant : float
         ``1 / |Re p|`` of the slower pole in s; ``inf`` for a pole at 0.
-    anti_damped : bool
-        Whether a pole has a positive real part (the motion grows locally).
+    stability : str
+        ``"damped"``, ``"marginal"`` (a pole on the imaginary axis within
+        :func:`slingctl.stability.axis_tolerance` of the point's poles) or ``"anti-damped"``
+        (a pole right of it: the motion grows locally).
     axis : str
         ``"x"`` or ``"y"``: the axis the mode's eigenvectors move along most (the label of a
         real pair does not say it).
@@ -100,18 +110,25 @@ class Mode:
 
     label: str
     poles: tuple
+    damp: tuple
     wn: float
     zeta: float
     time_constant: float
-    anti_damped: bool
+    stability: str
     axis: str
 
+    @property
+    def anti_damped(self) -> bool:
+        """Whether a pole lies right of the imaginary axis (beyond the tolerance)."""
+        return self.stability == "anti-damped"
+
     def to_dict(self) -> dict:
-        """The mode as plain JSON-able data (poles as ``{"re", "im"}`` pairs)."""
+        """The mode as plain JSON-able data (poles as ``{"re", "im", "wn", "zeta"}``)."""
         return {"label": self.label, "axis": self.axis,
-                "poles": [{"re": p.real, "im": p.imag} for p in self.poles],
+                "poles": [{"re": p.real, "im": p.imag, "wn": wn, "zeta": zeta}
+                          for p, (wn, zeta) in zip(self.poles, self.damp)],
                 "wn": self.wn, "zeta": self.zeta, "time_constant": self.time_constant,
-                "anti_damped": self.anti_damped}
+                "stability": self.stability, "anti_damped": self.anti_damped}
 
 
 def _x_share(vector: np.ndarray) -> float:
@@ -125,15 +142,40 @@ def _x_share(vector: np.ndarray) -> float:
     return x / (x + y)
 
 
-def _mode(pair: Sequence[complex], axis: str) -> Mode:
-    p1, p2 = complex(pair[0]), complex(pair[1])
-    product = (p1 * p2).real
-    wn = math.sqrt(product) if product >= 0.0 else math.nan
-    zeta = -(p1 + p2).real / (2.0 * wn) if wn > 0.0 else math.nan
+def pole_damping(pole: complex) -> tuple[float, float]:
+    """``(wn, zeta)`` of one pole as ``control.damp`` gives them: ``|p|`` and ``-Re p/|p|``.
+
+    Parameters
+    ----------
+    pole : complex
+        s^-1.
+
+    Returns
+    -------
+    tuple of float
+        rad/s and the damping ratio (NaN for a pole at 0).
+
+    Examples
+    --------
+    >>> pole_damping(-3.0 + 4.0j)
+    (5.0, 0.6)
+    >>> pole_damping(-75.6)
+    (75.6, 1.0)
+    """
+    wn = abs(complex(pole))
+    return wn, (-complex(pole).real / wn + 0.0 if wn > 0.0 else math.nan)  # + 0.0: no -0
+
+
+def _mode(pair: Sequence[complex], axis: str, tolerance: float) -> Mode:
+    p1, p2 = sorted((complex(pair[0]), complex(pair[1])), key=lambda p: -p.real)
+    damp = (pole_damping(p1), pole_damping(p2))
     slowest = min(abs(p1.real), abs(p2.real))
-    return Mode(label=f"{axis}-like" if p1.imag != 0.0 else "real", poles=(p1, p2), wn=wn,
-                zeta=zeta, time_constant=1.0 / slowest if slowest > 0.0 else math.inf,
-                anti_damped=max(p1.real, p2.real) > 0.0, axis=axis)
+    stability = ("anti-damped" if p1.real > tolerance else
+                 "marginal" if p1.real >= -tolerance else "damped")
+    return Mode(label=f"{axis}-like" if p1.imag != 0.0 else "real", poles=(p1, p2), damp=damp,
+                wn=damp[0][0], zeta=damp[0][1],
+                time_constant=1.0 / slowest if slowest > 0.0 else math.inf,
+                stability=stability, axis=axis)
 
 
 def classify_modes(A) -> list[Mode]:
@@ -164,7 +206,8 @@ def classify_modes(A) -> list[Mode]:
     pairs += [((eigenvalues[i], eigenvalues[j]), 0.5 * (shares[i] + shares[j]))
               for i, j in zip(real[::2], real[1::2])]
     pairs.sort(key=lambda pair: -pair[1])
-    return [_mode(pair, axis) for (pair, _), axis in zip(pairs, ("x", "y"))]
+    tolerance = axis_tolerance(eigenvalues)
+    return [_mode(pair, axis, tolerance) for (pair, _), axis in zip(pairs, ("x", "y"))]
 
 
 # ---- the FMU -----------------------------------------------------------------------------------
@@ -179,7 +222,6 @@ class _ModelExchange:
         self.fmi3 = self.sim.fmi_version == "3"
         self.state_vrs = [known[n].vr for n in STATES]
         self.derivative_vrs = [known[f"der({n})"].vr for n in STATES]
-        self.input_vrs = [known[n].vr for n in INPUTS]
         self.stretch_vrs = [known[f"stretch.{n}"].vr for n in _LINES]
         self.values: dict | None = None
         self.lock = threading.Lock()
@@ -371,6 +413,15 @@ def relative_difference(analytic, numeric, scales=STATE_SCALES) -> float:
 # ---- operating points --------------------------------------------------------------------------
 
 
+#: The kinds of operating point (:attr:`OperatingPoint.kind`).
+SNAPSHOT, EQUILIBRIUM, SWITCHING = "snapshot", "equilibrium", "switching point"
+#: The kind of :func:`slingctl.iomodel.one_sided_models`: one side of a switching point.
+ONE_SIDED = "one-sided"
+#: A state is an equilibrium when its velocities are zero and each acceleration is below this
+#: fraction of its row's typical term ``max_j |A_ij| STATE_SCALES_j``.
+EQUILIBRIUM_TOLERANCE = 1e-8
+
+
 @dataclass(frozen=True, eq=False)
 class OperatingPoint:
     """The linearised dynamics at one state of a launch.
@@ -384,16 +435,24 @@ class OperatingPoint:
         Which lines are taut, e.g. ``"launch: radials taut, tension slack"``.
     taut : tuple of bool
         Radial 1, radial 2 and the tension line taut (stretch > 0, as the FMU's ``taut.*``).
+    kind : str
+        ``"snapshot"``: the web moves through this state (a frozen-time Jacobian: the poles say
+        how nearby motions diverge or converge while the regime lasts; a DC gain, bandwidth or
+        loop margin, which assume a steady state, describes no steady state of the web here);
+        ``"equilibrium"``: the web can rest here (velocities zero, accelerations below
+        :data:`EQUILIBRIUM_TOLERANCE`); ``"switching point"``: an equilibrium with a line exactly
+        at its rest length, where the Jacobian is the mean of the one-sided ones and describes
+        neither side.
     state : numpy.ndarray
         ``(x, vx, y, vy)`` in m and m/s.
+    derivatives : numpy.ndarray
+        The FMU's ``d(x, vx, y, vy)/dt`` at the state (m/s, m/s^2).
     time : float
         Time from the release at which the launch was at (or, for the rest points, crossed)
         this point, s; NaN for the equilibrium.
     A : numpy.ndarray
-        4x4 state matrix over (x, vx, y, vy), the FMU's analytic Jacobian.
-    B : numpy.ndarray
-        4x2 input matrix, the FMU's analytic Jacobian with respect to ``input.force.x`` and
-        ``input.force.y`` (N).
+        4x4 state matrix over (x, vx, y, vy), the FMU's analytic Jacobian (the input and
+        output matrices are in :mod:`slingctl.iomodel`).
     poles : numpy.ndarray
         Eigenvalues of A, s^-1, in the order of ``modes``.
     modes : list of Mode
@@ -401,29 +460,27 @@ class OperatingPoint:
     fd_max_rel_error : float
         :func:`relative_difference` between A and central differences of the FMU's derivatives.
     notes : list of str
-        What a reader must know about this point (anti-damped modes and why, degeneracy).
+        What a reader must know about this point (its kind, anti-damped modes and why,
+        degeneracy).
     """
 
     name: str
     regime: str
     taut: tuple
+    kind: str
     state: np.ndarray
+    derivatives: np.ndarray
     time: float
     A: np.ndarray
-    B: np.ndarray
     poles: np.ndarray
     modes: list
     fd_max_rel_error: float
     notes: list
 
-    @cached_property
-    def system(self) -> control.StateSpace:
-        """``ss(A, B, C, 0)`` with C picking x and y (built on first use: python-control's
-        constructor costs more than the point's Jacobians)."""
-        C = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
-        return control.ss(self.A, self.B, C, np.zeros((2, len(INPUTS))),
-                          inputs=["force_x", "force_y"], outputs=["x", "y"],
-                          states=["x", "vx", "y", "vy"], name=self.name)
+    @property
+    def stability(self) -> Stability:
+        """The verdict on the point's poles (:func:`slingctl.stability.stability`)."""
+        return stability(self.poles)
 
     def mode(self, axis: str) -> Mode:
         """The mode moving along ``"x"`` or ``"y"``."""
@@ -434,10 +491,11 @@ class OperatingPoint:
                             f"{', '.join(m.axis for m in self.modes)})")
 
     def to_dict(self) -> dict:
-        """The point as plain JSON-able data (without the StateSpace object)."""
+        """The point as plain JSON-able data."""
         return {"name": self.name, "regime": self.regime, "taut": list(self.taut),
-                "state": self.state.tolist(), "time": self.time, "A": self.A.tolist(),
-                "B": self.B.tolist(),
+                "kind": self.kind, "state": self.state.tolist(),
+                "derivatives": self.derivatives.tolist(), "time": self.time,
+                "A": self.A.tolist(), "stability": self.stability.describe(),
                 "poles": [{"re": p.real, "im": p.imag} for p in self.poles],
                 "modes": [m.to_dict() for m in self.modes],
                 "fd_max_rel_error": self.fd_max_rel_error, "notes": list(self.notes)}
@@ -534,10 +592,9 @@ def _chosen_states(trajectory: Trajectory) -> list[tuple[str, np.ndarray, float,
                ("below rest", np.array([0.0, 0.0, -offset, crossing_speed]), crossing_time,
                 [how.format(sign="-")]),
                ("equilibrium", np.zeros(len(STATES)), math.nan,
-                ["degenerate: every line is exactly at its rest length, so each Heaviside term "
-                 "is on its switch and takes the value 1/2 (as in the reference): A is the mean "
-                 "of the one-sided Jacobians ('above rest', 'below rest' and the radial-slack "
-                 "sides); the radial lines add no y-stiffness here (their force is cubic in y)"])]
+                ["every line is exactly at its rest length: the sides are 'above rest' and "
+                 "'below rest' along y, one radial slack along x; the radial lines add no "
+                 "y-stiffness here (their force is cubic in y)"])]
 
     taut = np.column_stack([np.asarray(trajectory[f"taut.{n}"], bool) for n in _LINES])[k0:]
     seen = {tuple(taut[0].tolist()), tuple(taut[k_mid - k0].tolist())}
@@ -570,12 +627,23 @@ def format_poles(mode: Mode) -> str:
     """
     p1, p2 = mode.poles
     if p1.imag:
-        return f"{p1.real:.4g} +- {abs(p1.imag):.4g}j"
+        return _pole_text(p1)
     return f"{p1.real:.4g}, {p2.real:.4g}"
+
+
+def _pole_text(pole: complex) -> str:
+    return f"{pole.real:.4g} +- {abs(pole.imag):.4g}j" if pole.imag else f"{pole.real:.4g}"
 
 
 def _mode_notes(modes: list[Mode], A: np.ndarray, values: Mapping) -> list[str]:
     notes = []
+    tolerance = axis_tolerance([p for m in modes for p in m.poles])
+    for m in (m for m in modes if m.stability == "marginal"):
+        where = ("at the origin: no restoring stiffness" if m.label == "real" else
+                 "on the imaginary axis: no damping")
+        notes.append(f"{m.axis}-mode pole {_pole_text(m.poles[0])} s^-1 {where} (within "
+                     f"{tolerance:.3g} s^-1, {AXIS_TOLERANCE:g} of the fastest pole): small "
+                     "deviations neither decay nor grow on this linearisation's time scale")
     for m in (m for m in modes if m.anti_damped):
         text = (f"{m.label} mode anti-damped (poles {format_poles(m)} s^-1, zeta = "
                 f"{m.zeta:.3g}): small deviations grow by e every {m.time_constant:.3g} s here")
@@ -590,20 +658,79 @@ def _mode_notes(modes: list[Mode], A: np.ndarray, values: Mapping) -> list[str]:
     return notes
 
 
+def point_kind(state: np.ndarray, derivatives: np.ndarray, A: np.ndarray,
+               stretches: np.ndarray) -> str:
+    """:data:`SNAPSHOT`, :data:`EQUILIBRIUM` or :data:`SWITCHING` (see :class:`OperatingPoint`).
+
+    Parameters
+    ----------
+    state, derivatives : numpy.ndarray
+        ``(x, vx, y, vy)`` and its time derivative from the FMU.
+    A : numpy.ndarray
+        The Jacobian there (its rows' typical terms scale the acceleration tolerance).
+    stretches : numpy.ndarray
+        Stretches of radial 1, radial 2 and the tension line, m.
+
+    Returns
+    -------
+    str
+    """
+    typical = np.abs(A * STATE_SCALES).max(axis=1)
+    accelerations = np.abs(derivatives[[1, 3]])
+    resting = (state[1] == 0.0 and state[3] == 0.0
+               and bool(np.all(accelerations <= EQUILIBRIUM_TOLERANCE * typical[[1, 3]])))
+    if not resting:
+        return SNAPSHOT
+    return SWITCHING if np.any(stretches == 0.0) else EQUILIBRIUM
+
+
+def kind_note(kind: str, state: np.ndarray, derivatives: np.ndarray) -> str:
+    """What a reader must know about a point of this kind before reading a number from it.
+
+    Parameters
+    ----------
+    kind : str
+        From :func:`point_kind`.
+    state, derivatives : numpy.ndarray
+        ``(x, vx, y, vy)`` and its time derivative.
+
+    Returns
+    -------
+    str
+        Empty for an equilibrium.
+    """
+    if kind == SNAPSHOT:
+        return (f"snapshot (frozen-time) linearisation, not an equilibrium: the web moves "
+                f"through this state (vy {state[3]:.3g} m/s, ay {derivatives[3]:.3g} m/s^2); "
+                "the poles say how nearby motions converge or diverge while the regime lasts, "
+                "but a DC gain, bandwidth or loop margin assumes a steady state that does not "
+                "exist here (for those, analyse an equilibrium: slingctl bode --trim "
+                "NAME=VALUE)")
+    if kind == SWITCHING:
+        return ("switching point: the web can rest here, but a line is exactly at its rest "
+                "length, so its Heaviside term is on its switch and takes the value 1/2 (as "
+                "in the reference): A is the mean of the one-sided Jacobians and describes "
+                "neither side; no transfer function holds here (slingctl bode reports the "
+                "one-sided models, each with the side it applies to)")
+    return ""
+
+
 def _point(me: _ModelExchange, name: str, state: np.ndarray, time: float, notes: list[str],
            values: Mapping) -> OperatingPoint:
     me.set_state(state)
     stretches = me.stretches()
+    derivatives = me.derivatives()
     A = me.directional(me.state_vrs)
-    B = me.directional(me.input_vrs)
     fd = _finite_difference(me, state, None)
     modes = classify_modes(A)
+    kind = point_kind(state, derivatives, A, stretches)
+    notes = [n for n in (kind_note(kind, state, derivatives),) if n] + notes
     if name in ("above rest", "below rest"):
         notes = notes + [f"the x-mode assumes both radials taut, true only for |x| below their "
                          f"stretch {stretches[0]:.2g} m; beyond it one radial slackens"]
     return OperatingPoint(
         name=name, regime=regime_label(stretches), taut=tuple(bool(d > 0.0) for d in stretches),
-        state=state, time=time, A=A, B=B,
+        kind=kind, state=state, derivatives=derivatives, time=time, A=A,
         poles=np.array([p for m in modes for p in m.poles]), modes=modes,
         fd_max_rel_error=relative_difference(A, fd),
         notes=notes + _mode_notes(modes, A, values))

@@ -34,6 +34,7 @@ from .metrics import StepMetrics, both_conventions
 from .parameters import settable
 from .serialization import jsonable
 from .simulator import Simulator
+from .stability import AXIS_TOLERANCE
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
@@ -425,7 +426,12 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
         Paragraph("The FMU's analytic Jacobian at operating points of the launch (checked "
                   "against central differences of its derivatives, last column). The dynamics "
                   "switch as lines go slack, so each regime has its own poles (MODEL.md "
-                  "section 7)."),
+                  "section 7). The launch's points are snapshots of a moving web: their poles "
+                  "say how nearby motions converge or diverge while the regime lasts, not how "
+                  "the web rests; the rest point is a switching point, whose Jacobian is the "
+                  "mean of its sides'. wn = |p| and zeta = -Re p/|p| per pole (as control.damp; "
+                  f"a real pair lists both poles); a pole within {AXIS_TOLERANCE:g} of the "
+                  "largest pole magnitude of the imaginary axis counts as on it (marginal)."),
         FigureBlock("poles"),
         _poles_table(points),
         Items(tuple(f"{p.name}: {note}" for p in points for note in p.notes)),
@@ -505,13 +511,19 @@ def _poles_text(mode) -> str:
     return f"{p1.real:.3g}, {p2.real:.3g}"
 
 
+def _per_pole(mode, which: int, digits: int, style: str) -> str:
+    """wn (which = 0) or zeta (1) per pole as control.damp: one value for a complex pair."""
+    shown = mode.damp[:1] if mode.label != "real" else mode.damp
+    return ", ".join(_number(d[which], 1, digits, style) for d in shown)
+
+
 def _poles_table(points) -> Table:
-    rows = tuple((p.name, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
-                  _number(m.wn, 1, 1), _number(m.zeta, 1, 3), _number(m.time_constant, 1, 3, "g"),
-                  "yes" if m.anti_damped else "no", f"{p.fd_max_rel_error:.1e}")
+    rows = tuple((p.name, p.kind, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
+                  _per_pole(m, 0, 1, "f"), _per_pole(m, 1, 3, "f"),
+                  _number(m.time_constant, 1, 3, "g"), m.stability, f"{p.fd_max_rel_error:.1e}")
                  for p in points for m in p.modes)
-    return Table(("Point", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)", "zeta",
-                  "tau (s)", "anti-damped", "FD check"), rows, "llrlrrrrrr")
+    return Table(("Point", "Kind", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)",
+                  "zeta", "tau (s)", "Stability", "FD check"), rows, "lllrlrrrrlr")
 
 
 def _estimates_table(model, field) -> Table:

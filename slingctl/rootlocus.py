@@ -6,9 +6,13 @@ the design (stiffness, drag, mass, ...). At each parameter value the launch is r
 exactly those ``linearise()`` gives for that design. Operating points that a launch does not
 visit at some value (the regime points, e.g. ``"arrest, radial 2 slack"``) have NaN poles there.
 
-The damping ratio of each point's x- and y-mode is followed along the locus, and the parameter
-values where it crosses chosen levels are found by root finding on ``linearise()`` itself
-(Brent's method between the bracketing grid values).
+The damping ratio of each point's x- and y-mode (its dominant pole's, as ``control.damp``:
+1 once the pair is real) is followed along the locus, and the parameter values where it crosses
+chosen levels are found by root finding on ``linearise()`` itself (Brent's method between the
+bracketing grid values). The search follows the pair's polynomial ratio
+``-(p1 + p2) / (2 sqrt(p1 p2))``, which equals the damping ratio while the pair is complex and
+goes on rising past 1 once it is real, so the level 1 (where the pair meets the real axis) is a
+crossing like any other.
 
 :func:`poles_vs_parameter` is the plain API for other front ends (the dashboard): parameter
 name and values in, poles per operating point out.
@@ -171,7 +175,7 @@ def poles_vs_parameter(parameter: str, values: Sequence[float], *, base="sim1",
         Operating point name (as ``linearise()`` names them) to a ``(len(values), 4)`` complex
         array: x-mode poles, then y-mode poles; NaN where the launch does not visit the point.
     """
-    poles, _, _ = _sample(parameter, values, _base_values(base, _fmu_path(fmu)), _fmu_path(fmu))
+    poles, *_ = _sample(parameter, values, _base_values(base, _fmu_path(fmu)), _fmu_path(fmu))
     return poles
 
 
@@ -187,21 +191,31 @@ def _sample(parameter, values, base_values, fmu):
     poles = {name: np.full((n, 4), np.nan + 0j) for name in names}
     zeta = {name: np.full((n, 2), np.nan) for name in names}
     wn = {name: np.full((n, 2), np.nan) for name in names}
+    ratio = {name: np.full((n, 2), np.nan) for name in names}
     for k, points in enumerate(per_value):
         for name, point in points.items():
             poles[name][k] = point.poles
             for j, axis in enumerate("xy"):
                 mode = point.mode(axis)
                 zeta[name][k, j], wn[name][k, j] = mode.zeta, mode.wn
-    return poles, zeta, wn
+                ratio[name][k, j] = _pair_ratio(mode)
+    return poles, zeta, wn, ratio
 
 
-def _crossings(parameter, values, log, zeta, levels, base_values, fmu, reference,
+def _pair_ratio(mode) -> float:
+    """``-(p1 + p2) / (2 sqrt(p1 p2))`` of the mode's pair: its damping ratio while complex, on
+    past 1 once real (NaN for a pole at 0 or poles of opposite signs)."""
+    p1, p2 = mode.poles
+    product = (p1 * p2).real
+    return -(p1 + p2).real / (2.0 * math.sqrt(product)) if product > 0.0 else math.nan
+
+
+def _crossings(parameter, values, log, ratio, levels, base_values, fmu, reference,
                refine: bool) -> list[Crossing]:
     found = []
     to_axis = np.log if log else (lambda v: v)
     from_axis = np.exp if log else (lambda u: u)
-    for name, z in zeta.items():
+    for name, z in ratio.items():
         for j, axis in enumerate("xy"):
             for level in levels:
                 d = z[:, j] - level
@@ -234,10 +248,10 @@ def _refine(parameter, name, j, level, lo, hi, from_axis, base_values, fmu, gues
             raise _Absent
         return points[name].mode("xy"[j])
     try:
-        u = brentq(lambda u: mode(u).zeta - level, lo, hi,
+        u = brentq(lambda u: _pair_ratio(mode(u)) - level, lo, hi,
                    xtol=CROSSING_RTOL * max(abs(lo), abs(hi), 1e-12))
         found = mode(u)
-        if abs(found.zeta - level) < JUMP_TOLERANCE:
+        if abs(_pair_ratio(found) - level) < JUMP_TOLERANCE:
             return u, "exact", tuple(found.poles)
         return u, "jump", ()
     except (_Absent, ValueError):  # the point vanishes in between
@@ -278,12 +292,12 @@ def root_locus(parameter: str, values: Sequence[float], *, base="sim1", fmu=None
     if values.ndim != 1 or values.size < 2 or np.any(np.diff(values) <= 0):
         raise SlingctlError("a root locus needs at least two increasing parameter values")
     base_values = _base_values(base, path)
-    poles, zeta, wn = _sample(parameter, values, base_values, path)
+    poles, zeta, wn, ratio = _sample(parameter, values, base_values, path)
     known = params.settable(path)[parameter]
     reference = float(base_values.get(parameter, known.start))
     reference_poles = {name: p.poles for name, p in
                        _points_at(parameter, reference, base_values, path).items()}
-    crossings = _crossings(parameter, values, log, zeta, zeta_levels, base_values, path,
+    crossings = _crossings(parameter, values, log, ratio, zeta_levels, base_values, path,
                            reference, refine)
     return RootLocus(parameter, values, log, poles, zeta, wn, reference, reference_poles,
                      crossings)

@@ -28,6 +28,7 @@ from .frequency import channel_transfer_function
 from .iomodel import INPUTS, io_model_at
 from .linearise import _fmu_path, _instance
 from .simulator import Simulator
+from .trim import trim
 
 #: Transient allowance before the measured periods, in time constants of the slowest pole.
 SETTLE_TIME_CONSTANTS = 10.0
@@ -47,8 +48,12 @@ class SinePoint:
     ----------
     omega : float
         rad/s.
+    amplitude : float
+        The sinusoid's amplitude, in the input's unit.
     gain, phase_deg : float
         Measured fundamental: output amplitude per input amplitude, and phase in degrees.
+    mean_output : float
+        The output's mean over the measured periods (where the web settled).
     model_gain, model_phase_deg : float
         The linear model's ``|G(j omega)|`` and ``arg G(j omega)``.
     gain_error : float
@@ -60,8 +65,10 @@ class SinePoint:
     """
 
     omega: float
+    amplitude: float
     gain: float
     phase_deg: float
+    mean_output: float
     model_gain: float
     model_phase_deg: float
     gain_error: float
@@ -94,29 +101,15 @@ def preloaded_point(values: Mapping | None, force_y: float, *, fmu=None) -> tupl
     """
     if not (math.isfinite(force_y) and force_y > 0.0):
         raise SlingctlError(f"the pre-load force must be a positive number of N, not {force_y!r}")
-    loaded = {**dict(values or {}), "input.force.y": float(force_y), "release.x0": 0.0,
-              "release.time": 0.0}
+    loaded, state = trim({**dict(values or {}), "release.x0": 0.0},
+                         {"input.force.y": float(force_y)}, fmu=fmu)
     me = _instance(_fmu_path(fmu))
     with me.lock:
         me.prepare(loaded)
-
-        def acceleration(y: float) -> float:
-            me.set_state(np.array([0.0, 0.0, y, 0.0]))
-            return float(me.derivatives()[3])
-
-        high = 1e-6
-        while acceleration(high) > 0.0:
-            high *= 2.0
-            if high > 1.0:
-                raise SlingctlError(f"no equilibrium within 1 m above the rest point for a "
-                                    f"pre-load of {force_y:g} N")
-        y_eq = brentq(acceleration, 0.5 * high if high > 1e-6 else 0.0, high, xtol=1e-16,
-                      rtol=1e-14)
-        me.set_state(np.array([0.0, 0.0, y_eq, 0.0]))
+        me.set_state(state)
         if not np.all(me.stretches() > 0.0):
             raise SlingctlError(f"a pre-load of {force_y:g} N leaves a line slack")
-    loaded["release.y0"] = float(y_eq)
-    return loaded, np.array([0.0, 0.0, y_eq, 0.0])
+    return loaded, state
 
 
 def _run(sim: Simulator, values: Mapping, input_name: str, output_name: str, omega: float,
@@ -158,6 +151,69 @@ def _fundamental(times: np.ndarray, signal: np.ndarray, omega: float) -> complex
     return complex(s, c)
 
 
+@dataclass(frozen=True)
+class SineRun:
+    """The nonlinear FMU's steady response to one sinusoid (see :func:`sine_response`).
+
+    Attributes
+    ----------
+    omega, amplitude : float
+        rad/s, and the input's unit.
+    response : complex
+        Output phasor per input amplitude (gain ``abs``, phase ``angle``), the zero-order
+        hold's amplitude factor divided out.
+    mean_output : float
+        The output's mean over the measured periods.
+    always_taut : bool
+        Every line stayed stretched at every communication point.
+    """
+
+    omega: float
+    amplitude: float
+    response: complex
+    mean_output: float
+    always_taut: bool
+
+
+def sine_response(sim: Simulator, values: Mapping, input_name: str, output_name: str,
+                  omega: float, amplitude: float, settle: float) -> SineRun:
+    """Drive the co-simulation with a sinusoid on `input_name` and fit the steady response.
+
+    Parameters
+    ----------
+    sim : Simulator
+        The web FMU's co-simulation (re-initialised here).
+    values : mapping
+        Parameter values and constant inputs; the run starts at ``release.x0``, ``release.y0``
+        at rest (from ``release.time = 0``).
+    input_name, output_name : str
+        The pair, e.g. ``"input.force.y"`` and ``"position.y"``.
+    omega : float
+        rad/s.
+    amplitude : float
+        Amplitude of the sinusoid in the input's unit, added to the input's value in `values`.
+    settle : float
+        Time allowed for the transient before the measured periods, s (rounded up to whole
+        periods).
+
+    Returns
+    -------
+    SineRun
+    """
+    if input_name not in INPUTS:
+        raise SlingctlError(f"unknown input {input_name} (the inputs are: {', '.join(INPUTS)})")
+    period = 2.0 * math.pi / omega
+    step = min(MAX_STEP, period / STEPS_PER_PERIOD)
+    measured_periods = max(MEASURE_PERIODS, math.ceil(MEASURE_TIME / period))
+    duration = (math.ceil(settle / period) + measured_periods) * period
+    times, output, taut = _run(sim, values, input_name, output_name, omega, amplitude,
+                               duration, step)
+    window = times > duration - measured_periods * period - 0.5 * step
+    phasor = _fundamental(times[window], output[window], omega)
+    held = amplitude * np.sinc(omega * step / (2.0 * math.pi))  # sin(x)/x, x = w h / 2
+    return SineRun(omega, amplitude, phasor / held, float(output[window].mean()), taut)
+
+
 def measure(values: Mapping, state, input_name: str, output_name: str,
             omegas: Sequence[float], amplitude: float, *, fmu=None) -> list[SinePoint]:
     """Measure the nonlinear FMU's response at `omegas` and compare with the linear model.
@@ -165,13 +221,15 @@ def measure(values: Mapping, state, input_name: str, output_name: str,
     Parameters
     ----------
     values, state
-        The operating point, as :func:`preloaded_point` returns them.
+        The operating point, an equilibrium as :func:`slingctl.trim.trim` (or
+        :func:`preloaded_point`) returns it.
     input_name, output_name : str
         The pair, e.g. ``"input.force.y"`` and ``"position.y"``.
     omegas : sequence of float
         Frequencies in rad/s.
     amplitude : float
-        Amplitude of the sinusoid in the input's unit (small: the model is linear near the point).
+        Amplitude of the sinusoid in the input's unit (small: the model is linear near the
+        point; larger ones show how far it is).
     fmu : path, optional
 
     Returns
@@ -189,19 +247,13 @@ def measure(values: Mapping, state, input_name: str, output_name: str,
     points = []
     with Simulator(path) as sim:
         for omega in map(float, omegas):
-            period = 2.0 * math.pi / omega
-            step = min(MAX_STEP, period / STEPS_PER_PERIOD)
-            measured_periods = max(MEASURE_PERIODS, math.ceil(MEASURE_TIME / period))
-            settle = math.ceil(SETTLE_TIME_CONSTANTS / decay / period) * period
-            duration = settle + measured_periods * period
-            times, output, taut = _run(sim, values, input_name, output_name, omega, amplitude,
-                                       duration, step)
-            window = times > duration - measured_periods * period - 0.5 * step
-            phasor = _fundamental(times[window], output[window], omega)
-            held = amplitude * np.sinc(omega * step / (2.0 * math.pi))  # sin(x)/x, x = w h / 2
-            gain, phase = abs(phasor) / held, math.degrees(math.atan2(phasor.imag, phasor.real))
+            run = sine_response(sim, values, input_name, output_name, omega, amplitude,
+                                SETTLE_TIME_CONSTANTS / decay)
             g = complex(np.asarray(model.system(1j * omega)).reshape(-1)[0])
-            model_phase = math.degrees(math.atan2(g.imag, g.real))
-            points.append(SinePoint(omega, gain, phase, abs(g), model_phase, gain / abs(g) - 1.0,
-                                    (phase - model_phase + 180.0) % 360.0 - 180.0, taut))
+            gain, phase = abs(run.response), math.degrees(np.angle(run.response))
+            model_phase = math.degrees(np.angle(g))
+            points.append(SinePoint(omega, amplitude, gain, phase, run.mean_output, abs(g),
+                                    model_phase, gain / abs(g) - 1.0,
+                                    (phase - model_phase + 180.0) % 360.0 - 180.0,
+                                    run.always_taut))
     return points

@@ -17,27 +17,68 @@ def _number(value: float, digits: int = 4) -> str:
     return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
 
 
-def _models(args, sim, trajectory):
-    from ..iomodel import check_names, io_model_at, io_models
+def _trim_inputs(args, sim) -> dict:
+    from ..parameters import parse_assignment
+    from ..trim import check_inputs
+    return check_inputs(dict(parse_assignment(text, sim.fmu) for text in args.trim))
+
+
+def _equilibria(args, sim, trajectory, inputs, outputs) -> list:
+    """(model, values) of the pre-loaded and trim points asked for."""
+    from ..iomodel import io_model_at
+    found = []
+    if args.preload is not None:
+        from ..sinetest import preloaded_point
+        values, state = preloaded_point(trajectory.parameters, args.preload, fmu=sim.fmu)
+        found.append((PRELOADED, values, state))
+    if args.trim:
+        from ..trim import trim, trim_name
+        held = _trim_inputs(args, sim)
+        values, state = trim(trajectory.parameters, held, fmu=sim.fmu)
+        found.append((trim_name(held), values, state))
+    return [(io_model_at(state, values, fmu=sim.fmu, inputs=inputs, outputs=outputs, name=name),
+             values) for name, values, state in found]
+
+
+def _models(args, sim, trajectory) -> list:
+    """(model, values) per operating point, a switching point replaced by its sides."""
+    from ..iomodel import check_names, io_models, one_sided_models
     from ..linearise import linearise
     inputs, outputs = check_names(sim.fmu, args.inputs or DEFAULT_INPUTS,
                                   args.outputs or DEFAULT_OUTPUTS)
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
-    models = io_models(points, trajectory.parameters, fmu=sim.fmu, inputs=inputs,
-                       outputs=outputs)
-    if args.preload is not None:
-        from ..sinetest import preloaded_point
-        values, state = preloaded_point(trajectory.parameters, args.preload, fmu=sim.fmu)
-        models.append(io_model_at(state, values, fmu=sim.fmu, inputs=inputs, outputs=outputs,
-                                  name=PRELOADED))
+    models = [(m, trajectory.parameters) for m in io_models(
+        points, trajectory.parameters, fmu=sim.fmu, inputs=inputs, outputs=outputs)]
+    models += _equilibria(args, sim, trajectory, inputs, outputs)
     if args.points:
-        known = [m.name for m in models]
+        known = [m.name for m, _ in models]
         unknown = [p for p in args.points if p not in known]
         if unknown:
             raise SlingctlError(f"unknown operating point {', '.join(unknown)} (this "
                                         f"launch has: {', '.join(known)})")
-        models = [m for m in models if m.name in args.points]
-    return models
+        models = [(m, v) for m, v in models if m.name in args.points]
+    return [(side, values) for model, values in models
+            for side in one_sided_models(model, values, fmu=sim.fmu)]
+
+
+def _sine_tests(args, sim, models, responses) -> list:
+    """The nonlinear FMU driven at each equilibrium with each amplitude of --sine."""
+    from ..sinetest import measure
+    from ..linearise import EQUILIBRIUM
+    tests = []
+    for model, values in models:
+        if model.kind != EQUILIBRIUM:
+            continue
+        for r in responses:
+            if r.point != model.name or not r.peak_frequency > 0.0:
+                continue
+            omegas = args.sine_omegas or [r.peak_frequency]
+            for amplitude in args.sine:
+                tests += [{"point": model.name, "input": r.input, "output": r.output,
+                           **p.to_dict()} for p in measure(values, model.state, r.input,
+                                                           r.output, omegas, amplitude,
+                                                           fmu=sim.fmu)]
+    return tests
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,23 +88,43 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from ..controlfigures import check_figure_path
         check_figure_path(args.plot)
+    if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
+        raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
+                            "(or --preload N) for the point to drive")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory)
-    responses = [pair_response(m, i, o) for m in models for i in m.inputs for o in m.outputs]
-    loop = LOOP_INPUT in models[0].inputs and LOOP_OUTPUT in models[0].outputs
-    margins = [loop_margins(m, controller) for m in models] if loop else []
+    responses = [pair_response(m, i, o) for m, _ in models for i in m.inputs for o in m.outputs]
+    loop = LOOP_INPUT in models[0][0].inputs and LOOP_OUTPUT in models[0][0].outputs
+    margins = [loop_margins(m, controller) for m, _ in models] if loop else []
+    sine = _sine_tests(args, sim, models, responses) if args.sine else []
     if args.plot is not None:
         from ..controlfigures import bode_figure, save
         save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot)
     if args.json:
-        _common.print_json({"responses": [r.to_dict(curves=args.curves) for r in responses],
+        _common.print_json({"points": [{"name": m.name, "kind": m.kind, "regime": m.regime,
+                                        "state": m.state.tolist(), "note": m.note}
+                                       for m, _ in models],
+                            "responses": [r.to_dict(curves=args.curves) for r in responses],
                             "controller": gains, "loop": {"output": LOOP_OUTPUT,
                                                           "input": LOOP_INPUT, "feedback":
                                                           "u = -K(s) y"},
                             "margins": [m.to_dict() for m in margins],
-                            "parameters": trajectory.parameters})
+                            "sine_tests": sine, "parameters": trajectory.parameters})
         return 0
-    print("frequency response per operating point (SI units: m/N, m/m; omega in rad/s)")
+    _print(models, responses, margins, sine, gains)
+    if args.plot is not None:
+        print(f"\nwrote {args.plot}")
+    return 0
+
+
+def _print(models, responses, margins, sine, gains) -> None:
+    from ..frequency import BANDWIDTH_DROP_DB, LOOP_INPUT, LOOP_OUTPUT
+    print("operating points (DC gain, bandwidth and margins describe a steady state: they hold "
+          "at an equilibrium):")
+    for m, _ in models:
+        print(f"  {m.name}: {m.kind}" + (f"; {m.note}" if m.note else ""))
+    print(f"\nfrequency response per operating point (SI units: m/N, m/m; omega in rad/s; "
+          f"bandwidth at {BANDWIDTH_DROP_DB:g} dB)")
     print(f"{'point':24s} {'input -> output':42s} {'DC gain':>10s} {'peak':>10s} "
           f"{'at omega':>9s} {'Mr':>7s} {'bandwidth':>10s}  note")
     for r in responses:
@@ -75,14 +136,22 @@ def run(args: argparse.Namespace) -> int:
         print(f"\nloop {LOOP_OUTPUT} -> {LOOP_INPUT}, u = -K(s) y with K: "
               f"{', '.join(f'{k}={v:g}' for k, v in gains.items())}")
         print(f"{'point':24s} {'gain margin':>12s} {'(dB)':>7s} {'phase margin':>13s} "
-              f"{'w_gc':>8s} {'w_pc':>8s}  stable  note")
+              f"{'w_gc':>8s} {'w_pc':>8s}  closed loop")
         for m in margins:
+            note = f"; {m.note}" if m.note else ""
             print(f"{m.point:24s} {_number(m.gain_margin):>12s} {_number(m.gain_margin_db, 3):>7s} "
                   f"{_number(m.phase_margin, 3):>13s} {_number(m.gain_crossover):>8s} "
-                  f"{_number(m.phase_crossover):>8s}  {'yes' if m.stable else 'no':6s}  {m.note}")
-    if args.plot is not None:
-        print(f"\nwrote {args.plot}")
-    return 0
+                  f"{_number(m.phase_crossover):>8s}  {m.stability.describe()}{note}")
+    if sine:
+        print("\nsine test: the nonlinear FMU driven at the equilibrium, against its linear model")
+        print(f"{'point':24s} {'input -> output':42s} {'amplitude':>10s} {'omega':>8s} "
+              f"{'gain':>10s} {'linear':>10s} {'phase':>8s} {'linear':>8s}  lines")
+        for t in sine:
+            pair = f"{t['input'].removeprefix('input.')} -> {t['output']}"
+            print(f"{t['point']:24s} {pair:42s} {t['amplitude']:>10.3g} {t['omega']:>8.4g} "
+                  f"{t['gain']:>10.4g} {t['model_gain']:>10.4g} {t['phase_deg']:>8.1f} "
+                  f"{t['model_phase_deg']:>8.1f}  "
+                  f"{'always taut' if t['always_taut'] else 'one went slack'}")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -91,11 +160,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Bode data (magnitude, phase, resonance peak and frequency, -3 dB "
         "bandwidth) of each operating point's input/output model, and the gain and phase "
         "margins of the loop from position.y to input.tensionRestLengthChange closed with a "
-        "PID controller u = -K(s) y.",
+        "PID controller u = -K(s) y. The launch's points are snapshots of a moving web (their "
+        "DC gain, bandwidth and margins describe no steady state); the rest point is a "
+        "switching point, reported as its one-sided models; --trim adds a true equilibrium "
+        "and --sine drives the nonlinear FMU there.",
         epilog="examples:\n  slingctl bode --output position.y --input input.force.y\n"
                "  slingctl bode --controller kp=0.5,kd=5e-3,tf=5e-4 --preload 2e-4 --json\n"
                "  slingctl bode --point 'above rest' --point pre-loaded --preload 2e-4 "
-               "--plot docs/bode.png",
+               "--plot docs/bode.png\n"
+               "  slingctl bode --trim input.force.y=0.2mN --point 'trim input.force.y=0.0002' "
+               "--input input.force.y --output position.y --sine 2e-6 --sine 1e-4 --sine 3e-4",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
     parser.add_argument("--input", dest="inputs", action="append", default=[], metavar="NAME",
@@ -108,6 +182,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--preload", type=float, metavar="N",
                         help="also the static equilibrium under this constant input.force.y "
                              f"(N), named '{PRELOADED}': every line taut")
+    parser.add_argument("--trim", action="append", default=[], metavar="NAME=VALUE",
+                        help="also the equilibrium with these inputs held constant "
+                             "(repeatable, one point; units accepted), e.g. "
+                             "input.force.y=0.2mN or input.tensionRestLengthChange=-1mm; "
+                             "named 'trim NAME=VALUE'")
+    parser.add_argument("--sine", action="append", default=[], metavar="AMPLITUDE",
+                        type=float,
+                        help="drive the nonlinear FMU at the --trim/--preload equilibrium with "
+                             "a sinusoid of this amplitude (N or m, the input's SI unit; "
+                             "repeatable: the gain per amplitude), at the linear peak "
+                             "frequency or --sine-omega")
+    parser.add_argument("--sine-omega", dest="sine_omegas", action="append", default=[],
+                        type=float, metavar="RAD_PER_S",
+                        help="a frequency of the --sine test, rad/s (repeatable)")
     parser.add_argument("--controller", default="kp=1", metavar="TERMS",
                         help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (derivative "
                              "filter time constant, s), comma-separated (default kp=1)")

@@ -22,7 +22,9 @@ ROWS = (("overshoot [%]", "overshoot", 1e2), ("rise time [ms]", "rise_time", 1e3
         ("settling, 1 body length [ms]", "settling_time_absolute", 1e3),
         ("settling, 2 % [ms]", "settling_time_relative", 1e3),
         ("arrest zeta", "zeta", 1.0), ("largest line change [mm]", "max_output", 1e3),
-        ("fastest line rate [m/s]", "max_rate", 1.0))
+        ("fastest line rate [m/s]", "max_rate", 1.0),
+        ("time at travel limit [ms]", "time_at_travel_limit", 1e3),
+        ("time at rate limit [ms]", "time_at_rate_limit", 1e3))
 
 
 def _cell(source, field: str, factor: float) -> str:
@@ -51,20 +53,24 @@ def _print(result: dict) -> None:
     kp, td, tf, ts = result["gains"]
     print(f"controller: kp = {kp:.4g}, td = {td * 1e3:.4g} ms, tf = {tf * 1e3:.4g} ms, "
           f"Ts = {ts * 1e3:.4g} ms; communication step {result['step'] * 1e3:.4g} ms")
+    closed = result["table"]["closed, linear"]
     print(f"loop (linear arrest): gain margin {result['gain_margin_db']:.3g} dB, phase margin "
-          f"{result['phase_margin_deg']:.3g} deg")
+          f"{result['phase_margin_deg']:.3g} deg, closed loop {closed.stability}")
+    print("the linear columns assume: " + "; ".join(closed.assumptions))
     columns = result["table"]
-    print(f"{'metric':30s}" + "".join(f"{c:>18s}" for c in columns))
+    print(f"{'metric':30s}" + "".join(f"{c:>19s}" for c in columns))
     for label, field, factor in ROWS:
-        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>18s}" for s in columns.values()))
+        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
     for line in result["verdict"]:
         print(line)
 
 
-def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, target: float) -> list[str]:
+def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, free_run: cl.Achieved,
+             target: float) -> list[str]:
     rise = closed_run.rise_time / open_run.rise_time - 1.0
     return [f"target overshoot < {target:.0%}: {closed_run.overshoot:.1%} "
-            f"({'met' if closed_run.overshoot < target else 'MISSED'})",
+            f"({'met' if closed_run.overshoot < target else 'MISSED'}); without the line's "
+            f"limits the same controller gives {free_run.overshoot:.1%}",
             f"target rise time within {cl.RISE_TOLERANCE:.0%} of the open loop: {rise:+.1%} "
             f"({'met' if abs(rise) <= cl.RISE_TOLERANCE else 'MISSED'})"]
 
@@ -81,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
             design = None if args.no_design else cl.design(
-                web_values, target=args.target, sample_period=sample_period)
+                web_values, target=args.target, sample_period=sample_period, tf=args.tf)
             controller = _controller_values(args, design)
             loop = cl.system(web_values, controller, stop_time=args.stop_time)
             system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp", loop), Path(tmp) / "ssp")
@@ -93,14 +99,20 @@ def run(args: argparse.Namespace) -> int:
         held = {**controller, "controller.kp": 0.0, "controller.td": 0.0, "controller.ti": 0.0,
                 "controller.tf": 0.0}
         opened = run_system(cl.system(web_values, held, stop_time=stop), step, stop, RECORD)
+        free = run_system(cl.system(web_values, cl.unsaturated(controller), stop_time=stop),
+                          step, stop, RECORD)
         band = float(web_values.get("spider.bodyLength",
                                     params.settable(cl.web_fmu())["spider.bodyLength"].start))
-        open_run, closed_run = (cl.achieved(r.time, r["web.position.y"], r["controller.output"],
-                                            band) for r in (opened, closed))
+        limits = cl.Limits.of(controller)
+        open_run, closed_run, free_run = (
+            cl.achieved(r.time, r["web.position.y"], r["controller.output"], band,
+                        sample_period=gains[3], limits=limit)
+            for r, limit in ((opened, limits), (closed, limits), (free, None)))
         result = {"step": step, "gains": gains, "gain_margin_db": gm, "phase_margin_deg": pm,
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
-                            "closed, linear": closed_prediction, "closed, achieved": closed_run},
-                  "verdict": _verdict(open_run, closed_run, args.target)}
+                            "closed, linear": closed_prediction, "closed, achieved": closed_run,
+                            "closed, no limits": free_run},
+                  "verdict": _verdict(open_run, closed_run, free_run, args.target)}
         if args.figure:
             with atomic_path(args.figure) as path:
                 cl.figure(opened, closed, band).savefig(path, format="png", dpi=110)
@@ -120,7 +132,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "closedloop", help="the spider reels its tension line under a PID (SSP co-simulation)",
         description="Design a PID on the linearised arrest regime (python-control), write the web "
         "and the controller FMU as an SSP, run it in slingctl's fixed-step master and report "
-        "linear-predicted against achieved metrics, open and closed loop.",
+        "linear-predicted against achieved metrics, open and closed loop, the closed loop "
+        "also without the line's travel and rate limits, and the time spent at each limit.",
         epilog="example: slingctl closedloop --ssp loop.ssp --figure docs/closedloop.png",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--preset", default="sim1", choices=list(params.PRESETS),
@@ -142,6 +155,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="communication step, s (default 5e-4)")
     parser.add_argument("--sample-period", type=float,
                         help="controller sample period, s: a multiple of --step (default: --step)")
+    parser.add_argument("--tf", type=float, metavar="SECONDS",
+                        help="the design's derivative filter time constant, s (default: the "
+                             "sample period)")
     parser.add_argument("--stop-time", type=float, default=0.2, help="horizon, s (default 0.2)")
     parser.add_argument("--run", dest="ssp_in", type=Path, metavar="SSP",
                         help="run this SSP (components 'web' and 'controller') instead")

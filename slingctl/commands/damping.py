@@ -8,19 +8,26 @@ import math
 from . import _common
 
 
+def _number(value: float, digits: int) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
+
+
 def _mode_cell(mode) -> str:
-    zeta = "n/a" if math.isnan(mode.zeta) else f"{mode.zeta:.3g}"
-    wn = "n/a" if math.isnan(mode.wn) else f"{mode.wn:.4g}"
-    flag = " anti-damped" if mode.anti_damped else ""
+    """wn and zeta per pole (as control.damp; one value for a complex pair), and a flag."""
+    per_pole = mode.damp[:1] if mode.label != "real" else mode.damp
+    wn = ", ".join(_number(w, 4) for w, _ in per_pole)
+    zeta = ", ".join(_number(z, 3) for _, z in per_pole)
+    flag = "" if mode.stability == "damped" else f" {mode.stability}"
     return f"{mode.label} wn {wn} zeta {zeta}{flag}"
 
 
 def _print_points(points) -> None:
     from ..linearise import format_poles
-    print("operating points (poles in s^-1, wn in rad/s):")
+    print("operating points (poles in s^-1; wn = |p| in rad/s and zeta = -Re p/|p| per pole, "
+          "as control.damp):")
     for p in points:
         time = "" if math.isnan(p.time) else f" at {p.time * 1e3:.2f} ms"
-        print(f"\n{p.name}{time}: {p.regime}")
+        print(f"\n{p.name}{time}: {p.regime}; {p.kind}, {p.stability.describe()}")
         print(f"  state x {p.state[0] * 1e3:.4g} mm, vx {p.state[1]:.4g} m/s, "
               f"y {p.state[2] * 1e3:.4g} mm, vy {p.state[3]:.4g} m/s; "
               f"|A - A_fd| {p.fd_max_rel_error:.1e}")

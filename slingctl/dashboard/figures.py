@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ..linearise import regime_label
+from ..linearise import pole_damping, regime_label
 from .decimate import decimate
 from .run import RISE_LIMITS, FieldRun, Run
 
@@ -454,8 +454,9 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
 
 
 def _hover(point, mode, p, which: str) -> str:
-    return (f"<b>{point.name}</b> ({which} run)<br>{point.regime}<br>{mode.label} mode: "
-            f"ωn = {mode.wn:.1f} rad/s, ζ = {mode.zeta:.3f}<br>s = {p.real:.2f} "
+    wn, zeta = pole_damping(p)   # this pole's, as control.damp
+    return (f"<b>{point.name}</b> ({which} run, {point.kind})<br>{point.regime}<br>{mode.label} "
+            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {zeta:.3f}<br>s = {p.real:.2f} "
             f"{'+' if p.imag >= 0 else '−'} {abs(p.imag):.2f}j")
 
 

@@ -16,6 +16,7 @@ from typing import Mapping, Sequence
 from dash import dcc
 
 from ..metrics import StepMetrics
+from ..stability import AXIS_TOLERANCE
 from . import controls, figures
 from .run import FieldRun, Run
 
@@ -183,17 +184,31 @@ def equivalents_table(columns: Mapping) -> Table:
                  "the run; where it fails the method gives no number.")
 
 
+def _per_pole(mode, which: int, style: str) -> str:
+    """ωn (which = 0) or ζ (1) per pole as control.damp: one value for a complex pair."""
+    shown = mode.damp[:1] if mode.label != "real" else mode.damp
+    return ", ".join("n/a" if math.isnan(d[which]) else format(d[which], style) for d in shown)
+
+
 def poles_table(run: Run, groups) -> Table:
-    """ζ and ωn of each mode of the s-plane's operating points."""
+    """ζ and ωn of each mode of the s-plane's operating points, per pole, and what each point
+    is (a snapshot of the moving web, or the rest point where the dynamics switch)."""
     rows = []
     for point in figures.shown_points(run, groups):
         for mode in point.modes:
             rows.append((f"{point.name}--{mode.label}", (
                 Cell(figures.POINT_LABELS.get(point.name, point.name), point.regime),
-                Cell(mode.label), Cell(f"{mode.zeta:.3f}"), Cell(f"{mode.wn:.0f}"))))
+                Cell(point.kind, point.notes[0] if point.notes else ""),
+                Cell(mode.label), Cell(_per_pole(mode, 1, ".3f")), Cell(_per_pole(mode, 0, ".0f")),
+                Cell(mode.stability))))
     return Table("poles", "Modes at the shown operating points",
-                 (("point", "point"), ("mode", "mode"), ("zeta", "ζ"), ("wn", "ωn (rad/s)")),
-                 tuple(rows), "Negative ζ: the mode grows (anti-damped).")
+                 (("point", "point"), ("kind", "kind"), ("mode", "mode"), ("zeta", "ζ"),
+                  ("wn", "ωn (rad/s)"), ("stability", "stability")),
+                 tuple(rows), "ζ = −Re p/|p| and ωn = |p| per pole (a real pair lists both). "
+                 "Negative ζ: the mode grows (anti-damped); marginal: a pole within "
+                 f"{AXIS_TOLERANCE:g} of the largest pole magnitude of the imaginary axis. "
+                 "Snapshot: the web moves through the point; its poles hold while the regime "
+                 "lasts, not as a resting state.")
 
 
 def pins_table(current: Mapping, pinned: Sequence[Mapping], reference: Mapping) -> Table:

@@ -5,6 +5,7 @@ second-order formulas, loop margins against a hand-solved crossover, bad input."
 import json
 import math
 
+import control
 import numpy as np
 import pytest
 from matplotlib.image import imread
@@ -16,6 +17,7 @@ from slingctl.iomodel import linearise_io
 from slingctl.linearise import linearise
 from slingctl.sinetest import measure, preloaded_point
 
+SIM1 = {}  # the sim1 preset sets nothing: the FMU's defaults
 PRELOAD = 2e-4  # N: lifts the spider about 4.3 mm above the rest point, every line taut
 GAIN_TOL = 0.03
 PHASE_TOL_DEG = 3.0
@@ -76,20 +78,60 @@ def test_resonance_and_bandwidth_follow_the_second_order_formulas(sim1_models, f
     assert r.dc_gain == pytest.approx(1.0 / (1.6e-6 * wn**2), rel=1e-9)
     assert r.peak_frequency == pytest.approx(wn * math.sqrt(1 - 2 * zeta**2), rel=1e-6)
     assert r.resonance_ratio == pytest.approx(1 / (2 * zeta * math.sqrt(1 - zeta**2)), rel=1e-9)
-    bandwidth = wn * math.sqrt(1 - 2 * zeta**2 + math.sqrt(4 * zeta**4 - 4 * zeta**2 + 2))
+    # |G| = DC r at the bandwidth, r = 10^(-3/20) (-3 dB): (1 - u^2)^2 + (2 zeta u)^2 = 1/r^2
+    r2 = 10 ** (-3 / 10)
+    bandwidth = wn * math.sqrt(1 - 2 * zeta**2 + math.sqrt((1 - 2 * zeta**2) ** 2 + 1 / r2 - 1))
     assert r.bandwidth == pytest.approx(bandwidth, rel=1e-9)
     w = r.omega
     np.testing.assert_allclose(r.phase_deg, np.degrees(np.arctan2(-2 * zeta * wn * w,
                                                                   wn**2 - w**2)), atol=1e-8)
 
 
+def test_bandwidth_is_python_controls_minus_3_db(sim1_models, fmu_paths):
+    """Issue 25 item 4: the 1/sqrt(2) point (253.46 rad/s above rest) is not python-control's
+    or MATLAB's -3 dB bandwidth (253.36). Every pair with a finite nonzero DC gain at every
+    operating point has control.bandwidth's value, computed on the finite-difference Jacobian."""
+    from slingctl.linearise import finite_difference_jacobian
+    compared = 0
+    for model in sim1_models.values():
+        A = finite_difference_jacobian(fmu_paths[2], SIM1, model.state)
+        for i, name in enumerate(model.inputs):
+            for o, output in enumerate(model.outputs):
+                r = pair_response(model, name, output)
+                if not (math.isfinite(r.dc_gain) and r.dc_gain != 0.0):
+                    continue
+                # python-control compares with the signed DC gain: give it a positive one
+                sign = math.copysign(1.0, r.dc_gain)
+                theirs = control.bandwidth(control.ss(A, sign * model.B[:, [i]], model.C[[o]],
+                                                      sign * model.D[[o]][:, [i]]), dbdrop=-3)
+                assert r.bandwidth == pytest.approx(float(theirs), rel=1e-5), (model.name, name)
+                compared += 1
+    assert compared >= 10
+    above = pair_response(sim1_models["above rest"], "input.force.y", "position.y")
+    assert above.bandwidth == pytest.approx(253.36, abs=0.01)
+
+
+def test_a_pole_at_the_origin_within_the_tolerance_gives_infinite_dc_gain(sim1_models,
+                                                                          fmu_paths):
+    """Issue 25 item 4: below the rest point the README said there is no bandwidth where the
+    DC gain is infinite; the tool reported 9.29e5 m/N and 0.0089 rad/s. The finite-difference
+    Jacobian's slow pole there lies within AXIS_TOLERANCE of the largest pole magnitude of the
+    origin, so the DC gain is infinite and there is no bandwidth."""
+    from slingctl.linearise import finite_difference_jacobian
+    from slingctl.stability import AXIS_TOLERANCE
+    model = sim1_models["below rest"]
+    poles = np.linalg.eigvals(finite_difference_jacobian(fmu_paths[2], SIM1, model.state))
+    slow = poles[np.argmin(np.abs(poles))]
+    assert abs(slow) <= AXIS_TOLERANCE * np.abs(poles).max()
+    below = pair_response(model, "input.force.y", "position.y")
+    assert math.isinf(below.dc_gain) and math.isnan(below.bandwidth)
+    assert "pole at the origin" in below.note
+
+
 def test_channels_the_input_cannot_reach(sim1_models):
-    """While the tension line is slack, reeling it does nothing; below the rest point the
-    y-stiffness nearly vanishes, so the DC gain of the force is enormous."""
+    """While the tension line is slack, reeling it does nothing."""
     slack = pair_response(sim1_models["release"], "input.tensionRestLengthChange", "position.y")
     assert slack.dc_gain == 0.0 and math.isnan(slack.peak_gain) and "does not act" in slack.note
-    below = pair_response(sim1_models["below rest"], "input.force.y", "position.y")
-    assert below.dc_gain > 1e5 and below.peak_frequency == 0.0
 
 
 def test_margins_of_a_proportional_loop_solved_by_hand(sim1_models):
@@ -107,7 +149,7 @@ def test_margins_of_a_proportional_loop_solved_by_hand(sim1_models):
     margins = loop_margins(model, pid(kp))
     assert margins.gain_crossover == pytest.approx(wgc, rel=1e-6)
     assert margins.phase_margin == pytest.approx(180.0 + phase, abs=1e-4)
-    assert math.isinf(margins.gain_margin) and margins.stable
+    assert math.isinf(margins.gain_margin)
     expected = np.roots([1.0, c, k + kp * b])
     for pole in expected:
         assert np.min(np.abs(margins.closed_loop_poles - pole)) < 1e-6 * abs(pole)
@@ -139,7 +181,11 @@ def test_bode_json_and_plot(fmu_paths, capsys, tmp_path):
     assert {r["point"] for r in out["responses"]} == {"above rest", "pre-loaded"}
     assert len(out["responses"]) == 2 * 3
     assert {m["point"] for m in out["margins"]} == {"above rest", "pre-loaded"}
-    assert all(m["stable"] for m in out["margins"])
+    verdicts = {m["point"]: m["stability"] for m in out["margins"]}
+    # the snapshot's x-mode (-0.0133 +- 204j) is within the axis tolerance: marginal
+    assert verdicts == {"above rest": "marginally stable", "pre-loaded": "stable"}
+    kinds = {p["name"]: p["kind"] for p in out["points"]}
+    assert kinds == {"above rest": "snapshot", "pre-loaded": "equilibrium"}
     image = imread(plot)
     assert image.shape[0] > 300 and image.shape[1] > 500
 
@@ -163,3 +209,90 @@ def test_bode_bad_input_is_one_line_exit_2_and_writes_nothing(fmu_paths, capsys,
     assert len(lines) == 1 and lines[0].startswith("slingctl bode: error: ")
     assert message in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_undamped_closed_loop_is_marginally_stable_not_stable(sim1_models, fmu_paths):
+    """Issue 25 item 2: with K = 1 at the rest point the closed loop has poles 0 +- 144.29j
+    (the reference formulation's x-mode, undamped there) and `bode` said "stable: yes". The
+    closed-loop state matrix A - kp B C, built here from the finite-difference Jacobian, has
+    poles within the stated tolerance of the imaginary axis and none right of it: marginally
+    stable. Python-control's own feedback of the same plant agrees."""
+    from slingctl.linearise import finite_difference_jacobian
+    from slingctl.stability import AXIS_TOLERANCE
+    model = sim1_models["equilibrium"]
+    i, o = model.inputs.index("input.tensionRestLengthChange"), model.outputs.index("position.y")
+    A = finite_difference_jacobian(fmu_paths[2], SIM1, model.state)
+    closed = np.linalg.eigvals(A - 1.0 * model.B[:, [i]] @ model.C[[o]])
+    tolerance = AXIS_TOLERANCE * np.abs(closed).max()
+    assert np.any(np.abs(closed.real) <= tolerance) and np.all(closed.real <= tolerance)
+    assert np.min(np.abs(closed - 144.29j)) < 0.01
+    margins = loop_margins(model, pid(kp=1.0))
+    assert margins.stability.verdict == "marginally stable" and not margins.stable
+    assert "marginally stable" in margins.stability.describe()
+    theirs = control.poles(control.feedback(control.ss(A, model.B[:, [i]], model.C[[o]], 0), 1))
+    for pole in margins.closed_loop_poles:
+        assert np.min(np.abs(theirs - pole)) < 1e-4 * max(abs(pole), 1.0)
+
+
+def test_bode_never_calls_a_marginal_loop_stable(fmu_paths, capsys):
+    """The same in the command's text: no 'stable' verdict for the rest point's sides."""
+    assert main(["bode", "--fmu", str(fmu_paths[2]), "--point", "equilibrium", "--output",
+                 "position.y", "--input", "input.tensionRestLengthChange"]) == 0
+    text = capsys.readouterr().out
+    rows = text[text.index("\nloop "):].strip().splitlines()[2:]
+    assert len(rows) == 2 and all("  marginally stable (" in row for row in rows), rows
+    assert not any("  stable (" in row for row in rows)
+
+
+def test_the_rest_point_is_reported_as_its_sides_and_the_fmu_follows_one(fmu_paths, capsys):
+    """Issue 25 item 1: `bode --point equilibrium` reported 43.65 m/N from the mean of the two
+    one-sided Jacobians, a model of no real web. The FMU released at the rest point and driven
+    by a 1 uN sinusoid at 60 rad/s settles just below it and answers like the y < 0 side
+    (108 m/N, -128 deg); the command reports each side with where it applies, and the side the
+    FMU settles on has the FMU's gain within 2 % and phase within 2 deg."""
+    from slingctl import parameters as params
+    from slingctl.simulator import Simulator
+    from slingctl.sinetest import sine_response
+    assert main(["bode", "--fmu", str(fmu_paths[2]), "--json", "--point", "equilibrium",
+                 "--output", "position.y", "--input", "input.force.y"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    sides = {p["name"]: p for p in out["points"]}
+    assert set(sides) == {"equilibrium, y > 0", "equilibrium, y < 0"}
+    assert all(p["kind"] == "one-sided" and "holds while the motion stays at" in p["note"]
+               for p in sides.values())
+    values = {**params.resolve(fmu_paths[2], "sim1"), "release.x0": 0.0, "release.y0": 0.0,
+              "release.time": 0.0}
+    with Simulator(fmu_paths[2]) as sim:
+        run = sine_response(sim, values, "input.force.y", "position.y", 60.0, 1e-6, 0.15)
+    side = "equilibrium, y < 0" if run.mean_output < 0.0 else "equilibrium, y > 0"
+    assert side == "equilibrium, y < 0"
+    from slingctl.iomodel import linearise_io, one_sided_models
+    mean = {m.name: m for m in linearise_io(preset="sim1", fmu=fmu_paths[2],
+                                            inputs=("input.force.y",),
+                                            outputs=("position.y",))}["equilibrium"]
+    models = {m.name: m for m in one_sided_models(mean, params.resolve(fmu_paths[2], "sim1"),
+                                                  fmu=fmu_paths[2])}
+    g = complex(np.asarray(models[side].system(60j)).reshape(-1)[0])
+    assert abs(run.response) == pytest.approx(abs(g), rel=0.02)
+    assert math.degrees(np.angle(run.response)) == pytest.approx(math.degrees(np.angle(g)),
+                                                                  abs=2.0)
+    assert abs(run.response) == pytest.approx(108.0, rel=0.02)
+    averaged = complex(np.asarray(mean.system(60j)).reshape(-1)[0])
+    assert abs(abs(averaged) / abs(run.response) - 1.0) > 0.4   # the mean is neither side
+
+
+def test_sine_test_per_amplitude_at_a_trim_point(fmu_paths, capsys):
+    """Issue 25 item 5: how the arrest's gain changes with amplitude. At the equilibrium under
+    0.2 mN the smallest sinusoid gives the linear model's gain (3 %); one large enough to let a
+    line go slack gives a different gain, and says a line went slack."""
+    assert main(["bode", "--fmu", str(fmu_paths[2]), "--json", "--trim", "input.force.y=0.2mN",
+                 "--point", "trim input.force.y=0.0002", "--input", "input.force.y", "--output",
+                 "position.y", "--sine", "2e-6", "--sine", "4e-4"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [p["kind"] for p in out["points"]] == ["equilibrium"]
+    small, large = out["sine_tests"]
+    assert (small["amplitude"], large["amplitude"]) == (2e-6, 4e-4)
+    assert small["always_taut"] and abs(small["gain_error"]) < GAIN_TOL
+    assert not large["always_taut"] and abs(large["gain_error"]) > 0.1
+    response = out["responses"][0]
+    assert small["omega"] == pytest.approx(response["peak_frequency"], rel=1e-12)

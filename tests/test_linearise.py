@@ -1,14 +1,19 @@
 """Tests of slingctl.linearise: MODEL.md section 7 poles, analytic vs finite-difference
-Jacobians in every regime, mode labelling, and the anti-damped x-mode of the reference."""
+Jacobians in every regime, mode labelling, per-pole damping against python-control's damp on
+finite-difference Jacobians, the kind of each point (snapshot, switching point), and the
+anti-damped x-mode of the reference."""
 
 import math
 
+import control
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import reference_model as rm
 from slingctl.errors import SlingctlError
-from slingctl.linearise import (STATES, analytic_jacobian, classify_modes,
+from slingctl.linearise import (SNAPSHOT, STATES, SWITCHING, analytic_jacobian, classify_modes,
                                 finite_difference_jacobian, linearise, relative_difference)
 from slingctl.parameters import PRESETS
 from slingctl.simulator import Simulator
@@ -57,7 +62,7 @@ def test_rest_points_reproduce_model_md(sim1):
     above, below = sim1[1]["above rest"].mode("y"), sim1[1]["below rest"].mode("y")
     assert (above.label, two_digits(above.wn), two_digits(above.zeta)) == ("y-like", 170.0, 0.22)
     assert above.wn == pytest.approx(169.0, abs=0.5)
-    assert below.label == "real" and below.zeta > 1.0
+    assert below.label == "real" and below.zeta == 1.0  # each real pole's, as control.damp
     slow, fast = sorted((p.real for p in below.poles), key=abs)
     assert fast == pytest.approx(-75.0, abs=1.5)
     assert abs(slow) < 0.1
@@ -94,19 +99,35 @@ def test_operating_points_cover_every_regime_of_the_launch(sim1):
         int(np.argmin(np.abs(trajectory.time - points["mid-launch"].time))) - 1]
     assert math.isnan(points["equilibrium"].time)
     np.testing.assert_array_equal(points["equilibrium"].state, np.zeros(4))
-    assert any("degenerate" in note for note in points["equilibrium"].notes)
+    assert points["equilibrium"].kind == SWITCHING
+    assert any("switching point" in note for note in points["equilibrium"].notes)
+
+
+def test_only_the_rest_point_is_not_a_snapshot(sim1, fmu_paths):
+    """Issue 25 item 5: the launch's points are frozen-time Jacobians of a moving web, not
+    operating points. The FMU's own derivatives there (read again through a fresh Model
+    Exchange evaluation) are far from zero at every point but the rest point, and each snapshot
+    says so in its first note, with the speed and the acceleration it moves with."""
+    from slingctl.linearise import _instance
+    me = _instance(fmu_paths[2])
+    for name, p in sim1[1].items():
+        with me.lock:
+            me.prepare(sim1[0].parameters)
+            me.set_state(p.state)
+            derivatives = me.derivatives()
+        np.testing.assert_array_equal(p.derivatives, derivatives)
+        moving = abs(p.state[3]) > 1e-3 or abs(derivatives[3]) > 1.0
+        assert (p.kind == SNAPSHOT) == moving, name
+        if p.kind == SNAPSHOT:
+            assert p.notes[0].startswith("snapshot (frozen-time) linearisation"), name
+            assert f"{p.state[3]:.3g} m/s" in p.notes[0]
+    assert sim1[1]["release"].derivatives[3] == pytest.approx(356.0, abs=1.0)
 
 
 def test_point_matrices_poles_and_fd_errors(sim1):
-    """B is the force input 1/m, C picks x and y, poles are A's eigenvalues, and the analytic
-    Jacobian agrees with finite differences at every point."""
-    mass = 1.6e-6
+    """Poles are A's eigenvalues, and the analytic Jacobian agrees with finite differences at
+    every point."""
     for p in sim1[1].values():
-        np.testing.assert_allclose(np.asarray(p.system.A), p.A, rtol=0, atol=0)
-        np.testing.assert_array_equal(np.asarray(p.system.B), p.B)
-        np.testing.assert_allclose(np.asarray(p.system.B),
-                                   [[0, 0], [1 / mass, 0], [0, 0], [0, 1 / mass]], rtol=1e-12)
-        np.testing.assert_array_equal(np.asarray(p.system.C), [[1, 0, 0, 0], [0, 0, 1, 0]])
         np.testing.assert_allclose(np.sort_complex(p.poles),
                                    np.sort_complex(np.linalg.eigvals(p.A)), rtol=1e-9)
         np.testing.assert_array_equal(p.A[0], [0, 1, 0, 0])
@@ -185,7 +206,11 @@ def test_classify_modes_by_eigenvector_direction():
     assert x.wn == pytest.approx(100.0, rel=1e-12) and x.zeta == pytest.approx(0.1, rel=1e-12)
     assert (y.label, y.axis) == ("real", "y")
     assert sorted(p.real for p in y.poles) == pytest.approx([-50.0, -1.0], rel=1e-12)
-    assert y.wn == pytest.approx(math.sqrt(50.0)) and y.zeta == pytest.approx(51 / (2 * 50**0.5))
+    # per pole, as control.damp: wn = |p|, zeta = 1 for each decaying real pole; the mode's
+    # own are the slower pole's
+    assert [d[0] for d in y.damp] == pytest.approx([1.0, 50.0], rel=1e-12)
+    assert [d[1] for d in y.damp] == [1.0, 1.0]
+    assert y.wn == pytest.approx(1.0, rel=1e-12) and y.zeta == 1.0
     assert y.time_constant == pytest.approx(1.0) and not (x.anti_damped or y.anti_damped)
     swapped = A[[2, 3, 0, 1]][:, [2, 3, 0, 1]]  # y is now the oscillator
     assert [(m.label, m.axis) for m in classify_modes(swapped)] == [("real", "x"), ("y-like", "y")]
@@ -200,7 +225,7 @@ def test_classify_modes_marks_growth_and_a_pole_at_zero():
     assert x.anti_damped and x.zeta == pytest.approx(-0.05)
     assert x.time_constant == pytest.approx(1.0)
     assert y.label == "real" and y.wn == 0.0 and math.isnan(y.zeta)
-    assert y.time_constant == math.inf and not y.anti_damped
+    assert y.time_constant == math.inf and not y.anti_damped and y.stability == "marginal"
 
 
 def test_bad_input_raises_slingctl_error(fmu_paths):
@@ -256,3 +281,47 @@ def test_concurrent_callers_of_every_public_function_that_touches_an_fmu(fmu_pat
     mismatched = [job for job, result in zip(jobs, together)
                   if result.tobytes() != alone[job].tobytes()]
     assert not mismatched, mismatched
+
+
+def _damp_of_fd_jacobian(fmu, values, state):
+    """python-control's damp of the finite-difference Jacobian: {pole: (wn, zeta)}."""
+    A = finite_difference_jacobian(fmu, values, state)
+    wn, zeta, poles = control.damp(control.ss(A, np.zeros((4, 1)), np.eye(4)[:1], 0),
+                                   doprint=False)
+    return list(zip(poles, wn, zeta))
+
+
+def _assert_damp_matches(point_modes, reference, fd_rel):
+    for mode in point_modes:
+        dominant = min(reference, key=lambda r: abs(r[0] - mode.poles[0]))
+        assert mode.zeta == pytest.approx(dominant[2], abs=fd_rel * max(1.0, 1.0 / mode.wn))
+        for pole, (wn, zeta) in zip(mode.poles, mode.damp):
+            ref_pole, ref_wn, ref_zeta = min(reference, key=lambda r: abs(r[0] - pole))
+            assert abs(ref_pole - pole) <= fd_rel * max(abs(pole), 1.0)
+            assert wn == pytest.approx(ref_wn, rel=fd_rel, abs=fd_rel)
+            # zeta = -Re p/|p|: its error is the pole's error over |p|
+            assert zeta == pytest.approx(ref_zeta, abs=fd_rel * max(1.0, 1.0 / max(wn, 1e-12)))
+
+
+def test_damping_per_pole_is_python_controls_damp_at_every_point(sim1, fmu_paths):
+    """Issue 25 item 3: a real pole pair had zeta = -(p1+p2)/(2 sqrt(p1 p2)), 46.1 below the
+    rest point; python-control's and MATLAB's damp give each real pole zeta = 1. Every pole's
+    (wn, zeta) equals control.damp of the finite-difference Jacobian at every operating point."""
+    trajectory, points = sim1
+    for name, p in points.items():
+        reference = _damp_of_fd_jacobian(fmu_paths[2], trajectory.parameters, p.state)
+        _assert_damp_matches(p.modes, reference, 1e-4)
+    below = points["below rest"].mode("y")
+    assert [d[1] for d in below.damp] == [1.0, 1.0]
+
+
+@settings(max_examples=15, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(regime=st.sampled_from(sorted(REGIMES)),
+       formulation=st.sampled_from(sorted(FORMULATIONS)), seed=st.integers(0, 2**31 - 1))
+def test_damping_per_pole_matches_damp_at_random_states(fmu_paths, regime, formulation, seed):
+    """The same at random states of every regime and both formulations."""
+    values = FORMULATIONS[formulation]
+    state = _random_state(rm.parameters(values), regime, np.random.default_rng(seed))
+    modes = classify_modes(analytic_jacobian(fmu_paths[2], values, state))
+    _assert_damp_matches(modes, _damp_of_fd_jacobian(fmu_paths[2], values, state), 1e-4)

@@ -484,7 +484,8 @@ class Achieved:
         Largest ``|line change|`` (m) and fastest change per sample (m/s).
     time_at_travel_limit, time_at_rate_limit : float
         How long the line sat at a travel limit, and for how many samples' worth of time it
-        moved at the rate limit, s (NaN when the limits are not given).
+        moved at the rate limit (not onto a travel limit), s (NaN when the limits are not
+        given).
     """
 
     overshoot: float
@@ -525,13 +526,15 @@ def achieved(time: np.ndarray, y: np.ndarray, line: np.ndarray, body_length: flo
     step = float(time[1] - time[0])
     every = max(1, int(round((sample_period or step) / step)))
     changes = line[every:] - line[:-every]     # each window of one period holds one sample
-    per_sample = np.diff(line[::every])
     at_travel = at_rate = math.nan
     if limits is not None:
-        at_travel = float(np.count_nonzero(_at_limit(line, limits.output_min)
-                                           | _at_limit(line, limits.output_max)) * step)
-        at_rate = float(np.count_nonzero(_at_limit(np.abs(per_sample),
-                                                   limits.rate * every * step)) * every * step)
+        travel = _at_limit(line, limits.output_min) | _at_limit(line, limits.output_max)
+        samples = line[::every]
+        # a sample moving at the full rate onto a travel limit counts as at the travel limit
+        moving = (_at_limit(np.abs(np.diff(samples)), limits.rate * every * step)
+                  & ~travel[::every][1:])
+        at_travel = float(np.count_nonzero(travel) * step)
+        at_rate = float(np.count_nonzero(moving) * every * step)
     return Achieved(overshoot=m.overshoot, rise_time=m.rise_time,
                     settling_time_absolute=m.settling_time_absolute,
                     settling_time_relative=m.settling_time_relative,

@@ -3,6 +3,7 @@ the text tables, and one-line errors with exit status 2 for bad input."""
 
 import json
 
+import numpy as np
 import pytest
 
 from slingctl.cli import main
@@ -78,12 +79,14 @@ def test_damping_json(fmu_paths, capsys):
     names = [p["name"] for p in out["operating_points"]]
     assert names[:5] == ["release", "mid-launch", "above rest", "below rest", "equilibrium"]
     release = out["operating_points"][0]
-    assert set(release) >= {"regime", "taut", "state", "time", "A", "B", "poles", "modes",
-                            "fd_max_rel_error", "notes"}
+    assert set(release) >= {"regime", "taut", "kind", "state", "derivatives", "time", "A",
+                            "poles", "modes", "stability", "fd_max_rel_error", "notes", "io"}
     x_mode, y_mode = release["modes"]
-    assert (x_mode["axis"], x_mode["anti_damped"]) == ("x", True)
+    assert (x_mode["axis"], x_mode["anti_damped"], x_mode["stability"]) == ("x", True,
+                                                                            "anti-damped")
     assert y_mode["wn"] == pytest.approx(290.0, rel=0.01)
-    assert set(y_mode["poles"][0]) == {"re", "im"}
+    assert set(y_mode["poles"][0]) == {"re", "im", "wn", "zeta"}
+    assert release["kind"] == "snapshot" and release["stability"].startswith("unstable")
     assert [e["method"] for e in out["equivalent"]] == ["overshoot", "log-decrement",
                                                         "least-squares", "bilinear"]
     assert out["equivalent"][0]["zeta"] == pytest.approx(0.40, abs=0.03)
@@ -112,3 +115,29 @@ def test_bad_input_exits_2_with_one_line(fmu_paths, capsys, argv, message):
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0]
     assert lines[0].startswith(f"slingctl {argv[0]}: error: ")
+
+
+def test_damping_json_has_one_input_matrix_with_its_columns_named(fmu_paths, capsys):
+    """Issue 25 item 10: the damping JSON carried B twice, the point's with 2 columns (the
+    forces) and io.B with 3 (and the line): one layout now, io.B with io.inputs naming its
+    columns. Each column is the derivative of the state derivatives with respect to the input
+    it names, as central differences of the FMU's derivatives give it."""
+    from slingctl.linearise import _instance
+    out = run_json(capsys, "damping", "--fmu", str(fmu_paths[2]))
+    me = _instance(fmu_paths[2])
+    for point in out["operating_points"]:
+        assert "B" not in point
+        io = point["io"]
+        B = np.array(io["B"])
+        assert B.shape == (4, len(io["inputs"])) and io["states"] == ["position.x", "velocity.x",
+                                                                        "position.y", "velocity.y"]
+        for j, name in enumerate(io["inputs"]):
+            h = 1e-8 if name.startswith("input.force") else 1e-9
+            columns = []
+            for sign in (1.0, -1.0):
+                with me.lock:
+                    me.prepare({**out["parameters"], name: sign * h})
+                    me.set_state(np.array(point["state"]))
+                    columns.append(me.derivatives())
+            fd = (columns[0] - columns[1]) / (2 * h)
+            np.testing.assert_allclose(B[:, j], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max())

@@ -83,6 +83,7 @@ def bode_figure(responses: Sequence, title: str = "Frequency response") -> Figur
     -------
     matplotlib.figure.Figure
     """
+    from .frequency import BANDWIDTH_DROP_DB   # python-control: only with a Bode plot
     fig = Figure(figsize=(8.5, 6.0), layout="constrained")
     mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)
     for k, r in enumerate(responses):
@@ -96,7 +97,7 @@ def bode_figure(responses: Sequence, title: str = "Frequency response") -> Figur
         if math.isfinite(r.peak_frequency) and r.peak_frequency > 0:
             mag_ax.plot(r.peak_frequency, 20 * math.log10(r.peak_gain), "v", color=colour)
         if math.isfinite(r.bandwidth):
-            mag_ax.plot(r.bandwidth, 20 * math.log10(abs(r.dc_gain) / math.sqrt(2)), "|",
+            mag_ax.plot(r.bandwidth, 20 * math.log10(abs(r.dc_gain)) + BANDWIDTH_DROP_DB, "|",
                         color=colour, ms=10)
     mag_ax.set_ylabel("magnitude (dB, SI units)")
     phase_ax.set_ylabel("phase (deg)")

@@ -49,7 +49,7 @@ def shown(text: str, number: str) -> float:
 
 def assert_reads(value: float, text: str) -> None:
     """`value` prints as the first number of `text` at the precision `text` shows."""
-    number = NUMBER.search(text).group(0)
+    number = NUMBER.search(text.replace("−", "-")).group(0)   # the README's minus sign
     assert abs(value - float(number)) <= shown(text, number), (value, text)
 
 
@@ -198,3 +198,69 @@ def test_the_frequency_sections_numbers(fmu_paths, capsys):
         run = sine_response(sim, values, "input.force.y", "position.y", 60.0, 1e-6, 0.15)
     assert_reads(abs(run.response), gain)
     assert_reads(-math.degrees(np.angle(run.response)), phase)
+
+
+LINEAR_MODELS = (Path(__file__).resolve().parents[1] / "docs" / "linear-models.md").read_text()
+
+
+def _at(model, omega: float) -> complex:
+    return complex(np.asarray(model.system(1j * omega)).reshape(-1)[0])
+
+
+def test_the_linear_models_pages_numbers(fmu_paths):
+    """docs/linear-models.md: the rest point's mean model against its sides and the driven
+    FMU, the trim point, and the sine test per amplitude."""
+    from slingctl.frequency import pair_response
+    from slingctl.iomodel import io_model_at, linearise_io, one_sided_models
+    from slingctl.simulator import Simulator
+    from slingctl.sinetest import measure, sine_response
+    from slingctl.trim import trim
+    mean_dc, mean_gain, mean_phase, up_dc, down_gain, down_phase = claim(
+        r"the mean model says ([\d.]+) m/N at DC and ([\d.]+) m/N at −([\d.]+)° at 60 rad/s, "
+        r"while the web on its y > 0 side \(the tension line taut\) has ([\d.]+) m/N at DC and on "
+        r"its y < 0 side .* and ([\d.]+) m/N at −([\d.]+)° at 60 rad/s", LINEAR_MODELS)
+    values = params.resolve(fmu_paths[2], "sim1")
+    mean = {m.name: m for m in linearise_io(values, fmu=fmu_paths[2], inputs=("input.force.y",),
+                                            outputs=("position.y",))}["equilibrium"]
+    up, down = one_sided_models(mean, values, fmu=fmu_paths[2])
+    pair = ("input.force.y", "position.y")
+    assert_reads(pair_response(mean, *pair).dc_gain, mean_dc)
+    assert_reads(abs(_at(mean, 60.0)), mean_gain)
+    assert_reads(-math.degrees(np.angle(_at(mean, 60.0))), mean_phase)
+    assert_reads(pair_response(up, *pair).dc_gain, up_dc)
+    assert_reads(abs(_at(down, 60.0)), down_gain)
+    assert_reads(-math.degrees(np.angle(_at(down, 60.0))), down_phase)
+    below, gain, phase = claim(r"settles ([\d.]+) mm below it and answers ([\d.]+) m/N at "
+                               r"−([\d.]+)°", LINEAR_MODELS)
+    at_rest = {**values, "release.x0": 0.0, "release.y0": 0.0, "release.time": 0.0}
+    with Simulator(fmu_paths[2]) as sim:
+        run = sine_response(sim, at_rest, *pair, 60.0, 1e-6, 0.15)
+    assert_reads(-run.mean_output * 1e3, below)
+    assert_reads(abs(run.response), gain)
+    assert_reads(-math.degrees(np.angle(run.response)), phase)
+
+    height, trim_dc, trim_pm = claim(r"the spider rests ([\d.]+) mm above the rest point .* Its "
+                                     r"arrest has DC gain ([\d.]+) m/N and, with K = 1, a phase "
+                                     r"margin of ([\d.]+)°", LINEAR_MODELS)
+    held, state = trim(values, {"input.force.y": 2e-4}, fmu=fmu_paths[2])
+    assert_reads(state[2] * 1e3, height)
+    model = io_model_at(state, held, fmu=fmu_paths[2])
+    assert_reads(pair_response(model, *pair).dc_gain, trim_dc)
+    from slingctl.frequency import loop_margins, pid
+    assert_reads(loop_margins(model, pid(kp=1.0)).phase_margin, trim_pm)
+
+    omega, = claim(r"force to height at ([\d.]+) rad/s", LINEAR_MODELS)
+    peak = pair_response(model, *pair).peak_frequency
+    assert_reads(peak, omega)
+    rows = [line for line in LINEAR_MODELS.splitlines() if re.match(r"\| [\d.]+ [µm]N \|", line)]
+    assert len(rows) == 2
+    for row in rows:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        number, unit = cells[0].split()
+        amplitude = float(number) * {"µN": 1e-6, "mN": 1e-3}[unit]
+        point, = measure(held, state, *pair, [peak], amplitude, fmu=fmu_paths[2])
+        assert_reads(point.gain, cells[1])
+        assert_reads(point.model_gain, cells[2])
+        assert_reads(point.phase_deg, cells[3])
+        assert_reads(point.model_phase_deg, cells[4])
+        assert cells[5] == ("always taut" if point.always_taut else "one went slack")

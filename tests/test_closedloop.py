@@ -307,3 +307,19 @@ def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsy
     assert len(lines) == 1 and lines[0].startswith("slingctl closedloop: error: "), captured.err
     assert words in lines[0]
     assert captured.out == "" and list(out_dir.iterdir()) == []
+
+
+@pytest.mark.parametrize("td, verdict", [(None, "stable"), (0.5, "unstable")])
+def test_the_predictions_stability_verdict(web_values, designed, td, verdict):
+    """The linear closed loop's verdict (issue 25 item 2) from its s-plane poles, against the
+    discrete poles of python-control's feedback of the loop transfer: inside the unit circle
+    for the design, outside for a derivative time far past its margins."""
+    import control
+    model = cl.arrest(web_values)
+    td = designed.td if td is None else td
+    prediction = cl.predict(model, cl.KP, td, STEP, STEP)
+    plant = control.c2d(model.plant, STEP, "zoh")
+    loop = cl.loop_transfer(plant, cl.KP, td, STEP, STEP)
+    z = np.asarray(control.poles(control.feedback(loop, 1, sign=-1)))
+    assert prediction.stability == verdict
+    assert (np.abs(z).max() < 1.0) == (verdict == "stable")

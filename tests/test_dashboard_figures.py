@@ -518,3 +518,36 @@ def test_no_target_is_met_by_a_run_that_is_not_physical(dashboard):
     assert rows["overshoot"][4].text == "✘ not physical"
     assert teaching.equivalent(wild) is None
     assert teaching.hints(wild, {}, dashboard.metrics_of) == []
+
+
+def test_poles_table_gives_damp_per_pole_and_what_each_point_is(sim1, fmu_paths):
+    """Issue 25 items 2, 3, 5 on the dashboard: ζ and ωn per pole as python-control's damp
+    gives them on the finite-difference Jacobian (a real pair lists both, ζ = 1 each, not the
+    pair's 46.1 below the rest point), each point's kind (the launch's are snapshots, the rest
+    point a switching point) and the mode's stability with the stated tolerance."""
+    import control
+
+    from slingctl.linearise import finite_difference_jacobian
+    table = tables.poles_table(sim1, tuple(figures.POINT_GROUPS))
+    header = [key for key, _ in table.columns]
+    rows = {key: dict(zip(header, cells)) for key, cells in table.rows}
+    by_name = {p.name: p for p in sim1.operating_points}
+    for key, row in rows.items():
+        name, label = key.rsplit("--", 1)
+        point = by_name[name]
+        mode = next(m for m in point.modes if m.label == label)
+        wn, zeta, poles = control.damp(control.ss(
+            finite_difference_jacobian(fmu_paths[2], sim1.parameters, point.state),
+            np.zeros((4, 1)), np.eye(4)[:1], 0), doprint=False)
+        shown = mode.poles[:1] if label != "real" else mode.poles
+        nearest = [int(np.argmin(np.abs(poles - p))) for p in shown]
+        cells = [float(v) for v in row["zeta"].text.split(", ")]
+        assert cells == pytest.approx([zeta[k] for k in nearest], abs=5e-4 + 1e-6), key
+        cells = [float(v) for v in row["wn"].text.split(", ")]
+        assert cells == pytest.approx([wn[k] for k in nearest], abs=0.5 + 1e-6), key
+        assert row["kind"].text == point.kind and row["stability"].text == mode.stability
+    assert rows["below rest--real"]["zeta"].text == "1.000, 1.000"
+    assert rows["below rest--real"]["kind"].text == "snapshot"
+    assert rows["equilibrium--x-like"]["kind"].text == "switching point"
+    assert rows["equilibrium--x-like"]["stability"].text == "marginal"
+    assert "Snapshot: the web moves" in table.note and "within 0.0001 of" in table.note

@@ -250,3 +250,31 @@ def test_poles_figure_plots_every_pole(fmu_paths, sim2_launch):
     wanted = {complex(p) for op in points for m in op.modes for p in m.poles}
     assert wanted == plotted
     assert math.isclose(ax.get_ylim()[1], 1.15 * max(abs(p) for p in wanted), rel_tol=1e-12)
+
+
+def test_the_poles_table_gives_damp_per_pole_kind_and_stability(sim2_report, sim2_data):
+    """Issue 25 items 2, 3, 5 in the report: each mode's row has ζ and ωn per pole as
+    python-control's damp gives them for the report's own poles (a real pair: ζ = 1, 1),
+    the point's kind and the mode's stability."""
+    import control
+    text = (sim2_report[1] / "report.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| below rest ")]
+    assert rows, "no row for the point below the rest point"
+    points = {p["name"]: p for p in sim2_data["operating_points"]}
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        name, kind, _, _, label, _, wn, zeta, _, stability, _ = cells
+        assert kind == points[name]["kind"] == "snapshot"
+        mode = next(m for m in points[name]["modes"] if m["label"] == label)
+        poles = [complex(p["re"], p["im"]) for p in mode["poles"]]
+        shown = poles if label == "real" else poles[:1]
+        their_wn, their_zeta, their_poles = control.damp(control.tf([1.0], np.poly(poles)),
+                                                         doprint=False)
+        nearest = [int(np.argmin(np.abs(their_poles - p))) for p in shown]
+        assert [float(v) for v in zeta.split(", ")] == pytest.approx(
+            [their_zeta[k] for k in nearest], abs=5e-4)
+        assert [float(v) for v in wn.split(", ")] == pytest.approx(
+            [their_wn[k] for k in nearest], abs=0.05 + 1e-9)
+        assert stability == mode["stability"]
+    real = next(c for c in (r.split("|") for r in rows) if c[5].strip() == "real")
+    assert real[8].strip() == "1.000, 1.000"

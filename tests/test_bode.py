@@ -197,6 +197,11 @@ def test_bode_json_and_plot(fmu_paths, capsys, tmp_path):
     (["--point", "nowhere"], "unknown operating point nowhere"),
     (["--preload", "-1"], "pre-load force must be a positive"),
     (["--plot", "bode.txt"], "a figure is written as"),
+    (["--trim", "input.force.z=1"], "unknown parameter 'input.force.z'"),
+    (["--trim", "release.y0=1mm"], "unknown input 'release.y0' for a trim"),
+    (["--trim", "input.force.y=-5"], "no equilibrium within 1 m"),
+    (["--sine", "1e-6"], "--sine drives the FMU at an equilibrium"),
+    (["--trim", "input.force.y=2e-4", "--sine=-1e-6"], "--sine takes positive numbers"),
 ])
 def test_bode_bad_input_is_one_line_exit_2_and_writes_nothing(fmu_paths, capsys, tmp_path,
                                                               monkeypatch, argv, message):

@@ -91,6 +91,10 @@ def run(args: argparse.Namespace) -> int:
     if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
         raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
                             "(or --preload N) for the point to drive")
+    for option, values in (("--sine", args.sine), ("--sine-omega", args.sine_omegas)):
+        bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
+        if bad:
+            raise SlingctlError(f"{option} takes positive numbers, not {bad[0]:g}")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory)
     responses = [pair_response(m, i, o) for m, _ in models for i in m.inputs for o in m.outputs]
@@ -123,32 +127,33 @@ def _print(models, responses, margins, sine, gains) -> None:
           "at an equilibrium):")
     for m, _ in models:
         print(f"  {m.name}: {m.kind}" + (f"; {m.note}" if m.note else ""))
+    w = max([24] + [len(m.name) for m, _ in models])
     print(f"\nfrequency response per operating point (SI units: m/N, m/m; omega in rad/s; "
           f"bandwidth at {BANDWIDTH_DROP_DB:g} dB)")
-    print(f"{'point':24s} {'input -> output':42s} {'DC gain':>10s} {'peak':>10s} "
+    print(f"{'point':{w}s} {'input -> output':42s} {'DC gain':>10s} {'peak':>10s} "
           f"{'at omega':>9s} {'Mr':>7s} {'bandwidth':>10s}  note")
     for r in responses:
         pair = f"{r.input.removeprefix('input.')} -> {r.output}"
-        print(f"{r.point:24s} {pair:42s} {_number(r.dc_gain):>10s} {_number(r.peak_gain):>10s} "
+        print(f"{r.point:{w}s} {pair:42s} {_number(r.dc_gain):>10s} {_number(r.peak_gain):>10s} "
               f"{_number(r.peak_frequency):>9s} {_number(r.resonance_ratio, 3):>7s} "
               f"{_number(r.bandwidth):>10s}  {r.note}")
     if margins:
         print(f"\nloop {LOOP_OUTPUT} -> {LOOP_INPUT}, u = -K(s) y with K: "
               f"{', '.join(f'{k}={v:g}' for k, v in gains.items())}")
-        print(f"{'point':24s} {'gain margin':>12s} {'(dB)':>7s} {'phase margin':>13s} "
+        print(f"{'point':{w}s} {'gain margin':>12s} {'(dB)':>7s} {'phase margin':>13s} "
               f"{'w_gc':>8s} {'w_pc':>8s}  closed loop")
         for m in margins:
             note = f"; {m.note}" if m.note else ""
-            print(f"{m.point:24s} {_number(m.gain_margin):>12s} {_number(m.gain_margin_db, 3):>7s} "
+            print(f"{m.point:{w}s} {_number(m.gain_margin):>12s} {_number(m.gain_margin_db, 3):>7s} "
                   f"{_number(m.phase_margin, 3):>13s} {_number(m.gain_crossover):>8s} "
                   f"{_number(m.phase_crossover):>8s}  {m.stability.describe()}{note}")
     if sine:
         print("\nsine test: the nonlinear FMU driven at the equilibrium, against its linear model")
-        print(f"{'point':24s} {'input -> output':42s} {'amplitude':>10s} {'omega':>8s} "
+        print(f"{'point':{w}s} {'input -> output':42s} {'amplitude':>10s} {'omega':>8s} "
               f"{'gain':>10s} {'linear':>10s} {'phase':>8s} {'linear':>8s}  lines")
         for t in sine:
             pair = f"{t['input'].removeprefix('input.')} -> {t['output']}"
-            print(f"{t['point']:24s} {pair:42s} {t['amplitude']:>10.3g} {t['omega']:>8.4g} "
+            print(f"{t['point']:{w}s} {pair:42s} {t['amplitude']:>10.3g} {t['omega']:>8.4g} "
                   f"{t['gain']:>10.4g} {t['model_gain']:>10.4g} {t['phase_deg']:>8.1f} "
                   f"{t['model_phase_deg']:>8.1f}  "
                   f"{'always taut' if t['always_taut'] else 'one went slack'}")

@@ -87,9 +87,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Linearise the web at the launch's operating points (release, mid-launch, "
         "just above and below the rest point, the equilibrium, and one point per further "
         "regime) and fit equivalent second-order systems to the launch (overshoot, "
-        "logarithmic decrement, least squares, bilinear oscillator). With --json each point "
-        "carries its input/output model (A, B, C, D from the FMU's directional derivatives, "
-        "each checked against finite differences).",
+        "logarithmic decrement, least squares, bilinear oscillator). Damping ratio and natural "
+        "frequency are per pole, as control.damp gives them. Each point says whether it is a "
+        "snapshot of the moving web, an equilibrium or a switching point. With --json each "
+        "point carries its state matrix A, its modes and, under 'io', its input/output model: "
+        "A, B, C, D from the FMU's directional derivatives (each checked against finite "
+        "differences), B's and D's columns named by io.inputs, C's and D's rows by "
+        "io.outputs, the states by io.states.",
         epilog="example: slingctl damping --preset consistent --json",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)

@@ -363,8 +363,8 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
         The controller's sample period, s.
     tf : float, optional
         The derivative filter's time constant, s; default the sample period (the filter then
-        slows with the sampling, which costs phase: at Ts = 2 ms the margins fail with
-        tf = Ts and pass with tf = 0.5 ms).
+        slows with the sampling, which costs phase: at Ts = 1 ms the design has 3.1 dB and
+        21 deg with tf = Ts, 5.1 dB and 41 deg with tf = 0.5 ms; both miss the margins).
     fmu : path, optional
         The web FMU.
 

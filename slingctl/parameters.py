@@ -167,8 +167,26 @@ def checked_values(values: Mapping[str, Value | str], known: Mapping[str, Variab
 
 def release_time(values: Mapping[str, Value], variables: Mapping[str, VariableInfo]) -> float:
     """When the spider lets go (s) in a launch with parameter `values`: their
-    ``release.time``, else the FMU's start value of it (`variables` of that FMU)."""
-    return float(values.get("release.time", variables["release.time"].start or 0.0))
+    ``release.time``, else the FMU's start value of it (`variables` of that FMU); a release
+    time before the launch's start, 0, lets go at the start."""
+    return max(0.0, float(values.get("release.time", variables["release.time"].start or 0.0)))
+
+
+def check_release(values: Mapping[str, Value], variables: Mapping[str, VariableInfo],
+                  stop_time: float) -> None:
+    """Refuse a launch whose spider lets go at or after its stop time (nothing is launched).
+
+    Raises
+    ------
+    SlingctlError
+        Naming the release time and the stop time, and what to change.
+    """
+    released = release_time(values, variables)
+    if not released < stop_time:
+        raise SlingctlError(f"release.time = {released:g} s is not before the stop time "
+                            f"{stop_time:g} s: the spider would never let go within the launch; "
+                            f"give a release.time below {stop_time:g} s or a later stop time "
+                            "(--stop-time)")
 
 
 def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,

@@ -306,7 +306,8 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                   "settling_band": band,
                   "metrics": {c: m.to_dict() for c, m in model.items()},
                   "energy_balance": energy_balance(trajectory),
-                  "validity": check_launch(trajectory, simulator.variables).to_dict()},
+                  "validity": check_launch(trajectory, simulator.variables,
+                                           settings.get("preset")).to_dict()},
         "field": None if field is None else {
             "source": str(field.source), "frames": len(field.t),
             "duration": float(field.t[-1]), "frame_rate": float((len(field.t) - 1) / field.t[-1]),

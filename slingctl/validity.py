@@ -5,14 +5,15 @@ banner, the report, ``slingctl metrics``, sweep rows, the Fig. 6-7 analysis). A 
 *not valid* when
 
 ``anchor``
-    the spider goes past a radial anchor, ``|x| > Lre``: the two radial lines then pull it
-    outwards and the model's geometry no longer describes a web;
+    the spider goes past a radial anchor, ``|x| > Lre`` (or is released there): the two radial
+    lines then pull it outwards and the model's geometry no longer describes a web;
 ``energy``
-    kinetic + elastic + dissipated energy grows beyond the elastic energy stored at the release
-    by more than :data:`ENERGY_GAIN_LIMIT`: the web gave out energy it never held. The
-    reference formulation is not exactly conservative (its ``kx`` factor and tension direction
-    move the balance by 2 % for Simulation 1 and 12 % for Simulation 2), so only a larger gain
-    counts; the consistent formulation balances to 1e-6;
+    kinetic + elastic + dissipated energy, less the work of the input forces, grows beyond the
+    elastic energy stored at the release by more than :data:`ENERGY_GAIN_LIMIT`: the model
+    created energy the web never held. The reference formulation is not exactly conservative
+    (its ``kx`` factor and tension direction move the balance by 2 % for Simulation 1 and 12 %
+    for Simulation 2, far more when an input force stretches the lines), so only a larger gain
+    counts; the consistent formulation balances to 1e-6, input forces included;
 ``dissipation``
     the energy dissipated by drag so far becomes negative (by more than
     :data:`DISSIPATION_TOLERANCE` of the stored energy): drag pushed the spider along. The
@@ -21,7 +22,9 @@ banner, the report, ``slingctl metrics``, sweep rows, the Fig. 6-7 analysis). A 
     the launch failed (the FMU's solver or a check refused it): :func:`check_failure`.
 
 Each problem carries the reason, with the numbers, and what to do about it; the advice
-depends on the formulation (switch the drag to oppose the velocity in the reference one).
+depends on the formulation (switch the drag to oppose the velocity in the reference one)
+and names every parameter that differs from the preset the launch started from. The work of
+the input forces (held constant over a launch) counts in the energy balance.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .parameters import PRESETS
 from .trajectory import Trajectory
 
 #: Largest gain of total energy over the elastic energy at release, as a fraction of it.
@@ -41,11 +45,17 @@ DISSIPATION_TOLERANCE = 1e-6
 RADIAL_REST_LENGTH = "radial.restLength"
 DRAG_SWITCH = "formulation.dragOpposesVelocity"
 ENERGIES = ("energy.kinetic", "energy.elastic", "energy.dissipated")
+RELEASE_X = "release.x0"
+#: The inputs whose work enters the energy balance (held constant over a launch).
+FORCE_INPUTS = ("input.force.x", "input.force.y")
 
-_DRAG_ADVICE = ("the reference formulation's drag is projected on the radial lines and "
-                "anti-damps x while y < 0 (MODEL.md section 4): switch on 'drag opposes the "
-                "velocity vector' (or choose the consistent preset), or bring the web drag "
-                "back towards its reference")
+_REFERENCE_ADVICE = (
+    "the reference formulation is not conservative (MODEL.md section 4): its tension direction "
+    "and kx factor create energy when the lines stretch far, and its drag, projected on the "
+    "radial lines, anti-damps x while y < 0: choose the consistent preset, or switch on "
+    "formulation.trueTensionDirection, formulation.dragOpposesVelocity (drag opposes the "
+    "velocity vector) and radial.xFactor = 1")
+_SOLVER_ADVICE = "tighten solver.tolerance"
 
 
 @dataclass(frozen=True)
@@ -115,33 +125,110 @@ class Validity:
                              for p in self.problems]}
 
 
-def check_launch(trajectory: Trajectory, defaults: Mapping) -> Validity:
+def check_launch(trajectory: Trajectory, defaults: Mapping, preset: str | None = None) -> Validity:
     """Whether a launch stays inside what its formulation represents.
 
     Parameters
     ----------
     trajectory : Trajectory
         The launch; it must have recorded ``position.x``; the energy checks run when it
-        recorded the three energies.
+        recorded the three energies (and ``position.y``, for the work of the input forces).
     defaults : mapping
         The FMU's values of parameters the launch did not set: ``Simulator.variables``
-        (name to VariableInfo) or name to value. Read: ``radial.restLength`` and
-        ``formulation.dragOpposesVelocity``.
+        (name to VariableInfo) or name to value. Read: ``radial.restLength``,
+        ``formulation.dragOpposesVelocity`` and, if there, the input forces and
+        ``release.x0``.
+    preset : str, optional
+        The preset the launch's values started from: the advice names the parameters that
+        differ from it (default: the preset from which the fewest differ).
 
     Returns
     -------
     Validity
     """
-    x_max = float(np.max(np.abs(np.asarray(trajectory.x, dtype=float))))
+    x = np.asarray(trajectory.x, dtype=float)
+    x_max = float(np.max(np.abs(x)))
     energies = None
     if all(name in trajectory.names for name in ENERGIES):
         kinetic, elastic, dissipated = (np.asarray(trajectory[n], dtype=float) for n in ENERGIES)
-        energies = (float(elastic[0]), float(np.max(kinetic + elastic + dissipated)),
+        values = _Values(trajectory.parameters, defaults)
+        force_x, force_y = (values.get(name, 0.0) for name in FORCE_INPUTS)
+        y = np.asarray(trajectory.y, dtype=float)
+        # the inputs are held from initialisation on, so their work is force x displacement
+        work = force_x * (x - x[0]) + force_y * (y - y[0])
+        energies = (float(elastic[0]), float(np.max(kinetic + elastic + dissipated - work)),
                     float(np.min(dissipated)))
-    return check_extremes(x_max, energies, trajectory.parameters, defaults)
+    return check_extremes(x_max, energies, trajectory.parameters, defaults, preset=preset,
+                          x_release=float(x[0]))
 
 
-def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mapping) -> Validity:
+class _Values:
+    """A launch's parameter values over the FMU's defaults (VariableInfo or plain numbers)."""
+
+    def __init__(self, parameters: Mapping, defaults: Mapping) -> None:
+        self.parameters, self.defaults = parameters, defaults
+
+    def get(self, name: str, fallback: float | None = None) -> float:
+        if name in self.parameters:
+            return float(self.parameters[name])
+        if name not in self.defaults and fallback is not None:
+            return fallback
+        default = self.defaults[name]
+        return float(getattr(default, "start", default) or 0.0)
+
+
+def changed_parameters(parameters: Mapping, defaults: Mapping,
+                       preset: str | None = None) -> dict[str, tuple[float, float]]:
+    """The parameters whose value differs from the preset's: name -> (value, preset's value).
+
+    Parameters
+    ----------
+    parameters : mapping
+        The launch's parameter values.
+    defaults : mapping
+        As for :func:`check_launch` (a name missing from it and from the preset is left out).
+    preset : str, optional
+        A key of :data:`slingctl.parameters.PRESETS`; default: the preset from which the
+        fewest values differ (the first of them on a tie).
+    """
+    if preset is None:
+        preset = closest_preset(parameters, defaults)
+    reference = PRESETS[preset]
+    values = _Values(reference, defaults)
+    changed = {}
+    for name, value in parameters.items():
+        if name not in reference and name not in defaults:
+            continue
+        if float(value) != values.get(name):
+            changed[name] = (float(value), values.get(name))
+    return changed
+
+
+def closest_preset(parameters: Mapping, defaults: Mapping) -> str:
+    """The preset from which the fewest of `parameters` differ (the first on a tie)."""
+    return min(PRESETS, key=lambda name: len(changed_parameters(parameters, defaults, name)))
+
+
+def _changed_advice(changed: Mapping, label: str, defaults: Mapping) -> str:
+    """What the user changed from the preset `label`, as advice: bring it back towards it."""
+    if not changed:
+        return f"nothing differs from {label}"
+
+    def shown(name, number):
+        info = defaults.get(name)
+        if getattr(info, "type", "") == "Boolean":
+            return "true" if number else "false"
+        unit = getattr(info, "unit", "") or ""
+        return f"{number:.4g}" + ("" if unit in ("", "1") else f" {unit}")
+
+    items = ", ".join(f"{name} = {shown(name, value)} ({label}: {shown(name, before)})"
+                      for name, (value, before) in changed.items())
+    return f"you changed {items}: bring {'it' if len(changed) == 1 else 'them'} back towards " \
+           f"{label}"
+
+
+def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mapping, *,
+                   preset: str | None = None, x_release: float | None = None) -> Validity:
     """:func:`check_launch` on the extremes of a launch rather than its samples.
 
     Parameters
@@ -149,43 +236,53 @@ def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mappin
     x_max : float
         Largest |x| of the launch, m.
     energies : tuple of float or None
-        Elastic energy at release, largest kinetic + elastic + dissipated energy, smallest
-        dissipated energy (J); None skips the energy checks.
+        Elastic energy at release, largest kinetic + elastic + dissipated energy less the work
+        the input forces did, smallest dissipated energy (J); None skips the energy checks.
     parameters : mapping
         The launch's parameter values.
     defaults : mapping
         As for :func:`check_launch`.
+    preset : str, optional
+        As for :func:`check_launch`.
+    x_release : float, optional
+        x at the release, m (default: ``release.x0``).
     """
-    def value(name):
-        if name in parameters:
-            return float(parameters[name])
-        default = defaults[name]
-        return float(getattr(default, "start", default) or 0.0)
-
-    lre = value(RADIAL_REST_LENGTH)
-    consistent_drag = bool(value(DRAG_SWITCH))
-    fix = ("the drag already opposes the velocity: reduce |release.x0| or the drag, or "
-           "tighten solver.tolerance")
-    advice = fix if consistent_drag else _DRAG_ADVICE
+    values = _Values(parameters, defaults)
+    lre = values.get(RADIAL_REST_LENGTH)
+    x0 = values.get(RELEASE_X, 0.0) if x_release is None else x_release
+    preset = preset or closest_preset(parameters, defaults)
+    differences = changed_parameters(parameters, defaults, preset)
+    changed = _changed_advice(differences, preset, defaults)
+    if not values.get(DRAG_SWITCH):
+        mechanism = _REFERENCE_ADVICE + "; "
+    else:
+        mechanism = "" if differences else _SOLVER_ADVICE + "; "
     problems = []
-    if x_max > lre:
+    if abs(x0) > lre:
+        problems.append(Problem(
+            "anchor", f"the spider is released past a radial anchor: |release.x0| = "
+            f"{abs(x0) * 1e3:.4g} mm on a web of Lre = {lre * 1e3:.4g} mm",
+            f"release it on the web, |release.x0| < {lre * 1e3:.4g} mm; {changed}"))
+    elif x_max > lre:
         problems.append(Problem(
             "anchor", f"the spider goes past a radial anchor: |x| reaches {x_max * 1e3:.4g} mm "
-            f"on a web of Lre = {lre * 1e3:.4g} mm", advice))
+            f"on a web of Lre = {lre * 1e3:.4g} mm", mechanism + changed))
     gain = float("nan")
+    forced = [name for name in FORCE_INPUTS if values.get(name, 0.0) != 0.0]
+    work = f", less the work of {' and '.join(forced)}," if forced else ""
     if energies is not None:
         stored, total_max, lowest = energies
         if stored > 0.0:
             gain = (total_max - stored) / stored
             if gain > ENERGY_GAIN_LIMIT:
                 problems.append(Problem(
-                    "energy", f"the energy grows to {1 + gain:.3g} times the elastic energy "
-                    f"released ({stored * 1e6:.3g} µJ): the web gave out energy it never held",
-                    advice))
+                    "energy", f"the energy{work} grows to {1 + gain:.3g} times the elastic "
+                    f"energy released ({stored * 1e6:.3g} µJ): the model created energy the "
+                    "web never held", mechanism + changed))
             if lowest < -DISSIPATION_TOLERANCE * stored:
                 problems.append(Problem(
                     "dissipation", f"the dissipated energy goes negative ({lowest * 1e6:.3g} "
-                    "µJ): drag pushed the spider instead of braking it", advice))
+                    "µJ): drag pushed the spider instead of braking it", mechanism + changed))
     return Validity(tuple(problems), x_max, gain)
 
 

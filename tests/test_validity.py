@@ -3,6 +3,8 @@ formulation represents, and the reasons and advice of those that are not."""
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from slingctl.errors import SlingctlError
 from slingctl.simulator import Simulator
@@ -21,7 +23,7 @@ def sim(fmu_paths):
 def verdict(sim, preset, **overrides):
     trajectory = sim.launch(sim.resolve(preset, overrides), stop_time=0.2,
                             output_interval=2.5e-4)
-    return check_launch(trajectory, sim.variables)
+    return check_launch(trajectory, sim.variables, preset)
 
 
 @pytest.mark.parametrize("preset, overrides", [
@@ -51,6 +53,7 @@ def test_reference_drag_x20_leaves_the_web_and_creates_energy(sim):
     assert "past a radial anchor" in v.reason and "Lre = 33.95 mm" in v.reason
     assert "drag opposes the velocity" in v.advice
     assert v.advice.count("MODEL.md") == 1  # one advice, not one per problem
+    assert "you changed web.dragScale = 20 (sim1: 1)" in v.advice
 
 
 def test_reference_drag_x5_gains_energy_without_leaving_the_web(sim):
@@ -60,11 +63,99 @@ def test_reference_drag_x5_gains_energy_without_leaving_the_web(sim):
     assert "times the elastic energy released" in v.reason
 
 
-def test_consistent_release_beyond_the_anchor_is_not_valid(sim):
-    v = verdict(sim, "consistent", **{"release.x0": -0.036})
+@pytest.mark.parametrize("preset", ["consistent", "sim1"])
+def test_a_release_beyond_the_anchor_is_not_valid_and_the_advice_names_it(sim, preset):
+    v = verdict(sim, preset, **{"release.x0": -0.036})
     assert [p.key for p in v.problems] == ["anchor"]
     assert v.x_max == pytest.approx(0.036)
-    assert "already opposes the velocity" in v.advice  # not the reference's advice
+    assert "released past a radial anchor: |release.x0| = 36 mm" in v.reason
+    # the release is the cause, whatever the formulation: no advice about the drag
+    assert "drag" not in v.advice and "MODEL.md" not in v.advice
+    assert v.advice.startswith("release it on the web, |release.x0| < 33.95 mm")
+    assert f"you changed release.x0 = -0.036 m ({preset}: -0.00045 m)" in v.advice
+    assert "formulation." not in v.advice  # the preset's own switches are not changes
+
+
+@settings(max_examples=12, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fx=st.floats(-2e-3, 2e-3), fy=st.floats(-2e-3, 2e-3))
+def test_the_work_of_input_forces_counts_in_the_energy_balance(sim, fx, fy):
+    """The consistent formulation conserves energy with inputs: kinetic + elastic + dissipated
+    equals the elastic energy released plus the work F . (r - r0) of the constant input forces,
+    checked here against the work integrated from the velocities (trapezoid rule)."""
+    values = sim.resolve("consistent", {"input.force.x": fx, "input.force.y": fy})
+    tr = sim.launch(values, stop_time=0.2, output_interval=1e-5)
+    power = fx * tr["velocity.x"] + fy * tr["velocity.y"]
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(tr.time))])
+    total = tr["energy.kinetic"] + tr["energy.elastic"] + tr["energy.dissipated"]
+    stored = tr["energy.elastic"][0]
+    assert np.max(np.abs(total - work - stored)) < 1e-4 * stored + 1e-3 * np.max(np.abs(work))
+    v = check_launch(tr, sim.variables, "consistent")
+    assert abs(v.energy_gain) < 1e-5 + 1e-3 * np.max(np.abs(work)) / stored
+    assert all(p.key != "energy" for p in v.problems), v.reason
+
+
+def test_a_force_input_is_named_in_the_reason_and_the_advice(sim):
+    # the reference formulation's tension direction creates energy once a force stretches the
+    # tension line far (switching on the true direction alone removes it)
+    v = verdict(sim, "sim1", **{"input.force.y": 1e-3})
+    assert [p.key for p in v.problems] == ["energy"]
+    assert "less the work of input.force.y" in v.reason
+    assert "formulation.trueTensionDirection" in v.advice
+    assert "you changed input.force.y = 0.001 N (sim1: 0 N)" in v.advice
+    assert verdict(sim, "sim1", **{"input.force.y": 1e-3,
+                                   "formulation.trueTensionDirection": True}).valid
+
+
+def test_the_batch_path_counts_the_input_work_as_the_launch_path_does(sim, fmu_paths):
+    from slingctl.batch import BatchLauncher
+    from slingctl.sweep.evaluate import LaunchSettings, evaluate, evaluate_batch
+    launcher = BatchLauncher(fmu_paths[2])
+    sets = [{"input.force.y": 1e-3}, {"input.force.y": -1e-3}, {"input.force.x": 3e-4},
+            {"input.force.x": -2e-4, "input.force.y": 5e-4}]
+    for preset in ("consistent", "sim1"):
+        settings = LaunchSettings(preset)
+        batch = evaluate_batch(launcher, settings, sets)
+        for values, row in zip(sets, batch):
+            alone = evaluate(sim, settings, values)
+            assert (row["valid"], row["invalid_reason"] is None) == (
+                alone["valid"], alone["invalid_reason"] is None), (preset, values)
+            if preset == "consistent":
+                assert row["valid"] is True, row["invalid_reason"]
+
+
+def test_a_release_at_or_after_the_stop_time_is_refused(sim, fmu_paths, capsys):
+    from slingctl.cli import main
+    for release in (0.2, 1.0):
+        with pytest.raises(SlingctlError, match=r"release.time = .* is not before the stop "
+                                                r"time 0.2 s"):
+            sim.launch(sim.resolve("sim1", {"release.time": release}), stop_time=0.2)
+    assert main(["metrics", "--fmu", str(fmu_paths[2]), "--set", "release.time=1s"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("slingctl metrics: error: release.time = 1 s is not before the stop "
+                          "time 0.2 s") and err.count("\n") == 1
+
+
+def test_a_swept_release_after_the_horizon_fails_only_its_row(fmu_paths):
+    from slingctl.batch import BatchLauncher
+    from slingctl.sweep.evaluate import LaunchSettings, evaluate_batch
+    rows = evaluate_batch(BatchLauncher(fmu_paths[2]), LaunchSettings("sim1"),
+                          [{"release.time": 0.0}, {"release.time": 1.0}, {"release.time": 0.01}])
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
+    assert "is not before the stop time" in rows[1]["error"]
+
+
+def test_a_release_before_the_start_lets_go_at_the_start(sim):
+    """A negative release.time releases at t = 0: the times count from there, not from the
+    negative time (peak time 1.02 s for release.time = -1 s before)."""
+    from slingctl.metrics import step_metrics
+    peaks = []
+    for release in (0.0, -1.0):
+        tr = sim.launch(sim.resolve("sim1", {"release.time": release}), stop_time=0.2)
+        assert tr.release_time == 0.0
+        peaks.append(step_metrics(tr.time, tr.y, final_value=0.0, t0=tr.release_time).peak_time)
+    assert peaks[1] == pytest.approx(peaks[0], abs=1e-12)
+    assert 0.02 < peaks[0] < 0.023  # MODEL.md section 6: about 21.7 ms
 
 
 def test_a_failed_launch(sim):

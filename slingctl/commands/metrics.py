@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
                                            sim.variables["spider.bodyLength"].start))
     model = both_conventions(trajectory.time, trajectory.y, final_value=final,
                              absolute_band=band, t0=trajectory.release_time)
-    validity = check_launch(trajectory, sim.variables)
+    validity = check_launch(trajectory, sim.variables, args.preset)
     model_json = {c: m.to_dict() for c, m in model.items()}
     result = {"final_value": args.final_value, "absolute_band": band,
               "validity": validity.to_dict(), "model": model_json,

@@ -34,20 +34,24 @@ enum {
 };
 
 /* What a launch tracks on each accepted step: the metric events, and at each step end the
- * largest |x|, the largest total energy and the smallest dissipated energy (slingctl's validity
- * checks; step ends are as dense as the solver's steps). */
+ * largest |x|, the largest total energy less the work of the input forces and the smallest
+ * dissipated energy (slingctl's validity checks; step ends are as dense as the solver's
+ * steps). The inputs are held over the launch, so their work is force x displacement from the
+ * release point (x0, y0). */
 typedef struct {
     EventMetrics events;
     const InstanceData *d;
-    double xMax, energyMax, dissipatedMin;
+    double x0, y0, xMax, energyMax, dissipatedMin;
 } Launch;
 
 static void track_energy(Launch *launch, const double s[N_STATES], bool held) {
     const InstanceData *d = launch->d;
     ModelOutputs o;
+    const double work = d->u.forceX * (s[IX] - launch->x0) + d->u.forceY * (s[IY] - launch->y0);
     model_outputs(&d->p, &d->d, &d->u, s, held, &o);
     launch->xMax = fmax(launch->xMax, fabs(s[IX]));
-    launch->energyMax = fmax(launch->energyMax, o.energyKinetic + o.energyElastic + s[IEDISS]);
+    launch->energyMax =
+        fmax(launch->energyMax, o.energyKinetic + o.energyElastic + s[IEDISS] - work);
     launch->dissipatedMin = fmin(launch->dissipatedMin, s[IEDISS]);
 }
 
@@ -143,6 +147,8 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
             eventmetrics_start(em, d->s[IY], yEq, fmax(0.0, d->p.releaseTime), stopTime,
                                riseLow, riseHigh, band);
             launch.d = d;
+            launch.x0 = d->s[IX];
+            launch.y0 = d->s[IY];
             launch.xMax = launch.energyMax = -INFINITY;
             launch.dissipatedMin = INFINITY;
             track_energy(&launch, d->s, true);

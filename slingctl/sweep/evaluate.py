@@ -54,7 +54,7 @@ from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
-from ..parameters import checked_values, release_time, resolve, settable
+from ..parameters import check_release, checked_values, release_time, resolve, settable
 from ..simulator import Simulator
 from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
 
@@ -133,13 +133,13 @@ def _metrics(sim: Simulator, values: Mapping, settings: LaunchSettings, interval
                             outputs=list(RECORDED))
     return (step_metrics(trajectory.time, trajectory.y, final_value=0.0,
                          t0=trajectory.release_time, convention="interpolated"),
-            flag_columns(sim, trajectory))
+            flag_columns(sim, trajectory, settings.preset))
 
 
-def flag_columns(sim: Simulator, trajectory) -> dict:
+def flag_columns(sim: Simulator, trajectory, preset: str | None = None) -> dict:
     """The validity flag of a sweep row (``valid``, ``invalid_reason``) from its launch, which
-    recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`)."""
-    return sweep_columns(check_launch(trajectory, sim.variables))
+    recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`), started from `preset`."""
+    return sweep_columns(check_launch(trajectory, sim.variables, preset))
 
 
 def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> dict:
@@ -211,7 +211,9 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     launched, checked = [], []
     for k, values in enumerate(sets):
         try:
-            checked.append(checked_values(values, known, launcher.fmu))
+            values = checked_values(values, known, launcher.fmu)
+            check_release({**base, **values}, launcher.variables, settings.stop_time)
+            checked.append(values)
             launched.append(k)
         except SlingctlError as exc:
             results[k] = _failed(str(exc), None)
@@ -227,6 +229,6 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
         flags = sweep_columns(check_extremes(
             events["x_max"], (events["energy_stored"], events["energy_max"],
                               events["dissipated_min"]),
-            {**base, **values}, launcher.variables))
+            {**base, **values}, launcher.variables, preset=settings.preset))
         results[k] = _result(launcher.metrics(events, release_time=release), None, flags)
     return results

@@ -32,6 +32,8 @@ from typing import Mapping
 
 import numpy as np
 
+from .argcheck import flag, real, real_array
+
 CONVENTIONS = ("on-sample", "interpolated")
 
 # Metrics that are undefined when the response has no step (y_eq == y(0)).
@@ -172,7 +174,7 @@ def step_metrics(
         ``0 <= low < high <= 1``.
     settling_band : float, optional
         Half-width of the band for ``settling_time_relative``, as a fraction
-        of ``|step|`` (default 2 %).
+        of ``|step|``, ``0 < settling_band < 1`` (default 2 %).
     absolute_band : float, optional
         Half-width, in the unit of ``y``, of the band for
         ``settling_time_absolute`` and ``settling_time_paper`` (default one
@@ -191,8 +193,13 @@ def step_metrics(
     Raises
     ------
     ValueError
-        If the inputs are malformed (shapes, non-finite values,
-        non-increasing time, unknown convention, bad limits or bands).
+        Naming the argument, if one is malformed: not a real number (a
+        string or a bool is none), not finite, out of its range, arrays of
+        the wrong shape, non-increasing time, an unknown convention; or if
+        the values overflow the float range (``y`` spanning more than the
+        largest float, times less ``t0`` beyond it): give them in a larger
+        unit.  The metrics are computed in units of a power of two near
+        ``max |y|`` (exact), so any representable response is measured.
 
     Notes
     -----
@@ -233,20 +240,23 @@ def step_metrics(
     14.587 mm at 20.52 ms and the settling extremum at 37.85 ms.
     """
     t, y = _validated_samples(t, y)
-    if convention not in CONVENTIONS:
-        raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
-    low, high = (float(v) for v in rise_limits)
-    if not 0.0 <= low < high <= 1.0:
-        raise ValueError(f"rise_limits must satisfy 0 <= low < high <= 1, got {rise_limits!r}")
-    for name, band in (("settling_band", settling_band), ("absolute_band", absolute_band)):
-        if not (math.isfinite(band) and band > 0):
-            raise ValueError(f"{name} must be a positive finite number, got {band!r}")
-    t0 = float(t[0]) if t0 is None else float(t0)
+    convention = _convention(convention)
+    low, high, settling_band, absolute_band = _limits_and_bands(rise_limits, settling_band,
+                                                                absolute_band)
+    t0 = float(t[0]) if t0 is None else real("t0", t0)
+    _check_time_span(t, t0)
+    y_eq = float(y[-1]) if final_value is None else real("final_value", final_value)
     y0 = float(y[0])
-    y_eq = float(y[-1]) if final_value is None else float(final_value)
-    if not math.isfinite(y_eq):
-        raise ValueError(f"final_value must be finite, got {final_value!r}")
-    step = y_eq - y0
+    # in units of a power of two near the largest |y| (exact), so that no difference of two
+    # values overflows; the values in the unit of y are checked to exist as floats
+    scale = _power_of_two(max(float(np.max(np.abs(y))), abs(y_eq)))
+    y_s, y_eq_s, y0_s = y / scale, y_eq / scale, y0 / scale
+    span = (max(float(np.max(y_s)), y_eq_s) - min(float(np.min(y_s)), y_eq_s)) * scale
+    if not math.isfinite(span):
+        raise ValueError("y and final_value span more than the largest float (their range "
+                         "overflows): give y in a larger unit")
+    step_s = y_eq_s - y0_s
+    step = step_s * scale
     interpolate = convention == "interpolated"
 
     values = dict.fromkeys(_STEP_DEPENDENT, math.nan)
@@ -255,17 +265,22 @@ def step_metrics(
         for name in _STEP_DEPENDENT:
             reasons[name] = _ZERO_STEP
     else:
-        r = (y - y0) / step
+        r = (y_s - y0_s) / step_s
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"the step final_value - y(0) = {step!r} is too small for these "
+                             "samples: y departs from y(0) by more than the largest float "
+                             "times the step")
+        band_s = absolute_band / scale / abs(step_s)
         _rise(t, r, low, high, interpolate, values, reasons)
         _peak(t, r, step, interpolate, values)
         values["settling_time_relative"] = _settling(
             t, r, settling_band, interpolate, "settling_time_relative",
             _relative_band_text(settling_band), reasons)
         values["settling_time_absolute"] = _settling(
-            t, r, absolute_band / abs(step), interpolate, "settling_time_absolute",
+            t, r, band_s, interpolate, "settling_time_absolute",
             _absolute_band_text(absolute_band), reasons)
         values["settling_time_paper"] = _first_extremum_in_band(
-            t, r, absolute_band / abs(step), absolute_band, interpolate, reasons)
+            t, r, band_s, absolute_band, interpolate, reasons)
 
     for name in ("rise_start_time", "rise_end_time", "peak_time", "settling_time_relative",
                  "settling_time_absolute", "settling_time_paper"):
@@ -274,16 +289,49 @@ def step_metrics(
                        convention=convention, reasons=reasons)
 
 
+def _convention(convention) -> str:
+    if not isinstance(convention, str) or convention not in CONVENTIONS:
+        raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
+    return convention
+
+
+def _limits_and_bands(rise_limits, settling_band, absolute_band):
+    """The checked rise limits and bands: ``(low, high, settling_band, absolute_band)``."""
+    if isinstance(rise_limits, (str, bytes)) or not hasattr(rise_limits, "__len__") or \
+            len(rise_limits) != 2:
+        raise ValueError(f"rise_limits must be a pair (low, high) of fractions, got "
+                         f"{rise_limits!r}")
+    low, high = (real(f"rise_limits[{k}]", v, low=0.0, high=1.0)
+                 for k, v in enumerate(rise_limits))
+    if not low < high:
+        raise ValueError(f"rise_limits must satisfy 0 <= low < high <= 1, got {rise_limits!r}")
+    return (low, high,
+            real("settling_band", settling_band, low=0.0, high=1.0, low_open=True,
+                 high_open=True),
+            real("absolute_band", absolute_band, low=0.0, low_open=True))
+
+
+def _check_time_span(t, t0: float) -> None:
+    """Refuse times whose differences (between samples, or from `t0`) overflow."""
+    if not (math.isfinite(float(t[-1]) - float(t[0])) and math.isfinite(float(t[0]) - t0)
+            and math.isfinite(float(t[-1]) - t0)):
+        raise ValueError(f"t (from {t[0]!r} to {t[-1]!r}) and t0 = {t0!r} span more than the "
+                         "largest float: give the times in a larger unit")
+
+
+def _power_of_two(magnitude: float) -> float:
+    """The largest power of two not above `magnitude` (1 for 0); dividing by it is exact."""
+    return math.ldexp(1.0, math.frexp(magnitude)[1] - 1) if magnitude > 0.0 else 1.0
+
+
 def _validated_samples(t, y):
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
+    t = real_array("t", t)
+    y = real_array("y", y)
     if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:
         raise ValueError(f"t and y must be 1-D arrays of the same length, got shapes "
                          f"{t.shape} and {y.shape}")
     if t.size < 3:
         raise ValueError(f"need at least 3 samples, got {t.size}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-        raise ValueError("t and y must be finite (no NaN or inf)")
     if np.any(np.diff(t) <= 0):
         k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
         raise ValueError(f"t must be strictly increasing; t[{k}] = {t[k]!r} follows "
@@ -326,14 +374,17 @@ def _extremum(t, r, i, interpolate):
     if not interpolate or i == 0 or i == len(r) - 1:
         return float(t[i]), float(r[i])
     # the parabola a u^2 + b u + c through the three samples, u = time - t[i] (closed form)
-    u0, u2, c = t[i - 1] - t[i], t[i + 1] - t[i], r[i]
-    slope0, slope2 = (r[i - 1] - c) / u0, (r[i + 1] - c) / u2
-    a = (slope2 - slope0) / (u2 - u0)
-    b = slope0 - a * u0
-    if a == 0.0:
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        u0, u2, c = t[i - 1] - t[i], t[i + 1] - t[i], r[i]
+        slope0, slope2 = (r[i - 1] - c) / u0, (r[i + 1] - c) / u2
+        a = (slope2 - slope0) / (u2 - u0)
+        b = slope0 - a * u0
+        if a == 0.0:
+            return float(t[i]), float(r[i])
+        time, value = float(t[i] - b / (2.0 * a)), float(c - b * b / (4.0 * a))
+    if not (math.isfinite(time) and math.isfinite(value)):  # beyond the float range
         return float(t[i]), float(r[i])
-    vertex = -b / (2.0 * a)
-    return float(t[i] + vertex), float(c - b * b / (4.0 * a))
+    return time, value
 
 
 def _peak(t, r, step, interpolate, values):
@@ -375,11 +426,19 @@ def local_extrema(r):
     numpy.ndarray
         Indices of the samples where the sign of the slope changes, increasing.
 
+    Raises
+    ------
+    ValueError
+        If `r` is not a 1-D array of finite real numbers.
+
     Examples
     --------
     >>> local_extrema([0.0, 1.0, 2.0, 1.5, 1.5, 1.8, 1.0])
     array([2, 3, 5])
     """
+    r = real_array("r", r)
+    if r.ndim != 1:
+        raise ValueError(f"r must be 1-D, got shape {r.shape}")
     slope = np.sign(np.diff(r))
     moving = np.flatnonzero(slope)
     turns = slope[moving[1:]] != slope[moving[:-1]]
@@ -446,7 +505,39 @@ def both_conventions(t, y, **options) -> dict[str, StepMetrics]:
     dict of str to StepMetrics
         ``"interpolated"`` and ``"on-sample"``.
     """
+    if "convention" in options:
+        raise ValueError("both_conventions computes every convention: give no convention "
+                         "(step_metrics takes one)")
     return {c: step_metrics(t, y, convention=c, **options) for c in CONVENTIONS}
+
+
+#: The events :func:`event_metrics` reads, and whether each may be NaN (an event that never
+#: happened).
+_EVENTS = {"rise_start": True, "rise_end": True, "peak_time": False, "settling_relative": True,
+           "settling_absolute": True, "settling_paper": True, "peak": False, "minimum": False,
+           "extrema_after_peak": False}
+
+
+def _checked_events(events) -> dict:
+    """`events` with every entry a float, checked (see :func:`event_metrics`)."""
+    if not isinstance(events, Mapping):
+        raise ValueError(f"events must be a mapping of event names to numbers, got "
+                         f"{type(events).__name__}")
+    missing = [name for name in _EVENTS if name not in events]
+    if missing:
+        raise ValueError(f"events lacks {', '.join(missing)}")
+    checked = {}
+    for name, may_be_nan in _EVENTS.items():
+        value = real(f"events[{name!r}]", events[name], finite=False)
+        if math.isinf(value) or (math.isnan(value) and not may_be_nan):
+            raise ValueError(f"events[{name!r}] must be finite{' or NaN' if may_be_nan else ''}"
+                             f", got {value!r}")
+        checked[name] = value
+    count = checked["extrema_after_peak"]
+    if count < 0 or count != int(count):
+        raise ValueError(f"events['extrema_after_peak'] must be a whole number >= 0, got "
+                         f"{count!r}")
+    return checked
 
 
 def event_metrics(events, *, initial_value, final_value, t0=0.0, rise_limits=(0.1, 0.9),
@@ -478,14 +569,35 @@ def event_metrics(events, *, initial_value, final_value, t0=0.0, rise_limits=(0.
     -------
     StepMetrics
         With ``convention == "events"``; metrics that do not exist are NaN with a reason.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument (or the event) that is missing, not a real number, not finite
+        (an event that may not have happened may be NaN) or out of range, as for
+        :func:`step_metrics`.
     """
-    step = float(final_value) - float(initial_value)
+    initial_value = real("initial_value", initial_value)
+    final_value = real("final_value", final_value)
+    t0 = real("t0", t0)
+    low, high, settling_band, absolute_band = _limits_and_bands(rise_limits, settling_band,
+                                                                absolute_band)
+    step = final_value - initial_value
+    if not math.isfinite(step):
+        raise ValueError("final_value - initial_value overflows the largest float: give the "
+                         "values in a larger unit")
     values = dict.fromkeys(_STEP_DEPENDENT, math.nan)
     reasons = {}
     if step == 0.0:
         reasons.update(dict.fromkeys(_STEP_DEPENDENT, _ZERO_STEP))
     else:
-        low, high = rise_limits
+        events = _checked_events(events)
+        times = [events[k] - t0 for k in ("rise_start", "rise_end", "peak_time",
+                                            "settling_relative", "settling_absolute",
+                                            "settling_paper")]
+        if any(math.isinf(v) for v in times) or math.isinf(events["peak"] * step):
+            raise ValueError("the events, less t0, or the peak overflow the largest float: "
+                             "give the times and values in larger units")
         start, end = events["rise_start"] - t0, events["rise_end"] - t0
         r_peak, r_min = float(events["peak"]), float(events["minimum"])
         if math.isnan(start):
@@ -529,6 +641,11 @@ def second_order_overshoot(zeta):
     float or numpy.ndarray
         Overshoot as a fraction (0.163 for ``zeta = 0.5``).
 
+    Raises
+    ------
+    ValueError
+        If `zeta` is not a finite real number (or array of them) ``>= 0``.
+
     Examples
     --------
     >>> round(float(second_order_overshoot(0.5)), 4)
@@ -558,14 +675,25 @@ def second_order_peak_time(zeta, wn):
     -------
     float or numpy.ndarray
         Time of the first peak.
+
+    Raises
+    ------
+    ValueError
+        If `zeta` is not finite and ``>= 0``, `wn` not finite and ``> 0`` (real numbers or
+        arrays of them), or the peak time overflows the float range.
     """
     z = _damping_ratio(zeta)
-    wn = np.asarray(wn, dtype=float)
+    wn = real_array("wn", wn)
     if np.any(~(wn > 0)):
         raise ValueError(f"wn must be positive, got {wn!r}")
     under = z < 1.0
     zu = np.where(under, z, 0.0)
-    result = np.where(under, np.pi / (wn * np.sqrt(1.0 - zu**2)), np.inf)
+    with np.errstate(over="ignore", divide="ignore"):
+        result = np.where(under, np.pi / (wn * np.sqrt(1.0 - zu**2)), np.inf)
+    if np.any(under & ~np.isfinite(result)):
+        raise ValueError(f"the peak time pi / (wn sqrt(1 - zeta**2)) overflows the largest "
+                         f"float for wn = {wn!r}, zeta = {zeta!r}: give wn in a smaller time "
+                         "unit")
     return _scalar_or_array(result)
 
 
@@ -586,6 +714,11 @@ def zeta_from_overshoot(overshoot):
     float or numpy.ndarray
         Damping ratio (about 0.48 for the field launch's 0.1793).
 
+    Raises
+    ------
+    ValueError
+        If `overshoot` is not a real number (or array of them) in ``[0, 1)``.
+
     Examples
     --------
     >>> round(float(zeta_from_overshoot(0.1793)), 3)
@@ -593,7 +726,7 @@ def zeta_from_overshoot(overshoot):
     >>> round(float(zeta_from_overshoot(second_order_overshoot(0.3))), 12)
     0.3
     """
-    os_ = np.asarray(overshoot, dtype=float)
+    os_ = real_array("overshoot", overshoot)
     if np.any(~((os_ >= 0) & (os_ < 1))):
         raise ValueError(f"overshoot must be a fraction in [0, 1), got {overshoot!r}")
     positive = os_ > 0
@@ -625,19 +758,26 @@ def log_decrement_zeta(peaks, *, half_period=False):
     -------
     float
         Damping ratio.
+
+    Raises
+    ------
+    ValueError
+        If `peaks` is not a 1-D sequence of at least two positive finite real numbers, or
+        `half_period` not a bool.
     """
-    a = np.asarray(peaks, dtype=float)
+    a = real_array("peaks", peaks)
     if a.ndim != 1 or a.size < 2:
-        raise ValueError(f"need a 1-D sequence of at least 2 peak amplitudes, got {peaks!r}")
-    if np.any(~(a > 0)) or not np.all(np.isfinite(a)):
-        raise ValueError(f"peak amplitudes must be positive and finite, got {peaks!r}")
-    delta = math.log(a[0] / a[-1]) / (a.size - 1)
-    cycle = math.pi if half_period else 2.0 * math.pi
+        raise ValueError(f"peaks must be a 1-D sequence of at least 2 amplitudes, got {peaks!r}")
+    if np.any(~(a > 0)):
+        raise ValueError(f"peaks must be positive amplitudes, got {peaks!r}")
+    # the ratio in logarithms: a[0] / a[-1] overflows for amplitudes far apart
+    delta = (math.log(a[0]) - math.log(a[-1])) / (a.size - 1)
+    cycle = math.pi if flag("half_period", half_period) else 2.0 * math.pi
     return delta / math.sqrt(cycle**2 + delta**2)
 
 
 def _damping_ratio(zeta):
-    z = np.asarray(zeta, dtype=float)
+    z = real_array("zeta", zeta)
     if np.any(~(z >= 0)):
         raise ValueError(f"zeta must be >= 0 (a stable second-order system), got {zeta!r}")
     return z

@@ -2,10 +2,19 @@
 
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import fmpy
 import pytest
+from hypothesis import settings
+from hypothesis.configuration import set_hypothesis_home_dir
+
+# tests write nothing into the checkout: hypothesis keeps no example database, and its other
+# files (constants, patches of failing examples) go to the temporary folder
+settings.register_profile("slingctl", database=None)
+settings.load_profile("slingctl")
+set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "slingctl-hypothesis")
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATHS = {2: ROOT / "build" / "SlingshotWeb.fmu", 3: ROOT / "build" / "SlingshotWeb3.fmu"}

@@ -14,7 +14,7 @@ import pkgutil
 import sys
 import traceback
 
-from . import __version__, commands, poolserver
+from . import __version__, commands, console, poolserver
 from .errors import bug_report, user_message
 
 EPILOG = """examples:
@@ -74,6 +74,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
+    console.use_fallbacks()  # a terminal that lacks ζ or µ gets zeta or u, not a traceback
     argv = sys.argv[1:] if argv is None else argv
     if _command_word(argv) in commands.LOCAL_POOL_COMMANDS and any(
             word.split("=")[0] == "--workers" for word in argv):

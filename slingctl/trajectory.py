@@ -115,7 +115,7 @@ class Trajectory:
 
     def to_csv(self, path: str | os.PathLike) -> Path:
         """Write time and every output as CSV, atomically (no partial file on failure)."""
-        with atomic_path(path) as tmp, open(tmp, "w", newline="") as handle:
+        with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
             writer.writerow(["time"] + self.names)
             columns = [self.time] + [self.values[n] for n in self.names]

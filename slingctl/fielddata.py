@@ -101,7 +101,8 @@ def load_field_data(path) -> FieldTrajectory:
 
 
 def _read_csv(path):
-    with path.open(newline="") as f:
+    # utf-8-sig: a byte-order mark, as Excel's "CSV UTF-8" writes, is not part of the header
+    with path.open(newline="", encoding="utf-8-sig") as f:
         rows = [row for row in csv.reader(f) if any(cell.strip() for cell in row)]
     if not rows:
         raise ValueError(f"{path}: the file is empty; expected a header row "

@@ -138,7 +138,7 @@ def read(path: str | Path) -> dict:
         raise SlingctlError(f"{path} has no record of how it was made ({side.name} is missing):"
                             " it was not written by this slingctl; make it again")
     try:
-        data = json.loads(side.read_text(encoding="utf-8"))
+        data = json.loads(side.read_text(encoding="utf-8-sig"))  # a BOM an editor added
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise SlingctlError(f"{side} is damaged ({exc}): make {path.name} again "
                             "(--overwrite)") from None

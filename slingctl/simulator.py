@@ -500,10 +500,10 @@ class Simulator:
     def _launch(self, values: dict, stop_time: float, output_interval: float,
                 outputs: Sequence[str] | None) -> Trajectory:
         self._open_instance()
-        params.check_release(values, self.variables, stop_time)
         reals_wanted, bools_wanted = self._select(outputs)
         times = launch_grid(stop_time, output_interval,
                             columns=1 + len(reals_wanted) + len(bools_wanted))
+        params.check_release(values, self.variables, stop_time)
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted)

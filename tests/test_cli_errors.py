@@ -92,7 +92,7 @@ CASES = [
     ("launch-folder-fmu", ["launch", "--fmu", "folder.fmu"], "is not a readable FMU"),
     ("launch-missing-fmu", ["launch", "--fmu", "missing.fmu"], "FMU not found: missing.fmu"),
     # -- field records
-    ("metrics-binary-csv", ["metrics", "--field", "binary.csv"], "is not a text CSV file"),
+    ("metrics-binary-csv", ["metrics", "--field", "binary.csv"], "is not UTF-8 text"),
     ("metrics-empty-csv", ["metrics", "--field", "empty.csv"], "the file is empty"),
     ("damping-columns-csv", ["damping", "--field", "columns.csv"], "missing column(s) time_s"),
     ("metrics-words-csv", ["metrics", "--field", "words.csv"], "line 3: column x_m holds"),
@@ -102,7 +102,7 @@ CASES = [
     ("report-txt-field", ["report", "--field", "field.txt", "-o", "rep"],
      "unsupported file type '.txt'"),
     ("table2-missing-field", ["table2", "--field", "missing.csv"], "field data file not found"),
-    ("dashboard-binary-field", ["dashboard", "--field", "binary.csv"], "is not a text CSV"),
+    ("dashboard-binary-field", ["dashboard", "--field", "binary.csv"], "is not UTF-8 text"),
     # -- output paths
     ("launch-empty-output", ["launch", "-o", ""], "argument -o/--output: the path is empty"),
     ("launch-folder-output", ["launch", "-o", "a-folder"], "it is a folder"),

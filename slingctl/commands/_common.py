@@ -120,8 +120,9 @@ def load_field(path: Path) -> FieldTrajectory:
     try:
         return load_field_data(path)
     except UnicodeDecodeError:
-        raise SlingctlError(f"{path} is not a text CSV file: give a CSV with columns "
-                            f"{', '.join(CSV_COLUMNS)} or a .mat file") from None
+        raise SlingctlError(f"{path} is not UTF-8 text (another encoding, or not a CSV file): "
+                            f"save it as CSV UTF-8 with columns {', '.join(CSV_COLUMNS)}, or "
+                            "give a .mat file") from None
     except (FileNotFoundError, ValueError) as exc:
         raise SlingctlError(str(exc)) from None
     except (OSError, csv.Error) as exc:  # e.g. a truncated .mat: "could not read bytes"

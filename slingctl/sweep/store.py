@@ -184,7 +184,7 @@ def _read_rows(path: Path, columns: tuple[str, ...]) -> dict[int, list[str]]:
     lines = text[:end].splitlines()
     if not lines:
         return {}
-    if tuple(_parse(lines[0])) != columns:
+    if tuple(_parse(lines[0].removeprefix("\ufeff"))) != columns:  # a BOM an editor added
         raise SlingctlError(f"{path} has other columns than this sweep's: it holds another "
                             "sweep (use another output file, or --overwrite)")
     rows: dict[int, list[str]] = {}

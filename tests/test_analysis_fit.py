@@ -83,3 +83,50 @@ def test_field_fit_json_carries_the_synthetic_check(field_fit):
     assert check["within_3_sigma"] is True
     assert all(abs(z) <= 3 for z in check["error_in_sigma"].values())
     assert check["noise"] == NOISE and check["seed"] == SEED
+
+
+def test_an_inverted_recording_is_refused_before_any_work(fmu_paths, tmp_path, capsys):
+    """y falling from the release (a camera's y axis pointing down): said in one line, with the
+    fix; before, the optimiser's trial "tension.stiffnessScale = 20707.9 is outside its valid
+    range" was reported as if the user had given it."""
+    from slingctl.cli import main
+    from test_metrics import DATA_DIR
+    lines = (DATA_DIR / "TCR71A_kinematics.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    j = header.index("y_m")
+    rows = [line.split(",") for line in lines[1:]]
+    inverted = tmp_path / "inverted.csv"
+    inverted.write_text("\n".join([lines[0]] + [",".join(r[:j] + [repr(-float(r[j]))]
+                                                          + r[j + 1:]) for r in rows]) + "\n")
+    out = tmp_path / "fit"
+    assert main(["analysis", "fit", "--quick", "--field", str(inverted), "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "y ends 12.36 mm below its first frame" in err and "negate its y column" in err
+    assert "outside its valid range" not in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
+def test_the_search_stays_in_the_fmus_ranges_and_a_failed_trial_is_named_as_one(launcher,
+                                                                                frames):
+    from slingctl.analysis.fitting import coordinate_bounds
+    fitted = fit_parameters(["Kr", "Kt", "x0", "t0"])
+    low, high = coordinate_bounds(fitted, launcher.simulator.variables)
+    info = launcher.simulator.variables
+    assert np.exp(high[1]) == pytest.approx(info["tension.stiffnessScale"].max, rel=1e-12)
+    assert low[1] == -np.inf  # the range starts at 0: no lower bound of the log
+    assert (low[2], high[2]) == (info["release.x0"].min, info["release.x0"].max)
+    assert (low[3], high[3]) == (-np.inf, np.inf)
+
+    class Failing(DisplacementModel):
+        def __call__(self, values):
+            if values[0] > 1.0001:
+                raise SlingctlError("radial.stiffnessScale = 2 is outside its valid range")
+            return super().__call__(values)
+
+    model = Failing(launcher, fit_parameters(["Kr"]), frames)
+    data = DisplacementModel(launcher, fit_parameters(["Kr"]), frames)([1.5])
+    with pytest.raises(SlingctlError) as error:
+        fit(model, data, start=[1.0])
+    assert str(error.value).startswith("the fit failed: the model could not be launched at a "
+                                       "trial point of the search (Kr = ")

@@ -112,6 +112,18 @@ def add_arguments(parser) -> None:
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 
 
+def check_rises(measured: FieldTrajectory) -> None:
+    """Refuse a recording whose y ends below its first frame: the model launches along +y
+    (MODEL.md section 1), so no parameter set can follow it (a camera's y axis pointing down
+    gives one)."""
+    rise = float(measured.y[-1] - measured.y[0])
+    if not rise > 0.0:
+        raise SlingctlError(f"{measured.source}: y ends {abs(rise) * 1e3:.4g} mm "
+                            f"{'below' if rise < 0 else 'at'} its first frame, but the model "
+                            "launches along +y: no parameter set can follow it. If the "
+                            "recording's y axis points down, negate its y column")
+
+
 def _rms(values) -> float:
     return float(np.sqrt(np.mean(np.square(values))))
 
@@ -146,6 +158,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     names = [n.strip() for n in parameters.split(",") if n.strip()]
     fitted = fit_parameters(names)
     measured = load_field(field)
+    check_rises(measured)
     folder = results_folder("fit", out)
     axes = ("y", "x") if fit_x else ("y",)
     with Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4 if quick else 1e-4) as launcher:

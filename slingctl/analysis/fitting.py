@@ -179,6 +179,22 @@ class FitResult:
                 for n, v, s in zip(self.names, self.values, self.sigma)]
 
 
+def coordinate_bounds(fitted: Sequence[FitParameter], variables) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the fitted coordinates: each FMU parameter's declared range (in log for a
+    scale factor), so that the search only tries values the FMU accepts; none for the time
+    shift."""
+    low, high = [], []
+    for p in fitted:
+        info = variables.get(p.parameter)
+        lo = -math.inf if info is None or info.min is None else float(info.min)
+        hi = math.inf if info is None or info.max is None else float(info.max)
+        if p.log:
+            lo, hi = (math.log(lo) if lo > 0 else -math.inf), math.log(hi)
+        low.append(lo)
+        high.append(hi)
+    return np.array(low), np.array(high)
+
+
 def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> FitResult:
     """Fit the model to data by least squares (trust-region reflective).
 
@@ -193,6 +209,12 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> F
     Returns
     -------
     FitResult
+
+    Raises
+    ------
+    SlingctlError
+        If the model cannot be launched at a point of the search (the message gives the
+        point as the search's, not the user's), or the data cannot determine the parameters.
     """
     fitted = model.fitted
     data = np.asarray(data, dtype=float)
@@ -201,10 +223,21 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> F
     def residuals(theta):
         nonlocal evaluations
         evaluations += 1
-        return data - model([p.value(c) for p, c in zip(fitted, theta)])
+        values = [p.value(c) for p, c in zip(fitted, theta)]
+        try:
+            return data - model(values)
+        except SlingctlError as exc:  # the optimiser's trial, not a value the user gave
+            trial = ", ".join(f"{p.name} = {v:.4g}" for p, v in zip(fitted, values))
+            raise SlingctlError(f"the fit failed: the model could not be launched at a trial "
+                                f"point of the search ({trial}): {exc}. The data may be no "
+                                "launch the model can follow; fit fewer parameters "
+                                "(--parameters)") from None
 
     theta0 = np.array([p.coordinate(v) for p, v in zip(fitted, start)])
-    result = least_squares(residuals, theta0, method="trf", diff_step=DIFF_STEP, x_scale="jac")
+    low, high = coordinate_bounds(fitted, model.launcher.simulator.variables)
+    theta0 = np.clip(theta0, np.nextafter(low, np.inf), np.nextafter(high, -np.inf))
+    result = least_squares(residuals, theta0, method="trf", diff_step=DIFF_STEP, x_scale="jac",
+                           bounds=(low, high))
     n, p = data.size, theta0.size
     if n <= p:
         raise SlingctlError(f"{n} data values cannot determine {p} parameters")

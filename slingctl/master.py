@@ -24,6 +24,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from .errors import SlingctlError
+from .fmulog import FmuLog
 from .modeldesc import model_description, variables
 from .ssp import System
 
@@ -83,7 +84,8 @@ def steps(stop_time: float, step: float) -> int:
 
 
 class _Slave:
-    """One component: its fmpy slave and the value references it needs."""
+    """One component: its fmpy slave, the value references it needs, its log, and whether it
+    may be terminated (initialised, and no call failed: FMI 2 allows fmi2Terminate only then)."""
 
     def __init__(self, name: str, fmu: Path, folder: Path) -> None:
         md = model_description(fmu)
@@ -92,8 +94,40 @@ class _Slave:
                                 "Co-Simulation FMU (the master runs those)")
         self.name = name
         self.vars = variables(fmu)
+        self.log = FmuLog()
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(folder / name)),
                                modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.instantiated = self.initialised = self.failed = False
+
+    def instantiate(self) -> None:
+        self._callbacks = self.log.fmi2_callbacks()  # kept alive with the instance
+        self.call("instantiating", lambda: self.slave.instantiate(callbacks=self._callbacks))
+        self.instantiated = True
+
+    def initialise(self, parameters: Mapping, start_time: float) -> None:
+        self.call("setting the parameters of", lambda: self.set(parameters))
+        self.call("initialising", lambda: self.slave.setupExperiment(None, start_time))
+        self.call("initialising", self.slave.enterInitializationMode)
+        self.call("initialising", self.slave.exitInitializationMode)
+        self.initialised = True
+
+    def call(self, what: str, action):
+        """Run `action()`; an FMU error becomes a SlingctlError quoting the FMU's message."""
+        try:
+            return action()
+        except FMICallException:
+            self.failed = True
+            raise SlingctlError(f"{what} '{self.name}' failed: {self.log.last()}") from None
+
+    def free(self) -> None:
+        """Terminate (when FMI 2 allows it) and free the instance."""
+        if self.initialised and not self.failed:
+            try:
+                self.slave.terminate()
+            except FMICallException:
+                pass
+        if self.instantiated:
+            self.slave.freeInstance()
 
     def set(self, values: Mapping) -> None:
         for name, value in values.items():
@@ -105,15 +139,10 @@ class _Slave:
             else:
                 self.slave.setReal([info.vr], [float(value)])
 
-    def get_reals(self, names: Sequence[str]) -> list:
-        return self.slave.getReal([self.vars[n].vr for n in names]) if names else []
-
-
-def _call(what: str, function, *args):
-    try:
-        return function(*args)
-    except FMICallException as exc:
-        raise SlingctlError(f"{what} failed: {exc}") from None
+    def real(self, name: str) -> float:
+        """The value of the Real variable `name`."""
+        return self.call("reading the outputs of",
+                         lambda: self.slave.getReal([self.vars[name].vr]))[0]
 
 
 def run_system(system: System, step: float, stop_time: float | None = None,
@@ -145,18 +174,12 @@ def run_system(system: System, step: float, stop_time: float | None = None,
                 record[k.start_element].append(k.start_connector)
     folder = Path(tempfile.mkdtemp(prefix="slingctl-master-"))
     slaves: dict[str, _Slave] = {}
-    instantiated: list[_Slave] = []
     try:
         for c in system.components:
             slaves[c.name] = _Slave(c.name, c.fmu, folder)
         for c in system.components:
-            s = slaves[c.name].slave
-            _call(f"instantiating '{c.name}'", s.instantiate)
-            instantiated.append(slaves[c.name])
-            _call(f"setting the parameters of '{c.name}'", slaves[c.name].set, c.parameters)
-            _call(f"initialising '{c.name}'", s.setupExperiment, None, system.start_time)
-            _call(f"initialising '{c.name}'", s.enterInitializationMode)
-            _call(f"initialising '{c.name}'", s.exitInitializationMode)
+            slaves[c.name].instantiate()
+            slaves[c.name].initialise(c.parameters, system.start_time)
         links = [(slaves[k.start_element], k.start_connector, slaves[k.end_element],
                   k.end_connector) for k in system.connections]
         names = [(c, v) for c, vs in record.items() for v in vs]
@@ -164,22 +187,19 @@ def run_system(system: System, step: float, stop_time: float | None = None,
         time = system.start_time + step * np.arange(n + 1)
 
         def transfer_and_record(k: int) -> None:
-            values = [(dst, d, src.get_reals([s])[0]) for src, s, dst, d in links]
+            values = [(dst, d, src.real(s)) for src, s, dst, d in links]
             for dst, d, value in values:
-                dst.set({d: value})
-            rows[k] = [slaves[c].get_reals([v])[0] for c, v in names]
+                dst.call(f"setting {d} at t = {time[k]:.9g} s of", lambda: dst.set({d: value}))
+            rows[k] = [slaves[c].real(v) for c, v in names]
 
         transfer_and_record(0)
         for k in range(n):
-            for name, s in slaves.items():
-                _call(f"'{name}' doStep at t = {time[k]:.9g} s", s.slave.doStep, time[k], step)
+            for s in slaves.values():
+                s.call(f"the step at t = {time[k]:.9g} s of",
+                       lambda s=s, k=k: s.slave.doStep(time[k], step))
             transfer_and_record(k + 1)
         return Result(time, {f"{c}.{v}": rows[:, i] for i, (c, v) in enumerate(names)})
     finally:
-        for s in instantiated:
-            try:
-                s.slave.terminate()
-            except FMICallException:
-                pass
-            s.slave.freeInstance()
+        for s in slaves.values():
+            s.free()
         shutil.rmtree(folder, ignore_errors=True)

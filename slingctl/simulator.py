@@ -18,13 +18,13 @@ from typing import Mapping, Sequence
 
 import fmpy
 import numpy as np
-from fmpy import calloc, extract, free, simulate_fmu
-from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import extract, simulate_fmu
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
 from .errors import SlingctlError
+from .fmulog import FmuLog
 from .locate import fmu_path, native_library
 from .modeldesc import model_description, variables
 from .pyloop import PythonLoop
@@ -54,34 +54,6 @@ def check_memory(samples: int, columns: int) -> None:
                             f"{need / 1024**3:,.1f} GiB, over the limit of "
                             f"{MEMORY_LIMIT / 1024**3:g} GiB per launch: shorten the stop time, "
                             "widen the output interval or record fewer outputs")
-
-
-class _LogBuffer:
-    """Collects the FMU's log messages so errors can quote them."""
-
-    def __init__(self) -> None:
-        self.messages: list[str] = []
-
-    def add(self, message: bytes | str | None) -> None:
-        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-        self.messages = (self.messages + [text])[-20:]
-
-    def last(self) -> str:
-        return self.messages[-1] if self.messages else "no message from the FMU"
-
-    def fmi2_callbacks(self) -> fmi2CallbackFunctions:
-        def log(env, name, status, category, message):
-            self.add(message)
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(log)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        return callbacks
-
-    def fmi3_logger(self):
-        def log(env, status, category, message):
-            self.add(message)
-        return log
 
 
 def _output_names(fmu: Path) -> tuple[list[str], list[str]]:
@@ -342,7 +314,7 @@ class Simulator:
         self.interface = interface
         self.variables = variables(self.fmu)
         self.real_outputs, self.bool_outputs = _output_names(self.fmu)
-        self._log = _LogBuffer()
+        self._log = FmuLog()
         #: Serialises the public calls that drive the instance: a Simulator may be shared by
         #: threads (the dashboard's sessions, linearise's cached one).
         self._lock = threading.RLock()

@@ -22,6 +22,7 @@ import pytest
 from slingctl import closedloop as cl
 from slingctl import parameters as params
 from slingctl.cli import main
+from slingctl.errors import SlingctlError
 from slingctl.master import run_system
 from slingctl.ssp import SSD, SSV, read_ssp, write_ssp
 
@@ -170,7 +171,8 @@ def _rewrite(source, target, drop=None, replace=None):
 
 
 @pytest.mark.parametrize("case", ["sample period", "missing FMU", "unknown web parameter",
-                                  "unknown controller parameter", "unknown connector"])
+                                  "unknown controller parameter", "unknown connector",
+                                  "no travel", "negative rate", "controller refuses"])
 def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsys, tmp_path, case):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
@@ -188,10 +190,50 @@ def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsy
         "unknown connector": (["--run", str(_rewrite(ssp_file, tmp_path / "bad_name.ssp", replace=(
             b'endConnector="measurement.velocity"', b'endConnector="measurement.speed"')))],
                               "'measurement.speed' is not a variable of component 'controller'"),
+        # in the options' words, not the controller FMU's (outputMin) or FMI status codes
+        "no travel": (["--travel", "0"], "--travel must be positive (m of line either way)"),
+        "negative rate": (["--rate", "-1"], "--rate must be positive (m/s of line), not -1"),
+        "controller refuses": (["--controller-set", "controller.outputMin=0",
+                                "--controller-set", "controller.outputMax=0"],
+                               "initialising 'controller' failed: invalid parameters: "
+                               "controller.outputMin must be smaller than "
+                               "controller.outputMax"),
     }[case]
     assert main(["closedloop", *argv, *writes]) == 2
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("slingctl closedloop: error: "), captured.err
     assert words in lines[0]
+    assert "status" not in lines[0] and "fmi2" not in lines[0]
     assert captured.out == "" and list(out_dir.iterdir()) == []
+
+
+def test_json_is_all_of_stdout_while_the_fmus_log(fmu_paths, capsys):
+    """The web FMU logs that inputs wait for the release; fmpy's default logger printed that
+    on stdout, before the JSON."""
+    assert main(["closedloop", "--json", "--stop-time", "0.02", "--set",
+                 "release.time=0.005"]) == 0
+    out = capsys.readouterr().out
+    assert json.loads(out)["web"]["release.time"] == 0.005
+
+
+def test_the_master_terminates_only_what_it_initialised(fmu_paths, designed, web_values,
+                                                        monkeypatch):
+    """FMI 2 allows fmi2Terminate after initialisation and before any error: a component
+    that failed (here the controller, refusing its limits) is only freed."""
+    from fmpy.fmi2 import FMU2Slave
+    terminated, freed = [], []
+    terminate, free = FMU2Slave.terminate, FMU2Slave.freeInstance
+    monkeypatch.setattr(FMU2Slave, "terminate",
+                        lambda self: (terminated.append(self.instanceName), terminate(self))[1])
+    monkeypatch.setattr(FMU2Slave, "freeInstance",
+                        lambda self: (freed.append(self.instanceName), free(self))[1])
+    run_system(cl.system(web_values, designed.controller_parameters()), STEP, 0.01, RECORD)
+    assert sorted(terminated) == sorted(freed) == ["controller", "web"]
+    terminated.clear(), freed.clear()
+    refused = {**designed.controller_parameters(), "controller.outputMax": 0.0,
+               "controller.outputMin": 0.0}
+    with pytest.raises(SlingctlError, match="initialising 'controller' failed: invalid "
+                                            "parameters"):
+        run_system(cl.system(web_values, refused), STEP, 0.01, RECORD)
+    assert terminated == ["web"] and sorted(freed) == ["controller", "web"]

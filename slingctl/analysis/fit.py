@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from fmpy import simulate_fmu
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
@@ -50,9 +49,8 @@ def paper_values(launcher: Launcher, names) -> list[float]:
 def derived_coefficients(launcher: Launcher, overrides: dict) -> dict:
     """Kr, Kt, Cw in N/m and kg/s as the FMU computes them for a parameter set."""
     names = [variable for variable, _ in DERIVED.values()]
-    result = simulate_fmu(str(launcher.simulator.fmu), stop_time=1e-3, output_interval=1e-3,
-                          output=names, start_values=launcher.values(overrides))
-    return {symbol: float(result[variable][0]) for symbol, (variable, _) in DERIVED.items()}
+    values = launcher.simulator.calculated_parameters(launcher.values(overrides), names)
+    return {symbol: values[variable] for symbol, (variable, _) in DERIVED.items()}
 
 
 def metric_errors(field: dict, fitted: dict, paper: dict) -> pd.DataFrame:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
+from ..errors import SlingctlError
 from ..fileio import atomic_path
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp
@@ -69,7 +70,17 @@ def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, target: float) -> l
             f"({'met' if abs(rise) <= cl.RISE_TOLERANCE else 'MISSED'})"]
 
 
+def _check_limits(args: argparse.Namespace) -> None:
+    """Refuse a line travel or rate limit that is not positive, in the options' own words (the
+    controller FMU would refuse its outputMin/outputMax or rateLimit)."""
+    for option, value, what in (("--travel", args.travel, "m of line either way"),
+                                ("--rate", args.rate, "m/s of line")):
+        if not (math.isfinite(value) and value > 0.0):
+            raise SlingctlError(f"{option} must be positive ({what}), not {value:g}")
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_limits(args)
     step = args.step
     sample_period = args.sample_period or step
     cl.check_sample_period(sample_period, step)

@@ -23,20 +23,47 @@ class SlingctlError(Exception):
     """Bad input (parameter name, value, unit, file) or a failed launch, with what to do."""
 
 
-def _os_message(exc: OSError) -> str:
-    where = exc.filename if exc.filename not in (None, "") else "a file"
+#: What to do about a failed read or write, by errno.
+_ADVICE = {
+    errno.EACCES: "choose a place you can write to (or read), e.g. under your home folder",
+    errno.EPERM: "choose a place you can write to (or read), e.g. under your home folder",
+    errno.EROFS: "that file system is read-only: choose a place you can write to",
+    errno.ENOSPC: "the disk is full: free some space on it or write elsewhere",
+    getattr(errno, "EDQUOT", "EDQUOT"): "your disk quota is used up: free some space or write elsewhere",
+    errno.EFBIG: "the file is larger than this file system (or a limit) allows: write "
+                 "elsewhere or make less output (a shorter --stop-time, a wider "
+                 "--output-interval)",
+    errno.EISDIR: "give the path of a file, not of a folder",
+    errno.ENOTDIR: "give the path of a file, not of a folder",
+    errno.ENOENT: "check the path",
+}
+
+
+def _os_message(exc: OSError, path=None) -> str:
+    """``<file>: <what the system says>: <what to do>``; the file is `path` when given (the
+    file a write was for, rather than its temporary name), else the exception's."""
+    where = path if path is not None else exc.filename
+    where = "a file the system did not name" if where in (None, "") else str(where)
     what = exc.strerror or str(exc)
-    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
-        fix = "choose a place you can write to (or read), e.g. under your home folder"
-    elif exc.errno == errno.ENOSPC:
-        fix = "free some disk space or write elsewhere"
-    elif exc.errno in (errno.EISDIR, errno.ENOTDIR):
-        fix = "give the path of a file, not of a folder"
-    elif exc.errno == errno.ENOENT:
-        fix = "check the path"
-    else:
-        fix = "check the path and try again"
-    return f"{where}: {what}: {fix}"
+    return f"{where}: {what}: {_ADVICE.get(exc.errno, 'check the path and try again')}"
+
+
+def write_error(exc: OSError, path) -> SlingctlError:
+    """The one-line error of a failed write of `path` (the file or folder meant, not a
+    temporary one): the path, the system's words and what to do (e.g. a full disk).
+
+    Parameters
+    ----------
+    exc : OSError
+        What the write raised.
+    path : path-like
+        What was being written.
+
+    Returns
+    -------
+    SlingctlError
+    """
+    return SlingctlError("cannot write " + _os_message(exc, path))
 
 
 def user_message(exc: BaseException) -> str | None:

@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-from .errors import SlingctlError
+from .errors import SlingctlError, write_error
 
 
 def output_path(text: str) -> Path:
@@ -91,8 +91,7 @@ def _create_temporary(path: Path) -> Path:
         except FileExistsError:
             continue
         except OSError as exc:
-            raise SlingctlError(f"cannot write {path}: {exc.strerror}: choose a folder you can "
-                                "write to") from None
+            raise write_error(exc, path) from None
     raise SlingctlError(f"cannot write {path}: no free temporary name in {path.parent}")
 
 
@@ -104,6 +103,9 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as exc:  # e.g. the disk filled up: say so of `path`, not of the temporary
+        tmp.unlink(missing_ok=True)
+        raise write_error(exc, path) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -114,3 +116,30 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
+
+
+@contextmanager
+def new_folder(folder: str | os.PathLike) -> Iterator[Path]:
+    """Create `folder` (and missing parents) for the block; remove what it created if the
+    block fails, so a failed command leaves no empty folders behind.
+
+    Raises
+    ------
+    SlingctlError
+        If the folder cannot be created (the path, the system's words, what to do).
+    """
+    folder = Path(folder)
+    created = [p for p in (folder, *folder.parents) if not p.exists()]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise write_error(exc, folder) from None
+    try:
+        yield folder
+    except BaseException:
+        for path in created:  # deepest first
+            try:
+                path.rmdir()
+            except OSError:  # not empty (it holds what the block kept) or gone
+                break
+        raise

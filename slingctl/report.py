@@ -27,7 +27,7 @@ import numpy as np
 
 from . import __version__, figures
 from .equivalent import equivalent_second_order
-from .errors import SlingctlError
+from .errors import SlingctlError, write_error
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
@@ -690,7 +690,7 @@ def write_report(report: Report, folder: str | os.PathLike) -> Path:
         staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part",
                                         dir=folder.resolve().parent))
     except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc.strerror}") from None
+        raise write_error(exc, folder) from None
     umask = os.umask(0)
     os.umask(umask)
     staging.chmod(0o777 & ~umask)  # mkdtemp makes it private; a report folder is not
@@ -711,7 +711,7 @@ def write_report(report: Report, folder: str | os.PathLike) -> Path:
                 old.rename(folder)
             raise
     except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+        raise write_error(exc, folder) from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)  # gone once renamed into place
         shutil.rmtree(old, ignore_errors=True)  # exists only once the new report is in place

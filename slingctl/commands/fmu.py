@@ -8,7 +8,7 @@ import zipfile
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fileio import atomic_path
+from ..fileio import atomic_path, new_folder
 from ..locate import FMU_FILES, fmu_path
 
 
@@ -30,15 +30,13 @@ def run_export(args: argparse.Namespace) -> int:
     folder = Path(args.folder)
     if folder.exists() and not folder.is_dir():
         raise SlingctlError(f"cannot export into {folder}: it is not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise SlingctlError(f"cannot create {folder}: {exc.strerror}") from None
     written = []
-    for version, source in sources.items():
-        with atomic_path(folder / source.name) as tmp:
-            shutil.copyfile(source, tmp)
-        written.append(f"{folder / source.name} (FMI {version}.0: {', '.join(platforms(source))})")
+    with new_folder(folder):
+        for version, source in sources.items():
+            with atomic_path(folder / source.name) as tmp:
+                shutil.copyfile(source, tmp)
+            written.append(f"{folder / source.name} (FMI {version}.0: "
+                           f"{', '.join(platforms(source))})")
     print("exported " + " and ".join(written))
     return 0
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .. import provenance
-from ..errors import SlingctlError
+from ..errors import SlingctlError, write_error
 from ..fileio import atomic_path, check_output_file
 
 
@@ -116,17 +116,21 @@ class ResultFile:
                 provenance.write(path, record)
             try:
                 path.write_text(_csv_text([columns]), encoding="utf-8")
-            except OSError:
+            except OSError as exc:
                 provenance.sidecar_path(path).unlink(missing_ok=True)
-                raise
+                path.unlink(missing_ok=True)
+                raise write_error(exc, path) from None
         elif not done:
             path.write_text(_csv_text([columns]), encoding="utf-8")
         return cls(path, columns, done, created=not resumed)
 
     def append(self, rows: Sequence[Sequence[str]]) -> None:
         """Write rows of cells (one chunk) and flush them to the operating system."""
-        self._handle.write(_csv_text(rows))
-        self._handle.flush()
+        try:
+            self._handle.write(_csv_text(rows))
+            self._handle.flush()
+        except OSError as exc:  # e.g. the disk filled up: the rows before these are kept
+            raise write_error(exc, self.path) from None
         self.appended += len(rows)
 
     def close(self) -> None:

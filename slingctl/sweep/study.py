@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -21,8 +22,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import SlingctlError
-from ..fileio import write_text
+from ..errors import SlingctlError, write_error
+from ..fileio import new_folder, write_text
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -116,6 +117,20 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
             future.cancel()
 
 
+def _outputs_file(path: Path, shape: tuple[int, int]) -> np.ndarray:
+    """A float array mapped onto the new file `path`, its disk space reserved up front where
+    the system can (a full disk is then a one-line error here, not a crash while writing)."""
+    try:
+        array = np.lib.format.open_memmap(path, mode="w+", dtype=float, shape=shape)
+        if hasattr(os, "posix_fallocate"):
+            with open(path, "r+b") as handle:
+                os.posix_fallocate(handle.fileno(), 0, os.path.getsize(path))
+    except OSError as exc:
+        path.unlink(missing_ok=True)
+        raise write_error(exc, path) from None
+    return array
+
+
 def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None,
                 preset: str = "sim1", stop_time: float = 0.2, seed: int = 0,
                 block: int = BLOCK) -> StudyResult:
@@ -147,10 +162,9 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
 
     factors = tuple(FACTORS if factors is None else factors)
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
     points = sobol.sample(factors, n, seed=seed)
-    outputs = np.lib.format.open_memmap(folder / "outputs.npy", mode="w+", dtype=float,
-                                        shape=(len(points), len(OUTPUTS)))
+    with new_folder(folder):  # removed again if not even the outputs' file can be made
+        outputs = _outputs_file(folder / "outputs.npy", (len(points), len(OUTPUTS)))
     settings = LaunchSettings(preset=preset, stop_time=stop_time)
     started = time.perf_counter()
     run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,

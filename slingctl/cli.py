@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 import traceback
 
@@ -35,8 +36,22 @@ EPILOG = """examples:
 """
 
 
+#: A negative number with an optional exponent and unit (``-1``, ``-2.5e-3``, ``-1ms``, ``-5 mm``).
+NEGATIVE_QUANTITY = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\W\d_][\w./*^·µ]*$"
+                               r"|^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line: ``PROG: error: ... (see --help)``."""
+    """An ArgumentParser whose usage errors are one line: ``PROG: error: ... (see --help)``.
+
+    A negative quantity is a value, not an option: ``--stop-time -1ms`` gives -1ms to
+    --stop-time (which says why it is wrong), ``--final-value -5mm`` is accepted.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern knows only plain numbers (-1, -.5); this one also -1e-3, -1ms
+        self._negative_number_matcher = NEGATIVE_QUANTITY
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")

@@ -129,11 +129,14 @@ def read(path: str | Path) -> dict:
     Raises
     ------
     SlingctlError
-        If there is no sidecar, or it is not one.
+        If neither the file nor its sidecar exists, if there is no sidecar, or it is not one.
     """
     path = Path(path)
     side = path if path.suffix == ".json" and not sidecar_path(path).exists() else \
         sidecar_path(path)
+    if not side.exists() and not path.exists():
+        raise SlingctlError(f"{path} not found: check the path (a results file, or its "
+                            "sidecar FILE.json)")
     if not side.exists():
         raise SlingctlError(f"{path} has no record of how it was made ({side.name} is missing):"
                             " it was not written by this slingctl; make it again")

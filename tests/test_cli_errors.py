@@ -131,6 +131,8 @@ CASES = [
      "damaged.csv.json is damaged"),
     ("describe-no-record", ["sweep", "--describe", "existing.csv"], "has no record"),
     ("describe-damaged", ["sweep", "--describe", "damaged.csv"], "is damaged"),
+    ("describe-missing", ["sweep", "--describe", "missing.csv"],
+     "missing.csv not found: check the path"),
     # -- past the memory limit
     ("launch-memory", ["launch", "--stop-time", "1000", "--output-interval", "1us"],
      "GiB, over the limit of 2 GiB"),
@@ -155,6 +157,13 @@ CASES = [
     ("sweep-local-cluster", ["sweep", *GRID, "--local-cluster", "0", "-o", "s.csv",
                              "--no-progress"], "at least 1 worker"),
     ("launch-negative-stop", ["launch", "--stop-time", "-1"], "stop time must be a positive"),
+    # a negative quantity is the option's value, not an unknown option
+    ("launch-negative-stop-unit", ["launch", "--stop-time", "-1ms"],
+     "stop time must be a positive number of seconds, not -0.001"),
+    ("launch-negative-stop-exponent", ["launch", "--stop-time", "-1e-3"],
+     "stop time must be a positive number of seconds, not -0.001"),
+    ("launch-release-after-stop", ["launch", "--set", "release.time=1s"],
+     "release.time = 1 s is not before the stop time 0.2 s"),
     ("launch-stop-unit", ["launch", "--stop-time", "5kg"], "unit 'kg' does not convert"),
     ("launch-stop-word", ["launch", "--stop-time", "soon"], "'soon' is not a number"),
     ("launch-grid", ["launch", "--stop-time", "1ms", "--output-interval", "0.3ms"],
@@ -191,6 +200,14 @@ CASES = [
      "not allowed with argument --resume"),
     ("unknown-option", ["metrics", "--colour"], "unrecognized arguments: --colour"),
 ]
+
+
+def test_a_negative_quantity_is_a_value_not_an_option(fmu_paths, capsys):
+    import json
+    assert main(["metrics", "--final-value", "-5mm", "--stop-time", "50ms", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["final_value"] == "-5mm"
+    assert out["model"]["on-sample"]["final_value"] == pytest.approx(-5e-3, abs=1e-15)
 
 
 @pytest.mark.parametrize("argv, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])

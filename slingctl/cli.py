@@ -87,6 +87,24 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def given_options(args: argparse.Namespace) -> list[str]:
+    """The options of the command's parser that the command line set (their value is not the
+    default), by their long name, in the parser's order."""
+    parser = args.commands[args.command]
+    return [action.option_strings[-1] for action in parser._actions
+            if action.option_strings and action.dest not in ("help", "version")
+            and getattr(args, action.dest, action.default) != action.default]
+
+
+def _check_fmu_options(args: argparse.Namespace) -> None:
+    """--fmi-version picks a built FMU: beside --fmu (whose own version counts) it would be
+    ignored, so it is refused."""
+    if getattr(args, "fmu", None) is not None and "--fmi-version" in given_options(args):
+        args.commands[args.command].error("--fmi-version picks a built FMU and does not apply "
+                                          "with --fmu (the FMU's own FMI version is used): "
+                                          "drop one of them")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
     console.use_fallbacks()  # a terminal that lacks ζ or µ gets zeta or u, not a traceback
@@ -98,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     args, unknown = parser.parse_known_args(argv)
     if unknown:  # said by the command's own parser: "slingctl metrics: error: ..."
         args.commands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
+    _check_fmu_options(args)
     try:
         return int(args.run(args) or 0)
     except BrokenPipeError:  # e.g. `slingctl params | head`

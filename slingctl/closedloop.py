@@ -62,6 +62,14 @@ MIN_GAIN_MARGIN_DB = 6.0
 MIN_PHASE_MARGIN_DEG = 45.0
 #: Horizon of the linear arrest response, s.
 LINEAR_HORIZON = 0.2
+#: Fewest communication steps the launch's rise time must span (:func:`check_step`), as a
+#: sweep's grid (slingctl.sweep.evaluate.RISE_SAMPLES): read off samples 1/16 of the rise apart
+#: (interpolated), the rise time is within 1 %, the peak time within 0.1 % and the overshoot
+#: within 2e-5 of a 10 us grid's (worst of 40 random webs, radial stiffness x0.3-30 and drag
+#: x0.3-3: 0.89 %, 0.07 %, 1.0e-5); at 8 steps the rise time was off by up to 3.4 %.
+RISE_STEPS = 16
+#: Samples of the launch :func:`check_step` reads the rise time from.
+FINE_SAMPLES = 4000
 
 LINE_INPUT = "input.tensionRestLengthChange"
 MEASURED = ("position.y", "velocity.y")
@@ -368,6 +376,48 @@ def design(values: Mapping, *, target: float = TARGET_OVERSHOOT, kp: float = KP,
     return Design(kp=kp, td=high, tf=tf, sample_period=sample_period, gain_margin_db=gm,
                   phase_margin_deg=pm, open_loop=predict(model, 0.0, 0.0, 0.0, sample_period),
                   closed_loop=predict(model, kp, high, tf, sample_period))
+
+
+def check_step(web_values: Mapping, step: float, stop_time: float,
+               fmu: Path | None = None) -> float:
+    """Refuse a communication step too coarse for the metrics read off the master's samples.
+
+    The achieved metrics are read off the samples of the master's fixed step (interpolated).
+    One launch of the web alone (the open loop: the controller's output is 0 without gains)
+    gives the rise time, which must span :data:`RISE_STEPS` steps.
+
+    Parameters
+    ----------
+    web_values : mapping
+        The web's parameter values.
+    step, stop_time : float
+        The communication step and the horizon, s.
+    fmu : path, optional
+        The web FMU.
+
+    Returns
+    -------
+    float
+        The open loop's rise time, s (NaN if it does not rise).
+
+    Raises
+    ------
+    SlingctlError
+        If the rise spans fewer than :data:`RISE_STEPS` steps (naming the largest step that
+        gives it that many).
+    """
+    from .simulator import Simulator
+    with Simulator(fmu or web_fmu()) as sim:
+        launch = sim.launch(web_values, stop_time=stop_time,
+                            output_interval=stop_time / FINE_SAMPLES, outputs=["position.y"])
+    rise = step_metrics(launch.time, launch.y, final_value=0.0,
+                        t0=launch.release_time).rise_time
+    if math.isfinite(rise) and rise < RISE_STEPS * step:
+        raise SlingctlError(f"the communication step (--step) {step * 1e3:g} ms is too coarse "
+                            f"for the metrics read off its samples: the launch rises in "
+                            f"{rise * 1e3:.3g} ms, {rise / step:.2g} steps; give a step of at "
+                            f"most {rise / RISE_STEPS * 1e3:.2g} ms ({RISE_STEPS} steps per rise)")
+    return rise
 
 
 def check_sample_period(sample_period: float, step: float) -> None:

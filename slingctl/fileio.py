@@ -16,17 +16,31 @@ from typing import Iterator
 from .errors import SlingctlError, write_error
 
 
+#: The output path that means standard output (``slingctl launch -o -``).
+STDOUT = "-"
+_NOT_STDOUT = (f"'{STDOUT}' means standard output, which only `slingctl launch -o -` writes "
+               "to: give a file or folder name (./- for a file named '-')")
+
+
 def output_path(text: str) -> Path:
-    """An argparse ``type=`` for an output path: an empty string is refused, not read as ".".
+    """An argparse ``type=`` for an output path: an empty string is refused, not read as ".",
+    and so is ``-`` (standard output, which only ``launch`` writes to).
 
     Raises
     ------
     argparse.ArgumentTypeError
-        For an empty or blank path (a usage error: one line, exit status 2).
+        For an empty or blank path, or ``-`` (a usage error: one line, exit status 2).
     """
     if not text.strip():
         raise argparse.ArgumentTypeError("the path is empty: give a file or folder name")
+    if text == STDOUT:
+        raise argparse.ArgumentTypeError(_NOT_STDOUT)
     return Path(text)
+
+
+def output_path_or_stdout(text: str) -> Path | str:
+    """:func:`output_path`, or :data:`STDOUT` for ``-``."""
+    return STDOUT if text == STDOUT else output_path(text)
 
 
 def check_writable_folder(folder: Path, target: Path) -> None:
@@ -68,6 +82,8 @@ def _file_path(path: str | os.PathLike, what: str) -> Path:
     the write probe)."""
     if str(path).strip() == "":
         raise SlingctlError(f"the {what} path is empty: give a file name, e.g. -o results.csv")
+    if str(path) == STDOUT:
+        raise SlingctlError(f"cannot write the {what} to {_NOT_STDOUT}")
     path = Path(path)
     if path.is_dir():
         raise SlingctlError(f"cannot write the {what} {path}: it is a folder; give a file "

@@ -205,7 +205,7 @@ def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | No
     overrides : mapping, optional
         Name to value (SI number, or a string with a unit).
     assignments : sequence of str
-        ``NAME=VALUE[UNIT]`` strings, applied last.
+        ``NAME=VALUE[UNIT]`` strings, applied last; each name at most once.
 
     Returns
     -------
@@ -216,7 +216,12 @@ def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | No
     if preset not in PRESETS:
         raise SlingctlError(f"unknown preset '{preset}' (choose from {', '.join(PRESETS)})")
     values = checked_values({**PRESETS[preset], **(overrides or {})}, settable(fmu), fmu)
+    given: dict[str, str] = {}
     for text in assignments:
         name, value = parse_assignment(text, fmu)
+        if name in given:
+            raise SlingctlError(f"{name} is set twice ('{given[name]}' and '{text.strip()}'): "
+                                "set each parameter once")
+        given[name] = text.strip()
         values[name] = value
     return values

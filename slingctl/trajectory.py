@@ -116,12 +116,16 @@ class Trajectory:
     def to_csv(self, path: str | os.PathLike) -> Path:
         """Write time and every output as CSV, atomically (no partial file on failure)."""
         with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(["time"] + self.names)
-            columns = [self.time] + [self.values[n] for n in self.names]
-            for row in zip(*columns):
-                writer.writerow([_cell(v) for v in row])
+            self.write_csv(handle)
         return Path(path)
+
+    def write_csv(self, handle) -> None:
+        """Write time and every output as CSV to an open text `handle` (e.g. sys.stdout)."""
+        writer = csv.writer(handle)
+        writer.writerow(["time"] + self.names)
+        columns = [self.time] + [self.values[n] for n in self.names]
+        for row in zip(*columns):
+            writer.writerow([_cell(v) for v in row])
 
 
 def _cell(value) -> str:

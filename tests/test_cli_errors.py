@@ -194,12 +194,58 @@ CASES = [
     ("sweep-nothing", ["sweep", "-o", "s.csv", *QUICK], "nothing to sweep"),
     ("sweep-lhs-without-samples", ["sweep", "--lhs", "radial.E=1GPa:2GPa", "-o", "s.csv",
                                    *QUICK], "need --samples N"),
+    # -- options that would be ignored, or given twice
+    ("bode-curves-without-json", ["bode", "--curves"], "--curves adds every omega, magnitude "
+     "and phase to the JSON: it needs --json"),
+    ("launch-set-twice", ["launch", "--set", "radial.E=4GPa", "--set", "radial.E = 5GPa"],
+     "radial.E is set twice ('radial.E=4GPa' and 'radial.E = 5GPa'): set each parameter once"),
+    ("closedloop-controller-set-twice", ["closedloop", "--controller-set", "controller.kp=1",
+                                         "--controller-set", "controller.kp=2"],
+     "controller.kp is set twice"),
+    ("describe-with-others", ["sweep", "--describe", "existing.csv", *GRID, "--workers", "2"],
+     "takes no other option but --json: drop --grid, --workers"),
+    ("sweep-seed-without-sample", ["sweep", *GRID, "--seed", "3", "-o", "s.csv", *QUICK],
+     "--seed seeds a sample: it needs --lhs or --sobol"),
+    ("closedloop-run-and-set", ["closedloop", "--run", "loop.ssp", "--set", "web.dragScale=2",
+                                "--stop-time", "0.1"],
+     "--set and --stop-time do not apply to --run, which runs the SSP as it is"),
+    ("fmi-version-with-fmu", ["metrics", "--fmu", "any.fmu", "--fmi-version", "3"],
+     "--fmi-version picks a built FMU and does not apply with --fmu"),
+    ("design-plot-pareto-skipped", ["design", "--require", "overshoot<20%", "--vary",
+                                    "web.dragScale", "--no-pareto", "--plot-pareto", "p.png"],
+     "--plot-pareto draws the Pareto front, which --no-pareto skips"),
+    ("design-plot-map-one-axis", ["design", "--require", "overshoot<20%", "--vary",
+                                  "web.dragScale", "--plot-map", "m.png"],
+     "--plot-map draws maps over two varied parameters"),
+    # -- '-' (standard output) where a command writes files
+    ("launch-stdout-and-json", ["launch", "-o", "-", "--json"],
+     "-o - writes the CSV to standard output, where --json would write too"),
+    ("sweep-stdout", ["sweep", *GRID, "-o", "-", *QUICK], "'-' means standard output"),
+    ("report-stdout", ["report", "-o", "-"], "'-' means standard output"),
+    ("sobol-stdout", ["sobol", "-o", "-"], "'-' means standard output"),
+    ("fmu-export-stdout", ["fmu", "export", "-"], "'-' means standard output"),
+    ("closedloop-figure-stdout", ["closedloop", "--figure", "-"], "'-' means standard output"),
+    ("bode-plot-stdout", ["bode", "--plot", "-"], "'-' means standard output"),
+    ("rlocus-plot-stdout", ["rlocus", "--vary", "web.dragScale=0.5:2", "--plot", "-"],
+     "'-' means standard output"),
+    ("analysis-out-stdout", ["analysis", "formulations", "--quick", "--out", "-"],
+     "'-' means standard output"),
     # -- usage errors (argparse, in the same one-line form)
     ("launch-preset", ["launch", "--preset", "sim9"], "invalid choice: 'sim9'"),
     ("sweep-resume-overwrite", ["sweep", *GRID, "--resume", "--overwrite"],
      "not allowed with argument --resume"),
     ("unknown-option", ["metrics", "--colour"], "unrecognized arguments: --colour"),
 ]
+
+
+def test_launch_writes_its_csv_to_stdout_with_dash(work, fmu_paths, capsys):
+    """`launch -o -` wrote a file named '-'."""
+    assert main(["launch", "--stop-time", "20ms", "-o", "l.csv"]) == 0
+    capsys.readouterr()
+    assert main(["launch", "--stop-time", "20ms", "-o", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.encode() == (work / "l.csv").read_bytes()
+    assert captured.err == "" and not (work / "-").exists() and not (work / "-.json").exists()
 
 
 def test_a_negative_quantity_is_a_value_not_an_option(fmu_paths, capsys):
@@ -216,7 +262,8 @@ def test_expected_failure_is_one_line_exit_2_and_leaves_files_alone(work, fmu_pa
     read_only = _read_only_folder(work)
     argv = [a.replace("{ro}", str(read_only)) for a in argv]
     message = message.replace("{ro}", str(read_only))
-    if "--fmu" not in argv and argv[0] not in ("analysis",) and "--describe" not in argv:
+    if "--fmu" not in argv and argv[0] not in ("analysis", "closedloop", "fmu") and \
+            "--describe" not in argv:
         argv += ["--fmu", str(fmu_paths[2])]
     before = _snapshot(work)
     code = _run(argv)

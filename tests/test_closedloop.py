@@ -18,6 +18,8 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from slingctl import closedloop as cl
 from slingctl import parameters as params
@@ -199,6 +201,8 @@ def test_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, ssp_file, capsy
                                "controller.outputMin must be smaller than "
                                "controller.outputMax"),
     }[case]
+    if "--run" in argv:  # --run writes no SSP (and refuses --ssp)
+        writes = writes[2:]
     assert main(["closedloop", *argv, *writes]) == 2
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
@@ -237,3 +241,39 @@ def test_the_master_terminates_only_what_it_initialised(fmu_paths, designed, web
                                             "parameters"):
         run_system(cl.system(web_values, refused), STEP, 0.01, RECORD)
     assert terminated == ["web"] and sorted(freed) == ["controller", "web"]
+
+
+def test_a_step_too_coarse_for_the_metrics_is_refused(fmu_paths, capsys, tmp_path):
+    """--step 0.05 read the metrics off 50 ms samples (the launch rises in 9.5 ms) and said
+    the targets were met."""
+    figure = tmp_path / "loop.png"
+    assert main(["closedloop", "--step", "0.05", "--figure", str(figure)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and not figure.exists()
+    line = captured.err.strip()
+    assert "the communication step (--step) 50 ms is too coarse" in line
+    assert "the launch rises in 9.54 ms, 0.19 steps; give a step of at most 0.6 ms" in line
+
+
+@settings(max_examples=6, deadline=None)
+@given(radial=st.floats(0.3, 30.0), drag=st.floats(0.3, 3.0))
+def test_at_the_coarsest_step_allowed_the_metrics_hold(radial, drag):
+    """At RISE_STEPS samples per rise, the metrics read off the samples are within the
+    tolerances check_step's constant states, against a 10 us grid."""
+    import math
+    from slingctl.metrics import step_metrics
+    from slingctl.simulator import Simulator
+    values = params.resolve(cl.web_fmu(), "sim1", {"radial.stiffnessScale": radial,
+                                                    "web.dragScale": drag})
+    rise = cl.check_step(values, 1e-5, 0.2)
+    steps = math.ceil(0.2 / (rise / cl.RISE_STEPS))  # the coarsest grid that check_step allows
+    cl.check_step(values, 0.2 / steps, 0.2)
+    with Simulator(cl.web_fmu()) as sim:
+        fine, coarse = (sim.launch(values, stop_time=0.2, output_interval=h,
+                                   outputs=["position.y"]) for h in (1e-5, 0.2 / steps))
+    a, b = (step_metrics(tr.time, tr.y, final_value=0.0) for tr in (fine, coarse))
+    assert b.rise_time == pytest.approx(a.rise_time, rel=1e-2)
+    assert b.peak_time == pytest.approx(a.peak_time, rel=1e-3)
+    assert b.overshoot == pytest.approx(a.overshoot, abs=2e-5)
+    with pytest.raises(SlingctlError, match="too coarse"):
+        cl.check_step(values, 1.01 * rise / cl.RISE_STEPS, 0.2)

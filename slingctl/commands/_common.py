@@ -55,6 +55,22 @@ def add_runner_options(container) -> None:
                         help="run on a new Dask LocalCluster of N worker processes")
 
 
+def refuse_options(args: argparse.Namespace, options, why: str) -> None:
+    """Refuse, in one line, any of `options` the command line set: they would be ignored.
+
+    Raises
+    ------
+    SlingctlError
+        ``--a and --b do not apply <why>: drop them``.
+    """
+    from ..cli import given_options
+    given = [o for o in given_options(args) if o in options]
+    if given:
+        names = " and ".join(given)
+        raise SlingctlError(f"{names} {'does' if len(given) == 1 else 'do'} not apply {why}: "
+                            f"drop {'it' if len(given) == 1 else 'them'}")
+
+
 def simulator(args: argparse.Namespace) -> Simulator:
     """The Simulator the options ask for."""
     return Simulator(fmu=args.fmu, fmi_version=args.fmi_version, interface=args.interface)

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from . import _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -43,6 +44,9 @@ def _models(args, sim, trajectory):
 def run(args: argparse.Namespace) -> int:
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
+    if args.curves and not args.json:
+        raise SlingctlError("--curves adds every omega, magnitude and phase to the JSON: it "
+                            "needs --json (or write the curves as a figure with --plot FILE)")
     gains, controller = parse_controller(args.controller)
     if args.plot is not None:
         from ..controlfigures import check_figure_path
@@ -113,6 +117,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "filter time constant, s), comma-separated (default kp=1)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also every omega, magnitude and phase")
-    parser.add_argument("--plot", metavar="FILE",
+    parser.add_argument("--plot", type=output_path, metavar="FILE",
                         help="write the Bode plot (.png, .svg or .pdf)")
     parser.set_defaults(run=run)

@@ -12,7 +12,7 @@ from pathlib import Path
 from .. import closedloop as cl
 from .. import parameters as params
 from ..errors import SlingctlError
-from ..fileio import atomic_path
+from ..fileio import atomic_path, output_path
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp
 from . import _common
@@ -79,7 +79,15 @@ def _check_limits(args: argparse.Namespace) -> None:
             raise SlingctlError(f"{option} must be positive ({what}), not {value:g}")
 
 
+#: The options that make the SSP of a new loop; --run takes an SSP as it is.
+LOOP_OPTIONS = ("--preset", "--set", "--controller-set", "--no-design", "--travel", "--rate",
+                "--sample-period", "--stop-time", "--ssp")
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.ssp_in:
+        _common.refuse_options(args, LOOP_OPTIONS, "to --run, which runs the SSP as it is "
+                               "(its parameters and stop time)")
     _check_limits(args)
     step = args.step
     sample_period = args.sample_period or step
@@ -88,9 +96,11 @@ def run(args: argparse.Namespace) -> int:
         if args.ssp_in:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
             web_values = dict(system.component("web").parameters)
+            cl.check_step(web_values, step, system.stop_time)
             controller = dict(system.component("controller").parameters)
         else:
             web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
+            cl.check_step(web_values, step, args.stop_time)
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period)
             controller = _controller_values(args, design)
@@ -156,8 +166,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--stop-time", type=float, default=0.2, help="horizon, s (default 0.2)")
     parser.add_argument("--run", dest="ssp_in", type=Path, metavar="SSP",
                         help="run this SSP (components 'web' and 'controller') instead")
-    parser.add_argument("--ssp", type=Path, metavar="PATH", help="also write the SSP here")
-    parser.add_argument("--figure", type=Path, metavar="PNG",
+    parser.add_argument("--ssp", type=output_path, metavar="PATH",
+                        help="also write the SSP here")
+    parser.add_argument("--figure", type=output_path, metavar="PNG",
                         help="write the open against closed loop figure here")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     parser.set_defaults(run=run)

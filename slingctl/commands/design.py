@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from . import _common
 from .rlocus import add_design_options, reference_design
 
@@ -46,6 +47,12 @@ def run(args: argparse.Namespace) -> int:
     for option, value, least in (("--grid", args.grid, 2), ("--map-grid", args.map_grid, 2)):
         if value < least:
             raise SlingctlError(f"{option} must be at least {least}, not {value}")
+    if args.plot_pareto is not None and args.no_pareto:
+        raise SlingctlError("--plot-pareto draws the Pareto front, which --no-pareto skips: "
+                            "drop one of them")
+    if args.plot_map is not None and len(args.vary) < 2:
+        raise SlingctlError("--plot-map draws maps over two varied parameters: give a second "
+                            "--vary, or drop --plot-map")
     plots = [p for p in (args.plot_map, args.plot_pareto) if p is not None]
     if plots:
         from ..controlfigures import check_figure_path
@@ -115,6 +122,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="answer from the grid alone (no bisection/COBYLA)")
     parser.add_argument("--no-pareto", action="store_true", help="skip the Pareto front")
     _common.add_field_option(parser)
-    parser.add_argument("--plot-map", metavar="FILE", help="write the feasibility maps")
-    parser.add_argument("--plot-pareto", metavar="FILE", help="write the Pareto front")
+    parser.add_argument("--plot-map", type=output_path, metavar="FILE", help="write the feasibility maps")
+    parser.add_argument("--plot-pareto", type=output_path, metavar="FILE", help="write the Pareto front")
     parser.set_defaults(run=run)

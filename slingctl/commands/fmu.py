@@ -8,7 +8,7 @@ import zipfile
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fileio import atomic_path, new_folder
+from ..fileio import atomic_path, new_folder, output_path
 from ..locate import FMU_FILES, fmu_path
 
 
@@ -53,5 +53,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     path.set_defaults(run=run_path)
     export = actions.add_parser("export", help="copy both FMUs into a folder and list their "
                                 "platforms")
-    export.add_argument("folder", metavar="DIR", help="folder to copy the FMUs into (created)")
+    export.add_argument("folder", metavar="DIR", type=output_path, help="folder to copy the FMUs into (created)")
     export.set_defaults(run=run_export)

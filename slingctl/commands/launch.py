@@ -3,14 +3,23 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from .. import provenance
-from ..fileio import check_output_file, output_path
+from ..errors import SlingctlError
+from ..fileio import STDOUT, check_output_file, output_path_or_stdout
 from . import _common
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.output == STDOUT:
+        if args.json:
+            raise SlingctlError("-o - writes the CSV to standard output, where --json would "
+                                "write too: drop one of them")
+        _, trajectory = _common.launch(args)
+        trajectory.write_csv(sys.stdout)  # no sidecar: the record is for files
+        return 0
     check_output_file(args.output, "CSV file")
     sim, trajectory = _common.launch(args)
     record = provenance.record(
@@ -35,6 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                             "--set radial.E=3.5GPa -o sim2.csv",
                             formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
-    parser.add_argument("-o", "--output", type=output_path, default=Path("launch.csv"),
-                        help="CSV file to write (default: launch.csv)")
+    parser.add_argument("-o", "--output", type=output_path_or_stdout,
+                        default=Path("launch.csv"),
+                        help="CSV file to write (default: launch.csv); - writes the CSV to "
+                             "standard output (without the sidecar)")
     parser.set_defaults(run=run)

@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..parameters import PRESETS
 from . import _common
 
@@ -123,6 +124,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-refine", action="store_true",
                         help="interpolate the crossings between grid values instead of "
                              "root finding")
-    parser.add_argument("--plot", metavar="FILE", help="write the s-plane figure (.png, .svg, "
+    parser.add_argument("--plot", type=output_path, metavar="FILE", help="write the s-plane figure (.png, .svg, "
                                                        ".pdf)")
     parser.set_defaults(run=run)

@@ -8,6 +8,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..locate import fmu_path
 from ..parameters import PRESETS
 from . import _common
@@ -74,7 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="which built FMU to use when --fmu is not given")
     parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
-    parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),
+    parser.add_argument("-o", "--output", type=output_path, default=Path("sobol-study"),
                         help="output folder (default: sobol-study/)")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     _common.add_runner_options(parser)

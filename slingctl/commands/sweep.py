@@ -190,7 +190,15 @@ def _executor(args):
 
 def run(args: argparse.Namespace) -> int:
     if args.describe is not None:
+        from ..cli import given_options
+        others = [o for o in given_options(args) if o not in ("--describe", "--json")]
+        if others:
+            raise SlingctlError(f"--describe prints what a results file was made with and "
+                                f"takes no other option but --json: drop {', '.join(others)}")
         return describe(args.describe, args.json)
+    if args.seed is not None and not (args.lhs or args.sobol):
+        raise SlingctlError("--seed seeds a sample: it needs --lhs or --sobol (a grid has no "
+                            "random draw)")
     check_output_file(args.output, "sweep results file")
     fmu = args.fmu or fmu_path(args.fmi_version)
     base = resolve(fmu, args.preset, None, args.assignments)

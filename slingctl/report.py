@@ -26,7 +26,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from . import __version__, figures
-from .equivalent import equivalent_second_order
+from .equivalent import does_not_apply, equivalent_second_order, judged
 from .errors import SlingctlError, write_error
 from .fielddata import FieldTrajectory
 from .linearise import linearise
@@ -34,6 +34,7 @@ from .metrics import StepMetrics, both_conventions
 from .parameters import settable
 from .serialization import jsonable
 from .simulator import Simulator
+from .stability import AXIS_TOLERANCE
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
@@ -286,6 +287,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)
+    validity = check_launch(trajectory, simulator.variables, settings.get("preset"))
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
     field_estimates = equivalent_second_order(field, final_value=None) if field else []
@@ -306,8 +308,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                   "settling_band": band,
                   "metrics": {c: m.to_dict() for c, m in model.items()},
                   "energy_balance": energy_balance(trajectory),
-                  "validity": check_launch(trajectory, simulator.variables,
-                                           settings.get("preset")).to_dict()},
+                  "validity": validity.to_dict()},
         "field": None if field is None else {
             "source": str(field.source), "frames": len(field.t),
             "duration": float(field.t[-1]), "frame_rate": float((len(field.t) - 1) / field.t[-1]),
@@ -318,18 +319,18 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
             "metrics": compare(model[COMPARISON_CONVENTION], measured[COMPARISON_CONVENTION]),
             "trajectory": trajectory_error(trajectory, field)},
         "operating_points": [p.to_dict() for p in points],
-        "equivalent_second_order": {"model": [e.to_dict() for e in estimates],
-                                    "field": [e.to_dict() for e in field_estimates]},
+        "equivalent_second_order": {"model": [judged(e, validity.valid) for e in estimates],
+                                    "field": [judged(e) for e in field_estimates]},
         "table2": table.to_dict() if table is not None else None,
     })
     say(f"drawing {len(FIGURES)} figures")
     pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
     units = {name: info.unit for name, info in settable(simulator.fmu).items()}
     return Report(data, pngs, _document(data, units, model, measured, points,
-                                        (estimates, field_estimates), table))
+                                        (estimates, field_estimates, validity.valid), table))
 
 
-def with_design(report: Report, result, front=None) -> Report:
+def with_design(report: Report, result, front=None, check: str = "") -> Report:
     """`report` with a section "Design to a specification" appended.
 
     Parameters
@@ -339,11 +340,15 @@ def with_design(report: Report, result, front=None) -> Report:
         The answer of ``slingctl design`` for the report's design as the reference.
     front : slingctl.design.ParetoFront, optional
         The launch/halt front with the named designs placed on it.
+    check : str
+        The command that launches the answer again (none if empty).
     """
     from .design import front_sentences
     sentence = result.sentence()
     blocks = [Heading("Design to a specification"),
               Paragraph(sentence[0].upper() + sentence[1:] + ".")]
+    if check:
+        blocks.append(Paragraph(f"To launch it again: {check} (its interpolated column)."))
     if front is not None:
         blocks += [Paragraph(f"Launch against halt: of {len(front.designs)} valid designs of the "
                              f"search grid, {len(front.front)} are non-dominated in rise time "
@@ -426,7 +431,12 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
         Paragraph("The FMU's analytic Jacobian at operating points of the launch (checked "
                   "against central differences of its derivatives, last column). The dynamics "
                   "switch as lines go slack, so each regime has its own poles (MODEL.md "
-                  "section 7)."),
+                  "section 7). The launch's points are snapshots of a moving web: their poles "
+                  "say how nearby motions converge or diverge while the regime lasts, not how "
+                  "the web rests; the rest point is a switching point, whose Jacobian is the "
+                  "mean of its sides'. wn = |p| and zeta = -Re p/|p| per pole (as control.damp; "
+                  f"a real pair lists both poles); a pole within {AXIS_TOLERANCE:g} of the "
+                  "largest pole magnitude of the imaginary axis counts as on it (marginal)."),
         FigureBlock("poles"),
         _poles_table(points),
         Items(tuple(f"{p.name}: {note}" for p in points for note in p.notes)),
@@ -435,8 +445,7 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
                   "a different question (MODEL.md section 7). The field recording is read the "
                   "same way (final value its last frame); the bilinear estimate needs the "
                   "model's operating points."),
-        _estimates_table(*estimates),
-        Items(tuple(f"{e.method}: applies to {e.applies}" for e in estimates[0])),
+        *_estimates_blocks(*estimates),
         Heading("Motion, forces and energy"),
         FigureBlock("x"),
         FigureBlock("path"),
@@ -506,25 +515,44 @@ def _poles_text(mode) -> str:
     return f"{p1.real:.3g}, {p2.real:.3g}"
 
 
+def _per_pole(mode, which: int, digits: int, style: str) -> str:
+    """wn (which = 0) or zeta (1) per pole as control.damp: one value for a complex pair."""
+    shown = mode.damp[:1] if mode.label != "real" else mode.damp
+    return ", ".join(_number(d[which], 1, digits, style) for d in shown)
+
+
 def _poles_table(points) -> Table:
-    rows = tuple((p.name, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
-                  _number(m.wn, 1, 1), _number(m.zeta, 1, 3), _number(m.time_constant, 1, 3, "g"),
-                  "yes" if m.anti_damped else "no", f"{p.fd_max_rel_error:.1e}")
+    rows = tuple((p.name, p.kind, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
+                  _per_pole(m, 0, 1, "f"), _per_pole(m, 1, 3, "f"),
+                  _number(m.time_constant, 1, 3, "g"), m.stability, f"{p.fd_max_rel_error:.1e}")
                  for p in points for m in p.modes)
-    return Table(("Point", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)", "zeta",
-                  "tau (s)", "anti-damped", "FD check"), rows, "llrlrrrrrr")
+    return Table(("Point", "Kind", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)",
+                  "zeta", "tau (s)", "Stability", "FD check"), rows, "lllrlrrrrlr")
 
 
-def _estimates_table(model, field) -> Table:
+def _estimates_blocks(model, field, valid: bool) -> tuple:
+    """The equivalent second-order table (no number where an estimate does not apply:
+    :func:`slingctl.equivalent.does_not_apply`), why the field's do not, and when each applies."""
+    def cells(e, run_valid=True):
+        if does_not_apply(e, run_valid):
+            return ("n/a", "n/a")
+        return (_number(e.zeta, 1, 3), _number(e.wn, 1, 1))
+
+    def source(e):
+        return does_not_apply(e, valid) or e.note
+
+    applies = Items(tuple(f"{e.method}: applies to {e.applies}" for e in model))
     if not field:
-        return Table(("Method", "model zeta", "model wn (rad/s)", "model: computed from"),
-                     tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1), m.note)
-                           for m in model), "lrrl")
-    return Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
-                  "model: computed from"),
-                 tuple((m.method, _number(m.zeta, 1, 3), _number(m.wn, 1, 1),
-                        _number(f.zeta, 1, 3), _number(f.wn, 1, 1), m.note)
-                       for m, f in zip(model, field)), "lrrrrl")
+        return (Table(("Method", "model zeta", "model wn (rad/s)", "model: computed from"),
+                      tuple((m.method, *cells(m, valid), source(m)) for m in model), "lrrl"),
+                applies)
+    return (Table(("Method", "model zeta", "model wn (rad/s)", "field zeta", "field wn (rad/s)",
+                   "model: computed from"),
+                  tuple((m.method, *cells(m, valid), *cells(f), source(m))
+                        for m, f in zip(model, field)), "lrrrrl"),
+            Items(tuple(f"field, {f.method}: {does_not_apply(f)}" for f in field
+                        if does_not_apply(f))),
+            applies)
 
 
 def _parameters_table(parameters: Mapping, units: Mapping[str, str], chosen: Mapping,

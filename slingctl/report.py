@@ -25,7 +25,7 @@ import numpy as np
 
 from . import __version__, figures
 from .equivalent import does_not_apply, equivalent_second_order, judged
-from .errors import SlingctlError
+from .errors import write_error
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
@@ -286,7 +286,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)
-    validity = check_launch(trajectory, simulator.variables)
+    validity = check_launch(trajectory, simulator.variables, settings.get("preset"))
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
     field_estimates = equivalent_second_order(field, final_value=None) if field else []
@@ -703,5 +703,5 @@ def write_report(report: Report, folder: str | os.PathLike,
             for name, png in report.figures.items():
                 (staging / f"{name}.png").write_bytes(png)
         except OSError as exc:
-            raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+            raise write_error(exc, folder) from None
     return Path(folder)

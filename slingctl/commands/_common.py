@@ -57,6 +57,22 @@ def add_runner_options(container) -> None:
                         help="run on a new Dask LocalCluster of N worker processes")
 
 
+def refuse_options(args: argparse.Namespace, options, why: str) -> None:
+    """Refuse, in one line, any of `options` the command line set: they would be ignored.
+
+    Raises
+    ------
+    SlingctlError
+        ``--a and --b do not apply <why>: drop them``.
+    """
+    from ..cli import given_options
+    given = [o for o in given_options(args) if o in options]
+    if given:
+        names = " and ".join(given)
+        raise SlingctlError(f"{names} {'does' if len(given) == 1 else 'do'} not apply {why}: "
+                            f"drop {'it' if len(given) == 1 else 'them'}")
+
+
 def simulator(args: argparse.Namespace) -> Simulator:
     """The Simulator the options ask for."""
     return Simulator(fmu=args.fmu, fmi_version=args.fmi_version, interface=args.interface)
@@ -148,8 +164,9 @@ def load_field(path: Path) -> FieldTrajectory:
     try:
         return load_field_data(path)
     except UnicodeDecodeError:
-        raise SlingctlError(f"{path} is not a text CSV file: give a CSV with columns "
-                            f"{', '.join(CSV_COLUMNS)} or a .mat file") from None
+        raise SlingctlError(f"{path} is not UTF-8 text (another encoding, or not a CSV file): "
+                            f"save it as CSV UTF-8 with columns {', '.join(CSV_COLUMNS)}, or "
+                            "give a .mat file") from None
     except (FileNotFoundError, ValueError) as exc:
         raise SlingctlError(str(exc)) from None
     except (OSError, csv.Error) as exc:  # e.g. a truncated .mat: "could not read bytes"

@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..parameters import PRESETS
 from ..outputs import Outputs, add_overwrite_option
 from . import _common
@@ -128,7 +129,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-refine", action="store_true",
                         help="interpolate the crossings between grid values instead of "
                              "root finding")
-    parser.add_argument("--plot", metavar="FILE", help="write the s-plane figure (.png, .svg, "
+    parser.add_argument("--plot", type=output_path, metavar="FILE", help="write the s-plane figure (.png, .svg, "
                                                        ".pdf)")
     add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -220,6 +220,8 @@ CASES = [
     # -- '-' (standard output) where a command writes files
     ("launch-stdout-and-json", ["launch", "-o", "-", "--json"],
      "-o - writes the CSV to standard output, where --json would write too"),
+    ("launch-stdout-overwrite", ["launch", "-o", "-", "--overwrite"],
+     "--overwrite does not apply to -o -, which replaces no file: drop it"),
     ("sweep-stdout", ["sweep", *GRID, "-o", "-", *QUICK], "'-' means standard output"),
     ("report-stdout", ["report", "-o", "-"], "'-' means standard output"),
     ("sobol-stdout", ["sobol", "-o", "-"], "'-' means standard output"),
@@ -239,13 +241,14 @@ CASES = [
 
 
 def test_launch_writes_its_csv_to_stdout_with_dash(work, fmu_paths, capsys):
-    """`launch -o -` wrote a file named '-'."""
+    """`launch -o -` wrote a file named '-'; standard output claims, locks and stages no file."""
     assert main(["launch", "--stop-time", "20ms", "-o", "l.csv"]) == 0
     capsys.readouterr()
+    before = sorted(work.rglob("*"))
     assert main(["launch", "--stop-time", "20ms", "-o", "-"]) == 0
     captured = capsys.readouterr()
     assert captured.out.encode() == (work / "l.csv").read_bytes()
-    assert captured.err == "" and not (work / "-").exists() and not (work / "-.json").exists()
+    assert captured.err == "" and sorted(work.rglob("*")) == before  # no '-', sidecar, lock
 
 
 def test_a_negative_quantity_is_a_value_not_an_option(fmu_paths, capsys):

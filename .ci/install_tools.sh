@@ -7,6 +7,8 @@
 #     FMU's Windows DLL under wine and its aarch64 library under qemu-aarch64 (with the aarch64
 #     glibc), and inspect the macOS, Windows and Linux libraries with llvm-nm / llvm-objdump.
 #     The cross compiler (zig, from the ziglang package) is a Python requirement.
+#   - libsundials-dev (Debian): SUNDIALS CVODE for tests/cvode_me_master.c, the Model Exchange
+#     master with root finding of tests/test_fmu_cvode.py.
 # The Python tools (fmpy, libcosimpy) come from the Python requirements, not from here.
 # Each step says what it does; a step whose tool is already present is skipped, so running this
 # twice is cheap. Called by .ci/run.
@@ -29,7 +31,7 @@ as_root() {
 
 # --- Debian packages ----------------------------------------------------------------------------
 apt_updated=""
-for package in libclang-dev chromium wine wine64 qemu-user libc6-arm64-cross llvm; do
+for package in libclang-dev chromium wine wine64 qemu-user libc6-arm64-cross llvm libsundials-dev; do
     if dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q 'install ok installed'; then
         say "$package: already installed ($(dpkg-query -W -f='${Version}' "$package"))"
     else

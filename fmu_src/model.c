@@ -54,6 +54,14 @@ static double pull_slope(double stretch) {
     return stretch > 0.0 ? 1.0 : (stretch < 0.0 ? 0.0 : 0.5);
 }
 
+/* A line's stretch l - L from l^2 - L^2 written out in the position (lengthSquaredExcess):
+ * (l^2 - L^2) / (l + L) is the same number without the cancellation of l - L, which near the
+ * rest length loses every digit but the last few (l - L jumps in steps of the rounding of l, some
+ * 7e-18 m, and is exactly 0 over whole stretches of states where the true stretch is not). */
+static double stretch_of(double lengthSquaredExcess, double length, double restLength) {
+    return lengthSquaredExcess / (length + restLength);
+}
+
 /* Geometry of the three lines at a position. */
 typedef struct {
     double lr1, lr2, lt;       /* line lengths */
@@ -79,9 +87,12 @@ static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const 
     g.tensionRest = tension_rest_length(p, u);
     /* K = E A / L: a line paid out or reeled in changes its stiffness with its rest length */
     g.Kt = d->Kt * Lte / g.tensionRest;
-    g.stretch[LINE_RADIAL1] = g.lr1 - Lre;
-    g.stretch[LINE_RADIAL2] = g.lr2 - Lre;
-    g.stretch[LINE_TENSION] = g.lt - g.tensionRest;
+    g.stretch[LINE_RADIAL1] = stretch_of(x * (2.0 * Lre + x) + y * y, g.lr1, Lre);
+    g.stretch[LINE_RADIAL2] = stretch_of(y * y - x * (2.0 * Lre - x), g.lr2, Lre);
+    g.stretch[LINE_TENSION] =
+        stretch_of(x * x + (y - u->tensionRestLengthChange) * (2.0 * Lte + y +
+                                                                u->tensionRestLengthChange),
+                   g.lt, g.tensionRest);
     return g;
 }
 

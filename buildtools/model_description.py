@@ -11,10 +11,14 @@ MODEL_NAME = "SlingshotWeb"
 MODEL_IDENTIFIER = "SlingshotWeb"
 DESCRIPTION = ("Slingshot spider web: 2-D coupled damped piecewise oscillator "
                "(Challita, Alexander et al.; silk only pulls)")
+#: The FMU's log categories (LOG_CATEGORY_NAMES in fmu_src/instance.c, in the same order). With
+#: loggingOn = false at instantiation an FMI 3 FMU logs nothing, an FMI 2 FMU only warnings and
+#: errors (FMI 2.0.5 section 2.1.3); fmi2/3SetDebugLogging switches each category.
 LOG_CATEGORIES = {
-    "logEvents": "Informational messages",
-    "logStatusWarning": "Warnings (always reported)",
-    "logStatusError": "Errors: bad input or call sequence (always reported)",
+    "logEvents": "Informational messages: what the FMU decided (status OK)",
+    "logStatusWarning": "Warnings",
+    "logStatusDiscard": "Why a doStep was discarded",
+    "logStatusError": "Errors: bad input or call sequence",
 }
 DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "tolerance": "1e-08",
                       "stepSize": "0.0001"}

@@ -9,13 +9,87 @@
 
 #define INSTANCE(c) ((Instance *)(c))
 
-/* Every entry point starts here: a NULL instance is an error, never a crash. */
-#define ENTER(function, modes)                                                                  \
+/* ---- the call sequence: one row per entry point ----------------------------------------------
+ * The states each entry point may be called in, as the tables of FMI 2.0.5 section 3.2.3 (Model
+ * Exchange) and 4.2.4 (Co-Simulation) give them; stepComplete is MODE_STEP, and this FMU has no
+ * stepInProgress, stepFailed or stepCanceled (doStep never returns Pending, and a Discard leaves
+ * it at the communication point, step complete). tests/test_fmu_call_sequence.py holds the same
+ * table, written from the standard, and calls every entry point in every state. */
+#define ALL_BUT_FATAL                                                                           \
+    (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS |       \
+     MODE_TERMINATED | MODE_ERROR)
+#define QUERIES (MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED | \
+                 MODE_ERROR) /* getters: in the Error state "for debugging only" */
+#define MODES_fmi2SetDebugLogging ALL_BUT_FATAL
+#define MODES_fmi2SetupExperiment MODE_INSTANTIATED
+#define MODES_fmi2EnterInitializationMode MODE_INSTANTIATED
+#define MODES_fmi2ExitInitializationMode MODE_INITIALIZATION
+#define MODES_fmi2Terminate (MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
+#define MODES_fmi2Reset ALL_BUT_FATAL
+#define MODES_fmi2GetReal QUERIES
+#define MODES_fmi2GetInteger QUERIES
+#define MODES_fmi2GetBoolean QUERIES
+#define MODES_fmi2GetString QUERIES
+#define MODES_fmi2SetReal (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT |     \
+                           MODE_CONTINUOUS)
+#define MODES_fmi2SetInteger (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT)
+#define MODES_fmi2SetBoolean MODES_fmi2SetInteger
+#define MODES_fmi2SetString MODES_fmi2SetInteger
+#define MODES_fmi2GetFMUstate ALL_BUT_FATAL
+#define MODES_fmi2SetFMUstate ALL_BUT_FATAL
+#define MODES_fmi2FreeFMUstate ALL_BUT_FATAL
+#define MODES_fmi2SerializedFMUstateSize ALL_BUT_FATAL
+#define MODES_fmi2SerializeFMUstate ALL_BUT_FATAL
+#define MODES_fmi2DeSerializeFMUstate ALL_BUT_FATAL
+#define MODES_fmi2GetDirectionalDerivative QUERIES
+/* Co-Simulation only */
+#define MODES_fmi2SetRealInputDerivatives (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
+#define MODES_fmi2GetRealOutputDerivatives (MODE_STEP | MODE_TERMINATED | MODE_ERROR)
+#define MODES_fmi2DoStep MODE_STEP
+#define MODES_fmi2CancelStep 0 /* stepInProgress only */
+#define MODES_fmi2GetStatus (MODE_STEP | MODE_TERMINATED)
+#define MODES_fmi2GetRealStatus MODES_fmi2GetStatus
+#define MODES_fmi2GetIntegerStatus MODES_fmi2GetStatus
+#define MODES_fmi2GetBooleanStatus MODES_fmi2GetStatus
+#define MODES_fmi2GetStringStatus MODES_fmi2GetStatus
+/* Model Exchange only; setTime in Event Mode is for pure discrete-time FMUs only */
+#define MODES_fmi2EnterEventMode (MODE_EVENT | MODE_CONTINUOUS)
+#define MODES_fmi2NewDiscreteStates MODE_EVENT
+#define MODES_fmi2EnterContinuousTimeMode MODE_EVENT
+#define MODES_fmi2CompletedIntegratorStep MODE_CONTINUOUS
+#define MODES_fmi2SetTime MODE_CONTINUOUS
+#define MODES_fmi2SetContinuousStates MODE_CONTINUOUS
+#define MODES_fmi2GetEventIndicators (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS |      \
+                                      MODE_TERMINATED | MODE_ERROR)
+#define MODES_fmi2GetContinuousStates MODES_fmi2GetEventIndicators
+#define MODES_fmi2GetDerivatives MODES_fmi2GetEventIndicators
+#define MODES_fmi2GetNominalsOfContinuousStates (MODE_INSTANTIATED | MODES_fmi2GetEventIndicators)
+
+/* The end rule of every entry point (FMI 2.0.5 sections 2.1.3 and 3.2.3): a call that returns
+ * fmi2Error leaves the instance in the Error state, where only the getters (for debugging),
+ * the FMU state functions, setDebugLogging, reset and freeInstance are allowed. */
+static fmi2Status end(Instance *inst, Status status) {
+    if (status == STATUS_ERROR) inst->data.mode = MODE_ERROR;
+    if (status == STATUS_FATAL) inst->data.mode = MODE_FATAL;
+    return (fmi2Status)status;
+}
+
+/* The begin rule of every entry point: a NULL instance is an error, never a crash, and a call in
+ * a state its row does not allow is refused. */
+#define ENTER(F)                                                                                \
     Instance *inst = INSTANCE(c);                                                               \
     if (!inst) return fmi2Error;                                                                \
-    if (!instance_allowed(inst, function, modes)) return fmi2Error
+    if (!instance_allowed(inst, "fmi2" #F, MODES_fmi2##F)) return end(inst, STATUS_ERROR)
 
-static fmi2Status to_fmi2(Status s) { return (fmi2Status)s; }
+/* An entry point of one interface type called on an instance of the other. */
+#define ONLY_FOR(wanted, function, other)                                                       \
+    if (inst->data.kind != (wanted)) {                                                          \
+        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
+                     function ": the instance was created for " other);                         \
+        return end(inst, STATUS_ERROR);                                                         \
+    }
+#define CS_ONLY(function) ONLY_FOR(KIND_COSIMULATION, function, "Model Exchange")
+#define ME_ONLY(function) ONLY_FOR(KIND_MODEL_EXCHANGE, function, "Co-Simulation")
 
 static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
@@ -64,7 +138,14 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                                                                   : KIND_MODEL_EXCHANGE,
                         loggingOn != fmi2False, allocator_of(functions),
                         functions ? functions->freeMemory : NULL, emit, env, logger);
-    if (inst) inst->fmiVersion = 2;
+    if (inst) {
+        inst->fmiVersion = 2;
+        /* FMI 2.0.5 section 2.1.3: for Warning and Error "logger was called", whatever
+         * loggingOn; a Discard's message is shown "if the FMU was called in debug mode
+         * (loggingOn = fmi2True)", as the debugging categories logEvents and logStatusDiscard
+         * are (section 2.1.5: loggingOn enables the categories useful for debugging) */
+        if (loggingOn == fmi2False) inst->logCategories = LOG_STATUS_WARNING | LOG_STATUS_ERROR;
+    }
     if (!inst && logger)
         functions->logger(env, instanceName, fmi2Error, "logStatusError",
                           "fmi2Instantiate: out of memory, or only one of allocateMemory and "
@@ -76,86 +157,79 @@ void fmi2FreeInstance(fmi2Component c) { instance_free(INSTANCE(c)); }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
-    ENTER("fmi2SetDebugLogging", MODES_ANY_BUT_BROKEN);
-    return to_fmi2(instance_set_debug_logging(inst, "fmi2SetDebugLogging", loggingOn != fmi2False,
-                                                nCategories, categories));
+    ENTER(SetDebugLogging);
+    return end(inst, instance_set_debug_logging(inst, "fmi2SetDebugLogging",
+                                                loggingOn != fmi2False, nCategories, categories));
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
                                fmi2Real tolerance, fmi2Real startTime,
                                fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-    ENTER("fmi2SetupExperiment", MODE_INSTANTIATED);
-    (void)stopTimeDefined;
-    (void)stopTime;
-    return to_fmi2(instance_setup_experiment(inst, startTime, toleranceDefined != fmi2False,
-                                             tolerance));
+    ENTER(SetupExperiment);
+    return end(inst, instance_setup_experiment(inst, startTime, toleranceDefined != fmi2False,
+                                               tolerance, stopTimeDefined != fmi2False,
+                                               stopTime));
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    ENTER("fmi2EnterInitializationMode", MODE_INSTANTIATED);
-    return to_fmi2(instance_enter_initialization(inst));
+    ENTER(EnterInitializationMode);
+    return end(inst, instance_enter_initialization(inst));
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    ENTER("fmi2ExitInitializationMode", MODE_INITIALIZATION);
-    return to_fmi2(instance_exit_initialization(inst));
+    ENTER(ExitInitializationMode);
+    return end(inst, instance_exit_initialization(inst));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    ENTER("fmi2Terminate", MODE_STEP | MODE_EVENT | MODE_CONTINUOUS);
-    return to_fmi2(instance_terminate(inst));
+    ENTER(Terminate);
+    return end(inst, instance_terminate(inst));
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    Instance *inst = INSTANCE(c);
-    if (!inst || inst->data.mode == MODE_FATAL) return fmi2Error;
-    return to_fmi2(instance_reset(inst));
+    ENTER(Reset);
+    return end(inst, instance_reset(inst));
 }
 
 /* Get/set: the entry checks (call sequence, NULL arrays); each stops at the first failing value
  * reference. */
-#define ARRAY_CHECKS(function, modes)                                                           \
-    ENTER(function, modes);                                                                     \
+#define ARRAY_CHECKS(F)                                                                         \
+    ENTER(F);                                                                                   \
     if (nvr > 0 && (!vr || !value)) {                                                           \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
-                     function ": the value reference or value array is NULL");                  \
-        return fmi2Error;                                                                       \
+                     "fmi2" #F ": the value reference or value array is NULL");                 \
+        return end(inst, STATUS_ERROR);                                                         \
     }
 
 /* A get changes no variable (it may only bring the cached outputs up to date), so it needs no
  * copy to roll back to; the instance reads the whole array in one call. */
-#define GET_ARRAY(function, call)                                                               \
-    ARRAY_CHECKS(function, GET_MODES)                                                           \
-    return to_fmi2(call)
+#define GET_ARRAY(F, call)                                                                      \
+    ARRAY_CHECKS(F)                                                                             \
+    return end(inst, call)
 
 /* A set is all or nothing: a refused value leaves every variable as it was. */
-#define SET_ARRAY(function, call)                                                               \
-    ARRAY_CHECKS(function, SET_MODES)                                                           \
+#define SET_ARRAY(F, call)                                                                      \
+    ARRAY_CHECKS(F)                                                                             \
     {                                                                                           \
         const InstanceData before = inst->data;                                                 \
         for (size_t i = 0; i < nvr; i++) {                                                      \
             const Status st = call;                                                             \
             if (st != STATUS_OK) {                                                              \
                 inst->data = before;                                                            \
-                return to_fmi2(st);                                                             \
+                return end(inst, st);                                                           \
             }                                                                                   \
         }                                                                                       \
     }                                                                                           \
     return fmi2OK
 
-/* getters are allowed in the Error state too, for debugging (FMI 2.0 section 4.2.4, FMI 3.0
- * section 4.2.4 and the Reference-FMUs' masks) */
-#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
-#define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
-    GET_ARRAY("fmi2GetReal", instance_get_reals(inst, vr, nvr, value));
+    GET_ARRAY(GetReal, instance_get_reals(inst, vr, nvr, value));
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[]) {
-    GET_ARRAY("fmi2GetInteger", instance_get_integers(inst, vr, nvr, value));
+    GET_ARRAY(GetInteger, instance_get_integers(inst, vr, nvr, value));
 }
 
 /* FMI 2 Booleans are ints: read through a buffer of C booleans, a chunk at a time. */
@@ -174,100 +248,98 @@ static Status get_booleans(Instance *inst, const fmi2ValueReference *vr, size_t 
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[]) {
-    GET_ARRAY("fmi2GetBoolean", get_booleans(inst, vr, nvr, value));
+    GET_ARRAY(GetBoolean, get_booleans(inst, vr, nvr, value));
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[]) {
-    ENTER("fmi2GetString", GET_MODES);
+    ENTER(GetString);
     (void)value;
     if (nvr == 0) return fmi2OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "fmi2GetString: this FMU has no String variables (value reference %u)",
                  vr ? vr[0] : 0u);
-    return fmi2Error;
+    return end(inst, STATUS_ERROR);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[]) {
-    SET_ARRAY("fmi2SetReal", instance_set_real(inst, vr[i], value[i]));
+    SET_ARRAY(SetReal, instance_set_real(inst, vr[i], value[i]));
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[]) {
-    SET_ARRAY("fmi2SetInteger", instance_set_integer(inst, vr[i], value[i]));
+    SET_ARRAY(SetInteger, instance_set_integer(inst, vr[i], value[i]));
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[]) {
-    SET_ARRAY("fmi2SetBoolean",
+    SET_ARRAY(SetBoolean,
               instance_set_boolean(inst, vr[i], value[i] != fmi2False));
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[]) {
-    ENTER("fmi2SetString", SET_MODES);
+    ENTER(SetString);
     (void)value;
     if (nvr == 0) return fmi2OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "fmi2SetString: this FMU has no String variables (value reference %u)",
                  vr ? vr[0] : 0u);
-    return fmi2Error;
+    return end(inst, STATUS_ERROR);
 }
 
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
-/* FMU states can be taken and restored in every state but Fatal, also to recover from Error */
-#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
-
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    ENTER("fmi2GetFMUstate", STATE_MODES);
-    if (!state) return to_fmi2(instance_null_argument(inst, "fmi2GetFMUstate", "state"));
-    return to_fmi2(instance_get_state(inst, state));
+    ENTER(GetFMUstate);
+    if (!state) return end(inst, instance_null_argument(inst, "fmi2GetFMUstate", "state"));
+    return end(inst, instance_get_state(inst, state));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    ENTER("fmi2SetFMUstate", STATE_MODES);
-    return to_fmi2(instance_set_state(inst, state));
+    ENTER(SetFMUstate);
+    return end(inst, instance_set_state(inst, state));
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    ENTER("fmi2FreeFMUstate", STATE_MODES);
-    return to_fmi2(instance_free_state(inst, state));
+    ENTER(FreeFMUstate);
+    return end(inst, instance_free_state(inst, state));
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    ENTER("fmi2SerializedFMUstateSize", STATE_MODES);
+    ENTER(SerializedFMUstateSize);
     (void)state;
-    if (!size) return to_fmi2(instance_null_argument(inst, "fmi2SerializedFMUstateSize", "size"));
+    if (!size)
+        return end(inst, instance_null_argument(inst, "fmi2SerializedFMUstateSize", "size"));
     *size = instance_serialized_size(inst);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte buffer[],
                                  size_t size) {
-    ENTER("fmi2SerializeFMUstate", STATE_MODES);
-    return to_fmi2(instance_serialize(inst, state, buffer, size));
+    ENTER(SerializeFMUstate);
+    return end(inst, instance_serialize(inst, state, buffer, size));
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte buffer[], size_t size,
                                    fmi2FMUstate *state) {
-    ENTER("fmi2DeSerializeFMUstate", STATE_MODES);
-    return to_fmi2(instance_deserialize(inst, buffer, size, state));
+    ENTER(DeSerializeFMUstate);
+    return end(inst, instance_deserialize(inst, buffer, size, state));
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown[],
                                         size_t nUnknown, const fmi2ValueReference vKnown[],
                                         size_t nKnown, const fmi2Real dvKnown[],
                                         fmi2Real dvUnknown[]) {
-    ENTER("fmi2GetDirectionalDerivative", MODE_INITIALIZATION | MODES_INITIALIZED);
+    ENTER(GetDirectionalDerivative);
     if ((nUnknown && (!vUnknown || !dvUnknown)) || (nKnown && (!vKnown || !dvKnown))) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "fmi2GetDirectionalDerivative: an array argument is NULL");
-        return fmi2Error;
+        return end(inst, STATUS_ERROR);
     }
-    return to_fmi2(instance_directional_derivative(inst, vUnknown, nUnknown, vKnown, nKnown,
-                                                   dvKnown, dvUnknown));
+    return end(inst, instance_directional_derivative(inst, vUnknown, nUnknown, vKnown, nKnown,
+                                                     dvKnown, dvUnknown));
 }
 
 /* ---- Co-Simulation ------------------------------------------------------------------------ */
@@ -275,7 +347,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                        size_t nvr, const fmi2Integer order[],
                                        const fmi2Real value[]) {
-    ENTER("fmi2SetRealInputDerivatives", MODE_INITIALIZATION | MODE_STEP);
+    ENTER(SetRealInputDerivatives);
+    CS_ONLY("fmi2SetRealInputDerivatives");
     (void)vr;
     (void)order;
     (void)value;
@@ -283,105 +356,100 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "fmi2SetRealInputDerivatives: inputs are held over a step "
                  "(canInterpolateInputs is false)");
-    return fmi2Error;
+    return end(inst, STATUS_ERROR);
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                         size_t nvr, const fmi2Integer order[],
                                         fmi2Real value[]) {
-    ENTER("fmi2GetRealOutputDerivatives", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
+    ENTER(GetRealOutputDerivatives);
+    CS_ONLY("fmi2GetRealOutputDerivatives");
     (void)vr;
     (void)order;
     (void)value;
     if (nvr == 0) return fmi2OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder is 0)");
-    return fmi2Error;
+    return end(inst, STATUS_ERROR);
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    ENTER("fmi2DoStep", MODE_STEP);
+    ENTER(DoStep); /* step mode: only a Co-Simulation instance is ever in it */
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst->data.kind != KIND_COSIMULATION) return fmi2Error;
-    return to_fmi2(instance_do_step(inst, currentCommunicationPoint, communicationStepSize));
+    return end(inst, instance_do_step(inst, currentCommunicationPoint, communicationStepSize));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
-    ENTER("fmi2CancelStep", MODE_STEP);
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "fmi2CancelStep: doStep always completes synchronously");
-    return fmi2Error;
+    ENTER(CancelStep); /* refused in every state: doStep always completes synchronously */
+    return fmi2OK;
 }
 
-static fmi2Status no_status(Instance *inst, const char *function) {
-    instance_log(inst, STATUS_ERROR, "logStatusError",
+/* FMI 2.0.5 section 4.2.3: a status the slave cannot give is a Discard. */
+static Status no_status(Instance *inst, const char *function) {
+    instance_log(inst, STATUS_DISCARD, "logStatusDiscard",
                  "%s: doStep never returns fmi2Pending, so there is no status to ask for",
                  function);
-    return fmi2Discard;
+    return STATUS_DISCARD;
 }
 
 /* Status queries with no answer: this FMU's doStep never returns fmi2Pending. */
-#define NO_STATUS(function, Type)                                                               \
-    fmi2Status function(fmi2Component c, const fmi2StatusKind s, Type *value) {                 \
-        ENTER(#function, MODE_STEP | MODE_TERMINATED | MODE_ERROR);                             \
+#define NO_STATUS(F, Type)                                                                      \
+    fmi2Status fmi2##F(fmi2Component c, const fmi2StatusKind s, Type *value) {                  \
+        ENTER(F);                                                                               \
+        CS_ONLY("fmi2" #F);                                                                     \
         (void)s;                                                                                \
         (void)value;                                                                            \
-        return no_status(inst, #function);                                                      \
+        return end(inst, no_status(inst, "fmi2" #F));                                           \
     }
 
-NO_STATUS(fmi2GetStatus, fmi2Status)
+NO_STATUS(GetStatus, fmi2Status)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    ENTER("fmi2GetRealStatus", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
+    ENTER(GetRealStatus);
+    CS_ONLY("fmi2GetRealStatus");
     if (s == fmi2LastSuccessfulTime && value) {
         *value = inst->data.time;
         return fmi2OK;
     }
-    return no_status(inst, "fmi2GetRealStatus");
+    return end(inst, no_status(inst, "fmi2GetRealStatus"));
 }
 
-NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
+NO_STATUS(GetIntegerStatus, fmi2Integer)
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    ENTER("fmi2GetBooleanStatus", MODE_STEP | MODE_TERMINATED | MODE_ERROR);
+    ENTER(GetBooleanStatus);
+    CS_ONLY("fmi2GetBooleanStatus");
     if (s == fmi2Terminated && value) {
         *value = fmi2False;
         return fmi2OK;
     }
-    return no_status(inst, "fmi2GetBooleanStatus");
+    return end(inst, no_status(inst, "fmi2GetBooleanStatus"));
 }
 
-NO_STATUS(fmi2GetStringStatus, fmi2String)
+NO_STATUS(GetStringStatus, fmi2String)
 
 /* ---- Model Exchange ------------------------------------------------------------------------- */
 
-#define ME_ONLY(function)                                                                       \
-    if (inst->data.kind != KIND_MODEL_EXCHANGE) {                                                    \
-        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
-                     function ": the instance was created for Co-Simulation");                  \
-        return fmi2Error;                                                                       \
-    }
-
 /* A Model Exchange entry point that hands one array to the instance: sequence, kind and NULL
  * checks, then the call. */
-#define ME_ARRAY_CALL(function, modes, array, call)                                             \
-    ENTER(function, modes);                                                                     \
-    ME_ONLY(function);                                                                          \
-    if (!(array)) return to_fmi2(instance_null_argument(inst, function, #array));            \
-    return to_fmi2(call)
+#define ME_ARRAY_CALL(F, array, call)                                                           \
+    ENTER(F);                                                                                   \
+    ME_ONLY("fmi2" #F);                                                                         \
+    if (!(array)) return end(inst, instance_null_argument(inst, "fmi2" #F, #array));          \
+    return end(inst, call)
 
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
-    ENTER("fmi2EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
+    ENTER(EnterEventMode);
     ME_ONLY("fmi2EnterEventMode");
-    return to_fmi2(instance_enter_event_mode(inst));
+    return end(inst, instance_enter_event_mode(inst));
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     double next = 0.0;
-    ENTER("fmi2NewDiscreteStates", MODE_EVENT);
+    ENTER(NewDiscreteStates);
     ME_ONLY("fmi2NewDiscreteStates");
-    if (!info) return to_fmi2(instance_null_argument(inst, "fmi2NewDiscreteStates", "info"));
+    if (!info) return end(inst, instance_null_argument(inst, "fmi2NewDiscreteStates", "info"));
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
@@ -392,51 +460,54 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
-    ENTER("fmi2EnterContinuousTimeMode", MODE_EVENT);
+    ENTER(EnterContinuousTimeMode);
     ME_ONLY("fmi2EnterContinuousTimeMode");
-    return to_fmi2(instance_enter_continuous_time_mode(inst));
+    return end(inst, instance_enter_continuous_time_mode(inst));
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
-    ENTER("fmi2CompletedIntegratorStep", MODE_CONTINUOUS);
+    ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi2CompletedIntegratorStep");
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!enterEventMode) return to_fmi2(instance_null_argument(inst, "fmi2CompletedIntegratorStep", "enterEventMode"));
-    if (!terminateSimulation) return to_fmi2(instance_null_argument(inst, "fmi2CompletedIntegratorStep", "terminateSimulation"));
+    if (!enterEventMode)
+        return end(inst, instance_null_argument(inst, "fmi2CompletedIntegratorStep",
+                                                "enterEventMode"));
+    if (!terminateSimulation)
+        return end(inst, instance_null_argument(inst, "fmi2CompletedIntegratorStep",
+                                                "terminateSimulation"));
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
-    ENTER("fmi2SetTime", MODE_EVENT | MODE_CONTINUOUS);
+    ENTER(SetTime);
     ME_ONLY("fmi2SetTime");
-    return to_fmi2(instance_set_time(inst, time));
+    if (instance_check_stop_time(inst, "fmi2SetTime", time) != STATUS_OK)
+        return end(inst, STATUS_ERROR);
+    return end(inst, instance_set_time(inst, time));
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
-    ME_ARRAY_CALL("fmi2SetContinuousStates", MODE_CONTINUOUS, x, instance_set_states(inst, x, nx));
+    ME_ARRAY_CALL(SetContinuousStates, x, instance_set_states(inst, x, nx));
 }
 
-#define ME_QUERY_MODES (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
-
-
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
-    ME_ARRAY_CALL("fmi2GetDerivatives", ME_QUERY_MODES, derivatives,
+    ME_ARRAY_CALL(GetDerivatives, derivatives,
                   instance_get_derivatives(inst, derivatives, nx));
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
-    ME_ARRAY_CALL("fmi2GetEventIndicators", ME_QUERY_MODES, eventIndicators,
+    ME_ARRAY_CALL(GetEventIndicators, eventIndicators,
                   instance_get_event_indicators(inst, eventIndicators, ni));
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    ME_ARRAY_CALL("fmi2GetContinuousStates", ME_QUERY_MODES, x, instance_get_states(inst, x, nx));
+    ME_ARRAY_CALL(GetContinuousStates, x, instance_get_states(inst, x, nx));
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-    ME_ARRAY_CALL("fmi2GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN, x_nominal,
+    ME_ARRAY_CALL(GetNominalsOfContinuousStates, x_nominal,
                   instance_get_nominals(inst, x_nominal, nx));
 }

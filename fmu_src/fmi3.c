@@ -14,12 +14,78 @@
 
 #define INSTANCE(c) ((Instance *)(c))
 
-#define ENTER(function, modes)                                                                  \
+/* ---- the call sequence: one row per entry point ----------------------------------------------
+ * The states each entry point may be called in, from the "Allowed Function Calls" of each state
+ * in FMI 3.0.2 sections 2.3 (FMU State Settable, Instantiated, Initialization Mode, Initialized,
+ * Event Mode, Terminated), 3.2 (Continuous-Time Mode) and 4.2 (Step Mode).
+ * tests/test_fmu_call_sequence.py holds the same table, written from the standard, and calls
+ * every entry point in every state. */
+#define SETTABLE_STATES                                                                         \
+    (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS |       \
+     MODE_TERMINATED) /* the super state FMU State Settable */
+#define INITIALIZED_STATES (MODE_STEP | MODE_EVENT | MODE_CONTINUOUS) /* super state Initialized */
+#define MODES_fmi3SetDebugLogging SETTABLE_STATES
+#define MODES_fmi3Reset SETTABLE_STATES
+#define MODES_fmi3GetFMUState SETTABLE_STATES
+#define MODES_fmi3SetFMUState SETTABLE_STATES
+#define MODES_fmi3FreeFMUState SETTABLE_STATES
+#define MODES_fmi3SerializedFMUStateSize SETTABLE_STATES
+#define MODES_fmi3SerializeFMUState SETTABLE_STATES
+#define MODES_fmi3DeserializeFMUState SETTABLE_STATES
+#define MODES_fmi3EnterInitializationMode MODE_INSTANTIATED
+#define MODES_fmi3ExitInitializationMode MODE_INITIALIZATION
+#define MODES_fmi3Terminate INITIALIZED_STATES
+/* fmi3Get{VariableType}: in Instantiated the start values; fmi3Set{VariableType}: which
+ * variables a state allows is the setter's check */
+#define GETTERS SETTABLE_STATES
+#define SETTERS (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
+#define MODES_fmi3GetDirectionalDerivative (MODE_INITIALIZATION | INITIALIZED_STATES |           \
+                                            MODE_TERMINATED)
+/* Co-Simulation */
+#define MODES_fmi3DoStep MODE_STEP
+#define MODES_fmi3GetOutputDerivatives (MODE_STEP | MODE_TERMINATED)
+/* Model Exchange (fmi3EnterEventMode also in Step Mode for a Co-Simulation with event mode,
+ * which this FMU does not have) */
+#define MODES_fmi3EnterEventMode MODE_CONTINUOUS
+#define MODES_fmi3UpdateDiscreteStates MODE_EVENT
+#define MODES_fmi3EnterContinuousTimeMode MODE_EVENT
+#define MODES_fmi3CompletedIntegratorStep MODE_CONTINUOUS
+#define MODES_fmi3SetTime MODE_CONTINUOUS
+#define MODES_fmi3SetContinuousStates MODE_CONTINUOUS
+#define MODES_fmi3GetContinuousStateDerivatives (MODE_INITIALIZATION | MODE_EVENT |              \
+                                                 MODE_CONTINUOUS | MODE_TERMINATED)
+#define MODES_fmi3GetEventIndicators MODES_fmi3GetContinuousStateDerivatives
+#define MODES_fmi3GetContinuousStates MODES_fmi3GetContinuousStateDerivatives
+#define MODES_fmi3GetNominalsOfContinuousStates MODES_fmi3GetContinuousStateDerivatives
+#define MODES_fmi3GetNumberOfContinuousStates (MODE_INSTANTIATED | MODE_EVENT)
+#define MODES_fmi3GetNumberOfEventIndicators (MODE_INSTANTIATED | MODE_EVENT)
+
+/* The end rule of every entry point (FMI 3.0.2 section 2.3.1): "If any function called in super
+ * state FMU State Settable returns fmi3Error, the FMU enters state Terminated", where the getters
+ * (for debugging), the FMU state functions, fmi3Reset and fmi3FreeInstance remain. */
+static fmi3Status end(Instance *inst, Status status) {
+    if (status == STATUS_ERROR) inst->data.mode = MODE_TERMINATED;
+    if (status == STATUS_FATAL) inst->data.mode = MODE_FATAL;
+    return (fmi3Status)status;
+}
+
+/* The begin rule of every entry point: a NULL instance is an error, never a crash, and a call in
+ * a state its row does not allow is refused. */
+#define ENTER_IN(name, modes)                                                                   \
     Instance *inst = INSTANCE(instance);                                                        \
     if (!inst) return fmi3Error;                                                                \
-    if (!instance_allowed(inst, function, modes)) return fmi3Error
+    if (!instance_allowed(inst, name, modes)) return end(inst, STATUS_ERROR)
+#define ENTER(F) ENTER_IN("fmi3" #F, MODES_fmi3##F)
 
-static fmi3Status to_fmi3(Status s) { return (fmi3Status)s; }
+/* An entry point of one interface type called on an instance of the other. */
+#define ONLY_FOR(wanted, function, other)                                                       \
+    if (inst->data.kind != (wanted)) {                                                          \
+        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
+                     function ": the instance was created for " other);                         \
+        return end(inst, STATUS_ERROR);                                                         \
+    }
+#define CS_ONLY(function) ONLY_FOR(KIND_COSIMULATION, function, "Model Exchange")
+#define ME_ONLY(function) ONLY_FOR(KIND_MODEL_EXCHANGE, function, "Co-Simulation")
 
 static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {
@@ -30,21 +96,28 @@ static void emit(void *environment, LoggerFunction loggerFunction, const char *i
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
+/* Where an instantiation reports why it failed: FMI 3.0.2 section 2.3.1, with loggingOn =
+ * fmi3False "the logMessage callback function must not be called by the FMU" at all. */
+static fmi3LogMessageCallback failure_logger(fmi3Boolean loggingOn,
+                                             fmi3LogMessageCallback logMessage) {
+    return loggingOn ? logMessage : NULL;
+}
+
 static fmi3Instance instantiate(fmi3String instanceName, fmi3String token, InstanceKind kind,
                                 fmi3Boolean loggingOn, fmi3InstanceEnvironment env,
                                 fmi3LogMessageCallback logMessage) {
+    const fmi3LogMessageCallback report = failure_logger(loggingOn, logMessage);
     Instance *inst;
     if (!token || strcmp(token, MODEL_GUID) != 0) {
-        if (logMessage)
-            logMessage(env, fmi3Error, "logStatusError",
-                       "fmi3Instantiate: the instantiationToken does not match this FMU's "
-                       "modelDescription.xml (" MODEL_GUID ")");
+        if (report)
+            report(env, fmi3Error, "logStatusError",
+                   "fmi3Instantiate: the instantiationToken does not match this FMU's "
+                   "modelDescription.xml (" MODEL_GUID ")");
         return NULL;
     }
     inst = instance_new(instanceName, kind, loggingOn, NULL, NULL, emit, env, (LoggerFunction)logMessage);
     if (inst) inst->fmiVersion = 3;
-    if (!inst && logMessage)
-        logMessage(env, fmi3Error, "logStatusError", "fmi3Instantiate: out of memory");
+    if (!inst && report) report(env, fmi3Error, "logStatusError", "fmi3Instantiate: out of memory");
     return inst;
 }
 
@@ -56,9 +129,10 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
     (void)resourcePath;
     (void)visible;
     if (!MODEL_HAS_MODEL_EXCHANGE) {
-        if (logMessage)
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only");
+        const fmi3LogMessageCallback report = failure_logger(loggingOn, logMessage);
+        if (report)
+            report(instanceEnvironment, fmi3Error, "logStatusError",
+                   "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only");
         return NULL;
     }
     return instantiate(instanceName, instantiationToken, KIND_MODEL_EXCHANGE, loggingOn,
@@ -78,10 +152,11 @@ fmi3Instance fmi3InstantiateCoSimulation(
     (void)nRequiredIntermediateVariables;
     (void)intermediateUpdate;
     if (eventModeUsed) {
-        if (logMessage)
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateCoSimulation: eventModeUsed must be false "
-                       "(hasEventMode is false: the FMU handles its switches inside doStep)");
+        const fmi3LogMessageCallback report = failure_logger(loggingOn, logMessage);
+        if (report)
+            report(instanceEnvironment, fmi3Error, "logStatusError",
+                   "fmi3InstantiateCoSimulation: eventModeUsed must be false "
+                   "(hasEventMode is false: the FMU handles its switches inside doStep)");
         return NULL;
     }
     return instantiate(instanceName, instantiationToken, KIND_COSIMULATION, loggingOn,
@@ -97,14 +172,16 @@ fmi3Instance fmi3InstantiateScheduledExecution(
     (void)instantiationToken;
     (void)resourcePath;
     (void)visible;
-    (void)loggingOn;
     (void)clockUpdate;
     (void)lockPreemption;
     (void)unlockPreemption;
-    if (logMessage)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+    {
+        const fmi3LogMessageCallback report = failure_logger(loggingOn, logMessage);
+        if (report)
+            report(instanceEnvironment, fmi3Error, "logStatusError",
                    "fmi3InstantiateScheduledExecution: this FMU supports Co-Simulation and "
                    "Model Exchange only");
+    }
     return NULL;
 }
 
@@ -112,8 +189,8 @@ void fmi3FreeInstance(fmi3Instance instance) { instance_free(INSTANCE(instance))
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[]) {
-    ENTER("fmi3SetDebugLogging", MODES_ANY_BUT_BROKEN);
-    return to_fmi3(instance_set_debug_logging(inst, "fmi3SetDebugLogging", loggingOn,
+    ENTER(SetDebugLogging);
+    return end(inst, instance_set_debug_logging(inst, "fmi3SetDebugLogging", loggingOn,
                                                 nCategories, categories));
 }
 
@@ -121,70 +198,63 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
     Status st;
-    ENTER("fmi3EnterInitializationMode", MODE_INSTANTIATED);
-    (void)stopTimeDefined;
-    (void)stopTime;
-    st = instance_setup_experiment(inst, startTime, toleranceDefined, tolerance);
-    if (st > STATUS_WARNING) return to_fmi3(st);
+    ENTER(EnterInitializationMode);
+    st = instance_setup_experiment(inst, startTime, toleranceDefined, tolerance, stopTimeDefined,
+                                   stopTime);
+    if (st > STATUS_WARNING) return end(inst, st);
     instance_enter_initialization(inst);
-    return to_fmi3(st);
+    return end(inst, st);
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
-    ENTER("fmi3ExitInitializationMode", MODE_INITIALIZATION);
-    return to_fmi3(instance_exit_initialization(inst));
+    ENTER(ExitInitializationMode);
+    return end(inst, instance_exit_initialization(inst));
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
-    ENTER("fmi3Terminate", MODE_STEP | MODE_EVENT | MODE_CONTINUOUS);
-    return to_fmi3(instance_terminate(inst));
+    ENTER(Terminate);
+    return end(inst, instance_terminate(inst));
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
-    Instance *inst = INSTANCE(instance);
-    if (!inst || inst->data.mode == MODE_FATAL) return fmi3Error;
-    return to_fmi3(instance_reset(inst));
+    ENTER(Reset);
+    return end(inst, instance_reset(inst));
 }
 
 /* ---- variables ------------------------------------------------------------------------------ */
 
-/* getters are allowed in the Error state too, for debugging (FMI 2.0 section 4.2.4, FMI 3.0
- * section 4.2.4 and the Reference-FMUs' masks) */
-#define GET_MODES (MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
-#define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS)
-
 /* Get/set of scalar variables only (one value per value reference): the entry checks (call
  * sequence, array sizes, NULL arrays); each stops at the first failing value reference. */
 #define ARRAY_CHECKS(function, modes)                                                           \
-    ENTER(function, modes);                                                                     \
+    ENTER_IN(function, modes);                                                                  \
     if (nValues != nValueReferences) {                                                          \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": nValues must equal nValueReferences (all variables are "       \
                      "scalars)");                                                               \
-        return fmi3Error;                                                                       \
+        return end(inst, STATUS_ERROR);                                                         \
     }                                                                                           \
     if (nValueReferences > 0 && (!valueReferences || !values)) {                                \
         instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
                      function ": the value reference or value array is NULL");                  \
-        return fmi3Error;                                                                       \
+        return end(inst, STATUS_ERROR);                                                         \
     }
 
 /* A get changes no variable (it may only bring the cached outputs up to date), so it needs no
  * copy to roll back to; the instance reads the whole array in one call. */
 #define GET_ARRAY(function, call)                                                               \
-    ARRAY_CHECKS(function, GET_MODES)                                                           \
-    return to_fmi3(call)
+    ARRAY_CHECKS(function, GETTERS)                                                             \
+    return end(inst, call)
 
 /* A set is all or nothing: a refused value leaves every variable as it was. */
 #define SET_ARRAY(function, call)                                                               \
-    ARRAY_CHECKS(function, SET_MODES)                                                           \
+    ARRAY_CHECKS(function, SETTERS)                                                             \
     {                                                                                           \
         const InstanceData before = inst->data;                                                 \
         for (size_t i = 0; i < nValueReferences; i++) {                                         \
             const Status st = call;                                                             \
             if (st != STATUS_OK) {                                                              \
                 inst->data = before;                                                            \
-                return to_fmi3(st);                                                             \
+                return end(inst, st);                                                           \
             }                                                                                   \
         }                                                                                       \
     }                                                                                           \
@@ -226,15 +296,15 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
               instance_set_boolean(inst, valueReferences[i], values[i]));
 }
 
-/* Types this FMU has no variables of: any value reference is an error. */
-static fmi3Status no_such_type(fmi3Instance instance, const char *function, size_t n) {
-    Instance *inst = INSTANCE(instance);
-    if (!inst) return fmi3Error; /* no instance, so no logger to say so */
+/* Types this FMU has no variables of (a getter or setter, as `modes` says): any value reference
+ * is an error. */
+static fmi3Status no_such_type(fmi3Instance instance, const char *function, int modes, size_t n) {
+    ENTER_IN(function, modes);
     if (n == 0) return fmi3OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s: this FMU has no variables of that type (it has Float64 Int32 and Boolean)",
                  function);
-    return fmi3Error;
+    return end(inst, STATUS_ERROR);
 }
 
 #define NO_SUCH_TYPE(Type, CType)                                                               \
@@ -243,14 +313,14 @@ static fmi3Status no_such_type(fmi3Instance instance, const char *function, size
         (void)valueReferences;                                                                  \
         (void)values;                                                                           \
         (void)nValues;                                                                          \
-        return no_such_type(instance, "fmi3Get" #Type, nValueReferences);                      \
+        return no_such_type(instance, "fmi3Get" #Type, GETTERS, nValueReferences);             \
     }                                                                                           \
     fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[], \
                              size_t nValueReferences, const CType values[], size_t nValues) {   \
         (void)valueReferences;                                                                  \
         (void)values;                                                                           \
         (void)nValues;                                                                          \
-        return no_such_type(instance, "fmi3Set" #Type, nValueReferences);                      \
+        return no_such_type(instance, "fmi3Set" #Type, SETTERS, nValueReferences);             \
     }
 
 NO_SUCH_TYPE(Float32, fmi3Float32)
@@ -270,7 +340,7 @@ fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
     (void)valueSizes;
     (void)values;
     (void)nValues;
-    return no_such_type(instance, "fmi3GetBinary", nValueReferences);
+    return no_such_type(instance, "fmi3GetBinary", GETTERS, nValueReferences);
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -280,30 +350,31 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
     (void)valueSizes;
     (void)values;
     (void)nValues;
-    return no_such_type(instance, "fmi3SetBinary", nValueReferences);
+    return no_such_type(instance, "fmi3SetBinary", SETTERS, nValueReferences);
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Clock values[]) {
     (void)valueReferences;
     (void)values;
-    return no_such_type(instance, "fmi3GetClock", nValueReferences);
+    return no_such_type(instance, "fmi3GetClock", GETTERS, nValueReferences);
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Clock values[]) {
     (void)valueReferences;
     (void)values;
-    return no_such_type(instance, "fmi3SetClock", nValueReferences);
+    return no_such_type(instance, "fmi3SetClock", SETTERS, nValueReferences);
 }
 
 /* ---- not supported: dependencies at run time, clocks, configuration, adjoints --------------- */
 
+/* Refused in every state, with the reason. */
 static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why) {
     Instance *inst = INSTANCE(instance);
     if (!inst) return fmi3Error; /* no instance, so no logger to say so */
     instance_log(inst, STATUS_ERROR, "logStatusError", "%s is not supported: %s", function, why);
-    return fmi3Error;
+    return end(inst, STATUS_ERROR);
 }
 
 #define DEPENDENCIES_IN_XML "the dependencies are in modelDescription.xml"
@@ -449,70 +520,70 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
                                     const fmi3ValueReference valueReferences[],
                                     size_t nValueReferences, const fmi3Int32 orders[],
                                     fmi3Float64 values[], size_t nValues) {
+    ENTER(GetOutputDerivatives);
+    CS_ONLY("fmi3GetOutputDerivatives");
     (void)valueReferences;
     (void)orders;
     (void)values;
     (void)nValues;
-    if (nValueReferences == 0) return INSTANCE(instance) ? fmi3OK : fmi3Error;
+    if (nValueReferences == 0) return fmi3OK;
     return unsupported(instance, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder is 0");
 }
 
 /* ---- FMU state and derivatives ---------------------------------------------------------------- */
 
-/* FMU states can be taken and restored in every state but Fatal, also to recover from Error */
-#define STATE_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODES_INITIALIZED | MODE_ERROR)
-
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    ENTER("fmi3GetFMUState", STATE_MODES);
-    if (!FMUState) return to_fmi3(instance_null_argument(inst, "fmi3GetFMUState", "FMUState"));
-    return to_fmi3(instance_get_state(inst, FMUState));
+    ENTER(GetFMUState);
+    if (!FMUState) return end(inst, instance_null_argument(inst, "fmi3GetFMUState", "FMUState"));
+    return end(inst, instance_get_state(inst, FMUState));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-    ENTER("fmi3SetFMUState", STATE_MODES);
-    return to_fmi3(instance_set_state(inst, FMUState));
+    ENTER(SetFMUState);
+    return end(inst, instance_set_state(inst, FMUState));
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    ENTER("fmi3FreeFMUState", STATE_MODES);
-    return to_fmi3(instance_free_state(inst, FMUState));
+    ENTER(FreeFMUState);
+    return end(inst, instance_free_state(inst, FMUState));
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState,
                                       size_t *size) {
-    ENTER("fmi3SerializedFMUStateSize", STATE_MODES);
+    ENTER(SerializedFMUStateSize);
     (void)FMUState;
-    if (!size) return to_fmi3(instance_null_argument(inst, "fmi3SerializedFMUStateSize", "size"));
+    if (!size)
+        return end(inst, instance_null_argument(inst, "fmi3SerializedFMUStateSize", "size"));
     *size = instance_serialized_size(inst);
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size) {
-    ENTER("fmi3SerializeFMUState", STATE_MODES);
-    return to_fmi3(instance_serialize(inst, FMUState, (char *)serializedState, size));
+    ENTER(SerializeFMUState);
+    return end(inst, instance_serialize(inst, FMUState, (char *)serializedState, size));
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState) {
-    ENTER("fmi3DeserializeFMUState", STATE_MODES);
-    return to_fmi3(instance_deserialize(inst, (const char *)serializedState, size, FMUState));
+    ENTER(DeserializeFMUState);
+    return end(inst, instance_deserialize(inst, (const char *)serializedState, size, FMUState));
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
                                         size_t nUnknowns, const fmi3ValueReference knowns[],
                                         size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
                                         fmi3Float64 sensitivity[], size_t nSensitivity) {
-    ENTER("fmi3GetDirectionalDerivative", MODE_INITIALIZATION | MODES_INITIALIZED);
+    ENTER(GetDirectionalDerivative);
     if (nSeed != nKnowns || nSensitivity != nUnknowns || (nUnknowns && (!unknowns || !sensitivity)) ||
         (nKnowns && (!knowns || !seed))) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "fmi3GetDirectionalDerivative: nSeed must equal nKnowns and nSensitivity "
                      "nUnknowns, with non-NULL arrays");
-        return fmi3Error;
+        return end(inst, STATUS_ERROR);
     }
-    return to_fmi3(instance_directional_derivative(inst, unknowns, nUnknowns, knowns, nKnowns,
-                                                   seed, sensitivity));
+    return end(inst, instance_directional_derivative(inst, unknowns, nUnknowns, knowns, nKnowns,
+                                                     seed, sensitivity));
 }
 
 /* ---- Co-Simulation ---------------------------------------------------------------------------- */
@@ -523,41 +594,30 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
     Status st;
-    ENTER("fmi3DoStep", MODE_STEP);
+    ENTER(DoStep); /* step mode: only a Co-Simulation instance is ever in it */
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst->data.kind != KIND_COSIMULATION) return fmi3Error;
     st = instance_do_step(inst, currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
     if (earlyReturn) *earlyReturn = fmi3False;
     if (lastSuccessfulTime) *lastSuccessfulTime = inst->data.time;
-    return to_fmi3(st);
+    return end(inst, st);
 }
 
 /* ---- Model Exchange ----------------------------------------------------------------------------- */
 
-#define ME_ONLY(function)                                                                       \
-    if (inst->data.kind != KIND_MODEL_EXCHANGE) {                                                    \
-        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
-                     function ": the instance was created for Co-Simulation");                  \
-        return fmi3Error;                                                                       \
-    }
-
 /* A Model Exchange entry point that hands one array to the instance: sequence, kind and NULL
  * checks, then the call. */
-#define ME_ARRAY_CALL(function, modes, array, call)                                             \
-    ENTER(function, modes);                                                                     \
-    ME_ONLY(function);                                                                          \
-    if (!(array)) return to_fmi3(instance_null_argument(inst, function, #array));            \
-    return to_fmi3(call)
-
-#define ME_QUERY_MODES (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
-
+#define ME_ARRAY_CALL(F, array, call)                                                           \
+    ENTER(F);                                                                                   \
+    ME_ONLY("fmi3" #F);                                                                         \
+    if (!(array)) return end(inst, instance_null_argument(inst, "fmi3" #F, #array));          \
+    return end(inst, call)
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
-    ENTER("fmi3EnterEventMode", MODE_EVENT | MODE_CONTINUOUS);
+    ENTER(EnterEventMode);
     ME_ONLY("fmi3EnterEventMode");
-    return to_fmi3(instance_enter_event_mode(inst));
+    return end(inst, instance_enter_event_mode(inst));
 }
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
@@ -568,7 +628,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Float64 *nextEventTime) {
     double next = 0.0;
     const bool defined = INSTANCE(instance) && instance_next_time_event(INSTANCE(instance), &next);
-    ENTER("fmi3UpdateDiscreteStates", MODE_EVENT);
+    ENTER(UpdateDiscreteStates);
     if (discreteStatesNeedUpdate) *discreteStatesNeedUpdate = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
     if (nominalsOfContinuousStatesChanged) *nominalsOfContinuousStatesChanged = fmi3False;
@@ -580,16 +640,16 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
 }
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
-    ENTER("fmi3EnterContinuousTimeMode", MODE_EVENT);
+    ENTER(EnterContinuousTimeMode);
     ME_ONLY("fmi3EnterContinuousTimeMode");
-    return to_fmi3(instance_enter_continuous_time_mode(inst));
+    return end(inst, instance_enter_continuous_time_mode(inst));
 }
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode,
                                        fmi3Boolean *terminateSimulation) {
-    ENTER("fmi3CompletedIntegratorStep", MODE_CONTINUOUS);
+    ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi3CompletedIntegratorStep");
     (void)noSetFMUStatePriorToCurrentPoint;
     if (enterEventMode) *enterEventMode = fmi3False;
@@ -598,51 +658,59 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
-    ENTER("fmi3SetTime", MODE_EVENT | MODE_CONTINUOUS);
+    ENTER(SetTime);
     ME_ONLY("fmi3SetTime");
-    return to_fmi3(instance_set_time(inst, time));
+    if (instance_check_stop_time(inst, "fmi3SetTime", time) != STATUS_OK)
+        return end(inst, STATUS_ERROR);
+    return end(inst, instance_set_time(inst, time));
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
                                    size_t nContinuousStates) {
-    ME_ARRAY_CALL("fmi3SetContinuousStates", MODE_CONTINUOUS, continuousStates,
+    ME_ARRAY_CALL(SetContinuousStates, continuousStates,
                   instance_set_states(inst, continuousStates, nContinuousStates));
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
                                              size_t nContinuousStates) {
-    ME_ARRAY_CALL("fmi3GetContinuousStateDerivatives", ME_QUERY_MODES, derivatives,
+    ME_ARRAY_CALL(GetContinuousStateDerivatives, derivatives,
                   instance_get_derivatives(inst, derivatives, nContinuousStates));
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
                                   size_t nEventIndicators) {
-    ME_ARRAY_CALL("fmi3GetEventIndicators", ME_QUERY_MODES, eventIndicators,
+    ME_ARRAY_CALL(GetEventIndicators, eventIndicators,
                   instance_get_event_indicators(inst, eventIndicators, nEventIndicators));
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
                                    size_t nContinuousStates) {
-    ME_ARRAY_CALL("fmi3GetContinuousStates", ME_QUERY_MODES, continuousStates,
+    ME_ARRAY_CALL(GetContinuousStates, continuousStates,
                   instance_get_states(inst, continuousStates, nContinuousStates));
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
                                              size_t nContinuousStates) {
-    ME_ARRAY_CALL("fmi3GetNominalsOfContinuousStates", MODES_ANY_BUT_BROKEN, nominals,
+    ME_ARRAY_CALL(GetNominalsOfContinuousStates, nominals,
                   instance_get_nominals(inst, nominals, nContinuousStates));
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
-    ENTER("fmi3GetNumberOfEventIndicators", MODES_ANY_BUT_BROKEN);
-    if (!nEventIndicators) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfEventIndicators", "nEventIndicators"));
+    ENTER(GetNumberOfEventIndicators);
+    ME_ONLY("fmi3GetNumberOfEventIndicators");
+    if (!nEventIndicators)
+        return end(inst, instance_null_argument(inst, "fmi3GetNumberOfEventIndicators",
+                                                "nEventIndicators"));
     *nEventIndicators = MODEL_EVENT_INDICATORS;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
-    ENTER("fmi3GetNumberOfContinuousStates", MODES_ANY_BUT_BROKEN);
-    if (!nContinuousStates) return to_fmi3(instance_null_argument(inst, "fmi3GetNumberOfContinuousStates", "nContinuousStates"));
+    ENTER(GetNumberOfContinuousStates);
+    ME_ONLY("fmi3GetNumberOfContinuousStates");
+    if (!nContinuousStates)
+        return end(inst, instance_null_argument(inst, "fmi3GetNumberOfContinuousStates",
+                                                "nContinuousStates"));
     *nContinuousStates = MODEL_CONTINUOUS_STATES;
     return fmi3OK;
 }

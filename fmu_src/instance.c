@@ -77,7 +77,7 @@ Instance *instance_new(const char *instanceName, InstanceKind kind, bool logging
     }
     memcpy(inst->instanceName, name, strlen(name) + 1);
     inst->data.kind = kind;
-    inst->loggingOn = loggingOn;
+    inst->logCategories = loggingOn ? LOG_ALL : 0u;
     inst->emit = emit;
     inst->loggerEnvironment = loggerEnvironment;
     inst->loggerFunction = loggerFunction;
@@ -96,11 +96,23 @@ void instance_free(Instance *inst) {
     }
 }
 
+/* The log categories by name, in the order of their LogCategory bits. */
+static const char *const LOG_CATEGORY_NAMES[] = {"logEvents", "logStatusWarning",
+                                                 "logStatusDiscard", "logStatusError"};
+enum { N_LOG_CATEGORIES = sizeof LOG_CATEGORY_NAMES / sizeof LOG_CATEGORY_NAMES[0] };
+
+/* The LogCategory bit of a category name, or 0 if the FMU has no such category. */
+static unsigned log_category(const char *name) {
+    for (unsigned k = 0; name && k < N_LOG_CATEGORIES; k++)
+        if (strcmp(name, LOG_CATEGORY_NAMES[k]) == 0) return 1u << k;
+    return 0u;
+}
+
 void instance_log(Instance *inst, Status status, const char *category, const char *format, ...) {
     char message[768];
     va_list args;
     if (!inst || !inst->emit || !inst->loggerFunction) return;
-    if (status < STATUS_WARNING && !inst->loggingOn) return;
+    if (!(inst->logCategories & log_category(category))) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
     va_end(args);
@@ -132,20 +144,21 @@ bool instance_refuse_call(Instance *inst, const char *function) {
 
 Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,
                                   size_t nCategories, const char *const categories[]) {
-    static const char *known[] = {"logEvents", "logStatusWarning", "logStatusError"};
+    unsigned named = nCategories == 0 ? LOG_ALL : 0u;
+    if (nCategories > 0 && !categories)
+        return instance_null_argument(inst, function, "categories (nCategories > 0)");
     for (size_t i = 0; i < nCategories; i++) {
-        bool found = false;
-        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (categories && categories[i] && strcmp(categories[i], known[k]) == 0) found = true;
-        if (!found) {
+        const unsigned bit = log_category(categories[i]);
+        if (!bit) {
             instance_log(inst, STATUS_ERROR, "logStatusError",
                          "%s: unknown log category '%s' (known: logEvents logStatusWarning "
-                         "logStatusError)",
-                         function, categories && categories[i] ? categories[i] : "(null)");
+                         "logStatusDiscard logStatusError)",
+                         function, categories[i] ? categories[i] : "(null)");
             return STATUS_ERROR;
         }
+        named |= bit;
     }
-    inst->loggingOn = loggingOn;
+    inst->logCategories = loggingOn ? inst->logCategories | named : inst->logCategories & ~named;
     return STATUS_OK;
 }
 
@@ -156,10 +169,8 @@ Status instance_null_argument(Instance *inst, const char *function, const char *
 }
 
 
-/* Marks the instance broken after an error that leaves it unusable. */
 Status instance_fail(Instance *inst, const char *format, const char *detail) {
     instance_log(inst, STATUS_ERROR, "logStatusError", format, detail);
-    inst->data.mode = MODE_ERROR;
     return STATUS_ERROR;
 }
 
@@ -202,15 +213,39 @@ Status instance_reset(Instance *inst) {
 }
 
 Status instance_setup_experiment(Instance *inst, double startTime, bool toleranceDefined,
-                                 double tolerance) {
+                                 double tolerance, bool stopTimeDefined, double stopTime) {
     if (!isfinite(startTime)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "setupExperiment: startTime = %g is invalid: it must be finite", startTime);
         return STATUS_ERROR;
     }
+    if (stopTimeDefined && !(isfinite(stopTime) && stopTime >= startTime)) {
+        instance_log(inst, STATUS_ERROR, "logStatusError",
+                     "setupExperiment: stopTime = %g is invalid: it must be a finite time at or "
+                     "after startTime = %g (or leave it undefined)",
+                     stopTime, startTime);
+        return STATUS_ERROR;
+    }
     inst->data.startTime = startTime;
     inst->data.time = startTime;
+    inst->data.stopTimeDefined = stopTimeDefined;
+    inst->data.stopTime = stopTimeDefined ? stopTime : 0.0;
     return toleranceDefined ? fmu_model_set_tolerance(inst, tolerance) : STATUS_OK;
+}
+
+/* How far two times may differ and still be the same communication point: the rounding of a
+ * master that adds up its own time. */
+static double time_slack(double t) { return 1e-9 * fmax(1.0, fabs(t)); }
+
+Status instance_check_stop_time(Instance *inst, const char *function, double time) {
+    const InstanceData *d = &inst->data;
+    if (!d->stopTimeDefined || !(time > d->stopTime + time_slack(d->stopTime)))
+        return STATUS_OK;
+    instance_log(inst, STATUS_ERROR, "logStatusError",
+                 "%s: t = %.17g s lies past stopTime = %.17g s, and computing past the stop "
+                 "time the importer defined is an error: end at stopTime, or define a later one",
+                 function, time, d->stopTime);
+    return STATUS_ERROR;
 }
 
 Status instance_enter_initialization(Instance *inst) {
@@ -221,10 +256,8 @@ Status instance_enter_initialization(Instance *inst) {
 
 Status instance_exit_initialization(Instance *inst) {
     inst->data.outputsValid = false;
-    if (fmu_model_exit_initialization(inst) != STATUS_OK) {
-        inst->data.mode = MODE_ERROR;
-        return STATUS_ERROR;
-    }
+    if (fmu_model_exit_initialization(inst) != STATUS_OK) return STATUS_ERROR;
+    inst->data.initialized = true;
     inst->data.outputsValid = false;
     inst->data.mode = inst->data.kind == KIND_COSIMULATION ? MODE_STEP : MODE_EVENT;
     return STATUS_OK;
@@ -306,6 +339,24 @@ static const size_t BOOLEAN_AT[] = {
 };
 #undef OFFSET_ENTRY
 
+/* Which Real value references fmu_model_update_outputs computes (indexed, as REAL_AT, by value
+ * reference + 1): a get of parameters alone computes no output (and needs none to be defined). */
+#define COMPUTED_ENTRY(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)      \
+    [(vr) + 1] = COMPUTED_##caus,
+static const unsigned char REAL_COMPUTED[] = {
+    0,
+#define VAR(vr, type, ...) ONLY_REAL_##type(COMPUTED_ENTRY(vr, type, __VA_ARGS__))
+#include "variables.h"
+#undef VAR
+};
+#undef COMPUTED_ENTRY
+
+static bool any_computed(const unsigned *vr, size_t n) {
+    for (size_t i = 0; i < n; i++)
+        if (vr[i] < sizeof REAL_COMPUTED - 1 && REAL_COMPUTED[vr[i] + 1]) return true;
+    return false;
+}
+
 /* The entry a table has for value reference vr (0: none), and the member of type T at an entry. */
 #define OFFSET_AT(table, vr) ((vr) < sizeof table / sizeof table[0] - 1 ? table[(vr) + 1] : 0)
 #define MEMBER(T, at) (*(const T *)((const char *)&inst->data + (at) - 1))
@@ -340,7 +391,8 @@ static const size_t BOOLEAN_AT[] = {
 
 #define SET_CASE(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)            \
     case vr: {                                                                                  \
-        const Status st = check_settable(inst, name, SETTABLE_##caus);                         \
+        const Status st =                                                                       \
+            check_settable(inst, name, SETTABLE_##caus ? SETTABLE_##caus | SET_IN_ANY : 0);     \
         if (st != STATUS_OK) return st;                                                         \
         RANGE_CHECK_##type(name, unit, lo, hi)                                                  \
         if (IS_INPUT_##caus) {                                                                  \
@@ -362,7 +414,7 @@ static const size_t BOOLEAN_AT[] = {
 /* The state an output is, where it is one: it needs no evaluation of the other outputs. */
 static const double *state_output(const Instance *inst, unsigned vr) {
 #ifdef MODEL_STATE_OUTPUT_FIRST
-    if ((inst->data.mode & MODES_INITIALIZED) && vr >= MODEL_STATE_OUTPUT_FIRST &&
+    if (inst->data.initialized && vr >= MODEL_STATE_OUTPUT_FIRST &&
         vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES)
         return &inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
 #endif
@@ -376,19 +428,32 @@ Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *
     if (!inst->data.outputsValid) { /* states first need no refresh; the outputs repeat them */
         for (const double *state; i < n && (state = state_output(inst, vr[i])) != NULL; i++)
             values[i] = *state;
-        if (i < n && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+        if (i < n && any_computed(vr + i, n - i) && instance_refresh_outputs(inst) != STATUS_OK)
+            return STATUS_ERROR;
     }
     COPY_MEMBERS(REAL_AT, double, "Real/Float64");
     return STATUS_OK;
 }
 
-Status instance_set_real(Instance *inst, unsigned vr, double value) {
+/* A set of a Real variable; anyMode (~0) lifts the call-sequence check (SET_IN_ANY in
+ * SET_CASE), 0 keeps it. */
+static Status set_real(Instance *inst, unsigned vr, double value, int anyMode) {
     switch (vr) {
+#define SET_IN_ANY anyMode
 #define VAR(vr, type, ...) ONLY_REAL_##type(SET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
 #undef VAR
+#undef SET_IN_ANY
     default: return unknown_reference(inst, "Real/Float64", vr);
     }
+}
+
+Status instance_set_real(Instance *inst, unsigned vr, double value) {
+    return set_real(inst, vr, value, 0);
+}
+
+Status instance_trial_set_real(Instance *inst, unsigned vr, double value) {
+    return set_real(inst, vr, value, ~0);
 }
 
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
@@ -400,9 +465,11 @@ Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *
 Status instance_set_integer(Instance *inst, unsigned vr, int value) {
     (void)value; /* a model may have no variables of this type */
     switch (vr) {
+#define SET_IN_ANY 0
 #define VAR(vr, type, ...) ONLY_INTEGER_##type(SET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
 #undef VAR
+#undef SET_IN_ANY
     default: return unknown_reference(inst, "Integer/Int32", vr);
     }
 }
@@ -417,9 +484,11 @@ Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool 
 Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
     (void)value; /* a model may have no variables of this type */
     switch (vr) {
+#define SET_IN_ANY 0
 #define VAR(vr, type, ...) ONLY_BOOLEAN_##type(SET_CASE(vr, type, __VA_ARGS__))
 #include "variables.h"
 #undef VAR
+#undef SET_IN_ANY
     default: return unknown_reference(inst, "Boolean", vr);
     }
 }
@@ -428,7 +497,7 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
 
 Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
     InstanceData *d = &inst->data;
-    const double slack = 1e-9 * fmax(1.0, fabs(d->time));
+    const double slack = time_slack(d->time);
     if (!isfinite(stepSize) || !(stepSize > 0.0)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "doStep: communicationStepSize = %g is invalid: it must be a positive "
@@ -443,6 +512,8 @@ Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
                      currentTime, d->time);
         return STATUS_ERROR;
     }
+    if (instance_check_stop_time(inst, "doStep", currentTime + stepSize) != STATUS_OK)
+        return STATUS_ERROR;
     {
         const Status status = fmu_model_do_step(inst, currentTime, currentTime + stepSize);
         if (status != STATUS_OK) return status; /* Discard: still at the communication point */
@@ -458,9 +529,10 @@ static const char STATE_MAGIC[8] = MODEL_STATE_MAGIC;
 /* Layout of a serialised state (every number little-endian):
  *   magic (8 bytes) | format version (u32) | FMI version (u32) | payload size (u32) | payload |
  *   CRC-32 (IEEE 802.3, u32) of everything before it.
- * The payload: time, startTime, call-sequence state, instance kind, every parameter and input
- * of the table in table order, then the model's fields (fmu_model_state_fields). */
-enum { STATE_FORMAT = 2, STATE_HEADER = 20, STATE_TRAILER = 4 };
+ * The payload: time, startTime, stopTime, stopTimeDefined, initialized, call-sequence state,
+ * instance kind, every parameter and input of the table in table order, then the model's fields
+ * (fmu_model_state_fields). */
+enum { STATE_FORMAT = 3, STATE_HEADER = 20, STATE_TRAILER = 4 };
 
 static void codec_bytes(StateCodec *codec, unsigned char *value, size_t n) {
     if (codec->reading) {
@@ -539,6 +611,9 @@ static void state_payload(InstanceData *d, StateCodec *codec) {
     int mode = (int)d->mode, kind = (int)d->kind;
     codec_double(codec, &d->time);
     codec_double(codec, &d->startTime);
+    codec_double(codec, &d->stopTime);
+    codec_bool(codec, &d->stopTimeDefined);
+    codec_bool(codec, &d->initialized);
     codec_int(codec, &mode);
     codec_int(codec, &kind);
     d->mode = (Mode)mode;
@@ -632,7 +707,11 @@ Status instance_serialize(Instance *inst, const void *state, char *buffer, size_
 
 /* A decoded state must hold values the setters would accept. */
 static const char *invalid_state(const InstanceData *d) {
-    if (!isfinite(d->time) || !isfinite(d->startTime)) return "the time is not valid";
+    if (!isfinite(d->time) || !isfinite(d->startTime) || !isfinite(d->stopTime))
+        return "the time is not valid";
+    if (d->initialized != !(d->mode & (MODE_INSTANTIATED | MODE_INITIALIZATION)) &&
+        !(d->mode & (MODE_TERMINATED | MODE_ERROR)))
+        return "the call-sequence state does not fit the initialization";
     if (d->kind != KIND_COSIMULATION && d->kind != KIND_MODEL_EXCHANGE)
         return "the instance kind is neither Co-Simulation nor Model Exchange";
     if (d->mode != MODE_INSTANTIATED && d->mode != MODE_INITIALIZATION && d->mode != MODE_STEP &&

@@ -20,7 +20,9 @@ typedef enum { STATUS_OK = 0, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STAT
 
 typedef enum { KIND_COSIMULATION, KIND_MODEL_EXCHANGE } InstanceKind;
 
-/* Call-sequence states; each API function names the states it is allowed in. */
+/* Call-sequence states. The glue has one row per entry point with the states it is allowed in
+ * (its begin rule) and turns an Error it returns into MODE_ERROR (FMI 2) or MODE_TERMINATED
+ * (FMI 3; its end rule). */
 typedef enum {
     MODE_INSTANTIATED = 1 << 0,
     MODE_INITIALIZATION = 1 << 1,
@@ -28,13 +30,10 @@ typedef enum {
     MODE_EVENT = 1 << 3,           /* model exchange: event mode */
     MODE_CONTINUOUS = 1 << 4,      /* model exchange: continuous-time mode */
     MODE_TERMINATED = 1 << 5,
-    MODE_ERROR = 1 << 6,
+    MODE_ERROR = 1 << 6,           /* FMI 2 only */
     MODE_FATAL = 1 << 7
 } Mode;
 
-#define MODES_ANY_BUT_BROKEN                                                                    \
-    (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_EVENT | MODE_CONTINUOUS |       \
-     MODE_TERMINATED)
 #define MODES_INITIALIZED (MODE_STEP | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED)
 
 /* The importer's logger, kept as a generic function pointer (ISO C converts function pointers
@@ -48,15 +47,30 @@ typedef void (*InstanceLogger)(void *environment, LoggerFunction loggerFunction,
 typedef struct {
     MODEL_DATA_FIELDS
     double time, startTime;
+    double stopTime;      /* the importer's, where stopTimeDefined: no computing past it */
+    bool stopTimeDefined;
+    bool initialized;     /* exitInitializationMode succeeded since the last reset: the state */
+                          /* is the model's own, no longer what the start values give */
     bool outputsValid;
     Mode mode;         /* restored with the state: a state from before initialisation is one */
     InstanceKind kind; /* a state fits only an instance of the same kind */
 } InstanceData;
 
+/* The log categories of modelDescription.xml (buildtools/model_description.py LOG_CATEGORIES),
+ * as bits of Instance.logCategories: a message goes to the importer's logger only while its
+ * category is enabled. */
+typedef enum {
+    LOG_EVENTS = 1 << 0,         /* "logEvents": what the FMU decided (status OK) */
+    LOG_STATUS_WARNING = 1 << 1, /* "logStatusWarning" */
+    LOG_STATUS_DISCARD = 1 << 2, /* "logStatusDiscard" */
+    LOG_STATUS_ERROR = 1 << 3,   /* "logStatusError" */
+    LOG_ALL = (1 << 4) - 1
+} LogCategory;
+
 typedef struct {
     InstanceData data;
     int fmiVersion; /* 2 or 3, set by the glue: a serialised state names it */
-    bool loggingOn;
+    unsigned logCategories; /* the LogCategory bits enabled; Reset keeps them */
     char *instanceName;
     void *loggerEnvironment;
     LoggerFunction loggerFunction;
@@ -65,13 +79,15 @@ typedef struct {
     void (*freeMemory)(void *);
 } Instance;
 
-/* Creation and destruction. allocate/freeMemory may be NULL (calloc/free are used). */
+/* Creation and destruction. allocate/freeMemory may be NULL (calloc/free are used). The
+ * instance starts with every log category enabled when loggingOn, none otherwise. */
 Instance *instance_new(const char *instanceName, InstanceKind kind, bool loggingOn,
                        void *(*allocate)(size_t, size_t), void (*freeMemory)(void *),
                        InstanceLogger emit, void *loggerEnvironment, LoggerFunction loggerFunction);
 void instance_free(Instance *inst);
 
-/* Logging: messages never contain '%', so loggers that treat them as a format are safe. */
+/* Logging: a message of a category that is not enabled is dropped before it is formatted.
+ * Messages never contain '%', so loggers that treat them as a format are safe. */
 void instance_log(Instance *inst, Status status, const char *category, const char *format, ...);
 
 /* Call-sequence guard: logs and returns false (and the error status) when the current mode is
@@ -81,14 +97,17 @@ static inline bool instance_allowed(Instance *inst, const char *function, int al
     return (inst->data.mode & allowedModes) || instance_refuse_call(inst, function);
 }
 
-/* Switches debug logging; every category must be one of modelDescription.xml's. */
+/* fmi2/3SetDebugLogging: loggingOn applies to each of the named categories (to all of them
+ * when nCategories is 0); the others stay as they are. Every category must be one of
+ * modelDescription.xml's, or nothing changes. */
 Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,
                                   size_t nCategories, const char *const categories[]);
 
 /* A required pointer argument is NULL: logs it and returns the error status. */
 Status instance_null_argument(Instance *inst, const char *function, const char *argument);
 
-/* Marks the instance broken (Error state) after logging format with detail. */
+/* Logs format with detail as an error and returns the error status (which the glue's end rule
+ * turns into the Error state, FMI 2, or Terminated, FMI 3). */
 Status instance_fail(Instance *inst, const char *format, const char *detail);
 
 /* True when every Real output and local variable of the table (what fmu_model_update_outputs
@@ -137,10 +156,13 @@ const char *fmu_model_invalid_state(const InstanceData *d);
 
 /* Life cycle. */
 Status instance_reset(Instance *inst);
-/* Start time and, when the importer defines one, the solver tolerance (it replaces
- * solver.tolerance). */
+/* Start time, the stop time where the importer defines one and, where it defines one, the
+ * solver tolerance (it replaces solver.tolerance). */
 Status instance_setup_experiment(Instance *inst, double startTime, bool toleranceDefined,
-                                 double tolerance);
+                                 double tolerance, bool stopTimeDefined, double stopTime);
+/* An error (logged, naming `function`) where `time` lies past a defined stop time: FMI 2.0.5
+ * section 2.1.6 and FMI 3.0.2 section 2.3.2, computing past it is an error. */
+Status instance_check_stop_time(Instance *inst, const char *function, double time);
 Status instance_enter_initialization(Instance *inst);
 Status instance_exit_initialization(Instance *inst);
 Status instance_terminate(Instance *inst);
@@ -155,6 +177,9 @@ Status instance_enter_continuous_time_mode(Instance *inst);
  * variable of its type. A set changes one variable. */
 Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values);
 Status instance_set_real(Instance *inst, unsigned vr, double value);
+/* instance_set_real in any call-sequence state, range and input checks included: for trial
+ * copies of an instance (finite differences), never for the importer's sets. */
+Status instance_trial_set_real(Instance *inst, unsigned vr, double value);
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values);
 Status instance_set_integer(Instance *inst, unsigned vr, int value);
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values);

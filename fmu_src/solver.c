@@ -20,10 +20,8 @@ static const double E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.
 
 enum { MAX_SWITCH_ITERATIONS = 80 };
 
-/* Internal steps one call may take before it gives up (a few seconds of work), and the number of
- * steps over which its progress is judged. */
+/* Internal steps one call may take before it gives up (a few seconds of work). */
 static const long MAX_STEPS_PER_CALL = 2000000;
-enum { STEP_WINDOW = 2000 };
 
 typedef struct {
     double s[N_STATES], ds[N_STATES];
@@ -232,20 +230,11 @@ static double initial_step(const SolverProblem *pr, const Point *a, double span)
     }
 }
 
-/* True when the progress of the last STEP_WINDOW steps, kept up, would need far more steps than
- * the call has left: the steps no longer move time meaningfully, so give up now, not after
- * MAX_STEPS_PER_CALL steps. */
-static bool hopeless(long taken, double progress, double remaining) {
-    if (!(progress > 0.0)) return true;
-    return remaining / progress * STEP_WINDOW > 2.0 * (double)(MAX_STEPS_PER_CALL - taken);
-}
-
 SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
                             double s[N_STATES], double tEnd) {
     Point a, b;
     Stages k;
     const double minStep = 1e-14 * fmax(1.0, fabs(tEnd));
-    double windowStart = *t;
     int sides[N_LINES] = {0, 0, 0};
     const bool atLastEnd = m->steps > 0 && memcmp(s, m->last.s1, sizeof a.s) == 0;
     memcpy(a.s, s, sizeof a.s);
@@ -263,12 +252,9 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
         const bool last = !pr->pastEnd && m->hNext >= remaining;
         const double h = last ? remaining : m->hNext;
         double err;
+        /* give up only on evidence: the budget is spent, or the step no longer moves time */
         if (taken >= MAX_STEPS_PER_CALL) return SOLVER_TOO_MANY_STEPS;
-        if (taken > 0 && taken % STEP_WINDOW == 0) {
-            if (hopeless(taken, *t - windowStart, remaining)) return SOLVER_TOO_MANY_STEPS;
-            windowStart = *t;
-        }
-        if (!(h > 0.0)) return SOLVER_STEP_TOO_SMALL;
+        if (!(h > 0.0) || (!last && h < minStep)) return SOLVER_STEP_TOO_SMALL;
         err = dp_step(pr, m, &a, h, &b, k);
         if (!(err <= 1.0)) {
             m->rejectedSteps++;

@@ -41,9 +41,9 @@ typedef struct {
 
 typedef enum {
     SOLVER_OK = 0,
-    SOLVER_STEP_TOO_SMALL, /* the error test cannot be met: stiff or singular right-hand side */
+    SOLVER_STEP_TOO_SMALL, /* the step fell below 1e-14 of the time: stiff or singular */
     SOLVER_NOT_FINITE,     /* the state or its derivative became NaN or infinite */
-    SOLVER_TOO_MANY_STEPS  /* the steps are too small to reach tEnd within 2e6 of them */
+    SOLVER_TOO_MANY_STEPS  /* 2e6 steps were taken and tEnd is not reached */
 } SolverStatus;
 
 /* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd, or with pastEnd

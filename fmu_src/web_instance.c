@@ -11,13 +11,10 @@
 
 static bool held(const Instance *inst) { return inst->data.time < inst->data.p.releaseTime; }
 
-static bool before_initialization(const Instance *inst) {
-    return inst->data.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
-}
-
-/* Before initialisation the state follows the release parameters. */
+/* Until exitInitializationMode succeeds (in every state the instance can be in then, also the
+ * error state an initialization ends in) the state follows the release parameters. */
 static void sync_release_state(Instance *inst) {
-    if (before_initialization(inst)) model_release_state(&inst->data.p, inst->data.s);
+    if (!inst->data.initialized) model_release_state(&inst->data.p, inst->data.s);
 }
 
 void fmu_model_reset(InstanceData *d) {
@@ -29,11 +26,13 @@ void fmu_model_parameters_changed(InstanceData *d) { d->d = model_derive(&d->p);
 
 const char *fmu_model_check_inputs(const InstanceData *d) { return model_check_inputs(&d->p, &d->u); }
 
-/* Which tolerance the solver uses: the importer's, when it defines one (setupExperiment /
- * enterInitializationMode with toleranceDefined), whatever solver.tolerance is set to before or
- * after it; solver.tolerance only when the importer defines none. Chosen at
- * exitInitializationMode, and logged there. */
+/* Which tolerance the solver uses in Co-Simulation: the importer's, when it defines one
+ * (setupExperiment / enterInitializationMode with toleranceDefined), whatever solver.tolerance is
+ * set to before or after it; solver.tolerance only when the importer defines none. Chosen at
+ * exitInitializationMode, and logged there. In Model Exchange the importer integrates: its
+ * tolerance is its own solver's, and the FMU neither uses nor judges it. */
 Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
+    if (inst->data.kind != KIND_COSIMULATION) return STATUS_OK;
     if (isfinite(tolerance) && tolerance >= 1e-14 && tolerance <= 1e-2) {
         inst->data.importerTolerance = tolerance;
         inst->data.importerToleranceDefined = true;
@@ -49,8 +48,8 @@ Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
 static void choose_tolerance(Instance *inst) {
     InstanceData *d = &inst->data;
     d->relTol = d->importerToleranceDefined ? d->importerTolerance : d->p.tolerance;
-    instance_log(inst, STATUS_OK, "logEvents",
-                 "relative tolerance %g (%s)", d->relTol,
+    if (d->kind != KIND_COSIMULATION) return; /* no internal solver: nothing to say */
+    instance_log(inst, STATUS_OK, "logEvents", "relative tolerance %g (%s)", d->relTol,
                  d->importerToleranceDefined ? "the importer's; solver.tolerance is not used"
                                              : "solver.tolerance; the importer defined none");
 }
@@ -119,8 +118,9 @@ static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
     model_stretches(&d->p, &d->u, s[IX], s[IY], g);
 }
 
-/* The sentence that says why a doStep could not be completed and what to do about it. */
-static void solver_failure(SolverStatus status, double t, double h, double tEnd,
+/* The sentence that says why a doStep could not be completed and what to do about it: the
+ * solver integrated from `from` to t, where it stopped with the step size h. */
+static void solver_failure(SolverStatus status, double from, double t, double h, double tEnd,
                            double tolerance, char *text, size_t size) {
     switch (status) {
     case SOLVER_NOT_FINITE:
@@ -131,16 +131,16 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
         break;
     case SOLVER_TOO_MANY_STEPS:
         snprintf(text, size,
-                 "at t = %.9g s: the internal steps have shrunk to %.3g s, so the %.3g s left "
-                 "of this communication step would need about %.2g of them (one doStep takes "
-                 "at most 2e6). Use communication steps of at most %.3g s, or check the "
-                 "stiffness and mass parameters.",
-                 t, h, tEnd - t, (tEnd - t) / h, 1e6 * h);
+                 "at t = %.9g s: it has taken the 2e6 internal steps one doStep may take, and "
+                 "they covered only %.3g s of the %.3g s asked for (the last was %.3g s). Use "
+                 "communication steps of at most %.3g s, or check the stiffness and mass "
+                 "parameters.",
+                 t, t - from, tEnd - from, h, 0.5 * (t - from));
         break;
     default:
         snprintf(text, size,
-                 "at t = %.9g s: the internal step fell below %.3g s and the error test still "
-                 "fails. %s",
+                 "at t = %.9g s: the internal step fell below %.3g s, too short to move the "
+                 "time on. %s",
                  t, 1e-14 * fmax(1.0, fabs(tEnd)),
                  tolerance < 1e-2 ? "Loosen solver.tolerance or check the parameters."
                                   : "solver.tolerance is already the loosest (1e-2): check "
@@ -212,6 +212,7 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
     double t = currentTime;
     if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
     if (t < tEnd) {
+        const double from = t;
         double failedStep = 0.0;
         const SolverStatus status =
             advance_dense(d, &t, tEnd, observe, observerContext, &failedStep);
@@ -219,8 +220,8 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
-            solver_failure(status, t, failedStep, tEnd, d->relTol, detail, sizeof detail);
-            instance_log(inst, STATUS_DISCARD, "logStatusWarning",
+            solver_failure(status, from, t, failedStep, tEnd, d->relTol, detail, sizeof detail);
+            instance_log(inst, STATUS_DISCARD, "logStatusDiscard",
                          "doStep from t = %.9g s discarded: the FMU stays at that time. The "
                          "solver failed %s",
                          currentTime, detail);
@@ -368,7 +369,7 @@ static Status moved_value(const Instance *inst, unsigned known, double base, dou
         trial.data.s[known - VR_STATE0] = base + delta;
         trial.data.outputsValid = false;
     } else {
-        st = instance_set_real(&trial, known, base + delta);
+        st = instance_trial_set_real(&trial, known, base + delta);
     }
     return st == STATUS_OK ? instance_get_reals(&trial, &unknown, 1, value) : st;
 }
@@ -413,7 +414,7 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
 
 static Status check_known(Instance *inst, unsigned known) {
     const Role role = role_of(known);
-    const bool initializing = inst->data.mode == MODE_INITIALIZATION;
+    const bool initializing = !inst->data.initialized;
     if (role == ROLE_INPUT || (role == ROLE_STATE && !initializing) ||
         (role == ROLE_PARAMETER && initializing))
         return STATUS_OK;
@@ -514,7 +515,7 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     if (!isfinite(d->solver.hNext) || d->solver.hNext < 0.0)
         return "the time or the solver's step is not valid";
     if (!ahead_valid(d)) return "the solver's last step does not hold the communication point";
-    if (d->mode & MODES_INITIALIZED) {
+    if (d->initialized) {
         for (int i = 0; i < N_STATES; i++)
             if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
         if (!(d->relTol >= 1e-14 && d->relTol <= 1e-2)) return "the relative tolerance is not valid";

@@ -24,6 +24,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
 
+from slingctl.batch import BatchLauncher
 from test_fmu_robustness import DISCARD, ERROR, OK, Instance, bits, unzipped  # noqa: F401
 
 #: Parameters so stiff that the internal steps shrink to about 2e-8 s: a doStep of 1 s would
@@ -94,15 +95,49 @@ def fmi3_do_step(inst: Instance, t: float, h: float) -> tuple[int, float]:
     return status, last.value
 
 
-# -- 13.14: a doomed doStep fails fast with a sentence that says what to do --------------------
+# -- 13.14 / 24.6: a doStep gives up on evidence only, and says what to do ----------------------
+
+#: Parameters so stiff that one 0.3 s doStep takes some 1.5e6 internal steps, under the 2e6 one
+#: doStep may take; the early give-up extrapolated the small steps of the launch and discarded it
+#: as needing "about 5e+06" of them.
+EXTREME = {"radial.E": 1e11, "tension.E": 1e11, "spider.mass": 1e-8,
+           "radial.stiffnessScale": 1e4, "tension.stiffnessScale": 1e4}
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
-    """13.14: the steps shrink to ~2e-8 s, so a 1 s doStep cannot finish within 2e6 internal
-    steps. It used to give up only after taking them all, at t = 0.037 s; the progress check
-    gives up within the first few thousand steps (t below 1e-3 s), and the message says which
-    communication step would work."""
+def test_a_step_that_fits_the_budget_finishes_whatever_its_length(unzipped, version):
+    """24.6: one 0.3 s doStep at EXTREME parameters completes, bit-identical to 300 doSteps of
+    1 ms (the solver's own steps do not depend on the communication points)."""
+    results = []
+    for steps in (1, 300):
+        inst = Instance(unzipped[version])
+        try:
+            inst.initialize(EXTREME)
+            h = 0.3 / steps
+            for k in range(steps):
+                assert inst.step(k * h, h) == OK, inst.messages()[-1:]
+            results.append(inst.outputs())
+        finally:
+            inst.free()
+    assert bits(results[0]) == bits(results[1])
+
+
+def test_a_sweep_row_at_extreme_parameters_launches(fmu_paths):
+    """24.6: batch launches take the whole horizon in one doStep, so the early give-up failed
+    such sweep rows; the launch now ends, within the budget of 2e6 internal steps."""
+    names = list(EXTREME)
+    numbers, messages = BatchLauncher(fmu_paths[2]).launch(
+        names, np.array([[EXTREME[n] for n in names]]), stop_time=0.3)
+    assert messages == [""]
+    assert 1e6 < BatchLauncher.events(numbers[0])["steps"] < 2e6
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_doomed_step_gives_up_on_evidence_and_its_advice_works(unzipped, version):
+    """13.14 / 24.6: at DOOMED parameters the steps shrink to ~2e-8 s, so a 1 s doStep cannot
+    finish within 2e6 internal steps. It is discarded when they are spent (not on an
+    extrapolation of the first few thousand), the message says how far they got, and a
+    communication step of the size it advises then completes."""
     inst = Instance(unzipped[version])
     try:
         inst.initialize(DOOMED)
@@ -110,11 +145,12 @@ def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
         assert inst.step(0.0, 1.0) == DISCARD
         message = [m for s, _, m in inst.log[mark:] if s >= DISCARD][-1]
         failed_at = float(FAILED_AT.search(message).group(1))
-        assert 0.0 < failed_at < 1e-3, message
-        assert "Use communication steps of at most" in message, message
-        assert message.endswith("."), message
+        covered = float(re.search(r"covered only ([0-9.eE+-]+) s", message).group(1))
+        assert "2e6 internal steps" in message and message.endswith("."), message
+        assert covered == pytest.approx(failed_at, rel=1e-2) and 0.01 < covered < 1.0, message
         advised = float(re.search(r"at most ([0-9.eE+-]+) s", message).group(1))
-        assert 1e-4 < advised < 1.0, message
+        assert advised == pytest.approx(covered / 2, rel=1e-2), message
+        assert inst.step(0.0, advised) == OK, inst.messages(mark)[-1:]
     finally:
         inst.free()
 
@@ -129,15 +165,14 @@ def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
 ])
 def test_a_refused_value_leaves_the_whole_batch_unapplied(unzipped, version, names, values,
                                                           watched):
-    """13.9: setReal/setFloat64 checks every value of a call before any takes effect."""
+    """13.9: setReal/setFloat64 checks every value of a call before any takes effect (the
+    refusal leaves the instance in the error state, where the getters still answer)."""
     inst = Instance(unzipped[version])
     try:
         assert inst.enter_init() == OK
         before = inst.get_real(watched)
         assert inst.set_real(names, values) == ERROR
         assert inst.get_real(watched) == before
-        assert inst.exit_init() == OK
-        assert inst.get_real(watched[:1]) == before[:1]
     finally:
         inst.free()
 
@@ -154,8 +189,9 @@ def serialized(inst: Instance) -> bytes:
 
 
 def test_serialized_state_has_a_fixed_little_endian_layout(unzipped):
-    """13.10: magic, format version 2, FMI version, payload size, payload (time, startTime,
-    call-sequence state, kind, then the parameters and inputs in table order), CRC-32."""
+    """13.10: magic, format version 3, FMI version, payload size, payload (time, startTime,
+    stopTime, stopTimeDefined, initialized, call-sequence state, kind, then the parameters and
+    inputs in table order), CRC-32."""
     for version in (2, 3):
         inst = Instance(unzipped[version])
         try:
@@ -164,11 +200,13 @@ def test_serialized_state_has_a_fixed_little_endian_layout(unzipped):
         finally:
             inst.free()
         magic, form, fmi, payload = struct.unpack_from("<8sIII", data)
-        assert magic == b"SLWEB02\0" and form == 2 and fmi == version
+        assert magic == b"SLWEB02\0" and form == 3 and fmi == version
         assert payload == len(data) - 24
         assert struct.unpack_from("<I", data, len(data) - 4)[0] == zlib.crc32(data[:-4])
-        time, start, mode, kind, mass = struct.unpack_from("<ddiid", data, 20)
-        assert (time, start, kind, mass) == (0.0, 0.0, 0, 1.234567e-6)
+        time, start, stop, stop_defined, initialized, mode, kind, mass = struct.unpack_from(
+            "<ddd??iid", data, 20)
+        assert (time, start, stop, stop_defined, initialized) == (0.0, 0.0, 0.0, False, True)
+        assert (mode, kind, mass) == (1 << 2, 0, 1.234567e-6)  # step mode, Co-Simulation
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -403,7 +441,8 @@ def test_the_importers_tolerance_wins_over_solver_tolerance_in_both_orders(unzip
 def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzipped, version):
     """13.11 / issue 8 item 3: DefaultExperiment gives the tolerance solver.tolerance defaults
     to, and every state's nominal attribute equals what GetNominalsOfContinuousStates returns,
-    before and after initialisation."""
+    before (FMI 2: instantiated; FMI 3: Initialization Mode, the first state that allows it)
+    and after initialisation."""
     unz = unzipped[version]
     md = unz.md
     assert float(md.defaultExperiment.tolerance) == float(unz.by_name["solver.tolerance"].start)
@@ -419,8 +458,13 @@ def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzi
             assert inst.raw(function, [POINTER(c_double), c_size_t], nominals, 5) == OK
             return list(nominals)
 
+        assert inst.set({"release.x0": -1.8e-3}) == OK
+        if version == 3:
+            assert inst.enter_init() == OK
         before = get()
-        inst.initialize({"release.x0": -1.8e-3})
+        if version == 2:
+            assert inst.enter_init() == OK
+        assert inst.exit_init() == OK
         after = get()
     finally:
         inst.free()

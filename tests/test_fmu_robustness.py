@@ -86,10 +86,13 @@ def unzipped(fmu_paths, tmp_path_factory):
 
 
 class Instance:
-    """One instance of one FMU (FMI 2 or 3, CS or ME) with a logger that records messages."""
+    """One instance of one FMU (FMI 2 or 3, CS or ME) with a logger that records messages.
+
+    Logging is on unless `logging_on` is False: an FMI 3 FMU instantiated with loggingOn =
+    false calls no logger at all (an FMI 2 one still reports warnings and errors)."""
 
     def __init__(self, unz: Unzipped, kind: str = "cs", name: str = "robust",
-                 guid: str | None = None, null_logger: bool = False, logging_on: bool = False):
+                 guid: str | None = None, null_logger: bool = False, logging_on: bool = True):
         self.unz, self.version, self.kind = unz, unz.version, kind
         self.log: list[tuple[int, str, str]] = []
         unit = unz.md.coSimulation if kind == "cs" else unz.md.modelExchange

@@ -65,7 +65,8 @@ typedef struct {
 /* instance_log needs a logger function; the messages go to keep_message, so it is never called. */
 static void unused_logger(void) {}
 
-/* Keeps the first error message of a launch. */
+/* Keeps the first error message of a launch (every log category is on: the others are dropped
+ * here). */
 static void keep_message(void *environment, LoggerFunction loggerFunction, const char *instanceName,
                          Status status, const char *category, const char *message) {
     MessageBuffer *buffer = environment;
@@ -106,7 +107,7 @@ static bool set_values(Instance *inst, const double *values, const unsigned *vrs
         }
         if (status > STATUS_WARNING) return false;
     }
-    return instance_setup_experiment(inst, 0.0, false, 0.0) <= STATUS_WARNING &&
+    return instance_setup_experiment(inst, 0.0, false, 0.0, false, 0.0) <= STATUS_WARNING &&
            instance_enter_initialization(inst) <= STATUS_WARNING &&
            instance_exit_initialization(inst) <= STATUS_WARNING;
 }
@@ -123,7 +124,7 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
                                     double relativeBand, double absoluteBand, int withMetrics,
                                     double *metrics, char *messages, size_t messageSize) {
     MessageBuffer buffer = {messages, messageSize};
-    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
+    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, true, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
     size_t failed = 0;
     if (!inst) return nSets;
@@ -199,7 +200,7 @@ EXPORT int slingctl_batch_trajectory(size_t nColumns, const double *values, cons
                                      size_t nTimes, double *states, char *message,
                                      size_t messageSize) {
     MessageBuffer buffer = {message, messageSize};
-    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
+    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, true, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
     Sampler sp = {times, nTimes, 0, states};
     int failed = 1;

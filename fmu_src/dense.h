@@ -8,6 +8,14 @@
 #ifndef SLINGSHOT_DENSE_H
 #define SLINGSHOT_DENSE_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define dense_set_inverse FMU_NAME(dense_set_inverse)
+#define dense_build FMU_NAME(dense_build)
+#define dense_state FMU_NAME(dense_state)
+#define dense_component FMU_NAME(dense_component)
+#define dense_root FMU_NAME(dense_root)
+
 #include "model.h"
 
 /* One accepted step on [t, t + h] and its interpolant

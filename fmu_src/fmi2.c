@@ -1,4 +1,5 @@
-/* FMI 2.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. */
+/* FMI 2.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. With
+ * FMI2_FUNCTION_PREFIX defined every function carries the prefix (fmu_prefix.h). */
 #include <math.h>
 #include <string.h>
 

@@ -1,10 +1,5 @@
-/* FMI 3.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. */
-
-/* Importers that compile the source FMU may define a function-name prefix; the binary exports
- * the standard names, as the modelDescription.xml promises. */
-#ifdef FMI3_FUNCTION_PREFIX
-#undef FMI3_FUNCTION_PREFIX
-#endif
+/* FMI 3.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. With
+ * FMI3_FUNCTION_PREFIX defined every function carries the prefix (fmu_prefix.h). */
 
 #include <string.h>
 

@@ -359,25 +359,33 @@ static const size_t BOOLEAN_AT[] = {
         return STATUS_OK;                                                                       \
     }
 
-/* The state an output is, where it is one: it needs no evaluation of the other outputs. */
+#if MODEL_CONTINUOUS_STATES > 0
+static const unsigned STATE_OUTPUTS[MODEL_CONTINUOUS_STATES] = {MODEL_STATE_OUTPUTS};
+#endif
+
+/* The state an output shows, where it shows one: it needs no evaluation of the other outputs. */
 static const double *state_output(const Instance *inst, unsigned vr) {
-#ifdef MODEL_STATE_OUTPUT_FIRST
-    if ((inst->data.mode & MODES_INITIALIZED) && vr >= MODEL_STATE_OUTPUT_FIRST &&
-        vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES)
-        return &inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
+#if MODEL_CONTINUOUS_STATES > 0
+    if (inst->data.mode & MODES_INITIALIZED)
+        for (int i = 0; i < MODEL_CONTINUOUS_STATES; i++)
+            if (STATE_OUTPUTS[i] == vr) return &inst->data.s[i];
 #endif
     (void)inst;
     (void)vr;
     return NULL;
 }
 
+/* Every get brings the cached outputs up to date before it reads them, whatever their type. */
+static Status refresh_before_get(Instance *inst, size_t n) {
+    return n > 0 ? instance_refresh_outputs(inst) : STATUS_OK;
+}
+
 Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values) {
     size_t i = 0;
-    if (!inst->data.outputsValid) { /* states first need no refresh; the outputs repeat them */
+    if (!inst->data.outputsValid) /* states first need no refresh; the outputs repeat them */
         for (const double *state; i < n && (state = state_output(inst, vr[i])) != NULL; i++)
             values[i] = *state;
-        if (i < n && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
-    }
+    if (refresh_before_get(inst, n - i) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(REAL_AT, double, "Real/Float64");
     return STATUS_OK;
 }
@@ -393,6 +401,7 @@ Status instance_set_real(Instance *inst, unsigned vr, double value) {
 
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
     size_t i = 0;
+    if (refresh_before_get(inst, n) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(INTEGER_AT, int, "Integer/Int32");
     return STATUS_OK;
 }
@@ -409,7 +418,7 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
     size_t i = 0;
-    if (n > 0 && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    if (refresh_before_get(inst, n) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(BOOLEAN_AT, bool, "Boolean");
     return STATUS_OK;
 }

@@ -6,6 +6,18 @@
 #ifndef SLINGSHOT_MODEL_H
 #define SLINGSHOT_MODEL_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define model_derive FMU_NAME(model_derive)
+#define model_check_inputs FMU_NAME(model_check_inputs)
+#define model_check_consistency FMU_NAME(model_check_consistency)
+#define model_stretches FMU_NAME(model_stretches)
+#define model_derivatives FMU_NAME(model_derivatives)
+#define model_outputs FMU_NAME(model_outputs)
+#define model_jacobian FMU_NAME(model_jacobian)
+#define model_input_jacobian FMU_NAME(model_input_jacobian)
+#define model_release_state FMU_NAME(model_release_state)
+
 #include <stdbool.h>
 
 /* State vector: x, vx, y, vy and the energy dissipated by drag. */

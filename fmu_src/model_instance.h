@@ -4,6 +4,7 @@
 
 #include "model.h"
 #include "solver.h"
+#include "value_references.h" /* generated from variables.h by build_fmu.py */
 
 /* The web's fields of InstanceData (variables.h names its members from here). */
 #define MODEL_DATA_FIELDS                                                                       \
@@ -27,7 +28,7 @@
 #define MODEL_HAS_MODEL_EXCHANGE 1
 #define MODEL_CONTINUOUS_STATES N_STATES
 #define MODEL_EVENT_INDICATORS N_LINES
-/* Value reference of the first output that is a state (outputs s[0] .. s[N_STATES - 1]). */
-#define MODEL_STATE_OUTPUT_FIRST 300
+/* The output that shows each state s[i], in the order of model.h's state vector. */
+#define MODEL_STATE_OUTPUTS VR_POSITION_X, VR_VELOCITY_X, VR_POSITION_Y, VR_VELOCITY_Y, VR_ENERGY_DISSIPATED
 
 #endif

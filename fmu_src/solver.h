@@ -7,6 +7,10 @@
 #ifndef SLINGSHOT_SOLVER_H
 #define SLINGSHOT_SOLVER_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define solver_advance FMU_NAME(solver_advance)
+
 #include "dense.h"
 #include "model.h"
 

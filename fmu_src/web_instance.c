@@ -308,14 +308,41 @@ bool instance_next_time_event(const Instance *inst, double *time) {
 
 /* ---- directional derivatives ---------------------------------------------------------------- */
 
-enum { VR_INPUT0 = 200, VR_STATE0 = 300, VR_DERIVATIVE0 = 400, VR_AX = 310, VR_AY = 311,
-       VR_POWER = 352, N_INPUTS = 3 };
+/* The variables of the state vector, of its derivatives and of the inputs, in the order of
+ * model.h's state vector and of model_input_jacobian's columns (fx, fy, dL). */
+enum { N_INPUTS = 3 };
+static const unsigned STATE_VR[N_STATES] = {MODEL_STATE_OUTPUTS};
+static const unsigned DERIVATIVE_VR[N_STATES] = {VR_DER_POSITION_X, VR_DER_VELOCITY_X,
+                                                 VR_DER_POSITION_Y, VR_DER_VELOCITY_Y,
+                                                 VR_DER_ENERGY_DISSIPATED};
+static const unsigned INPUT_VR[N_INPUTS] = {VR_INPUT_FORCE_X, VR_INPUT_FORCE_Y,
+                                            VR_INPUT_TENSION_REST_LENGTH_CHANGE};
+
+/* The position of vr in list[0..n), or -1. */
+static int index_in(const unsigned *list, int n, unsigned vr) {
+    for (int i = 0; i < n; i++)
+        if (list[i] == vr) return i;
+    return -1;
+}
+
+static int state_index(unsigned vr) { return index_in(STATE_VR, N_STATES, vr); }
+
+/* The row of the state derivatives an unknown is, where it is one (the accelerations and the
+ * dissipated power repeat derivatives), else -1. */
+static int derivative_row(unsigned vr) {
+    switch (vr) {
+    case VR_ACCELERATION_X: return IVX;
+    case VR_ACCELERATION_Y: return IVY;
+    case VR_POWER_DISSIPATION: return IEDISS;
+    default: return index_in(DERIVATIVE_VR, N_STATES, vr);
+    }
+}
 
 /* Where a Real variable may stand in a directional derivative. */
 typedef enum { ROLE_NONE, ROLE_PARAMETER, ROLE_INPUT, ROLE_STATE, ROLE_UNKNOWN } Role;
 
 static Role role_of(unsigned vr) {
-    if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) return ROLE_STATE;
+    if (state_index(vr) >= 0) return ROLE_STATE;
     switch (vr) {
 #define ROLE_PARAMETER_ ROLE_PARAMETER
 #define ROLE_INPUT_ ROLE_INPUT
@@ -342,19 +369,14 @@ static Role role_of(unsigned vr) {
 static bool analytic_partial(const Instance *inst, double J[N_STATES][N_STATES],
                              double B[N_STATES][N_INPUTS], unsigned unknown, unsigned known,
                              double *partial) {
-    const bool isState = role_of(known) == ROLE_STATE;
-    const int col = (int)(isState ? known - VR_STATE0 : known - VR_INPUT0);
-    int row;
-    if (unknown >= VR_STATE0 && unknown < VR_STATE0 + N_STATES) {
-        *partial = (isState && col == (int)(unknown - VR_STATE0)) ? 1.0 : 0.0;
+    const int stateCol = state_index(known), inputCol = index_in(INPUT_VR, N_INPUTS, known);
+    const int row = derivative_row(unknown);
+    if (state_index(unknown) >= 0) {
+        *partial = stateCol >= 0 && stateCol == state_index(unknown) ? 1.0 : 0.0;
         return true;
     }
-    if (unknown >= VR_DERIVATIVE0 && unknown < VR_DERIVATIVE0 + N_STATES) row = (int)(unknown - VR_DERIVATIVE0);
-    else if (unknown == VR_AX) row = IVX;
-    else if (unknown == VR_AY) row = IVY;
-    else if (unknown == VR_POWER) row = IEDISS;
-    else return false;
-    *partial = held(inst) ? 0.0 : (isState ? J[row][col] : B[row][col]);
+    if (row < 0 || (stateCol < 0 && inputCol < 0)) return false;
+    *partial = held(inst) ? 0.0 : (stateCol >= 0 ? J[row][stateCol] : B[row][inputCol]);
     return true;
 }
 
@@ -365,7 +387,7 @@ static Status moved_value(const Instance *inst, unsigned known, double base, dou
     Status st = STATUS_OK;
     trial.emit = NULL; /* a refused trial value is not the importer's error */
     if (role_of(known) == ROLE_STATE) {
-        trial.data.s[known - VR_STATE0] = base + delta;
+        trial.data.s[state_index(known)] = base + delta;
         trial.data.outputsValid = false;
     } else {
         st = instance_set_real(&trial, known, base + delta);
@@ -381,10 +403,9 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
     double base, scale, h, up, down;
     const bool state = role_of(known) == ROLE_STATE;
     if (state) {
-        base = inst->data.s[known - VR_STATE0];
-        scale = inst->data.absTol[known - VR_STATE0] > 0.0
-                    ? inst->data.absTol[known - VR_STATE0] / inst->data.relTol
-                    : 1e-3;
+        const int k = state_index(known);
+        base = inst->data.s[k];
+        scale = inst->data.absTol[k] > 0.0 ? inst->data.absTol[k] / inst->data.relTol : 1e-3;
     } else {
         if (instance_get_reals(inst, &known, 1, &base) != STATUS_OK) return STATUS_ERROR;
         scale = 1e-3;

@@ -2,6 +2,10 @@
 #ifndef SLINGSHOT_WEB_INSTANCE_H
 #define SLINGSHOT_WEB_INSTANCE_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define web_do_step_observed FMU_NAME(web_do_step_observed)
+
 #include "instance.h"
 
 /* doStep from currentTime to tEnd as the co-simulation FMU takes it (the glue's checks and the

@@ -3,6 +3,7 @@
 #define SLINGSHOT_MODEL_INSTANCE_H
 
 #include "pid.h"
+#include "value_references.h" /* generated from variables.h by build_fmu.py */
 
 /* The controller's fields of InstanceData (variables.h names its members from here). */
 #define MODEL_DATA_FIELDS                                                                       \

@@ -14,6 +14,12 @@
 #ifndef SLINGSHOT_PID_H
 #define SLINGSHOT_PID_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define pid_check_parameters FMU_NAME(pid_check_parameters)
+#define pid_initial_state FMU_NAME(pid_initial_state)
+#define pid_sample FMU_NAME(pid_sample)
+
 #include <stdbool.h>
 
 typedef struct {

@@ -31,6 +31,7 @@ from pathlib import Path
 from buildtools.controller_description import (fmi2_controller_description,
                                                fmi3_controller_description)
 from buildtools.controller_description import MODEL_IDENTIFIER as CONTROLLER_IDENTIFIER
+from buildtools.controller_documentation import controller_documentation_page
 from buildtools.binaries import build_binaries, compile_all
 from buildtools.documentation import documentation_page
 from buildtools.provenance import write_licenses
@@ -113,6 +114,13 @@ def stage_sources(target: Path, glue: str) -> list[str]:
     return sources
 
 
+def write_documentation(folder: Path, page: str) -> None:
+    """The FMU folder's documentation/: the page as index.html and licenses/."""
+    (folder / "documentation").mkdir()
+    (folder / "documentation" / "index.html").write_text(page)
+    write_licenses(folder / "documentation")
+
+
 def write_zip(folder: Path, fmu: Path) -> None:
     """Zip an FMU folder (sorted, fixed timestamps, so rebuilds are byte-identical)."""
     fmu.parent.mkdir(parents=True, exist_ok=True)
@@ -143,9 +151,7 @@ def build_one(version: str, build_dir: Path, sanitize: bool, compilers: list[Com
             xml = fmi3_model_description(variables, guid, VERSION)
             (folder / "sources" / "buildDescription.xml").write_text(fmi3_build_description(names))
         (folder / "modelDescription.xml").write_text(xml)
-        (folder / "documentation").mkdir()
-        (folder / "documentation" / "index.html").write_text(documentation_page(variables, version))
-        write_licenses(folder / "documentation")
+        write_documentation(folder, documentation_page(variables, version))
         fmu = build_dir / filename
         write_zip(folder, fmu)
     return fmu
@@ -172,6 +178,7 @@ def build_controller(version: str, build_dir: Path, sanitize: bool,
             (sources / "buildDescription.xml").write_text(
                 fmi3_build_description(names, CONTROLLER_IDENTIFIER))
         (folder / "modelDescription.xml").write_text(xml)
+        write_documentation(folder, controller_documentation_page(variables, version))
         fmu = build_dir / CONTROLLER_FMUS[version]
         write_zip(folder, fmu)
     return fmu

@@ -2,15 +2,18 @@
 
 The controller is a sampled PID (``fmu_src/controller/``): no continuous states, no event
 indicators, no directional derivatives. Its outputs change only in ``doStep``, so they have no
-direct dependency on the inputs (``dependencies=""``). The shared pieces (units, declared types,
-log categories, variable attributes) come from :mod:`buildtools.model_description`.
+direct dependency on the inputs (``dependencies=""``). A step may be of any size (the samples
+inside it are taken), so ``canHandleVariableCommunicationStepSize`` is true. The shared pieces
+(units, declared types, log categories, variable attributes, authorship and license, the FMI 2
+variable set) come from :mod:`buildtools.model_description` and :mod:`buildtools.provenance`.
 """
 
 from __future__ import annotations
 
+from . import provenance
 from .model_description import (CAUSALITY, INITIAL, TYPE_TAGS, VARIABILITY, _attrs,
                                 _fmi3_type_definitions, _log_categories, _type_attrs,
-                                _unit_definitions)
+                                _unit_definitions, fmi2_variables)
 from .variable_table import Variable
 
 MODEL_NAME = "SlingshotController"
@@ -24,13 +27,16 @@ _CAPABILITIES = {"canHandleVariableCommunicationStepSize": "true"}
 def _root(version: str, guid_attribute: str, guid: str, release: str) -> str:
     return "<fmiModelDescription" + _attrs({
         "fmiVersion": version, "modelName": MODEL_NAME, guid_attribute: guid,
-        "description": DESCRIPTION, "generationTool": "slingshot-web build_fmu.py",
+        "description": DESCRIPTION, **provenance.attributes(),
+        "generationTool": "slingshot-web build_fmu.py",
         "version": release, "variableNamingConvention": "structured"}) + ">"
 
 
 def fmi2_controller_description(variables: list[Variable], guid: str, sources: list[str],
                                 release: str) -> str:
-    """modelDescription.xml for FMI 2.0 Co-Simulation."""
+    """modelDescription.xml for FMI 2.0 Co-Simulation, without the independent variable
+    (:func:`buildtools.model_description.fmi2_variables`)."""
+    variables = fmi2_variables(variables)
     index = {v.name: i for i, v in enumerate(variables, start=1)}
     outputs = [v for v in variables if v.causality == "OUTPUT"]
     out = ['<?xml version="1.0" encoding="UTF-8"?>', _root("2.0", "guid", guid, release),

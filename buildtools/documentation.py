@@ -1,4 +1,5 @@
-"""The FMU's documentation/index.html, generated from the variable table.
+"""An FMU's documentation/index.html, generated from its variable table (the web's text here,
+the controller's in :mod:`buildtools.controller_documentation`).
 
 The page stands alone (an importer has only the FMU): it states the model, its geometry, how
 each interface behaves and every variable with the type names of its FMI version.
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 from html import escape
 
-from .model_description import TYPE_TAGS, _start
+from .model_description import MODEL_NAME, TYPE_TAGS, _start, fmi2_variables
 from .variable_table import Variable
 
 _MODEL = """<h2>Model</h2>
@@ -65,33 +66,46 @@ parameter with respect to the states and inputs, and in Initialization Mode the 
 unknowns with respect to the Real parameters and inputs. The state derivatives, the
 accelerations and the dissipated power are analytic; the other outputs are central differences
 of the model's outputs. The ModelStructure declares each unknown's dependencies: position and
-velocity depend on no input, the accelerations and the tension force do.</p>
-<h2>FMU state</h2>
+velocity depend on no input, the accelerations and the tension force do.</p>"""
+
+#: The FMU-state paragraph every FMU of the project shares (the glue's instance.c).
+FMU_STATE = """<h2>FMU state</h2>
 <p>FMU states can be taken, restored and serialized in every state but Fatal. A serialized
 state has a fixed little-endian layout (the same on every platform) with a format version, the
 FMI version and a CRC-32; bytes that were changed, or that come from the FMU of the other FMI
 version, are refused with a message.</p>"""
 
 
-def documentation_page(variables: list[Variable], fmi_version: str) -> str:
-    """A self-contained HTML page describing the model and every variable."""
+#: The web FMU's sections, in page order.
+WEB_SECTIONS = (_MODEL, _COSIMULATION, _MODEL_EXCHANGE, FMU_STATE)
+
+
+def documentation_page(variables: list[Variable], fmi_version: str, model_name: str = MODEL_NAME,
+                       sections: tuple[str, ...] = WEB_SECTIONS) -> str:
+    """A self-contained HTML page describing a model (its `sections`, HTML) and every variable.
+
+    Parameters
+    ----------
+    variables : list of Variable
+        The model's table; the FMI 2.0 page leaves out what its model description does.
+    fmi_version : {"2.0", "3.0"}
+        Gives the variables' type names.
+    model_name, sections
+        The page's title and its text before the table of variables (default: the web's).
+    """
     types = TYPE_TAGS[fmi_version]
     rows = []
-    for v in variables:
-        if fmi_version == "2.0" and v.causality == "INDEPENDENT":
-            continue  # the FMI 2 model description leaves the optional time variable out
+    for v in fmi2_variables(variables) if fmi_version == "2.0" else variables:
         valid = f"[{v.min}, {v.max}]" if v.has_range else ""
         rows.append("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in (
             v.name, v.vr, v.causality.lower(), types[v.type], v.unit, _start(v) or "", valid,
             v.description)) + "</tr>")
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>SlingshotWeb (FMI {fmi_version})</title>
+<html lang="en"><head><meta charset="utf-8"><title>{model_name} (FMI {fmi_version})</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}
 table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}</style>
-</head><body><h1>SlingshotWeb &mdash; FMI {fmi_version}</h1>
-{_MODEL}
-{_COSIMULATION}
-{_MODEL_EXCHANGE}
+</head><body><h1>{model_name} &mdash; FMI {fmi_version}</h1>
+{chr(10).join(sections)}
 <h2>Variables</h2>
 <table><tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th>
 <th>default</th><th>valid range</th><th>description</th></tr>

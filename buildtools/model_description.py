@@ -135,9 +135,8 @@ def _initial_unknowns(variables: list[Variable]) -> list[Variable]:
             if v.causality in ("OUTPUT", "CALCULATED") or (v.derivative_of and v.initial != "EXACT")]
 
 
-def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
-                           version: str) -> str:
-    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation).
+def fmi2_variables(variables: list[Variable]) -> list[Variable]:
+    """The variables an FMI 2.0 model description declares: all but the independent one.
 
     The independent variable (time) is left out: FMI 2.0 makes it optional, forbids it a start
     value and an initial attribute, and FMI Library (libcosim's importer) then reports "Start
@@ -145,7 +144,14 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
     its table of default initial values has no entry for an independent variable. FMI 3.0 keeps
     it (there it is required).
     """
-    variables = [v for v in variables if v.causality != "INDEPENDENT"]
+    return [v for v in variables if v.causality != "INDEPENDENT"]
+
+
+def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
+                           version: str) -> str:
+    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation), without the
+    independent variable (`fmi2_variables`)."""
+    variables = fmi2_variables(variables)
     index = {v.name: i for i, v in enumerate(variables, start=1)}
     source_files = ["      <SourceFiles>"] + [f"        <File name={quoteattr(s)}/>" for s in sources] + ["      </SourceFiles>"]
     common = {"modelIdentifier": MODEL_IDENTIFIER, "canGetAndSetFMUstate": "true",

@@ -437,7 +437,7 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
 
 Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
     InstanceData *d = &inst->data;
-    const double slack = 1e-9 * fmax(1.0, fabs(d->time));
+    const double slack = instance_time_slack(d->time);
     if (!isfinite(stepSize) || !(stepSize > 0.0)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "doStep: communicationStepSize = %g is invalid: it must be a positive "

@@ -64,9 +64,9 @@
 #define instance_next_time_event FMU_NAME(instance_next_time_event)
 #define instance_directional_derivative FMU_NAME(instance_directional_derivative)
 
-#include <stddef.h>
-
+#include <math.h>
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "model_instance.h" /* the model's side: MODEL_DATA_FIELDS and its constants */
 
@@ -134,6 +134,11 @@ bool instance_refuse_call(Instance *inst, const char *function); /* logs; false 
 static inline bool instance_allowed(Instance *inst, const char *function, int allowedModes) {
     return (inst->data.mode & allowedModes) || instance_refuse_call(inst, function);
 }
+
+/* Two times closer than this are the same instant: 1e-9 of their size (1e-9 s below 1 s). A
+ * relative rule, as FMI 2.0.5 section 4.2.2 advises: a master that adds up its step sizes drifts
+ * from the exact communication points by rounding, in proportion to the time. */
+static inline double instance_time_slack(double time) { return 1e-9 * fmax(1.0, fabs(time)); }
 
 /* Switches debug logging; every category must be one of modelDescription.xml's. */
 Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,

@@ -2,6 +2,7 @@
  * of pid.c. A sampled controller has no continuous states: it is a Co-Simulation FMU, and the
  * Model Exchange functions the glue links against refuse (fmi*Instantiate never creates a Model
  * Exchange instance of it). */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -39,24 +40,30 @@ static double sample_time(const InstanceData *d, long k) {
     return d->startTime + (double)k * d->p.samplePeriod;
 }
 
+/* Most samples one doStep takes (about a second of computing). */
+#define MAX_SAMPLES_PER_STEP 1e8
+
 /* Samples at every instant in [currentTime, tEnd) from the inputs held over the step (set at
- * currentTime); the new output is visible at tEnd. A step that does not start on a sample
- * instant but contains one would sample inputs from the wrong time: that is an error. */
+ * currentTime), so the step may be of any size and need not start on a sample instant; the
+ * output of the last of them is visible at tEnd. An instant within instance_time_slack of tEnd
+ * belongs to the next step: a master whose communication points drift from the exact ones by
+ * rounding (it adds up its step sizes) still samples each instant once, in the step it means. */
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
     InstanceData *d = &inst->data;
-    const double slack = 1e-9 * d->p.samplePeriod;
-    while (sample_time(d, d->x.samples) < tEnd - slack) {
-        const double t = sample_time(d, d->x.samples);
-        if (fabs(t - currentTime) > slack) {
-            char detail[200];
-            snprintf(detail, sizeof detail,
-                     "at t = %.9g s: the sample instant %.9g s falls inside the step; "
-                     "controller.samplePeriod = %g s must be a multiple of the communication step",
-                     currentTime, t, d->p.samplePeriod);
-            return instance_fail(inst, "doStep failed %s", detail);
-        }
-        pid_sample(&d->p, &d->u, t, &d->x);
+    const double last = tEnd - instance_time_slack(tEnd);
+    const double samples = (last - sample_time(d, d->x.samples)) / d->p.samplePeriod;
+    if (samples > MAX_SAMPLES_PER_STEP || (double)d->x.samples + samples >= (double)LONG_MAX) {
+        char detail[200];
+        snprintf(detail, sizeof detail,
+                 "at t = %.9g s: the step of %g s holds %.3g samples of controller.samplePeriod "
+                 "= %g s (one doStep takes at most %.0e)",
+                 currentTime, tEnd - currentTime, samples, d->p.samplePeriod, MAX_SAMPLES_PER_STEP);
+        instance_log(inst, STATUS_ERROR, "logStatusError", "doStep refused %s: use shorter steps",
+                     detail);
+        return STATUS_ERROR;
     }
+    while (sample_time(d, d->x.samples) < last)
+        pid_sample(&d->p, &d->u, sample_time(d, d->x.samples), &d->x);
     return STATUS_OK;
 }
 

@@ -11,7 +11,7 @@ VAR(1,   REAL,    "controller.kp",           PARAMETER,   FIXED,      EXACT,    
 VAR(2,   REAL,    "controller.ti",           PARAMETER,   FIXED,      EXACT,      "s",    0.0,     0.0,     1e3,    p.ti,             "Integral time ti (0 switches integral action off)")
 VAR(3,   REAL,    "controller.td",           PARAMETER,   FIXED,      EXACT,      "s",    0.0,     0.0,     1e3,    p.td,             "Derivative time td; the derivative acts on the measured velocity")
 VAR(4,   REAL,    "controller.tf",           PARAMETER,   FIXED,      EXACT,      "s",    0.0,     0.0,     10.0,   p.tf,             "Time constant tf of the first-order derivative filter (0: unfiltered)")
-VAR(5,   REAL,    "controller.samplePeriod", PARAMETER,   FIXED,      EXACT,      "s",    5e-4,    1e-7,    10.0,   p.samplePeriod,   "Sample period Ts; a master must step in divisors of it")
+VAR(5,   REAL,    "controller.samplePeriod", PARAMETER,   FIXED,      EXACT,      "s",    5e-4,    1e-7,    10.0,   p.samplePeriod,   "Sample period Ts; the master may step at any size (each sample takes the inputs of the step it falls in)")
 VAR(6,   REAL,    "controller.setpoint",     PARAMETER,   FIXED,      EXACT,      "m",    0.0,     -1.0,    1.0,    p.setpoint,       "Position the controller holds the spider at (0: the web's rest point)")
 VAR(7,   REAL,    "controller.outputMin",    PARAMETER,   FIXED,      EXACT,      "m",    -2e-3,   -1.0,    0.0,    p.outputMin,      "Travel limit: most line the spider can reel in (negative)")
 VAR(8,   REAL,    "controller.outputMax",    PARAMETER,   FIXED,      EXACT,      "m",    2e-3,    0.0,     1.0,    p.outputMax,      "Travel limit: most line the spider can pay out")

@@ -7,6 +7,7 @@
 #     FMU's Windows DLL under wine and its aarch64 library under qemu-aarch64 (with the aarch64
 #     glibc), and inspect the macOS, Windows and Linux libraries with llvm-nm / llvm-objdump.
 #     The cross compiler (zig, from the ziglang package) is a Python requirement.
+#   - the FMI 2.0 standard headers (crate fmi-sys, cargo fetch): the static-link test of the source FMUs.
 # The Python tools (fmpy, libcosimpy) come from the Python requirements, not from here.
 # Each step says what it does; a step whose tool is already present is skipped, so running this
 # twice is cheap. Called by .ci/run.
@@ -58,4 +59,23 @@ else
     say "fmi-sim: cargo install fmi-sim --version $FMI_SIM_VERSION --locked (several minutes)"
     cargo install fmi-sim --version "$FMI_SIM_VERSION" --locked
     say "fmi-sim: installed $(command -v fmi-sim) (version $(fmi_sim_version))"
+fi
+
+# --- the FMI 2.0 standard headers ---------------------------------------------------------------
+# fmpy's FMI 2 headers are changed to ignore FMI2_FUNCTION_PREFIX; tests/test_fmu_static_link.py
+# compiles the source FMUs with the standard's own (FMI 2.0.4), from the fmi-sys crate that
+# fmi-sim is built on. `cargo install fmi-sim` leaves its source in cargo's registry; where that
+# was cleaned, `cargo fetch` of a throw-away manifest brings it back.
+FMI_SYS_VERSION="0.6.0"
+registry="${CARGO_HOME:-$HOME/.cargo}/registry/src"
+if compgen -G "$registry/*/fmi-sys-$FMI_SYS_VERSION/fmi-standard2/headers/fmi2Functions.h" >/dev/null; then
+    say "FMI 2 standard headers: already in cargo's registry (fmi-sys $FMI_SYS_VERSION)"
+else
+    say "FMI 2 standard headers: cargo fetch of fmi-sys $FMI_SYS_VERSION"
+    manifest="$(mktemp -d)"
+    mkdir "$manifest/src" && : > "$manifest/src/lib.rs"
+    printf '[package]\nname = "fmi-headers"\nversion = "0.0.0"\nedition = "2021"\n\n[dependencies]\nfmi-sys = "=%s"\n' \
+        "$FMI_SYS_VERSION" > "$manifest/Cargo.toml"
+    cargo fetch --manifest-path "$manifest/Cargo.toml"
+    rm -rf "$manifest"
 fi

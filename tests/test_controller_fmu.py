@@ -20,6 +20,9 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from fmpy.validation import validate_fmu
 
 from test_other_tools import _fmi_sim, fmi_sim_exe
@@ -42,19 +45,25 @@ def controllers(fmu_paths):
     return CONTROLLER
 
 
-def measurement(k: int) -> tuple[float, float]:
-    """A test signal: a decaying oscillation sampled at k Ts (position m, velocity m/s)."""
-    t = k * TS
+def measurement_at(t: float) -> tuple[float, float]:
+    """A test signal: a decaying oscillation at time t (position m, velocity m/s)."""
     return 3e-3 * math.exp(-30 * t) * math.cos(400 * t), -1.2 * math.exp(-30 * t) * math.sin(400 * t)
 
 
-def reference_law(n: int, p: dict) -> np.ndarray:
-    """Outputs after each of n samples, from pid.h's description of the law."""
+def measurement(k: int) -> tuple[float, float]:
+    """The test signal at sample k, k Ts."""
+    return measurement_at(k * TS)
+
+
+def reference_law(inputs, p: dict) -> np.ndarray:
+    """Outputs after each sample, from pid.h's description of the law: `inputs` is the measured
+    (position, velocity) at each sample, or a number n of samples of `measurement`."""
+    if isinstance(inputs, int):
+        inputs = [measurement(k) for k in range(inputs)]
     a = math.exp(-TS / p["controller.tf"])
     integral = derivative = output = 0.0
     out = []
-    for k in range(n):
-        y, v = measurement(k)
+    for y, v in inputs:
         e = p["controller.setpoint"] - y
         derivative = a * derivative - (1 - a) * p["controller.kp"] * p["controller.td"] * v
         trial = integral + p["controller.kp"] * TS / p["controller.ti"] * e
@@ -230,16 +239,130 @@ def test_inconsistent_parameters_fail_initialisation(controllers, tmp_path):
         slave.freeInstance()
 
 
-def test_step_that_skips_a_sample_is_an_error(controllers, tmp_path):
+# ---- steps of any size (issue 24 items 9 and 10) -----------------------------------------------
+
+#: Communication points lie on a grid of Ts/20, so which step holds each sample is known exactly.
+UNIT = TS / 20
+
+
+@pytest.fixture(scope="module")
+def unzipped_controllers(controllers, tmp_path_factory):
+    """Each controller FMU unzipped once, with its model description."""
+    folder = tmp_path_factory.mktemp("controllers")
+    return {version: (read_model_description(str(fmu)), extract(str(fmu), str(folder / str(version))))
+            for version, fmu in controllers.items()}
+
+
+class Controller:
+    """An initialised Co-Simulation instance of the FMI 2 or 3 controller, by variable name."""
+
+    def __init__(self, unzipped, version: int, start: dict):
+        md, folder = unzipped[version]
+        self.vrs = {v.name: v.valueReference for v in md.modelVariables}
+        kind = FMU2Slave if version == 2 else FMU3Slave
+        self.slave = kind(guid=md.guid, unzipDirectory=folder,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
+        self.slave.instantiate()
+        self.set_real = self.slave.setReal if version == 2 else self.slave.setFloat64
+        self.get_real = self.slave.getReal if version == 2 else self.slave.getFloat64
+        for name, value in start.items():
+            self.set_real([self.vrs[name]], [value])
+        if version == 2:
+            self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+
+    def step(self, t: float, h: float, y: float, v: float) -> float:
+        """Sets the measurement, steps from t by h; the output at t + h."""
+        self.set_real([VR["position"], VR["velocity"]], [y, v])
+        self.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        return self.get_real([VR["output"]])[0]
+
+    def free(self):
+        self.slave.terminate()
+        self.slave.freeInstance()
+
+
+def reference_for_steps(units: list[int], p: dict, signal=measurement_at) -> np.ndarray:
+    """The output at the end of each step of units[j] UNIT from t = 0: sample k (at k Ts =
+    20 k UNIT) is taken in the step [t_j, t_j+1) that holds it, with the measurement
+    signal(t_j) set at its start, and its output shows from t_j+1 on."""
+    points = np.cumsum([0, *units])
+    inputs, done = [], []
+    for j in range(len(units)):
+        while 20 * len(inputs) < points[j + 1]:
+            inputs.append(signal(points[j] * UNIT))
+        done.append(len(inputs))
+    outputs = reference_law(inputs, p)
+    return np.array([outputs[n - 1] if n else 0.0 for n in done])
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(units=st.lists(st.integers(min_value=1, max_value=70), min_size=1, max_size=40))
+def test_steps_of_any_size_sample_every_instant_inside_them(unzipped_controllers, version, units):
+    """Random step sizes from Ts/20 to 3.5 Ts, not divisors of Ts, not starting on a sample:
+    the output after every step is the law's, with each sample taking the measurement of the
+    step it falls in (FMI 2 and 3; before the fix a step holding a sample it did not start on
+    was an error)."""
+    controller = Controller(unzipped_controllers, version, GAINS)
+    try:
+        out = []
+        for start, size in zip(np.cumsum([0, *units[:-1]]), units):
+            t = start * UNIT
+            out.append(controller.step(t, size * UNIT, *measurement_at(t)))
+    finally:
+        controller.free()
+    assert np.abs(np.array(out) - reference_for_steps(units, GAINS)).max() <= 1e-15
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_the_compliance_checkers_default_run(controllers, version):
+    """The FMU Compliance Checker's default Co-Simulation run steps the default experiment
+    (0.2 s) in 500 steps of 0.4 ms; the controller (Ts 0.5 ms) refused the second step."""
+    fmu = controllers[version]
+    md = read_model_description(str(fmu))
+    stop = float(md.defaultExperiment.stopTime)
+    start = {**GAINS, "measurement.position": 1e-3}
+    result = simulate_fmu(str(fmu), stop_time=stop, output_interval=stop / 500, output=["output"],
+                          start_values=start)
+    units = [16] * 500                                  # 0.4 ms = 16 UNIT
+    expected = reference_for_steps(units, start, signal=lambda t: (1e-3, 0.0))
+    assert result["time"] == pytest.approx(np.cumsum([0, *units]) * UNIT, abs=1e-12)
+    assert np.abs(result["output"][1:] - expected).max() <= 1e-15
+
+
+def test_a_master_that_adds_up_its_time_keeps_every_sample(unzipped_controllers):
+    """120,000 steps of Ts with t += Ts: the time drifts from k Ts by rounding (FMI 2.0.5
+    section 4.2.2), yet every step takes exactly its own sample, so the outputs equal the
+    law's. Before the fix the sample instant had to match the communication point within an
+    absolute 5e-13 s, and the run failed after about 8,000 steps. (FMI 2 only: the rule is in
+    the shared glue and pid_instance.c; fmi3DoStep hands the same times on.)"""
+    n = 120_000
+    inputs = [(2e-3 * math.sin(0.01 * k), 0.5 * math.cos(0.013 * k)) for k in range(n)]
+    controller = Controller(unzipped_controllers, 2, GAINS)
+    t, out = 0.0, []
+    try:
+        for y, v in inputs:
+            out.append(controller.step(t, TS, y, v))
+            t += TS
+    finally:
+        controller.free()
+    assert abs(t - n * TS) > 1e-12, "the master's time did not drift: nothing tested"
+    assert np.abs(np.array(out) - reference_law(inputs, GAINS)).max() <= 1e-15
+
+
+def test_a_step_of_too_many_samples_is_an_error(controllers, tmp_path):
+    """One doStep takes at most 1e8 samples (here 2e8): an error that says so, not a hang."""
     slave, log = slave_with_log(controllers[2], tmp_path)
     try:
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
-        slave.doStep(0.0, 3e-4)
         with pytest.raises(FMICallException):
-            slave.doStep(3e-4, 3e-4)             # the sample at 5e-4 s falls inside
-        assert any("must be a multiple of the communication step" in m for _, m in log.messages)
+            slave.doStep(0.0, 1e5)
+        assert any("holds 2e+08 samples" in m and "use shorter steps" in m
+                   for _, m in log.messages), log.messages
     finally:
         slave.freeInstance()
 

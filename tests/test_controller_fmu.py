@@ -117,6 +117,20 @@ def test_controller_validates_with_fmpy(controllers, version):
     assert "model.c" not in sources
 
 
+@pytest.mark.parametrize("version", [2, 3])
+def test_documentation_page_describes_the_law_and_the_sampling(controllers, version):
+    """Issue 24 item 11: the controller ships documentation/index.html (every variable is
+    checked in test_fmu_conformance.py) that states its law, its limits and how a step of any
+    size samples."""
+    with zipfile.ZipFile(controllers[version]) as archive:
+        page = " ".join(archive.read("documentation/index.html").decode().split())
+    for phrase in ("a = exp(&minus;Ts / tf)", "conditional integration", "controller.rateLimit",
+                   "controller.enableTime", "every sample instant in [t, t + h)",
+                   "they are held over the step", "adds up its step sizes", "at most 1e8 samples",
+                   "no Model Exchange interface"):
+        assert phrase in page, phrase
+
+
 def test_law_matches_its_description(controllers, tmp_path):
     """Every output of 200 samples equals the independent transcription (1e-15 m)."""
     out = run_fmpy_slave(controllers[2], 200, GAINS, tmp_path)

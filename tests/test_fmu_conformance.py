@@ -499,13 +499,58 @@ def _model_description(fmu: Path) -> str:
         return archive.read("modelDescription.xml").decode()
 
 
-@pytest.mark.parametrize("version", [2, 3])
-def test_fmu_names_author_license_copyright_and_ships_its_license(fmu_paths, version):
-    md = read_model_description(str(fmu_paths[version]))
+#: Every FMU build_fmu.py writes: the web's and the controller's, FMI 2 and 3.
+ALL_FMUS = ["SlingshotWeb.fmu", "SlingshotWeb3.fmu", "SlingshotController.fmu",
+            "SlingshotController3.fmu"]
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_fmu_names_author_license_copyright_and_ships_its_license(fmu_paths, name):
+    """Issue 8 item 3 for the web, issue 24 item 11 for the controller."""
+    fmu = fmu_paths[2].with_name(name)
+    md = read_model_description(str(fmu))
     assert md.author and md.license == "MIT" and "Copyright" in md.copyright
-    with zipfile.ZipFile(fmu_paths[version]) as archive:
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", md.generationDateAndTime or "")
+    with zipfile.ZipFile(fmu) as archive:
         text = archive.read("documentation/licenses/LICENSE.txt").decode()
     assert text.startswith("MIT License") and md.copyright in text
+
+
+def _page_rows(page: str) -> dict[str, list[str]]:
+    """The documentation page's variable table: the cells of each row, by variable name."""
+    from html.parser import HTMLParser
+
+    cells: list[list[str]] = []
+
+    class Rows(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            if tag == "tr":
+                cells.append([])
+
+        def handle_data(self, data):
+            if cells:
+                cells[-1].append(data)
+
+    Rows().feed(page)
+    return {row[0]: row for row in cells[1:]}
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_documentation_page_lists_exactly_the_declared_variables(fmu_paths, name):
+    """documentation/index.html names the FMU and documents each variable its model
+    description declares (FMI 2: no independent time) with its value reference and its FMI
+    version's type name, and refers to nothing outside the FMU."""
+    fmu = fmu_paths[2].with_name(name)
+    md = read_model_description(str(fmu))
+    with zipfile.ZipFile(fmu) as archive:
+        page = archive.read("documentation/index.html").decode()
+    assert f"<title>{md.modelName} (FMI {md.fmiVersion})</title>" in page
+    assert "MODEL.md" not in page and "fmu_src" not in page
+    rows = _page_rows(page)
+    assert sorted(rows) == sorted(v.name for v in md.modelVariables)
+    for v in md.modelVariables:
+        assert rows[v.name][1:2] == [str(v.valueReference)], v.name
+        assert rows[v.name][3] == v.type, v.name
 
 
 def test_generation_time_is_reproducible(tmp_path):
@@ -539,8 +584,6 @@ def test_documentation_page_stands_alone(fmu_paths, version):
     """No reference to files outside the FMU; the anchor geometry, held inputs, step-size
     advice, what happens before release.time, x oscillating in the reference formulation, the
     tolerance rule; type names of the page's own FMI version and Booleans as false/true."""
-    from html.parser import HTMLParser
-
     with zipfile.ZipFile(fmu_paths[version]) as archive:
         page = archive.read("documentation/index.html").decode()
     assert "MODEL.md" not in page
@@ -550,19 +593,7 @@ def test_documentation_page_stands_alone(fmu_paths, version):
                    "Discard"):
         assert phrase in " ".join(page.split()), phrase
 
-    cells: list[list[str]] = []
-
-    class Rows(HTMLParser):
-        def handle_starttag(self, tag, attrs):
-            if tag == "tr":
-                cells.append([])
-
-        def handle_data(self, data):
-            if cells:
-                cells[-1].append(data)
-
-    Rows().feed(page)
-    rows = {row[0]: row for row in cells[1:]}
+    rows = _page_rows(page)
     real, integer = ("Real", "Integer") if version == 2 else ("Float64", "Int32")
     assert rows["spider.mass"][3] == real and rows["radial.count"][3] == integer
     assert rows["formulation.trueTensionDirection"][3:5] == ["Boolean", "false"]

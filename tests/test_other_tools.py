@@ -200,13 +200,15 @@ def test_libcosim_fmi2_cs_matches_fmpy(fmu_paths, case):
         assert np.abs(a1 - b1).max() > 1e-5, "libcosim's run looks like Simulation 1: parameter ignored?"
 
 
-def test_libcosim_loads_the_fmi2_fmu_without_error_lines(fmu_paths, tmp_path):
-    """Issue 13 item 13: FMI Library (libcosim's importer) printed "[error] ... Start attribute
-    is required for this causality, variability and initial combination" twice on every load,
-    for the explicit independent variable `time` (its default-initial table has no entry for
-    an independent variable, and FMI 2.0 forbids a start value there). The FMI 2 FMU now leaves
-    the optional independent variable out. libcosim logs to the process's stderr, so the load
-    runs in a child interpreter at libcosim's most verbose level."""
+@pytest.mark.parametrize("name", ["SlingshotWeb.fmu", "SlingshotController.fmu"])
+def test_libcosim_loads_the_fmi2_fmu_without_error_lines(fmu_paths, tmp_path, name):
+    """Issue 13 item 13 (the web) and issue 24 item 8 (the controller): FMI Library
+    (libcosim's importer) printed "[error] ... Start attribute is required for this causality,
+    variability and initial combination" twice on every load, for the explicit independent
+    variable `time` (its default-initial table has no entry for an independent variable, and
+    FMI 2.0 forbids a start value there). Every FMI 2 FMU now leaves the optional independent
+    variable out. libcosim logs to the process's stderr, so the load runs in a child
+    interpreter at libcosim's most verbose level. (libcosim reads FMI 1.0 and 2.0 only.)"""
     script = tmp_path / "load.py"
     script.write_text(
         "import sys\n"
@@ -216,7 +218,8 @@ def test_libcosim_loads_the_fmi2_fmu_without_error_lines(fmu_paths, tmp_path):
         "slave = CosimLocalSlave(fmu_path=sys.argv[1], instance_name='web')\n"
         "assert execution.add_local_slave(local_slave=slave) >= 0\n"
         "assert execution.step(step_count=10)\n")
-    result = subprocess.run([sys.executable, str(script), str(fmu_paths[2])], capture_output=True,
+    fmu = fmu_paths[2].with_name(name)
+    result = subprocess.run([sys.executable, str(script), str(fmu)], capture_output=True,
                             text=True, timeout=120)
     assert result.returncode == 0, result.stderr[-3000:]
     log = result.stdout + result.stderr

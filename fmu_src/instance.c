@@ -728,3 +728,74 @@ Status instance_deserialize(Instance *inst, const char *buffer, size_t size, voi
     *state = copy;
     return STATUS_OK;
 }
+
+/* ---- what a model may leave out ------------------------------------------------------------- */
+
+#if !MODEL_HAS_MODEL_EXCHANGE || !MODEL_HAS_DIRECTIONAL_DERIVATIVES
+static Status not_provided(Instance *inst, const char *function, const char *why) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: not provided by this FMU (%s)",
+                 function, why);
+    return STATUS_ERROR;
+}
+#endif
+
+#if !MODEL_HAS_MODEL_EXCHANGE
+/* A Co-Simulation-only model: fmi*Instantiate never creates a Model Exchange instance of it, and
+ * the Model Exchange functions refuse. */
+#define CO_SIMULATION_ONLY "it is for Co-Simulation only"
+
+Status instance_set_time(Instance *inst, double time) {
+    (void)time;
+    return not_provided(inst, "setTime", CO_SIMULATION_ONLY);
+}
+
+Status instance_set_states(Instance *inst, const double *states, size_t n) {
+    (void)states;
+    (void)n;
+    return not_provided(inst, "setContinuousStates", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_states(Instance *inst, double *states, size_t n) {
+    (void)states;
+    (void)n;
+    return not_provided(inst, "getContinuousStates", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
+    (void)derivatives;
+    (void)n;
+    return not_provided(inst, "getDerivatives", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
+    (void)indicators;
+    (void)n;
+    return not_provided(inst, "getEventIndicators", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
+    (void)nominals;
+    (void)n;
+    return not_provided(inst, "getNominalsOfContinuousStates", CO_SIMULATION_ONLY);
+}
+
+bool instance_next_time_event(const Instance *inst, double *time) {
+    (void)inst;
+    (void)time;
+    return false;
+}
+#endif
+
+#if !MODEL_HAS_DIRECTIONAL_DERIVATIVES
+Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
+                                       const unsigned *knowns, size_t nKnown,
+                                       const double *seed, double *sensitivity) {
+    (void)unknowns;
+    (void)nUnknown;
+    (void)knowns;
+    (void)nKnown;
+    (void)seed;
+    (void)sensitivity;
+    return not_provided(inst, "getDirectionalDerivative", "providesDirectionalDerivative is false");
+}
+#endif

@@ -2,10 +2,17 @@
  * stepping, state.
  *
  * fmi2.c and fmi3.c translate their API onto these functions. The glue (fmi2.c, fmi3.c,
- * instance.c) is shared by every FMU of the project; each model brings a model_instance.h (its
- * data, constants and variables.h table) and implements the fmu_model_* hooks and the Model
- * Exchange functions below (web: web_instance.c; controller: controller/pid_instance.c). Each function returns a Status and
- * logs through the instance's logger; none of them aborts or leaves a NaN in the outputs.
+ * instance.c) is shared by every FMU of the project and knows nothing of a model. Each model
+ * brings
+ *   - its table variables.h (build_fmu.py generates value_references.h from it: VR_<NAME>);
+ *   - model_instance.h: MODEL_DATA_FIELDS (its part of InstanceData), MODEL_STATE_MAGIC,
+ *     MODEL_CONTINUOUS_STATES and MODEL_EVENT_INDICATORS, MODEL_HAS_MODEL_EXCHANGE and
+ *     MODEL_HAS_DIRECTIONAL_DERIVATIVES (0: the glue refuses those calls), and with continuous
+ *     states MODEL_STATE_OUTPUTS, the output variable of each state in state order;
+ *   - the fmu_model_* hooks below, and the Model Exchange and directional-derivative functions
+ *     where it has them (web: web_instance.c; controller: controller/pid_instance.c).
+ * Each function returns a Status and logs through the instance's logger; none of them aborts or
+ * leaves a NaN in the outputs.
  */
 #ifndef SLINGSHOT_INSTANCE_H
 #define SLINGSHOT_INSTANCE_H
@@ -222,7 +229,7 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value);
 /* Co-simulation. */
 Status instance_do_step(Instance *inst, double currentTime, double stepSize);
 
-/* Model exchange. */
+/* Model exchange (the glue's refusals when MODEL_HAS_MODEL_EXCHANGE is 0). */
 Status instance_set_time(Instance *inst, double time);
 Status instance_set_states(Instance *inst, const double *states, size_t n);
 Status instance_get_states(Instance *inst, double *states, size_t n);
@@ -232,7 +239,8 @@ Status instance_get_nominals(Instance *inst, double *nominals, size_t n);
 /* Next time event: the release, while it lies ahead. */
 bool instance_next_time_event(const Instance *inst, double *time);
 
-/* Directional derivatives of derivatives/outputs with respect to states and inputs. */
+/* Directional derivatives of derivatives/outputs with respect to states and inputs (the glue's
+ * refusal when MODEL_HAS_DIRECTIONAL_DERIVATIVES is 0). */
 Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
                                        const unsigned *knowns, size_t nKnown,
                                        const double *seed, double *sensitivity);

@@ -26,6 +26,7 @@
 
 #define MODEL_STATE_MAGIC "SLWEB02"
 #define MODEL_HAS_MODEL_EXCHANGE 1
+#define MODEL_HAS_DIRECTIONAL_DERIVATIVES 1
 #define MODEL_CONTINUOUS_STATES N_STATES
 #define MODEL_EVENT_INDICATORS N_LINES
 /* The output that shows each state s[i], in the order of model.h's state vector. */

@@ -13,6 +13,7 @@
 
 #define MODEL_STATE_MAGIC "SLPID01"
 #define MODEL_HAS_MODEL_EXCHANGE 0 /* a sampled controller: Co-Simulation only */
+#define MODEL_HAS_DIRECTIONAL_DERIVATIVES 0
 #define MODEL_CONTINUOUS_STATES 0
 #define MODEL_EVENT_INDICATORS 0
 

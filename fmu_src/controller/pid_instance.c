@@ -1,7 +1,6 @@
 /* The controller's side of the shared FMU glue: the fmu_model_* hooks of instance.h on the law
- * of pid.c. A sampled controller has no continuous states: it is a Co-Simulation FMU, and the
- * Model Exchange functions the glue links against refuse (fmi*Instantiate never creates a Model
- * Exchange instance of it). */
+ * of pid.c. A sampled controller has no continuous states: it is a Co-Simulation FMU without
+ * directional derivatives (model_instance.h says so, and the glue refuses those calls). */
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -82,68 +81,4 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     return pid_check_parameters(&d->p) && (d->mode & MODES_INITIALIZED)
                ? "its parameters do not describe a controller"
                : NULL;
-}
-
-/* ---- Model Exchange: not provided --------------------------------------------------------- */
-
-static Status no_model_exchange(Instance *inst, const char *function) {
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "%s: this FMU is a sampled controller for Co-Simulation only", function);
-    return STATUS_ERROR;
-}
-
-Status instance_set_time(Instance *inst, double time) {
-    (void)time;
-    return no_model_exchange(inst, "setTime");
-}
-
-Status instance_set_states(Instance *inst, const double *states, size_t n) {
-    (void)states;
-    (void)n;
-    return no_model_exchange(inst, "setContinuousStates");
-}
-
-Status instance_get_states(Instance *inst, double *states, size_t n) {
-    (void)states;
-    (void)n;
-    return no_model_exchange(inst, "getContinuousStates");
-}
-
-Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
-    (void)derivatives;
-    (void)n;
-    return no_model_exchange(inst, "getDerivatives");
-}
-
-Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
-    (void)indicators;
-    (void)n;
-    return no_model_exchange(inst, "getEventIndicators");
-}
-
-Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
-    (void)nominals;
-    (void)n;
-    return no_model_exchange(inst, "getNominalsOfContinuousStates");
-}
-
-bool instance_next_time_event(const Instance *inst, double *time) {
-    (void)inst;
-    (void)time;
-    return false;
-}
-
-Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
-                                       const unsigned *knowns, size_t nKnown,
-                                       const double *seed, double *sensitivity) {
-    (void)unknowns;
-    (void)nUnknown;
-    (void)knowns;
-    (void)nKnown;
-    (void)seed;
-    (void)sensitivity;
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "getDirectionalDerivative: not provided by the controller "
-                 "(providesDirectionalDerivative is false)");
-    return STATUS_ERROR;
 }

@@ -1,4 +1,5 @@
-/* FMI 2.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. */
+/* FMI 2.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. With
+ * FMI2_FUNCTION_PREFIX defined every function carries the prefix (fmu_prefix.h). */
 #include <math.h>
 #include <string.h>
 
@@ -442,6 +443,8 @@ NO_STATUS(GetStringStatus, fmi2String)
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ENTER(EnterEventMode);
     ME_ONLY("fmi2EnterEventMode");
+    if (instance_check_stop_time(inst, "fmi2EnterEventMode", inst->data.time) != STATUS_OK)
+        return end(inst, STATUS_ERROR);
     return end(inst, instance_enter_event_mode(inst));
 }
 
@@ -469,6 +472,9 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
     ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi2CompletedIntegratorStep");
+    if (instance_check_stop_time(inst, "fmi2CompletedIntegratorStep", inst->data.time) !=
+        STATUS_OK)
+        return end(inst, STATUS_ERROR);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!enterEventMode)
         return end(inst, instance_null_argument(inst, "fmi2CompletedIntegratorStep",
@@ -484,8 +490,6 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
     ENTER(SetTime);
     ME_ONLY("fmi2SetTime");
-    if (instance_check_stop_time(inst, "fmi2SetTime", time) != STATUS_OK)
-        return end(inst, STATUS_ERROR);
     return end(inst, instance_set_time(inst, time));
 }
 

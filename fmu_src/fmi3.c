@@ -1,10 +1,5 @@
-/* FMI 3.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. */
-
-/* Importers that compile the source FMU may define a function-name prefix; the binary exports
- * the standard names, as the modelDescription.xml promises. */
-#ifdef FMI3_FUNCTION_PREFIX
-#undef FMI3_FUNCTION_PREFIX
-#endif
+/* FMI 3.0 glue: Co-Simulation and Model Exchange in one binary, onto instance.h. With
+ * FMI3_FUNCTION_PREFIX defined every function carries the prefix (fmu_prefix.h). */
 
 #include <string.h>
 
@@ -617,6 +612,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
     ENTER(EnterEventMode);
     ME_ONLY("fmi3EnterEventMode");
+    if (instance_check_stop_time(inst, "fmi3EnterEventMode", inst->data.time) != STATUS_OK)
+        return end(inst, STATUS_ERROR);
     return end(inst, instance_enter_event_mode(inst));
 }
 
@@ -651,6 +648,9 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean *terminateSimulation) {
     ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi3CompletedIntegratorStep");
+    if (instance_check_stop_time(inst, "fmi3CompletedIntegratorStep", inst->data.time) !=
+        STATUS_OK)
+        return end(inst, STATUS_ERROR);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (enterEventMode) *enterEventMode = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
@@ -660,8 +660,6 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
     ENTER(SetTime);
     ME_ONLY("fmi3SetTime");
-    if (instance_check_stop_time(inst, "fmi3SetTime", time) != STATUS_OK)
-        return end(inst, STATUS_ERROR);
     return end(inst, instance_set_time(inst, time));
 }
 

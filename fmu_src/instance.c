@@ -233,13 +233,9 @@ Status instance_setup_experiment(Instance *inst, double startTime, bool toleranc
     return toleranceDefined ? fmu_model_set_tolerance(inst, tolerance) : STATUS_OK;
 }
 
-/* How far two times may differ and still be the same communication point: the rounding of a
- * master that adds up its own time. */
-static double time_slack(double t) { return 1e-9 * fmax(1.0, fabs(t)); }
-
 Status instance_check_stop_time(Instance *inst, const char *function, double time) {
     const InstanceData *d = &inst->data;
-    if (!d->stopTimeDefined || !(time > d->stopTime + time_slack(d->stopTime)))
+    if (!d->stopTimeDefined || !(time > d->stopTime + instance_time_slack(d->stopTime)))
         return STATUS_OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
                  "%s: t = %.17g s lies past stopTime = %.17g s, and computing past the stop "
@@ -339,13 +335,13 @@ static const size_t BOOLEAN_AT[] = {
 };
 #undef OFFSET_ENTRY
 
-/* Which Real value references fmu_model_update_outputs computes (indexed, as REAL_AT, by value
- * reference + 1): a get of parameters alone computes no output (and needs none to be defined). */
+/* Which value references fmu_model_update_outputs computes, of every type (value references
+ * are unique across types, as FMI 3 requires), indexed as REAL_AT by value reference + 1. */
 #define COMPUTED_ENTRY(vr, type, name, caus, var, init, unit, start, lo, hi, member, desc)      \
     [(vr) + 1] = COMPUTED_##caus,
-static const unsigned char REAL_COMPUTED[] = {
+static const unsigned char COMPUTED_AT[] = {
     0,
-#define VAR(vr, type, ...) ONLY_REAL_##type(COMPUTED_ENTRY(vr, type, __VA_ARGS__))
+#define VAR(vr, ...) COMPUTED_ENTRY(vr, __VA_ARGS__)
 #include "variables.h"
 #undef VAR
 };
@@ -353,7 +349,7 @@ static const unsigned char REAL_COMPUTED[] = {
 
 static bool any_computed(const unsigned *vr, size_t n) {
     for (size_t i = 0; i < n; i++)
-        if (vr[i] < sizeof REAL_COMPUTED - 1 && REAL_COMPUTED[vr[i] + 1]) return true;
+        if (vr[i] < sizeof COMPUTED_AT - 1 && COMPUTED_AT[vr[i] + 1]) return true;
     return false;
 }
 
@@ -411,26 +407,35 @@ static bool any_computed(const unsigned *vr, size_t n) {
         return STATUS_OK;                                                                       \
     }
 
-/* The state an output is, where it is one: it needs no evaluation of the other outputs. */
+#if MODEL_CONTINUOUS_STATES > 0
+static const unsigned STATE_OUTPUTS[MODEL_CONTINUOUS_STATES] = {MODEL_STATE_OUTPUTS};
+#endif
+
+/* The state an output shows, where it shows one: it needs no evaluation of the other outputs. */
 static const double *state_output(const Instance *inst, unsigned vr) {
-#ifdef MODEL_STATE_OUTPUT_FIRST
-    if (inst->data.initialized && vr >= MODEL_STATE_OUTPUT_FIRST &&
-        vr < MODEL_STATE_OUTPUT_FIRST + MODEL_CONTINUOUS_STATES)
-        return &inst->data.s[vr - MODEL_STATE_OUTPUT_FIRST];
+#if MODEL_CONTINUOUS_STATES > 0
+    if (inst->data.initialized)
+        for (int i = 0; i < MODEL_CONTINUOUS_STATES; i++)
+            if (STATE_OUTPUTS[i] == vr) return &inst->data.s[i];
 #endif
     (void)inst;
     (void)vr;
     return NULL;
 }
 
+/* A get brings the cached outputs up to date before it reads them, whatever their type, where
+ * it reads one of them: a get of parameters alone computes no output (and needs none to be
+ * defined). */
+static Status refresh_before_get(Instance *inst, const unsigned *vr, size_t n) {
+    return any_computed(vr, n) ? instance_refresh_outputs(inst) : STATUS_OK;
+}
+
 Status instance_get_reals(Instance *inst, const unsigned *vr, size_t n, double *values) {
     size_t i = 0;
-    if (!inst->data.outputsValid) { /* states first need no refresh; the outputs repeat them */
+    if (!inst->data.outputsValid) /* states first need no refresh; the outputs repeat them */
         for (const double *state; i < n && (state = state_output(inst, vr[i])) != NULL; i++)
             values[i] = *state;
-        if (i < n && any_computed(vr + i, n - i) && instance_refresh_outputs(inst) != STATUS_OK)
-            return STATUS_ERROR;
-    }
+    if (refresh_before_get(inst, vr + i, n - i) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(REAL_AT, double, "Real/Float64");
     return STATUS_OK;
 }
@@ -458,6 +463,7 @@ Status instance_trial_set_real(Instance *inst, unsigned vr, double value) {
 
 Status instance_get_integers(Instance *inst, const unsigned *vr, size_t n, int *values) {
     size_t i = 0;
+    if (refresh_before_get(inst, vr, n) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(INTEGER_AT, int, "Integer/Int32");
     return STATUS_OK;
 }
@@ -476,7 +482,7 @@ Status instance_set_integer(Instance *inst, unsigned vr, int value) {
 
 Status instance_get_booleans(Instance *inst, const unsigned *vr, size_t n, bool *values) {
     size_t i = 0;
-    if (n > 0 && instance_refresh_outputs(inst) != STATUS_OK) return STATUS_ERROR;
+    if (refresh_before_get(inst, vr, n) != STATUS_OK) return STATUS_ERROR;
     COPY_MEMBERS(BOOLEAN_AT, bool, "Boolean");
     return STATUS_OK;
 }
@@ -497,7 +503,7 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value) {
 
 Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
     InstanceData *d = &inst->data;
-    const double slack = time_slack(d->time);
+    const double slack = instance_time_slack(d->time);
     if (!isfinite(stepSize) || !(stepSize > 0.0)) {
         instance_log(inst, STATUS_ERROR, "logStatusError",
                      "doStep: communicationStepSize = %g is invalid: it must be a positive "
@@ -798,3 +804,74 @@ Status instance_deserialize(Instance *inst, const char *buffer, size_t size, voi
     *state = copy;
     return STATUS_OK;
 }
+
+/* ---- what a model may leave out ------------------------------------------------------------- */
+
+#if !MODEL_HAS_MODEL_EXCHANGE || !MODEL_HAS_DIRECTIONAL_DERIVATIVES
+static Status not_provided(Instance *inst, const char *function, const char *why) {
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: not provided by this FMU (%s)",
+                 function, why);
+    return STATUS_ERROR;
+}
+#endif
+
+#if !MODEL_HAS_MODEL_EXCHANGE
+/* A Co-Simulation-only model: fmi*Instantiate never creates a Model Exchange instance of it, and
+ * the Model Exchange functions refuse. */
+#define CO_SIMULATION_ONLY "it is for Co-Simulation only"
+
+Status instance_set_time(Instance *inst, double time) {
+    (void)time;
+    return not_provided(inst, "setTime", CO_SIMULATION_ONLY);
+}
+
+Status instance_set_states(Instance *inst, const double *states, size_t n) {
+    (void)states;
+    (void)n;
+    return not_provided(inst, "setContinuousStates", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_states(Instance *inst, double *states, size_t n) {
+    (void)states;
+    (void)n;
+    return not_provided(inst, "getContinuousStates", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
+    (void)derivatives;
+    (void)n;
+    return not_provided(inst, "getDerivatives", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
+    (void)indicators;
+    (void)n;
+    return not_provided(inst, "getEventIndicators", CO_SIMULATION_ONLY);
+}
+
+Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
+    (void)nominals;
+    (void)n;
+    return not_provided(inst, "getNominalsOfContinuousStates", CO_SIMULATION_ONLY);
+}
+
+bool instance_next_time_event(const Instance *inst, double *time) {
+    (void)inst;
+    (void)time;
+    return false;
+}
+#endif
+
+#if !MODEL_HAS_DIRECTIONAL_DERIVATIVES
+Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
+                                       const unsigned *knowns, size_t nKnown,
+                                       const double *seed, double *sensitivity) {
+    (void)unknowns;
+    (void)nUnknown;
+    (void)knowns;
+    (void)nKnown;
+    (void)seed;
+    (void)sensitivity;
+    return not_provided(inst, "getDirectionalDerivative", "providesDirectionalDerivative is false");
+}
+#endif

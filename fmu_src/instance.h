@@ -2,17 +2,78 @@
  * stepping, state.
  *
  * fmi2.c and fmi3.c translate their API onto these functions. The glue (fmi2.c, fmi3.c,
- * instance.c) is shared by every FMU of the project; each model brings a model_instance.h (its
- * data, constants and variables.h table) and implements the fmu_model_* hooks and the Model
- * Exchange functions below (web: web_instance.c; controller: controller/pid_instance.c). Each function returns a Status and
- * logs through the instance's logger; none of them aborts or leaves a NaN in the outputs.
+ * instance.c) is shared by every FMU of the project and knows nothing of a model. Each model
+ * brings
+ *   - its table variables.h (build_fmu.py generates value_references.h from it: VR_<NAME>);
+ *   - model_instance.h: MODEL_DATA_FIELDS (its part of InstanceData), MODEL_STATE_MAGIC,
+ *     MODEL_CONTINUOUS_STATES and MODEL_EVENT_INDICATORS, MODEL_HAS_MODEL_EXCHANGE and
+ *     MODEL_HAS_DIRECTIONAL_DERIVATIVES (0: the glue refuses those calls), and with continuous
+ *     states MODEL_STATE_OUTPUTS, the output variable of each state in state order;
+ *   - the fmu_model_* hooks below, and the Model Exchange and directional-derivative functions
+ *     where it has them (web: web_instance.c; controller: controller/pid_instance.c).
+ * Each function returns a Status and logs through the instance's logger; none of them aborts or
+ * leaves a NaN in the outputs.
  */
 #ifndef SLINGSHOT_INSTANCE_H
 #define SLINGSHOT_INSTANCE_H
 
-#include <stddef.h>
+/* with a function prefix (fmu_prefix.h): the glue's functions (instance.c) */
+#include "fmu_prefix.h"
+#define instance_new FMU_NAME(instance_new)
+#define instance_free FMU_NAME(instance_free)
+#define instance_log FMU_NAME(instance_log)
+#define instance_refuse_call FMU_NAME(instance_refuse_call)
+#define instance_set_debug_logging FMU_NAME(instance_set_debug_logging)
+#define instance_null_argument FMU_NAME(instance_null_argument)
+#define instance_fail FMU_NAME(instance_fail)
+#define instance_outputs_finite FMU_NAME(instance_outputs_finite)
+#define instance_refresh_outputs FMU_NAME(instance_refresh_outputs)
+#define instance_reset FMU_NAME(instance_reset)
+#define instance_setup_experiment FMU_NAME(instance_setup_experiment)
+#define instance_enter_initialization FMU_NAME(instance_enter_initialization)
+#define instance_exit_initialization FMU_NAME(instance_exit_initialization)
+#define instance_terminate FMU_NAME(instance_terminate)
+#define instance_enter_event_mode FMU_NAME(instance_enter_event_mode)
+#define instance_enter_continuous_time_mode FMU_NAME(instance_enter_continuous_time_mode)
+#define instance_get_reals FMU_NAME(instance_get_reals)
+#define instance_set_real FMU_NAME(instance_set_real)
+#define instance_get_integers FMU_NAME(instance_get_integers)
+#define instance_set_integer FMU_NAME(instance_set_integer)
+#define instance_get_booleans FMU_NAME(instance_get_booleans)
+#define instance_set_boolean FMU_NAME(instance_set_boolean)
+#define instance_do_step FMU_NAME(instance_do_step)
+#define instance_get_state FMU_NAME(instance_get_state)
+#define instance_set_state FMU_NAME(instance_set_state)
+#define instance_free_state FMU_NAME(instance_free_state)
+#define instance_serialized_size FMU_NAME(instance_serialized_size)
+#define instance_serialize FMU_NAME(instance_serialize)
+#define instance_deserialize FMU_NAME(instance_deserialize)
+#define codec_double FMU_NAME(codec_double)
+#define codec_int FMU_NAME(codec_int)
+#define codec_long FMU_NAME(codec_long)
+#define codec_bool FMU_NAME(codec_bool)
+/* ... and those each model implements */
+#define fmu_model_reset FMU_NAME(fmu_model_reset)
+#define fmu_model_parameters_changed FMU_NAME(fmu_model_parameters_changed)
+#define fmu_model_check_inputs FMU_NAME(fmu_model_check_inputs)
+#define fmu_model_set_tolerance FMU_NAME(fmu_model_set_tolerance)
+#define fmu_model_update_outputs FMU_NAME(fmu_model_update_outputs)
+#define fmu_model_exit_initialization FMU_NAME(fmu_model_exit_initialization)
+#define fmu_model_do_step FMU_NAME(fmu_model_do_step)
+#define fmu_model_state_fields FMU_NAME(fmu_model_state_fields)
+#define fmu_model_invalid_state FMU_NAME(fmu_model_invalid_state)
+#define instance_set_time FMU_NAME(instance_set_time)
+#define instance_set_states FMU_NAME(instance_set_states)
+#define instance_get_states FMU_NAME(instance_get_states)
+#define instance_get_derivatives FMU_NAME(instance_get_derivatives)
+#define instance_get_event_indicators FMU_NAME(instance_get_event_indicators)
+#define instance_get_nominals FMU_NAME(instance_get_nominals)
+#define instance_next_time_event FMU_NAME(instance_next_time_event)
+#define instance_directional_derivative FMU_NAME(instance_directional_derivative)
 
+#include <math.h>
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "model_instance.h" /* the model's side: MODEL_DATA_FIELDS and its constants */
 
@@ -97,6 +158,11 @@ static inline bool instance_allowed(Instance *inst, const char *function, int al
     return (inst->data.mode & allowedModes) || instance_refuse_call(inst, function);
 }
 
+/* Two times closer than this are the same instant: 1e-9 of their size (1e-9 s below 1 s). A
+ * relative rule, as FMI 2.0.5 section 4.2.2 advises: a master that adds up its step sizes drifts
+ * from the exact communication points by rounding, in proportion to the time. */
+static inline double instance_time_slack(double time) { return 1e-9 * fmax(1.0, fabs(time)); }
+
 /* fmi2/3SetDebugLogging: loggingOn applies to each of the named categories (to all of them
  * when nCategories is 0); the others stay as they are. Every category must be one of
  * modelDescription.xml's, or nothing changes. */
@@ -161,7 +227,10 @@ Status instance_reset(Instance *inst);
 Status instance_setup_experiment(Instance *inst, double startTime, bool toleranceDefined,
                                  double tolerance, bool stopTimeDefined, double stopTime);
 /* An error (logged, naming `function`) where `time` lies past a defined stop time: FMI 2.0.5
- * section 2.1.6 and FMI 3.0.2 section 2.3.2, computing past it is an error. */
+ * section 2.1.6 and FMI 3.0.2 section 2.3.2, computing past it is an error. Co-Simulation checks
+ * the end of every doStep; Model Exchange what the importer completes at its time (an integrator
+ * step, an event), not setTime: a variable-step integrator may evaluate the model beyond the
+ * point it returns at, and interpolate back. */
 Status instance_check_stop_time(Instance *inst, const char *function, double time);
 Status instance_enter_initialization(Instance *inst);
 Status instance_exit_initialization(Instance *inst);
@@ -188,7 +257,7 @@ Status instance_set_boolean(Instance *inst, unsigned vr, bool value);
 /* Co-simulation. */
 Status instance_do_step(Instance *inst, double currentTime, double stepSize);
 
-/* Model exchange. */
+/* Model exchange (the glue's refusals when MODEL_HAS_MODEL_EXCHANGE is 0). */
 Status instance_set_time(Instance *inst, double time);
 Status instance_set_states(Instance *inst, const double *states, size_t n);
 Status instance_get_states(Instance *inst, double *states, size_t n);
@@ -198,7 +267,8 @@ Status instance_get_nominals(Instance *inst, double *nominals, size_t n);
 /* Next time event: the release, while it lies ahead. */
 bool instance_next_time_event(const Instance *inst, double *time);
 
-/* Directional derivatives of derivatives/outputs with respect to states and inputs. */
+/* Directional derivatives of derivatives/outputs with respect to states and inputs (the glue's
+ * refusal when MODEL_HAS_DIRECTIONAL_DERIVATIVES is 0). */
 Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
                                        const unsigned *knowns, size_t nKnown,
                                        const double *seed, double *sensitivity);

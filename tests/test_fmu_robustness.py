@@ -224,6 +224,14 @@ def _null_intermediate_update():
     return fmi3IntermediateUpdateCallback()
 
 
+def _restore(inst: "Instance", saved) -> None:
+    """Back to the FMU state `saved` (and free it): after an error, the standard's way on."""
+    try:
+        assert inst.call("setFMUState", saved) == OK, inst.log[-2:]
+    finally:
+        inst.fmu.freeFMUState(saved)
+
+
 def bits(array: np.ndarray) -> bytes:
     """The exact bytes of a float array: equal bits, not merely equal values."""
     return np.ascontiguousarray(array, dtype=np.float64).tobytes()
@@ -605,7 +613,8 @@ def _corruptions(unz: Unzipped) -> dict:
 @pytest.mark.parametrize("version", [2, 3])
 def test_corrupt_serialized_states_are_refused(unzipped, version):
     """Wrong size, flipped magic, a foreign version, out-of-range parameter bytes and a bad
-    boolean byte: deserialize returns an error with a message, and the instance carries on."""
+    boolean byte: deserialize returns an error with a message, and the good bytes give back a
+    state that runs."""
     unz = unzipped[version]
     corruptions, good = _corruptions(unz)
     inst = Instance(unz)
@@ -619,9 +628,10 @@ def test_corrupt_serialized_states_are_refused(unzipped, version):
             for word in words:
                 assert word in message, (label, message)
             assert_outputs_finite(inst)
-        # the good bytes are accepted, and the instance still runs
+        # the good bytes are accepted, and the state they give runs
         state = inst.fmu.deserializeFMUState(good)
-        inst.fmu.freeFMUState(state)
+        _restore(inst, state)
+        assert inst.enter_init() == OK and inst.exit_init() == OK
         assert inst.step(0.0, STEP) == OK
         assert_outputs_finite(inst)
     finally:
@@ -795,18 +805,21 @@ def _range(unz: Unzipped, name: str) -> tuple[float, float]:
 
 def _check_refused_set(inst: Instance, name: str, value, setter) -> None:
     """Setting `name` = `value` is refused with a message naming it and its range; the old
-    value stays, and the instance then initializes and steps with finite outputs."""
+    value stays (read in the error state the refusal leaves), and the FMU state taken before it
+    gives back an instance that initializes and steps with finite outputs."""
     lo, hi = _range(inst.unz, name)
+    saved = inst.fmu.getFMUState()
     mark = len(inst.log)
     assert setter([name], [value]) == ERROR, f"{name} = {value} accepted"
     assert_names_variable_and_range(inst.last_error(mark), name, lo, hi)
-    assert inst.enter_init() == OK
     assert_outputs_finite(inst)
     start = inst.unz.by_name[name].start
     current = inst.get_real([name])[0] if inst.unz.by_name[name].type in ("Real", "Float64") \
         else (inst.fmu.getInteger if inst.version == 2 else inst.fmu.getInt32)(
             [inst.unz.vr(name)])[0]
     assert current == float(start), f"{name} changed to {current} by a refused set"
+    _restore(inst, saved)
+    assert inst.enter_init() == OK
     assert inst.exit_init() == OK
     assert inst.step(0.0, STEP) == OK
     assert_outputs_finite(inst)
@@ -859,10 +872,12 @@ def test_bad_input_in_step_mode_is_refused_and_outputs_stay_finite(unzipped, ver
         for name, value in [("input.force.x", math.nan), ("input.force.y", -math.inf),
                             ("input.tensionRestLengthChange", 5.0)]:
             lo, hi = _range(inst.unz, name)
+            saved = inst.fmu.getFMUState()
             mark = len(inst.log)
             assert inst.set_real([name], [value]) == ERROR
             assert_names_variable_and_range(inst.last_error(mark), name, lo, hi)
             assert_outputs_finite(inst)
+            _restore(inst, saved)
         inst.run(0.01, 5)
     finally:
         inst.free()
@@ -929,7 +944,8 @@ def test_release_point_on_an_anchor_gives_no_nan_outputs(unzipped, version):
 def test_bad_do_step_arguments_are_refused(unzipped, version):
     """Negative, zero, NaN and infinite steps, and a currentCommunicationPoint that does not
     match the FMU time (ahead, behind, NaN): error, a message naming the argument and the
-    value, the FMU time unchanged, finite outputs, and the next proper step works."""
+    value, the FMU time unchanged, finite outputs; after the FMU state from before the call is
+    set again, the next proper step works."""
     inst = Instance(unzipped[version])
     try:
         inst.initialize()
@@ -945,6 +961,7 @@ def test_bad_do_step_arguments_are_refused(unzipped, version):
                  (0.0, 1e-3, "currentCommunicationPoint"),
                  (math.nan, 1e-3, "currentCommunicationPoint")]
         for current, size, argument in cases:
+            saved = inst.fmu.getFMUState()
             mark = len(inst.log)
             assert inst.step(current, size) == ERROR, (current, size)
             message = inst.last_error(mark)
@@ -955,6 +972,7 @@ def test_bad_do_step_arguments_are_refused(unzipped, version):
                 _assert_states_value(message.split("FMU time", 1)[1], t)
             assert inst.get_real(["time"]) == [t]
             assert bits(inst.outputs()) == bits(before)
+            _restore(inst, saved)
         assert inst.step(t, STEP) == OK
         assert_outputs_finite(inst)
     finally:
@@ -973,40 +991,41 @@ def _expect_sequence_error(inst: Instance, status: int, function: str, mark: int
         assert state in message, message
 
 
+def _refused(inst: Instance, call, function: str, state: str | None = None) -> None:
+    """`call()` is refused out of sequence (Error, a message naming `function` and the state);
+    the refusal leaves the error state, and the FMU state from before the call is set again."""
+    saved = inst.fmu.getFMUState()
+    mark = len(inst.log)
+    _expect_sequence_error(inst, call(), function, mark, state)
+    _restore(inst, saved)
+
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_calls_out_of_sequence_are_refused(unzipped, version):
     p = "fmi2" if version == 2 else "fmi3"
-    get_real = f"{p}GetReal" if version == 2 else "fmi3GetFloat64"
     inst = Instance(unzipped[version])
     try:
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.step(0.0, STEP), f"{p}DoStep", mark, "Instantiated")
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.get_real_status(["position.y"]), get_real, mark,
-                               "Instantiated")
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.exit_init(), f"{p}ExitInitializationMode", mark,
-                               "Instantiated")
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.call("terminate"), f"{p}Terminate", mark)
+        _refused(inst, lambda: inst.step(0.0, STEP), f"{p}DoStep", "Instantiated")
+        if version == 2:  # FMI 3 allows getters in Instantiated (the start values)
+            _refused(inst, lambda: inst.get_real_status(["position.y"]), "fmi2GetReal",
+                     "Instantiated")
+        _refused(inst, inst.exit_init, f"{p}ExitInitializationMode", "Instantiated")
+        _refused(inst, lambda: inst.call("terminate"), f"{p}Terminate")
         assert inst.enter_init() == OK
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.step(0.0, STEP), f"{p}DoStep", mark,
-                               "InitializationMode")
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.enter_init(), f"{p}", mark)
+        _refused(inst, lambda: inst.step(0.0, STEP), f"{p}DoStep", "InitializationMode")
+        _refused(inst, inst.enter_init, p)
         assert inst.exit_init() == OK
-        mark = len(inst.log)
-        _expect_sequence_error(inst, inst.exit_init(), f"{p}ExitInitializationMode", mark,
-                               "StepMode")
+        _refused(inst, inst.exit_init, f"{p}ExitInitializationMode", "StepMode")
         # a fixed parameter after initialization: names the variable and the reason
+        saved = inst.fmu.getFMUState()
         mark = len(inst.log)
         assert inst.set_real(["spider.mass"], [2e-6]) == ERROR
         message = inst.last_error(mark)
         assert "spider.mass" in message and "StepMode" in message, message
         assert inst.get_real(["spider.mass"]) == [1.6e-6]
         assert_outputs_finite(inst)
-        # the instance is unharmed: it steps on
+        _restore(inst, saved)
+        # the restored instance steps on
         inst.run(0.0, 3)
         assert inst.call("terminate") == OK
         mark = len(inst.log)
@@ -1046,9 +1065,11 @@ def test_model_exchange_calls_on_a_cosimulation_instance_are_refused(unzipped, v
             args = {0: [], 1: [0.5], 2: [buffer, 5]}[len(argtypes)]
             if argtypes and argtypes[0] is c_double:
                 args = [0.5]
+            saved = inst.fmu.getFMUState()
             mark = len(inst.log)
             _expect_sequence_error(inst, inst.raw(function, argtypes, *args), function, mark)
             assert bits(inst.outputs()) == bits(before), function
+            _restore(inst, saved)
         if phase == "step":
             inst.run(0.0, 3)
     finally:
@@ -1089,15 +1110,28 @@ def test_model_exchange_bad_arguments_are_refused(unzipped, version):
                  ("getEventIndicators", ((c_double * 5)(), 2), "3"),
                  ("setTime", (math.nan,), "finite")]
         for function, args, word in cases:
+            saved = inst.fmu.getFMUState()
             mark = len(inst.log)
             assert inst.call(function, *args) == ERROR, function
             assert word in inst.last_error(mark), (function, inst.messages(mark))
             assert_outputs_finite(inst)
+            _restore(inst, saved)
         derivatives = (c_double * 5)()
         assert inst.call(get_der, derivatives, 5) == OK
         assert all(math.isfinite(v) for v in derivatives)
     finally:
         inst.free()
+
+
+def _refused_naming(inst: Instance, call, *words: str) -> None:
+    """`call()` returns Error with a message holding every one of `words`; the FMU state from
+    before the call is set again afterwards (the error leaves the instance in the error state)."""
+    saved = inst.fmu.getFMUState()
+    mark = len(inst.log)
+    assert call() == ERROR, words
+    message = inst.last_error(mark)
+    assert all(word in message for word in words), message
+    _restore(inst, saved)
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -1110,65 +1144,60 @@ def test_setting_calculated_outputs_and_unknown_references_is_refused(unzipped, 
                 inst.initialize()
             for name in ("radial.stiffness", "web.dragCoefficient", "position.y",
                          "energy.kinetic", "der(position.y)", "time"):
-                mark = len(inst.log)
-                assert inst.set_real([name], [1.0]) == ERROR, name
-                message = inst.last_error(mark)
-                assert name in message and "cannot be set" in message, message
-            mark = len(inst.log)
-            setter = inst.fmu.setBoolean
-            try:
-                setter([unz.vr("taut.tension")], [True])
-                status = OK
-            except FMICallException as exc:
-                status = exc.status
-            assert status == ERROR and "taut.tension" in inst.last_error(mark)
+                _refused_naming(inst, lambda: inst.set_real([name], [1.0]), name,
+                                "cannot be set")
+            _refused_naming(inst, lambda: inst.call("setBoolean", [unz.vr("taut.tension")],
+                                                    [True]), "taut.tension")
             for vr in (9999, 2**32 - 1, 5, 105):
-                mark = len(inst.log)
-                assert inst.set_real([vr], [1.0]) == ERROR
-                assert str(vr) in inst.last_error(mark)
+                _refused_naming(inst, lambda: inst.set_real([vr], [1.0]), str(vr))
             # a Real value reference through the Integer setter is not a variable of that type
-            mark = len(inst.log)
-            assert inst.set_integer([unz.vr("spider.mass")], [1]) == ERROR
-            assert str(unz.vr("spider.mass")) in inst.last_error(mark)
+            _refused_naming(inst, lambda: inst.set_integer([unz.vr("spider.mass")], [1]),
+                            str(unz.vr("spider.mass")))
         for vr in (9999, 5):
-            mark = len(inst.log)
-            assert inst.get_real_status([vr]) == ERROR
-            assert str(vr) in inst.last_error(mark)
+            _refused_naming(inst, lambda: inst.get_real_status([vr]), str(vr))
         assert_outputs_finite(inst)
         assert inst.get_real(["radial.stiffness"])[0] == pytest.approx(0.833, rel=1e-3)
     finally:
         inst.free()
 
 
+@pytest.mark.parametrize("logging_on", [True, False])
 @pytest.mark.parametrize("version, kind", [(2, "cs"), (2, "me"), (3, "cs"), (3, "me")])
-def test_wrong_guid_or_instantiation_token_is_refused_with_a_message(unzipped, version, kind):
+def test_wrong_guid_or_instantiation_token_is_refused_with_a_message(unzipped, version, kind,
+                                                                     logging_on):
+    """A wrong or NULL GUID / instantiation token gives no instance and a message naming it,
+    with loggingOn = false too in FMI 2 (errors are always reported there); in FMI 3 with
+    loggingOn = false the FMU calls no logger at all (24.3)."""
     unz = unzipped[version]
-    log: list[str] = []
     holder = Instance(unz, kind=kind)
     try:
         fmu = holder.fmu
+        mark = len(holder.log)
         wrong = b"{00000000-0000-0000-0000-000000000000}"
         if version == 2:
             component = fmu.fmi2Instantiate(b"wrong", 1 if kind == "cs" else 0, wrong, b"",
-                                            byref(holder._callbacks), False, False)
+                                            byref(holder._callbacks), False, logging_on)
         elif kind == "cs":
             component = fmu.fmi3InstantiateCoSimulation(
-                b"wrong", wrong, b"", False, False, False, False, (c_uint * 0)(), 0, None,
+                b"wrong", wrong, b"", False, logging_on, False, False, (c_uint * 0)(), 0, None,
                 fmu.logMessage, _null_intermediate_update())
         else:
-            component = fmu.fmi3InstantiateModelExchange(b"wrong", wrong, b"", False, False,
+            component = fmu.fmi3InstantiateModelExchange(b"wrong", wrong, b"", False, logging_on,
                                                          None, fmu.logMessage)
-        log = [m for s, _, m in holder.log if s >= ERROR]
         assert not component
-        word = "GUID" if version == 2 else "instantiationToken"
-        assert log and word in log[-1] and unz.md.guid in log[-1], log
+        log = [m for s, _, m in holder.log[mark:] if s >= ERROR]
+        if version == 3 and not logging_on:
+            assert holder.log[mark:] == []
+        else:
+            word = "GUID" if version == 2 else "instantiationToken"
+            assert log and word in log[-1] and unz.md.guid in log[-1], log
         # a NULL GUID/token is refused the same way, not dereferenced
         if version == 2:
             assert not fmu.fmi2Instantiate(b"null", 1, None, b"", byref(holder._callbacks),
-                                           False, False)
+                                           False, logging_on)
         else:
-            assert not fmu.fmi3InstantiateModelExchange(b"null", None, b"", False, False, None,
-                                                        fmu.logMessage)
+            assert not fmu.fmi3InstantiateModelExchange(b"null", None, b"", False, logging_on,
+                                                        None, fmu.logMessage)
     finally:
         holder.free()
 
@@ -1176,23 +1205,30 @@ def test_wrong_guid_or_instantiation_token_is_refused_with_a_message(unzipped, v
 @pytest.mark.parametrize("kind", ["cs", "me"])
 def test_fmi3_null_log_message_is_allowed(unzipped, kind):
     """FMI 3.0 allows logMessage = NULL: the instance works, and errors (which cannot be
-    logged) still return an error status without crashing."""
+    logged) still return an error status without crashing (each leaves it Terminated; the FMU
+    state from before brings it back)."""
     unz = unzipped[3]
     inst = Instance(unz, kind=kind, null_logger=True)
+
+    def refused(call) -> None:
+        saved = inst.fmu.getFMUState()
+        assert call() == ERROR
+        _restore(inst, saved)
+
     try:
-        assert inst.set_real(["spider.mass"], [math.nan]) == ERROR
-        assert inst.set_integer(["radial.count"], [0]) == ERROR
-        assert inst.set_real([9999], [1.0]) == ERROR
-        assert inst.get_real_status(["position.y"]) == ERROR  # before initialization
-        assert inst.call("deserializeFMUState", b"garbage") == ERROR
+        refused(lambda: inst.set_real(["spider.mass"], [math.nan]))
+        refused(lambda: inst.set_integer(["radial.count"], [0]))
+        refused(lambda: inst.set_real([9999], [1.0]))
+        refused(inst.exit_init)  # before initialization
+        refused(lambda: inst.call("deserializeFMUState", b"garbage"))
         inst.initialize(SIM2)
         if kind == "cs":
-            assert inst.step(0.0, -1.0) == ERROR
+            refused(lambda: inst.step(0.0, -1.0))
             run = inst.run(0.0, LAUNCH_STEPS)
             assert bits(run) == bits(launch(unz, SIM2))
         else:
-            assert inst.call("setTime", math.nan) == ERROR
             assert inst.call("enterContinuousTimeMode") == OK
+            refused(lambda: inst.call("setTime", math.nan))
             derivatives = (c_double * 5)()
             assert inst.call("getContinuousStateDerivatives", derivatives, 5) == OK
             assert all(math.isfinite(v) for v in derivatives)
@@ -1210,6 +1246,8 @@ def test_debug_logging_and_unknown_categories(unzipped, version):
         mark = len(inst.log)
         assert inst.call("setDebugLogging", True, ["noSuchCategory"]) == ERROR
         assert "logStatusError" in inst.last_error(mark)
+        assert inst.call("reset") == OK  # the error left the instance in the error state
+        mark = len(inst.log)
         assert inst.call("setDebugLogging", True, ["logEvents", "logStatusError"]) == OK
         inst.initialize()
         inst.run(0.0, 3)

@@ -310,17 +310,18 @@ static void *instantiate(Owner *owner, const char *name, int me, const char *tok
     void *c;
     snprintf(owner->env.name, sizeof owner->env.name, "%s", name ? name : "");
     owner->env.magic = ENV_MAGIC;
+    /* loggingOn: every refusal must say why (with loggingOn = false an FMI 3 FMU says nothing) */
     if (version == 2) {
         owner->cb = callbacks2(cbKind, &owner->env);
         c = f2Instantiate(name, me ? fmi2ModelExchange : fmi2CoSimulation, token,
-                          "file:///nonexistent/resources", &owner->cb, fmi2False, fmi2False);
+                          "file:///nonexistent/resources", &owner->cb, fmi2False, fmi2True);
     } else if (me) {
         c = f3InstantiateModelExchange(name, token, "/nonexistent/resources/", fmi3False,
-                                       fmi3False, &owner->env,
+                                       fmi3True, &owner->env,
                                        cbKind == CB_NO_LOGGER ? NULL : logger3);
     } else {
         c = f3InstantiateCoSimulation(name, token, "/nonexistent/resources/", fmi3False,
-                                      fmi3False, fmi3False, fmi3False, NULL, 0, &owner->env,
+                                      fmi3True, fmi3False, fmi3False, NULL, 0, &owner->env,
                                       cbKind == CB_NO_LOGGER ? NULL : logger3, NULL);
     }
     calls++;
@@ -480,6 +481,21 @@ static int set_one_real(void *c, const char *name, double value) {
     do {                                                                                        \
         const int st_ = (call);                                                                 \
         CHECK(st_ == 3, "expected an error from %s, got %d", #call, st_);                       \
+    } while (0)
+
+/* A refusal the instance c carries on after: the FMU state from before the check is set again
+ * (an Error leaves FMI 2 in its Error state and FMI 3 in Terminated: FMI 2.0.5 sections 3.2.3 and
+ * 4.2.4, FMI 3.0.2 section 2.3.1). get_state and friends are defined below. */
+static int get_state(void *c, void **s);
+static int set_state(void *c, void *s);
+static int free_state(void *c, void **s);
+#define REFUSED(c, check)                                                                       \
+    do {                                                                                        \
+        void *saved_ = NULL;                                                                    \
+        CHECK(get_state((c), &saved_) == 0, "get the state before %s", #check);                 \
+        check;                                                                                  \
+        CHECK(set_state((c), saved_) == 0 && free_state((c), &saved_) == 0,                     \
+              "set the state from before %s", #check);                                          \
     } while (0)
 
 /* ---- 1. launches ----------------------------------------------------------------------------- */
@@ -675,13 +691,13 @@ static void bad_values(void) {
             const double bad[] = {NAN, INFINITY, -INFINITY, v->min - fabs(v->min) - 1.0,
                                   v->max + fabs(v->max) + 1.0, -1e308, 1e308};
             for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
-                EXPECT_ERROR_NAMING(set_real(c, &v->vr, 1, &bad[k]), v->name);
+                REFUSED(c, EXPECT_ERROR_NAMING(set_real(c, &v->vr, 1, &bad[k]), v->name));
             }
         } else {
             const int bad[] = {(int)v->min - 1, (int)v->max + 1, INT_MIN, INT_MAX};
             for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
                 if (bad[k] >= v->min && bad[k] <= v->max) continue;
-                EXPECT_ERROR_NAMING(set_int(c, &v->vr, 1, &bad[k]), v->name);
+                REFUSED(c, EXPECT_ERROR_NAMING(set_int(c, &v->vr, 1, &bad[k]), v->name));
             }
         }
         CHECK(enter_init(c, 0, 0.0, 0.0) == 0 && exit_init(c) == 0, "initialize after bad %s",
@@ -699,57 +715,57 @@ static void bad_calls(void) {
     const int one = 1;
     const unsigned unknown = 9999, mass = var("spider.mass")->vr;
     /* before initialization */
-    EXPECT_ERROR(do_step(c, 0.0, 1e-3));
-    EXPECT_ERROR(read_outputs(c, out));
-    EXPECT_ERROR(exit_init(c));
-    EXPECT_ERROR(terminate_(c));
-    EXPECT_ERROR_NAMING(set_real(c, &unknown, 1, &value), "9999");
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, 1e-3)));
+    if (version == 2) REFUSED(c, EXPECT_ERROR(read_outputs(c, out))); /* FMI 3: start values */
+    REFUSED(c, EXPECT_ERROR(exit_init(c)));
+    REFUSED(c, EXPECT_ERROR(terminate_(c)));
+    REFUSED(c, EXPECT_ERROR_NAMING(set_real(c, &unknown, 1, &value), "9999"));
     for (int i = 0; i < nVars; i++)
         if (vars[i].type == 'R' && !is(&vars[i], "parameter") && !is(&vars[i], "input"))
-            EXPECT_ERROR_NAMING(set_real(c, &vars[i].vr, 1, &value), vars[i].name);
+            REFUSED(c, EXPECT_ERROR_NAMING(set_real(c, &vars[i].vr, 1, &value), vars[i].name));
     CHECK(set_real(c, NULL, 0, NULL) == 0, "empty setReal with NULL arrays");
-    EXPECT_ERROR(set_real(c, NULL, 1, &value));
-    EXPECT_ERROR_NAMING(set_int(c, &mass, 1, &one), "1");
+    REFUSED(c, EXPECT_ERROR(set_real(c, NULL, 1, &value)));
+    REFUSED(c, EXPECT_ERROR_NAMING(set_int(c, &mass, 1, &one), "1"));
     /* initialization mode */
     CHECK(enter_init(c, 0, 0.0, 0.0) == 0, "enter initialization");
-    EXPECT_ERROR_NAMING(get_real(c, &unknown, 1, &value), "9999");
-    EXPECT_ERROR(do_step(c, 0.0, 1e-3));
-    EXPECT_ERROR(enter_init(c, 0, 0.0, 0.0));
-    EXPECT_ERROR(set_time(c, 0.0));    /* ME function on a CS instance */
-    EXPECT_ERROR(get_der(c, x, 5));
-    EXPECT_ERROR(get_ind(c, x, 3));
+    REFUSED(c, EXPECT_ERROR_NAMING(get_real(c, &unknown, 1, &value), "9999"));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, 1e-3)));
+    REFUSED(c, EXPECT_ERROR(enter_init(c, 0, 0.0, 0.0)));
+    REFUSED(c, EXPECT_ERROR(set_time(c, 0.0))); /* ME function on a CS instance */
+    REFUSED(c, EXPECT_ERROR(get_der(c, x, 5)));
+    REFUSED(c, EXPECT_ERROR(get_ind(c, x, 3)));
     CHECK(exit_init(c) == 0, "exit initialization");
     /* step mode */
-    EXPECT_ERROR(exit_init(c));
-    EXPECT_ERROR_NAMING(set_one_real(c, "spider.mass", 2e-6), "spider.mass");
-    EXPECT_ERROR(enter_event(c));
-    EXPECT_ERROR(enter_ct(c));
-    EXPECT_ERROR(set_states(c, x, 5));
-    EXPECT_ERROR(get_states(c, x, 5));
-    EXPECT_ERROR(get_nom(c, x, 5));
-    EXPECT_ERROR(completed(c));
-    EXPECT_ERROR(update_discrete(c));
-    EXPECT_ERROR_NAMING(do_step(c, 0.0, -1e-3), "communicationStepSize");
-    EXPECT_ERROR(do_step(c, 0.0, 0.0));
-    EXPECT_ERROR(do_step(c, 0.0, NAN));
-    EXPECT_ERROR(do_step(c, 0.0, INFINITY));
-    EXPECT_ERROR_NAMING(do_step(c, 0.5, 1e-3), "currentCommunicationPoint");
-    EXPECT_ERROR(do_step(c, NAN, 1e-3));
+    REFUSED(c, EXPECT_ERROR(exit_init(c)));
+    REFUSED(c, EXPECT_ERROR_NAMING(set_one_real(c, "spider.mass", 2e-6), "spider.mass"));
+    REFUSED(c, EXPECT_ERROR(enter_event(c)));
+    REFUSED(c, EXPECT_ERROR(enter_ct(c)));
+    REFUSED(c, EXPECT_ERROR(set_states(c, x, 5)));
+    REFUSED(c, EXPECT_ERROR(get_states(c, x, 5)));
+    REFUSED(c, EXPECT_ERROR(get_nom(c, x, 5)));
+    REFUSED(c, EXPECT_ERROR(completed(c)));
+    REFUSED(c, EXPECT_ERROR(update_discrete(c)));
+    REFUSED(c, EXPECT_ERROR_NAMING(do_step(c, 0.0, -1e-3), "communicationStepSize"));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, 0.0)));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, NAN)));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, INFINITY)));
+    REFUSED(c, EXPECT_ERROR_NAMING(do_step(c, 0.5, 1e-3), "currentCommunicationPoint"));
+    REFUSED(c, EXPECT_ERROR(do_step(c, NAN, 1e-3)));
     check_outputs_finite(c, "bad doStep");
     CHECK(do_step(c, 0.0, 1e-3) == 0, "doStep after the bad ones");
     CHECK(terminate_(c) == 0, "terminate");
-    EXPECT_ERROR(do_step(c, 1e-3, 1e-3));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 1e-3, 1e-3)));
     free_instance(c);
     /* model exchange instance: doStep refused, bad states refused */
     c = initialized(&mainOwner, "sequenceME", 1);
-    EXPECT_ERROR(do_step(c, 0.0, 1e-3));
+    REFUSED(c, EXPECT_ERROR(do_step(c, 0.0, 1e-3)));
     CHECK(enter_ct(c) == 0, "enter continuous time");
     x[1] = NAN;
-    EXPECT_ERROR(set_states(c, x, 5));
+    REFUSED(c, EXPECT_ERROR(set_states(c, x, 5)));
     x[1] = 0.0;
-    EXPECT_ERROR(set_states(c, x, 4));
-    EXPECT_ERROR(get_der(c, x, 6));
-    EXPECT_ERROR(set_time(c, NAN));
+    REFUSED(c, EXPECT_ERROR(set_states(c, x, 4)));
+    REFUSED(c, EXPECT_ERROR(get_der(c, x, 6)));
+    REFUSED(c, EXPECT_ERROR(set_time(c, NAN)));
     EXPECT_ERROR_STATUS(set_states(c, NULL, 5));
     check_outputs_finite(c, "bad ME calls");
     free_instance(c);
@@ -772,9 +788,10 @@ static void bad_calls(void) {
         CHECK(c != NULL, "instantiate with callbacks kind %d", kind);
         if (!c) continue;
         value = NAN;
-        CHECK(set_real(c, &mass, 1, &value) == 3, "NaN mass accepted (callbacks kind %d)", kind);
+        REFUSED(c, CHECK(set_real(c, &mass, 1, &value) == 3,
+                         "NaN mass accepted (callbacks kind %d)", kind));
         CHECK(enter_init(c, 0, 0.0, 0.0) == 0 && exit_init(c) == 0, "initialize");
-        CHECK(do_step(c, 0.0, -1.0) == 3, "negative step accepted");
+        REFUSED(c, CHECK(do_step(c, 0.0, -1.0) == 3, "negative step accepted"));
         for (int k = 0; k < 50; k++) CHECK(do_step(c, k * 1e-3, 1e-3) == 0, "doStep");
         check_outputs_finite(c, "a run without a logger");
         {

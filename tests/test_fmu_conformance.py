@@ -17,11 +17,13 @@ import zlib
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ctypes import POINTER, byref, c_bool, c_double, c_size_t
+from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_void_p, sizeof
 
+import hypothesis.strategies as st
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from hypothesis import given, settings
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
 
 from slingctl.batch import BatchLauncher
@@ -658,5 +660,87 @@ def test_inputs_before_the_release_are_ignored_and_said_once(unzipped, version):
         assert inst.get_real(["position.x", "position.y"]) == start
         said = [m for m in inst.messages(mark) if "inputs are ignored until release.time" in m]
         assert len(said) == 1, inst.messages(mark)
+    finally:
+        inst.free()
+
+
+# -- 24.2: no computing past a defined stopTime -----------------------------------------------------
+
+
+def with_stop_time(inst: Instance, stop: float, start: float = 0.0) -> int:
+    """setupExperiment / enterInitializationMode with a defined stop time."""
+    if inst.version == 2:
+        status = inst.call("setupExperiment", None, start, stop)
+        return status if status > OK else inst.call("enterInitializationMode")
+    return inst.call("enterInitializationMode", None, start, stop)
+
+
+@settings(max_examples=15, deadline=None)
+@given(stop=st.floats(1e-3, 0.05), n=st.integers(1, 20), beyond=st.floats(1e-6, 1e-2))
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_step_past_the_stop_time_is_an_error(unzipped, version, stop, n, beyond):
+    """FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: "if the environment tries to compute
+    past stopTime the FMU has to return Error". n steps of stop/n, their time added up by the
+    master, end on the stop time (to rounding) and are accepted; the next one, of any size, is
+    an error that names the stop time; without a stop time the same step is taken."""
+    inst = Instance(unzipped[version])
+    free = Instance(unzipped[version])
+    try:
+        assert with_stop_time(inst, stop) == OK and inst.exit_init() == OK
+        free.initialize()
+        t, h = 0.0, stop / n
+        for _ in range(n):
+            assert inst.step(t, h) == OK and free.step(t, h) == OK, inst.messages()[-1:]
+            t += h
+        mark = len(inst.log)
+        assert inst.step(t, beyond) == ERROR
+        message = inst.last_error(mark)
+        assert float(re.search(r"stopTime = ([0-9.eE+-]+) s", message).group(1)) == stop, message
+        assert free.step(t, beyond) == OK
+    finally:
+        inst.free()
+        free.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_model_exchange_completes_nothing_past_the_stop_time(unzipped, version):
+    """In Model Exchange the importer's integrator may evaluate the model past the stop time
+    (CVODE steps beyond its output point and interpolates back), so setTime there is allowed;
+    an integrator step or an event completed there is an error."""
+    p = f"fmi{version}"
+    flag = c_int if version == 2 else c_bool
+    events = (flag * 2)()
+
+    def completed_step() -> int:
+        return inst.raw(f"{p}CompletedIntegratorStep", [flag, c_void_p, c_void_p], 1,
+                        byref(events, 0), byref(events, sizeof(flag)))
+
+    def event() -> int:
+        status = inst.raw(f"{p}EnterEventMode", [])
+        return status if status != OK else inst.call("enterContinuousTimeMode")
+
+    for completes in (completed_step, event):
+        inst = Instance(unzipped[version], kind="me")
+        try:
+            assert with_stop_time(inst, 0.01) == OK and inst.exit_init() == OK
+            assert inst.call("enterContinuousTimeMode") == OK
+            assert inst.call("setTime", 0.01) == OK
+            assert completes() == OK
+            assert inst.call("setTime", 0.0125) == OK
+            mark = len(inst.log)
+            assert completes() == ERROR
+            assert "stopTime" in inst.last_error(mark)
+        finally:
+            inst.free()
+
+
+@pytest.mark.parametrize("stop", [-1.0, math.nan, math.inf])
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_stop_time_before_the_start_is_refused(unzipped, version, stop):
+    inst = Instance(unzipped[version])
+    try:
+        mark = len(inst.log)
+        assert with_stop_time(inst, stop) == ERROR
+        assert "stopTime" in inst.last_error(mark)
     finally:
         inst.free()

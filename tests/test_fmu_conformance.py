@@ -744,3 +744,51 @@ def test_a_stop_time_before_the_start_is_refused(unzipped, version, stop):
         assert "stopTime" in inst.last_error(mark)
     finally:
         inst.free()
+
+
+# -- 24.7: the documentation page and what Model Exchange logs ------------------------------------
+
+
+def _documentation(fmu: Path) -> str:
+    with zipfile.ZipFile(fmu) as archive:
+        return " ".join(archive.read("documentation/index.html").decode().split())
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_documentation_says_what_each_input_acts_on(fmu_paths, version):
+    """24.7: for each input the page lists exactly the outputs and state derivatives whose
+    ModelStructure dependencies name it (read back from modelDescription.xml), says that the
+    rest-length change rescales the line's stiffness, and gives the default experiment."""
+    md = read_model_description(str(fmu_paths[version]))
+    page = _documentation(fmu_paths[version])
+    unknowns = [*md.outputs, *md.derivatives]
+    for v in md.modelVariables:
+        if v.causality != "input":
+            continue
+        expected = {u.variable.name for u in unknowns if v in (u.dependencies or [])}
+        item = re.search(rf"<li><code>{re.escape(v.name)}</code>: (.*?)</li>", page)
+        assert item, v.name
+        assert set(re.findall(r"<code>(.*?)</code>", item.group(1))) == expected, v.name
+    assert "Kt(u) = Et At / (Lte + u) = Kt Lte / (Lte + u)" in page
+    e = md.defaultExperiment
+    shown = re.search(r"From (\S+) s to (\S+) s .*?relative tolerance (\S+), communication step "
+                      r"(\S+) s", page)
+    assert [float(x) for x in shown.groups()] == [float(e.startTime), float(e.stopTime),
+                                                  float(e.tolerance), float(e.stepSize)]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_model_exchange_logs_no_tolerance_it_does_not_use(unzipped, version):
+    """24.7: an ME instance (the importer integrates) logged "relative tolerance 1e-08" at
+    exitInitializationMode and warned that an importer's tolerance of 1 was ignored for
+    solver.tolerance: it uses neither. Co-Simulation still says both."""
+    said = {}
+    for kind in ("cs", "me"):
+        inst = Instance(unzipped[version], kind=kind)
+        try:
+            assert inst.enter_init(tolerance=1.0) <= 1 and inst.exit_init() == OK
+            said[kind] = [m for m in inst.messages() if "tolerance" in m]
+        finally:
+            inst.free()
+    assert said["me"] == []
+    assert len(said["cs"]) == 2, said["cs"]

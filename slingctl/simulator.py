@@ -56,6 +56,10 @@ def check_memory(samples: int, columns: int) -> None:
                             "widen the output interval or record fewer outputs")
 
 
+#: The FMU's log categories of its warnings, discarded steps and errors.
+_STATUS_CATEGORIES = ("logStatusWarning", "logStatusDiscard", "logStatusError")
+
+
 class _LogBuffer:
     """Collects the FMU's log messages so errors can quote them."""
 
@@ -378,6 +382,9 @@ class Simulator:
             instance.instantiate(callbacks=self._callbacks)
         else:
             instance.instantiate(logMessage=self._log.fmi3_logger())
+        # the messages an error quotes, without logEvents' chatter (with loggingOn = false an
+        # FMI 3 FMU logs nothing, an FMI 2 FMU no Discard)
+        instance.setDebugLogging(True, list(_STATUS_CATEGORIES))
         return instance
 
     def close(self) -> None:

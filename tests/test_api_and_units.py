@@ -91,3 +91,15 @@ def test_params_is_a_table_with_integers_switches_and_calculated_parameters(fmu_
                             "spider.quadraticDragCoefficient"}
     assert derived["radial.stiffness"][2] == "N/m"
     assert float(derived["radial.stiffness"][1]) == pytest.approx(0.8328, rel=1e-3)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_an_error_of_the_fmu_is_quoted_and_the_next_launch_runs(fmu_paths, version):
+    """The FMU's own refusal (the release point on a radial anchor: each value is in range) is
+    quoted in FMI 3 too, whose FMU calls no logger under loggingOn = false unless the Simulator
+    enables the status categories; the Simulator's next launch starts afresh."""
+    with Simulator(fmu_paths[version]) as simulator:
+        with pytest.raises(SlingctlError, match="the release point .* lies on a radial anchor"):
+            simulator.launch({"release.x0": -0.03395, "release.y0": 0.0}, stop_time=0.01)
+        launch = simulator.launch(stop_time=0.01)
+        assert launch.y[-1] > launch.y[0]  # under way

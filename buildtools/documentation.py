@@ -69,9 +69,9 @@ line stretches as event indicators, and a time event at <code>release.time</code
 ahead. <code>taut.*</code> are discrete: in continuous-time mode they keep the value of the
 last event (each switch is a state event, so the next event mode updates them). The importer
 integrates, so its tolerance is its own solver's: the FMU neither uses nor logs one, and
-<code>solver.tolerance</code> has no effect here. A defined stop time binds what the importer
-completes: completedIntegratorStep or enterEventMode at a time past it is an error (setTime there
-is not: a variable-step integrator may evaluate the model beyond its output point).</p>
+<code>solver.tolerance</code> has no effect here. A stop time the importer defines binds its own
+integration: the FMU answers at any time it is set to (CVODE, for one, evaluates the model past
+its output point and interpolates back).</p>
 <h2>Directional derivatives</h2>
 <p><code>GetDirectionalDerivative</code> gives every output, state derivative and calculated
 parameter with respect to the states and inputs, and in Initialization Mode the initial

@@ -443,8 +443,6 @@ NO_STATUS(GetStringStatus, fmi2String)
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ENTER(EnterEventMode);
     ME_ONLY("fmi2EnterEventMode");
-    if (instance_check_stop_time(inst, "fmi2EnterEventMode", inst->data.time) != STATUS_OK)
-        return end(inst, STATUS_ERROR);
     return end(inst, instance_enter_event_mode(inst));
 }
 
@@ -472,9 +470,6 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
     ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi2CompletedIntegratorStep");
-    if (instance_check_stop_time(inst, "fmi2CompletedIntegratorStep", inst->data.time) !=
-        STATUS_OK)
-        return end(inst, STATUS_ERROR);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!enterEventMode)
         return end(inst, instance_null_argument(inst, "fmi2CompletedIntegratorStep",

@@ -612,8 +612,6 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
     ENTER(EnterEventMode);
     ME_ONLY("fmi3EnterEventMode");
-    if (instance_check_stop_time(inst, "fmi3EnterEventMode", inst->data.time) != STATUS_OK)
-        return end(inst, STATUS_ERROR);
     return end(inst, instance_enter_event_mode(inst));
 }
 
@@ -648,9 +646,6 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean *terminateSimulation) {
     ENTER(CompletedIntegratorStep);
     ME_ONLY("fmi3CompletedIntegratorStep");
-    if (instance_check_stop_time(inst, "fmi3CompletedIntegratorStep", inst->data.time) !=
-        STATUS_OK)
-        return end(inst, STATUS_ERROR);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (enterEventMode) *enterEventMode = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;

@@ -233,14 +233,16 @@ Status instance_setup_experiment(Instance *inst, double startTime, bool toleranc
     return toleranceDefined ? fmu_model_set_tolerance(inst, tolerance) : STATUS_OK;
 }
 
-Status instance_check_stop_time(Instance *inst, const char *function, double time) {
+/* An error (logged) where a doStep would end at tEnd past a defined stop time. */
+static Status check_stop_time(Instance *inst, double tEnd) {
     const InstanceData *d = &inst->data;
-    if (!d->stopTimeDefined || !(time > d->stopTime + instance_time_slack(d->stopTime)))
+    if (!d->stopTimeDefined || !(tEnd > d->stopTime + instance_time_slack(d->stopTime)))
         return STATUS_OK;
     instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "%s: t = %.17g s lies past stopTime = %.17g s, and computing past the stop "
-                 "time the importer defined is an error: end at stopTime, or define a later one",
-                 function, time, d->stopTime);
+                 "doStep: the step would end at t = %.17g s, past stopTime = %.17g s, and "
+                 "computing past the stop time the importer defined is an error: end the step at "
+                 "stopTime, or define a later one",
+                 tEnd, d->stopTime);
     return STATUS_ERROR;
 }
 
@@ -518,7 +520,7 @@ Status instance_do_step(Instance *inst, double currentTime, double stepSize) {
                      currentTime, d->time);
         return STATUS_ERROR;
     }
-    if (instance_check_stop_time(inst, "doStep", currentTime + stepSize) != STATUS_OK)
+    if (check_stop_time(inst, currentTime + stepSize) != STATUS_OK)
         return STATUS_ERROR;
     {
         const Status status = fmu_model_do_step(inst, currentTime, currentTime + stepSize);

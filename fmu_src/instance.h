@@ -37,6 +37,7 @@
 #define instance_enter_continuous_time_mode FMU_NAME(instance_enter_continuous_time_mode)
 #define instance_get_reals FMU_NAME(instance_get_reals)
 #define instance_set_real FMU_NAME(instance_set_real)
+#define instance_trial_set_real FMU_NAME(instance_trial_set_real)
 #define instance_get_integers FMU_NAME(instance_get_integers)
 #define instance_set_integer FMU_NAME(instance_set_integer)
 #define instance_get_booleans FMU_NAME(instance_get_booleans)
@@ -222,16 +223,13 @@ const char *fmu_model_invalid_state(const InstanceData *d);
 
 /* Life cycle. */
 Status instance_reset(Instance *inst);
-/* Start time, the stop time where the importer defines one and, where it defines one, the
- * solver tolerance (it replaces solver.tolerance). */
+/* Start time, the stop time where the importer defines one (FMI 2.0.5 section 2.1.6, FMI 3.0.2
+ * section 2.3.2: computing past it is an error, so a doStep that would end past it is refused;
+ * in Model Exchange the importer's integrator evaluates the model where it needs to, CVODE and
+ * fmi-sim's Euler method past the stop time too, and the FMU answers) and, where it defines one,
+ * the solver tolerance (it replaces solver.tolerance). */
 Status instance_setup_experiment(Instance *inst, double startTime, bool toleranceDefined,
                                  double tolerance, bool stopTimeDefined, double stopTime);
-/* An error (logged, naming `function`) where `time` lies past a defined stop time: FMI 2.0.5
- * section 2.1.6 and FMI 3.0.2 section 2.3.2, computing past it is an error. Co-Simulation checks
- * the end of every doStep; Model Exchange what the importer completes at its time (an integrator
- * step, an event), not setTime: a variable-step integrator may evaluate the model beyond the
- * point it returns at, and interpolate back. */
-Status instance_check_stop_time(Instance *inst, const char *function, double time);
 Status instance_enter_initialization(Instance *inst);
 Status instance_exit_initialization(Instance *inst);
 Status instance_terminate(Instance *inst);

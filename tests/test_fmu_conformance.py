@@ -703,35 +703,26 @@ def test_a_step_past_the_stop_time_is_an_error(unzipped, version, stop, n, beyon
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_model_exchange_completes_nothing_past_the_stop_time(unzipped, version):
-    """In Model Exchange the importer's integrator may evaluate the model past the stop time
-    (CVODE steps beyond its output point and interpolates back), so setTime there is allowed;
-    an integrator step or an event completed there is an error."""
+def test_model_exchange_answers_past_the_stop_time(unzipped, version):
+    """In Model Exchange the importer integrates, and its integrator evaluates the model past
+    the stop time it defined: CVODE steps beyond its output point and interpolates back, and
+    fmi-sim's Euler method completes its last step there. The FMU computes nothing on its own,
+    so it answers (setTime, the derivatives, completedIntegratorStep, an event)."""
     p = f"fmi{version}"
     flag = c_int if version == 2 else c_bool
-    events = (flag * 2)()
-
-    def completed_step() -> int:
-        return inst.raw(f"{p}CompletedIntegratorStep", [flag, c_void_p, c_void_p], 1,
-                        byref(events, 0), byref(events, sizeof(flag)))
-
-    def event() -> int:
-        status = inst.raw(f"{p}EnterEventMode", [])
-        return status if status != OK else inst.call("enterContinuousTimeMode")
-
-    for completes in (completed_step, event):
-        inst = Instance(unzipped[version], kind="me")
-        try:
-            assert with_stop_time(inst, 0.01) == OK and inst.exit_init() == OK
-            assert inst.call("enterContinuousTimeMode") == OK
-            assert inst.call("setTime", 0.01) == OK
-            assert completes() == OK
-            assert inst.call("setTime", 0.0125) == OK
-            mark = len(inst.log)
-            assert completes() == ERROR
-            assert "stopTime" in inst.last_error(mark)
-        finally:
-            inst.free()
+    events, derivatives = (flag * 2)(), (c_double * 5)()
+    inst = Instance(unzipped[version], kind="me")
+    try:
+        assert with_stop_time(inst, 0.01) == OK and inst.exit_init() == OK
+        assert inst.call("enterContinuousTimeMode") == OK
+        assert inst.call("setTime", 0.0125) == OK
+        name = "GetDerivatives" if version == 2 else "GetContinuousStateDerivatives"
+        assert inst.raw(p + name, [c_void_p, c_size_t], derivatives, 5) == OK
+        assert inst.raw(f"{p}CompletedIntegratorStep", [flag, c_void_p, c_void_p], 1,
+                        byref(events, 0), byref(events, sizeof(flag))) == OK
+        assert inst.raw(f"{p}EnterEventMode", []) == OK
+    finally:
+        inst.free()
 
 
 @pytest.mark.parametrize("stop", [-1.0, math.nan, math.inf])

@@ -39,7 +39,7 @@ in one step), and not a divisor of Ts. The output of the last sample is visible 
 sample instant closer to t + h than 1e-9 of the time (1e-9 s below 1 s) belongs to the next step,
 so a master that adds up its step sizes, and so drifts from the exact communication points by
 rounding, still samples every instant once, with the inputs it means. One doStep takes at most
-1e8 samples; a longer step is refused with an error that says so. The controller uses no
+1e8 samples; a longer step returns Discard with a message, the FMU staying at t. The controller uses no
 tolerance. There is no Model Exchange interface (a sampled controller has no continuous states)
 and no directional derivative; the outputs change only in doStep, so they depend on no input
 directly.</p>"""

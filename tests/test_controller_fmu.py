@@ -366,17 +366,20 @@ def test_a_master_that_adds_up_its_time_keeps_every_sample(unzipped_controllers)
     assert np.abs(np.array(out) - reference_law(inputs, GAINS)).max() <= 1e-15
 
 
-def test_a_step_of_too_many_samples_is_an_error(controllers, tmp_path):
-    """One doStep takes at most 1e8 samples (here 2e8): an error that says so, not a hang."""
+def test_a_step_of_too_many_samples_is_discarded(controllers, tmp_path):
+    """One doStep takes at most 1e8 samples (here 2e8): Discard with a message, not a hang;
+    the FMU stays at the communication point and a shorter step then works."""
     slave, log = slave_with_log(controllers[2], tmp_path)
     try:
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
-        with pytest.raises(FMICallException):
+        with pytest.raises(FMICallException, match="status 2"):
             slave.doStep(0.0, 1e5)
         assert any("holds 2e+08 samples" in m and "use shorter steps" in m
                    for _, m in log.messages), log.messages
+        assert slave.getRealStatus(2) == 0.0                   # fmi2LastSuccessfulTime
+        slave.doStep(0.0, 1.0)
     finally:
         slave.freeInstance()
 

@@ -39,7 +39,7 @@ static double sample_time(const InstanceData *d, long k) {
     return d->startTime + (double)k * d->p.samplePeriod;
 }
 
-/* Most samples one doStep takes (about a second of computing). */
+/* Most samples one doStep takes (about a second of computing); a longer step is discarded. */
 #define MAX_SAMPLES_PER_STEP 1e8
 
 /* Samples at every instant in [currentTime, tEnd) from the inputs held over the step (set at
@@ -57,9 +57,9 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
                  "at t = %.9g s: the step of %g s holds %.3g samples of controller.samplePeriod "
                  "= %g s (one doStep takes at most %.0e)",
                  currentTime, tEnd - currentTime, samples, d->p.samplePeriod, MAX_SAMPLES_PER_STEP);
-        instance_log(inst, STATUS_ERROR, "logStatusError", "doStep refused %s: use shorter steps",
-                     detail);
-        return STATUS_ERROR;
+        instance_log(inst, STATUS_DISCARD, "logStatusWarning",
+                     "doStep discarded %s: the FMU stays at that time; use shorter steps", detail);
+        return STATUS_DISCARD;
     }
     while (sample_time(d, d->x.samples) < last)
         pid_sample(&d->p, &d->u, sample_time(d, d->x.samples), &d->x);

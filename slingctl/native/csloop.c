@@ -3,7 +3,8 @@
  * slingctl's Simulator calls these with the FMU's own FMI function pointers (from the library
  * fmpy loaded), so a launch of N samples costs one ctypes call instead of 2N-3N. The loop is a
  * plain FMI master: doStep from times[k-1] to times[k], then read the outputs into row k.
- * Nothing of the model is here. Returns the worst FMI status; *rows is the number of rows filled.
+ * Nothing of the model is here. Returns the worst FMI status of its calls (it stops at the first
+ * one worse than Warning); *rows is the number of rows filled.
  */
 #include <stddef.h>
 
@@ -20,23 +21,30 @@
 #define EXPORT
 #endif
 
+/* The worse of two FMI statuses (the same order in FMI 2 and 3: OK, Warning, Discard, ...). */
+static int worse(int a, int b) { return a > b ? a : b; }
+
 EXPORT int slingctl_fmi2_grid(fmi2Component instance, fmi2DoStepTYPE *doStep,
                               fmi2GetRealTYPE *getReal, fmi2GetBooleanTYPE *getBoolean,
                               const double *times, size_t nTimes, const fmi2ValueReference *realVrs,
                               size_t nReal, double *reals, const fmi2ValueReference *boolVrs,
                               size_t nBool, fmi2Boolean *bools, size_t *rows) {
-    int status = fmi2OK;
+    int worst = fmi2OK, status;
     *rows = 0;
     for (size_t k = 0; k < nTimes; k++) {
-        if (k > 0) status = doStep(instance, times[k - 1], times[k] - times[k - 1], fmi2True);
-        if (status > fmi2Warning) return status;
+        if (k > 0) {
+            status = doStep(instance, times[k - 1], times[k] - times[k - 1], fmi2True);
+            if (status > fmi2Warning) return status;
+            worst = worse(worst, status);
+        }
         status = getReal(instance, realVrs, nReal, reals + k * nReal);
         if (status <= fmi2Warning && nBool > 0)
-            status = getBoolean(instance, boolVrs, nBool, bools + k * nBool);
+            status = worse(status, (int)getBoolean(instance, boolVrs, nBool, bools + k * nBool));
         if (status > fmi2Warning) return status;
+        worst = worse(worst, status);
         *rows = k + 1;
     }
-    return status;
+    return worst;
 }
 
 EXPORT int slingctl_fmi3_grid(fmi3Instance instance, fmi3DoStepTYPE *doStep,
@@ -45,21 +53,25 @@ EXPORT int slingctl_fmi3_grid(fmi3Instance instance, fmi3DoStepTYPE *doStep,
                               const fmi3ValueReference *realVrs, size_t nReal, double *reals,
                               const fmi3ValueReference *boolVrs, size_t nBool, fmi3Boolean *bools,
                               size_t *rows) {
-    int status = fmi3OK;
+    int worst = fmi3OK, status;
     fmi3Boolean eventHandlingNeeded, terminateSimulation, earlyReturn;
     fmi3Float64 lastSuccessfulTime;
     *rows = 0;
     for (size_t k = 0; k < nTimes; k++) {
-        if (k > 0)
+        if (k > 0) {
             status = doStep(instance, times[k - 1], times[k] - times[k - 1], fmi3True,
                             &eventHandlingNeeded, &terminateSimulation, &earlyReturn,
                             &lastSuccessfulTime);
-        if (status > fmi3Warning) return status;
+            if (status > fmi3Warning) return status;
+            worst = worse(worst, status);
+        }
         status = getFloat64(instance, realVrs, nReal, reals + k * nReal, nReal);
         if (status <= fmi3Warning && nBool > 0)
-            status = getBoolean(instance, boolVrs, nBool, bools + k * nBool, nBool);
+            status = worse(status,
+                           (int)getBoolean(instance, boolVrs, nBool, bools + k * nBool, nBool));
         if (status > fmi3Warning) return status;
+        worst = worse(worst, status);
         *rows = k + 1;
     }
-    return status;
+    return worst;
 }

@@ -312,7 +312,8 @@ def reference_for_steps(units: list[int], p: dict, signal=measurement_at) -> np.
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=30, deadline=None, database=None,  # writes nothing into the checkout
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(units=st.lists(st.integers(min_value=1, max_value=70), min_size=1, max_size=40))
 def test_steps_of_any_size_sample_every_instant_inside_them(unzipped_controllers, version, units):
     """Random step sizes from Ts/20 to 3.5 Ts, not divisors of Ts, not starting on a sample:

@@ -57,7 +57,7 @@ Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
                  "at t = %.9g s: the step of %g s holds %.3g samples of controller.samplePeriod "
                  "= %g s (one doStep takes at most %.0e)",
                  currentTime, tEnd - currentTime, samples, d->p.samplePeriod, MAX_SAMPLES_PER_STEP);
-        instance_log(inst, STATUS_DISCARD, "logStatusWarning",
+        instance_log(inst, STATUS_DISCARD, "logStatusDiscard",
                      "doStep discarded %s: the FMU stays at that time; use shorter steps", detail);
         return STATUS_DISCARD;
     }

@@ -210,8 +210,9 @@ class Log:
         self.messages.append((status, message.decode()))
 
 
-def slave_with_log(fmu: Path, tmp_path: Path):
-    """An instantiated FMI 2 slave whose log messages land in the returned Log."""
+def slave_with_log(fmu: Path, tmp_path: Path, logging_on: bool = False):
+    """An instantiated FMI 2 slave whose log messages land in the returned Log (with
+    loggingOn=false: warnings and errors only)."""
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
     md = read_model_description(str(fmu))
     log = Log()
@@ -219,7 +220,7 @@ def slave_with_log(fmu: Path, tmp_path: Path):
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
     callbacks = fmi2CallbackFunctions()           # no allocator given: the FMU uses calloc/free
     callbacks.logger = fmi2CallbackLoggerTYPE(log)
-    slave.instantiate(callbacks=callbacks)
+    slave.instantiate(callbacks=callbacks, loggingOn=logging_on)
     log.callbacks = callbacks                  # keep the ctypes callbacks alive with the log
     return slave, log
 
@@ -370,7 +371,7 @@ def test_a_master_that_adds_up_its_time_keeps_every_sample(unzipped_controllers)
 def test_a_step_of_too_many_samples_is_discarded(controllers, tmp_path):
     """One doStep takes at most 1e8 samples (here 2e8): Discard with a message, not a hang;
     the FMU stays at the communication point and a shorter step then works."""
-    slave, log = slave_with_log(controllers[2], tmp_path)
+    slave, log = slave_with_log(controllers[2], tmp_path, logging_on=True)
     try:
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()

@@ -210,8 +210,9 @@ class Log:
         self.messages.append((status, message.decode()))
 
 
-def slave_with_log(fmu: Path, tmp_path: Path):
-    """An instantiated FMI 2 slave whose log messages land in the returned Log."""
+def slave_with_log(fmu: Path, tmp_path: Path, logging_on: bool = False):
+    """An instantiated FMI 2 slave whose log messages land in the returned Log (with
+    loggingOn=false: warnings and errors only)."""
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
     md = read_model_description(str(fmu))
     log = Log()
@@ -219,7 +220,7 @@ def slave_with_log(fmu: Path, tmp_path: Path):
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="pid")
     callbacks = fmi2CallbackFunctions()           # no allocator given: the FMU uses calloc/free
     callbacks.logger = fmi2CallbackLoggerTYPE(log)
-    slave.instantiate(callbacks=callbacks)
+    slave.instantiate(callbacks=callbacks, loggingOn=logging_on)
     log.callbacks = callbacks                  # keep the ctypes callbacks alive with the log
     return slave, log
 
@@ -312,7 +313,8 @@ def reference_for_steps(units: list[int], p: dict, signal=measurement_at) -> np.
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=30, deadline=None, database=None,  # writes nothing into the checkout
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(units=st.lists(st.integers(min_value=1, max_value=70), min_size=1, max_size=40))
 def test_steps_of_any_size_sample_every_instant_inside_them(unzipped_controllers, version, units):
     """Random step sizes from Ts/20 to 3.5 Ts, not divisors of Ts, not starting on a sample:
@@ -366,17 +368,20 @@ def test_a_master_that_adds_up_its_time_keeps_every_sample(unzipped_controllers)
     assert np.abs(np.array(out) - reference_law(inputs, GAINS)).max() <= 1e-15
 
 
-def test_a_step_of_too_many_samples_is_an_error(controllers, tmp_path):
-    """One doStep takes at most 1e8 samples (here 2e8): an error that says so, not a hang."""
-    slave, log = slave_with_log(controllers[2], tmp_path)
+def test_a_step_of_too_many_samples_is_discarded(controllers, tmp_path):
+    """One doStep takes at most 1e8 samples (here 2e8): Discard with a message, not a hang;
+    the FMU stays at the communication point and a shorter step then works."""
+    slave, log = slave_with_log(controllers[2], tmp_path, logging_on=True)
     try:
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
-        with pytest.raises(FMICallException):
+        with pytest.raises(FMICallException, match="status 2"):
             slave.doStep(0.0, 1e5)
         assert any("holds 2e+08 samples" in m and "use shorter steps" in m
                    for _, m in log.messages), log.messages
+        assert slave.getRealStatus(2) == 0.0                   # fmi2LastSuccessfulTime
+        slave.doStep(0.0, 1.0)
     finally:
         slave.freeInstance()
 

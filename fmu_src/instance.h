@@ -33,7 +33,6 @@
 #define instance_enter_initialization FMU_NAME(instance_enter_initialization)
 #define instance_exit_initialization FMU_NAME(instance_exit_initialization)
 #define instance_terminate FMU_NAME(instance_terminate)
-#define instance_check_stop_time FMU_NAME(instance_check_stop_time)
 #define instance_enter_event_mode FMU_NAME(instance_enter_event_mode)
 #define instance_enter_continuous_time_mode FMU_NAME(instance_enter_continuous_time_mode)
 #define instance_get_reals FMU_NAME(instance_get_reals)

@@ -675,7 +675,7 @@ def with_stop_time(inst: Instance, stop: float, start: float = 0.0) -> int:
     return inst.call("enterInitializationMode", None, start, stop)
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=15, deadline=None, database=None)  # writes nothing into the checkout
 @given(stop=st.floats(1e-3, 0.05), n=st.integers(1, 20), beyond=st.floats(1e-6, 1e-2))
 @pytest.mark.parametrize("version", [2, 3])
 def test_a_step_past_the_stop_time_is_an_error(unzipped, version, stop, n, beyond):

@@ -82,15 +82,11 @@ static fmi2Status end(Instance *inst, Status status) {
     if (!inst) return fmi2Error;                                                                \
     if (!instance_allowed(inst, "fmi2" #F, MODES_fmi2##F)) return end(inst, STATUS_ERROR)
 
-/* An entry point of one interface type called on an instance of the other. */
-#define ONLY_FOR(wanted, function, other)                                                       \
-    if (inst->data.kind != (wanted)) {                                                          \
-        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
-                     function ": the instance was created for " other);                         \
-        return end(inst, STATUS_ERROR);                                                         \
-    }
-#define CS_ONLY(function) ONLY_FOR(KIND_COSIMULATION, function, "Model Exchange")
-#define ME_ONLY(function) ONLY_FOR(KIND_MODEL_EXCHANGE, function, "Co-Simulation")
+/* An entry point of one interface type called on an instance of the other is refused. */
+#define CS_ONLY(function)                                                                       \
+    if (!instance_kind_is(inst, KIND_COSIMULATION, function)) return end(inst, STATUS_ERROR)
+#define ME_ONLY(function)                                                                       \
+    if (!instance_kind_is(inst, KIND_MODEL_EXCHANGE, function)) return end(inst, STATUS_ERROR)
 
 static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {

@@ -72,15 +72,11 @@ static fmi3Status end(Instance *inst, Status status) {
     if (!instance_allowed(inst, name, modes)) return end(inst, STATUS_ERROR)
 #define ENTER(F) ENTER_IN("fmi3" #F, MODES_fmi3##F)
 
-/* An entry point of one interface type called on an instance of the other. */
-#define ONLY_FOR(wanted, function, other)                                                       \
-    if (inst->data.kind != (wanted)) {                                                          \
-        instance_log(inst, STATUS_ERROR, "logStatusError",                                      \
-                     function ": the instance was created for " other);                         \
-        return end(inst, STATUS_ERROR);                                                         \
-    }
-#define CS_ONLY(function) ONLY_FOR(KIND_COSIMULATION, function, "Model Exchange")
-#define ME_ONLY(function) ONLY_FOR(KIND_MODEL_EXCHANGE, function, "Co-Simulation")
+/* An entry point of one interface type called on an instance of the other is refused. */
+#define CS_ONLY(function)                                                                       \
+    if (!instance_kind_is(inst, KIND_COSIMULATION, function)) return end(inst, STATUS_ERROR)
+#define ME_ONLY(function)                                                                       \
+    if (!instance_kind_is(inst, KIND_MODEL_EXCHANGE, function)) return end(inst, STATUS_ERROR)
 
 static void emit(void *environment, LoggerFunction loggerFunction, const char *instanceName, Status status,
                  const char *category, const char *message) {

@@ -162,6 +162,13 @@ Status instance_set_debug_logging(Instance *inst, const char *function, bool log
     return STATUS_OK;
 }
 
+bool instance_kind_is(Instance *inst, InstanceKind wanted, const char *function) {
+    if (inst->data.kind == wanted) return true;
+    instance_log(inst, STATUS_ERROR, "logStatusError", "%s: the instance was created for %s",
+                 function, wanted == KIND_COSIMULATION ? "Model Exchange" : "Co-Simulation");
+    return false;
+}
+
 Status instance_null_argument(Instance *inst, const char *function, const char *argument) {
     instance_log(inst, STATUS_ERROR, "logStatusError", "%s: %s must not be NULL", function,
                  argument);

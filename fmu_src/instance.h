@@ -25,6 +25,7 @@
 #define instance_refuse_call FMU_NAME(instance_refuse_call)
 #define instance_set_debug_logging FMU_NAME(instance_set_debug_logging)
 #define instance_null_argument FMU_NAME(instance_null_argument)
+#define instance_kind_is FMU_NAME(instance_kind_is)
 #define instance_fail FMU_NAME(instance_fail)
 #define instance_outputs_finite FMU_NAME(instance_outputs_finite)
 #define instance_refresh_outputs FMU_NAME(instance_refresh_outputs)
@@ -169,6 +170,9 @@ static inline double instance_time_slack(double time) { return 1e-9 * fmax(1.0, 
  * modelDescription.xml's, or nothing changes. */
 Status instance_set_debug_logging(Instance *inst, const char *function, bool loggingOn,
                                   size_t nCategories, const char *const categories[]);
+
+/* Whether the instance is of the interface type `wanted`; logs (naming `function`) if not. */
+bool instance_kind_is(Instance *inst, InstanceKind wanted, const char *function);
 
 /* A required pointer argument is NULL: logs it and returns the error status. */
 Status instance_null_argument(Instance *inst, const char *function, const char *argument);

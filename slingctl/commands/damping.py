@@ -8,19 +8,26 @@ import math
 from . import _common
 
 
+def _number(value: float, digits: int) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
+
+
 def _mode_cell(mode) -> str:
-    zeta = "n/a" if math.isnan(mode.zeta) else f"{mode.zeta:.3g}"
-    wn = "n/a" if math.isnan(mode.wn) else f"{mode.wn:.4g}"
-    flag = " anti-damped" if mode.anti_damped else ""
+    """wn and zeta per pole (as control.damp; one value for a complex pair), and a flag."""
+    per_pole = mode.damp[:1] if mode.label != "real" else mode.damp
+    wn = ", ".join(_number(w, 4) for w, _ in per_pole)
+    zeta = ", ".join(_number(z, 3) for _, z in per_pole)
+    flag = "" if mode.stability == "damped" else f" {mode.stability}"
     return f"{mode.label} wn {wn} zeta {zeta}{flag}"
 
 
 def _print_points(points) -> None:
     from ..linearise import format_poles
-    print("operating points (poles in s^-1, wn in rad/s):")
+    print("operating points (poles in s^-1; wn = |p| in rad/s and zeta = -Re p/|p| per pole, "
+          "as control.damp):")
     for p in points:
         time = "" if math.isnan(p.time) else f" at {p.time * 1e3:.2f} ms"
-        print(f"\n{p.name}{time}: {p.regime}")
+        print(f"\n{p.name}{time}: {p.regime}; {p.kind}, {p.stability.describe()}")
         print(f"  state x {p.state[0] * 1e3:.4g} mm, vx {p.state[1]:.4g} m/s, "
               f"y {p.state[2] * 1e3:.4g} mm, vy {p.state[3]:.4g} m/s; "
               f"|A - A_fd| {p.fd_max_rel_error:.1e}")
@@ -83,9 +90,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Linearise the web at the launch's operating points (release, mid-launch, "
         "just above and below the rest point, the equilibrium, and one point per further "
         "regime) and fit equivalent second-order systems to the launch (overshoot, "
-        "logarithmic decrement, least squares, bilinear oscillator). With --json each point "
-        "carries its input/output model (A, B, C, D from the FMU's directional derivatives, "
-        "each checked against finite differences).",
+        "logarithmic decrement, least squares, bilinear oscillator). Damping ratio and natural "
+        "frequency are per pole, as control.damp gives them. Each point says whether it is a "
+        "snapshot of the moving web, an equilibrium or a switching point. With --json each "
+        "point carries its state matrix A, its modes and, under 'io', its input/output model: "
+        "A, B, C, D from the FMU's directional derivatives (each checked against finite "
+        "differences), B's and D's columns named by io.inputs, C's and D's rows by "
+        "io.outputs, the states by io.states.",
         epilog="example: slingctl damping --preset consistent --json",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)

@@ -226,6 +226,15 @@ class _ModelExchange:
         self.values: dict | None = None
         self.lock = threading.Lock()
 
+    def call(self, action, what: str):
+        """`Simulator.call`; a refusal also leaves the instance in the FMI error state (FMI 2
+        Error, FMI 3 Terminated), so the next `prepare` initialises it again."""
+        try:
+            return self.sim.call(action, what)
+        except SlingctlError:
+            self.values = None
+            raise
+
     def prepare(self, values: Mapping) -> None:
         """Initialise with `values` (reset first) unless the instance already runs with them."""
         values = dict(values)
@@ -246,25 +255,25 @@ class _ModelExchange:
 
     def set_state(self, state: np.ndarray) -> None:
         full = (ctypes.c_double * _N_FMU_STATES)(*state, 0.0)
-        self.sim.call(lambda: self.sim.instance.setContinuousStates(full, _N_FMU_STATES),
-                       "setContinuousStates")
+        self.call(lambda: self.sim.instance.setContinuousStates(full, _N_FMU_STATES),
+                  "setContinuousStates")
 
     def derivatives(self) -> np.ndarray:
         inst = self.sim.instance
         get = inst.getContinuousStateDerivatives if self.fmi3 else inst.getDerivatives
         out = (ctypes.c_double * _N_FMU_STATES)()
-        self.sim.call(lambda: get(out, _N_FMU_STATES), "getDerivatives")
+        self.call(lambda: get(out, _N_FMU_STATES), "getDerivatives")
         return np.array(out[:len(STATES)])
 
     def stretches(self) -> np.ndarray:
         inst = self.sim.instance
         get = inst.getFloat64 if self.fmi3 else inst.getReal
-        return np.array(self.sim.call(lambda: get(self.stretch_vrs), "reading the stretches"))
+        return np.array(self.call(lambda: get(self.stretch_vrs), "reading the stretches"))
 
     def directional(self, known_vrs: list[int]) -> np.ndarray:
         """d(derivatives)/d(knowns), one column per known."""
         inst = self.sim.instance
-        columns = [self.sim.call(
+        columns = [self.call(
             lambda seed=seed: inst.getDirectionalDerivative(self.derivative_vrs, known_vrs,
                                                             list(seed)),
             "getDirectionalDerivative") for seed in np.eye(len(known_vrs))]

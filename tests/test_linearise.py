@@ -325,3 +325,16 @@ def test_damping_per_pole_matches_damp_at_random_states(fmu_paths, regime, formu
     state = _random_state(rm.parameters(values), regime, np.random.default_rng(seed))
     modes = classify_modes(analytic_jacobian(fmu_paths[2], values, state))
     _assert_damp_matches(modes, _damp_of_fd_jacobian(fmu_paths[2], values, state), 1e-4)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_refused_jacobian_leaves_the_next_one_right(fmu_paths, version):
+    """At a radial anchor the outputs are undefined and the FMU refuses; the refusal leaves its
+    cached Model Exchange instance in the FMI error state (FMI 2 Error, FMI 3 Terminated), and
+    the next Jacobian, at a state inside the web, must come from an instance initialised again:
+    it equals the one a first query gives."""
+    inside = [0.0, 0.0, 1e-3, 0.0]
+    expected = analytic_jacobian(fmu_paths[version], {}, inside)
+    with pytest.raises(SlingctlError, match="line anchor"):
+        analytic_jacobian(fmu_paths[version], {}, [-0.03395, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(analytic_jacobian(fmu_paths[version], {}, inside), expected)

@@ -252,9 +252,9 @@ SolverStatus solver_advance(const SolverProblem *pr, SolverMemory *m, double *t,
         const bool last = !pr->pastEnd && m->hNext >= remaining;
         const double h = last ? remaining : m->hNext;
         double err;
-        /* give up only on evidence: the budget is spent, or the step no longer moves time */
+        /* give up only on evidence: the budget is spent, or (below) the step underflows */
         if (taken >= MAX_STEPS_PER_CALL) return SOLVER_TOO_MANY_STEPS;
-        if (!(h > 0.0) || (!last && h < minStep)) return SOLVER_STEP_TOO_SMALL;
+        if (!(h > 0.0)) return SOLVER_STEP_TOO_SMALL;
         err = dp_step(pr, m, &a, h, &b, k);
         if (!(err <= 1.0)) {
             m->rejectedSteps++;

@@ -45,7 +45,7 @@ typedef struct {
 
 typedef enum {
     SOLVER_OK = 0,
-    SOLVER_STEP_TOO_SMALL, /* the step fell below 1e-14 of the time: stiff or singular */
+    SOLVER_STEP_TOO_SMALL, /* the error test cannot be met: stiff or singular right-hand side */
     SOLVER_NOT_FINITE,     /* the state or its derivative became NaN or infinite */
     SOLVER_TOO_MANY_STEPS  /* 2e6 steps were taken and tEnd is not reached */
 } SolverStatus;

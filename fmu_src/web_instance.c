@@ -139,8 +139,8 @@ static void solver_failure(SolverStatus status, double from, double t, double h,
         break;
     default:
         snprintf(text, size,
-                 "at t = %.9g s: the internal step fell below %.3g s, too short to move the "
-                 "time on. %s",
+                 "at t = %.9g s: the internal step fell below %.3g s and the error test still "
+                 "fails. %s",
                  t, 1e-14 * fmax(1.0, fabs(tEnd)),
                  tolerance < 1e-2 ? "Loosen solver.tolerance or check the parameters."
                                   : "solver.tolerance is already the loosest (1e-2): check "

@@ -26,7 +26,8 @@ for (default :data:`DEFAULT_MARGIN`; launches read on a 0.1 ms grid). The steps:
    with what it misses.
 
 The Pareto front is the non-dominated set of the grid's designs (and the reference) in rise
-time (launch) against settling time (halt), both minimised.
+time (launch) against settling time (halt), both minimised; designs whose two times agree
+within the metrics' accuracy (:data:`DOMINANCE_RTOL`) are one point of it, listed once.
 """
 
 from __future__ import annotations
@@ -604,9 +605,16 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
 # ---- the Pareto front -------------------------------------------------------------------------
 
 
-#: Relative tolerance of dominance: launches that agree to this are ties (the rise time of designs
-#: that differ only in the tension line, slack during the rise, agrees to about 1e-12).
+#: Relative tolerance of the front: objectives that agree to this are equal. It is the metrics'
+#: accuracy: the grid's launches are read as events on the solver's output, which agree with a
+#: 1e-12-tolerance reference integration to 3.9e-7 relative at worst (bench/bench_metric_accuracy.py,
+#: README "Speed and accuracy"); designs the objectives cannot tell apart (the rise time of webs
+#: that differ only in the tension line, slack during the rise, agrees to ~1e-11 s) are ties.
 DOMINANCE_RTOL = 1e-6
+
+
+def _slack(a: np.ndarray, b: np.ndarray, rtol: float) -> np.ndarray:
+    return rtol * np.maximum(np.abs(a), np.abs(b))
 
 
 def dominates(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
@@ -630,8 +638,20 @@ def dominates(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
     (True, False)
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    slack = rtol * np.maximum(np.abs(a), np.abs(b))
+    slack = _slack(a, b, rtol)
     return bool(np.all(a <= b + slack) and np.any(a < b - slack))
+
+
+def ties(a, b, rtol: float = DOMINANCE_RTOL) -> bool:
+    """Whether objectives `a` and `b` are equal within the relative tolerance `rtol`.
+
+    Examples
+    --------
+    >>> ties([4.247e-3, 4.693e-3], [4.247e-3 + 2e-11, 4.693e-3]), ties([1.0], [1.001])
+    (True, False)
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return bool(np.all(np.abs(a - b) <= _slack(a, b, rtol)))
 
 
 def non_dominated(objectives, rtol: float = DOMINANCE_RTOL) -> np.ndarray:
@@ -662,6 +682,40 @@ def non_dominated(objectives, rtol: float = DOMINANCE_RTOL) -> np.ndarray:
                                                  if j != i) for i in range(len(f))], dtype=bool)
 
 
+def tie_groups(objectives, rows, rtol: float = DOMINANCE_RTOL) -> list[list[int]]:
+    """`rows` of `objectives` in groups of ties: each row joins the first group whose first
+    row it ties with (:func:`ties`), in the order given, else starts one.
+
+    Parameters
+    ----------
+    objectives : array_like
+        ``(designs, objectives)``.
+    rows : sequence of int
+        The rows to group (e.g. the non-dominated ones), first of each group first.
+    rtol : float
+        Relative tolerance of a tie.
+
+    Returns
+    -------
+    list of list of int
+        The groups, in the order of their first rows; every row of a group ties with its first.
+
+    Examples
+    --------
+    >>> tie_groups([[1.0, 5.0], [2.0, 3.0], [1.0, 5.0 + 1e-9]], [0, 1, 2])
+    [[0, 2], [1]]
+    """
+    f = np.asarray(objectives, dtype=float)
+    groups: list[list[int]] = []
+    for row in rows:
+        group = next((g for g in groups if ties(f[g[0]], f[row], rtol)), None)
+        if group is None:
+            groups.append([int(row)])
+        else:
+            group.append(int(row))
+    return groups
+
+
 @dataclass(frozen=True)
 class ParetoFront:
     """The launch/halt trade-off over the design grid.
@@ -669,15 +723,20 @@ class ParetoFront:
     Attributes
     ----------
     designs : list of DesignPoint
-        Every valid design of the grid with both objectives, then the reference.
+        Every valid design of the grid with both objectives, then the reference unless it is
+        one of the grid's.
     objectives : numpy.ndarray
         ``(len(designs), 2)``: rise time and settling time, s.
     front : numpy.ndarray of int
-        Indices of the non-dominated designs.
+        Indices of the front's distinct designs: one per group of non-dominated designs whose
+        objectives tie within :data:`DOMINANCE_RTOL` (the one nearest the reference).
     placed : dict of str to numpy.ndarray
         Named designs (reference, Simulation 2, the field fit) and their two objectives.
     dominated_by : dict of str to int
-        For each placed design, how many front designs dominate it (0: on the front).
+        For each placed design, how many of the front's distinct designs dominate it (0: on
+        the front).
+    tied : dict of int to list of int
+        For each index of `front`, every non-dominated design that ties with it (itself first).
     """
 
     designs: list
@@ -685,16 +744,39 @@ class ParetoFront:
     front: np.ndarray
     placed: dict
     dominated_by: dict
+    tied: dict
+
+    @property
+    def non_dominated(self) -> int:
+        """How many designs are non-dominated, ties counted one by one."""
+        return sum(len(group) for group in self.tied.values())
+
+    def order(self) -> np.ndarray:
+        """`front` by rise time."""
+        return self.front[np.argsort(self.objectives[self.front, 0], kind="stable")]
 
     def to_dict(self) -> dict:
-        return {"objectives": list(PARETO_OBJECTIVES),
+        return {"objectives": list(PARETO_OBJECTIVES), "tie_rtol": DOMINANCE_RTOL,
                 "front": [{**self.designs[i].values, "rise_time": self.objectives[i, 0],
-                           "settling_time_absolute": self.objectives[i, 1]}
-                          for i in self.front[np.argsort(self.objectives[self.front, 0])]],
+                           "settling_time_absolute": self.objectives[i, 1],
+                           "ties": [self.designs[j].values for j in self.tied[i][1:]]}
+                          for i in self.order()],
+                "non_dominated": self.non_dominated,
                 "placed": {name: {"rise_time": float(v[0]), "settling_time_absolute":
                                   float(v[1]), "dominated_by": self.dominated_by[name]}
                            for name, v in self.placed.items()},
                 "designs": len(self.designs)}
+
+
+def tie_text(front: ParetoFront, index: int, axes: Sequence[Axis]) -> str:
+    """What the designs tied with front design `index` share and where they differ:
+    ``"9 designs, tension.stiffnessScale 0.1 to 10"``, or "" for a design alone."""
+    group = [front.designs[j] for j in front.tied[index]]
+    if len(group) == 1:
+        return ""
+    spread = [f"{a.name} {shown(min(v))} to {shown(max(v))}" for a in axes
+              if len(set(v := [p.values[a.name] for p in group])) > 1]
+    return f"{len(group)} designs tied within {DOMINANCE_RTOL:g}, " + ", ".join(spread)
 
 
 def _objectives(point: DesignPoint) -> np.ndarray:
@@ -718,16 +800,21 @@ def pareto_front(grid: Sequence[DesignPoint], reference: DesignPoint,
     -------
     ParetoFront
     """
-    designs = [p for p in list(grid) + [reference]
+    in_grid = any(p.values == reference.values for p in grid)
+    designs = [p for p in list(grid) + ([] if in_grid else [reference])
                if p.valid and np.all(np.isfinite(_objectives(p)))]
     if not designs:
         raise SlingctlError("no valid design of the grid both rises and settles: no front")
     objectives = np.array([_objectives(p) for p in designs])
-    front = np.flatnonzero(non_dominated(objectives))
+    nearest_first = sorted(np.flatnonzero(non_dominated(objectives)),
+                           key=lambda i: designs[i].distance)
+    groups = tie_groups(objectives, nearest_first)
+    front = np.array([g[0] for g in groups], dtype=int)
     best = objectives[front]
     where = {name: _objectives(p) for name, p in placed.items()}
     dominated_by = {name: sum(dominates(b, v) for b in best) for name, v in where.items()}
-    return ParetoFront(designs, objectives, front, where, dominated_by)
+    return ParetoFront(designs, objectives, front, where, dominated_by,
+                       {g[0]: g for g in groups})
 
 
 def _field_fit(fmu: Path, field) -> dict:
@@ -825,6 +912,13 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
     return result, pareto_front(result.grid, result.reference, placed)
 
 
+def front_summary(front: ParetoFront) -> str:
+    """The front's size in words: ``"7 distinct designs (15 of 432 non-dominated; ...)"``."""
+    return (f"{len(front.front)} distinct designs ({front.non_dominated} of {len(front.designs)} "
+            f"designs non-dominated; times that agree within {DOMINANCE_RTOL:g} relative, the "
+            "metrics' accuracy, are one design)")
+
+
 def front_sentences(front: ParetoFront) -> list[str]:
     """Where each placed design sits on the front, in words.
 
@@ -841,8 +935,8 @@ def front_sentences(front: ParetoFront) -> list[str]:
     lines = []
     for name, (rise, settling) in front.placed.items():
         where = ("on the front" if front.dominated_by[name] == 0 else
-                 f"dominated by {front.dominated_by[name]} of the {len(front.front)} front "
-                 "designs")
+                 f"dominated by {front.dominated_by[name]} of the {len(front.front)} distinct "
+                 "front designs")
         lines.append(f"{name}: rise {rise * 1e3:.3g} ms, settling {settling * 1e3:.3g} ms, "
                      f"{where}")
     return lines

@@ -342,16 +342,15 @@ def with_design(report: Report, result, front=None, check: str = "") -> Report:
     check : str
         The command that launches the answer again (none if empty).
     """
-    from .design import front_sentences
+    from .design import front_sentences, front_summary
     sentence = result.sentence()
     blocks = [Heading("Design to a specification"),
               Paragraph(sentence[0].upper() + sentence[1:] + ".")]
     if check:
         blocks.append(Paragraph(f"To launch it again: {check} (its interpolated column)."))
     if front is not None:
-        blocks += [Paragraph(f"Launch against halt: of {len(front.designs)} valid designs of the "
-                             f"search grid, {len(front.front)} are non-dominated in rise time "
-                             "and settling time (+-1 body length)."),
+        blocks += [Paragraph("Launch against halt (rise time and settling time, +-1 body "
+                             f"length) over the search grid: {front_summary(front)}."),
                    Items(tuple(front_sentences(front)))]
     data = {**report.data, "design": jsonable({
         **result.to_dict(), "pareto": front.to_dict() if front is not None else None})}

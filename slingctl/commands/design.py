@@ -27,7 +27,7 @@ def check_command(result, args) -> str:
 
 
 def _print(result, maps, front, args) -> None:
-    from ..design import design_text, front_sentences, shown
+    from ..design import design_text, front_sentences, front_summary, shown, tie_text
     from ..requirements import value_text
     print(result.sentence())
     if result.answer is not None and not result.reference.feasible:
@@ -44,13 +44,12 @@ def _print(result, maps, front, args) -> None:
         print(f"feasibility map {m.x_name} x {m.y_name} ({fixed}): "
               f"{int(m.feasible.sum())} of {m.feasible.size} feasible")
     if front is not None:
-        print(f"\nPareto front (rise time vs settling time +-1 BL), {len(front.front)} of "
-              f"{len(front.designs)} designs non-dominated:")
-        order = front.front[front.objectives[front.front, 0].argsort()]
-        for i in order:
+        print(f"\nPareto front (rise time vs settling time +-1 BL): {front_summary(front)}:")
+        for i in front.order():
+            tied = tie_text(front, i, result.axes)
             print(f"  rise {front.objectives[i, 0] * 1e3:7.3f} ms  settling "
                   f"{front.objectives[i, 1] * 1e3:7.3f} ms  "
-                  + design_text(front.designs[i], result.axes))
+                  + design_text(front.designs[i], result.axes) + (f" ({tied})" if tied else ""))
         for line in front_sentences(front):
             print(f"  {line}")
 

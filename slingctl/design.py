@@ -25,6 +25,14 @@ for (default :data:`DEFAULT_MARGIN`; launches read on a 0.1 ms grid). The steps:
    the closest miss (the largest worst margin, refined by Nelder-Mead) is reported instead,
    with what it misses.
 
+Robustness: the answer (or the closest miss) and the reference are launched again under a
+parameter tolerance (:class:`Robustness`, default +-5 % on the varied parameters, the 2**n
+corners of the box; or Monte Carlo sets with a seed) through a sweep
+(:mod:`slingctl.tolerance`), and each requirement's worst value is reported. With
+``Robustness(required=True)`` (``--robust``) every design the search launches, the grid's too, is
+launched with its tolerance sets and counts as feasible only when its worst case meets every
+requirement with the margin: the search then finds the nearest robust design.
+
 The Pareto front is the non-dominated set of the grid's designs (and the reference) in rise
 time (launch) against settling time (halt), both minimised; designs whose two times agree
 within the metrics' accuracy (:data:`DOMINANCE_RTOL`) are one point of it, listed once.
@@ -32,9 +40,9 @@ within the metrics' accuracy (:data:`DOMINANCE_RTOL`) are one point of it, liste
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
-import tempfile
 from dataclasses import dataclass
 from decimal import ROUND_CEILING, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
 from pathlib import Path
@@ -47,15 +55,20 @@ from .errors import SlingctlError
 from .fielddata import default_field_data_path
 from .parameters import parse_assignment
 from .progress import SILENT, Progress, advance
-from .requirements import DEFAULT_MARGIN, Requirement, value_text
+from .requirements import DEFAULT_MARGIN, METRICS, Requirement, value_text
 from .simulator import Simulator
-from .sweep import factorial, run_sweep
+from .sweep import factorial
 from .sweep.evaluate import LaunchSettings, evaluate
+from .tolerance import DEFAULT_TOLERANCE, describe, sweep_evaluator, worst_cases
 
 #: Default range of a varied parameter, as multiples of its reference value.
 DEFAULT_MULTIPLES = (0.1, 10.0)
 #: The two Pareto objectives (launch, halt): metric columns, both minimised.
 PARETO_OBJECTIVES = ("rise_time", "settling_time_absolute")
+#: The metrics a printed design leads with (requirement names, with the band each reads): the
+#: settling time into 2 % of the step beside the one into +-1 body length (1.75 mm of the 12 mm
+#: step, a band 7 times wider), whichever the requirements name.
+LEADING_METRICS = (("settling_rel", "the 2 % band"), ("settling_abs", "+-1 body length"))
 #: Output grid of the design launches, s: the metrics' read-off error is then below 4e-5 (times
 #: relative, overshoot as a fraction of the step; :mod:`slingctl.sweep.evaluate`).
 DESIGN_OUTPUT_INTERVAL = 1e-4
@@ -71,6 +84,10 @@ COBYLA_ITERATIONS = 80
 #: Initial trust radii of the successive COBYLA runs, as fractions of the distance.
 COBYLA_STEPS = (0.25, 0.05)
 NEAREST_STARTS = 3
+#: Extra margin (relative to each limit) of the design rounded when no rounding of the optimum
+#: is feasible: a margin moves by about 2 per relative change of a stiffness or drag scale, so
+#: 5 significant digits (5e-5 relative) move it by 1e-4.
+ROUNDING_HEADROOM = 2e-4
 
 @dataclass(frozen=True)
 class Axis:
@@ -130,6 +147,44 @@ def parse_axes(texts: Sequence[str], fmu: Path, base: Mapping) -> list[Axis]:
 
 
 @dataclass(frozen=True)
+class Robustness:
+    """How a design's worst case under a parameter tolerance is evaluated
+    (:mod:`slingctl.tolerance`), and whether the search requires it.
+
+    Attributes
+    ----------
+    tolerance : float
+        Each toleranced parameter from ``1 - tolerance`` to ``1 + tolerance`` times its value.
+    parameters : tuple of str
+        The toleranced parameters (empty: the varied ones).
+    samples : int
+        0: the corners; else that many Monte Carlo sets.
+    seed : int
+        Seed of the Monte Carlo sets.
+    required : bool
+        Whether a feasible design must meet every requirement in its worst case (``--robust``);
+        otherwise the worst case is only reported, for the answer and the reference.
+    """
+
+    tolerance: float = DEFAULT_TOLERANCE
+    parameters: tuple = ()
+    samples: int = 0
+    seed: int = 0
+    required: bool = False
+
+    def names(self, axes: Sequence[Axis]) -> list[str]:
+        return list(self.parameters) or [a.name for a in axes]
+
+    def options(self, axes: Sequence[Axis]) -> dict:
+        """The keyword arguments of :func:`slingctl.tolerance.worst_cases`."""
+        return {"tolerance": self.tolerance, "parameters": self.names(axes),
+                "samples": self.samples, "seed": self.seed}
+
+    def description(self, axes: Sequence[Axis]) -> str:
+        return describe(self.names(axes), self.tolerance, samples=self.samples, seed=self.seed)
+
+
+@dataclass(frozen=True)
 class DesignPoint:
     """One evaluated design.
 
@@ -151,6 +206,9 @@ class DesignPoint:
         The launch ran and :mod:`slingctl.validity` accepted it.
     note : str
         Why a launch is not valid, or empty.
+    worst_case : dict or None
+        Its worst case under the tolerance (:func:`slingctl.tolerance.worst_cases`), when
+        evaluated; with a required robustness `margins` and `feasible` are the worst case's.
     """
 
     values: dict
@@ -161,6 +219,7 @@ class DesignPoint:
     feasible: bool
     valid: bool
     note: str = ""
+    worst_case: dict | None = None
 
     @property
     def worst_margin(self) -> float:
@@ -171,21 +230,30 @@ class DesignPoint:
 
 
 def _columns(requirements: Sequence[Requirement]) -> list[str]:
-    return list(dict.fromkeys([r.column for r in requirements] + list(PARETO_OBJECTIVES)))
+    return list(dict.fromkeys([r.column for r in requirements] + list(PARETO_OBJECTIVES)
+                              + [METRICS[name][0] for name, _ in LEADING_METRICS]))
 
 
 def _point(axes: Sequence[Axis], values: Mapping, row: Mapping,
-           requirements: Sequence[Requirement], margin: float) -> DesignPoint:
+           requirements: Sequence[Requirement], margin: float,
+           worst: Mapping | None = None, required: bool = False) -> DesignPoint:
+    """A launched design; with its worst case `worst` and `required`, its margins are the worst
+    case's (the smaller of the nominal launch's and the worst over the tolerance)."""
     multiples = {a.name: float(values[a.name]) / a.reference for a in axes}
     distance = math.sqrt(sum(math.log10(m) ** 2 for m in multiples.values()))
     valid = row.get("status") == "ok" and bool(row.get("valid"))
     metrics = {c: _float(row.get(c)) for c in _columns(requirements)}
     margins = {r.text: (r.margin(metrics[r.column]) if valid else -1.0) for r in requirements}
+    if required and worst is not None:
+        margins = {t: min(m, worst["worst"][t]["margin"]) for t, m in margins.items()}
     feasible = valid and all(r.met(metrics[r.column]) and margins[r.text] >= margin
                              for r in requirements)
+    if required and worst is not None:
+        feasible = feasible and worst["met"]
     note = "" if valid else str(row.get("invalid_reason") or row.get("error") or "not valid")
     return DesignPoint({a.name: float(values[a.name]) for a in axes}, multiples, distance,
-                       metrics, margins, feasible, valid, note)
+                       metrics, margins, feasible, valid, note, None if worst is None else
+                       dict(worst))
 
 
 def _float(value) -> float:
@@ -199,12 +267,16 @@ class _Evaluator:
     """Single launches of designs given as log multiples or values, cached; every one kept."""
 
     def __init__(self, fmu: Path, base: Mapping, axes: Sequence[Axis],
-                 requirements: Sequence[Requirement], margin: float, bar=None) -> None:
+                 requirements: Sequence[Requirement], margin: float, bar=None,
+                 robustness: Robustness | None = None) -> None:
         self.sim = Simulator(fmu)
         self.settings = LaunchSettings(preset="sim1", overrides=dict(base),
                                        output_interval=DESIGN_OUTPUT_INTERVAL)
         self.axes, self.requirements, self.margin = list(axes), list(requirements), margin
         self.bar = bar
+        self.robustness = robustness if robustness is not None and robustness.required else None
+        self.tolerance_sweep = sweep_evaluator(dict(base), fmu=fmu,
+                                               output_interval=DESIGN_OUTPUT_INTERVAL)
         self.cache: dict[tuple, DesignPoint] = {}
 
     def values(self, z: Sequence[float]) -> dict:
@@ -220,9 +292,18 @@ class _Evaluator:
         key = tuple(values[a.name] for a in self.axes)
         if key not in self.cache:
             row = evaluate(self.sim, self.settings, values)
-            self.cache[key] = _point(self.axes, values, row, self.requirements, self.margin)
+            worst = (None if self.robustness is None else
+                     self.worst_cases([values], self.robustness)[0])
+            self.cache[key] = _point(self.axes, values, row, self.requirements, self.margin,
+                                     worst, required=worst is not None)
             advance(self.bar)
         return self.cache[key]
+
+    def worst_cases(self, designs: Sequence[Mapping], robustness: Robustness) -> list[dict]:
+        """The designs' worst cases under the tolerance, launched as one sweep in this
+        process."""
+        return worst_cases(designs, self.requirements, margin=self.margin,
+                           evaluate=self.tolerance_sweep, **robustness.options(self.axes))
 
     def close(self) -> None:
         self.sim.close()
@@ -266,15 +347,24 @@ def _roundings(point: DesignPoint, axes: Sequence[Axis], digits: int) -> list[di
 
 def _rounded_answer(evaluator: _Evaluator, optimum: DesignPoint) -> tuple[DesignPoint, int | None]:
     """The optimum rounded toward feasibility: (the design, its significant digits), the
-    fewest digits of :data:`PRINTED_DIGITS` at which a rounding was launched and is feasible;
-    ``(optimum, None)`` when none is (it prints with every digit)."""
+    fewest digits of :data:`PRINTED_DIGITS` at which a rounding was launched and is feasible.
+    Where two requirements hold the optimum between them (a thin wedge no rounding of each value
+    down or up stays in), the same from the nearest design with :data:`ROUNDING_HEADROOM` more
+    margin; ``(optimum, None)`` when none is (it prints with every digit)."""
     if optimum.distance == 0.0:  # the reference itself: nothing to type
         return optimum, None
-    for digits in PRINTED_DIGITS:
-        for values in _roundings(optimum, evaluator.axes, digits):
-            point = evaluator.at(values)
-            if point.feasible:
-                return point, digits
+    for start in (optimum, None):
+        if start is None:
+            target = evaluator.margin + ROUNDING_HEADROOM
+            _cobyla(evaluator, _z(optimum, evaluator.axes), target, COBYLA_STEPS[-1:])
+            start = _nearest_with(evaluator, target)
+            if start is None:
+                break
+        for digits in PRINTED_DIGITS:
+            for values in _roundings(start, evaluator.axes, digits):
+                point = evaluator.at(values)
+                if point.feasible:
+                    return point, digits
     return optimum, None
 
 
@@ -303,6 +393,8 @@ class DesignResult:
         The nearest feasible design the search found, with all its digits.
     digits : int or None
         Significant digits of the answer's values (None: the values as the search found them).
+    robustness : Robustness
+        The tolerance of the worst cases, and whether the search required them.
     """
 
     requirements: list
@@ -315,6 +407,7 @@ class DesignResult:
     margin: float = DEFAULT_MARGIN
     optimum: DesignPoint | None = None
     digits: int | None = None
+    robustness: Robustness = Robustness()
 
     @property
     def feasible(self) -> bool:
@@ -324,29 +417,53 @@ class DesignResult:
         """The answer in words: ``"the smallest change that meets the target is ..."``, with
         the design's values exactly as they were launched."""
         spec = ", ".join(r.text for r in self.requirements)
+        robust = (f" in its worst case under {self.robustness.description(self.axes)}"
+                  if self.robustness.required else "")
         if self.reference.feasible:
-            return (f"the reference design already meets {spec} with a margin of "
+            return (f"the reference design already meets {spec}{robust} with a margin of "
                     f"{self.margin * 100:g} %: no change is needed")
         if self.answer is not None:
             values = ("values rounded to {} significant digits toward the requirements"
                       .format(self.digits) if self.digits else "values as the search found them")
-            return (f"the smallest change that meets {spec} is "
+            return (f"the smallest change that meets {spec}{robust} is "
                     f"{design_text(self.answer, self.axes)} ({self.answer.distance:.3g} decades "
                     f"from the reference; {_metric_text(self.answer, self.requirements)}; "
                     f"{values}, launched: every requirement met with a margin of "
-                    f"{self.margin * 100:g} % of its limit)")
+                    f"{self.margin * 100:g} % of its limit"
+                    + (" in every set of the tolerance)" if robust else ")"))
         miss = self.closest_miss
         ranges = ", ".join(f"{a.name} {a.low:g}..{a.high:g}" for a in self.axes)
-        failing = [f"{r.text} (reaches {value_text(r, miss.metrics[r.column])})"
+        failing = [f"{r.text} (reaches {_reached(miss, r, robust != '')})"
                    for r in self.requirements if not miss.margins[r.text] >= self.margin]
-        return (f"no design in the ranges ({ranges}) meets {spec} with a margin of "
+        return (f"no design in the ranges ({ranges}) meets {spec}{robust} with a margin of "
                 f"{self.margin * 100:g} %; the closest miss is {design_text(miss, self.axes)}, "
                 f"which fails {'; '.join(failing) or 'validity: ' + miss.note}")
+
+    def worst_case_sentence(self) -> str:
+        """The worst case of the answer (or the closest miss) under the tolerance, in words: each
+        requirement's worst value, met or missed, and where; "" when it was not evaluated."""
+        point = self.answer or self.closest_miss
+        if point is None or point.worst_case is None:
+            return ""
+        worst = point.worst_case
+        verdict = (f"every requirement met with a margin of {self.margin * 100:g} % in every set"
+                   if worst["met"] else f"not robust to +-{worst['tolerance'] * 100:g} %"
+                   + ("" if self.robustness.required else
+                      " (--robust finds the nearest design that is)"))
+        invalid = (f"; {worst['invalid']} of the {worst['sets']} launches not valid "
+                   f"({worst['note']})" if worst["invalid"] else "")
+        return (f"worst case under {worst['description']}, launched as one sweep: "
+                f"{verdicts(point, self.requirements, self.margin, worst=True)}{invalid}: "
+                f"{verdict}")
 
     def to_dict(self) -> dict:
         return {"requirements": [r.__dict__ for r in self.requirements],
                 "axes": [a.__dict__ for a in self.axes], "feasible": self.feasible,
                 "sentence": self.sentence(), "margin": self.margin,
+                "worst_case_sentence": self.worst_case_sentence(),
+                "robustness": {**dataclasses.asdict(self.robustness),
+                               **self.robustness.options(self.axes),
+                               "description": self.robustness.description(self.axes)},
                 "reference": self.reference.to_dict(),
                 "answer": self.answer.to_dict() if self.answer else None,
                 "answer_digits": self.digits,
@@ -366,19 +483,63 @@ def design_text(point: DesignPoint, axes: Sequence[Axis]) -> str:
 
 
 def _metric_text(point: DesignPoint, requirements: Sequence[Requirement]) -> str:
-    return ", ".join(f"{r.name} {value_text(r, point.metrics[r.column])}" for r in requirements)
+    """The design's metrics: the settling times of :data:`LEADING_METRICS` first, each with its
+    band, then the other requirements' metrics."""
+    lead = [f"{name} {value_text(name, point.metrics[METRICS[name][0]])} to {band}"
+            for name, band in LEADING_METRICS]
+    rest = [f"{r.name} {value_text(r, point.metrics[r.column])}"
+            for r in dict((r.name, r) for r in requirements).values()
+            if r.name not in dict(LEADING_METRICS)]
+    return ", ".join(lead + rest)
+
+
+def verdicts(point: DesignPoint, requirements: Sequence[Requirement], margin: float, *,
+             worst: bool = False) -> str:
+    """Each requirement's metric value, met or missed with the margin, of the design's own
+    launch or (`worst`) of its worst case under the tolerance, with the set that missed:
+    ``"overshoot 13.1 % (missed, at radial.stiffnessScale x 1.05, ...), rise 9.97 ms (met)"``.
+    """
+    parts = []
+    for r in requirements:
+        if worst:
+            entry = point.worst_case["worst"][r.text]
+            value, slack = entry["value"], entry["margin"]
+        else:
+            value = point.metrics[r.column]
+            slack = r.margin(value) if point.valid else -1.0
+        met = r.met(value) and slack >= margin
+        where = ("" if met or not worst else ", at the design itself" if entry["set"] == 0
+                 else ", at " + ", ".join(f"{n} x {m:.4g}"
+                                          for n, m in entry["multipliers"].items()))
+        parts.append(f"{r.name} {_reached(point, r, worst)} ({'met' if met else 'missed'}"
+                     f"{where})")
+    return ", ".join(parts)
+
+
+def _reached(point: DesignPoint, r: Requirement, worst: bool) -> str:
+    """The value of `r`'s metric the design reaches: nominal, or its worst case."""
+    if not worst:
+        return value_text(r, point.metrics[r.column])
+    value = point.worst_case["worst"][r.text]["value"]
+    return (value_text(r, value) if math.isfinite(value) or point.worst_case["invalid"] == 0
+            else "a launch that is not valid")
 
 
 def _sweep(sets: Sequence[Mapping], base: Mapping, fmu: Path, axes: Sequence[Axis],
            requirements: Sequence[Requirement], workers: int | None, margin: float,
-           progress: Progress = SILENT) -> list[DesignPoint]:
-    with tempfile.TemporaryDirectory(prefix="slingctl-design-") as folder:
-        result = run_sweep(sets, output=Path(folder) / "designs.csv", base=dict(base),
-                           workers=workers, progress=progress.shown, fmu=fmu,
-                           output_interval=DESIGN_OUTPUT_INTERVAL)
-        frame = result.to_dataframe()
-    rows = frame.to_dict(orient="records")
-    return [_point(axes, s, row, requirements, margin) for s, row in zip(sets, rows)]
+           progress: Progress = SILENT, robustness: Robustness | None = None) -> list[DesignPoint]:
+    """The designs `sets` launched as one sweep; with a required `robustness`, their worst
+    cases as a second one."""
+    run = sweep_evaluator(dict(base), fmu=fmu, workers=workers, progress=progress.shown,
+                          output_interval=DESIGN_OUTPUT_INTERVAL)
+    rows = run(sets)
+    worst: list = [None] * len(sets)
+    if robustness is not None and robustness.required:
+        progress(f"worst cases of the {len(sets)} designs: {robustness.description(axes)}")
+        worst = worst_cases(sets, requirements, margin=margin, evaluate=run,
+                            **robustness.options(axes))
+    return [_point(axes, s, row, requirements, margin, w, required=w is not None)
+            for s, row, w in zip(sets, rows, worst)]
 
 
 def axis_values(axis: Axis, n: int) -> list[float]:
@@ -423,10 +584,8 @@ def grid_designs(axes: Sequence[Axis], n: int) -> list[dict]:
 
 def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> None:
     """Bisection towards the reference from each start, then COBYLA; results in the cache."""
-    axes = evaluator.axes
-    bounds = [a.z_bounds() for a in axes]
     for start in starts:
-        z_far = np.array([math.log10(start.multiples[a.name]) for a in axes])
+        z_far = _z(start, evaluator.axes)
         lo, hi = 0.0, 1.0  # fraction of the ray: lo infeasible (the reference), hi feasible
         for _ in range(BISECTION_STEPS):
             mid = 0.5 * (lo + hi)
@@ -434,25 +593,41 @@ def _nearest_feasible(evaluator: _Evaluator, starts: Sequence[DesignPoint]) -> N
                 hi = mid
             else:
                 lo = mid
-        z = hi * z_far
-        # one constraint per requirement: each margin is smooth where the worst one has kinks
-        constraints = [{"type": "ineq",
-                        "fun": lambda z, text=r.text: evaluator(z).margins[text] - evaluator.margin}
-                       for r in evaluator.requirements]
-        for k, (low, high) in enumerate(bounds):
-            constraints += [{"type": "ineq", "fun": lambda z, k=k, low=low: z[k] - low},
-                            {"type": "ineq", "fun": lambda z, k=k, high=high: high - z[k]}]
-        for rho in COBYLA_STEPS:  # coarse, then fine, each from the best feasible design so far
-            minimize(lambda z: float(np.dot(z, z)), z, method="COBYLA", constraints=constraints,
-                     options={"rhobeg": rho * max(float(np.linalg.norm(z)), 0.1),
-                              "maxiter": COBYLA_ITERATIONS, "tol": 1e-5})
-            best = min((p for p in evaluator.cache.values() if p.feasible),
-                       key=lambda p: p.distance)
-            z = np.array([math.log10(best.multiples[a.name]) for a in axes])
+        _cobyla(evaluator, hi * z_far, evaluator.margin, COBYLA_STEPS)
+
+
+def _z(point: DesignPoint, axes: Sequence[Axis]) -> np.ndarray:
+    return np.array([math.log10(point.multiples[a.name]) for a in axes])
+
+
+def _nearest_with(evaluator: _Evaluator, target: float) -> DesignPoint | None:
+    """The nearest evaluated feasible design whose every margin reaches `target`."""
+    return min((p for p in evaluator.cache.values() if p.feasible and p.worst_margin >= target),
+               key=lambda p: p.distance, default=None)
+
+
+def _cobyla(evaluator: _Evaluator, z: np.ndarray, target: float, steps: Sequence[float]) -> None:
+    """COBYLA on ``|z|^2`` from `z` with every margin >= `target` and the ranges as
+    constraints, once per initial trust radius of `steps` (a fraction of the distance), each
+    from the nearest design found so far that meets them; results in the cache."""
+    # one constraint per requirement: each margin is smooth where the worst one has kinks
+    constraints = [{"type": "ineq",
+                    "fun": lambda z, text=r.text: evaluator(z).margins[text] - target}
+                   for r in evaluator.requirements]
+    for k, (low, high) in enumerate(a.z_bounds() for a in evaluator.axes):
+        constraints += [{"type": "ineq", "fun": lambda z, k=k, low=low: z[k] - low},
+                        {"type": "ineq", "fun": lambda z, k=k, high=high: high - z[k]}]
+    for rho in steps:
+        minimize(lambda z: float(np.dot(z, z)), z, method="COBYLA", constraints=constraints,
+                 options={"rhobeg": rho * max(float(np.linalg.norm(z)), 0.1),
+                          "maxiter": COBYLA_ITERATIONS, "tol": 1e-5})
+        best = _nearest_with(evaluator, target)
+        if best is not None:
+            z = _z(best, evaluator.axes)
 
 
 def _closest_miss(evaluator: _Evaluator, start: DesignPoint) -> None:
-    z0 = np.array([math.log10(start.multiples[a.name]) for a in evaluator.axes])
+    z0 = _z(start, evaluator.axes)
     minimize(lambda z: -evaluator(z).worst_margin, z0, method="Nelder-Mead",
              options={"maxfev": 60, "xatol": 1e-3, "fatol": 1e-4,
                       "initial_simplex": np.vstack([z0, z0 + 0.1 * np.eye(len(z0))])})
@@ -460,8 +635,10 @@ def _closest_miss(evaluator: _Evaluator, start: DesignPoint) -> None:
 
 def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping, *,
                    fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
-                   margin: float = DEFAULT_MARGIN, progress: Progress = SILENT) -> DesignResult:
-    """The nearest design (in log multiples) meeting every requirement, or the closest miss.
+                   margin: float = DEFAULT_MARGIN, robustness: Robustness | None = None,
+                   progress: Progress = SILENT) -> DesignResult:
+    """The nearest design (in log multiples) meeting every requirement, or the closest miss,
+    with the worst case of it and of the reference under a parameter tolerance.
 
     Parameters
     ----------
@@ -480,9 +657,18 @@ def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], ba
     margin : float
         Every requirement must hold with this slack, relative to its limit (0.01: a 10 %
         overshoot limit is met at 9.9 % or less).
+    robustness : Robustness, optional
+        The tolerance of the worst cases (default +-5 % corners of the varied parameters);
+        with ``required``, a feasible design meets every requirement with the margin in its
+        worst case, so the search finds the nearest robust design.
     progress : Progress
         Where the steps and the launches are shown (default: nowhere).
+
+    Returns
+    -------
+    DesignResult
     """
+    robustness = Robustness() if robustness is None else robustness
     if not requirements:
         raise SlingctlError("give at least one requirement")
     if not axes:
@@ -492,11 +678,11 @@ def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], ba
                             f"{margin:g}")
     sets = grid_designs(axes, grid)
     progress(f"launching the {len(sets)} designs of the grid")
-    points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress)
+    points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress, robustness)
     progress("refining from the nearest feasible grid designs" if any(p.feasible for p in points)
              else "looking for the closest miss")
     with progress.bar(None, "refinement") as bar:
-        evaluator = _Evaluator(fmu, base, axes, requirements, margin, bar)
+        evaluator = _Evaluator(fmu, base, axes, requirements, margin, bar, robustness)
         try:
             reference = evaluator([0.0] * len(axes))
             feasible = sorted((p for p in points if p.feasible), key=lambda p: p.distance)
@@ -509,15 +695,29 @@ def design_to_spec(requirements: Sequence[Requirement], axes: Sequence[Axis], ba
             optimum = min(candidates, key=lambda p: p.distance) if candidates else None
             answer, digits = (_rounded_answer(evaluator, optimum) if optimum is not None
                               else (None, None))
+            nearer = [p for p in points if p.feasible and answer is not None
+                      and p.distance < answer.distance]
+            if nearer:  # a grid design (as launched: few digits) nearer than the rounded optimum
+                answer, digits = min(nearer, key=lambda p: p.distance), None
+            miss = None if answer else max(evaluated, key=lambda p: (p.worst_margin, -p.distance))
+            progress(f"worst case of the answer: {robustness.description(axes)}")
+            reference, answer, miss = _with_worst_cases(evaluator, robustness,
+                                                        (reference, answer, miss))
         finally:
             evaluator.close()
-    nearer = [p for p in points if p.feasible and answer is not None
-              and p.distance < answer.distance]
-    if nearer:  # a grid design (as launched: few digits) nearer than the rounded optimum
-        answer, digits = min(nearer, key=lambda p: p.distance), None
-    miss = None if answer else max(evaluated, key=lambda p: (p.worst_margin, -p.distance))
     return DesignResult(list(requirements), list(axes), reference, answer, miss, points,
-                        len(evaluator.cache), margin, optimum, digits)
+                        len(evaluator.cache), margin, optimum, digits, robustness)
+
+
+def _with_worst_cases(evaluator: _Evaluator, robustness: Robustness,
+                      points: Sequence[DesignPoint | None]) -> list[DesignPoint | None]:
+    """`points` (None stays None), each with its worst case under the tolerance (a required
+    robustness has evaluated it already), launched as one sweep."""
+    todo = {tuple(p.values.values()): p.values for p in points
+            if p is not None and p.worst_case is None}
+    worst = dict(zip(todo, evaluator.worst_cases(list(todo.values()), robustness)))
+    return [p if p is None or p.worst_case is not None else
+            dataclasses.replace(p, worst_case=worst[tuple(p.values.values())]) for p in points]
 
 
 # ---- feasibility maps -------------------------------------------------------------------------
@@ -558,7 +758,7 @@ class FeasibilityMap:
 
 def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
                      at: Mapping, *, fmu, n: int = 13, workers: int | None = None,
-                     margin: float = DEFAULT_MARGIN,
+                     margin: float = DEFAULT_MARGIN, robustness: Robustness | None = None,
                      progress: Progress = SILENT) -> list[FeasibilityMap]:
     """A map for each pair of `axes`, the other varied parameters at their values in `at`.
 
@@ -578,8 +778,8 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
         Log-spaced values per axis of a map.
     workers : int, optional
         Processes of the sweep.
-    margin : float
-        As for :func:`design_to_spec`.
+    margin, robustness
+        As for :func:`design_to_spec` (a required robustness maps the worst cases' margins).
     progress : Progress
         Where the launches are shown (default: nowhere).
 
@@ -594,7 +794,8 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
         xs, ys = np.geomspace(a.low, a.high, n), np.geomspace(b.low, b.high, n)
         fixed = {c.name: float(at[c.name]) for c in axes if c.name not in (a.name, b.name)}
         sets = [{a.name: float(x), b.name: float(y), **fixed} for x in xs for y in ys]
-        points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress)
+        points = _sweep(sets, base, fmu, axes, requirements, workers, margin, progress,
+                        robustness)
         worst = np.array([p.worst_margin for p in points]).reshape(n, n)
         ok = np.array([p.feasible for p in points]).reshape(n, n)
         valid = np.array([p.valid for p in points]).reshape(n, n)
@@ -607,9 +808,10 @@ def feasibility_maps(requirements: Sequence[Requirement], axes: Sequence[Axis], 
 
 #: Relative tolerance of the front: objectives that agree to this are equal. It is the metrics'
 #: accuracy: the grid's launches are read as events on the solver's output, which agree with a
-#: 1e-12-tolerance reference integration to 3.9e-7 relative at worst (bench/bench_metric_accuracy.py,
-#: README "Speed and accuracy"); designs the objectives cannot tell apart (the rise time of webs
-#: that differ only in the tension line, slack during the rise, agrees to ~1e-11 s) are ties.
+#: 1e-12-tolerance reference integration to 3.9e-7 relative at worst (target 1e-6;
+#: bench/bench_metric_accuracy.py, the README's speed table); designs the objectives cannot tell
+#: apart (the rise time of webs that differ only in the tension line, slack during the rise,
+#: agrees to ~2e-11 s) are ties.
 DOMINANCE_RTOL = 1e-6
 
 
@@ -875,7 +1077,8 @@ def placed_designs(fmu: Path, base: Mapping, axes: Sequence[Axis],
 def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], base: Mapping,
                      *, fmu, grid: int = 9, workers: int | None = None, refine: bool = True,
                      pareto: bool = True, field=None, margin: float = DEFAULT_MARGIN,
-                     progress: Progress = SILENT) -> tuple[DesignResult, ParetoFront | None]:
+                     robustness: Robustness | None = None, progress: Progress = SILENT
+                     ) -> tuple[DesignResult, ParetoFront | None]:
     """:func:`design_to_spec`, then the Pareto front of its grid with the reference, the answer,
     Simulation 2 and the field-fitted design placed on it (None without `pareto`).
 
@@ -889,7 +1092,7 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
         The reference design's parameter values (SI).
     fmu : pathlib.Path
         The web FMU.
-    grid, workers, refine, margin, progress
+    grid, workers, refine, margin, robustness, progress
         As for :func:`design_to_spec`.
     pareto : bool
         Whether to compute the front.
@@ -901,7 +1104,8 @@ def design_and_front(requirements: Sequence[Requirement], axes: Sequence[Axis], 
     tuple of (DesignResult, ParetoFront or None)
     """
     result = design_to_spec(requirements, axes, base, fmu=fmu, grid=grid, workers=workers,
-                            refine=refine, margin=margin, progress=progress)
+                            refine=refine, margin=margin, robustness=robustness,
+                            progress=progress)
     if not pareto:
         return result, None
     placed = {"reference": result.reference}

@@ -185,22 +185,28 @@ def fraction_type(option: str, positive: bool = False):
     return convert
 
 
-def value_text(r: Requirement, value: float) -> str:
-    """A metric's value as text in the requirement's natural unit (%, ms, mm).
+def value_text(r: Requirement | str, value: float) -> str:
+    """A metric's value as text in its natural unit (%, ms, mm).
 
     Parameters
     ----------
-    r : Requirement
-        The requirement whose metric `value` is.
+    r : Requirement or str
+        The requirement whose metric `value` is, or the metric's name (a key of
+        :data:`METRICS`, e.g. ``"settling_rel"``).
     value : float
         In SI units (a fraction for overshoot).
 
     Returns
     -------
     str
+
+    Examples
+    --------
+    >>> value_text("settling_rel", 0.07467), value_text(parse_requirement("overshoot<10%"), 0.0997)
+    ('74.67 ms', '9.97 %')
     """
     if not math.isfinite(value):
         return "none: the launch never settles or the metric does not exist"
-    kind = METRICS[r.name][1]
+    kind = METRICS[r if isinstance(r, str) else r.name][1]
     return {"fraction": f"{value * 100:.4g} %", "time": f"{value * 1e3:.4g} ms",
             "length": f"{value * 1e3:.4g} mm"}[kind]

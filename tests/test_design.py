@@ -10,7 +10,7 @@ import pytest
 
 from slingctl.cli import main
 from slingctl.design import (Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
-                             pareto_front)
+                             pareto_front, ties)
 from slingctl.requirements import DEFAULT_MARGIN, parse_requirement
 from slingctl.errors import SlingctlError
 from slingctl.metrics import step_metrics
@@ -87,8 +87,11 @@ def test_pareto_front_is_non_dominated_and_places_the_reference(example):
     members = set(front.front.tolist())
     for i in members:
         assert not any(dominates(f[j], f[i]) for j in range(len(f)) if j != i)
-    for i in set(range(len(f))) - members:
-        assert any(dominates(f[j], f[i]) for j in members)
+    tied = {j for i in members for j in front.tied[i]}
+    for i in set(range(len(f))) - members:  # dominated by a front design, or one of its ties
+        assert any(dominates(f[j], f[i]) for j in members) or i in tied
+    for i in members:
+        assert all(ties(f[i], f[j]) for j in front.tied[i])
     ref = front.placed["reference"]
     on_front = not any(dominates(f[j], ref) for j in members)
     assert (front.dominated_by["reference"] == 0) == on_front

@@ -27,18 +27,20 @@ def check_command(result, args) -> str:
 
 
 def _print(result, maps, front, args) -> None:
-    from ..design import design_text, front_sentences, front_summary, shown, tie_text
-    from ..requirements import value_text
+    from ..design import design_text, front_sentences, front_summary, shown, tie_text, verdicts
     print(result.sentence())
+    if result.worst_case_sentence():
+        print(result.worst_case_sentence())
     if result.answer is not None and not result.reference.feasible:
         print(f"launch it again: {check_command(result, args)} (interpolated column)")
     ref = result.reference
-    print("\nreference design: " + ", ".join(
-        f"{r.name} {value_text(r, ref.metrics[r.column])} "
-        f"({'met' if ref.margins[r.text] >= result.margin else 'missed'})"
-        for r in result.requirements))
+    print("\nreference design: " + verdicts(ref, result.requirements, result.margin)
+          + (f"; worst case: {verdicts(ref, result.requirements, result.margin, worst=True)}"
+             if result.robustness.required else ""))
+    each = (f" (each with its worst case: {result.robustness.description(result.axes)})"
+            if result.robustness.required else "")
     print(f"grid: {len(result.grid)} designs, {sum(p.feasible for p in result.grid)} feasible; "
-          f"{result.evaluations} refinement launches")
+          f"{result.evaluations} designs launched in the refinement{each}")
     for m in maps:
         fixed = ", ".join(f"{k} = {shown(v)}" for k, v in m.fixed.items())
         print(f"feasibility map {m.x_name} x {m.y_name} ({fixed}): "
@@ -73,16 +75,19 @@ def run(args: argparse.Namespace) -> int:
             check_figure_path(path)
     fmu, base = reference_design(args)
     axes = parse_axes(args.vary, fmu, base)
+    robustness = robustness_of(args, fmu, base, axes)
     if args.field is not None and not args.field.is_file():
         raise SlingctlError(f"field data file not found: {args.field}")
     progress = for_command("design", quiet=args.json)
     result, front = design_and_front(requirements, axes, base, fmu=fmu, grid=args.grid,
                                      workers=args.workers, refine=not args.no_refine,
                                      pareto=not args.no_pareto, field=args.field,
-                                     margin=args.margin, progress=progress)
+                                     margin=args.margin, robustness=robustness,
+                                     progress=progress)
     at = (result.answer or result.closest_miss).values
     maps = (feasibility_maps(requirements, axes, base, at, fmu=fmu, n=args.map_grid,
-                             workers=args.workers, margin=args.margin, progress=progress)
+                             workers=args.workers, margin=args.margin, robustness=robustness,
+                             progress=progress)
             if len(axes) > 1 else [])
     if args.plot_map is not None and maps:
         from ..controlfigures import feasibility_figure, save
@@ -103,6 +108,49 @@ def run(args: argparse.Namespace) -> int:
     for path in plots:
         print(f"wrote {path}")
     return 0
+
+
+def robustness_of(args: argparse.Namespace, fmu, base, axes):
+    """The :class:`slingctl.design.Robustness` of the tolerance options, checked."""
+    from ..design import Robustness
+    from ..tolerance import check_toleranced
+    if args.monte_carlo < 0:
+        raise SlingctlError(f"--monte-carlo takes a number of sets (0: the corners), not "
+                            f"{args.monte_carlo}")
+    robustness = Robustness(args.tolerance, tuple(args.tolerance_on), args.monte_carlo,
+                            args.seed, args.robust)
+    names = robustness.names(axes)
+    if len(set(names)) != len(names):
+        raise SlingctlError(f"a parameter is toleranced twice: {', '.join(names)}")
+    check_toleranced(names, fmu, base)
+    if args.monte_carlo == 0:
+        from ..tolerance import perturbations
+        perturbations(names, args.tolerance)  # too many corners fails here, before any launch
+    return robustness
+
+
+def add_tolerance_options(parser: argparse.ArgumentParser) -> None:
+    """--tolerance, --tolerance-on, --monte-carlo, --seed, --robust: the worst case."""
+    from ..tolerance import DEFAULT_TOLERANCE
+    group = parser.add_argument_group(
+        "worst case under a parameter tolerance",
+        "The answer (or the closest miss) is launched again at the 2**n corners of +-t\n"
+        "around its toleranced values (or at N Monte Carlo sets inside them) as one sweep, and\n"
+        "its worst value of each requirement is printed.")
+    group.add_argument("--tolerance", type=fraction_type("--tolerance", positive=True),
+                       default=DEFAULT_TOLERANCE, metavar="FRACTION",
+                       help="each toleranced parameter from (1 - t) to (1 + t) times its value "
+                            f"(default {DEFAULT_TOLERANCE * 100:g} %%)")
+    group.add_argument("--tolerance-on", action="append", default=[], metavar="NAME",
+                       help="a toleranced parameter (repeatable; default: the varied ones)")
+    group.add_argument("--monte-carlo", type=int, default=0, metavar="N",
+                       help="N Monte Carlo sets, uniform in the box, instead of its corners "
+                            "(default 0: the 2**n corners)")
+    group.add_argument("--seed", type=int, default=0, help="seed of the Monte Carlo sets (0)")
+    group.add_argument("--robust", action="store_true",
+                       help="require it: the nearest design whose worst case meets every "
+                            "requirement with the margin (each design launched with its "
+                            "tolerance sets: about 9 times the launches for 3 parameters)")
 
 
 def add_margin_option(parser: argparse.ArgumentParser) -> None:
@@ -141,6 +189,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="a parameter to vary, in its unit (default range 0.1 to 10 times "
                              "its reference value; repeatable)")
     add_margin_option(parser)
+    add_tolerance_options(parser)
     parser.add_argument("--grid", type=int, default=9,
                         help="values per parameter of the search grid (default 9)")
     parser.add_argument("--map-grid", type=int, default=21,

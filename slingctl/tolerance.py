@@ -129,7 +129,7 @@ def check_toleranced(names: Sequence[str], fmu, values: Mapping) -> None:
         if name not in known:
             parse_assignment(f"{name}=0", Path(fmu))  # raises the message with "did you mean"
         if known[name].type != "Real":
-            raise SlingctlError(f"{name} is a {known[name].type.lower()} parameter: only real "
+            raise SlingctlError(f"{name} takes {known[name].type.lower()} values: only real "
                                 "parameters take a relative tolerance")
         if float(values.get(name, known[name].start or 0.0)) == 0.0:
             raise SlingctlError(f"{name} is 0 in the reference design: a relative tolerance of "

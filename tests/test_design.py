@@ -159,11 +159,29 @@ def test_design_command_json_and_figures(fmu_paths, capsys, tmp_path):
     (["--vary", "web.dragScale"], "at least one --require"),
     (["--require", "rise<1ms", "--vary", "web.dragScale", "--vary", "web.dragScale=1:2"],
      "varied twice"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance", "0"],
+     "--tolerance must be above 0 %"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance", "5"],
+     "--tolerance 5 is ambiguous"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "web.drag"],
+     "unknown parameter 'web.drag' (did you mean web.dragScale"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "radial.count"],
+     "radial.count takes integer values: only real parameters take a relative tolerance"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "release.time"],
+     "release.time is 0 in the reference design"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "web.dragScale",
+      "--tolerance-on", "web.dragScale"], "toleranced twice"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--monte-carlo", "-1"],
+     "--monte-carlo takes a number of sets"),
 ])
 def test_design_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, capsys, tmp_path, argv,
                                                              message):
     plot = tmp_path / "pareto.png"
-    assert main(["design", "--fmu", str(fmu_paths[2]), "--plot-pareto", str(plot)] + argv) == 2
+    try:
+        status = main(["design", "--fmu", str(fmu_paths[2]), "--plot-pareto", str(plot)] + argv)
+    except SystemExit as exc:  # an option's type refuses it: argparse's usage error
+        status = exc.code
+    assert status == 2
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert captured.out == "" and len(lines) == 1

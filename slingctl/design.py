@@ -26,7 +26,7 @@ for (default :data:`DEFAULT_MARGIN`; launches read on a 0.1 ms grid). The steps:
    with what it misses.
 
 Robustness: the answer (or the closest miss) and the reference are launched again under a
-parameter tolerance (:class:`Robustness`, default +-5 % on the varied parameters, the 2**n
+parameter tolerance (:class:`Robustness`, default +-5 % on the varied parameters, the ``2**n``
 corners of the box; or Monte Carlo sets with a seed) through a sweep
 (:mod:`slingctl.tolerance`), and each requirement's worst value is reported. With
 ``Robustness(required=True)`` (``--robust``) every design the search launches, the grid's too, is

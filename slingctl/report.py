@@ -346,6 +346,9 @@ def with_design(report: Report, result, front=None, check: str = "") -> Report:
     sentence = result.sentence()
     blocks = [Heading("Design to a specification"),
               Paragraph(sentence[0].upper() + sentence[1:] + ".")]
+    worst = result.worst_case_sentence()
+    if worst:
+        blocks.append(Paragraph(worst[0].upper() + worst[1:] + "."))
     if check:
         blocks.append(Paragraph(f"To launch it again: {check} (its interpolated column)."))
     if front is not None:

@@ -37,7 +37,7 @@ from .requirements import Requirement, parse_requirement
 
 #: Default tolerance of every toleranced parameter, as a fraction of its nominal value.
 DEFAULT_TOLERANCE = 0.05
-#: Most toleranced parameters of a corner evaluation (2**12 = 4,096 corners per design).
+#: Most toleranced parameters of a corner evaluation (``2**12`` = 4,096 corners per design).
 MAX_CORNER_PARAMETERS = 12
 
 

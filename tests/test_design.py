@@ -200,6 +200,9 @@ def test_the_report_says_the_answer(example, capsys, fmu_paths, tmp_path):
     assert "## Design to a specification" in text
     assert "The smallest change that meets overshoot<10%" in text
     assert "- reference: rise 9.5" in text
+    assert f"{result.worst_case_sentence()[1:]}." in text  # the answer's worst case
+    assert "Worst case under +-5 % on radial.stiffnessScale, tension.stiffnessScale, " \
+           "web.dragScale: the design and its 8 corners" in text
     values = ", ".join(f"{name} = {value:.12g}" for name, value in result.answer.values.items())
     assert f"is {values} (" in text  # every digit launched
     assert report.data["design"]["feasible"] is True and report.data["x"] == 1

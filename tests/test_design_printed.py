@@ -6,6 +6,7 @@ README's own command)."""
 
 import contextlib
 import io
+import itertools
 import json
 import re
 import shlex
@@ -96,10 +97,16 @@ def test_the_printed_design_typed_back_meets_every_requirement(fmu_paths, readme
     metrics, validity = launched_metrics(fmu_paths[2], {**base, **values})
     assert validity.valid
     assert_meets(requirements, metrics, DEFAULT_MARGIN)
-    # the metrics the sentence states are those of the printed design, to their digits
-    stated = dict(re.findall(r"(overshoot|settling_abs|rise) ([\d.]+) (?:%|ms)", sentence))
+    # the metrics the sentence states are those of the printed design, to their digits, led by
+    # the 2 % settling time beside the +-1 body-length one
+    stated = dict(re.findall(r"(overshoot|settling_abs|settling_rel|rise) ([\d.]+) (?:%|ms)",
+                             sentence))
+    assert re.search(r"decades from the reference; settling_rel [\d.]+ ms to the 2 % band, "
+                     r"settling_abs [\d.]+ ms to \+-1 body length, overshoot", sentence)
     assert float(stated["overshoot"]) == pytest.approx(100 * metrics.overshoot, abs=0.006)
     assert float(stated["settling_abs"]) == pytest.approx(1e3 * metrics.settling_time_absolute,
+                                                          abs=0.006)
+    assert float(stated["settling_rel"]) == pytest.approx(1e3 * metrics.settling_time_relative,
                                                           abs=0.006)
     assert float(stated["rise"]) == pytest.approx(1e3 * metrics.rise_time, abs=6e-4)
     # and the `slingctl metrics` line it prints reproduces it through the CLI
@@ -110,6 +117,67 @@ def test_the_printed_design_typed_back_meets_every_requirement(fmu_paths, readme
     reported = json.loads(text)["model"]["interpolated"]
     for r in requirements:
         assert r.met(reported[r.column]) and r.margin(reported[r.column]) >= DEFAULT_MARGIN
+
+
+def corner_metrics(fmu, values, tolerance=0.05):
+    """The metrics of the design and its 2**n corners of +-tolerance, launched here one by one."""
+    base = resolve(fmu, "sim1")
+    names = list(values)
+    sets = [dict(values)] + [{n: values[n] * (1 + s * tolerance) for n, s in zip(names, signs)}
+                             for signs in itertools.product((-1, 1), repeat=len(names))]
+    return [launched_metrics(fmu, {**base, **v}) for v in sets]
+
+
+def test_the_printed_worst_case_is_the_worst_own_corner(fmu_paths, readme_run):
+    """The worst-case line under the answer: each requirement's worst value over the design and
+    its 8 corners of +-5 %, launched here, to its printed digits; and the README says it."""
+    _, out, _ = readme_run
+    values = printed_values(out.splitlines()[0])
+    line = out.splitlines()[1]
+    assert line.startswith("worst case under +-5 % on radial.stiffnessScale, "
+                           "tension.stiffnessScale, web.dragScale: the design and its 8 corners")
+    own = corner_metrics(fmu_paths[2], values)
+    assert all(validity.valid for _, validity in own)
+    overshoot, settling, rise = _numbers(r"overshoot ([\d.]+) % \(missed.*settling_abs ([\d.]+) "
+                                         r"ms \(met\), rise ([\d.]+) ms \(missed", line)
+    assert float(overshoot) == pytest.approx(max(100 * m.overshoot for m, _ in own), abs=0.06)
+    assert float(settling) == pytest.approx(max(1e3 * m.settling_time_absolute for m, _ in own),
+                                            abs=0.006)
+    assert float(rise) == pytest.approx(max(1e3 * m.rise_time for m, _ in own), abs=0.006)
+    assert line.endswith("not robust to +-5 % (--robust finds the nearest design that is)")
+    readme = " ".join(README.read_text(encoding="utf-8").split())
+    assert (f"the worst case overshoots by {overshoot} % (stiffer radials, softer tension, less "
+            f"drag) and rises in {rise} ms (the opposite corner)") in readme
+    # the corner it names is the own worst one: stiffer radials, softer tension, less drag
+    at = dict(re.findall(r"([a-z]\w*\.\w+) x ([\d.]+)", line.split("overshoot", 1)[1]
+                         .split("settling_abs", 1)[0]))
+    signs = list(itertools.product((-1, 1), repeat=3))
+    worst = max(range(1, 9), key=lambda k: own[k][0].overshoot)
+    assert at == {name: f"{1 + 0.05 * sign:.4g}" for name, sign in zip(values, signs[worst - 1])}
+    assert at == {"radial.stiffnessScale": "1.05", "tension.stiffnessScale": "0.95",
+                  "web.dragScale": "0.95"}
+
+
+def test_the_readme_robust_design_meets_the_spec_at_every_corner(fmu_paths):
+    """The README's `--robust` answer, launched here with its 8 corners of +-5 %: every launch
+    meets every requirement with the margin, and the worst values are the README's."""
+    readme = " ".join(README.read_text(encoding="utf-8").split())
+    kr, kt, cw, decades, overshoot, settling, rise = (float(v) for v in _numbers(
+        r"and finds \*\*radial stiffness × ([\d.]+), tension × ([\d.]+), drag × ([\d.]+)\*\* "
+        r"\(([\d.]+) decades; worst case overshoot ([\d.]+) %, settling ([\d.]+) ms, rise "
+        r"([\d.]+) ms\)", readme))
+    values = {"radial.stiffnessScale": kr, "tension.stiffnessScale": kt, "web.dragScale": cw}
+    assert decades == pytest.approx(np.linalg.norm(np.log10([kr, kt, cw])), abs=5e-4)
+    own = corner_metrics(fmu_paths[2], values)
+    requirements = [parse_requirement(t) for t in ("overshoot<10%", "settling_abs<40ms",
+                                                   "rise<10ms")]
+    for metrics, validity in own:
+        assert validity.valid
+        assert_meets(requirements, metrics, DEFAULT_MARGIN)
+    assert overshoot == pytest.approx(max(100 * m.overshoot for m, _ in own), abs=6e-4)
+    assert settling == pytest.approx(max(1e3 * m.settling_time_absolute for m, _ in own),
+                                     abs=0.006)
+    assert rise == pytest.approx(max(1e3 * m.rise_time for m, _ in own), abs=0.006)
 
 
 def _numbers(pattern, text):
@@ -123,38 +191,46 @@ def test_the_readme_states_what_the_command_computes(readme_run):
     readme = " ".join(README.read_text(encoding="utf-8").split())
     lines = out.splitlines()
     sentence = lines[0]
-    kr, kt, cw, decades, overshoot, settling, rise = _numbers(
+    kr, kt, cw, decades, settling_rel, settling, overshoot, rise = _numbers(
         r"radial stiffness × ([\d.]+), tension × ([\d.]+), drag × ([\d.]+)\*\* \(([\d.]+) "
-        r"decades from the reference; overshoot ([\d.]+) %, settling ([\d.]+) ms, rise "
-        r"([\d.]+) ms;", readme)
+        r"decades from the reference; settling ([\d.]+) ms into 2 % of the step, ([\d.]+) ms "
+        r"into ±1 body length, overshoot ([\d.]+) %, rise ([\d.]+) ms;", readme)
     values = printed_values(sentence)
     assert [float(kr), float(kt), float(cw)] == [values["radial.stiffnessScale"],
                                                  values["tension.stiffnessScale"],
                                                  values["web.dragScale"]]
-    assert f"({decades} decades from the reference; overshoot {overshoot} %, settling_abs " \
-           f"{settling} ms, rise {rise} ms;" in sentence
+    assert f"({decades} decades from the reference; settling_rel {settling_rel} ms to the 2 % " \
+           f"band, settling_abs {settling} ms to +-1 body length, overshoot {overshoot} %, " \
+           f"rise {rise} ms;" in sentence
     ref_overshoot, ref_settling = _numbers(
         r"the reference overshoots by ([\d.]+) % and settles in ([\d.]+) ms", readme)
     assert (f"reference design: overshoot {ref_overshoot} % (missed), settling_abs "
             f"{ref_settling} ms (missed)") in out
-    valid, front, *ends = _numbers(
+    valid, front, distinct, *ends = _numbers(
         r"of the (\d+) valid grid designs with a rise and a settling time, (\d+) are "
-        r"non-dominated \(rise ([\d.]+) ms / settling ([\d.]+) ms to rise ([\d.]+) ms / "
-        r"settling ([\d.]+) ms\)", readme)
-    assert f"{front} of {valid} designs non-dominated" in out
+        r"non-dominated, and they are (\d+) distinct designs \(rise ([\d.]+) ms / settling "
+        r"([\d.]+) ms to rise ([\d.]+) ms / settling ([\d.]+) ms\)", readme)
+    assert f"{distinct} distinct designs ({front} of {valid} designs non-dominated; times that " \
+           f"agree within 1e-06 relative, the metrics' accuracy, are one design)" in out
     rows = [tuple(float(v) for v in re.findall(r"(?:rise|settling) +([\d.]+) ms", line))
             for line in lines if line.startswith("  rise ")]
-    assert len(rows) == int(front)
+    assert len(rows) == int(distinct)
     assert [f"{v:.3g}" for v in (*rows[0], *rows[-1])] == ends
+    ties, low, high = _numbers(r"the fastest halt is (\d+) designs that differ only in tension "
+                               r"\(([\d.]+)–([\d.]+) ×\)", readme)
+    fastest_halt = [line for line in lines if line.startswith("  rise ")][-1]
+    assert fastest_halt.endswith(f"({ties} designs tied within 1e-06, tension.stiffnessScale "
+                                 f"{low} to {high})")
     placed = _numbers(
         r"The reference \(([\d.]+) ms, ([\d.]+) ms\), Simulation 2 \(([\d.]+) ms, ([\d.]+) "
         r"ms\), the design fitted to the field recording \(`slingctl/analysis/fit.py`: "
         r"([\d.]+) ms, ([\d.]+) ms\) and the design found \(([\d.]+) ms, ([\d.]+) ms\) are all "
-        r"dominated, by (\d+), (\d+), (\d+) and (\d+) of the (\d+) front designs", readme)
+        r"dominated, by (\d+), (\d+), (\d+) and (\d+) of the (\d+) distinct front designs",
+        readme)
     for k, name in enumerate(("reference", "Simulation 2", "field fit",
                               "nearest feasible design")):
         assert (f"  {name}: rise {placed[2 * k]} ms, settling {placed[2 * k + 1]} ms, "
-                f"dominated by {placed[8 + k]} of the {placed[12]} front designs") in lines
+                f"dominated by {placed[8 + k]} of the {placed[12]} distinct front designs") in lines
 
 
 def test_no_design_nearer_than_the_readme_says_meets_the_spec(fmu_paths, tmp_path):

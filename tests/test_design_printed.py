@@ -119,13 +119,18 @@ def test_the_printed_design_typed_back_meets_every_requirement(fmu_paths, readme
         assert r.met(reported[r.column]) and r.margin(reported[r.column]) >= DEFAULT_MARGIN
 
 
-def corner_metrics(fmu, values, tolerance=0.05):
-    """The metrics of the design and its 2**n corners of +-tolerance, launched here one by one."""
-    base = resolve(fmu, "sim1")
+def corner_sets(values, tolerance=0.05):
+    """The design and its 2**n corners of +-tolerance (the last name varying fastest)."""
     names = list(values)
-    sets = [dict(values)] + [{n: values[n] * (1 + s * tolerance) for n, s in zip(names, signs)}
+    return [dict(values)] + [{n: values[n] * (1 + s * tolerance) for n, s in zip(names, signs)}
                              for signs in itertools.product((-1, 1), repeat=len(names))]
-    return [launched_metrics(fmu, {**base, **v}) for v in sets]
+
+
+def corner_metrics(fmu, values, tolerance=0.05, base=None):
+    """(metrics, validity) of the design and its corners, launched here one by one over `base`
+    (default Simulation 1)."""
+    base = resolve(fmu, "sim1") if base is None else base
+    return [launched_metrics(fmu, {**base, **v}) for v in corner_sets(values, tolerance)]
 
 
 def test_the_printed_worst_case_is_the_worst_own_corner(fmu_paths, readme_run):

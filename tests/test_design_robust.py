@@ -4,7 +4,6 @@ events) is recomputed here by launching the nominal design and each corner or Mo
 directly with the Simulator on a fine grid and reading them with slingctl.metrics; and the
 design `design --robust` finds meets every requirement at each of its own corners."""
 
-import itertools
 import json
 
 import numpy as np
@@ -14,41 +13,23 @@ from hypothesis import strategies as st
 
 from slingctl.cli import main
 from slingctl.design import Axis, Robustness, design_to_spec
-from slingctl.metrics import step_metrics
 from slingctl.parameters import resolve
 from slingctl.requirements import DEFAULT_MARGIN, parse_requirement
-from slingctl.simulator import Simulator
 from slingctl.tolerance import perturbations, worst_case
-from slingctl.validity import check_launch
+
+from test_design_printed import corner_sets, launched_metrics
 
 SPEC = ("overshoot<10%", "settling_abs<40ms", "rise<10ms")
 VARIED = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
-#: Own launches read the metrics on this grid.
-FINE_INTERVAL = 2e-5
-#: Relative agreement of a metric between the sweep's events and the fine grid's read-off
+#: Relative agreement of a metric between the sweep's events and the own launches' fine grid
 #: (the read-off error of a 0.02 ms grid is below 1e-5 of each metric; events 1e-7).
 READ_OFF = 1e-4
 
 
 def own_launches(fmu, base, sets):
-    """(metrics, valid) of each set, launched one by one with the Simulator on a fine grid."""
-    out = []
-    with Simulator(fmu) as sim:
-        for values in sets:
-            trajectory = sim.launch({**base, **values}, stop_time=0.2,
-                                    output_interval=FINE_INTERVAL)
-            metrics = step_metrics(trajectory.time, trajectory.y, final_value=0.0,
-                                   t0=trajectory.release_time, convention="interpolated")
-            out.append((metrics, check_launch(trajectory, sim.variables).valid))
-    return out
-
-
-def own_corners(nominal, tolerance):
-    """The nominal design and the 2**n corners of +-tolerance, built here."""
-    names = list(nominal)
-    corners = [{n: nominal[n] * (1 + s * tolerance) for n, s in zip(names, signs)}
-               for signs in itertools.product((-1, 1), repeat=len(names))]
-    return [dict(nominal)] + corners
+    """(metrics, valid) of each set over `base`, launched one by one with the Simulator on a
+    fine grid and read by slingctl.metrics (test_design_printed.launched_metrics)."""
+    return [(m, v.valid) for m, v in (launched_metrics(fmu, {**base, **s}) for s in sets)]
 
 
 def assert_worst_matches(reported, own, requirements):
@@ -72,7 +53,7 @@ def test_the_corner_worst_case_is_the_worst_of_the_own_corner_launches(fmu_paths
     nominal = dict(zip(VARIED, scales))
     requirements = [parse_requirement(t) for t in SPEC]
     reported = worst_case(nominal, SPEC, tolerance=tolerance, base=base, fmu=fmu_paths[2])
-    own = own_launches(fmu_paths[2], base, own_corners(nominal, tolerance))
+    own = own_launches(fmu_paths[2], base, corner_sets(nominal, tolerance))
     assert reported["sets"] == 9 and reported["method"] == "corners"
     assert reported["invalid"] == sum(not ok for _, ok in own)
     assert_worst_matches(reported, own, requirements)
@@ -131,7 +112,7 @@ def test_the_robust_answer_meets_every_requirement_at_each_own_corner(fmu_paths)
     nominal = design_to_spec(requirements, axes, base, fmu=fmu_paths[2], grid=4, workers=1)
     assert robust.feasible and nominal.feasible
     assert robust.answer.distance > nominal.answer.distance
-    corners = own_corners(robust.answer.values, 0.05)
+    corners = corner_sets(robust.answer.values, 0.05)
     for metrics, valid in own_launches(fmu_paths[2], base, corners):
         assert valid
         for r in requirements:
@@ -139,7 +120,7 @@ def test_the_robust_answer_meets_every_requirement_at_each_own_corner(fmu_paths)
             assert r.met(value) and r.margin(value) >= DEFAULT_MARGIN - READ_OFF, (r.text, value)
     # the nominal answer's worst case is reported, and it misses: one of its corners fails
     assert not nominal.answer.worst_case["met"]
-    own = own_launches(fmu_paths[2], base, own_corners(nominal.answer.values, 0.05))
+    own = own_launches(fmu_paths[2], base, corner_sets(nominal.answer.values, 0.05))
     assert any(not r.met(getattr(m, r.column)) for m, _ in own for r in requirements)
     assert_worst_matches(nominal.answer.worst_case, own, requirements)
     assert "in its worst case under +-5 % on radial.stiffnessScale, web.dragScale: the " \

@@ -17,8 +17,6 @@ import html
 import json
 import math
 import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping
@@ -31,9 +29,11 @@ from .errors import SlingctlError
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
+from .outputs import Outputs
 from .parameters import settable
 from .serialization import jsonable
 from .simulator import Simulator
+from .stability import AXIS_TOLERANCE
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
@@ -432,7 +432,12 @@ def _document(data, units, model, measured, points, estimates, table) -> tuple:
         Paragraph("The FMU's analytic Jacobian at operating points of the launch (checked "
                   "against central differences of its derivatives, last column). The dynamics "
                   "switch as lines go slack, so each regime has its own poles (MODEL.md "
-                  "section 7)."),
+                  "section 7). The launch's points are snapshots of a moving web: their poles "
+                  "say how nearby motions converge or diverge while the regime lasts, not how "
+                  "the web rests; the rest point is a switching point, whose Jacobian is the "
+                  "mean of its sides'. wn = |p| and zeta = -Re p/|p| per pole (as control.damp; "
+                  f"a real pair lists both poles); a pole within {AXIS_TOLERANCE:g} of the "
+                  "largest pole magnitude of the imaginary axis counts as on it (marginal)."),
         FigureBlock("poles"),
         _poles_table(points),
         Items(tuple(f"{p.name}: {note}" for p in points for note in p.notes)),
@@ -511,13 +516,19 @@ def _poles_text(mode) -> str:
     return f"{p1.real:.3g}, {p2.real:.3g}"
 
 
+def _per_pole(mode, which: int, digits: int, style: str) -> str:
+    """wn (which = 0) or zeta (1) per pole as control.damp: one value for a complex pair."""
+    shown = mode.damp[:1] if mode.label != "real" else mode.damp
+    return ", ".join(_number(d[which], 1, digits, style) for d in shown)
+
+
 def _poles_table(points) -> Table:
-    rows = tuple((p.name, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
-                  _number(m.wn, 1, 1), _number(m.zeta, 1, 3), _number(m.time_constant, 1, 3, "g"),
-                  "yes" if m.anti_damped else "no", f"{p.fd_max_rel_error:.1e}")
+    rows = tuple((p.name, p.kind, p.regime, _number(p.time, 1e3), m.label, _poles_text(m),
+                  _per_pole(m, 0, 1, "f"), _per_pole(m, 1, 3, "f"),
+                  _number(m.time_constant, 1, 3, "g"), m.stability, f"{p.fd_max_rel_error:.1e}")
                  for p in points for m in p.modes)
-    return Table(("Point", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)", "zeta",
-                  "tau (s)", "anti-damped", "FD check"), rows, "llrlrrrrrr")
+    return Table(("Point", "Kind", "Regime", "t (ms)", "Mode", "Poles (1/s)", "wn (rad/s)",
+                  "zeta", "tau (s)", "Stability", "FD check"), rows, "lllrlrrrrlr")
 
 
 def _estimates_blocks(model, field, valid: bool) -> tuple:
@@ -644,93 +655,55 @@ def _markdown_block(block) -> str:
 
 # -- writing -----------------------------------------------------------------------------------
 
-def check_output_folder(folder: str | os.PathLike) -> Path:
-    """Fail early, in one line, if a report cannot be written to `folder`.
+def claim_folder(outputs: Outputs, folder: str | os.PathLike) -> Path:
+    """Claim `folder` for a report among the command's `outputs`, before any work.
 
-    The folder's parent must exist and be writable; the folder itself may be missing or a
-    previous report (holding only :data:`REPORT_FILES`), which is then replaced.
-
-    Parameters
-    ----------
-    folder : path-like
-        Where the report will go.
-
-    Returns
-    -------
-    pathlib.Path
-        The folder, resolved.
+    The folder's parent must be a writable folder; the folder itself may be missing or a
+    previous report (holding only :data:`REPORT_FILES`, its ``report.json`` written by
+    slingctl), which is replaced when the command ends.
 
     Raises
     ------
     SlingctlError
-        If it cannot be written, or holds files that are not a report's.
+        If it cannot be written, holds files that are not a report's, is not slingctl's
+        (without overwrite) or another process writes it.
     """
-    folder = Path(folder)
-    parent = folder.resolve().parent
-    if folder.exists() and not folder.is_dir():
-        raise SlingctlError(f"cannot write the report to {folder}: it is a file, not a folder; "
-                            "give a folder with -o")
-    if not parent.is_dir():
-        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not an "
-                            "existing folder; create it or choose another -o")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise SlingctlError(f"cannot write the report to {folder}: {parent} is not writable; "
-                            "choose another -o")
-    if folder.is_dir():
-        foreign = sorted(p.name for p in folder.iterdir() if p.name not in REPORT_FILES)
-        if foreign:
-            raise SlingctlError(f"{folder} holds files that are not a report's "
-                                f"({', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}); "
-                                "choose another -o or empty it")
-    return folder
+    return outputs.claim_folder(folder, REPORT_FILES, "report.json", "report")
 
 
-def write_report(report: Report, folder: str | os.PathLike) -> Path:
+def write_report(report: Report, folder: str | os.PathLike,
+                 outputs: Outputs | None = None) -> Path:
     """Write report.html, report.md, report.json and the PNGs into `folder`, all or nothing.
 
-    Everything goes into a temporary folder beside `folder`, which is renamed into place at the
-    end (a previous report there is replaced); on any failure nothing new is left behind.
+    Everything goes into a temporary folder beside `folder`, which takes its place at the end
+    (a previous report there is replaced); on any failure nothing new is left behind.
 
     Parameters
     ----------
     report : Report
         From :func:`build_report`.
     folder : path-like
-        The report's folder.
+        The report's folder (see :func:`claim_folder`).
+    outputs : slingctl.outputs.Outputs, optional
+        The outputs of a command that claimed `folder` (:func:`claim_folder`): the report takes
+        its place when the command ends. Default: now.
 
     Returns
     -------
     pathlib.Path
         The folder written.
     """
-    folder = check_output_folder(folder)
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part",
-                                        dir=folder.resolve().parent))
-    except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc.strerror}") from None
-    umask = os.umask(0)
-    os.umask(umask)
-    staging.chmod(0o777 & ~umask)  # mkdtemp makes it private; a report folder is not
-    old = staging.with_suffix(".old")  # where a previous report waits until the swap is done
-    try:
-        (staging / "report.html").write_text(render_html(report), encoding="utf-8")
-        (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
-        (staging / "report.json").write_text(
-            json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-        for name, png in report.figures.items():
-            (staging / f"{name}.png").write_bytes(png)
-        if folder.exists():
-            folder.rename(old)
+    if outputs is None:
+        with Outputs("slingctl report") as own:
+            return write_report(report, claim_folder(own, folder), own)
+    with outputs.staged_folder(folder) as staging:
         try:
-            staging.rename(folder)
-        except BaseException:
-            if old.exists():
-                old.rename(folder)
-            raise
-    except OSError as exc:
-        raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)  # gone once renamed into place
-        shutil.rmtree(old, ignore_errors=True)  # exists only once the new report is in place
-    return folder
+            (staging / "report.html").write_text(render_html(report), encoding="utf-8")
+            (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
+            (staging / "report.json").write_text(
+                json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            for name, png in report.figures.items():
+                (staging / f"{name}.png").write_bytes(png)
+        except OSError as exc:
+            raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+    return Path(folder)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..outputs import Outputs, add_overwrite_option
 from ..requirements import DEFAULT_MARGIN, fraction_type
 from . import _common
 from .rlocus import add_design_options, reference_design
@@ -57,6 +58,11 @@ def _print(result, maps, front, args) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    with Outputs("slingctl design", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..design import design_and_front, feasibility_maps, parse_axes
     from ..progress import for_command
     from ..requirements import parse_requirement
@@ -72,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     if plots:
         from ..controlfigures import check_figure_path
         for path in plots:
-            check_figure_path(path)
+            out.claim(check_figure_path(path), "figure")
     fmu, base = reference_design(args)
     axes = parse_axes(args.vary, fmu, base)
     robustness = robustness_of(args, fmu, base, axes)
@@ -93,11 +99,13 @@ def run(args: argparse.Namespace) -> int:
         from ..controlfigures import feasibility_figure, save
         save(feasibility_figure(maps, {a.name: a.reference for a in axes},
                                 result.answer.values if result.answer else None),
-             args.plot_map)
+             args.plot_map, outputs=out)
     if args.plot_pareto is not None and front is not None:
         from ..controlfigures import pareto_figure, save
         save(pareto_figure(front, "rise time 10-90 % (ms)", "settling time, +-1 body length "
-                                                             "(ms)"), args.plot_pareto)
+                                                             "(ms)"), args.plot_pareto,
+             outputs=out)
+    out.commit()
     if args.json:
         _common.print_json({**result.to_dict(), "check_command": check_command(result, args),
                             "maps": [m.to_dict() for m in maps],
@@ -202,4 +210,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common.add_field_option(parser)
     parser.add_argument("--plot-map", metavar="FILE", help="write the feasibility maps")
     parser.add_argument("--plot-pareto", metavar="FILE", help="write the Pareto front")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

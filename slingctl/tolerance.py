@@ -34,6 +34,7 @@ import numpy as np
 
 from .errors import SlingctlError
 from .requirements import Requirement, parse_requirement
+from .seeds import check_seed
 
 #: Default tolerance of every toleranced parameter, as a fraction of its nominal value.
 DEFAULT_TOLERANCE = 0.05
@@ -55,7 +56,8 @@ def perturbations(names: Sequence[str], tolerance: float = DEFAULT_TOLERANCE, *,
         0: the ``2**len(names)`` corners (low end first, the last name varying fastest);
         otherwise that many Monte Carlo draws, uniform and independent.
     seed : int
-        Seed of the Monte Carlo draws (``numpy.random.default_rng``); unused for corners.
+        Seed of the Monte Carlo draws (``numpy.random.default_rng``, 0 to 2**32 - 1); unused
+        for corners.
 
     Returns
     -------
@@ -65,8 +67,8 @@ def perturbations(names: Sequence[str], tolerance: float = DEFAULT_TOLERANCE, *,
     Raises
     ------
     SlingctlError
-        For no names, a name twice, a tolerance outside [0, 1), a negative sample count, or
-        corners of more than :data:`MAX_CORNER_PARAMETERS` parameters.
+        For no names, a name twice, a tolerance outside [0, 1), a negative sample count, a bad
+        seed, or corners of more than :data:`MAX_CORNER_PARAMETERS` parameters.
 
     Examples
     --------
@@ -93,7 +95,7 @@ def perturbations(names: Sequence[str], tolerance: float = DEFAULT_TOLERANCE, *,
                                 "Monte Carlo samples")
         ends = (1.0 - tolerance, 1.0 + tolerance)
         return [dict(zip(names, corner)) for corner in itertools.product(ends, repeat=len(names))]
-    draws = np.random.default_rng(seed).uniform(1.0 - tolerance, 1.0 + tolerance,
+    draws = np.random.default_rng(check_seed(seed)).uniform(1.0 - tolerance, 1.0 + tolerance,
                                                 (samples, len(names)))
     return [dict(zip(names, row.tolist())) for row in draws]
 

@@ -90,7 +90,8 @@ def test_a_seed_is_a_whole_number_from_zero(bad):
 @pytest.mark.parametrize("command", [
     ["sobol", "--n", "8"], ["analysis", "sensitivity", "--quick"],
     ["analysis", "fit", "--quick"],
-    ["sweep", "--lhs", "radial.E=2GPa:8GPa", "--samples", "4"]])
+    ["sweep", "--lhs", "radial.E=2GPa:8GPa", "--samples", "4"],
+    ["design", "--require", "rise<10ms", "--vary", "web.dragScale", "--monte-carlo", "4"]])
 @pytest.mark.parametrize("bad", ["-1", "4294967296", "1.5", "²"])
 def test_a_bad_seed_is_one_line_exit_2(fmu_paths, tmp_path, capsys, monkeypatch, command,
                                        bad):

@@ -139,6 +139,7 @@ def robustness_of(args: argparse.Namespace, fmu, base, axes):
 
 def add_tolerance_options(parser: argparse.ArgumentParser) -> None:
     """--tolerance, --tolerance-on, --monte-carlo, --seed, --robust: the worst case."""
+    from ..seeds import seed_type
     from ..tolerance import DEFAULT_TOLERANCE
     group = parser.add_argument_group(
         "worst case under a parameter tolerance",
@@ -154,7 +155,8 @@ def add_tolerance_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--monte-carlo", type=int, default=0, metavar="N",
                        help="N Monte Carlo sets, uniform in the box, instead of its corners "
                             "(default 0: the 2**n corners)")
-    group.add_argument("--seed", type=int, default=0, help="seed of the Monte Carlo sets (0)")
+    group.add_argument("--seed", type=seed_type, default=0,
+                       help="seed of the Monte Carlo sets (default 0)")
     group.add_argument("--robust", action="store_true",
                        help="require it: the nearest design whose worst case meets every "
                             "requirement with the margin (each design launched with its "

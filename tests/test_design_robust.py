@@ -151,3 +151,15 @@ def test_design_robust_json_says_how_the_worst_case_was_evaluated(fmu_paths, cap
         for m in perturbations(names, 0.02, samples=6, seed=4)]
     assert_worst_matches(worst, own_launches(fmu_paths[2], base, sets),
                          [parse_requirement("overshoot<15%"), parse_requirement("rise<10ms")])
+
+
+def test_the_worst_case_is_the_same_on_a_process_pool(fmu_paths):
+    """Any executor of the sweep: a pool of 2 processes gives the inline sweep's worst case."""
+    from slingctl.sweep import process_pool
+    base = resolve(fmu_paths[2], "sim1")
+    nominal = {"radial.stiffnessScale": 1.52, "web.dragScale": 1.99}
+    inline = worst_case(nominal, SPEC, samples=5, seed=11, base=base, fmu=fmu_paths[2])
+    with process_pool(2) as pool:
+        pooled = worst_case(nominal, SPEC, samples=5, seed=11, base=base, fmu=fmu_paths[2],
+                            executor=pool)
+    assert pooled == inline

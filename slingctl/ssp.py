@@ -16,9 +16,11 @@ from typing import Sequence
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import quoteattr
 
+from .archives import extract
 from .errors import SlingctlError
 from .fileio import atomic_path
 from .modeldesc import VariableInfo, variables
+from .ownership import MARK
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -195,6 +197,7 @@ def write_ssp(path: str | Path, system: System) -> Path:
     check_system(system)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.comment = MARK.encode()  # slingctl wrote it (slingctl.ownership)
             archive.writestr(SSD_NAME, _ssd(system))
             for fmu in dict.fromkeys(c.fmu for c in system.components):
                 archive.write(fmu, f"resources/{fmu.name}")
@@ -232,11 +235,36 @@ def _parameters(folder: Path, element: ET.Element, name: str) -> dict:
                                 f"{binding.get('source')}, which the SSP does not contain")
         for parameter in _parse(ssv, "parameter set").iter(f"{{{SSV}}}Parameter"):
             for value in parameter:
-                tag = value.tag.split("}")[-1]
-                text = value.get("value", "")
-                values[parameter.get("name")] = (text == "true" if tag == "Boolean" else
-                                                 int(text) if tag == "Integer" else float(text))
+                values[parameter.get("name")] = _value(value, parameter.get("name"), name)
     return values
+
+
+def _value(element: ET.Element, parameter: str, component: str):
+    """The value of one ssv:Parameter's value element (Real, Integer or Boolean)."""
+    tag = element.tag.split("}")[-1]
+    what = f"component '{component}' parameter {parameter}"
+    text = element.get("value", "").strip()
+    if tag == "Boolean":
+        if text not in _BOOLEANS:
+            raise SlingctlError(f"{what}: {text!r} is not a Boolean value (true or false): fix "
+                                "it in the SSP's parameter set")
+        return _BOOLEANS[text]
+    return _number(text, int if tag == "Integer" else float, what)
+
+
+_BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
+
+
+def _number(text: str, kind, what: str):
+    """`text` as an int or float, refused in one line if it is none (only ASCII is read:
+    ``"²".isdigit()`` holds, but ``int("²")`` fails)."""
+    try:
+        if not text.isascii():
+            raise ValueError(text)
+        return kind(text)
+    except ValueError:
+        raise SlingctlError(f"{what}: {text!r} is not a valid {kind.__name__} value: fix it "
+                            "in the SSP") from None
 
 
 def read_ssp(path: str | Path, folder: str | Path) -> System:
@@ -262,11 +290,9 @@ def read_ssp(path: str | Path, folder: str | Path) -> System:
     path, folder = Path(path), Path(folder)
     if not path.is_file():
         raise SlingctlError(f"SSP file not found: {path}")
-    try:
-        with zipfile.ZipFile(path) as archive:
-            archive.extractall(folder)
-    except zipfile.BadZipFile:
-        raise SlingctlError(f"{path} is not an SSP (not a zip archive)") from None
+    if not zipfile.is_zipfile(path):
+        raise SlingctlError(f"{path} is not an SSP (not a zip archive)")
+    extract(path, folder, "SSP")
     if not (folder / SSD_NAME).is_file():
         raise SlingctlError(f"{path} holds no {SSD_NAME}")
     root = _parse(folder / SSD_NAME, "system structure")
@@ -286,8 +312,9 @@ def read_ssp(path: str | Path, folder: str | Path) -> System:
                         for k in system.iter(f"{{{SSD}}}Connection"))
     experiment = root.find(f"{{{SSD}}}DefaultExperiment")
     times = {} if experiment is None else experiment.attrib
-    result = System(system.get("name", path.stem), tuple(components), connections,
-                    float(times.get("startTime", 0.0)), float(times.get("stopTime", 0.2)))
+    start, stop = (_number(times.get(key, default).strip(), float, f"DefaultExperiment {key}")
+                   for key, default in (("startTime", "0"), ("stopTime", "0.2")))
+    result = System(system.get("name", path.stem), tuple(components), connections, start, stop)
     check_system(result)
     return result
 

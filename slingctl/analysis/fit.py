@@ -23,10 +23,11 @@ from matplotlib.figure import Figure
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
 from ..progress import SILENT, Progress
+from ..seeds import seed_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_summary
 from .runs import METRICS, Launcher, metrics_as_field
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
@@ -108,7 +109,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--fit-x", action="store_true", help="fit x(t) as well as y(t)")
     parser.add_argument("--noise", type=float, default=1e-4,
                         help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+    parser.add_argument("--seed", type=seed_type, default=0,
+                        help="seed of the synthetic noise (default 0)")
     parser.add_argument("--field", default=None,
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 
@@ -186,7 +188,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
                "condition_number": result.condition, "success": result.success,
                "message": result.message, "evaluations": result.evaluations,
                "metrics": errors.to_dict(orient="records"), "synthetic_check": synthetic}
-    files.append(write_json(folder / "fit.json", summary))
+    files.append(write_summary(folder / "fit.json", summary))
     headlines = [f"{r['name']} = {r['value']:.4g} ± {r['sigma']:.2g} {r['unit']} "
                  f"(Simulation 2: {r['simulation2']:.4g})" for r in summary["parameters"]]
     headlines.append(f"RMS residual {summary['rms_residual'] * 1e3:.3f} mm (Simulation 2: "

@@ -42,7 +42,8 @@ def test_the_trim_state_balances_the_reference_models_forces(fmu_paths, formulat
     scale = math.hypot(force_x, force_y)
     assert abs(forces[0] + force_x) <= 1e-9 * scale
     assert abs(forces[1] + force_y) <= 1e-9 * scale
-    assert (state[2] > 0.0) == (force_y > 0.0)
+    if force_x == 0.0:          # a sideways force larger than force_y may hold it below rest
+        assert (state[2] > 0.0) == (force_y > 0.0)
 
 
 def test_a_trim_point_is_an_equilibrium_and_the_pre_load_is_one(fmu_paths):

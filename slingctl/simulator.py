@@ -25,7 +25,7 @@ from fmpy.fmi3 import FMU3Model, FMU3Slave
 from . import parameters as params
 from .archives import extract
 from .errors import SlingctlError
-from .fmulog import FmuLog
+from .fmulog import STATUS_CATEGORIES, FmuLog
 from .locate import fmu_path, native_library
 from .modeldesc import model_description, variables
 from .pyloop import PythonLoop
@@ -351,6 +351,9 @@ class Simulator:
             instance.instantiate(callbacks=self._callbacks)
         else:
             instance.instantiate(logMessage=self._log.fmi3_logger())
+        # the messages an error quotes, without logEvents' chatter (with loggingOn = false an
+        # FMI 3 FMU logs nothing, an FMI 2 FMU no Discard)
+        instance.setDebugLogging(True, list(STATUS_CATEGORIES))
         return instance
 
     def close(self) -> None:

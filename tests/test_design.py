@@ -10,7 +10,7 @@ import pytest
 
 from slingctl.cli import main
 from slingctl.design import (Axis, design_to_spec, dominates, feasibility_maps, non_dominated,
-                             pareto_front)
+                             pareto_front, ties)
 from slingctl.requirements import DEFAULT_MARGIN, parse_requirement
 from slingctl.errors import SlingctlError
 from slingctl.metrics import step_metrics
@@ -87,8 +87,11 @@ def test_pareto_front_is_non_dominated_and_places_the_reference(example):
     members = set(front.front.tolist())
     for i in members:
         assert not any(dominates(f[j], f[i]) for j in range(len(f)) if j != i)
-    for i in set(range(len(f))) - members:
-        assert any(dominates(f[j], f[i]) for j in members)
+    tied = {j for i in members for j in front.tied[i]}
+    for i in set(range(len(f))) - members:  # dominated by a front design, or one of its ties
+        assert any(dominates(f[j], f[i]) for j in members) or i in tied
+    for i in members:
+        assert all(ties(f[i], f[j]) for j in front.tied[i])
     ref = front.placed["reference"]
     on_front = not any(dominates(f[j], ref) for j in members)
     assert (front.dominated_by["reference"] == 0) == on_front
@@ -156,11 +159,29 @@ def test_design_command_json_and_figures(fmu_paths, capsys, tmp_path):
     (["--vary", "web.dragScale"], "at least one --require"),
     (["--require", "rise<1ms", "--vary", "web.dragScale", "--vary", "web.dragScale=1:2"],
      "varied twice"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance", "0"],
+     "--tolerance must be above 0 %"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance", "5"],
+     "--tolerance 5 is ambiguous"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "web.drag"],
+     "unknown parameter 'web.drag' (did you mean web.dragScale"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "radial.count"],
+     "radial.count takes integer values: only real parameters take a relative tolerance"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "release.time"],
+     "release.time is 0 in the reference design"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--tolerance-on", "web.dragScale",
+      "--tolerance-on", "web.dragScale"], "toleranced twice"),
+    (["--require", "rise<1ms", "--vary", "web.dragScale", "--monte-carlo", "-1"],
+     "--monte-carlo takes a number of sets"),
 ])
 def test_design_bad_input_is_one_line_exit_2_nothing_written(fmu_paths, capsys, tmp_path, argv,
                                                              message):
     plot = tmp_path / "pareto.png"
-    assert main(["design", "--fmu", str(fmu_paths[2]), "--plot-pareto", str(plot)] + argv) == 2
+    try:
+        status = main(["design", "--fmu", str(fmu_paths[2]), "--plot-pareto", str(plot)] + argv)
+    except SystemExit as exc:  # an option's type refuses it: argparse's usage error
+        status = exc.code
+    assert status == 2
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert captured.out == "" and len(lines) == 1
@@ -179,6 +200,9 @@ def test_the_report_says_the_answer(example, capsys, fmu_paths, tmp_path):
     assert "## Design to a specification" in text
     assert "The smallest change that meets overshoot<10%" in text
     assert "- reference: rise 9.5" in text
+    assert f"{result.worst_case_sentence()[1:]}." in text  # the answer's worst case
+    assert "Worst case under +-5 % on radial.stiffnessScale, tension.stiffnessScale, " \
+           "web.dragScale: the design and its 8 corners" in text
     values = ", ".join(f"{name} = {value:.12g}" for name, value in result.answer.values.items())
     assert f"is {values} (" in text  # every digit launched
     assert report.data["design"]["feasible"] is True and report.data["x"] == 1

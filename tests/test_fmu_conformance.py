@@ -17,13 +17,16 @@ import zlib
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ctypes import POINTER, byref, c_bool, c_double, c_size_t
+from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_void_p, sizeof
 
+import hypothesis.strategies as st
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from hypothesis import given, settings
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Real
 
+from slingctl.batch import BatchLauncher
 from test_fmu_robustness import DISCARD, ERROR, OK, Instance, bits, unzipped  # noqa: F401
 
 #: Parameters so stiff that the internal steps shrink to about 2e-8 s: a doStep of 1 s would
@@ -94,15 +97,49 @@ def fmi3_do_step(inst: Instance, t: float, h: float) -> tuple[int, float]:
     return status, last.value
 
 
-# -- 13.14: a doomed doStep fails fast with a sentence that says what to do --------------------
+# -- 13.14 / 24.6: a doStep gives up on evidence only, and says what to do ----------------------
+
+#: Parameters so stiff that one 0.3 s doStep takes some 1.5e6 internal steps, under the 2e6 one
+#: doStep may take; the early give-up extrapolated the small steps of the launch and discarded it
+#: as needing "about 5e+06" of them.
+EXTREME = {"radial.E": 1e11, "tension.E": 1e11, "spider.mass": 1e-8,
+           "radial.stiffnessScale": 1e4, "tension.stiffnessScale": 1e4}
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
-    """13.14: the steps shrink to ~2e-8 s, so a 1 s doStep cannot finish within 2e6 internal
-    steps. It used to give up only after taking them all, at t = 0.037 s; the progress check
-    gives up within the first few thousand steps (t below 1e-3 s), and the message says which
-    communication step would work."""
+def test_a_step_that_fits_the_budget_finishes_whatever_its_length(unzipped, version):
+    """24.6: one 0.3 s doStep at EXTREME parameters completes, bit-identical to 300 doSteps of
+    1 ms (the solver's own steps do not depend on the communication points)."""
+    results = []
+    for steps in (1, 300):
+        inst = Instance(unzipped[version])
+        try:
+            inst.initialize(EXTREME)
+            h = 0.3 / steps
+            for k in range(steps):
+                assert inst.step(k * h, h) == OK, inst.messages()[-1:]
+            results.append(inst.outputs())
+        finally:
+            inst.free()
+    assert bits(results[0]) == bits(results[1])
+
+
+def test_a_sweep_row_at_extreme_parameters_launches(fmu_paths):
+    """24.6: batch launches take the whole horizon in one doStep, so the early give-up failed
+    such sweep rows; the launch now ends, within the budget of 2e6 internal steps."""
+    names = list(EXTREME)
+    numbers, messages = BatchLauncher(fmu_paths[2]).launch(
+        names, np.array([[EXTREME[n] for n in names]]), stop_time=0.3)
+    assert messages == [""]
+    assert 1e6 < BatchLauncher.events(numbers[0])["steps"] < 2e6
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_doomed_step_gives_up_on_evidence_and_its_advice_works(unzipped, version):
+    """13.14 / 24.6: at DOOMED parameters the steps shrink to ~2e-8 s, so a 1 s doStep cannot
+    finish within 2e6 internal steps. It is discarded when they are spent (not on an
+    extrapolation of the first few thousand), the message says how far they got, and a
+    communication step of the size it advises then completes."""
     inst = Instance(unzipped[version])
     try:
         inst.initialize(DOOMED)
@@ -110,11 +147,12 @@ def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
         assert inst.step(0.0, 1.0) == DISCARD
         message = [m for s, _, m in inst.log[mark:] if s >= DISCARD][-1]
         failed_at = float(FAILED_AT.search(message).group(1))
-        assert 0.0 < failed_at < 1e-3, message
-        assert "Use communication steps of at most" in message, message
-        assert message.endswith("."), message
+        covered = float(re.search(r"covered only ([0-9.eE+-]+) s", message).group(1))
+        assert "2e6 internal steps" in message and message.endswith("."), message
+        assert covered == pytest.approx(failed_at, rel=1e-2) and 0.01 < covered < 1.0, message
         advised = float(re.search(r"at most ([0-9.eE+-]+) s", message).group(1))
-        assert 1e-4 < advised < 1.0, message
+        assert advised == pytest.approx(covered / 2, rel=1e-2), message
+        assert inst.step(0.0, advised) == OK, inst.messages(mark)[-1:]
     finally:
         inst.free()
 
@@ -129,15 +167,14 @@ def test_a_doomed_step_fails_early_and_says_what_to_do(unzipped, version):
 ])
 def test_a_refused_value_leaves_the_whole_batch_unapplied(unzipped, version, names, values,
                                                           watched):
-    """13.9: setReal/setFloat64 checks every value of a call before any takes effect."""
+    """13.9: setReal/setFloat64 checks every value of a call before any takes effect (the
+    refusal leaves the instance in the error state, where the getters still answer)."""
     inst = Instance(unzipped[version])
     try:
         assert inst.enter_init() == OK
         before = inst.get_real(watched)
         assert inst.set_real(names, values) == ERROR
         assert inst.get_real(watched) == before
-        assert inst.exit_init() == OK
-        assert inst.get_real(watched[:1]) == before[:1]
     finally:
         inst.free()
 
@@ -154,8 +191,9 @@ def serialized(inst: Instance) -> bytes:
 
 
 def test_serialized_state_has_a_fixed_little_endian_layout(unzipped):
-    """13.10: magic, format version 2, FMI version, payload size, payload (time, startTime,
-    call-sequence state, kind, then the parameters and inputs in table order), CRC-32."""
+    """13.10: magic, format version 3, FMI version, payload size, payload (time, startTime,
+    stopTime, stopTimeDefined, initialized, call-sequence state, kind, then the parameters and
+    inputs in table order), CRC-32."""
     for version in (2, 3):
         inst = Instance(unzipped[version])
         try:
@@ -164,11 +202,13 @@ def test_serialized_state_has_a_fixed_little_endian_layout(unzipped):
         finally:
             inst.free()
         magic, form, fmi, payload = struct.unpack_from("<8sIII", data)
-        assert magic == b"SLWEB02\0" and form == 2 and fmi == version
+        assert magic == b"SLWEB02\0" and form == 3 and fmi == version
         assert payload == len(data) - 24
         assert struct.unpack_from("<I", data, len(data) - 4)[0] == zlib.crc32(data[:-4])
-        time, start, mode, kind, mass = struct.unpack_from("<ddiid", data, 20)
-        assert (time, start, kind, mass) == (0.0, 0.0, 0, 1.234567e-6)
+        time, start, stop, stop_defined, initialized, mode, kind, mass = struct.unpack_from(
+            "<ddd??iid", data, 20)
+        assert (time, start, stop, stop_defined, initialized) == (0.0, 0.0, 0.0, False, True)
+        assert (mode, kind, mass) == (1 << 2, 0, 1.234567e-6)  # step mode, Co-Simulation
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -403,7 +443,8 @@ def test_the_importers_tolerance_wins_over_solver_tolerance_in_both_orders(unzip
 def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzipped, version):
     """13.11 / issue 8 item 3: DefaultExperiment gives the tolerance solver.tolerance defaults
     to, and every state's nominal attribute equals what GetNominalsOfContinuousStates returns,
-    before and after initialisation."""
+    before (FMI 2: instantiated; FMI 3: Initialization Mode, the first state that allows it)
+    and after initialisation."""
     unz = unzipped[version]
     md = unz.md
     assert float(md.defaultExperiment.tolerance) == float(unz.by_name["solver.tolerance"].start)
@@ -419,8 +460,13 @@ def test_default_experiment_tolerance_and_state_nominals_agree_with_the_fmu(unzi
             assert inst.raw(function, [POINTER(c_double), c_size_t], nominals, 5) == OK
             return list(nominals)
 
+        assert inst.set({"release.x0": -1.8e-3}) == OK
+        if version == 3:
+            assert inst.enter_init() == OK
         before = get()
-        inst.initialize({"release.x0": -1.8e-3})
+        if version == 2:
+            assert inst.enter_init() == OK
+        assert inst.exit_init() == OK
         after = get()
     finally:
         inst.free()
@@ -499,13 +545,58 @@ def _model_description(fmu: Path) -> str:
         return archive.read("modelDescription.xml").decode()
 
 
-@pytest.mark.parametrize("version", [2, 3])
-def test_fmu_names_author_license_copyright_and_ships_its_license(fmu_paths, version):
-    md = read_model_description(str(fmu_paths[version]))
+#: Every FMU build_fmu.py writes: the web's and the controller's, FMI 2 and 3.
+ALL_FMUS = ["SlingshotWeb.fmu", "SlingshotWeb3.fmu", "SlingshotController.fmu",
+            "SlingshotController3.fmu"]
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_fmu_names_author_license_copyright_and_ships_its_license(fmu_paths, name):
+    """Issue 8 item 3 for the web, issue 24 item 11 for the controller."""
+    fmu = fmu_paths[2].with_name(name)
+    md = read_model_description(str(fmu))
     assert md.author and md.license == "MIT" and "Copyright" in md.copyright
-    with zipfile.ZipFile(fmu_paths[version]) as archive:
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", md.generationDateAndTime or "")
+    with zipfile.ZipFile(fmu) as archive:
         text = archive.read("documentation/licenses/LICENSE.txt").decode()
     assert text.startswith("MIT License") and md.copyright in text
+
+
+def _page_rows(page: str) -> dict[str, list[str]]:
+    """The documentation page's variable table: the cells of each row, by variable name."""
+    from html.parser import HTMLParser
+
+    cells: list[list[str]] = []
+
+    class Rows(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            if tag == "tr":
+                cells.append([])
+
+        def handle_data(self, data):
+            if cells:
+                cells[-1].append(data)
+
+    Rows().feed(page)
+    return {row[0]: row for row in cells[1:]}
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_documentation_page_lists_exactly_the_declared_variables(fmu_paths, name):
+    """documentation/index.html names the FMU and documents each variable its model
+    description declares (FMI 2: no independent time) with its value reference and its FMI
+    version's type name, and refers to nothing outside the FMU."""
+    fmu = fmu_paths[2].with_name(name)
+    md = read_model_description(str(fmu))
+    with zipfile.ZipFile(fmu) as archive:
+        page = archive.read("documentation/index.html").decode()
+    assert f"<title>{md.modelName} (FMI {md.fmiVersion})</title>" in page
+    assert "MODEL.md" not in page and "fmu_src" not in page
+    rows = _page_rows(page)
+    assert sorted(rows) == sorted(v.name for v in md.modelVariables)
+    for v in md.modelVariables:
+        assert rows[v.name][1:2] == [str(v.valueReference)], v.name
+        assert rows[v.name][3] == v.type, v.name
 
 
 def test_generation_time_is_reproducible(tmp_path):
@@ -539,8 +630,6 @@ def test_documentation_page_stands_alone(fmu_paths, version):
     """No reference to files outside the FMU; the anchor geometry, held inputs, step-size
     advice, what happens before release.time, x oscillating in the reference formulation, the
     tolerance rule; type names of the page's own FMI version and Booleans as false/true."""
-    from html.parser import HTMLParser
-
     with zipfile.ZipFile(fmu_paths[version]) as archive:
         page = archive.read("documentation/index.html").decode()
     assert "MODEL.md" not in page
@@ -550,19 +639,7 @@ def test_documentation_page_stands_alone(fmu_paths, version):
                    "Discard"):
         assert phrase in " ".join(page.split()), phrase
 
-    cells: list[list[str]] = []
-
-    class Rows(HTMLParser):
-        def handle_starttag(self, tag, attrs):
-            if tag == "tr":
-                cells.append([])
-
-        def handle_data(self, data):
-            if cells:
-                cells[-1].append(data)
-
-    Rows().feed(page)
-    rows = {row[0]: row for row in cells[1:]}
+    rows = _page_rows(page)
     real, integer = ("Real", "Integer") if version == 2 else ("Float64", "Int32")
     assert rows["spider.mass"][3] == real and rows["radial.count"][3] == integer
     assert rows["formulation.trueTensionDirection"][3:5] == ["Boolean", "false"]
@@ -585,3 +662,124 @@ def test_inputs_before_the_release_are_ignored_and_said_once(unzipped, version):
         assert len(said) == 1, inst.messages(mark)
     finally:
         inst.free()
+
+
+# -- 24.2: no computing past a defined stopTime -----------------------------------------------------
+
+
+def with_stop_time(inst: Instance, stop: float, start: float = 0.0) -> int:
+    """setupExperiment / enterInitializationMode with a defined stop time."""
+    if inst.version == 2:
+        status = inst.call("setupExperiment", None, start, stop)
+        return status if status > OK else inst.call("enterInitializationMode")
+    return inst.call("enterInitializationMode", None, start, stop)
+
+
+@settings(max_examples=15, deadline=None, database=None)  # writes nothing into the checkout
+@given(stop=st.floats(1e-3, 0.05), n=st.integers(1, 20), beyond=st.floats(1e-6, 1e-2))
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_step_past_the_stop_time_is_an_error(unzipped, version, stop, n, beyond):
+    """FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: "if the environment tries to compute
+    past stopTime the FMU has to return Error". n steps of stop/n, their time added up by the
+    master, end on the stop time (to rounding) and are accepted; the next one, of any size, is
+    an error that names the stop time; without a stop time the same step is taken."""
+    inst = Instance(unzipped[version])
+    free = Instance(unzipped[version])
+    try:
+        assert with_stop_time(inst, stop) == OK and inst.exit_init() == OK
+        free.initialize()
+        t, h = 0.0, stop / n
+        for _ in range(n):
+            assert inst.step(t, h) == OK and free.step(t, h) == OK, inst.messages()[-1:]
+            t += h
+        mark = len(inst.log)
+        assert inst.step(t, beyond) == ERROR
+        message = inst.last_error(mark)
+        assert float(re.search(r"stopTime = ([0-9.eE+-]+) s", message).group(1)) == stop, message
+        assert free.step(t, beyond) == OK
+    finally:
+        inst.free()
+        free.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_model_exchange_answers_past_the_stop_time(unzipped, version):
+    """In Model Exchange the importer integrates, and its integrator evaluates the model past
+    the stop time it defined: CVODE steps beyond its output point and interpolates back, and
+    fmi-sim's Euler method completes its last step there. The FMU computes nothing on its own,
+    so it answers (setTime, the derivatives, completedIntegratorStep, an event)."""
+    p = f"fmi{version}"
+    flag = c_int if version == 2 else c_bool
+    events, derivatives = (flag * 2)(), (c_double * 5)()
+    inst = Instance(unzipped[version], kind="me")
+    try:
+        assert with_stop_time(inst, 0.01) == OK and inst.exit_init() == OK
+        assert inst.call("enterContinuousTimeMode") == OK
+        assert inst.call("setTime", 0.0125) == OK
+        name = "GetDerivatives" if version == 2 else "GetContinuousStateDerivatives"
+        assert inst.raw(p + name, [c_void_p, c_size_t], derivatives, 5) == OK
+        assert inst.raw(f"{p}CompletedIntegratorStep", [flag, c_void_p, c_void_p], 1,
+                        byref(events, 0), byref(events, sizeof(flag))) == OK
+        assert inst.raw(f"{p}EnterEventMode", []) == OK
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("stop", [-1.0, math.nan, math.inf])
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_stop_time_before_the_start_is_refused(unzipped, version, stop):
+    inst = Instance(unzipped[version])
+    try:
+        mark = len(inst.log)
+        assert with_stop_time(inst, stop) == ERROR
+        assert "stopTime" in inst.last_error(mark)
+    finally:
+        inst.free()
+
+
+# -- 24.7: the documentation page and what Model Exchange logs ------------------------------------
+
+
+def _documentation(fmu: Path) -> str:
+    with zipfile.ZipFile(fmu) as archive:
+        return " ".join(archive.read("documentation/index.html").decode().split())
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_documentation_says_what_each_input_acts_on(fmu_paths, version):
+    """24.7: for each input the page lists exactly the outputs and state derivatives whose
+    ModelStructure dependencies name it (read back from modelDescription.xml), says that the
+    rest-length change rescales the line's stiffness, and gives the default experiment."""
+    md = read_model_description(str(fmu_paths[version]))
+    page = _documentation(fmu_paths[version])
+    unknowns = [*md.outputs, *md.derivatives]
+    for v in md.modelVariables:
+        if v.causality != "input":
+            continue
+        expected = {u.variable.name for u in unknowns if v in (u.dependencies or [])}
+        item = re.search(rf"<li><code>{re.escape(v.name)}</code>: (.*?)</li>", page)
+        assert item, v.name
+        assert set(re.findall(r"<code>(.*?)</code>", item.group(1))) == expected, v.name
+    assert "Kt(u) = Et At / (Lte + u) = Kt Lte / (Lte + u)" in page
+    e = md.defaultExperiment
+    shown = re.search(r"From (\S+) s to (\S+) s .*?relative tolerance (\S+), communication step "
+                      r"(\S+) s", page)
+    assert [float(x) for x in shown.groups()] == [float(e.startTime), float(e.stopTime),
+                                                  float(e.tolerance), float(e.stepSize)]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_model_exchange_logs_no_tolerance_it_does_not_use(unzipped, version):
+    """24.7: an ME instance (the importer integrates) logged "relative tolerance 1e-08" at
+    exitInitializationMode and warned that an importer's tolerance of 1 was ignored for
+    solver.tolerance: it uses neither. Co-Simulation still says both."""
+    said = {}
+    for kind in ("cs", "me"):
+        inst = Instance(unzipped[version], kind=kind)
+        try:
+            assert inst.enter_init(tolerance=1.0) <= 1 and inst.exit_init() == OK
+            said[kind] = [m for m in inst.messages() if "tolerance" in m]
+        finally:
+            inst.free()
+    assert said["me"] == []
+    assert len(said["cs"]) == 2, said["cs"]

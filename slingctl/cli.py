@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
 import sys
 import traceback
 
-from . import __version__, commands, poolserver
+from . import __version__, commands
+from .commands import COMMANDS, LOCAL_POOL_COMMANDS
 from .errors import bug_report, user_message
 
 EPILOG = """examples:
@@ -48,17 +48,17 @@ def _command_word(argv: list[str] | None) -> str | None:
     return words[0].replace("-", "_") if words else None
 
 
-def _command_modules(argv: list[str] | None) -> list[str]:
-    """The command modules to register: only the one `argv` names (importing every command
-    costs seconds of start-up), else (no argv, --help, a mistyped name) all of them."""
-    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__)
-                   if not m.name.startswith("_"))
-    first = _command_word(argv)
-    return [first] if first in names else names
-
-
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The top-level parser with the subcommands of :func:`_command_modules` registered."""
+    """The top-level parser with the commands registered.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command line to parse: only the command it names is imported and registered in full
+        (importing every command costs seconds of start-up), the others by their one-line help
+        (:data:`slingctl.commands.COMMANDS`), enough for ``--help``, ``--version`` and a
+        mistyped command. Without `argv` every command is registered in full (for the docs).
+    """
     parser = OneLineParser(
         prog="slingctl", description="Slingshot-spider web launches as step responses: "
         "simulate the FMU, report control metrics, poles and damping.",
@@ -66,8 +66,12 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"slingctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                 parser_class=OneLineParser)
-    for name in _command_modules(argv):
-        importlib.import_module(f"{commands.__name__}.{name}").register(sub)
+    named = _command_word(argv)
+    for name, summary in COMMANDS.items():
+        if argv is None or name == named:
+            importlib.import_module(f"{commands.__name__}.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=summary)
     parser.set_defaults(commands=sub.choices)
     return parser
 
@@ -75,8 +79,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
     argv = sys.argv[1:] if argv is None else argv
-    if _command_word(argv) in commands.LOCAL_POOL_COMMANDS and any(
+    if _command_word(argv) in LOCAL_POOL_COMMANDS and any(
             word.split("=")[0] == "--workers" for word in argv):
+        from . import poolserver
         poolserver.start()  # its imports overlap with the command's (see slingctl.poolserver)
     parser = build_parser(argv)
     args, unknown = parser.parse_known_args(argv)

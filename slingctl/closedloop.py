@@ -35,16 +35,17 @@ import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
-import control
 import numpy as np
 
 from . import locate
 from .errors import SlingctlError
-from .iomodel import linearise_io
 from .metrics import step_metrics
 from .ssp import Component, Connection, System
+
+if TYPE_CHECKING:  # python-control takes seconds to import: the functions import it on use
+    import control
 
 CONTROLLER_FILE = "SlingshotController.fmu"
 
@@ -169,6 +170,8 @@ def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:
     SlingctlError
         If the arrest point is off the launch axis (y coupled to x).
     """
+    import control
+    from .iomodel import linearise_io
     models = linearise_io(values, fmu=fmu or web_fmu(), inputs=(LINE_INPUT,), outputs=MEASURED)
     point = next(m for m in models if m.name == "above rest")
     y = slice(2, 4)   # (x, vx, y, vy): on the launch axis the y-motion is decoupled from x
@@ -191,11 +194,13 @@ def _derivative_filter(kp: float, td: float, tf: float,
 def _controller(kp: float, td: float, tf: float, sample_period: float) -> control.StateSpace:
     """The controller FMU's law (pid.h, no limits) from (y, vy) to the line change: one state,
     the filtered derivative term of the previous sample."""
+    import control
     a, gain = _derivative_filter(kp, td, tf, sample_period)
     return control.ss([[a]], [[0.0, -gain]], [[a]], [[-kp, -gain]], sample_period)
 
 
 def _delay(sample_period: float) -> control.StateSpace:
+    import control
     return control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], sample_period)
 
 
@@ -266,6 +271,7 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
     LinearPrediction
         Overshoot, peak time (s), line travel (m) and rate (m/s), zeta and wn (rad/s).
     """
+    import control
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
     A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period)
     u0 = -kp * td * arrest_model.speed          # the filter settled on the arrival speed
@@ -309,6 +315,7 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
     tuple of float
         Gain margin in dB and phase margin in degrees.
     """
+    import control
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
     with warnings.catch_warnings():   # scipy's conditioning note on the loop's polynomial form
         warnings.simplefilter("ignore")

@@ -16,6 +16,9 @@ import numpy as np
 CSV_COLUMNS = ("time_s", "x_m", "y_m")
 MAT_VARIABLES = ("time", "X_spider", "Y_spider")
 MIN_SAMPLES = 3
+#: Said when the shared recording is asked for and absent (an installed slingctl, no checkout).
+NOT_SHIPPED = ("the field recording TCR71A_kinematics.csv is not shipped with slingctl (a project "
+               "checkout reads it from ../shared/data/)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,6 +56,15 @@ def default_field_data_path() -> Path:
     return (data_dir / "TCR71A_kinematics.csv").resolve()
 
 
+def shared_recording_text() -> str:
+    """How help texts name the shared recording: its path, or that it is not shipped."""
+    path = default_field_data_path()
+    if path.is_file():
+        return f"the shared recording {path}"
+    return ("the shared recording, not shipped with slingctl (a project checkout reads "
+            "../shared/data/TCR71A_kinematics.csv)")
+
+
 def load_field_data(path) -> FieldTrajectory:
     """Read a measured trajectory from CSV or MATLAB ``.mat``.
 
@@ -83,9 +95,7 @@ def load_field_data(path) -> FieldTrajectory:
     """
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(
-            f"field data file not found: {path}. Pass the path of a .csv or .mat "
-            f"trajectory; the shared recording is at {default_field_data_path()}")
+        raise FileNotFoundError(_not_found(path))
     suffix = path.suffix.lower()
     if suffix == ".csv":
         names, (t, x, y) = CSV_COLUMNS, _read_csv(path)
@@ -98,6 +108,16 @@ def load_field_data(path) -> FieldTrajectory:
     _check(path, names, t, x, y)
     return FieldTrajectory(t=_frozen(t - t[0]), x=_frozen(x - x[0]), y=_frozen(y - y[0]),
                            source=path)
+
+
+def _not_found(path: Path) -> str:
+    """What to say when `path` is not a file: the shared recording is not shipped, or where it
+    is when it exists."""
+    shared = default_field_data_path()
+    if path.resolve() == shared:
+        return f"{NOT_SHIPPED}: pass a recording with --field PATH"
+    where = f"; the shared recording is at {shared}" if shared.is_file() else ""
+    return f"field data file not found: {path}. Pass the path of a .csv or .mat trajectory{where}"
 
 
 def _read_csv(path):

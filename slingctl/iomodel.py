@@ -21,9 +21,9 @@ An operating point may carry constant inputs (a pre-load): put them in the param
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from functools import cached_property
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-import control
 import numpy as np
 
 from . import parameters as params
@@ -31,6 +31,9 @@ from .errors import SlingctlError
 from .linearise import (STATE_SCALES, STATES, OperatingPoint, _fd_steps, _fmu_path, _instance,
                         _ModelExchange, _checked_state, linearise, regime_label,
                         relative_difference)
+
+if TYPE_CHECKING:  # imported on use: python-control takes seconds to import
+    import control
 
 #: The FMU's inputs, in the order of B's columns.
 INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -57,9 +60,6 @@ class IOModel:
         FMU variable names of B's columns and C's rows.
     A, B, C, D : numpy.ndarray
         The matrices of ``dx/dt = A x + B u``, ``y = C x + D u`` (deviations, SI units).
-    system : control.StateSpace
-        The same, with the FMU names as signal names (dots as underscores, see
-        :func:`signal_name`).
     fd_max_rel_error : dict
         ``{"A", "B", "C", "D"}``: the largest relative difference of each block from central
         differences (see the module docstring).
@@ -74,11 +74,22 @@ class IOModel:
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
-    system: control.StateSpace
     fd_max_rel_error: dict
+
+    @cached_property
+    def system(self) -> control.StateSpace:
+        """The same model as a python-control StateSpace, with the FMU names as signal names
+        (dots as underscores, see :func:`signal_name`); built on first use, as python-control
+        takes seconds to import and only the frequency-domain commands need it."""
+        import control
+        return control.ss(self.A, self.B, self.C, self.D,
+                          inputs=[signal_name(n) for n in self.inputs],
+                          outputs=[signal_name(n) for n in self.outputs],
+                          states=[signal_name(n) for n in STATES], name=self.name)
 
     def pair(self, input_name: str, output_name: str) -> control.StateSpace:
         """The single-input single-output system from `input_name` to `output_name`."""
+        import control
         i, o = _index(self.inputs, input_name, "input"), _index(self.outputs, output_name, "output")
         return control.ss(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
                           inputs=[signal_name(input_name)], outputs=[signal_name(output_name)],
@@ -276,11 +287,8 @@ def _model(me: _ModelExchange, state: np.ndarray, inputs, outputs, name: str) ->
     scales = np.concatenate([STATE_SCALES, [INPUT_SCALES[n] for n in inputs]])
     errors = _block_errors(analytic, numeric, len(STATES), scales)
     errors["all"] = relative_difference(analytic, numeric, scales)
-    system = control.ss(A, B, C, D, inputs=[signal_name(n) for n in inputs],
-                        outputs=[signal_name(n) for n in outputs],
-                        states=[signal_name(n) for n in STATES], name=name)
     return IOModel(name=name, regime=regime_label(stretches), state=state, inputs=inputs,
-                   outputs=outputs, A=A, B=B, C=C, D=D, system=system, fd_max_rel_error=errors)
+                   outputs=outputs, A=A, B=B, C=C, D=D, fd_max_rel_error=errors)
 
 
 def io_models(points: Sequence[OperatingPoint], values: Mapping, *, fmu=None, inputs=INPUTS,

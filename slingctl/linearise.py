@@ -40,9 +40,8 @@ import threading
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-import control
 import numpy as np
 
 from . import parameters as params
@@ -51,6 +50,9 @@ from .locate import fmu_path
 from .modeldesc import fmu_mtime
 from .simulator import Simulator
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    import control
 
 #: The mechanical states, in the order of the Jacobian's rows and columns.
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y")
@@ -419,7 +421,9 @@ class OperatingPoint:
     @cached_property
     def system(self) -> control.StateSpace:
         """``ss(A, B, C, 0)`` with C picking x and y (built on first use: python-control's
-        constructor costs more than the point's Jacobians)."""
+        constructor costs more than the point's Jacobians; python-control is imported here, as it
+        takes seconds to import and only this property needs it)."""
+        import control
         C = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
         return control.ss(self.A, self.B, C, np.zeros((2, len(INPUTS))),
                           inputs=["force_x", "force_y"], outputs=["x", "y"],

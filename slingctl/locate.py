@@ -17,6 +17,10 @@ from .errors import SlingctlError
 PACKAGE_DATA = Path(__file__).resolve().parent / "_built"
 CHECKOUT = Path(__file__).resolve().parent.parent
 FMU_FILES = {"2": "SlingshotWeb.fmu", "3": "SlingshotWeb3.fmu"}
+#: How an --fmu option names its default: the FMU :func:`fmu_path` finds, wherever that is.
+FMU_HELP = ("FMU to run (default: slingctl's own, FMI 2 unless --fmi-version 3; `slingctl fmu "
+            "path` prints where it is)")
+FMI_VERSION_HELP = "which of slingctl's FMUs to run when --fmu is not given (default: 2)"
 
 
 def search_folders() -> list[Path]:

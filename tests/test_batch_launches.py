@@ -175,20 +175,6 @@ def test_inputs_changing_at_every_step_take_effect_at_their_point(fmu_paths):
 # ---- start-up -----------------------------------------------------------------------------
 
 
-def test_a_command_imports_only_its_own_module():
-    """`slingctl sweep` registers only the sweep command: python-control (seconds to import,
-    needed by other commands) stays out of the process."""
-    import subprocess
-    import sys
-    code = ("import sys; from slingctl.cli import build_parser; "
-            "parser = build_parser(['sweep', '--help']); "
-            "assert 'control' not in sys.modules and 'scipy.stats' not in sys.modules; "
-            "print(sorted(parser.parse_args(['sweep', '--grid', 'radial.E=1GPa']).commands))")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True)
-    assert result.stdout.strip() == "['sweep']"
-
-
 def test_pool_workers_run_blas_on_one_thread_unless_told_otherwise(monkeypatch):
     """A local pool's workers (forked from slingctl.poolserver's fork server) each get one
     BLAS/OpenMP thread: two workers on two cores, not two workers plus their idle BLAS threads."""

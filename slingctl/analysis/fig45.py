@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ..fielddata import FieldTrajectory
+from ..fielddata import FieldTrajectory, shared_recording_text
 from .field import load_field
 from .output import results_folder, save_figure, write_csv, write_json
 from .runs import Launcher, metrics_as_field
@@ -105,8 +105,9 @@ def forces_figure(runs: dict) -> Figure:
 
 def add_arguments(parser) -> None:
     """--field: the measured launch."""
-    parser.add_argument("--field", default=None,
-                        help="field trajectory, .csv or .mat (default: the shared recording)")
+    parser.add_argument("--field", default=None, metavar="PATH",
+                        help="field trajectory, .csv or .mat (default: "
+                             f"{shared_recording_text()})")
 
 
 def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:

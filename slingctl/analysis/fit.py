@@ -21,7 +21,7 @@ from fmpy import simulate_fmu
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
-from ..fielddata import FieldTrajectory
+from ..fielddata import FieldTrajectory, shared_recording_text
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
@@ -108,8 +108,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--noise", type=float, default=1e-4,
                         help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
-    parser.add_argument("--field", default=None,
-                        help="field trajectory, .csv or .mat (default: the shared recording)")
+    parser.add_argument("--field", default=None, metavar="PATH",
+                        help="field trajectory, .csv or .mat (default: "
+                             f"{shared_recording_text()})")
 
 
 def _rms(values) -> float:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import user_message
 from ..fileio import output_path
-from ..locate import fmu_path
+from ..locate import FMU_HELP, fmu_path
 from . import ANALYSES, load
 from .output import check_results_folder, record_outputs
 
@@ -22,8 +22,7 @@ def parser_for(name: str, prog: str):
                         help=f"results folder (default: results/{name}/)")
     parser.add_argument("--quick", action="store_true",
                         help="small samples and coarse grids: a smoke run in seconds")
-    parser.add_argument("--fmu", type=Path, default=None,
-                        help="FMU to run (default: build/SlingshotWeb.fmu)")
+    parser.add_argument("--fmu", type=Path, default=None, help=FMU_HELP)
     module.add_arguments(parser)
     return parser
 

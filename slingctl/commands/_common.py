@@ -9,7 +9,9 @@ import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
+from ..fielddata import (CSV_COLUMNS, FieldTrajectory, load_field_data,
+                         shared_recording_text)
+from ..locate import FMI_VERSION_HELP, FMU_HELP
 from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..simulator import Simulator, time_grid
@@ -25,9 +27,7 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
                        metavar="NAME=VALUE",
                        help="set a parameter, with an optional unit, e.g. radial.E=4.5GPa "
                             "or release.x0=-1.8mm (repeatable)")
-    group.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    group.add_argument("--fmi-version", choices=["2", "3"], default="2",
-                       help="which built FMU to use when --fmu is not given (default: 2)")
+    add_fmu_options(group)
     group.add_argument("--interface", choices=["cs", "me"], default="cs",
                        help="co-simulation (FMU's own solver) or model exchange (CVode)")
     group.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
@@ -37,6 +37,22 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
                        "(default 1e-4)")
     if json_output:
         group.add_argument("--json", action="store_true", help="print machine-readable JSON")
+
+
+def add_fmu_options(container, fmi_version: bool = True) -> None:
+    """--fmu PATH and (unless `fmi_version` is false) --fmi-version {2,3}.
+
+    Parameters
+    ----------
+    container : argparse.ArgumentParser or argparse._ArgumentGroup
+        Where the options are added.
+    fmi_version : bool
+        Also add --fmi-version (commands that run only the FMI 2 FMU leave it out).
+    """
+    container.add_argument("--fmu", type=Path, help=FMU_HELP)
+    if fmi_version:
+        container.add_argument("--fmi-version", choices=["2", "3"], default="2",
+                               help=FMI_VERSION_HELP)
 
 
 def add_runner_options(container) -> None:
@@ -108,8 +124,9 @@ def final_value(args: argparse.Namespace) -> float | None:
 
 
 def add_field_option(parser: argparse.ArgumentParser, default: Path | None = None) -> None:
-    """--field PATH: a measured launch (.csv or .mat) to compare with."""
-    shown = f" (default: the shared recording {default})" if default else (
+    """--field PATH: a measured launch (.csv or .mat) to compare with (`default`: the shared
+    recording's path, or None for no default)."""
+    shown = f" (default: {shared_recording_text()})" if default else (
         ", e.g. ../shared/data/TCR71A_kinematics.csv")
     parser.add_argument("--field", type=Path, metavar="PATH", default=default,
                         help=f"also analyse a measured launch (.csv or .mat){shown}")

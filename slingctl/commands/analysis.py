@@ -6,6 +6,7 @@ import argparse
 
 from ..analysis import ANALYSES
 from ..analysis.script import run_analysis
+from . import COMMANDS
 
 
 def run(args: argparse.Namespace) -> int:
@@ -16,7 +17,7 @@ def run(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     listing = "\n".join(f"  {name:13s} {text}" for name, text in ANALYSES.items())
     parser = sub.add_parser(
-        "analysis", help="run an analysis (figures, tables, numbers) into a results folder",
+        "analysis", help=COMMANDS["analysis"],
         description="Run one analysis; it writes PNG and SVG figures, CSV/Markdown tables and "
         "JSON numbers into results/<name>/ (or --out). `slingctl analysis NAME --help` lists "
         "its options.", epilog=f"analyses:\n{listing}\n\nexample: slingctl analysis fig67 "

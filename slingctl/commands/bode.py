@@ -6,7 +6,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
-from . import _common
+from . import COMMANDS, _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
 DEFAULT_OUTPUTS = ("position.x", "position.y")
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "bode", help="frequency response per regime, loop margins of the tension-line loop",
+        "bode", help=COMMANDS["bode"],
         description="Bode data (magnitude, phase, resonance peak and frequency, -3 dB "
         "bandwidth) of each operating point's input/output model, and the gain and phase "
         "margins of the loop from position.y to input.tensionRestLengthChange closed with a "

@@ -14,7 +14,7 @@ from .. import parameters as params
 from ..fileio import atomic_path
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp
-from . import _common
+from . import COMMANDS, _common
 
 RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
 #: (row label, Achieved / LinearPrediction field, factor) of the table.
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "closedloop", help="the spider reels its tension line under a PID (SSP co-simulation)",
+        "closedloop", help=COMMANDS["closedloop"],
         description="Design a PID on the linearised arrest regime (python-control), write the web "
         "and the controller FMU as an SSP, run it in slingctl's fixed-step master and report "
         "linear-predicted against achieved metrics, open and closed loop.",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from . import _common
+from . import COMMANDS, _common
 
 
 def _mode_cell(mode) -> str:
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "damping", help="regime poles and equivalent second-order damping of a launch",
+        "damping", help=COMMANDS["damping"],
         description="Linearise the web at the launch's operating points (release, mid-launch, "
         "just above and below the rest point, the equilibrium, and one point per further "
         "regime) and fit equivalent second-order systems to the launch (overshoot, "

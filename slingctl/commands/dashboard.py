@@ -7,9 +7,9 @@ import socket
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import default_field_data_path
+from ..fielddata import default_field_data_path, shared_recording_text
 from ..simulator import Simulator
-from . import _common
+from . import COMMANDS, _common
 
 
 def port_number(text: str) -> int:
@@ -37,11 +37,11 @@ def check_port_free(port: int, host: str = "127.0.0.1") -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_port_free(args.port)  # the inputs first: Dash takes a second to import
+    field = _common.load_field(args.field) if args.field else None
     # imported here: the other commands do not need Dash installed
     from ..dashboard.app import Dashboard, create_app, serve
 
-    check_port_free(args.port)
-    field = _common.load_field(args.field) if args.field else None
     app = create_app(Dashboard(Simulator(fmu=args.fmu), field=field))
 
     def announce(url: str) -> None:
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "dashboard", help="serve the interactive step-response dashboard locally",
+        "dashboard", help=COMMANDS["dashboard"],
         description="Start the dashboard on 127.0.0.1 and print its address. Every change in "
         "the page re-runs the launch through the FMU. Needs the dashboard extra: "
         "pip install \"slingctl[dashboard]\".",
@@ -62,7 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--port", type=port_number, default=0,
                         help="TCP port (default 0: pick a free one)")
     parser.add_argument("--field", type=Path, nargs="?", const=default_field_data_path(),
-                        help="overlay a measured launch (.csv or .mat); without a path, the "
-                             "shared recording")
-    parser.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
+                        metavar="PATH", help="overlay a measured launch (.csv or .mat); "
+                        f"without a path, {shared_recording_text()}")
+    _common.add_fmu_options(parser, fmi_version=False)
     parser.set_defaults(run=run)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
-from . import _common
+from . import COMMANDS, _common
 from .rlocus import add_design_options, reference_design
 
 
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "design", help="nearest design meeting a specification, feasibility maps, Pareto front",
+        "design", help=COMMANDS["design"],
         description="Find the design nearest the reference (in log multiples of the varied "
         "parameters) whose nonlinear FMU launch meets every requirement: a grid sweep, then "
         "bisection and COBYLA from the nearest feasible grid designs; every claimed design "

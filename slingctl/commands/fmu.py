@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import SlingctlError
 from ..fileio import atomic_path
 from ..locate import FMU_FILES, fmu_path
+from . import COMMANDS
 
 
 def platforms(fmu: Path) -> list[str]:
@@ -44,7 +45,7 @@ def run_export(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("fmu", help="print where the FMUs are, or export them for other tools",
+    parser = sub.add_parser("fmu", help=COMMANDS["fmu"],
                             description="The slingshot-web FMUs (FMI 2.0 and 3.0, Co-Simulation "
                             "and Model Exchange) that slingctl runs: from the installed package, "
                             "or build/ of a checkout.",

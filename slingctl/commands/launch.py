@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .. import provenance
 from ..fileio import check_output_file, output_path
-from . import _common
+from . import COMMANDS, _common
 
 
 def run(args: argparse.Namespace) -> int:
@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("launch", help="run one launch and write its outputs as CSV",
+    parser = sub.add_parser("launch", help=COMMANDS["launch"],
                             description="Run one launch and write time and every FMU output as "
                             "CSV, with the sidecar FILE.json recording what made it (version, "
                             "FMU identity, preset, --set, horizon, grid, column units).",

@@ -8,7 +8,7 @@ import math
 from ..metrics import both_conventions
 from ..validity import check_launch
 from ..provenance import column_units
-from . import _common
+from . import COMMANDS, _common
 
 
 #: (field of StepMetrics, label as the report names it, unit label, factor from SI) in table
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "metrics", help="step-response metrics of a launch (both conventions)",
+        "metrics", help=COMMANDS["metrics"],
         description="Run one launch and print its step-response metrics (MODEL.md section 5) "
         "on-sample (as MATLAB stepinfo and the paper's field column) and interpolated.",
         epilog="example: slingctl metrics --preset sim2 --field "

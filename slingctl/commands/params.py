@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..locate import fmu_path
 from ..modeldesc import variables
 from ..parameters import PRESET_DESCRIPTIONS, settable
 from ..simulator import Simulator
-from . import _common
+from . import COMMANDS, _common
 
 
 KINDS = {"Real": "real", "Integer": "integer", "Boolean": "switch"}
@@ -81,8 +80,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("params", help="list parameters, units, defaults, valid ranges")
-    parser.add_argument("--fmu", type=Path, help="FMU (default: build/SlingshotWeb.fmu)")
-    parser.add_argument("--fmi-version", choices=["2", "3"], default="2")
+    parser = sub.add_parser("params", help=COMMANDS["params"])
+    _common.add_fmu_options(parser)
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     parser.set_defaults(run=run)

@@ -7,9 +7,9 @@ import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import default_field_data_path
+from ..fielddata import NOT_SHIPPED, default_field_data_path
 from ..fileio import check_writable_folder, output_path
-from . import _common
+from . import COMMANDS, _common
 
 #: Parameters a report's design section varies when --vary is not given.
 DESIGN_AXES = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
@@ -34,8 +34,8 @@ def _field(path: Path):
     """The field recording; None, with a note, when the default shared recording is absent (an
     installed slingctl outside the project checkout): the report then leaves out the comparison."""
     if Path(path) == default_field_data_path() and not Path(path).exists():
-        print(f"slingctl report: note: no field recording at {path}: the report has no field "
-              "comparison and no Table 2 (pass --field PATH)", file=sys.stderr)
+        print(f"slingctl report: note: {NOT_SHIPPED}: the report has no field comparison and "
+              "no Table 2 (pass --field PATH)", file=sys.stderr)
         return None
     return _common.load_field(path)
 
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "report", help="write the launch report (HTML, Markdown, JSON) into a folder",
+        "report", help=COMMANDS["report"],
         description="Run one launch and write a report into a folder: report.html "
         "(self-contained), report.md with its figures as PNG files, and report.json with every "
         "number: parameters, derived coefficients, step-response metrics in both conventions, "

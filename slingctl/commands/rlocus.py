@@ -4,11 +4,10 @@ chosen levels."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..errors import SlingctlError
 from ..parameters import PRESETS
-from . import _common
+from . import COMMANDS, _common
 
 DEFAULT_VALUES = 41
 
@@ -21,9 +20,7 @@ def add_design_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--set", dest="assignments", action="append", default=[],
                        metavar="NAME=VALUE", help="set a parameter of the reference design, "
                                                   "with an optional unit (repeatable)")
-    group.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    group.add_argument("--fmi-version", choices=["2", "3"], default="2",
-                       help="which built FMU to use when --fmu is not given (default: 2)")
+    _common.add_fmu_options(group)
     group.add_argument("--json", action="store_true", help="print machine-readable JSON")
 
 
@@ -100,7 +97,7 @@ def _only(locus, names):
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "rlocus", help="parameter root locus: each regime's poles as one parameter varies",
+        "rlocus", help=COMMANDS["rlocus"],
         description="Run the launch at each value of one parameter, linearise it, and follow "
         "the poles of every operating point on the s-plane; report where a mode's damping "
         "ratio crosses chosen levels (refined by root finding on the linearisation).",

@@ -10,7 +10,7 @@ from pathlib import Path
 from ..errors import SlingctlError
 from ..locate import fmu_path
 from ..parameters import PRESETS
-from . import _common
+from . import COMMANDS, _common
 
 EPILOG = """examples:
   slingctl sobol --n 1024 -o study/                       # 7,168 launches on all local cores
@@ -58,8 +58,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("sobol", help="Sobol indices with confidence intervals from a large "
-                            "Saltelli sample, on local processes or a Dask cluster",
+    parser = sub.add_parser("sobol", help=COMMANDS["sobol"],
                             description="Sobol first-order and total indices (95 % bootstrap "
                             "intervals) of rise time, peak, peak time, overshoot and the settling "
                             "times for the factors of `slingctl analysis sensitivity` (moduli, web "
@@ -69,9 +68,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="base sample size, a power of 2 (launches: 7 n; default 1024)")
     parser.add_argument("--preset", choices=sorted(PRESETS), default="sim1",
                         help="parameters the factors vary from (default: sim1)")
-    parser.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    parser.add_argument("--fmi-version", choices=("2", "3"), default="2",
-                        help="which built FMU to use when --fmu is not given")
+    _common.add_fmu_options(parser)
     parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
     parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),

@@ -17,7 +17,7 @@ from ..parameters import parse_assignment, resolve, settable
 from ..sweep import design, run_sweep
 from ..sweep.evaluate import OUTPUT_INTERVAL
 from ..sweep.executors import dask_client
-from . import _common
+from . import COMMANDS, _common
 
 EPILOG = """examples:
   slingctl sweep --preset sim2 --log-multiples radial.stiffnessScale=0.01:100:9 -o kr.csv
@@ -221,8 +221,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("sweep", help="launch a grid or sample of parameter sets in "
-                            "parallel, one row of metrics per set",
+    parser = sub.add_parser("sweep", help=COMMANDS["sweep"],
                             description="Launch every parameter set of a grid or a sample, on "
                             "local processes or a Dask cluster, and write one CSV row per set: "
                             "its values, status, error, every step metric (final value 0, the "

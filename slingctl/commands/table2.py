@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..fielddata import default_field_data_path
 from ..table2 import compute_table2, format_markdown, format_text
-from . import _common
+from . import COMMANDS, _common
 
 
 def run(args: argparse.Namespace) -> int:
@@ -25,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "table2", help="reproduce the paper's Table 2 with relative errors",
+        "table2", help=COMMANDS["table2"],
         description="Reproduce Table 2 of the paper: the field recording (on-sample, as the "
         "paper; interpolated in brackets) and Simulations 1 and 2 run through the FMU "
         "(final value y at 95 ms as the reference script; rest point in brackets), each cell "
@@ -34,9 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog="example: slingctl table2 --markdown > table2.md",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_field_option(parser, default_field_data_path())
-    parser.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    parser.add_argument("--fmi-version", choices=["2", "3"], default="2",
-                        help="which built FMU to use when --fmu is not given (default: 2)")
+    _common.add_fmu_options(parser)
     parser.add_argument("--interface", choices=["cs", "me"], default="cs",
                         help="co-simulation (FMU's own solver) or model exchange (CVode)")
     output = parser.add_mutually_exclusive_group()

@@ -142,13 +142,29 @@ def _scaled(unit_sample: np.ndarray, ranges: Mapping[str, tuple[float, float]],
 
 
 def _qmc():
-    """Return scipy.stats.qmc, imported on first use.
+    """Return scipy.stats.qmc, imported on first use (for the scrambled Sobol sequence).
 
     scipy.stats takes over a second to import, and the worker processes, which import this
     package, never sample.
     """
     from scipy.stats import qmc
     return qmc
+
+
+def _unit_latin_hypercube(d: int, n: int, seed: int | None) -> np.ndarray:
+    """`n` points of a Latin hypercube in ``[0, 1)^d``: each axis cut into `n` strata, each hit
+    once, at a uniform position inside its stratum.
+
+    The same points, for the same seed, as ``scipy.stats.qmc.LatinHypercube(d,
+    rng=numpy.random.default_rng(seed)).random(n)`` (which draws from a generator spawned from
+    the seed's, the jitter first, then one permutation per axis), without importing scipy.stats.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    jitter = rng.uniform(size=(n, d))
+    strata = np.tile(np.arange(1, n + 1), (d, 1))
+    for row in strata:
+        rng.shuffle(row)
+    return (strata.T - jitter) / n
 
 
 def _check_sample(ranges: Mapping, n: int) -> None:
@@ -179,7 +195,7 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
         `n` parameter sets; each range is cut into `n` strata, each hit once.
     """
     _check_sample(ranges, n)
-    unit = _qmc().LatinHypercube(d=len(ranges), rng=np.random.default_rng(seed)).random(n)
+    unit = _unit_latin_hypercube(len(ranges), n, seed)
     return _scaled(unit, ranges, log)
 
 

@@ -13,36 +13,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
-from .errors import SlingctlError
-from .fileio import atomic_path, check_output_file
+from .fileio import atomic_path, check_figure_path
 from .figures import _s_plane_grid
-
-#: File types :func:`save` writes.
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
-
-
-def check_figure_path(path) -> Path:
-    """`path` as a Path if its suffix is one :func:`save` writes and it can be written.
-
-    Parameters
-    ----------
-    path : path-like
-        A ``.png``, ``.svg`` or ``.pdf`` file to write.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    SlingctlError
-        For another suffix, or a path :func:`slingctl.fileio.check_output_file` refuses.
-    """
-    path = Path(path)
-    if path.suffix.lower() not in FIGURE_SUFFIXES:
-        raise SlingctlError(f"a figure is written as {', '.join(FIGURE_SUFFIXES)}: not {path}")
-    return check_output_file(path, "figure")
-
 
 def save(fig: Figure, path, dpi: int = 110) -> Path:
     """Write `fig` to `path` (PNG, SVG or PDF by suffix), atomically.

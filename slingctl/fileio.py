@@ -63,6 +63,36 @@ def check_output_file(path: str | os.PathLike, what: str = "output file") -> Pat
     return path
 
 
+#: File types a figure is written as (by suffix; matplotlib's own formats).
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def check_figure_path(path, suffixes: tuple[str, ...] = FIGURE_SUFFIXES) -> Path:
+    """`path` as a Path if its suffix is one of `suffixes` and it can be written (checked
+    before any work, without importing matplotlib).
+
+    Parameters
+    ----------
+    path : path-like
+        A figure file to write.
+    suffixes : tuple of str
+        The file types the figure can be written as (default ``.png``, ``.svg``, ``.pdf``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    SlingctlError
+        For another suffix, or a path :func:`check_output_file` refuses.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise SlingctlError(f"a figure is written as {', '.join(suffixes)}: not {path}")
+    return check_output_file(path, "figure")
+
+
 def _file_path(path: str | os.PathLike, what: str) -> Path:
     """`path`, refused if it cannot be a file (the checks of :func:`check_output_file` but
     the write probe)."""

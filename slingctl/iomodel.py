@@ -31,6 +31,7 @@ from .errors import SlingctlError
 from .linearise import (STATE_SCALES, STATES, OperatingPoint, _fd_steps, _fmu_path, _instance,
                         _ModelExchange, _checked_state, linearise, regime_label,
                         relative_difference)
+from .modeldesc import variables
 
 if TYPE_CHECKING:  # imported on use: python-control takes seconds to import
     import control
@@ -144,8 +145,8 @@ def check_names(fmu, inputs: Sequence[str], outputs: Sequence[str]) -> tuple[tup
     tuple of (tuple, tuple)
         The inputs and the outputs.
     """
-    me = _instance(fmu)
-    real_outputs = list(me.sim.real_outputs)
+    real_outputs = [v.name for v in variables(_fmu_path(fmu)).values()
+                    if v.causality == "output" and v.type == "Real"]  # no FMU instance needed
     for kind, names, known in (("input", inputs, INPUTS), ("output", outputs, real_outputs)):
         if not names:
             raise SlingctlError(f"give at least one {kind}")

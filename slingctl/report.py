@@ -25,8 +25,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from . import __version__, figures
-from .equivalent import equivalent_second_order
+from . import __version__
 from .errors import SlingctlError
 from .fielddata import FieldTrajectory
 from .linearise import linearise
@@ -285,6 +284,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                              absolute_band=band, t0=t0)
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
+    from .equivalent import equivalent_second_order  # scipy.optimize: imported once needed
     points = linearise(values, trajectory, fmu=simulator.fmu)
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
@@ -374,6 +374,7 @@ def draw_figures(trajectory: Trajectory, metrics: StepMetrics, field: FieldTraje
     -------
     dict of str to bytes
     """
+    from . import figures  # matplotlib: imported once needed, after the inputs were checked
     drawn = {
         "response": figures.response_figure(trajectory, metrics, field, band=band),
         "poles": figures.poles_figure(points),

@@ -107,3 +107,74 @@ def test_latin_hypercube_is_scipys_for_the_same_seed(d, n, seed):
     np.testing.assert_array_equal(drawn, expected)
     strata = np.sort(np.floor(drawn * n), axis=0)   # each of the n strata hit once per axis
     np.testing.assert_array_equal(strata, np.tile(np.arange(n)[:, None], (1, d)))
+
+
+# ---- inputs before work ---------------------------------------------------------------------
+
+WORK_PROBE = """
+import ctypes, json, sys
+loaded, launches = [], []
+_init = ctypes.CDLL.__init__
+def init(self, name, *args, **kwargs):
+    loaded.append(str(name))
+    _init(self, name, *args, **kwargs)
+ctypes.CDLL.__init__ = init
+from slingctl import simulator
+_launch = simulator.Simulator.launch
+def launch(self, *args, **kwargs):
+    launches.append(1)
+    return _launch(self, *args, **kwargs)
+simulator.Simulator.launch = launch
+from slingctl.cli import main
+try:
+    code = main(sys.argv[2:])
+except SystemExit as exc:
+    code = exc.code
+with open(sys.argv[1], "w") as handle:
+    json.dump({"code": code, "launches": len(launches), "libraries": loaded}, handle)
+"""
+
+#: One bad argument or output path per command: each is refused before the work begins.
+BAD_INPUTS = [
+    (["launch", "-o", "missing/x.csv"], "folder missing does not exist"),
+    (["metrics", "--field", "missing.csv"], "field data file not found: missing.csv"),
+    (["damping", "--field", "missing.csv"], "field data file not found: missing.csv"),
+    (["report", "-o", "foreign"], "foreign holds files that are not a report's"),
+    (["report", "--field", "missing.csv"], "field data file not found: missing.csv"),
+    (["table2", "--field", "missing.csv"], "field data file not found: missing.csv"),
+    (["bode", "--input", "input.force.z"], "unknown input input.force.z"),
+    (["bode", "--output", "position.z"], "unknown output position.z"),
+    (["bode", "--plot", "missing/b.png"], "folder missing does not exist"),
+    (["rlocus", "--vary", "web.dragScale=0.5:2", "--plot", "b.txt"], "not b.txt"),
+    (["design", "--require", "overshoot<10%", "--vary", "web.dragScale", "--plot-pareto",
+      "missing/p.png"], "folder missing does not exist"),
+    (["closedloop", "--ssp", "missing/loop.ssp"], "folder missing does not exist"),
+    (["closedloop", "--figure", "missing/loop.png"], "folder missing does not exist"),
+    (["closedloop", "--figure", "loop.svg"], "a figure is written as .png: not loop.svg"),
+    (["sweep", "--grid", "web.dragScale=1,2", "-o", "missing/s.csv"],
+     "folder missing does not exist"),
+    (["sobol", "--n", "4", "-o", "foreign/mine.txt"], "mine.txt"),
+    (["analysis", "fig67", "--quick", "--out", "foreign/mine.txt"], "mine.txt"),
+]
+
+
+@pytest.mark.parametrize("argv, message", BAD_INPUTS, ids=lambda v: " ".join(v[:3])
+                         if isinstance(v, list) else None)
+def test_a_bad_input_is_refused_before_any_work(fmu_paths, tmp_path, argv, message):
+    """Exit status 2 with one line naming the problem, and no launch run, no stepping loop,
+    batch library or controller FMU loaded, no file written."""
+    (tmp_path / "foreign").mkdir()
+    (tmp_path / "foreign" / "mine.txt").write_text("the user's own file")
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    listing = tmp_path / "outcome.json"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    result = subprocess.run([sys.executable, "-c", WORK_PROBE, str(listing), *argv],
+                            cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    outcome = json.loads(listing.read_text())
+    assert outcome["code"] == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and message in result.stderr, result.stderr
+    assert outcome["launches"] == 0
+    assert [lib for lib in outcome["libraries"]
+            if "slingctl_" in lib or "SlingshotController" in lib] == []
+    listing.unlink()
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before

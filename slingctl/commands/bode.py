@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
+from ..fileio import check_figure_path
 from . import COMMANDS, _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -17,11 +18,9 @@ def _number(value: float, digits: int = 4) -> str:
     return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
 
 
-def _models(args, sim, trajectory):
-    from ..iomodel import check_names, io_model_at, io_models
+def _models(args, sim, trajectory, inputs, outputs):
+    from ..iomodel import io_model_at, io_models
     from ..linearise import linearise
-    inputs, outputs = check_names(sim.fmu, args.inputs or DEFAULT_INPUTS,
-                                  args.outputs or DEFAULT_OUTPUTS)
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
     models = io_models(points, trajectory.parameters, fmu=sim.fmu, inputs=inputs,
                        outputs=outputs)
@@ -41,14 +40,17 @@ def _models(args, sim, trajectory):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.plot is not None:
+        check_figure_path(args.plot)
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
-    if args.plot is not None:
-        from ..controlfigures import check_figure_path
-        check_figure_path(args.plot)
+    from ..iomodel import check_names
+    from ..locate import fmu_path
+    inputs, outputs = check_names(args.fmu or fmu_path(args.fmi_version),
+                                  args.inputs or DEFAULT_INPUTS, args.outputs or DEFAULT_OUTPUTS)
     sim, trajectory = _common.launch(args)
-    models = _models(args, sim, trajectory)
+    models = _models(args, sim, trajectory, inputs, outputs)
     responses = [pair_response(m, i, o) for m in models for i in m.inputs for o in m.outputs]
     loop = LOOP_INPUT in models[0].inputs and LOOP_OUTPUT in models[0].outputs
     margins = [loop_margins(m, controller) for m in models] if loop else []

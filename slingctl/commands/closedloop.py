@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
-from ..fileio import atomic_path
+from ..fileio import atomic_path, check_figure_path, check_output_file
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp
 from . import COMMANDS, _common
@@ -70,6 +70,10 @@ def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, target: float) -> l
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.figure:  # the output paths first: a co-simulation takes seconds
+        check_figure_path(args.figure, suffixes=(".png",))
+    if args.ssp and not args.ssp_in:
+        check_output_file(args.ssp, "SSP file")
     step = args.step
     sample_period = args.sample_period or step
     cl.check_sample_period(sample_period, step)

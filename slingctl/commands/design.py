@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..fileio import check_figure_path
 from . import COMMANDS, _common
 from .rlocus import add_design_options, reference_design
 
@@ -48,7 +49,6 @@ def run(args: argparse.Namespace) -> int:
             raise SlingctlError(f"{option} must be at least {least}, not {value}")
     plots = [p for p in (args.plot_map, args.plot_pareto) if p is not None]
     if plots:
-        from ..controlfigures import check_figure_path
         for path in plots:
             check_figure_path(path)
     fmu, base = reference_design(args)

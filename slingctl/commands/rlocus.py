@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
+from ..fileio import check_figure_path
 from ..parameters import PRESETS
 from . import COMMANDS, _common
 
@@ -44,7 +45,6 @@ def run(args: argparse.Namespace) -> int:
         raise SlingctlError(f"--zeta levels are damping ratios in (0, 10], not "
                             f"{', '.join(f'{z:g}' for z in levels)}")
     if args.plot is not None:
-        from ..controlfigures import check_figure_path
         check_figure_path(args.plot)
     kwargs = {} if levels is None else {"zeta_levels": levels}
     locus = root_locus(span.name, span.values(), base=base, fmu=fmu, log=span.log,

@@ -31,6 +31,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .errors import SlingctlError
 from .iomodel import IOModel
+from .units import parse_quantity
 
 #: The loop of :func:`loop_margins`: measured output and the actuated input.
 LOOP_OUTPUT = "position.y"
@@ -243,7 +244,9 @@ def pid(kp: float = 0.0, ki: float = 0.0, kd: float = 0.0, tf: float = 0.0) -> c
     return controller
 
 
-_TERM = re.compile(r"^\s*(kp|ki|kd|tf)\s*=\s*([-+0-9.eE]+)\s*$")
+_TERM = re.compile(r"^\s*(kp|ki|kd|tf)\s*=\s*(.+?)\s*$")
+#: The unit of each controller term (see :func:`pid`); a term may be given with a unit.
+TERM_UNITS = {"kp": "1", "ki": "1/s", "kd": "s", "tf": "s"}
 
 
 def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
@@ -252,7 +255,8 @@ def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
     Parameters
     ----------
     text : str
-        Comma-separated ``NAME=NUMBER`` terms, names among kp, ki, kd, tf (units as :func:`pid`).
+        Comma-separated ``NAME=VALUE`` terms, names among kp, ki, kd, tf (units as :func:`pid`;
+        a value may carry its unit, e.g. ``tf=0.5ms``).
 
     Returns
     -------
@@ -268,15 +272,12 @@ def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
     for term in text.split(","):
         match = _TERM.match(term)
         if not match:
-            raise SlingctlError(f"controller terms are kp=, ki=, kd=, tf= with numbers, "
+            raise SlingctlError(f"controller terms are kp=, ki=, kd=, tf= with values, "
                                 f"comma-separated (e.g. kp=1,kd=1e-3,tf=1e-4): not '{term}'")
         name, number = match.groups()
         if name in gains:
             raise SlingctlError(f"controller term {name} given twice in '{text}'")
-        try:
-            gains[name] = float(number)
-        except ValueError:
-            raise SlingctlError(f"controller {name}: '{number}' is not a number") from None
+        gains[name] = parse_quantity(number, TERM_UNITS[name], f"controller {name}")
     return gains, pid(**gains)
 
 

@@ -1,7 +1,8 @@
 """Units: values given with a unit converted to the SI unit an FMU variable or an option declares.
 
 One table serves every option that takes a quantity (``--set radial.E=4.5GPa``,
-``--stop-time 200ms``, ``--final-value 5mm``, the sweep's axes). Spellings are normalised first:
+``--stop-time 200ms``, ``--final-value 5mm``, ``--rate 500mm/s``, ``--target 10%``, the sweep's
+axes, the controller's terms); every option holding a real number is a :func:`quantity_type`. Spellings are normalised first:
 the micro sign, the Greek mu and ``u`` are one prefix, and ``·``, ``*`` and ``.`` are one
 product (``µPa·s`` as the dashboard writes it, ``uPa.s``, ``mPa*s``).
 """
@@ -35,7 +36,9 @@ _UNITS: dict[str, dict[str, float]] = {
     "kg/s": {"kg/s": 1.0, "g/s": 1e-3, "mg/s": 1e-6},
     "kg/m": {"kg/m": 1.0, "g/m": 1e-3},
     "kg/m3": {"kg/m3": 1.0, "g/cm3": 1e3},
-    "1": {"1": 1.0, "x": 1.0},
+    "m/s": {"m/s": 1.0, "mm/s": 1e-3, "mm/ms": 1.0, "km/s": 1e3},
+    "1/s": {"1/s": 1.0, "1/ms": 1e3},
+    "1": {"1": 1.0, "x": 1.0, "%": 1e-2},
 }
 
 #: What each unit is called in messages and column units (the declared SI spelling).
@@ -118,6 +121,7 @@ def quantity_type(declared: str, option: str):
         except SlingctlError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
     convert.__name__ = f"quantity in {declared}"
+    convert.unit = declared  # marks the option as a quantity (tests find every one by it)
     return convert
 
 

@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory, shared_recording_text
+from ..units import quantity_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
@@ -105,8 +106,9 @@ def add_arguments(parser) -> None:
                         help="comma-separated subset of Kr,Kt,Cw,x0,y0,t0 to fit "
                              "(default Kr,Kt,Cw,x0)")
     parser.add_argument("--fit-x", action="store_true", help="fit x(t) as well as y(t)")
-    parser.add_argument("--noise", type=float, default=1e-4,
-                        help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
+    parser.add_argument("--noise", type=quantity_type("m", "--noise"), default=1e-4,
+                        help="noise of the synthetic check, in m or with a unit, e.g. 0.1mm "
+                             "(default 1e-4)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
     parser.add_argument("--field", default=None, metavar="PATH",
                         help="field trajectory, .csv or .mat (default: "

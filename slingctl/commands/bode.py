@@ -7,6 +7,7 @@ import math
 
 from ..errors import SlingctlError
 from ..fileio import check_figure_path
+from ..units import quantity_type
 from . import COMMANDS, _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -107,12 +108,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                                              "position.y)")
     parser.add_argument("--point", dest="points", action="append", default=[], metavar="NAME",
                         help="only this operating point (repeatable; default every one)")
-    parser.add_argument("--preload", type=float, metavar="N",
-                        help="also the static equilibrium under this constant input.force.y "
-                             f"(N), named '{PRELOADED}': every line taut")
+    parser.add_argument("--preload", type=quantity_type("N", "--preload"), metavar="FORCE",
+                        help="also the static equilibrium under this constant input.force.y, "
+                             f"in N or with a unit (e.g. 0.2mN), named '{PRELOADED}': every "
+                             "line taut")
     parser.add_argument("--controller", default="kp=1", metavar="TERMS",
-                        help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (derivative "
-                             "filter time constant, s), comma-separated (default kp=1)")
+                        help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (kp in m/m, ki "
+                             "in 1/s, kd in s, tf the derivative filter's time constant in s; "
+                             "each with an optional unit, e.g. tf=0.5ms), comma-separated "
+                             "(default kp=1)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also every omega, magnitude and phase")
     parser.add_argument("--plot", metavar="FILE",

@@ -11,9 +11,11 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
+from ..errors import SlingctlError
 from ..fileio import atomic_path, check_figure_path, check_output_file
 from ..master import run_system, steps
 from ..ssp import read_ssp, write_ssp
+from ..units import quantity_type
 from . import COMMANDS, _common
 
 RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
@@ -70,6 +72,9 @@ def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, target: float) -> l
 
 
 def run(args: argparse.Namespace) -> int:
+    if not 0.0 < args.target < 1.0:
+        raise SlingctlError(f"--target is the overshoot limit, between 0 and 100 %: not "
+                            f"{args.target:g} ({args.target:.0%}); give e.g. 10% or 0.1")
     if args.figure:  # the output paths first: a co-simulation takes seconds
         check_figure_path(args.figure, suffixes=(".png",))
     if args.ssp and not args.ssp_in:
@@ -136,17 +141,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "e.g. controller.kp=0.5")
     parser.add_argument("--no-design", action="store_true",
                         help="use the controller's defaults and --controller-set, no design")
-    parser.add_argument("--target", type=float, default=cl.TARGET_OVERSHOOT,
-                        help="design target: overshoot as a fraction (default 0.10)")
-    parser.add_argument("--travel", type=float, default=cl.TRAVEL,
-                        help="line travel limit either way, m (default 3e-3)")
-    parser.add_argument("--rate", type=float, default=cl.RATE_LIMIT,
-                        help="line rate limit, m/s (default 0.5)")
-    parser.add_argument("--step", type=float, default=cl.SAMPLE_PERIOD,
-                        help="communication step, s (default 5e-4)")
-    parser.add_argument("--sample-period", type=float,
-                        help="controller sample period, s: a multiple of --step (default: --step)")
-    parser.add_argument("--stop-time", type=float, default=0.2, help="horizon, s (default 0.2)")
+    parser.add_argument("--target", type=quantity_type("1", "--target"),
+                        default=cl.TARGET_OVERSHOOT, help="design target: overshoot as a "
+                        "fraction or in %%, e.g. 10%% (default 0.10)")
+    parser.add_argument("--travel", type=quantity_type("m", "--travel"), default=cl.TRAVEL,
+                        help="line travel limit either way, in m or with a unit, e.g. 3mm "
+                             "(default 3e-3)")
+    parser.add_argument("--rate", type=quantity_type("m/s", "--rate"), default=cl.RATE_LIMIT,
+                        help="line rate limit, in m/s or with a unit, e.g. 500mm/s (default 0.5)")
+    parser.add_argument("--step", type=quantity_type("s", "--step"), default=cl.SAMPLE_PERIOD,
+                        help="communication step, in s or with a unit, e.g. 0.5ms "
+                             "(default 5e-4)")
+    parser.add_argument("--sample-period", type=quantity_type("s", "--sample-period"),
+                        help="controller sample period, in s or with a unit: a multiple of "
+                             "--step (default: --step)")
+    parser.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
+                        help="horizon, in s or with a unit, e.g. 200ms (default 0.2)")
     parser.add_argument("--run", dest="ssp_in", type=Path, metavar="SSP",
                         help="run this SSP (components 'web' and 'controller') instead")
     parser.add_argument("--ssp", type=Path, metavar="PATH", help="also write the SSP here")

@@ -8,6 +8,7 @@ import argparse
 from ..errors import SlingctlError
 from ..fileio import check_figure_path
 from ..parameters import PRESETS
+from ..units import quantity_type
 from . import COMMANDS, _common
 
 DEFAULT_VALUES = 41
@@ -112,7 +113,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                              f"{DEFAULT_VALUES})")
     parser.add_argument("--scale", choices=["auto", "log", "lin"], default="auto",
                         help="spacing of the values (auto: log when LO > 0 and HI/LO >= 10)")
-    parser.add_argument("--zeta", action="append", type=float, default=[], metavar="LEVEL",
+    parser.add_argument("--zeta", action="append", type=quantity_type("1", "--zeta"), default=[],
+                        metavar="LEVEL",
                         help="report where a mode's zeta crosses LEVEL (repeatable; default "
                              "0.2, 0.5, 0.7, 1)")
     parser.add_argument("--point", dest="points", action="append", default=[], metavar="NAME",

@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import SlingctlError
 from ..locate import fmu_path
 from ..parameters import PRESETS
+from ..units import quantity_type
 from . import COMMANDS, _common
 
 EPILOG = """examples:
@@ -69,7 +70,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--preset", choices=sorted(PRESETS), default="sim1",
                         help="parameters the factors vary from (default: sim1)")
     _common.add_fmu_options(parser)
-    parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
+    parser.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
+                        help="horizon, in s or with a unit, e.g. 200ms (default 0.2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample (0)")
     parser.add_argument("-o", "--output", type=Path, default=Path("sobol-study"),
                         help="output folder (default: sobol-study/)")

@@ -22,7 +22,7 @@ from .errors import SlingctlError
 from .fileio import write_text
 from .modeldesc import model_description, variables
 from .serialization import jsonable
-from .units import COLUMN_UNITS
+from .units import COLUMN_UNITS, DERIVED_NAMES, PER_ROW
 
 #: Names the format of a sidecar (bumped when its meaning changes).
 FORMAT = "slingctl-results/1"
@@ -81,24 +81,80 @@ def fmu_identity(fmu: str | Path, interface: str) -> dict:
             "fmu_binary_sha256": binary}
 
 
-def column_units(columns: Iterable[str], fmu: str | Path) -> dict[str, str]:
-    """The unit of each column: the FMU's declared unit, or slingctl's for its own columns.
+def per_row(column: str) -> str:
+    """The unit of a column whose unit changes from row to row: the one in `column` of the
+    same row (a long table, e.g. fit_parameters.csv: ``"value": "per row: unit"``)."""
+    return f"{PER_ROW}{column}"
 
-    A column without a known unit (a name no one declared) is left out.
+
+def unit_of(name: str, declared: Mapping, own: Mapping[str, str] | None = None) -> str | None:
+    """The unit of a column or key called `name`, or None if nothing names it.
+
+    In this order: `own` (the writer's table for its own names), :data:`COLUMN_UNITS`
+    (slingctl's metric and launch names), the rules of :data:`DERIVED_NAMES` (``delta_X``,
+    ``X_sigma``, ``X_conf`` are in the unit of ``X``; ``X_capped`` is a switch), the FMU's
+    declared unit (a switch has none, a plain number's is "1").
+    """
+    for table in (own or {}, COLUMN_UNITS):
+        if name in table:
+            return table[name]
+    for affix, unit in DERIVED_NAMES.items():
+        stem = (name.removeprefix(affix) if affix.endswith("_")
+                else name.removesuffix(affix))
+        if stem != name and stem:
+            return unit if unit is not None else unit_of(stem, declared, own)
+    if name in declared:
+        info = declared[name]
+        return "" if info.type == "Boolean" else info.unit or "1"
+    return None
+
+
+def column_units(columns: Iterable[str], fmu: str | Path,
+                 own: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The unit of each column (or JSON key) that has one: see :func:`unit_of`.
+
+    Parameters
+    ----------
+    columns : iterable of str
+        The names.
+    fmu : path
+        The FMU whose declared units name its variables.
+    own : mapping, optional
+        The writer's units for the names it makes (e.g. an analysis's ``UNITS``).
     """
     declared = variables(Path(fmu))
     units = {}
     for name in columns:
-        if name in COLUMN_UNITS:
-            units[name] = COLUMN_UNITS[name]
-        elif name in declared:  # a switch has no unit, a plain number's is "1"
-            info = declared[name]
-            units[name] = "" if info.type == "Boolean" else info.unit or "1"
+        unit = unit_of(name, declared, own)
+        if unit is not None:
+            units[name] = unit
     return units
 
 
+def json_keys(document) -> list[str]:
+    """Every key of a JSON document, at any depth, in order of first appearance."""
+    keys: dict[str, None] = {}
+    stack = [document]
+    while stack:
+        item = stack.pop(0)
+        if isinstance(item, dict):
+            keys.update(dict.fromkeys(map(str, item)))
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return list(keys)
+
+
+def with_units(document: Mapping, fmu: str | Path, own: Mapping[str, str] | None = None) -> dict:
+    """`document` with ``"units"``: the unit of each of its keys (:func:`column_units`). A
+    number under a key without an entry takes the ``"unit"`` of the nearest object holding it
+    (e.g. a Table 2 row's ``"unit": "ms"``)."""
+    body = {k: v for k, v in document.items() if k != "units"}
+    return {**body, "units": column_units(json_keys(body), fmu, own)}
+
+
 def record(made_by: str, fmu: str | Path, interface: str, columns: Iterable[str],
-           **items) -> dict:
+           own_units: Mapping[str, str] | None = None, **items) -> dict:
     """A sidecar: the version, the FMU's identity, the given `items` and the column units.
 
     Parameters
@@ -109,12 +165,14 @@ def record(made_by: str, fmu: str | Path, interface: str, columns: Iterable[str]
         The FMU that ran, and how.
     columns : iterable of str
         The file's columns (their units are recorded).
+    own_units : mapping, optional
+        The writer's units for the columns it names (see :func:`unit_of`).
     **items
         Everything else that made the file (preset, set, design, stop_time_s, ...).
     """
     return jsonable({"format": FORMAT, "made_by": made_by, "slingctl_version": __version__,
                      **fmu_identity(fmu, interface), **items,
-                     "units": column_units(columns, fmu)})
+                     "units": column_units(columns, fmu, own_units)})
 
 
 def write(path: str | Path, data: Mapping) -> Path:

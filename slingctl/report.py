@@ -31,11 +31,13 @@ from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
 from .parameters import settable
+from .provenance import with_units
 from .serialization import jsonable
 from .simulator import Simulator
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
+from .units import COLUMN_UNITS
 from .validity import check_launch
 
 #: The model's final value: the rest point, the origin (MODEL.md section 5).
@@ -73,6 +75,18 @@ FIGURES = {
               "tension direction (Lte - y)/lt, MODEL.md section 4), so the sum wanders; the "
               "consistent formulation keeps it at the released elastic energy.",
 }
+#: Units of the keys report.json names beyond the metrics' and the FMU's (`slingctl.provenance
+#: .with_units`; a Table 2 or comparison row carries its own "unit"). A matrix's elements are in
+#: the units its rows and columns imply (states x m, vx m/s, y m, vy m/s; inputs forces in N).
+REPORT_UNITS = {
+    "stop_time": "s", "settling_band": "m", "initial": "J", "min": "J", "max": "J",
+    "max_relative_drift": "1", "x_max": "m", "energy_gain": "1", "frames": "1",
+    "duration": "s", "frame_rate": "1/s", "relative_difference": "1", "until": "s",
+    "rms_y_error": "m", "max_abs_y_error": "m", "state": "m, m/s, m, m/s",
+    "A": "d(x, vx, y, vy)/dt per (x, vx, y, vy)", "B": "d(x, vx, y, vy)/dt per N",
+    "re": "1/s", "im": "1/s", "wn": "1/s", "zeta": "1", "time_constant": "s",
+    "fd_max_rel_error": "1", "rms": "1", "match_tolerance": "1",
+    "alternative_final_value": "m", "relative_error": "1"}
 #: Every file a report folder holds: an existing folder with anything else is not replaced.
 REPORT_FILES = frozenset({"report.html", "report.md", "report.json"}
                          | {f"{name}.png" for name in FIGURES})
@@ -204,7 +218,8 @@ def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
     rows = []
     for attribute, label, *_ in METRIC_ROWS:
         a, b = getattr(model, attribute), getattr(field, attribute)
-        rows.append({"metric": attribute, "label": label, "model": a, "field": b,
+        rows.append({"metric": attribute, "label": label, "unit": COLUMN_UNITS[attribute],
+                     "model": a, "field": b,
                      "difference": a - b, "relative_difference": (a - b) / b if b else math.nan})
     return rows
 
@@ -699,7 +714,8 @@ def write_report(report: Report, folder: str | os.PathLike) -> Path:
         (staging / "report.html").write_text(render_html(report), encoding="utf-8")
         (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
         (staging / "report.json").write_text(
-            json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            json.dumps(with_units(report.data, report.data["launch"]["fmu"], REPORT_UNITS),
+                       indent=2, allow_nan=False) + "\n", encoding="utf-8")
         for name, png in report.figures.items():
             (staging / f"{name}.png").write_bytes(png)
         if folder.exists():

@@ -135,3 +135,8 @@ COLUMN_UNITS = {
     "settling_time_absolute": "s", "settling_time_paper": "s", "final_value": "m",
     "initial_value": "m", "step": "m", "overshoot_percent": "%", "undershoot_percent": "%",
 }
+
+#: Names made from another name, and their unit (None: the unit of the name they are made from).
+DERIVED_NAMES = {"delta_": None, "_sigma": None, "_conf": None, "_capped": ""}
+#: How a column whose unit changes from row to row names the column holding it.
+PER_ROW = "per row: "

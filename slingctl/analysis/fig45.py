@@ -21,7 +21,14 @@ from matplotlib.figure import Figure
 from ..fielddata import FieldTrajectory, shared_recording_text
 from .field import load_field
 from .output import results_folder, save_figure, write_csv, write_json
-from .runs import Launcher, metrics_as_field
+from .runs import ROW_UNITS, Launcher, metrics_as_field
+
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`).
+UNITS = {**ROW_UNITS, "run": "", "field_x": "m", "field_y": "m", "simulation1_x": "m",
+         "simulation1_y": "m", "simulation2_x": "m", "simulation2_y": "m", "initial_radial_force_y": "N",
+         "max_radial_force_y": "N", "tension_taut_time": "s", "max_web_drag_y": "N",
+         "max_spider_drag_y": "N", "spider_to_web_drag": "1", "rms_y_against_field": "m",
+         "rms_x_against_field": "m"}
 
 SIMULATIONS = {"Simulation 1": "sim1", "Simulation 2": "sim2"}
 COLOURS = {"field": "black", "Simulation 1": "tab:blue", "Simulation 2": "tab:red"}

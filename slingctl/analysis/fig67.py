@@ -24,8 +24,17 @@ from matplotlib.figure import Figure
 from . import claims as claims_module
 from ..fileio import write_text
 from .output import results_folder, save_figure, write_csv, write_json
-from .runs import HORIZON, REST_POINT, Launcher
+from .runs import HORIZON, REST_POINT, ROW_UNITS, Launcher
 from .shape import shape_features
+
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`); shape
+#: features in body lengths (BL, spider.bodyLength).
+UNITS = {**ROW_UNITS, "formulation": "", "parameter": "", "multiple": "1", "multiples": "1",
+         "peak_above_bl": "BL", "trough_below_bl": "BL", "first_crossing_time": "s", "time_above": "s",
+         "time_below": "s", "crossings_after_peak": "1", "oscillations": "1",
+         "max_deviation_after_crossing_bl": "BL", "deviation_before_crossing": "m",
+         "runs": "1", "holds": "1", "fails": "1", "not_settled": "1", "passed_an_anchor": "1",
+         "not_valid": "1"}
 
 #: The swept web parameters: the paper's symbol and the FMU's scale factor.
 SWEPT = {"Kr": "radial.stiffnessScale", "Kt": "tension.stiffnessScale", "Cw": "web.dragScale"}

@@ -21,13 +21,27 @@ from fmpy import simulate_fmu
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
+from ..provenance import per_row
+from ..units import COLUMN_UNITS, quantity_type
 from ..fielddata import FieldTrajectory, shared_recording_text
-from ..units import quantity_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
 from .output import results_folder, save_figure, write_csv, write_json
 from .runs import METRICS, Launcher, metrics_as_field
+
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`): a fitted
+#: parameter's value is in the unit its row names (Kr, Kt, Cw as multiples, x0 and y0 in m).
+UNITS = {"name": "", "value": per_row("unit"), "sigma": per_row("unit"), "unit": "",
+         "simulation2": per_row("unit"), "difference_in_sigma": "1",
+         "coefficient": per_row("coefficient_unit"), "coefficient_unit": "",
+         "coefficient_simulation2": per_row("coefficient_unit"),
+         "equivalent_modulus": "Pa", "metric": "", "field": per_row("unit"),
+         "fit": per_row("unit"), "fit_error": "1", "simulation2_error": "1", "field_y": "m",
+         "field_x": "m", "fit_y": "m", "fit_x": "m", "simulation2_y": "m",
+         "simulation2_x": "m", "noise_estimate": "m", "rms_residual": "m",
+         "rms_simulation2": "m", "condition_number": "1", "evaluations": "1", "noise": "m",
+         "rms": "m", "correlation": "1"}
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
 #: Simulation 2 as the paper tuned it by hand (the start of the fit and the comparison).
@@ -61,7 +75,7 @@ def metric_errors(field: dict, fitted: dict, paper: dict) -> pd.DataFrame:
     rows = []
     for name in METRICS:
         f, a, b = field[name], fitted[name], paper[name]
-        rows.append({"metric": name, "field": f, "fit": a,
+        rows.append({"metric": name, "unit": COLUMN_UNITS[name], "field": f, "fit": a,
                      "fit_error": (a - f) / f if f else np.nan, "simulation2": b,
                      "simulation2_error": (b - f) / f if f else np.nan})
     return pd.DataFrame(rows)

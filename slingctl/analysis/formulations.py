@@ -18,7 +18,11 @@ from matplotlib.figure import Figure
 from ..fileio import write_text
 from ..parameters import PRESETS
 from .output import markdown_table, results_folder, save_figure, write_csv, write_json
-from .runs import Launcher
+from .runs import ROW_UNITS, Launcher
+
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`;
+#: ``delta_X`` is in the unit of X).
+UNITS = {**ROW_UNITS, "base": "", "variant": "", "y_end": "m"}
 
 BASES = {"Simulation 1": "sim1", "Simulation 2": "sim2"}
 LABELS = {"formulation.trueTensionDirection": "true tension direction",

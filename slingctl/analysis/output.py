@@ -88,26 +88,14 @@ def write_csv(frame, path: Path) -> Path:
     return Path(path)
 
 
-def _keys(data) -> list[str]:
-    """Every key of a JSON document, at any depth, in order of first appearance."""
-    keys: dict[str, None] = {}
-    stack = [data]
-    while stack:
-        item = stack.pop(0)
-        if isinstance(item, dict):
-            keys.update(dict.fromkeys(map(str, item)))
-            stack.extend(item.values())
-        elif isinstance(item, list):
-            stack.extend(item)
-    return list(keys)
-
-
-def record_outputs(files, made_by: str, fmu, options: dict) -> list[Path]:
+def record_outputs(files, made_by: str, fmu, options: dict,
+                   units: dict[str, str] | None = None) -> list[Path]:
     """Make every table and number file in `files` say what made it; returns new files.
 
     A CSV table gets its sidecar ``<table>.csv.json`` (with the unit of each column); a JSON
     document gets the same record inside, under ``"made_with"``, and ``"units"``: the unit of
-    each of its keys that has one.
+    each of its keys (`slingctl.provenance.with_units`). A document that is a list is kept
+    under ``"items"``.
 
     Parameters
     ----------
@@ -119,19 +107,23 @@ def record_outputs(files, made_by: str, fmu, options: dict) -> list[Path]:
         The FMU the analysis ran.
     options : dict
         Its options as parsed (``--quick``, seeds, sample sizes, ...).
+    units : dict, optional
+        The analysis's units for the columns and keys it names (its module's ``UNITS``).
     """
     sidecars = []
     for path in map(Path, files):
         if path.suffix == ".csv":
             with open(path, newline="", encoding="utf-8") as handle:
                 header = next(csv.reader(handle), [])
-            data = provenance.record(made_by, fmu, "cs", header, options=options)
+            data = provenance.record(made_by, fmu, "cs", header, own_units=units,
+                                     options=options)
             sidecars.append(provenance.write(path, data))
         elif path.suffix == ".json":
             document = json.loads(path.read_text(encoding="utf-8"))
             if not isinstance(document, dict):
-                continue
-            record = provenance.record(made_by, fmu, "cs", _keys(document), options=options)
-            units = record.pop("units")
-            write_json(path, {**document, "made_with": record, "units": units})
+                document = {"items": document}
+            record = provenance.record(made_by, fmu, "cs", [], options=options)
+            record.pop("units")
+            write_json(path, provenance.with_units({**document, "made_with": record}, fmu,
+                                                   units))
     return sidecars

@@ -31,6 +31,8 @@ RECORDED = ("position.x", "position.y") + ENERGIES
 #: Step metrics kept per run (SI units: s, m; overshoot and undershoot as fractions).
 METRICS = ("rise_time", "peak", "peak_time", "overshoot", "undershoot",
            "settling_time_absolute", "settling_time_paper", "settling_time_relative")
+#: Units of the columns :func:`response_row` adds to the metrics.
+ROW_UNITS = {"settled": "", "settled_paper": "", "x_max": "m", "left_web": ""}
 #: Absolute position of the rest point, the final value of every model launch.
 REST_POINT = 0.0
 

@@ -36,7 +36,7 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     summary = module.run(**{k: v for k, v in vars(args).items() if k in accepted})
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
     summary["files"] = [*summary["files"], *record_outputs(
-        summary["files"], prog, args.fmu or fmu_path(), options)]
+        summary["files"], prog, args.fmu or fmu_path(), options, module.UNITS)]
     print(f"{name}: wrote {len(summary['files'])} files to {summary['folder']}/")
     for line in summary.get("headlines", []):
         print(f"  {line}")

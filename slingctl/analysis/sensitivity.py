@@ -57,6 +57,11 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
            "settling_time_paper")
 #: Outputs that do not exist for some runs: capped at the horizon.
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`; Sobol
+#: indices are fractions of the variance, ``X_conf`` is in the unit of X).
+UNITS = {**sobol.INDEX_UNITS, "n": "1", "runs": "1", "sizes": "1", "launches": "1", "confidence": "1", "capped_value": "s",
+         "converged_if_change_below": "1", "change_S1": "1", "change_ST": "1",
+         "widest_S1_conf": "1", "widest_ST_conf": "1"}
 FORMULATIONS = {"reference": "sim1", "consistent": "consistent"}
 #: Indices count as converged when none moves more than this between the two largest sizes.
 CONVERGED = 0.05

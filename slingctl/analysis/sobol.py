@@ -25,6 +25,9 @@ from ..errors import SlingctlError
 CONFIDENCE = 0.95
 #: Bootstrap resamples per index.
 RESAMPLES = 200
+#: Units of the columns of an index table (:func:`indices`): Sobol indices are fractions of the
+#: variance (``S1_conf``, ``ST_conf`` in the same unit).
+INDEX_UNITS = {"output": "", "factor": "", "S1": "1", "ST": "1"}
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .. import provenance
 from ..errors import SlingctlError
 from ..fileio import write_text
 from .evaluate import LaunchSettings
@@ -32,6 +33,9 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
 #: Metrics that do not exist for some launches (never reaches 90 %, never settles): capped at
 #: the horizon for the variance decomposition, and their capped fraction reported.
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
+#: Units of the keys of ``study.json`` (see `slingctl.provenance.with_units`).
+STUDY_UNITS = {"n": "1", "launches": "1", "factors": "", "preset": "", "seconds": "s",
+               "rate": "1/s", "output": "", "fraction": "1", "client_peak_rss_bytes": "B"}
 #: Launches per block (about a second of work on one core).
 BLOCK = 4096
 #: Blocks in flight per worker.
@@ -171,10 +175,14 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         columns[name] = values
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
     write_text(folder / "indices.csv", table.to_csv(index=False))
+    provenance.write(folder / "indices.csv", provenance.record(
+        "slingctl sobol", fmu, "cs", table.columns, own_units=sobol.INDEX_UNITS, preset=preset,
+        stop_time_s=stop_time, n=n, seed=seed, factors=[f.parameter for f in factors]))
     result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
-    write_text(folder / "study.json", json.dumps({
+    write_text(folder / "study.json", json.dumps(provenance.with_units({
         "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
-        "preset": preset, "seconds": seconds, "rate": result.rate, "capped": capped,
-        "client_peak_rss_bytes": result.peak_rss}, indent=2) + "\n")
+        "preset": preset, "seconds": seconds, "rate": result.rate,
+        "capped": [{"output": name, "fraction": f} for name, f in capped.items()],
+        "client_peak_rss_bytes": result.peak_rss}, fmu, STUDY_UNITS), indent=2) + "\n")
     return result
 

@@ -68,25 +68,9 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def check_figure_path(path, suffixes: tuple[str, ...] = FIGURE_SUFFIXES) -> Path:
-    """`path` as a Path if its suffix is one of `suffixes` and it can be written (checked
-    before any work, without importing matplotlib).
-
-    Parameters
-    ----------
-    path : path-like
-        A figure file to write.
-    suffixes : tuple of str
-        The file types the figure can be written as (default ``.png``, ``.svg``, ``.pdf``).
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    SlingctlError
-        For another suffix, or a path :func:`check_output_file` refuses.
-    """
+    """`path` as a Path if its suffix is one of `suffixes` (default ``.png``, ``.svg``,
+    ``.pdf``) and :func:`check_output_file` accepts it; else a SlingctlError. Checked before any
+    work, without importing matplotlib."""
     path = Path(path)
     if path.suffix.lower() not in suffixes:
         raise SlingctlError(f"a figure is written as {', '.join(suffixes)}: not {path}")

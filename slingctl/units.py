@@ -134,6 +134,7 @@ COLUMN_UNITS = {
     "peak_time": "s", "overshoot": "1", "undershoot": "1", "settling_time_relative": "s",
     "settling_time_absolute": "s", "settling_time_paper": "s", "final_value": "m",
     "initial_value": "m", "step": "m", "overshoot_percent": "%", "undershoot_percent": "%",
+    "seed": "", "workers": "1",
 }
 
 #: Names made from another name, and their unit (None: the unit of the name they are made from).

@@ -1,8 +1,8 @@
 """Units in every results file: each command that writes CSV or JSON files is run once, and in
 everything they wrote every CSV column has its unit in the file's sidecar (the one mechanism,
-`slingctl.provenance.unit_of`), and every number of report.json and of a Sobol study's
-study.json has a unit in the document's ``units`` (its key's, else the ``unit`` of the object
-holding it). A unit that changes from row to row names the column holding it, and every row
+`slingctl.provenance.unit_of`), and every number of report.json, of a Sobol study's
+study.json and of the analyses' JSON documents but claims.json has a unit in the document's
+``units`` (its key's, else its container's, else the ``unit`` of the object holding it). A unit that changes from row to row names the column holding it, and every row
 there holds a unit."""
 
 from __future__ import annotations
@@ -85,8 +85,13 @@ def _unitless_numbers(node, units: dict, where: str = "", unit: str | None = Non
     return []
 
 
-@pytest.mark.parametrize("name", ["report/report.json", "sobol/study.json"])
-def test_every_number_of_report_and_study_json_has_a_unit(outputs, name):
+@pytest.mark.parametrize("name", ["report/report.json", "sobol/study.json", "fig45/fig45.json",
+                                  "fig67/summary.json", "fit/fit.json",
+                                  "formulations/formulations.json",
+                                  "sensitivity/sensitivity.json"])
+def test_every_number_of_a_json_document_has_a_unit(outputs, name):
+    """claims.json is not among them: each claim's numbers are its evidence, named as the
+    claim words it (claims.md), not quantities of one kind."""
     document = json.loads((outputs / name).read_text())
     units = document.pop("units")
     assert sorted(set(_unitless_numbers(document, units))) == []

@@ -41,7 +41,7 @@ UNITS = {"name": "", "value": per_row("unit"), "sigma": per_row("unit"), "unit":
          "field_x": "m", "fit_y": "m", "fit_x": "m", "simulation2_y": "m",
          "simulation2_x": "m", "noise_estimate": "m", "rms_residual": "m",
          "rms_simulation2": "m", "condition_number": "1", "evaluations": "1", "noise": "m",
-         "rms": "m", "correlation": "1"}
+         "rms": "m", "correlation": "1", "truth": per_row("unit"), "error_in_sigma": "1"}
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
 #: Simulation 2 as the paper tuned it by hand (the start of the fit and the comparison).
@@ -88,8 +88,10 @@ def synthetic_check(model: DisplacementModel, noise: float, seed: int, start) ->
                                                             * len(model.axes))
     result = fit(model, data, start)
     z = (result.values - truth) / result.sigma
-    return {"noise": noise, "seed": seed, "truth": dict(zip(result.names, truth)),
-            "fitted": result.table(), "error_in_sigma": dict(zip(result.names, z)),
+    fitted = [{**row, "unit": FIT_PARAMETERS[row["name"]].unit, "truth": t}
+              for row, t in zip(result.table(), truth)]
+    return {"noise": noise, "seed": seed, "fitted": fitted,
+            "error_in_sigma": dict(zip(result.names, z)),
             "within_3_sigma": bool(np.all(np.abs(z) <= 3.0)), "rms": result.rms,
             "success": result.success}
 

@@ -28,6 +28,9 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..locate import fmu_path
+from ..modeldesc import variables
+from ..provenance import unit_of
 from ..sweep import run_sweep
 from . import sobol
 from .output import markdown_table, results_folder, save_figure, write_csv, write_json
@@ -59,7 +62,8 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 #: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`; Sobol
 #: indices are fractions of the variance, ``X_conf`` is in the unit of X).
-UNITS = {**sobol.INDEX_UNITS, "n": "1", "runs": "1", "sizes": "1", "launches": "1", "confidence": "1", "capped_value": "s",
+UNITS = {**sobol.INDEX_UNITS, "n": "1", "runs": "1", "sizes": "1", "n_max": "1", "levels": "1",
+         "launches": "1", "confidence": "1", "capped_value": "s", "fraction": "1",
          "converged_if_change_below": "1", "change_S1": "1", "change_ST": "1",
          "widest_S1_conf": "1", "widest_ST_conf": "1"}
 FORMULATIONS = {"reference": "sim1", "consistent": "consistent"}
@@ -197,10 +201,14 @@ def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
              write_text(folder / "indices.md", markdown(table, fractions, steps[-1], runs)),
              *save_figure(indices_figure(table), folder, "indices"),
              *save_figure(convergence_figure(history), folder, "convergence")]
+    declared = variables(fmu or fmu_path())
+    factor_units = [unit_of(f.parameter, declared) for f in FACTORS]
     summary = {"folder": str(folder), "formulation": formulation, "sizes": steps,
                "launches": runs, "seed": seed, "confidence": sobol.CONFIDENCE,
-               "factors": [vars(f) for f in FACTORS], "capped_fraction": fractions,
-               "capped_value": HORIZON, "converged_if_change_below": CONVERGED, "indices": table.to_dict(orient="records"),
+               "factors": [{**vars(f), "unit": unit} for f, unit in zip(FACTORS, factor_units)],
+               "capped": [{"output": name, "fraction": f} for name, f in fractions.items()],
+               "capped_value": HORIZON, "converged_if_change_below": CONVERGED,
+               "indices": table.to_dict(orient="records"),
                "convergence": change.reset_index().to_dict(orient="records")}
     files.append(write_json(folder / "sensitivity.json", summary))
     top = table.loc[table.groupby("output").ST.idxmax()]

@@ -339,6 +339,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     say(f"drawing {len(FIGURES)} figures")
     pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
     units = {name: info.unit for name, info in settable(simulator.fmu).items()}
+    data = with_units(data, simulator.fmu, REPORT_UNITS)
     return Report(data, pngs, _document(data, units, model, measured, points,
                                         (estimates, field_estimates), table))
 
@@ -714,8 +715,7 @@ def write_report(report: Report, folder: str | os.PathLike) -> Path:
         (staging / "report.html").write_text(render_html(report), encoding="utf-8")
         (staging / "report.md").write_text(render_markdown(report), encoding="utf-8")
         (staging / "report.json").write_text(
-            json.dumps(with_units(report.data, report.data["launch"]["fmu"], REPORT_UNITS),
-                       indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            json.dumps(report.data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
         for name, png in report.figures.items():
             (staging / f"{name}.png").write_bytes(png)
         if folder.exists():

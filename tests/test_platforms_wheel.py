@@ -132,7 +132,8 @@ def test_launch_and_report_from_an_empty_folder(installed, tmp_path):
     # the comparison; with --field it has it
     report = run_installed(installed, tmp_path, "-m", "slingctl", "report")
     assert report.returncode == 0, report.stderr
-    assert "note: no field recording at" in report.stderr
+    assert ("note: the field recording TCR71A_kinematics.csv is not shipped with slingctl"
+            in report.stderr) and str(installed) not in report.stderr
     for name in ("report.html", "report.md", "report.json"):
         assert (tmp_path / "report" / name).stat().st_size > 1000
     data = json.loads((tmp_path / "report" / "report.json").read_text())
@@ -144,6 +145,19 @@ def test_launch_and_report_from_an_empty_folder(installed, tmp_path):
     assert compared.returncode == 0, compared.stderr
     data = json.loads((tmp_path / "compared" / "report.json").read_text())
     assert data["field"]["frames"] > 10 and data["table2"] is not None
+
+
+@pytest.mark.parametrize("command", [["table2"], ["analysis", "fig45", "--quick"],
+                                     ["analysis", "fit", "--quick"]], ids=" ".join)
+def test_a_command_needing_the_recording_says_it_is_not_shipped(installed, tmp_path, command):
+    """One line naming what is missing and how to pass it, no path inside the installed
+    package (tests/test_no_checkout.py checks every such command in a simulated install)."""
+    result = run_installed(installed, tmp_path, "-m", "slingctl", *command)
+    assert result.returncode == 2
+    assert result.stderr == (f"slingctl {command[0]}: error: the field recording "
+                             "TCR71A_kinematics.csv is not shipped with slingctl (a project "
+                             "checkout reads it from ../shared/data/): pass a recording with "
+                             "--field PATH\n")
 
 
 def test_without_the_native_loop_a_launch_warns_once_and_works(installed, tmp_path):

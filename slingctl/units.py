@@ -2,9 +2,10 @@
 
 One table serves every option that takes a quantity (``--set radial.E=4.5GPa``,
 ``--stop-time 200ms``, ``--final-value 5mm``, ``--rate 500mm/s``, ``--target 10%``, the sweep's
-axes, the controller's terms); every option holding a real number is a :func:`quantity_type`. Spellings are normalised first:
-the micro sign, the Greek mu and ``u`` are one prefix, and ``·``, ``*`` and ``.`` are one
-product (``µPa·s`` as the dashboard writes it, ``uPa.s``, ``mPa*s``).
+axes, the controller's terms); every option holding a real number is a :func:`quantity_type`.
+Spellings are normalised first: the micro sign, the Greek mu and ``u`` are one prefix, and
+``·``, ``*`` and ``.`` are one product (``µPa·s`` as the dashboard writes it, ``uPa.s``,
+``mPa*s``).
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 everything they wrote every CSV column has its unit in the file's sidecar (the one mechanism,
 `slingctl.provenance.unit_of`), and every number of report.json, of a Sobol study's
 study.json and of the analyses' JSON documents but claims.json has a unit in the document's
-``units`` (its key's, else its container's, else the ``unit`` of the object holding it). A unit that changes from row to row names the column holding it, and every row
-there holds a unit."""
+``units`` (its key's, else its container's, else the ``unit`` of the object holding it). A
+unit that changes from row to row names the column holding it, and every row there holds a
+unit."""
 
 from __future__ import annotations
 

@@ -74,8 +74,8 @@ def test_help_lists_every_command_module():
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_a_command_help_imports_only_that_command_and_nothing_heavy(tmp_path, command):
     modules = imported(tmp_path, command, "--help")
-    found = commands_imported(modules)   # `design` is built on `rlocus`'s options
-    assert command in found and len(found) <= 2, found
+    found = commands_imported(modules)   # design is built on rlocus, report on design
+    assert command in found and len(found) <= 3, found
     assert heavy(modules) == []
 
 

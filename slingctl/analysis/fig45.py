@@ -19,16 +19,17 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..fielddata import FieldTrajectory, shared_recording_text
+from ..progress import SILENT, Progress
 from .field import load_field
 from .output import results_folder, save_figure, write_csv, write_json
 from .runs import ROW_UNITS, Launcher, metrics_as_field
 
 #: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`).
 UNITS = {**ROW_UNITS, "run": "", "field_x": "m", "field_y": "m", "simulation1_x": "m",
-         "simulation1_y": "m", "simulation2_x": "m", "simulation2_y": "m", "initial_radial_force_y": "N",
-         "max_radial_force_y": "N", "tension_taut_time": "s", "max_web_drag_y": "N",
-         "max_spider_drag_y": "N", "spider_to_web_drag": "1", "rms_y_against_field": "m",
-         "rms_x_against_field": "m"}
+         "simulation1_y": "m", "simulation2_x": "m", "simulation2_y": "m",
+         "initial_radial_force_y": "N", "max_radial_force_y": "N", "tension_taut_time": "s",
+         "max_web_drag_y": "N", "max_spider_drag_y": "N", "spider_to_web_drag": "1",
+         "rms_y_against_field": "m", "rms_x_against_field": "m"}
 
 SIMULATIONS = {"Simulation 1": "sim1", "Simulation 2": "sim2"}
 COLOURS = {"field": "black", "Simulation 1": "tab:blue", "Simulation 2": "tab:red"}
@@ -117,7 +118,8 @@ def add_arguments(parser) -> None:
                              f"{shared_recording_text()})")
 
 
-def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
+def run(out=None, *, quick: bool = False, fmu=None, field=None,
+        progress: Progress = SILENT) -> dict:
     """Simulations 1 and 2 against the field launch; see the module docstring.
 
     `quick` samples the launches at 0.5 ms instead of 0.1 ms.
@@ -126,6 +128,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
     folder = results_folder("fig45", out)
     runs, rows, numbers = {}, [], {"field_metrics": field_metrics(measured), "simulations": {}}
     for label, preset in SIMULATIONS.items():
+        progress(f"launching {label}")
         with Launcher(preset, fmu=fmu, output_interval=5e-4 if quick else 1e-4) as launcher:
             trajectory = launcher.launch(outputs=None)
             metrics = launcher.metrics(trajectory)
@@ -143,6 +146,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None) -> dict:
         for axis in ("x", "y"):
             values = getattr(trajectory, axis)
             series[f"{key}_{axis}"] = np.interp(measured.t, trajectory.time, values - values[0])
+    progress("drawing the figures")
     files = [write_csv(pd.DataFrame(rows), folder / "metrics.csv"),
              write_csv(series, folder / "field_vs_simulations.csv"),
              *save_figure(displacement_figure(runs, measured), folder, "fig45_displacement"),

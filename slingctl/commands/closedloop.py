@@ -14,6 +14,7 @@ from .. import parameters as params
 from ..errors import SlingctlError
 from ..fileio import atomic_path, check_figure_path, check_output_file
 from ..master import run_system, steps
+from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
 from ..units import quantity_type
 from . import COMMANDS, _common
@@ -72,9 +73,6 @@ def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, target: float) -> l
 
 
 def run(args: argparse.Namespace) -> int:
-    if not 0.0 < args.target < 1.0:
-        raise SlingctlError(f"--target is the overshoot limit, between 0 and 100 %: not "
-                            f"{args.target:g} ({args.target:.0%}); give e.g. 10% or 0.1")
     if args.figure:  # the output paths first: a co-simulation takes seconds
         check_figure_path(args.figure, suffixes=(".png",))
     if args.ssp and not args.ssp_in:
@@ -141,9 +139,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "e.g. controller.kp=0.5")
     parser.add_argument("--no-design", action="store_true",
                         help="use the controller's defaults and --controller-set, no design")
-    parser.add_argument("--target", type=quantity_type("1", "--target"),
-                        default=cl.TARGET_OVERSHOOT, help="design target: overshoot as a "
-                        "fraction or in %%, e.g. 10%% (default 0.10)")
+    parser.add_argument("--target", type=fraction_type("--target", positive=True),
+                        default=cl.TARGET_OVERSHOOT, metavar="OVERSHOOT",
+                        help="design target: overshoot, e.g. 10%% or the fraction 0.1 "
+                             "(default 10 %%)")
     parser.add_argument("--travel", type=quantity_type("m", "--travel"), default=cl.TRAVEL,
                         help="line travel limit either way, in m or with a unit, e.g. 3mm "
                              "(default 3e-3)")

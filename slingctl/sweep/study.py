@@ -15,7 +15,7 @@ import concurrent.futures as cf
 import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -24,6 +24,7 @@ import numpy as np
 from .. import provenance
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..progress import SILENT, Progress, advance
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -35,7 +36,8 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 #: Units of the keys of ``study.json`` (see `slingctl.provenance.with_units`).
 STUDY_UNITS = {"n": "1", "launches": "1", "factors": "", "preset": "", "seconds": "s",
-               "rate": "1/s", "output": "", "fraction": "1", "client_peak_rss_bytes": "B"}
+               "rate": "1/s", "output": "", "fraction": "1", "capped_fraction": "1",
+               "client_peak_rss_bytes": "B"}
 #: Launches per block (about a second of work on one core).
 BLOCK = 4096
 #: Blocks in flight per worker.
@@ -60,7 +62,10 @@ class StudyResult:
     peak_rss : float
         Peak resident memory of this (the client's) process, bytes.
     indices : pandas.DataFrame
-        ``output, factor, S1, S1_conf, ST, ST_conf``.
+        ``output, factor, S1, S1_conf, ST, ST_conf, capped_fraction``.
+    capped : dict
+        Per output of :data:`CAPPED`, the fraction of launches whose metric does not exist
+        (never reaches 90 %, never settles) and entered the indices capped at the horizon.
     """
 
     folder: Path
@@ -69,6 +74,7 @@ class StudyResult:
     seconds: float
     peak_rss: float
     indices: object
+    capped: dict = field(default_factory=dict)
 
     @property
     def rate(self) -> float:
@@ -88,10 +94,10 @@ def peak_rss() -> float:
 
 def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str],
                points: np.ndarray, outputs: np.ndarray, block: int = BLOCK,
-               workers: int = 2) -> None:
+               workers: int = 2, bar=None) -> None:
     """Launch every row of `points` in blocks on `executor` (with `workers` workers), writing
     each block's metrics into `outputs` (an array or memory map of ``len(points)`` rows) as it
-    arrives."""
+    arrives, and advancing `bar` (:meth:`slingctl.progress.Progress.bar`) by its launches."""
     window = IN_FLIGHT * max(1, workers)
     starts = iter(range(0, len(points), block))
     running: dict = {}
@@ -114,6 +120,7 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
                 start = running.pop(future)
                 values = future.result()
                 outputs[start:start + len(values)] = values
+                advance(bar, len(values))
                 submit()
     finally:
         for future in running:
@@ -122,7 +129,7 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
 
 def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None,
                 preset: str = "sim1", stop_time: float = 0.2, seed: int = 0,
-                block: int = BLOCK) -> StudyResult:
+                block: int = BLOCK, progress: Progress = SILENT) -> StudyResult:
     """Sobol first-order and total indices of the launch metrics from a Saltelli sample.
 
     Parameters
@@ -144,6 +151,8 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         drag, release point).
     preset, stop_time, seed
         Base parameters, horizon, seed of the sample and of the bootstrap.
+    progress : Progress
+        Where the launches are shown (default: nowhere).
     """
     from ..analysis import sobol
     from ..analysis.sensitivity import FACTORS
@@ -157,8 +166,9 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
                                         shape=(len(points), len(OUTPUTS)))
     settings = LaunchSettings(preset=preset, stop_time=stop_time)
     started = time.perf_counter()
-    run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
-               [f.parameter for f in factors], points, outputs, block, workers)
+    with progress.bar(len(points), "sobol") as bar:
+        run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
+                   [f.parameter for f in factors], points, outputs, block, workers, bar)
     seconds = time.perf_counter() - started
     outputs.flush()
     failed = int(np.sum(np.isnan(outputs[:, OUTPUTS.index("peak")])))
@@ -173,12 +183,15 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
             capped[name] = float(missing.mean())
             values = np.where(missing, stop_time, values)
         columns[name] = values
+    progress("Sobol indices (bootstrap intervals)")
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
+    table["capped_fraction"] = table.output.map(capped).fillna(0.0)
     write_text(folder / "indices.csv", table.to_csv(index=False))
     provenance.write(folder / "indices.csv", provenance.record(
-        "slingctl sobol", fmu, "cs", table.columns, own_units=sobol.INDEX_UNITS, preset=preset,
-        stop_time_s=stop_time, n=n, seed=seed, factors=[f.parameter for f in factors]))
-    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
+        "slingctl sobol", fmu, "cs", table.columns,
+        own_units={**sobol.INDEX_UNITS, **STUDY_UNITS}, preset=preset, stop_time_s=stop_time,
+        n=n, seed=seed, factors=[f.parameter for f in factors]))
+    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
     write_text(folder / "study.json", json.dumps(provenance.with_units({
         "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
         "preset": preset, "seconds": seconds, "rate": result.rate,

@@ -44,16 +44,16 @@ def _models(args, sim, trajectory, inputs, outputs, progress):
 def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         check_figure_path(args.plot)
+    from ..iomodel import check_names
+    from ..locate import fmu_path
+    inputs, outputs = check_names(args.fmu or fmu_path(args.fmi_version),
+                                  args.inputs or DEFAULT_INPUTS, args.outputs or DEFAULT_OUTPUTS)
     from ..progress import advance, for_command
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
-    from ..iomodel import check_names
-    from ..locate import fmu_path
-    inputs, outputs = check_names(args.fmu or fmu_path(args.fmi_version),
-                                  args.inputs or DEFAULT_INPUTS, args.outputs or DEFAULT_OUTPUTS)
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory, inputs, outputs, progress)

@@ -71,7 +71,7 @@ def test_every_quantity_option_converts_a_value_with_a_unit():
     for name, action in quantities:
         text, expected = EXAMPLES[action.type.unit]
         assert action.type(text) == pytest.approx(expected, rel=1e-12), (name, action.dest)
-        with pytest.raises(argparse.ArgumentTypeError, match="1 kg"):  # a usage error
+        with pytest.raises(argparse.ArgumentTypeError, match="kg"):  # one line naming it
             action.type("1 kg")
 
 

@@ -146,9 +146,12 @@ def json_keys(document) -> list[str]:
 
 
 def with_units(document: Mapping, fmu: str | Path, own: Mapping[str, str] | None = None) -> dict:
-    """`document` with ``"units"``: the unit of each of its keys (:func:`column_units`). A
-    number under a key without an entry takes the ``"unit"`` of the nearest object holding it
-    (e.g. a Table 2 row's ``"unit": "ms"``)."""
+    """`document` with ``"units"``: the unit of each of its keys (:func:`column_units`).
+
+    A number is in the unit of the outermost key above it that has one (``"capped":
+    {"rise_time": 0.2}`` is a fraction), else in the ``"unit"`` of the nearest object holding
+    it (a Table 2 row's ``"unit": "ms"``).
+    """
     body = {k: v for k, v in document.items() if k != "units"}
     return {**body, "units": column_units(json_keys(body), fmu, own)}
 
@@ -259,18 +262,3 @@ def describe(data: Mapping) -> list[str]:
         lines.append("units: " + ", ".join(f"{c} [{u or 'text'}]" for c, u in units.items()))
     return lines
 
-
-def write_with_sidecar(path: str | Path, data_record: Mapping, write_data) -> Path:
-    """Write a results file with `write_data(path)` (atomic), then its sidecar.
-
-    If the sidecar cannot be written the results file is removed again, so a results file
-    never stands without its record.
-    """
-    path = Path(path)
-    written = write_data(path)
-    try:
-        write(path, data_record)
-    except BaseException:
-        path.unlink(missing_ok=True)
-        raise
-    return written

@@ -2,9 +2,9 @@
 everything they wrote every CSV column has its unit in the file's sidecar (the one mechanism,
 `slingctl.provenance.unit_of`), and every number of report.json, of a Sobol study's
 study.json and of the analyses' JSON documents but claims.json has a unit in the document's
-``units`` (its key's, else its container's, else the ``unit`` of the object holding it). A
-unit that changes from row to row names the column holding it, and every row there holds a
-unit."""
+``units`` (the outermost key's above it that has one, else the ``unit`` of the object holding
+it). A unit that changes from row to row names the column holding it, and every row there holds
+a unit."""
 
 from __future__ import annotations
 
@@ -74,11 +74,14 @@ def test_every_csv_column_has_a_unit_in_its_sidecar(outputs):
 
 
 def _unitless_numbers(node, units: dict, where: str = "", unit: str | None = None) -> list:
-    """Paths of the numbers in `node` with no unit: not their key's, not their object's."""
+    """Paths of the numbers in `node` with no unit: none of the keys above them has one, nor
+    the object holding them (`slingctl.provenance.with_units`)."""
     if isinstance(node, dict):
-        here = node.get("unit") if isinstance(node.get("unit"), str) else unit
+        here = unit if unit is not None else (
+            node.get("unit") if isinstance(node.get("unit"), str) else None)
         return [p for k, v in node.items()
-                for p in _unitless_numbers(v, units, f"{where}/{k}", units.get(k, here))]
+                for p in _unitless_numbers(v, units, f"{where}/{k}",
+                                           here if unit is not None else units.get(k, here))]
     if isinstance(node, list):
         return [p for v in node for p in _unitless_numbers(v, units, f"{where}[]", unit)]
     if isinstance(node, (int, float)) and not isinstance(node, bool) and unit is None:

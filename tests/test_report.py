@@ -20,7 +20,9 @@ from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.figures import poles_figure, response_figure
 from slingctl.linearise import linearise
 from slingctl.metrics import CONVENTIONS, zeta_from_overshoot
-from slingctl.report import FIGURES, Heading, Paragraph, Report, write_report
+from slingctl.outputs import Outputs
+from slingctl.report import (FIGURES, Heading, Paragraph, Report, claim_folder,
+                             write_report)
 
 FIELD = default_field_data_path()
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -195,14 +197,31 @@ def small_report():
                   blocks=(Heading("A report", 1), Paragraph("text")))
 
 
+#: A report.json as slingctl writes it (its mark: slingctl_version, see slingctl.ownership).
+OLD_REPORT = '{"slingctl_version": "0.0.1", "answer": 41}'
+
+
 def test_write_report_replaces_a_previous_report(tmp_path):
     folder = tmp_path / "out"
     folder.mkdir()
-    (folder / "report.json").write_text("old")
+    (folder / "report.json").write_text(OLD_REPORT)
     write_report(small_report(), folder)
     assert json.loads((folder / "report.json").read_text()) == {"answer": 42}
     assert "<h1>A report</h1>" in (folder / "report.html").read_text()
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_write_report_replaces_a_report_slingctl_did_not_write_only_with_overwrite(tmp_path):
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "report.json").write_text('{"answer": "mine"}')
+    with pytest.raises(SlingctlError, match="not written by slingctl: replace it with "
+                                            "--overwrite"):
+        write_report(small_report(), folder)
+    assert (folder / "report.json").read_text() == '{"answer": "mine"}'
+    with Outputs("slingctl report", overwrite=True) as out:
+        write_report(small_report(), claim_folder(out, folder), out)
+    assert json.loads((folder / "report.json").read_text()) == {"answer": 42}
 
 
 def test_write_report_keeps_a_folder_with_other_files(tmp_path):
@@ -220,11 +239,11 @@ def test_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
     monkeypatch.setattr("slingctl.report.render_markdown", broken)
     folder = tmp_path / "out"
     folder.mkdir()
-    (folder / "report.json").write_text("previous")
+    (folder / "report.json").write_text(OLD_REPORT)
     with pytest.raises(SlingctlError, match="No space left"):
         write_report(small_report(), folder)
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
-    assert (folder / "report.json").read_text() == "previous"
+    assert (folder / "report.json").read_text() == OLD_REPORT
 
 
 def test_response_figure_marks_the_metrics(sim2_launch):
@@ -250,3 +269,31 @@ def test_poles_figure_plots_every_pole(fmu_paths, sim2_launch):
     wanted = {complex(p) for op in points for m in op.modes for p in m.poles}
     assert wanted == plotted
     assert math.isclose(ax.get_ylim()[1], 1.15 * max(abs(p) for p in wanted), rel_tol=1e-12)
+
+
+def test_the_poles_table_gives_damp_per_pole_kind_and_stability(sim2_report, sim2_data):
+    """Issue 25 items 2, 3, 5 in the report: each mode's row has ζ and ωn per pole as
+    python-control's damp gives them for the report's own poles (a real pair: ζ = 1, 1),
+    the point's kind and the mode's stability."""
+    import control
+    text = (sim2_report[1] / "report.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| below rest ")]
+    assert rows, "no row for the point below the rest point"
+    points = {p["name"]: p for p in sim2_data["operating_points"]}
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        name, kind, _, _, label, _, wn, zeta, _, stability, _ = cells
+        assert kind == points[name]["kind"] == "snapshot"
+        mode = next(m for m in points[name]["modes"] if m["label"] == label)
+        poles = [complex(p["re"], p["im"]) for p in mode["poles"]]
+        shown = poles if label == "real" else poles[:1]
+        their_wn, their_zeta, their_poles = control.damp(control.tf([1.0], np.poly(poles)),
+                                                         doprint=False)
+        nearest = [int(np.argmin(np.abs(their_poles - p))) for p in shown]
+        assert [float(v) for v in zeta.split(", ")] == pytest.approx(
+            [their_zeta[k] for k in nearest], abs=5e-4)
+        assert [float(v) for v in wn.split(", ")] == pytest.approx(
+            [their_wn[k] for k in nearest], abs=0.05 + 1e-9)
+        assert stability == mode["stability"]
+    real = next(c for c in (r.split("|") for r in rows) if c[5].strip() == "real")
+    assert real[8].strip() == "1.000, 1.000"

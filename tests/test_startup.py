@@ -103,7 +103,7 @@ def test_latin_hypercube_is_scipys_for_the_same_seed(d, n, seed):
     from scipy.stats import qmc
     from slingctl.sweep.design import _unit_latin_hypercube
     expected = qmc.LatinHypercube(d=d, rng=np.random.default_rng(seed)).random(n)
-    drawn = _unit_latin_hypercube(d, n, seed)
+    drawn = _unit_latin_hypercube(d, n, np.random.default_rng(seed))
     np.testing.assert_array_equal(drawn, expected)
     strata = np.sort(np.floor(drawn * n), axis=0)   # each of the n strata hit once per axis
     np.testing.assert_array_equal(strata, np.tile(np.arange(n)[:, None], (1, d)))

@@ -24,11 +24,12 @@ from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory, shared_recording_text
 from ..progress import SILENT, Progress
 from ..provenance import per_row
+from ..seeds import seed_type
 from ..units import COLUMN_UNITS, quantity_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_summary
 from .runs import METRICS, Launcher, metrics_as_field
 
 #: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`): a fitted
@@ -126,7 +127,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--noise", type=quantity_type("m", "--noise"), default=1e-4,
                         help="noise of the synthetic check, in m or with a unit, e.g. 0.1mm "
                              "(default 1e-4)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+    parser.add_argument("--seed", type=seed_type, default=0,
+                        help="seed of the synthetic noise (default 0)")
     parser.add_argument("--field", default=None, metavar="PATH",
                         help="field trajectory, .csv or .mat (default: "
                              f"{shared_recording_text()})")
@@ -205,7 +207,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
                "condition_number": result.condition, "success": result.success,
                "message": result.message, "evaluations": result.evaluations,
                "metrics": errors.to_dict(orient="records"), "synthetic_check": synthetic}
-    files.append(write_json(folder / "fit.json", summary))
+    files.append(write_summary(folder / "fit.json", summary))
     headlines = [f"{r['name']} = {r['value']:.4g} ± {r['sigma']:.2g} {r['unit']} "
                  f"(Simulation 2: {r['simulation2']:.4g})" for r in summary["parameters"]]
     headlines.append(f"RMS residual {summary['rms_residual'] * 1e3:.3f} mm (Simulation 2: "

@@ -15,10 +15,10 @@ import math
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ..fileio import write_text
 from ..parameters import PRESETS
 from ..progress import SILENT, Progress
-from .output import markdown_table, results_folder, save_figure, write_csv, write_json
+from .output import (markdown_table, results_folder, save_figure, write_csv, write_markdown,
+                     write_summary)
 from .runs import ROW_UNITS, Launcher
 
 #: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`;
@@ -124,12 +124,12 @@ def run(out=None, *, quick: bool = False, fmu=None, progress: Progress = SILENT)
     frame, curves = compare(fmu, output_interval=1e-3 if quick else 2e-4, progress=progress)
     progress("drawing the figure")
     files = [write_csv(frame, folder / "formulations.csv"),
-             write_text(folder / "formulations.md", markdown(frame)),
+             write_markdown(folder / "formulations.md", markdown(frame)),
              *save_figure(figure(curves), folder, "formulations")]
     every = frame[frame.variant == "all (consistent)"]
     headlines = [f"{r.base}: consistent overshoot {r.overshoot * 100:.1f} % "
                  f"({r.delta_overshoot * 100:+.1f} points)" for _, r in every.iterrows()]
     summary = {"folder": str(folder), "quick": quick, "variants": variants(),
                "rows": frame.to_dict(orient="records")}
-    files.append(write_json(folder / "formulations.json", summary))
+    files.append(write_summary(folder / "formulations.json", summary))
     return {**summary, "files": [str(f) for f in files], "headlines": headlines}

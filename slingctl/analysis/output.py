@@ -14,38 +14,17 @@ import json
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..fileio import atomic_path, check_writable_folder
+from ..figures import write_figure
+from ..fileio import atomic_path, write_text
+from ..outputs import check_results_folder
+from ..ownership import mark_markdown
 from ..serialization import write_json
 from ..tables import markdown_table
 
-__all__ = ["FIGURE_FORMATS", "markdown_table", "results_folder", "save_figure", "write_csv",
-           "write_json", "record_outputs"]
+__all__ = ["FIGURE_FORMATS", "check_results_folder", "markdown_table", "results_folder", "save_figure", "write_csv",
+           "write_json", "write_markdown", "write_summary", "record_outputs"]
 
 FIGURE_FORMATS = ("png", "svg")
-
-
-def check_results_folder(out: str | Path | None) -> None:
-    """Refuse, before any work, an ``--out`` that cannot become a results folder.
-
-    Raises
-    ------
-    SlingctlError
-        For an empty path, a path that is a file or below one, or a place that cannot be
-        written.
-    """
-    if out is None:
-        return
-    if str(out).strip() == "":
-        raise SlingctlError("the results folder path is empty: give a folder, e.g. --out "
-                            "results/mine")
-    folder = Path(out)
-    for place in (folder, *folder.parents):
-        if place.exists():
-            if not place.is_dir():
-                raise SlingctlError(f"cannot make the results folder {folder}: {place} is a "
-                                    "file; give a folder with --out")
-            check_writable_folder(place, folder)
-            return
 
 
 def results_folder(name: str, out: str | Path | None = None) -> Path:
@@ -72,13 +51,22 @@ def results_folder(name: str, out: str | Path | None = None) -> Path:
 
 def save_figure(fig, folder: Path, stem: str) -> list[Path]:
     """Write a matplotlib figure as ``<stem>.png`` and ``<stem>.svg``; returns both paths."""
-    paths = []
-    for fmt in FIGURE_FORMATS:
-        path = folder / f"{stem}.{fmt}"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=120)
-        paths.append(path)
-    return paths
+    return [write_figure(fig, folder / f"{stem}.{fmt}", dpi=120) for fmt in FIGURE_FORMATS]
+
+
+def write_summary(path: Path, summary: dict) -> Path:
+    """Write an analysis' summary as JSON, without its ``folder`` and with its ``files`` by
+    name: the document lies in that folder, which may be moved (or is written elsewhere first
+    and then moved into place, see :mod:`slingctl.outputs`)."""
+    document = {k: v for k, v in summary.items() if k != "folder"}
+    if "files" in document:
+        document["files"] = [Path(f).name for f in document["files"]]
+    return write_json(path, document)
+
+
+def write_markdown(path: Path, text: str) -> Path:
+    """Write a Markdown document, marked as slingctl's (:mod:`slingctl.ownership`)."""
+    return write_text(path, mark_markdown(text))
 
 
 def write_csv(frame, path: Path) -> Path:

@@ -15,6 +15,7 @@ from typing import Collection, Mapping, Sequence
 import numpy as np
 
 from ..errors import SlingctlError
+from ..seeds import check_seed
 
 ParameterSet = dict[str, float]
 
@@ -151,15 +152,15 @@ def _qmc():
     return qmc
 
 
-def _unit_latin_hypercube(d: int, n: int, seed: int | None) -> np.ndarray:
+def _unit_latin_hypercube(d: int, n: int, generator: np.random.Generator) -> np.ndarray:
     """`n` points of a Latin hypercube in ``[0, 1)^d``: each axis cut into `n` strata, each hit
     once, at a uniform position inside its stratum.
 
-    The same points, for the same seed, as ``scipy.stats.qmc.LatinHypercube(d,
-    rng=numpy.random.default_rng(seed)).random(n)`` (which draws from a generator spawned from
-    the seed's, the jitter first, then one permutation per axis), without importing scipy.stats.
+    The same points as ``scipy.stats.qmc.LatinHypercube(d, rng=generator).random(n)`` (which
+    draws from a generator spawned from `generator`, the jitter first, then one permutation per
+    axis), without importing scipy.stats.
     """
-    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    rng = generator.spawn(1)[0]
     jitter = rng.uniform(size=(n, d))
     strata = np.tile(np.arange(1, n + 1), (d, 1))
     for row in strata:
@@ -174,6 +175,11 @@ def _check_sample(ranges: Mapping, n: int) -> None:
         raise SlingctlError(f"the number of samples must be at least 1, not {n}")
 
 
+def _generator(seed: int | None) -> np.random.Generator:
+    """The random generator of a sample: from `seed` (0 to 2**32 - 1), or fresh for None."""
+    return np.random.default_rng(None if seed is None else check_seed(seed))
+
+
 def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int | None = None,
                     log: Collection[str] = ()) -> list[ParameterSet]:
     """Latin-hypercube sample of `n` parameter sets over the ranges.
@@ -185,7 +191,8 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
     n : int
         Number of parameter sets.
     seed : int, optional
-        Seed of the random generator (the same seed gives the same sets).
+        Seed of the random generator, 0 to 2**32 - 1 (the same seed gives the same sets;
+        None a new sample each time).
     log : collection of str
         Names sampled uniformly in ``log(value)`` rather than in value (ranges over decades).
 
@@ -195,7 +202,7 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
         `n` parameter sets; each range is cut into `n` strata, each hit once.
     """
     _check_sample(ranges, n)
-    unit = _unit_latin_hypercube(len(ranges), n, seed)
+    unit = _unit_latin_hypercube(len(ranges), n, _generator(seed))
     return _scaled(unit, ranges, log)
 
 
@@ -219,5 +226,5 @@ def sobol(ranges: Mapping[str, tuple[float, float]], n: int, seed: int | None = 
     if n & (n - 1):
         raise SlingctlError(f"the number of Sobol points must be a power of 2 (e.g. "
                             f"{1 << n.bit_length() - 1} or {1 << n.bit_length()}), not {n}")
-    engine = _qmc().Sobol(d=len(ranges), scramble=True, rng=np.random.default_rng(seed))
+    engine = _qmc().Sobol(d=len(ranges), scramble=True, rng=_generator(seed))
     return _scaled(engine.random_base2(n.bit_length() - 1), ranges, log)

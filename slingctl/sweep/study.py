@@ -12,7 +12,6 @@ The executor is a local process pool, or a Dask cluster (a ``LocalCluster`` or a
 from __future__ import annotations
 
 import concurrent.futures as cf
-import json
 import sys
 import time
 from dataclasses import dataclass, field
@@ -21,10 +20,12 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import provenance
+from .. import __version__, provenance
 from ..errors import SlingctlError
 from ..fileio import write_text
 from ..progress import SILENT, Progress, advance
+from ..seeds import check_seed
+from ..serialization import write_json
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -35,13 +36,14 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
 #: the horizon for the variance decomposition, and their capped fraction reported.
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 #: Units of the keys of ``study.json`` (see `slingctl.provenance.with_units`).
-STUDY_UNITS = {"n": "1", "launches": "1", "factors": "", "preset": "", "seconds": "s",
-               "rate": "1/s", "output": "", "fraction": "1", "capped_fraction": "1",
-               "client_peak_rss_bytes": "B"}
+STUDY_UNITS = {"n": "1", "launches": "1", "factors": "", "preset": "", "stop_time_s": "s",
+               "bootstrap_resamples": "1", "capped": "1", "capped_fraction": "1"}
 #: Launches per block (about a second of work on one core).
 BLOCK = 4096
 #: Blocks in flight per worker.
 IN_FLIGHT = 3
+#: The files of a study's folder (the sidecar of the indices included).
+STUDY_FILES = frozenset({"outputs.npy", "indices.csv", "indices.csv.json", "study.json"})
 #: Bootstrap resamples of the confidence intervals: SALib holds about five arrays of
 #: N x resamples values, so this bounds the analysis' memory (some 250 MB at N = 2^17).
 RESAMPLES = 40
@@ -136,8 +138,8 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
     ----------
     folder : path-like
         Output folder (created): ``outputs.npy`` (launches x :data:`OUTPUTS`, NaN where a
-        metric does not exist), ``indices.csv`` and ``study.json`` (counts, rate, capped
-        fractions, the client's peak memory).
+        metric does not exist), ``indices.csv`` and ``study.json`` (:func:`study_record`).
+        The same arguments give the same bytes in all three.
     n : int
         Base points of the sample (a power of 2): ``n * (len(factors) + 2)`` launches.
     executor : concurrent.futures.Executor or distributed.Client
@@ -150,7 +152,7 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         Default: those of ``slingctl analysis sensitivity`` (radial and tension moduli, web
         drag, release point).
     preset, stop_time, seed
-        Base parameters, horizon, seed of the sample and of the bootstrap.
+        Base parameters, horizon, seed of the sample and of the bootstrap (0 to 2**32 - 1).
     progress : Progress
         Where the launches are shown (default: nowhere).
     """
@@ -159,6 +161,7 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
     from .executors import as_executor
 
     factors = tuple(FACTORS if factors is None else factors)
+    seed = check_seed(seed)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     points = sobol.sample(factors, n, seed=seed)
@@ -191,11 +194,20 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         "slingctl sobol", fmu, "cs", table.columns,
         own_units={**sobol.INDEX_UNITS, **STUDY_UNITS}, preset=preset, stop_time_s=stop_time,
         n=n, seed=seed, factors=[f.parameter for f in factors]))
-    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
-    write_text(folder / "study.json", json.dumps(provenance.with_units({
-        "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
-        "preset": preset, "seconds": seconds, "rate": result.rate,
-        "capped": [{"output": name, "fraction": f} for name, f in capped.items()],
-        "client_peak_rss_bytes": result.peak_rss}, fmu, STUDY_UNITS), indent=2) + "\n")
-    return result
+    write_json(folder / "study.json", provenance.with_units(
+        study_record(n, len(points), factors, preset, stop_time, seed, fmu, capped), fmu,
+        STUDY_UNITS))
+    return StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
+
+
+def study_record(n: int, launches: int, factors, preset: str, stop_time: float, seed: int,
+                 fmu, capped: dict) -> dict:
+    """What ``study.json`` holds: everything that made the study, so the same command makes
+    the same bytes (the seed of the sample and of the bootstrap included), and the capped
+    fractions. How long it took is no part of it (it is printed)."""
+    return {"made_by": "slingctl sobol", "slingctl_version": __version__,
+            **provenance.fmu_identity(fmu, "cs"), "n": n, "launches": launches,
+            "factors": [f.parameter for f in factors], "preset": preset,
+            "stop_time_s": stop_time, "seed": seed, "bootstrap_resamples": RESAMPLES,
+            "capped": capped}
 

@@ -96,7 +96,7 @@ class IOModel:
         return control.ss(self.A, self.B, self.C, self.D,
                           inputs=[signal_name(n) for n in self.inputs],
                           outputs=[signal_name(n) for n in self.outputs],
-                          states=[signal_name(n) for n in STATES], name=self.name)
+                          states=[signal_name(n) for n in STATES], name=signal_name(self.name))
 
     def pair(self, input_name: str, output_name: str) -> control.StateSpace:
         """The single-input single-output system from `input_name` to `output_name`."""

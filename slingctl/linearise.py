@@ -45,7 +45,7 @@ import threading
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -56,9 +56,6 @@ from .modeldesc import fmu_mtime
 from .simulator import Simulator
 from .stability import AXIS_TOLERANCE, Stability, axis_tolerance, stability
 from .trajectory import Trajectory
-
-if TYPE_CHECKING:
-    import control
 
 #: The mechanical states, in the order of the Jacobian's rows and columns.
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y")

@@ -38,7 +38,7 @@ _UNITS: dict[str, dict[str, float]] = {
     "kg/m": {"kg/m": 1.0, "g/m": 1e-3},
     "kg/m3": {"kg/m3": 1.0, "g/cm3": 1e3},
     "m/s": {"m/s": 1.0, "mm/s": 1e-3, "mm/ms": 1.0, "km/s": 1e3},
-    "1/s": {"1/s": 1.0, "1/ms": 1e3},
+    "1/s": {"1/s": 1.0, "1/ms": 1e3, "rad/s": 1.0, "krad/s": 1e3},
     "1": {"1": 1.0, "x": 1.0, "%": 1e-2},
 }
 
@@ -123,6 +123,22 @@ def quantity_type(declared: str, option: str):
             raise argparse.ArgumentTypeError(str(exc)) from None
     convert.__name__ = f"quantity in {declared}"
     convert.unit = declared  # marks the option as a quantity (tests find every one by it)
+    return convert
+
+
+def later_quantity_type(option: str):
+    """An argparse ``type=`` for a quantity whose unit is known only later (a ``--sine``
+    amplitude is in the unit of each input it drives): ``(number, unit as given)``, converted
+    with :func:`to_declared_unit` once the unit is known. A value that is not a number with an
+    optional unit is an argparse usage error."""
+    def convert(text: str) -> tuple[float, str]:
+        match = _NUMBER_WITH_UNIT.match(str(text))
+        if not match or not math.isfinite(float(match.group(1))):
+            raise argparse.ArgumentTypeError(f"{option}: '{text}' is not a number (with an "
+                                             "optional unit, e.g. 0.2mN or 0.5mm)")
+        return float(match.group(1)), match.group(2)
+    convert.__name__ = "quantity"
+    convert.unit = None  # a quantity option whose unit the command decides
     return convert
 
 

@@ -18,7 +18,7 @@ from slingctl.frequency import parse_controller
 
 #: A value with a unit for each declared unit, and what it is in that unit.
 EXAMPLES = {"s": ("200ms", 0.2), "m": ("3mm", 3e-3), "m/s": ("500mm/s", 0.5),
-            "N": ("0.2mN", 2e-4), "1": ("10%", 0.1)}
+            "N": ("0.2mN", 2e-4), "1": ("10%", 0.1), "1/s": ("1.5krad/s", 1500.0)}
 #: Help text that names a unit: "in s", ", m (", "(N)", "m/s", "as a fraction", "in %".
 NAMES_A_UNIT = re.compile(r"\bin (s|m|m/s|N|Pa|%)\b|, (s|m|m/s|N)\b[ (:]|\((s|m|N)\)|"
                           r"\bm/s\b|\bfraction\b")
@@ -69,6 +69,8 @@ def test_every_quantity_option_converts_a_value_with_a_unit():
     quantities = [(name, action) for name, action in options() if hasattr(action.type, "unit")]
     assert len(quantities) >= 20
     for name, action in quantities:
+        if action.type.unit is None:  # its unit is the driven input's: tested below
+            continue
         text, expected = EXAMPLES[action.type.unit]
         assert action.type(text) == pytest.approx(expected, rel=1e-12), (name, action.dest)
         with pytest.raises(argparse.ArgumentTypeError, match="kg"):  # one line naming it
@@ -99,3 +101,13 @@ def test_the_analysis_options_read_the_units():
 def test_controller_terms_take_units():
     gains, _ = parse_controller("kp=50%,ki=2 1/s,kd=5ms,tf=0.5ms")
     assert gains == pytest.approx({"kp": 0.5, "ki": 2.0, "kd": 5e-3, "tf": 5e-4}, rel=1e-12)
+
+
+def test_a_sine_amplitude_takes_the_unit_of_the_input_it_drives(fmu_paths):
+    from slingctl.commands.bode import _amplitudes
+    from slingctl.errors import SlingctlError
+    args = build_parser(["bode"]).parse_args(["bode", "--sine", "0.1mN", "--sine", "2e-4"])
+    assert _amplitudes(args, fmu_paths[2], ("input.force.y",)) == {
+        "input.force.y": pytest.approx([1e-4, 2e-4], rel=1e-12)}
+    with pytest.raises(SlingctlError, match="input.tensionRestLengthChange is in m: unit 'mN'"):
+        _amplitudes(args, fmu_paths[2], ("input.force.y", "input.tensionRestLengthChange"))

@@ -14,7 +14,6 @@ import json
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..figures import write_figure
 from ..fileio import atomic_path, write_text
 from ..outputs import check_results_folder
 from ..ownership import mark_markdown
@@ -51,6 +50,7 @@ def results_folder(name: str, out: str | Path | None = None) -> Path:
 
 def save_figure(fig, folder: Path, stem: str) -> list[Path]:
     """Write a matplotlib figure as ``<stem>.png`` and ``<stem>.svg``; returns both paths."""
+    from ..figures import write_figure  # matplotlib: not for `slingctl analysis --help`
     return [write_figure(fig, folder / f"{stem}.{fmt}", dpi=120) for fmt in FIGURE_FORMATS]
 
 

@@ -12,6 +12,7 @@ from ..locate import FMU_HELP, fmu_path
 from ..outputs import Outputs, add_overwrite_option
 from ..progress import Progress
 from . import ANALYSES, load
+from .field import load_field
 from .output import record_outputs
 
 
@@ -40,6 +41,8 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     args = parser_for(name, prog).parse_args(argv)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
+    if "field" in accepted:  # a missing or damaged recording: one line before any folder
+        load_field(args.field)
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
     with Outputs(prog, args.overwrite) as out:
         folder = out.claim_results(args.out if args.out is not None else Path("results") / name)

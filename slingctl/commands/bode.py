@@ -8,7 +8,7 @@ import math
 from ..errors import SlingctlError
 from ..fileio import check_figure_path
 from ..outputs import Outputs, add_overwrite_option
-from ..units import quantity_type
+from ..units import later_quantity_type, quantity_type, to_declared_unit
 from . import COMMANDS, _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -63,7 +63,20 @@ def _models(args, sim, trajectory, progress) -> list:
             for side in one_sided_models(model, values, fmu=sim.fmu)]
 
 
-def _sine_tests(args, sim, models, responses) -> list:
+def _amplitudes(args, fmu, inputs) -> dict[str, list[float]]:
+    """Each --sine amplitude in the unit of each input it drives (a force in N, the line in
+    m): refused before any work if its unit does not convert, or it is not positive."""
+    from ..modeldesc import variables
+    declared = variables(fmu)
+    amplitudes = {name: [to_declared_unit(number, unit, declared[name].unit, f"--sine for {name}")
+                         for number, unit in args.sine] for name in inputs}
+    bad = [number for number, _ in args.sine if not number > 0.0]
+    if bad:
+        raise SlingctlError(f"--sine takes positive amplitudes, not {bad[0]:g}")
+    return amplitudes
+
+
+def _sine_tests(args, sim, models, responses, amplitudes) -> list:
     """The nonlinear FMU driven at each equilibrium with each amplitude of --sine."""
     from ..sinetest import measure
     from ..linearise import EQUILIBRIUM
@@ -75,7 +88,7 @@ def _sine_tests(args, sim, models, responses) -> list:
             if r.point != model.name or not r.peak_frequency > 0.0:
                 continue
             omegas = args.sine_omegas or [r.peak_frequency]
-            for amplitude in args.sine:
+            for amplitude in amplitudes[r.input]:
                 tests += [{"point": model.name, "input": r.input, "output": r.output,
                            **p.to_dict()} for p in measure(values, model.state, r.input,
                                                            r.output, omegas, amplitude,
@@ -94,8 +107,10 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..progress import advance, for_command
     if args.plot is not None:  # before any work
         out.claim(check_figure_path(args.plot), "figure")
-    check_names(args.fmu or fmu_path(args.fmi_version), args.inputs or DEFAULT_INPUTS,
-                args.outputs or DEFAULT_OUTPUTS)  # before the launch: a mistyped name
+    fmu = args.fmu or fmu_path(args.fmi_version)
+    inputs, _ = check_names(fmu, args.inputs or DEFAULT_INPUTS,  # before the launch
+                            args.outputs or DEFAULT_OUTPUTS)
+    amplitudes = _amplitudes(args, fmu, inputs)
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
@@ -104,10 +119,9 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
         raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
                             "(or --preload N) for the point to drive")
-    for option, values in (("--sine", args.sine), ("--sine-omega", args.sine_omegas)):
-        bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
-        if bad:
-            raise SlingctlError(f"{option} takes positive numbers, not {bad[0]:g}")
+    bad = [v for v in args.sine_omegas if not (math.isfinite(v) and v > 0.0)]
+    if bad:
+        raise SlingctlError(f"--sine-omega takes positive numbers, not {bad[0]:g}")
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
     models = _models(args, sim, trajectory, progress)
@@ -123,7 +137,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     margins = [loop_margins(m, controller) for m, _ in models] if loop else []
     if args.sine:
         progress("sine tests on the nonlinear FMU")
-    sine = _sine_tests(args, sim, models, responses) if args.sine else []
+    sine = _sine_tests(args, sim, models, responses, amplitudes) if args.sine else []
     if args.plot is not None:
         progress(f"drawing {args.plot}")
         from ..controlfigures import bode_figure, save
@@ -220,11 +234,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "input.force.y=0.2mN or input.tensionRestLengthChange=-1mm; "
                              "named 'trim NAME=VALUE'")
     parser.add_argument("--sine", action="append", default=[], metavar="AMPLITUDE",
-                        type=float,
+                        type=later_quantity_type("--sine"),
                         help="drive the nonlinear FMU at the --trim/--preload equilibrium with "
-                             "a sinusoid of this amplitude (N or m, the input's SI unit; "
-                             "repeatable: the gain per amplitude), at the linear peak "
-                             "frequency or --sine-omega")
+                             "a sinusoid of this amplitude, in the input's unit (N for a "
+                             "force, m for the line) or with a unit, e.g. 0.1mN (repeatable: "
+                             "the gain per amplitude), at the linear peak frequency or "
+                             "--sine-omega")
     parser.add_argument("--sine-omega", dest="sine_omegas", action="append", default=[],
                         type=quantity_type("1/s", "--sine-omega"), metavar="RAD_PER_S",
                         help="a frequency of the --sine test, in rad/s or with a unit, e.g. "

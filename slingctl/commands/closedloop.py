@@ -11,7 +11,6 @@ from pathlib import Path
 
 from .. import closedloop as cl
 from .. import parameters as params
-from ..figures import write_figure
 from ..master import run_system, steps
 from ..outputs import Outputs, add_overwrite_option
 from ..requirements import fraction_type
@@ -121,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
                   "verdict": _verdict(open_run, closed_run, free_run, args.target)}
         if figure:
             with out.staged(figure) as path:
+                from ..figures import write_figure  # matplotlib: only to draw
                 write_figure(cl.figure(opened, closed, band), path, "png", dpi=110)
         if ssp:
             with out.staged(ssp) as path:

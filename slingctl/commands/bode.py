@@ -43,9 +43,9 @@ def _equilibria(args, sim, trajectory, inputs, outputs) -> list:
              values) for name, values, state in found]
 
 
-def _models(args, sim, trajectory, progress) -> list:
+def _models(args, sim, trajectory, inputs, outputs, progress) -> list:
     """(model, values) per operating point, a switching point replaced by its sides."""
-    from ..iomodel import check_names, io_models, one_sided_models
+    from ..iomodel import io_models, one_sided_models
     from ..linearise import linearise
     progress("linearising at the launch's operating points")
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
@@ -72,7 +72,7 @@ def _amplitudes(args, fmu, inputs) -> dict[str, list[float]]:
                          for number, unit in args.sine] for name in inputs}
     bad = [number for number, _ in args.sine if not number > 0.0]
     if bad:
-        raise SlingctlError(f"--sine takes positive amplitudes, not {bad[0]:g}")
+        raise SlingctlError(f"--sine takes positive numbers, not {bad[0]:g}")
     return amplitudes
 
 
@@ -108,8 +108,8 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     if args.plot is not None:  # before any work
         out.claim(check_figure_path(args.plot), "figure")
     fmu = args.fmu or fmu_path(args.fmi_version)
-    inputs, _ = check_names(fmu, args.inputs or DEFAULT_INPUTS,  # before the launch
-                            args.outputs or DEFAULT_OUTPUTS)
+    inputs, outputs = check_names(fmu, args.inputs or DEFAULT_INPUTS,  # before the launch
+                                  args.outputs or DEFAULT_OUTPUTS)
     amplitudes = _amplitudes(args, fmu, inputs)
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
@@ -124,7 +124,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
         raise SlingctlError(f"--sine-omega takes positive numbers, not {bad[0]:g}")
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
-    models = _models(args, sim, trajectory, progress)
+    models = _models(args, sim, trajectory, inputs, outputs, progress)
     pairs = [(m, i, o) for m, _ in models for i in m.inputs for o in m.outputs]
     responses = []
     with progress.bar(len(pairs), "frequency responses", unit="pair") as bar:

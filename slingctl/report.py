@@ -83,6 +83,7 @@ REPORT_UNITS = {
     "max_relative_drift": "1", "x_max": "m", "energy_gain": "1", "frames": "1",
     "duration": "s", "frame_rate": "1/s", "relative_difference": "1", "until": "s",
     "rms_y_error": "m", "max_abs_y_error": "m", "state": "m, m/s, m, m/s",
+    "derivatives": "m/s, m/s2, m/s, m/s2",
     "A": "d(x, vx, y, vy)/dt per (x, vx, y, vy)", "B": "d(x, vx, y, vy)/dt per N",
     "re": "1/s", "im": "1/s", "wn": "1/s", "zeta": "1", "time_constant": "s",
     "fd_max_rel_error": "1", "rms": "1", "match_tolerance": "1",

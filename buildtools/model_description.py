@@ -11,10 +11,14 @@ MODEL_NAME = "SlingshotWeb"
 MODEL_IDENTIFIER = "SlingshotWeb"
 DESCRIPTION = ("Slingshot spider web: 2-D coupled damped piecewise oscillator "
                "(Challita, Alexander et al.; silk only pulls)")
+#: The FMU's log categories (LOG_CATEGORY_NAMES in fmu_src/instance.c, in the same order). With
+#: loggingOn = false at instantiation an FMI 3 FMU logs nothing, an FMI 2 FMU only warnings and
+#: errors (FMI 2.0.5 section 2.1.3); fmi2/3SetDebugLogging switches each category.
 LOG_CATEGORIES = {
-    "logEvents": "Informational messages",
-    "logStatusWarning": "Warnings (always reported)",
-    "logStatusError": "Errors: bad input or call sequence (always reported)",
+    "logEvents": "Informational messages: what the FMU decided (status OK)",
+    "logStatusWarning": "Warnings",
+    "logStatusDiscard": "Why a doStep was discarded",
+    "logStatusError": "Errors: bad input or call sequence",
 }
 DEFAULT_EXPERIMENT = {"startTime": "0", "stopTime": "0.2", "tolerance": "1e-08",
                       "stepSize": "0.0001"}
@@ -135,9 +139,8 @@ def _initial_unknowns(variables: list[Variable]) -> list[Variable]:
             if v.causality in ("OUTPUT", "CALCULATED") or (v.derivative_of and v.initial != "EXACT")]
 
 
-def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
-                           version: str) -> str:
-    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation).
+def fmi2_variables(variables: list[Variable]) -> list[Variable]:
+    """The variables an FMI 2.0 model description declares: all but the independent one.
 
     The independent variable (time) is left out: FMI 2.0 makes it optional, forbids it a start
     value and an initial attribute, and FMI Library (libcosim's importer) then reports "Start
@@ -145,7 +148,14 @@ def fmi2_model_description(variables: list[Variable], guid: str, sources: list[s
     its table of default initial values has no entry for an independent variable. FMI 3.0 keeps
     it (there it is required).
     """
-    variables = [v for v in variables if v.causality != "INDEPENDENT"]
+    return [v for v in variables if v.causality != "INDEPENDENT"]
+
+
+def fmi2_model_description(variables: list[Variable], guid: str, sources: list[str],
+                           version: str) -> str:
+    """modelDescription.xml for FMI 2.0 (Model Exchange and Co-Simulation), without the
+    independent variable (`fmi2_variables`)."""
+    variables = fmi2_variables(variables)
     index = {v.name: i for i, v in enumerate(variables, start=1)}
     source_files = ["      <SourceFiles>"] + [f"        <File name={quoteattr(s)}/>" for s in sources] + ["      </SourceFiles>"]
     common = {"modelIdentifier": MODEL_IDENTIFIER, "canGetAndSetFMUstate": "true",

@@ -78,8 +78,9 @@ def main() -> None:
               f"{wall[name] / wall[BARE]:5.1f} x {BARE}")
     for sampled, grid in SAMPLED.items():
         extra = wall[sampled] - wall[grid]
-        print(f"{sampled} costs {extra:+.2f} s against the {grid.split(', ')[1]} "
-              f"({'met' if extra <= 0.1 else 'MISSED'}: target at most +0.10 s)")
+        print(f"{sampled} costs {extra:+.2f} s wall ({cpu[sampled] - cpu[grid]:+.2f} s CPU) "
+              f"against the {grid.split(', ')[1]} ({'met' if extra <= 0.1 else 'MISSED'}: "
+              "target at most +0.10 s)")
     print(f"100-launch grid sweep {wall['slingctl sweep, grid of 100']:.2f} s process wall "
           "(target <= 1.5 s)")
     results.update({name: [t["wall"] for t in runs] for name, runs in times.items()},

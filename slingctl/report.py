@@ -23,20 +23,21 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from . import __version__, figures
-from .equivalent import does_not_apply, equivalent_second_order, judged
+from . import __version__
 from .errors import write_error
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
 from .outputs import Outputs
 from .parameters import settable
+from .provenance import with_units
 from .serialization import jsonable
 from .simulator import Simulator
 from .stability import AXIS_TOLERANCE
 from .table2 import compute_table2, grid as table2_grid, method_lines
 from .tables import markdown_table
 from .trajectory import Trajectory
+from .units import COLUMN_UNITS
 from .validity import check_launch
 
 #: The model's final value: the rest point, the origin (MODEL.md section 5).
@@ -74,6 +75,19 @@ FIGURES = {
               "tension direction (Lte - y)/lt, MODEL.md section 4), so the sum wanders; the "
               "consistent formulation keeps it at the released elastic energy.",
 }
+#: Units of the keys report.json names beyond the metrics' and the FMU's (`slingctl.provenance
+#: .with_units`; a Table 2 or comparison row carries its own "unit"). A matrix's elements are in
+#: the units its rows and columns imply (states x m, vx m/s, y m, vy m/s; inputs forces in N).
+REPORT_UNITS = {
+    "stop_time": "s", "settling_band": "m", "initial": "J", "min": "J", "max": "J",
+    "max_relative_drift": "1", "x_max": "m", "energy_gain": "1", "frames": "1",
+    "duration": "s", "frame_rate": "1/s", "relative_difference": "1", "until": "s",
+    "rms_y_error": "m", "max_abs_y_error": "m", "state": "m, m/s, m, m/s",
+    "derivatives": "m/s, m/s2, m/s, m/s2",
+    "A": "d(x, vx, y, vy)/dt per (x, vx, y, vy)", "B": "d(x, vx, y, vy)/dt per N",
+    "re": "1/s", "im": "1/s", "wn": "1/s", "zeta": "1", "time_constant": "s",
+    "fd_max_rel_error": "1", "rms": "1", "match_tolerance": "1",
+    "alternative_final_value": "m", "relative_error": "1"}
 #: Every file a report folder holds: an existing folder with anything else is not replaced.
 REPORT_FILES = frozenset({"report.html", "report.md", "report.json"}
                          | {f"{name}.png" for name in FIGURES})
@@ -205,7 +219,8 @@ def compare(model: StepMetrics, field: StepMetrics) -> list[dict]:
     rows = []
     for attribute, label, *_ in METRIC_ROWS:
         a, b = getattr(model, attribute), getattr(field, attribute)
-        rows.append({"metric": attribute, "label": label, "model": a, "field": b,
+        rows.append({"metric": attribute, "label": label, "unit": COLUMN_UNITS[attribute],
+                     "model": a, "field": b,
                      "difference": a - b, "relative_difference": (a - b) / b if b else math.nan})
     return rows
 
@@ -285,6 +300,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
                              absolute_band=band, t0=t0)
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
+    from .equivalent import equivalent_second_order, judged  # scipy.optimize: once needed
     points = linearise(values, trajectory, fmu=simulator.fmu)
     validity = check_launch(trajectory, simulator.variables, settings.get("preset"))
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
@@ -325,6 +341,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     say(f"drawing {len(FIGURES)} figures")
     pngs = draw_figures(trajectory, model["interpolated"], field, points, band)
     units = {name: info.unit for name, info in settable(simulator.fmu).items()}
+    data = with_units(data, simulator.fmu, REPORT_UNITS)
     return Report(data, pngs, _document(data, units, model, measured, points,
                                         (estimates, field_estimates, validity.valid), table))
 
@@ -381,6 +398,7 @@ def draw_figures(trajectory: Trajectory, metrics: StepMetrics, field: FieldTraje
     -------
     dict of str to bytes
     """
+    from . import figures  # matplotlib: imported once needed, after the inputs were checked
     drawn = {
         "response": figures.response_figure(trajectory, metrics, field, band=band),
         "poles": figures.poles_figure(points),
@@ -534,6 +552,8 @@ def _poles_table(points) -> Table:
 def _estimates_blocks(model, field, valid: bool) -> tuple:
     """The equivalent second-order table (no number where an estimate does not apply:
     :func:`slingctl.equivalent.does_not_apply`), why the field's do not, and when each applies."""
+    from .equivalent import does_not_apply  # scipy.optimize: imported after the work, as needed
+
     def cells(e, run_valid=True):
         if does_not_apply(e, run_valid):
             return ("n/a", "n/a")

@@ -20,14 +20,29 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
-from ..fielddata import FieldTrajectory
+from ..fielddata import FieldTrajectory, shared_recording_text
 from ..progress import SILENT, Progress
+from ..provenance import per_row
 from ..seeds import seed_type
+from ..units import COLUMN_UNITS, quantity_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
 from .output import results_folder, save_figure, write_csv, write_summary
 from .runs import METRICS, Launcher, metrics_as_field
+
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`): a fitted
+#: parameter's value is in the unit its row names (Kr, Kt, Cw as multiples, x0 and y0 in m).
+UNITS = {"name": "", "value": per_row("unit"), "sigma": per_row("unit"), "unit": "",
+         "simulation2": per_row("unit"), "difference_in_sigma": "1",
+         "coefficient": per_row("coefficient_unit"), "coefficient_unit": "",
+         "coefficient_simulation2": per_row("coefficient_unit"),
+         "equivalent_modulus": "Pa", "metric": "", "field": per_row("unit"),
+         "fit": per_row("unit"), "fit_error": "1", "simulation2_error": "1", "field_y": "m",
+         "field_x": "m", "fit_y": "m", "fit_x": "m", "simulation2_y": "m",
+         "simulation2_x": "m", "noise_estimate": "m", "rms_residual": "m",
+         "rms_simulation2": "m", "condition_number": "1", "evaluations": "1", "noise": "m",
+         "rms": "m", "correlation": "1", "truth": per_row("unit"), "error_in_sigma": "1"}
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
 #: Simulation 2 as the paper tuned it by hand (the start of the fit and the comparison).
@@ -60,7 +75,7 @@ def metric_errors(field: dict, fitted: dict, paper: dict) -> pd.DataFrame:
     rows = []
     for name in METRICS:
         f, a, b = field[name], fitted[name], paper[name]
-        rows.append({"metric": name, "field": f, "fit": a,
+        rows.append({"metric": name, "unit": COLUMN_UNITS[name], "field": f, "fit": a,
                      "fit_error": (a - f) / f if f else np.nan, "simulation2": b,
                      "simulation2_error": (b - f) / f if f else np.nan})
     return pd.DataFrame(rows)
@@ -73,8 +88,10 @@ def synthetic_check(model: DisplacementModel, noise: float, seed: int, start) ->
                                                             * len(model.axes))
     result = fit(model, data, start)
     z = (result.values - truth) / result.sigma
-    return {"noise": noise, "seed": seed, "truth": dict(zip(result.names, truth)),
-            "fitted": result.table(), "error_in_sigma": dict(zip(result.names, z)),
+    fitted = [{**row, "unit": FIT_PARAMETERS[row["name"]].unit, "truth": t}
+              for row, t in zip(result.table(), truth)]
+    return {"noise": noise, "seed": seed, "fitted": fitted,
+            "error_in_sigma": dict(zip(result.names, z)),
             "within_3_sigma": bool(np.all(np.abs(z) <= 3.0)), "rms": result.rms,
             "success": result.success}
 
@@ -105,12 +122,14 @@ def add_arguments(parser) -> None:
                         help="comma-separated subset of Kr,Kt,Cw,x0,y0,t0 to fit "
                              "(default Kr,Kt,Cw,x0)")
     parser.add_argument("--fit-x", action="store_true", help="fit x(t) as well as y(t)")
-    parser.add_argument("--noise", type=float, default=1e-4,
-                        help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
+    parser.add_argument("--noise", type=quantity_type("m", "--noise"), default=1e-4,
+                        help="noise of the synthetic check, in m or with a unit, e.g. 0.1mm "
+                             "(default 1e-4)")
     parser.add_argument("--seed", type=seed_type, default=0,
                         help="seed of the synthetic noise (default 0)")
-    parser.add_argument("--field", default=None,
-                        help="field trajectory, .csv or .mat (default: the shared recording)")
+    parser.add_argument("--field", default=None, metavar="PATH",
+                        help="field trajectory, .csv or .mat (default: "
+                             f"{shared_recording_text()})")
 
 
 def check_rises(measured: FieldTrajectory) -> None:

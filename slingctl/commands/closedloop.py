@@ -12,13 +12,13 @@ from pathlib import Path
 from .. import closedloop as cl
 from .. import parameters as params
 from ..errors import SlingctlError
-from ..fileio import output_path
-from ..figures import write_figure
+from ..fileio import check_figure_path, output_path
 from ..master import run_system, steps
 from ..outputs import Outputs, add_overwrite_option
 from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
-from . import _common
+from ..units import quantity_type
+from . import COMMANDS, _common
 
 RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
 #: (row label, Achieved / LinearPrediction field, factor) of the table.
@@ -103,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
     cl.check_sample_period(sample_period, step)
     with Outputs("slingctl closedloop", args.overwrite) as out, \
             tempfile.TemporaryDirectory(prefix="slingctl-closedloop-") as tmp:
-        figure = out.claim(args.figure, "figure") if args.figure else None
+        figure = (out.claim(check_figure_path(args.figure, suffixes=(".png",)), "figure")
+                  if args.figure else None)  # it writes PNG
         ssp = out.claim(args.ssp, "SSP file") if args.ssp else None  # --run refuses --ssp
         if args.ssp_in:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
@@ -142,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
                   "verdict": _verdict(open_run, closed_run, free_run, args.target)}
         if figure:
             with out.staged(figure) as path:
+                from ..figures import write_figure  # matplotlib: only to draw
                 write_figure(cl.figure(opened, closed, band), path, "png", dpi=110)
         if ssp:
             with out.staged(ssp) as path:
@@ -156,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "closedloop", help="the spider reels its tension line under a PID (SSP co-simulation)",
+        "closedloop", help=COMMANDS["closedloop"],
         description="Design a PID on the linearised arrest regime (python-control), write the web "
         "and the controller FMU as an SSP, run it in slingctl's fixed-step master and report "
         "linear-predicted against achieved metrics, open and closed loop, the closed loop "
@@ -176,18 +178,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                         default=cl.TARGET_OVERSHOOT, metavar="OVERSHOOT",
                         help="design target: overshoot, e.g. 10%% or the fraction 0.1 "
                              "(default 10 %%)")
-    parser.add_argument("--travel", type=float, default=cl.TRAVEL,
-                        help="line travel limit either way, m (default 3e-3)")
-    parser.add_argument("--rate", type=float, default=cl.RATE_LIMIT,
-                        help="line rate limit, m/s (default 0.5)")
-    parser.add_argument("--step", type=float, default=cl.SAMPLE_PERIOD,
-                        help="communication step, s (default 5e-4)")
-    parser.add_argument("--sample-period", type=float,
-                        help="controller sample period, s: a multiple of --step (default: --step)")
-    parser.add_argument("--tf", type=float, metavar="SECONDS",
-                        help="the design's derivative filter time constant, s (default: the "
-                             "sample period)")
-    parser.add_argument("--stop-time", type=float, default=0.2, help="horizon, s (default 0.2)")
+    parser.add_argument("--travel", type=quantity_type("m", "--travel"), default=cl.TRAVEL,
+                        help="line travel limit either way, in m or with a unit, e.g. 3mm "
+                             "(default 3e-3)")
+    parser.add_argument("--rate", type=quantity_type("m/s", "--rate"), default=cl.RATE_LIMIT,
+                        help="line rate limit, in m/s or with a unit, e.g. 500mm/s (default 0.5)")
+    parser.add_argument("--step", type=quantity_type("s", "--step"), default=cl.SAMPLE_PERIOD,
+                        help="communication step, in s or with a unit, e.g. 0.5ms "
+                             "(default 5e-4)")
+    parser.add_argument("--sample-period", type=quantity_type("s", "--sample-period"),
+                        help="controller sample period, in s or with a unit: a multiple of "
+                             "--step (default: --step)")
+    parser.add_argument("--tf", type=quantity_type("s", "--tf"), metavar="TIME",
+                        help="the design's derivative filter time constant, in s or with a "
+                             "unit, e.g. 0.5ms (default: the sample period)")
+    parser.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
+                        help="horizon, in s or with a unit, e.g. 200ms (default 0.2)")
     parser.add_argument("--run", dest="ssp_in", type=Path, metavar="SSP",
                         help="run this SSP (components 'web' and 'controller') instead")
     parser.add_argument("--ssp", type=output_path, metavar="PATH",

@@ -6,10 +6,10 @@ from __future__ import annotations
 import argparse
 
 from ..errors import SlingctlError
-from ..fileio import output_path
+from ..fileio import check_figure_path, output_path
 from ..outputs import Outputs, add_overwrite_option
 from ..requirements import DEFAULT_MARGIN, fraction_type
-from . import _common
+from . import COMMANDS, _common
 from .rlocus import add_design_options, reference_design
 
 
@@ -83,7 +83,6 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
                             "--vary, or drop --plot-map")
     plots = [p for p in (args.plot_map, args.plot_pareto) if p is not None]
     if plots:
-        from ..controlfigures import check_figure_path
         for path in plots:
             out.claim(check_figure_path(path), "figure")
     fmu, base = reference_design(args)
@@ -182,7 +181,7 @@ def add_margin_option(parser: argparse.ArgumentParser) -> None:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "design", help="nearest design meeting a specification, feasibility maps, Pareto front",
+        "design", help=COMMANDS["design"],
         description="Find the design nearest the reference (in log multiples of the varied "
         "parameters) whose nonlinear FMU launch meets every requirement: a grid sweep, then "
         "bisection and COBYLA from the nearest feasible grid designs; the answer is rounded "

@@ -4,13 +4,13 @@ chosen levels."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fileio import output_path
+from ..fileio import check_figure_path, output_path
 from ..parameters import PRESETS
 from ..outputs import Outputs, add_overwrite_option
-from . import _common
+from ..units import quantity_type
+from . import COMMANDS, _common
 
 DEFAULT_VALUES = 41
 
@@ -23,9 +23,7 @@ def add_design_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--set", dest="assignments", action="append", default=[],
                        metavar="NAME=VALUE", help="set a parameter of the reference design, "
                                                   "with an optional unit (repeatable)")
-    group.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    group.add_argument("--fmi-version", choices=["2", "3"], default="2",
-                       help="which built FMU to use when --fmu is not given (default: 2)")
+    _common.add_fmu_options(group)
     group.add_argument("--json", action="store_true", help="print machine-readable JSON")
 
 
@@ -54,7 +52,6 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
         raise SlingctlError(f"--zeta levels are damping ratios in (0, 10], not "
                             f"{', '.join(f'{z:g}' for z in levels)}")
     if args.plot is not None:
-        from ..controlfigures import check_figure_path
         out.claim(check_figure_path(args.plot), "figure")
     from ..progress import for_command
     kwargs = {} if levels is None else {"zeta_levels": levels}
@@ -106,7 +103,7 @@ def _only(locus, names):
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "rlocus", help="parameter root locus: each regime's poles as one parameter varies",
+        "rlocus", help=COMMANDS["rlocus"],
         description="Run the launch at each value of one parameter, linearise it, and follow "
         "the poles of every operating point on the s-plane; report where a mode's damping "
         "ratio crosses chosen levels (refined by root finding on the linearisation).",
@@ -121,7 +118,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                              f"{DEFAULT_VALUES})")
     parser.add_argument("--scale", choices=["auto", "log", "lin"], default="auto",
                         help="spacing of the values (auto: log when LO > 0 and HI/LO >= 10)")
-    parser.add_argument("--zeta", action="append", type=float, default=[], metavar="LEVEL",
+    parser.add_argument("--zeta", action="append", type=quantity_type("1", "--zeta"), default=[],
+                        metavar="LEVEL",
                         help="report where a mode's zeta crosses LEVEL (repeatable; default "
                              "0.2, 0.5, 0.7, 1)")
     parser.add_argument("--point", dest="points", action="append", default=[], metavar="NAME",
@@ -129,7 +127,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-refine", action="store_true",
                         help="interpolate the crossings between grid values instead of "
                              "root finding")
-    parser.add_argument("--plot", type=output_path, metavar="FILE", help="write the s-plane figure (.png, .svg, "
-                                                       ".pdf)")
+    parser.add_argument("--plot", type=output_path, metavar="FILE",
+                        help="write the s-plane figure (.png, .svg, .pdf)")
     add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -13,7 +13,8 @@ from ..locate import fmu_path
 from ..outputs import Outputs, add_overwrite_option
 from ..parameters import PRESETS
 from ..seeds import seed_type
-from . import _common
+from ..units import quantity_type
+from . import COMMANDS, _common
 
 EPILOG = """examples:
   slingctl sobol --n 1024 -o study/                       # 7,168 launches on all local cores
@@ -68,8 +69,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("sobol", help="Sobol indices with confidence intervals from a large "
-                            "Saltelli sample, on local processes or a Dask cluster",
+    parser = sub.add_parser("sobol", help=COMMANDS["sobol"],
                             description="Sobol first-order and total indices (95 % bootstrap "
                             "intervals) of rise time, peak, peak time, overshoot and the settling "
                             "times for the factors of `slingctl analysis sensitivity` (moduli, web "
@@ -79,10 +79,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="base sample size, a power of 2 (launches: 7 n; default 1024)")
     parser.add_argument("--preset", choices=sorted(PRESETS), default="sim1",
                         help="parameters the factors vary from (default: sim1)")
-    parser.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    parser.add_argument("--fmi-version", choices=("2", "3"), default="2",
-                        help="which built FMU to use when --fmu is not given")
-    parser.add_argument("--stop-time", type=float, default=0.2, help="horizon in s (0.2)")
+    _common.add_fmu_options(parser)
+    parser.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
+                        help="horizon, in s or with a unit, e.g. 200ms (default 0.2)")
     parser.add_argument("--seed", type=seed_type, default=0,
                         help="seed of the sample and of the bootstrap (default 0; recorded in "
                         "study.json)")

@@ -36,6 +36,9 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
 #: Metrics that do not exist for some launches (never reaches 90 %, never settles): capped at
 #: the horizon for the variance decomposition, and their capped fraction reported.
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
+#: Units of the keys of ``study.json`` (see `slingctl.provenance.with_units`).
+STUDY_UNITS = {"n": "1", "launches": "1", "factors": "", "preset": "", "stop_time_s": "s",
+               "bootstrap_resamples": "1", "capped": "1", "capped_fraction": "1"}
 #: Launches per block (about a second of work on one core).
 BLOCK = 4096
 #: Blocks in flight per worker.
@@ -201,8 +204,13 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
     table["capped_fraction"] = table.output.map(capped).fillna(0.0)
     write_text(folder / "indices.csv", table.to_csv(index=False))
-    write_json(folder / "study.json",
-               study_record(n, len(points), factors, preset, stop_time, seed, fmu, capped))
+    provenance.write(folder / "indices.csv", provenance.record(
+        "slingctl sobol", fmu, "cs", table.columns,
+        own_units={**sobol.INDEX_UNITS, **STUDY_UNITS}, preset=preset, stop_time_s=stop_time,
+        n=n, seed=seed, factors=[f.parameter for f in factors]))
+    write_json(folder / "study.json", provenance.with_units(
+        study_record(n, len(points), factors, preset, stop_time, seed, fmu, capped), fmu,
+        STUDY_UNITS))
     return StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
 
 

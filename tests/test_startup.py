@@ -150,6 +150,7 @@ BAD_INPUTS = [
       "missing/p.png"], "folder missing does not exist"),
     (["closedloop", "--ssp", "missing/loop.ssp"], "folder missing does not exist"),
     (["closedloop", "--figure", "missing/loop.png"], "folder missing does not exist"),
+    (["closedloop", "--figure", "loop.svg"], "a figure is written as .png: not loop.svg"),
     (["sweep", "--grid", "web.dragScale=1,2", "-o", "missing/s.csv"],
      "folder missing does not exist"),
     (["sobol", "--n", "4", "-o", "foreign/mine.txt"], "mine.txt"),

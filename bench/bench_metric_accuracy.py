@@ -23,6 +23,7 @@ import reference_model as rm  # noqa: E402
 
 from slingctl import Simulator, step_metrics  # noqa: E402
 from slingctl.batch import BatchLauncher  # noqa: E402
+from slingctl.readout import readout  # noqa: E402
 
 METRICS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_relative",
            "settling_time_absolute", "settling_time_paper")
@@ -62,7 +63,7 @@ def main() -> None:
         names = list(values)
         numbers, _ = launcher.launch(names, np.array([[float(values[n]) for n in names]]),
                                      stop_time=0.2)
-        events = launcher.metrics(launcher.events(numbers[0]), release_time=0.0)
+        events = readout(values, launcher.variables).events(launcher.events(numbers[0]))
         trajectory = sim.launch(values, output_interval=5e-4, outputs=["position.y"])
         grid = step_metrics(trajectory.time, trajectory.y, final_value=0.0)
         for label, metrics in (("events", events), ("0.5 ms grid", grid)):

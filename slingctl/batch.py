@@ -20,9 +20,9 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .errors import SlingctlError
-from .metrics import StepMetrics, event_metrics
 from .locate import native_library
 from .modeldesc import model_description, variables
+from .readout import REST_POINT, RISE_LIMITS, SETTLING_BAND, Readout, readout
 
 LIBRARY = "slingctl_batch"
 #: Bytes kept of each launch's error message.
@@ -32,6 +32,8 @@ FIELDS = ("rise_start", "rise_end", "peak", "peak_time", "minimum", "settling_re
           "settling_absolute", "settling_paper", "extrema_after_peak", "initial", "switches",
           "steps", "x_max", "energy_stored", "energy_max", "dissipated_min")
 _KINDS = {"Real": 0, "Integer": 1, "Boolean": 2}
+#: The version of the library's entry points this module calls (``batch.c``).
+INTERFACE_VERSION = 2
 
 
 @lru_cache(maxsize=1)
@@ -41,19 +43,25 @@ def _library() -> ctypes.CDLL:
         raise SlingctlError(f"slingctl's batch library ({LIBRARY}) is not built for this "
                             "platform: build it (and the FMUs) with `python build_fmu.py`")
     library = ctypes.CDLL(str(path))
+    stale = SlingctlError(f"{path} is from another version of slingctl: rebuild it with "
+                          "`python build_fmu.py`")
+    if not hasattr(library, "slingctl_batch_interface_version"):
+        raise stale
+    library.slingctl_batch_interface_version.restype = c_int
+    if library.slingctl_batch_interface_version() != INTERFACE_VERSION:
+        raise stale
     library.slingctl_batch_guid.restype = c_char_p
     library.slingctl_batch_metric_count.restype = c_size_t
     library.slingctl_batch_launch.argtypes = [
-        c_size_t, c_size_t, c_void_p, c_void_p, c_void_p, c_double, c_double, c_double,
-        c_double, c_double, c_double, c_int, c_void_p, c_void_p, c_size_t]
+        c_size_t, c_size_t, c_void_p, c_void_p, c_void_p, c_double, c_void_p, c_double,
+        c_double, c_double, c_void_p, c_int, c_void_p, c_void_p, c_size_t]
     library.slingctl_batch_launch.restype = c_size_t
     library.slingctl_batch_trajectory.argtypes = [
         c_size_t, c_void_p, c_void_p, c_void_p, c_double, c_void_p, c_size_t, c_void_p,
         c_void_p, c_size_t]
     library.slingctl_batch_trajectory.restype = c_int
     if library.slingctl_batch_metric_count() != len(FIELDS):
-        raise SlingctlError(f"{path} is from another version of slingctl: rebuild it with "
-                            "`python build_fmu.py`")
+        raise stale
     return library
 
 
@@ -99,14 +107,21 @@ class BatchLauncher:
             rows[k] = [float(merged[name]) for name in names]
         return rows
 
+    def readouts(self, names: Sequence[str], rows: np.ndarray,
+                 final_value: float = REST_POINT) -> list[Readout]:
+        """How each launch of :meth:`launch` is read: the :func:`slingctl.readout.readout` of
+        its row's values (the FMU's defaults for the parameters `names` leave out)."""
+        return [readout(dict(zip(names, row)), self.variables, final_value)
+                for row in np.asarray(rows, dtype=float).tolist()]
+
     def launch(self, names: Sequence[str], rows: np.ndarray, *, stop_time: float,
-               final_value: float = 0.0, rise_limits=(0.1, 0.9), settling_band: float = 0.02,
-               absolute_band: float = 1.75e-3,
+               final_value: float = REST_POINT,
                with_metrics: bool = True) -> tuple[np.ndarray, list[str]]:
         """Launch every row of `rows` (values of `names`) from 0 to `stop_time`.
 
-        With ``with_metrics=False`` the launches only integrate (every number is NaN): the
-        cost of the integration alone, for benchmarks.
+        Each launch's events are located as its :meth:`readouts` reads it (its own final value
+        and body-length band). With ``with_metrics=False`` the launches only integrate (every
+        number is NaN): the cost of the integration alone, for benchmarks.
 
         Returns
         -------
@@ -120,14 +135,16 @@ class BatchLauncher:
         if rows.ndim != 2 or rows.shape[1] != len(names):
             raise SlingctlError(f"need one row of {len(names)} values per launch, "
                                 f"not an array of shape {rows.shape}")
+        readouts = self.readouts(names, rows, final_value)
+        finals = np.array([r.final_value for r in readouts], dtype=float)
+        bands = np.array([r.absolute_band for r in readouts], dtype=float)
         out = np.empty((len(rows), len(FIELDS)))
         messages = ctypes.create_string_buffer(len(rows) * MESSAGE_SIZE)
-        low, high = rise_limits
+        low, high = RISE_LIMITS
         self.library.slingctl_batch_launch(
             len(rows), len(names), rows.ctypes.data, vrs.ctypes.data, kinds.ctypes.data,
-            stop_time, final_value, low, high, settling_band, absolute_band, int(with_metrics),
-            out.ctypes.data,
-            messages, MESSAGE_SIZE)
+            stop_time, finals.ctypes.data, low, high, SETTLING_BAND, bands.ctypes.data,
+            int(with_metrics), out.ctypes.data, messages, MESSAGE_SIZE)
         raw = messages.raw
         texts = [raw[k * MESSAGE_SIZE:(k + 1) * MESSAGE_SIZE].split(b"\0", 1)[0]
                  .decode("utf-8", "replace") for k in range(len(rows))]
@@ -135,21 +152,15 @@ class BatchLauncher:
 
     @staticmethod
     def events(numbers: np.ndarray) -> dict:
-        """One launch's row of :meth:`launch` numbers by the names of :data:`FIELDS`."""
+        """One launch's row of :meth:`launch` numbers by the names of :data:`FIELDS` (its
+        metrics: ``Readout.events`` of its entry of :meth:`readouts`)."""
         return dict(zip(FIELDS, numbers.tolist()))
 
     @staticmethod
-    def metrics(events: dict, *, release_time: float, final_value: float = 0.0,
-                **bands) -> StepMetrics:
-        """The :class:`StepMetrics` of one launch's :meth:`events`."""
-        return event_metrics(events, initial_value=events["initial"], final_value=final_value,
-                             t0=release_time, **bands)
-
-    @staticmethod
-    def metric_arrays(numbers: np.ndarray, *, release_time: float,
-                      final_value: float = 0.0) -> dict[str, np.ndarray]:
+    def metric_arrays(numbers: np.ndarray, readouts: Sequence[Readout]) -> dict[str, np.ndarray]:
         """The main metrics of many launches at once, from their rows of :meth:`launch`
-        numbers (each as :class:`StepMetrics` names it; NaN where it does not exist).
+        numbers and their :meth:`readouts` (each as :class:`StepMetrics` names it; NaN where it
+        does not exist).
 
         Returns
         -------
@@ -158,14 +169,15 @@ class BatchLauncher:
             ``settling_time_absolute``, ``settling_time_paper``.
         """
         column = {name: numbers[:, i] for i, name in enumerate(FIELDS)}
-        step = final_value - column["initial"]
+        release = np.array([r.release_time for r in readouts], dtype=float)
+        step = np.array([r.final_value for r in readouts], dtype=float) - column["initial"]
         return {"rise_time": column["rise_end"] - column["rise_start"],
                 "peak": column["peak"] * step,
-                "peak_time": column["peak_time"] - release_time,
+                "peak_time": column["peak_time"] - release,
                 "overshoot": np.maximum(column["peak"] - 1.0, 0.0),
-                "settling_time_relative": column["settling_relative"] - release_time,
-                "settling_time_absolute": column["settling_absolute"] - release_time,
-                "settling_time_paper": column["settling_paper"] - release_time}
+                "settling_time_relative": column["settling_relative"] - release,
+                "settling_time_absolute": column["settling_absolute"] - release,
+                "settling_time_paper": column["settling_paper"] - release}
 
     def trajectory(self, values: Mapping, times, stop_time: float | None = None) -> np.ndarray:
         """States (x, vx, y, vy, energy.dissipated) of one launch of `values` at `times`."""

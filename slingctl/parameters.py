@@ -167,8 +167,9 @@ def checked_values(values: Mapping[str, Value | str], known: Mapping[str, Variab
 
 def release_time(values: Mapping[str, Value], variables: Mapping[str, VariableInfo]) -> float:
     """When the spider lets go (s) in a launch with parameter `values`: their
-    ``release.time``, else the FMU's start value of it (`variables` of that FMU)."""
-    return float(values.get("release.time", variables["release.time"].start or 0.0))
+    ``release.time``, else the FMU's start value of it (`variables` of that FMU); a release.time
+    before the launch starts (t = 0) lets go at 0, as the FMU does."""
+    return max(0.0, float(values.get("release.time", variables["release.time"].start or 0.0)))
 
 
 def resolve(fmu: Path, preset: str = "sim1", overrides: Mapping[str, Value] | None = None,

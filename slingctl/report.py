@@ -32,6 +32,7 @@ from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
 from .parameters import settable
+from .readout import REST_POINT, readout
 from .serialization import jsonable
 from .simulator import Simulator
 from .table2 import compute_table2, grid as table2_grid, method_lines
@@ -40,7 +41,7 @@ from .trajectory import Trajectory
 from .validity import check_launch
 
 #: The model's final value: the rest point, the origin (MODEL.md section 5).
-MODEL_FINAL_VALUE = 0.0
+MODEL_FINAL_VALUE = REST_POINT
 #: Convention of the model-versus-field comparison (the best estimate of each).
 COMPARISON_CONVENTION = "interpolated"
 #: The FMU's derived coefficients (calculated parameters) shown with the parameters.
@@ -279,10 +280,9 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     say = progress or (lambda line: None)
     values = dict(trajectory.parameters)
     parameters = effective_parameters(simulator.fmu, values)
-    band = float(parameters["spider.bodyLength"])
-    t0 = trajectory.release_time
-    model = both_conventions(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
-                             absolute_band=band, t0=t0)
+    how = readout(values, simulator.variables, MODEL_FINAL_VALUE)
+    band = how.absolute_band
+    model = how.conventions(trajectory.time, trajectory.y)
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)

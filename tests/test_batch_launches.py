@@ -10,6 +10,7 @@ from fmpy import simulate_fmu
 import reference_model as rm
 from slingctl import Simulator, SlingctlError, step_metrics
 from slingctl.batch import BatchLauncher
+from slingctl.readout import readout
 
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y", "energy.dissipated")
 TAUT = ("taut.radial1", "taut.radial2", "taut.tension")
@@ -37,8 +38,7 @@ def _launch_one(launcher, values, stop=0.2):
     numbers, messages = launcher.launch(names, launcher.matrix(names, values, [{}]),
                                         stop_time=stop)
     assert messages == [""]
-    return numbers[0], launcher.metrics(launcher.events(numbers[0]),
-                                        release_time=values["release.time"])
+    return numbers[0], readout(values, launcher.variables).events(launcher.events(numbers[0]))
 
 
 @pytest.mark.parametrize("fmi", (2, 3))

@@ -48,7 +48,7 @@ def test_study_writes_outputs_and_indices_with_intervals(fmu_paths, tmp_path):
     launcher = BatchLauncher(fmu_paths[2])
     names = [f.parameter for f in FACTORS]
     numbers, _ = launcher.launch(names, points[[5]], stop_time=0.2)
-    direct = launcher.metric_arrays(numbers, release_time=0.0)
+    direct = launcher.metric_arrays(numbers, launcher.readouts(names, points[[5]]))
     assert outputs[5, OUTPUTS.index("peak")] == direct["peak"][0]
 
 

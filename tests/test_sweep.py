@@ -21,8 +21,8 @@ from slingctl.provenance import sidecar_path
 from slingctl.sweep import (axis, dask_client, factorial, latin_hypercube, log_multiples,
                             product, run_sweep, sobol)
 from slingctl.batch import BatchLauncher
-from slingctl.sweep.evaluate import (RESULT_COLUMNS, LaunchSettings, evaluate, evaluate_batch,
-                                     refined_interval)
+from slingctl.readout import refined_interval
+from slingctl.sweep.evaluate import RESULT_COLUMNS, LaunchSettings, evaluate, evaluate_batch
 from slingctl.sweep.store import ResultFile, format_cell
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -168,12 +168,12 @@ def test_a_failing_set_is_a_failed_row_with_its_message(sim, parameters, message
 
 
 def test_refinement_gives_the_rise_time_its_samples():
-    settings = LaunchSettings(stop_time=0.2, output_interval=5e-4, rise_samples=16)
-    assert refined_interval(0.0096, settings) is None       # 19 intervals: enough
-    assert refined_interval(0.0016, settings) == pytest.approx(0.2 / 2000)
-    assert refined_interval(1e-9, settings) == pytest.approx(0.2 / 50_000)  # capped
-    assert refined_interval(math.nan, settings) is None
-    assert refined_interval(0.0016, LaunchSettings(rise_samples=0)) is None
+    grid = (0.2, 5e-4, 16)  # stop time, output interval, rise samples
+    assert refined_interval(0.0096, *grid) is None       # 19 intervals: enough
+    assert refined_interval(0.0016, *grid) == pytest.approx(0.2 / 2000)
+    assert refined_interval(1e-9, *grid) == pytest.approx(0.2 / 50_000)  # capped
+    assert refined_interval(math.nan, *grid) is None
+    assert refined_interval(0.0016, 0.2, 5e-4, 0) is None
 
 
 @pytest.mark.parametrize("parameters", [{}, {"radial.stiffnessScale": 100.0},

@@ -74,6 +74,18 @@ def launch(args: argparse.Namespace, sim: Simulator | None = None):
     return sim, sim.launch(values, stop_time=args.stop_time, output_interval=args.output_interval)
 
 
+def read_launch(args: argparse.Namespace, sim: Simulator | None = None,
+                final_value: float | None = 0.0):
+    """Run the launch the options describe and read it as every path does
+    (:func:`slingctl.readout.launch_and_read`: on a finer grid than --output-interval where the
+    rise spans too few samples); returns (simulator, Reading)."""
+    from ..readout import launch_and_read
+    sim = sim or simulator(args)
+    values = sim.resolve(args.preset, None, args.assignments)
+    return sim, launch_and_read(sim, values, stop_time=args.stop_time,
+                                output_interval=args.output_interval, final_value=final_value)
+
+
 def print_json(data) -> None:
     """Print `data` as indented JSON on stdout."""
     json.dump(jsonable(data), sys.stdout, indent=2, allow_nan=False)

@@ -6,8 +6,9 @@ import argparse
 import math
 
 from ..metrics import both_conventions
-from ..validity import check_launch
 from ..provenance import column_units
+from ..readout import RISE_SAMPLES
+from ..validity import check_launch
 from . import _common
 
 
@@ -54,18 +55,18 @@ def _print_table(columns: dict) -> None:
 def run(args: argparse.Namespace) -> int:
     final = _common.final_value(args)
     field = _common.load_field(args.field) if args.field else None
-    sim, trajectory = _common.launch(args)
-    band = float(trajectory.parameters.get("spider.bodyLength",
-                                           sim.variables["spider.bodyLength"].start))
-    model = both_conventions(trajectory.time, trajectory.y, final_value=final,
-                             absolute_band=band, t0=trajectory.release_time)
+    sim, reading = _common.read_launch(args, final_value=final)
+    trajectory, band = reading.trajectory, reading.readout.absolute_band
+    model = reading.conventions()
     validity = check_launch(trajectory, sim.variables)
     model_json = {c: m.to_dict() for c, m in model.items()}
     result = {"final_value": args.final_value, "absolute_band": band,
+              "output_interval": reading.output_interval,
               "validity": validity.to_dict(), "model": model_json,
               "parameters": trajectory.parameters,
               "units": {**column_units(next(iter(model_json.values())), sim.fmu),
-                        "absolute_band": "m", **column_units(trajectory.parameters, sim.fmu)}}
+                        "absolute_band": "m", "output_interval": "s",
+                        **column_units(trajectory.parameters, sim.fmu)}}
     columns = {f"model {c}": m for c, m in model.items()}
     if field is not None:
         measured = both_conventions(field.t, field.y, absolute_band=band)
@@ -76,6 +77,9 @@ def run(args: argparse.Namespace) -> int:
         _common.print_json(result)
     else:
         _print_table(columns)
+        if reading.output_interval < args.output_interval:
+            print(f"read on a {reading.output_interval * 1e3:.3g} ms grid: the rise spans fewer "
+                  f"than {RISE_SAMPLES} samples of --output-interval")
         print("\nvalidity: " + ("inside what the formulation represents" if validity.valid
                                 else f"NOT VALID: {validity.reason}. To do: {validity.advice}"))
     return 0

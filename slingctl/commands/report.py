@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     with _common.simulator(args) as sim:
         _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
         _progress(f"launching preset {args.preset}")
-        _, trajectory = _common.launch(args, sim)
+        trajectory = _common.read_launch(args, sim)[1].trajectory
         report = build_report(sim, trajectory, field, progress=_progress, settings={
             "preset": args.preset, "assignments": list(args.assignments),
             "stop_time": args.stop_time, "output_interval": args.output_interval})

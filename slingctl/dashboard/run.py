@@ -15,6 +15,7 @@ from ..fielddata import FieldTrajectory
 from ..linearise import linearise
 from ..metrics import StepMetrics, step_metrics
 from ..parameters import settable
+from ..readout import REST_POINT, RISE_LIMITS, launch_and_read
 from ..simulator import Simulator
 from ..trajectory import Trajectory
 from ..validity import Validity, check_launch
@@ -23,12 +24,10 @@ from ..validity import Validity, check_launch
 STOP_TIME = 0.2
 #: Output spacing of the page, s: dense enough for the metrics, light enough to redraw fast.
 OUTPUT_INTERVAL = 2.5e-4
-#: Rise-time limits, fractions of the step (10 % to 90 %, MODEL.md section 5).
-RISE_LIMITS = (0.1, 0.9)
 #: The preset under the page's values: Simulation 1 sets nothing, so only the values given count.
 BASE_PRESET = "sim1"
 #: Final value of every model run: the rest point, the web's only equilibrium (MODEL.md 5).
-MODEL_FINAL_VALUE = 0.0
+MODEL_FINAL_VALUE = REST_POINT
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,7 +137,8 @@ def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = O
 def launch_metrics(simulator: Simulator, values: Mapping, *,
                    output_interval: float = OUTPUT_INTERVAL,
                    stop_time: float = STOP_TIME) -> tuple:
-    """One launch and its step metrics only (what the teaching hints need).
+    """One launch and its step metrics only (what the teaching hints need), read as every path
+    reads it (:func:`slingctl.readout.launch_and_read`: on a finer grid where the rise needs it).
 
     Returns
     -------
@@ -147,12 +147,9 @@ def launch_metrics(simulator: Simulator, values: Mapping, *,
     """
     checked = simulator.resolve(BASE_PRESET, overrides=values)
     parameters = {**default_parameters(simulator), **checked}
-    trajectory = simulator.launch(checked, stop_time=stop_time, output_interval=output_interval)
-    metrics = step_metrics(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
-                           rise_limits=RISE_LIMITS,
-                           absolute_band=float(parameters["spider.bodyLength"]),
-                           t0=trajectory.release_time)
-    return checked, parameters, trajectory, metrics
+    reading = launch_and_read(simulator, checked, stop_time=stop_time,
+                              output_interval=output_interval, final_value=MODEL_FINAL_VALUE)
+    return checked, parameters, reading.trajectory, reading.metrics()
 
 
 @dataclass(frozen=True, eq=False)

@@ -80,6 +80,9 @@ EXPORT const char *slingctl_batch_guid(void) { return MODEL_GUID; }
 
 EXPORT size_t slingctl_batch_metric_count(void) { return N_METRICS; }
 
+/* The version of the entry points' arguments (slingctl checks it before calling them). */
+EXPORT int slingctl_batch_interface_version(void) { return 2; }
+
 /* Resets `inst` and sets one parameter set; returns false (message logged) if one is refused. */
 static bool set_values(Instance *inst, const double *values, const unsigned *vrs,
                        const int *kinds, size_t nColumns) {
@@ -112,16 +115,17 @@ static bool set_values(Instance *inst, const double *values, const unsigned *vrs
 }
 
 /* Launches `nSets` parameter sets (row k of `values`: one value per column, as `kinds[j]` says,
- * for value reference vrs[j]) from t = 0 to stopTime; the final value of y is yEq (absolute) or,
- * with finalIsRest, the rest point 0. Writes N_METRICS numbers per set to `metrics` (times
- * absolute, r = (y - y(0)) / (yEq - y(0))) and each set's first error message (empty if none) to
- * `messages` (messageSize bytes each). With withMetrics == 0 the launches only integrate (the
- * metrics stay NaN; for timing). Returns the number of failed sets. */
+ * for value reference vrs[j]) from t = 0 to stopTime; set k's final value of y is yEq[k]
+ * (absolute) and its absolute settling band absoluteBand[k] (m). Writes N_METRICS numbers per set
+ * to `metrics` (times absolute, r = (y - y(0)) / (yEq - y(0))) and each set's first error message
+ * (empty if none) to `messages` (messageSize bytes each). With withMetrics == 0 the launches only
+ * integrate (the metrics stay NaN; for timing). Returns the number of failed sets. */
 EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double *values,
                                     const unsigned *vrs, const int *kinds, double stopTime,
-                                    double yEq, double riseLow, double riseHigh,
-                                    double relativeBand, double absoluteBand, int withMetrics,
-                                    double *metrics, char *messages, size_t messageSize) {
+                                    const double *yEq, double riseLow, double riseHigh,
+                                    double relativeBand, const double *absoluteBand,
+                                    int withMetrics, double *metrics, char *messages,
+                                    size_t messageSize) {
     MessageBuffer buffer = {messages, messageSize};
     Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
@@ -139,8 +143,8 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
         if (ok) {
             const InstanceData *d = &inst->data;
             const double band[N_BANDS] = {relativeBand,
-                                          absoluteBand / fabs(yEq - d->s[IY])};
-            eventmetrics_start(em, d->s[IY], yEq, fmax(0.0, d->p.releaseTime), stopTime,
+                                          absoluteBand[k] / fabs(yEq[k] - d->s[IY])};
+            eventmetrics_start(em, d->s[IY], yEq[k], fmax(0.0, d->p.releaseTime), stopTime,
                                riseLow, riseHigh, band);
             launch.d = d;
             launch.xMax = launch.energyMax = -INFINITY;

@@ -1,9 +1,11 @@
 """One parameter set of a sweep: one launch, its step metrics, one row of plain values.
 
-The launch is read as MODEL.md section 5 asks of sweeps: the final value is the web's rest
-point, ``y_eq = 0`` absolute (a step of ``-y0``), not the last sample, and a run that never
-enters a settling band is reported as not settled (NaN with a reason) rather than as a number.
-Metrics use the interpolated convention.
+The launch is read as MODEL.md section 5 asks of sweeps, and as every other path reads it
+(:mod:`slingctl.readout`, with the set's own values over the base): the final value is the web's
+rest point, ``y_eq = 0`` absolute (a step of ``-y0``), not the last sample, times are from the
+set's release, the ±1 BL band is the set's body length, and a run that never enters a settling
+band is reported as not settled (NaN with a reason) rather than as a number. Metrics on an
+output grid use the interpolated convention.
 
 Metrics
 -------
@@ -41,29 +43,25 @@ drag x 100             2.5e-2     1.2e-2      3.9e-4      6.7e-4 (0.128 ms)
 A fixed 1 ms grid misses the ~1e-3 target by a factor 3-4 at the reference parameters; 0.5 ms
 meets it there (at 400 samples per launch instead of 2,000 for 0.1 ms), but no fixed grid holds it
 over a 0.01x-100x stiffness sweep: a web 100 times stiffer rises in 0.75 ms. So the default grid is
-0.5 ms, and a launch whose rise time spans fewer than :data:`RISE_SAMPLES` (16) output intervals
-is run again on the grid that gives it 16 (the ``output_interval`` column says which grid a row
-used). That keeps every case above within 1.2e-3.
+0.5 ms, and a launch whose rise time spans fewer than :data:`~slingctl.readout.RISE_SAMPLES` (16)
+output intervals is run again on the grid that gives it 16 (the ``output_interval`` column says
+which grid a row used). That keeps every case above within 1.2e-3.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
-from ..parameters import checked_values, release_time, resolve, settable
+from ..parameters import checked_values, resolve, settable
+from ..readout import RISE_SAMPLES, launch_and_read
 from ..simulator import Simulator
 from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
 
 #: Default spacing of the output grid in s (see the module docstring).
 OUTPUT_INTERVAL = 5e-4
-#: A launch is rerun on a finer grid when its rise time spans fewer output intervals than this.
-RISE_SAMPLES = 16
-#: The finest grid a rerun uses, in samples per launch.
-MAX_SAMPLES = 50_000
 
 #: Every key of ``StepMetrics.to_dict()`` but ``reasons``, in its order.
 METRIC_COLUMNS = tuple(k for k in step_metrics([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]).to_dict()
@@ -113,29 +111,6 @@ class LaunchSettings:
     rise_samples: int = RISE_SAMPLES
 
 
-def refined_interval(rise_time: float, settings: LaunchSettings) -> float | None:
-    """A finer output interval if the rise time spans too few of the settings' ones, else None.
-
-    The finer grid gives the rise time ``rise_samples`` intervals, with at most
-    :data:`MAX_SAMPLES` samples per launch.
-    """
-    if not (settings.rise_samples and math.isfinite(rise_time)):
-        return None
-    if rise_time >= settings.rise_samples * settings.output_interval:
-        return None
-    steps = min(math.ceil(settings.stop_time * settings.rise_samples / rise_time), MAX_SAMPLES)
-    finer = settings.stop_time / steps
-    return finer if finer < settings.output_interval else None
-
-
-def _metrics(sim: Simulator, values: Mapping, settings: LaunchSettings, interval: float):
-    trajectory = sim.launch(values, stop_time=settings.stop_time, output_interval=interval,
-                            outputs=list(RECORDED))
-    return (step_metrics(trajectory.time, trajectory.y, final_value=0.0,
-                         t0=trajectory.release_time, convention="interpolated"),
-            flag_columns(sim, trajectory))
-
-
 def flag_columns(sim: Simulator, trajectory) -> dict:
     """The validity flag of a sweep row (``valid``, ``invalid_reason``) from its launch, which
     recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`)."""
@@ -163,17 +138,15 @@ def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> d
         (``"metric: why; ..."`` for the NaN metrics of a launch that ran), ``valid`` and
         ``invalid_reason`` (:func:`flag_columns`; a failed launch is not valid).
     """
-    interval = settings.output_interval
     try:
         values = sim.resolve(settings.preset, {**settings.overrides, **parameters})
-        metrics, flags = _metrics(sim, values, settings, interval)
-        finer = refined_interval(metrics.rise_time, settings)
-        if finer is not None:
-            interval = finer
-            metrics, flags = _metrics(sim, values, settings, interval)
+        reading = launch_and_read(sim, values, stop_time=settings.stop_time,
+                                  output_interval=settings.output_interval,
+                                  outputs=RECORDED, rise_samples=settings.rise_samples)
     except SlingctlError as exc:
-        return _failed(str(exc), interval)
-    return _result(metrics, interval, flags)
+        return _failed(str(exc), settings.output_interval)
+    return _result(reading.metrics(), reading.output_interval,
+                   flag_columns(sim, reading.trajectory))
 
 
 def _result(metrics, interval, flags: dict) -> dict:
@@ -216,10 +189,10 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
         except SlingctlError as exc:
             results[k] = _failed(str(exc), None)
     names = list(dict.fromkeys([*base, *(name for values in checked for name in values)]))
-    numbers, messages = launcher.launch(names, launcher.matrix(names, base, checked),
-                                        stop_time=settings.stop_time)
-    release = release_time(base, launcher.variables)
-    for k, values, row, message in zip(launched, checked, numbers, messages):
+    matrix = launcher.matrix(names, base, checked)
+    numbers, messages = launcher.launch(names, matrix, stop_time=settings.stop_time)
+    for k, values, row, how, message in zip(launched, checked, numbers,
+                                            launcher.readouts(names, matrix), messages):
         if message:
             results[k] = _failed(message, None)
             continue
@@ -228,5 +201,5 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
             events["x_max"], (events["energy_stored"], events["energy_max"],
                               events["dissipated_min"]),
             {**base, **values}, launcher.variables))
-        results[k] = _result(launcher.metrics(events, release_time=release), None, flags)
+        results[k] = _result(how.events(events), None, flags)
     return results

@@ -14,9 +14,10 @@ from .. import provenance
 from ..errors import SlingctlError
 from ..locate import fmu_path
 from ..parameters import resolve, settable
+from ..readout import RISE_SAMPLES
 from ..serialization import jsonable
 from ..simulator import INTERFACES, time_grid
-from .evaluate import OUTPUT_INTERVAL, RISE_SAMPLES, LaunchSettings, columns
+from .evaluate import OUTPUT_INTERVAL, LaunchSettings, columns
 from .executors import as_executor, local_executor, worker_count
 from .results import SweepResult
 from .store import ResultFile, format_row

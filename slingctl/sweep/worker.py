@@ -16,7 +16,6 @@ import threading
 from dataclasses import dataclass
 
 from ..errors import SlingctlError
-from ..parameters import release_time
 from ..simulator import Simulator, remove_extractions
 from .evaluate import LaunchSettings, evaluate, evaluate_batch, row_values
 from .store import format_row
@@ -95,7 +94,8 @@ def run_chunk(chunk: Chunk) -> list[list[str]]:
 
 def run_block(fmu: str, settings: LaunchSettings, names: tuple, rows, outputs: tuple):
     """Launch one block of a study: `rows` (a float array, one column per name of `names`) on
-    top of the settings' preset and overrides, in one call of the batch library.
+    top of the settings' preset and overrides, in one call of the batch library; each launch is
+    read as its own values say (:mod:`slingctl.readout`).
 
     Returns
     -------
@@ -115,8 +115,9 @@ def run_block(fmu: str, settings: LaunchSettings, names: tuple, rows, outputs: t
     extra = [name for name in base if name not in names]
     matrix = np.column_stack([np.asarray(rows, dtype=float)]
                              + [np.full(len(rows), float(base[name])) for name in extra])
-    numbers, _ = launcher.launch(list(names) + extra, matrix, stop_time=settings.stop_time)
-    arrays = launcher.metric_arrays(numbers, release_time=release_time(base, launcher.variables))
+    columns = list(names) + extra
+    numbers, _ = launcher.launch(columns, matrix, stop_time=settings.stop_time)
+    arrays = launcher.metric_arrays(numbers, launcher.readouts(columns, matrix))
     return np.column_stack([arrays[name] for name in outputs])
 
 

@@ -1,0 +1,185 @@
+"""How a launch of a parameter set is read as a step response: the one rule of every path.
+
+Every path that turns a parameter set into step metrics (``slingctl metrics`` and ``report``, a
+sweep's batch and grid launches on any executor, the Sobol study, the design search, the
+dashboard) asks this module, with the launch's *own* values (the set over its base, the FMU's
+defaults under both), never the base's:
+
+release time
+    Times are from the release as the FMU applies it: ``release.time``, or the start of the
+    launch (t = 0) for a release.time before it (the spider then lets go at t = 0).
+absolute band
+    The paper's and the classical ±1 BL settling rules use the set's ``spider.bodyLength``.
+final value
+    The rest point y = 0, the web's only equilibrium (a step of ``-y0``; MODEL.md section 5),
+    unless a caller asks for another.
+rise limits, relative band
+    10 % to 90 % of the step, and 2 % of it (:data:`RISE_LIMITS`, :data:`SETTLING_BAND`).
+grid
+    A launch read on output samples is read again on a finer grid when its rise time spans
+    fewer than :data:`RISE_SAMPLES` intervals (:func:`refined_interval`,
+    :func:`launch_and_read`); the batch library needs no grid (its metrics are events).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+from .metrics import CONVENTIONS, StepMetrics, event_metrics, step_metrics
+from .parameters import release_time
+
+#: The final value of a model launch: the rest point y = 0 (absolute).
+REST_POINT = 0.0
+#: Rise-time limits, fractions of the step.
+RISE_LIMITS = (0.1, 0.9)
+#: Half-width of the relative settling band, a fraction of the step.
+SETTLING_BAND = 0.02
+#: The parameter whose value is the half-width of the absolute settling band (m).
+BODY_LENGTH = "spider.bodyLength"
+#: A launch is read again on a finer grid when its rise time spans fewer output intervals.
+RISE_SAMPLES = 16
+#: The finest grid a rerun uses, in samples per launch.
+MAX_SAMPLES = 50_000
+
+
+@dataclass(frozen=True)
+class Readout:
+    """How one launch is read.
+
+    Attributes
+    ----------
+    release_time : float
+        Time origin of the metrics, s (absolute, in the launch's time).
+    absolute_band : float
+        Half-width of the ±1 BL band, m.
+    final_value : float or None
+        ``y_eq`` (absolute, m); None reads the last sample (not for events).
+    """
+
+    release_time: float
+    absolute_band: float
+    final_value: float | None = REST_POINT
+
+    def samples(self, t, y, convention: str = "interpolated") -> StepMetrics:
+        """The metrics of a response sampled at `t` (launch time, s)."""
+        return step_metrics(t, y, final_value=self.final_value, rise_limits=RISE_LIMITS,
+                            settling_band=SETTLING_BAND, absolute_band=self.absolute_band,
+                            convention=convention, t0=self.release_time)
+
+    def conventions(self, t, y) -> dict[str, StepMetrics]:
+        """:meth:`samples` in each convention, keyed by convention."""
+        return {c: self.samples(t, y, c) for c in CONVENTIONS}
+
+    def events(self, events: Mapping) -> StepMetrics:
+        """The metrics of one batch launch's events (:meth:`slingctl.batch.BatchLauncher.events`,
+        located with this readout's final value and bands)."""
+        if self.final_value is None:
+            raise ValueError("events are located for a given final value, not the last sample")
+        return event_metrics(events, initial_value=events["initial"],
+                             final_value=self.final_value, t0=self.release_time,
+                             rise_limits=RISE_LIMITS, settling_band=SETTLING_BAND,
+                             absolute_band=self.absolute_band)
+
+
+def readout(values: Mapping, variables: Mapping, final_value: float | None = REST_POINT
+            ) -> Readout:
+    """How a launch of `values` is read.
+
+    Parameters
+    ----------
+    values : mapping
+        The launch's parameter values (the set over its base; those it does not hold are the
+        FMU's defaults).
+    variables : mapping of str to VariableInfo
+        The FMU's variables (``Simulator.variables``), for those defaults.
+    final_value : float or None
+        ``y_eq``, absolute (default the rest point); None for the last sample.
+
+    Returns
+    -------
+    Readout
+    """
+    band = values[BODY_LENGTH] if BODY_LENGTH in values else variables[BODY_LENGTH].start
+    return Readout(release_time(values, variables), float(band), final_value)
+
+
+def refined_interval(rise_time: float, stop_time: float, output_interval: float,
+                     rise_samples: int = RISE_SAMPLES) -> float | None:
+    """A finer output interval if `rise_time` spans fewer than `rise_samples` of
+    `output_interval`, else None.
+
+    The finer grid gives the rise time `rise_samples` intervals, with at most
+    :data:`MAX_SAMPLES` samples per launch; ``rise_samples=0`` never refines.
+    """
+    if not (rise_samples and math.isfinite(rise_time)):
+        return None
+    if rise_time >= rise_samples * output_interval:
+        return None
+    steps = min(math.ceil(stop_time * rise_samples / rise_time), MAX_SAMPLES)
+    finer = stop_time / steps
+    return finer if finer < output_interval else None
+
+
+@dataclass(frozen=True, eq=False)
+class Reading:
+    """A launch read on output samples.
+
+    Attributes
+    ----------
+    trajectory : Trajectory
+        The launch on the grid it was read on.
+    readout : Readout
+        How it is read.
+    output_interval : float
+        That grid's spacing, s (finer than asked where the rise needed it).
+    """
+
+    trajectory: object
+    readout: Readout
+    output_interval: float
+
+    def metrics(self, convention: str = "interpolated") -> StepMetrics:
+        """The launch's step metrics in `convention`."""
+        return self.readout.samples(self.trajectory.time, self.trajectory.y, convention)
+
+    def conventions(self) -> dict[str, StepMetrics]:
+        """The launch's step metrics in each convention."""
+        return self.readout.conventions(self.trajectory.time, self.trajectory.y)
+
+
+def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_interval: float,
+                    outputs: Sequence[str] | None = None, final_value: float | None = REST_POINT,
+                    rise_samples: int = RISE_SAMPLES) -> Reading:
+    """Launch `values` through the FMU and read it, on a finer grid where the rise needs it.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The FMU's runner.
+    values : mapping
+        The launch's parameter values (checked by the launch).
+    stop_time, output_interval : float
+        Horizon and the grid asked for, s.
+    outputs : sequence of str, optional
+        What to record (default every output); must include ``position.y``.
+    final_value : float or None
+        As for :func:`readout`.
+    rise_samples : int
+        Launch again on the grid :func:`refined_interval` gives; 0 never does.
+
+    Returns
+    -------
+    Reading
+    """
+    trajectory = simulator.launch(values, stop_time=stop_time, output_interval=output_interval,
+                                  outputs=outputs)
+    how = readout(trajectory.parameters, simulator.variables, final_value)
+    finer = refined_interval(how.samples(trajectory.time, trajectory.y).rise_time, stop_time,
+                             output_interval, rise_samples)
+    if finer is None:
+        return Reading(trajectory, how, output_interval)
+    trajectory = simulator.launch(trajectory.parameters, stop_time=stop_time,
+                                  output_interval=finer, outputs=outputs)
+    return Reading(trajectory, how, finer)

@@ -206,8 +206,8 @@ def step_metrics(
     * peak: the extremal sample (the first if it repeats);
     * settling time: time of the first sample after the last sample outside
       the band, i.e. the sample from which the response stays inside
-      (``step_info``'s rule); ``t[0]`` if no sample is outside, NaN if the last
-      sample is outside;
+      (``step_info``'s rule); ``t0`` (the release; ``t[0]`` by default) if no
+      sample is outside, NaN if the last sample is outside;
     * paper's settling time: time of the first local-extremum sample after
       the main peak whose value lies inside the band.
 
@@ -259,10 +259,10 @@ def step_metrics(
         _rise(t, r, low, high, interpolate, values, reasons)
         _peak(t, r, step, interpolate, values)
         values["settling_time_relative"] = _settling(
-            t, r, settling_band, interpolate, "settling_time_relative",
+            t, r, settling_band, interpolate, t0, "settling_time_relative",
             _relative_band_text(settling_band), reasons)
         values["settling_time_absolute"] = _settling(
-            t, r, absolute_band / abs(step), interpolate, "settling_time_absolute",
+            t, r, absolute_band / abs(step), interpolate, t0, "settling_time_absolute",
             _absolute_band_text(absolute_band), reasons)
         values["settling_time_paper"] = _first_extremum_in_band(
             t, r, absolute_band / abs(step), absolute_band, interpolate, reasons)
@@ -345,12 +345,13 @@ def _peak(t, r, step, interpolate, values):
     values["undershoot"] = max(0.0, -r_min)
 
 
-def _settling(t, r, band, interpolate, name, band_text, reasons):
-    """Time from which ``|r - 1| < band`` holds to the end, or NaN."""
+def _settling(t, r, band, interpolate, t0, name, band_text, reasons):
+    """Time from which ``|r - 1| < band`` holds to the end (`t0`, the release, if it always
+    does), or NaN."""
     error = r - 1.0
     outside = np.flatnonzero(np.abs(error) >= band)
     if outside.size == 0:
-        return float(t[0])
+        return t0
     k = int(outside[-1])
     if k == len(r) - 1:
         reasons[name] = _never_settles(band_text)

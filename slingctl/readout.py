@@ -16,9 +16,13 @@ final value
 rise limits, relative band
     10 % to 90 % of the step, and 2 % of it (:data:`RISE_LIMITS`, :data:`SETTLING_BAND`).
 grid
-    A launch read on output samples is read again on a finer grid when its rise time spans
-    fewer than :data:`RISE_SAMPLES` intervals (:func:`refined_interval`,
-    :func:`launch_and_read`); the batch library needs no grid (its metrics are events).
+    A launch read on output samples is read again on a finer grid when its rise time, its time
+    to the lower rise limit, or the time between two successive extrema of its response (a swing
+    of more than :data:`SWING` of the step) spans fewer than :data:`RISE_SAMPLES` intervals (:func:`shortest_feature`,
+    :func:`refined_interval`, :func:`launch_and_read`): a web stiff in its tension line
+    oscillates in a fraction of a millisecond after a rise of several, and a grid that only
+    resolves the rise reads its peak between two oscillations. The batch library needs no grid
+    (its metrics are events on the solver's continuous output).
 """
 
 from __future__ import annotations
@@ -27,7 +31,9 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
-from .metrics import CONVENTIONS, StepMetrics, event_metrics, step_metrics
+import numpy as np
+
+from .metrics import CONVENTIONS, StepMetrics, event_metrics, local_extrema, step_metrics
 from .parameters import release_time
 
 #: The final value of a model launch: the rest point y = 0 (absolute).
@@ -38,10 +44,16 @@ RISE_LIMITS = (0.1, 0.9)
 SETTLING_BAND = 0.02
 #: The parameter whose value is the half-width of the absolute settling band (m).
 BODY_LENGTH = "spider.bodyLength"
-#: A launch is read again on a finer grid when its rise time spans fewer output intervals.
+#: A launch is read again on a finer grid when its rise time or its shortest swing spans fewer
+#: output intervals than this.
 RISE_SAMPLES = 16
+#: The smallest swing between successive extrema the grid must resolve, a fraction of the step.
+SWING = 1e-3
 #: The finest grid a rerun uses, in samples per launch.
 MAX_SAMPLES = 50_000
+#: Most reruns of one launch on ever finer grids (a grid that aliases an oscillation shows it
+#: slower than it is).
+REFINEMENTS = 3
 
 
 @dataclass(frozen=True)
@@ -105,19 +117,49 @@ def readout(values: Mapping, variables: Mapping, final_value: float | None = RES
     return Readout(release_time(values, variables), float(band), final_value)
 
 
-def refined_interval(rise_time: float, stop_time: float, output_interval: float,
-                     rise_samples: int = RISE_SAMPLES) -> float | None:
-    """A finer output interval if `rise_time` spans fewer than `rise_samples` of
-    `output_interval`, else None.
+def shortest_feature(t, y, how: Readout) -> float:
+    """The shortest time a grid must resolve to read a sampled response: its rise time, the
+    time from the release to the lower rise limit (the response starts as t², whose crossings a
+    line between samples reads badly), and the times between successive extrema after the
+    release that swing by more than :data:`SWING` of the step (NaN if there is none).
 
-    The finer grid gives the rise time `rise_samples` intervals, with at most
-    :data:`MAX_SAMPLES` samples per launch; ``rise_samples=0`` never refines.
+    Parameters
+    ----------
+    t, y : array_like
+        The samples (launch time, s; m).
+    how : Readout
+        How the launch is read.
     """
-    if not (rise_samples and math.isfinite(rise_time)):
+    metrics = how.samples(t, y)
+    if metrics.step == 0.0:
+        return math.nan
+    t = np.asarray(t, dtype=float)
+    r = (np.asarray(y, dtype=float) - metrics.initial_value) / metrics.step
+    turns = [k for k in local_extrema(r) if t[k] > how.release_time]
+    times, last = [], None
+    for k in turns:
+        if last is None or abs(r[k] - r[last]) > SWING:
+            if last is not None:
+                times.append(t[k] - t[last])
+            last = k
+    finite = [v for v in (metrics.rise_time, metrics.rise_start_time, *times)
+              if math.isfinite(v)]
+    return min(finite) if finite else math.nan
+
+
+def refined_interval(shortest: float, stop_time: float, output_interval: float,
+                     rise_samples: int = RISE_SAMPLES) -> float | None:
+    """A finer output interval if `shortest` (:func:`shortest_feature`) spans fewer than
+    `rise_samples` of `output_interval`, else None.
+
+    The finer grid gives it `rise_samples` intervals, with at most :data:`MAX_SAMPLES`
+    samples per launch; ``rise_samples=0`` never refines.
+    """
+    if not (rise_samples and math.isfinite(shortest)):
         return None
-    if rise_time >= rise_samples * output_interval:
+    if shortest >= rise_samples * output_interval:
         return None
-    steps = min(math.ceil(stop_time * rise_samples / rise_time), MAX_SAMPLES)
+    steps = min(math.ceil(stop_time * rise_samples / shortest), MAX_SAMPLES)
     finer = stop_time / steps
     return finer if finer < output_interval else None
 
@@ -167,7 +209,8 @@ def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_inte
     final_value : float or None
         As for :func:`readout`.
     rise_samples : int
-        Launch again on the grid :func:`refined_interval` gives; 0 never does.
+        Launch again on the grid :func:`refined_interval` gives (up to :data:`REFINEMENTS`
+        times); 0 never does.
 
     Returns
     -------
@@ -176,10 +219,13 @@ def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_inte
     trajectory = simulator.launch(values, stop_time=stop_time, output_interval=output_interval,
                                   outputs=outputs)
     how = readout(trajectory.parameters, simulator.variables, final_value)
-    finer = refined_interval(how.samples(trajectory.time, trajectory.y).rise_time, stop_time,
-                             output_interval, rise_samples)
-    if finer is None:
-        return Reading(trajectory, how, output_interval)
-    trajectory = simulator.launch(trajectory.parameters, stop_time=stop_time,
-                                  output_interval=finer, outputs=outputs)
-    return Reading(trajectory, how, finer)
+    interval = output_interval
+    for _ in range(REFINEMENTS):
+        finer = refined_interval(shortest_feature(trajectory.time, trajectory.y, how),
+                                 stop_time, interval, rise_samples)
+        if finer is None:
+            break
+        interval = finer
+        trajectory = simulator.launch(trajectory.parameters, stop_time=stop_time,
+                                      output_interval=interval, outputs=outputs)
+    return Reading(trajectory, how, interval)

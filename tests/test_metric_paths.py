@@ -1,0 +1,411 @@
+"""Every path that computes step metrics gives the numbers `slingctl metrics` gives for the same
+parameter set (issue 23, item 1).
+
+The paths: a sweep through the batch library in this process, on a local process pool and on a
+Dask LocalCluster; the Sobol study's blocks; a sweep's launch-by-launch grid path (Model Exchange,
+FMUs without the batch library); the design search's evaluator; the dashboard's server-side
+metrics. Each gets random parameter sets (hypothesis, derandomized: CI tests the same sets every
+run) over every settable variable of the FMU, each drawn in a window inside its declared range
+(:data:`WINDOWS`), on a random preset, and is compared with ``slingctl metrics --preset P --set
+NAME=VALUE ... --json`` run in this process.
+
+Tolerance
+---------
+Every metric is compared in units of the step ``y_eq - y(0)``: values (peak, overshoot,
+undershoot) directly, times through the set's response ``r(t) = (y(t) - y(0)) / step``, read
+exactly (the batch library's dense output) at both times: a time agrees when the response at the
+path's time is within :data:`EPSILON` of the response at `metrics`' time. On a steep crossing that
+is a tight time tolerance (``EPSILON / r'``: 0.05 µs at the reference's 10 % crossing), on a flat
+peak, two nearly equal peaks or a touch of a band edge a loose one, as the metric itself is
+ill-conditioned there. The rise time, a difference, may differ by the sum of the two crossings'
+time tolerances.
+
+`metrics` reads its 0.1 ms grid (finer where the rise spans fewer than 16 samples, as every grid
+path does), the grid paths read 0.5 ms (sweep, refined likewise), 0.1 ms (design) and 0.25 ms
+(dashboard); the batch paths locate exact events. Over the sets drawn here the largest
+difference was 1.3e-4 of the step (a 0.5 ms grid against the 0.1 ms one, both with 16 samples
+in the rise at the least); :data:`EPSILON` is 1e-3, well above it and far below what a wrong
+reading moves (a 10 ms shift of the release moves the response by tenths of the step).
+
+The validity flag is compared too, except within :data:`VALIDITY_MARGINS` of a threshold: the
+batch library takes a launch's extremes at the solver's step ends, the grid paths at samples,
+and the two differ by up to 0.5 % of the stored energy.
+"""
+
+import contextlib
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from slingctl import Simulator
+from slingctl.batch import BatchLauncher
+from slingctl.cli import main
+from slingctl.dashboard.app import STOP_KEY, Dashboard
+from slingctl.design import Axis, _Evaluator, parse_requirement
+from slingctl.parameters import PRESETS, resolve, settable
+from slingctl.sweep import dask_client, process_pool, run_sweep
+from slingctl.sweep.evaluate import LaunchSettings, evaluate
+from slingctl.sweep.study import OUTPUTS, run_blocks
+
+#: Where each settable variable is drawn: ("log" | "lin", low, high), "count" (low, high) or a
+#: "switch". Every window lies inside the FMU's declared range; log windows span 0.1x to 10x
+#: the reference (0.01x to 100x for the scales the paper sweeps).
+WINDOWS = {
+    "spider.mass": ("log", 1.6e-7, 1.6e-5),
+    "spider.diameter": ("log", 1.3e-4, 1.3e-2),
+    "spider.bodyLength": ("log", 3.5e-4, 8.75e-3),
+    "spider.dragCoefficient": ("lin", 0.0, 10.0),
+    "radial.count": ("count", 1, 32),
+    "radial.E": ("log", 4.5e8, 4.5e10),
+    "radial.diameter": ("log", 3e-7, 3e-6),
+    "radial.restLength": ("lin", 0.02, 0.06),
+    "radial.length": ("lin", 0.0, 0.1),
+    "radial.stiffnessScale": ("log", 0.01, 100.0),
+    "radial.xFactor": ("lin", 0.0, 2.0),
+    "capture.segmentsPerRadial": ("count", 0, 30),
+    "capture.segmentLength": ("lin", 0.0, 0.02),
+    "tension.E": ("log", 3.5e8, 3.5e10),
+    "tension.diameter": ("log", 3e-7, 3e-6),
+    "tension.restLength": ("lin", 0.02, 0.2),
+    "tension.stiffnessScale": ("log", 0.01, 100.0),
+    "air.viscosity": ("log", 1.85e-6, 1.85e-4),
+    "air.density": ("lin", 0.0, 10.0),
+    "web.dragScale": ("log", 0.01, 100.0),
+    "formulation.trueTensionDirection": ("switch",),
+    "formulation.dragOpposesVelocity": ("switch",),
+    "formulation.signedQuadraticDrag": ("switch",),
+    "release.x0": ("lin", -5e-3, 5e-3),
+    "release.y0": ("lin", -0.03, 0.01),
+    "release.time": ("lin", -0.05, 0.05),
+    "solver.tolerance": ("log", 1e-10, 1e-5),
+    "input.force.x": ("lin", -1e-4, 1e-4),
+    "input.force.y": ("lin", -1e-4, 1e-4),
+    "input.tensionRestLengthChange": ("lin", -5e-3, 5e-3),
+}
+#: Releases nearer the rest height than this (but the rest height itself) are left out: a step
+#: of a micrometre (or of 1e-240 m, which the FMU accepts) is read off solver noise and the input
+#: forces, and its metrics mean nothing.
+SMALLEST_STEP = 1e-3
+STOP_TIME = 0.2
+#: Largest difference of a metric between two paths, as a fraction of the step (module doc).
+EPSILON = 1e-3
+#: How near a validity threshold the paths may disagree: |x| / Lre and the energy gain.
+VALIDITY_MARGINS = {"anchor": 1e-2, "energy": 0.02}
+#: Parameter sets per call of a batch path, and calls: 200 sets per path.
+SETS, CALLS = 25, 8
+#: Sets of a path that launches one set per call.
+SINGLE_SETS = 200
+TIMES = ("rise_start_time", "rise_end_time", "peak_time", "settling_time_relative",
+         "settling_time_absolute", "settling_time_paper")
+VALUES = ("peak", "overshoot", "undershoot")
+METRICS = ("rise_time",) + TIMES + VALUES
+#: A requirement on every metric, so that a design point carries them all.
+REQUIREMENTS = ("rise<1s", "peak_time<1s", "settling_rel<1s", "settling_abs<1s",
+                "settling_paper<1s", "peak<1m", "overshoot<100%", "undershoot<100%")
+
+CI = settings(derandomize=True, database=None, deadline=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def _value(name, window):
+    kind = window[0]
+    if name == "release.y0":
+        return st.one_of(st.just(0.0), st.floats(window[1], -SMALLEST_STEP),
+                         st.floats(SMALLEST_STEP, window[2]))
+    if kind == "switch":
+        return st.booleans()
+    if kind == "count":
+        return st.integers(window[1], window[2])
+    if kind == "log":
+        return st.floats(math.log10(window[1]), math.log10(window[2])).map(lambda e: 10.0 ** e)
+    return st.floats(window[1], window[2])
+
+
+#: A parameter set: any subset of the settable variables, each in its window.
+parameter_sets = st.fixed_dictionaries({}, optional={n: _value(n, w) for n, w in WINDOWS.items()})
+presets = st.sampled_from(sorted(PRESETS))
+
+
+@pytest.fixture(scope="module")
+def fmu(fmu_paths):
+    return fmu_paths[2]
+
+
+@pytest.fixture(scope="module")
+def launcher(fmu):
+    return BatchLauncher(fmu)
+
+
+@pytest.fixture(scope="module")
+def simulator(fmu):
+    with Simulator(fmu) as sim:
+        yield sim
+
+
+@pytest.fixture(scope="module")
+def pool():
+    with process_pool(2) as executor:
+        yield executor
+
+
+@pytest.fixture(scope="module")
+def dashboard(simulator):
+    return Dashboard(simulator)
+
+
+@pytest.fixture(scope="module")
+def dask(fmu):
+    with dask_client(local_workers=2) as client:
+        yield client
+
+
+def test_the_windows_cover_every_settable_variable_inside_its_range(fmu):
+    table = settable(fmu)
+    assert set(WINDOWS) == set(table)
+    for name, window in WINDOWS.items():
+        info = table[name]
+        if window[0] == "switch":
+            assert info.type == "Boolean", name
+        else:
+            assert info.min <= window[1] < window[2] <= info.max, name
+
+
+# ---- the single launch: `slingctl metrics` -------------------------------------------------------
+
+
+def _text(value) -> str:
+    return str(value).lower() if isinstance(value, bool) else repr(value)
+
+
+def metrics_command(fmu, preset: str, values: dict) -> dict | None:
+    """`slingctl metrics --json` of a parameter set; None where it refuses the set (exit 2)."""
+    argv = ["metrics", "--fmu", str(fmu), "--preset", preset, "--json"]
+    for name, value in values.items():
+        argv += ["--set", f"{name}={_text(value)}"]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+        status = main(argv)
+    if status == 2:
+        return None
+    assert status == 0
+    return json.loads(out.getvalue())
+
+
+class Response:
+    """A launch's response r(t) = (y(t) - y(0)) / step and its slope, read exactly (dense
+    output of the batch library) at the metric times it is asked for (from the release)."""
+
+    def __init__(self, launcher, values: dict, times) -> None:
+        self.t0 = max(0.0, float(values.get("release.time", 0.0)))  # the FMU lets go at 0 at once
+        self.times = np.unique([0.0, *(self._clock(t) for t in times if math.isfinite(t))])
+        states = launcher.trajectory(values, self.times, stop_time=STOP_TIME)
+        self.step = -states[0, 2]  # to the rest point y = 0
+        self.r = (states[:, 2] - states[0, 2]) / self.step
+        self.slope = states[:, 3] / self.step
+
+    def _clock(self, t: float) -> float:
+        return min(max(self.t0 + float(t), 0.0), STOP_TIME)
+
+    def _at(self, series, t: float) -> float:
+        k = int(np.searchsorted(self.times, self._clock(t)))
+        assert self.times[k] == self._clock(t), "a time the response was not read at"
+        return float(series[k])
+
+    def at(self, t: float) -> float:
+        return self._at(self.r, t)
+
+    def time_tolerance(self, t: float) -> float:
+        """How far a time may move at `t` for the response to move by EPSILON."""
+        return EPSILON / max(abs(self._at(self.slope, t)), 1e-300)
+
+
+def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
+    """The metrics of `got` (a path's, by name; NaN where none) that disagree with the
+    `metrics` command's interpolated `reference`, as text."""
+    wrong = []
+    for name in METRICS:
+        if name not in got:
+            continue
+        want = math.nan if reference[name] is None else float(reference[name])
+        value = float(got[name])
+        if math.isnan(want) or math.isnan(value):
+            if math.isnan(want) != math.isnan(value):
+                wrong.append(f"{name} {value!r}, metrics {want!r}")
+            continue
+        if name in VALUES:
+            error = abs(value - want) / (abs(response.step) if name == "peak" else 1.0)
+        elif name == "rise_time":
+            allowed = (response.time_tolerance(reference["rise_start_time"])
+                       + response.time_tolerance(reference["rise_end_time"]))
+            error = EPSILON * abs(value - want) / allowed
+        else:
+            error = abs(response.at(value) - response.at(want))
+        if not error <= EPSILON:
+            wrong.append(f"{name} {value!r}, metrics {want!r} ({error:.2g} of the step)")
+    return wrong
+
+
+def validity_disagrees(reference: dict, valid: bool, values: dict) -> bool:
+    """Whether a path's validity flag differs from `metrics`' away from the thresholds."""
+    verdict = reference["validity"]
+    if bool(valid) == verdict["valid"]:
+        return False
+    rest_length = float(values.get("radial.restLength", 0.03395))
+    near = (abs(verdict["x_max"] / rest_length - 1.0) < VALIDITY_MARGINS["anchor"]
+            or abs(verdict["energy_gain"] - 0.25) < VALIDITY_MARGINS["energy"])
+    return not near
+
+
+def check_path(path: str, fmu, launcher, preset: str, sets, results) -> None:
+    """Assert that each of `results` (per set: None for a refused set, else a mapping with the
+    metrics and optionally ``valid``) agrees with `metrics` of the same set."""
+    base = resolve(fmu, preset)
+    problems = []
+    for values, result in zip(sets, results):
+        reference = metrics_command(fmu, preset, values)
+        where = f"{path}, preset {preset}, set {values}"
+        if (reference is None) != (result is None):
+            problems.append(f"{where}: refused by {'metrics' if reference is None else path}")
+            continue
+        if reference is None:
+            continue
+        model = reference["model"]["interpolated"]
+        times = [model[n] for n in TIMES] + [result[n] for n in TIMES if n in result]
+        response = Response(launcher, {**base, **values},
+                            [math.nan if t is None else t for t in times])
+        wrong = disagreements(model, result, response)
+        if "valid" in result and validity_disagrees(reference, result["valid"],
+                                                    {**base, **values}):
+            wrong.append(f"valid {result['valid']}, metrics {reference['validity']}")
+        if wrong:
+            problems.append(f"{where}: " + "; ".join(wrong))
+    assert not problems, "\n".join(problems)
+
+
+# ---- batch paths: many sets per call ---------------------------------------------------------------
+
+
+def _rows(path) -> list:
+    """A sweep file's rows as check_path takes them (None for a failed set)."""
+    from slingctl.sweep import read_results
+    frame = read_results(path)
+    return [None if row["status"] == "failed" else row for row in frame.to_dict("records")]
+
+
+batches = st.tuples(presets, st.lists(parameter_sets, min_size=SETS, max_size=SETS))
+
+
+@settings(CI, max_examples=CALLS)
+@given(batch=batches)
+def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, launcher, batch,
+                                                                         tmp_path_factory):
+    preset, sets = batch
+    output = tmp_path_factory.mktemp("sweep") / "sweep.csv"
+    run_sweep(sets, output=output, base=preset, progress=False, fmu=fmu)
+    check_path("sweep", fmu, launcher, preset, sets, _rows(output))
+
+
+@settings(CI, max_examples=CALLS)
+@given(batch=batches)
+def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, pool, batch,
+                                                                 tmp_path_factory):
+    preset, sets = batch
+    output = tmp_path_factory.mktemp("pool") / "sweep.csv"
+    run_sweep(sets, output=output, base=dict(resolve(fmu, preset)), executor=pool,
+              chunk_size=7, progress=False, fmu=fmu)
+    check_path("process pool", fmu, launcher, preset, sets, _rows(output))
+
+
+@settings(CI, max_examples=CALLS)
+@given(batch=batches)
+def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batch,
+                                                       tmp_path_factory):
+    preset, sets = batch
+    output = tmp_path_factory.mktemp("dask") / "sweep.csv"
+    run_sweep(sets, output=output, base=preset, executor=dask, chunk_size=7, progress=False,
+              fmu=fmu)
+    check_path("dask", fmu, launcher, preset, sets, _rows(output))
+
+
+@settings(CI, max_examples=CALLS)
+@given(batch=batches)
+def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, batch):
+    """The study's rows set every variable: the set's value, else the preset's, else the FMU's."""
+    preset, sets = batch
+    names = sorted(WINDOWS)
+    base = resolve(fmu, preset)
+    start = {name: info.start for name, info in settable(fmu).items()}
+    full = [{name: values.get(name, base.get(name, start[name])) for name in names}
+            for values in sets]
+    points = np.array([[float(values[name]) for name in names] for values in full])
+    outputs = np.full((len(points), len(OUTPUTS)), np.nan)
+    run_blocks(dask, str(fmu), LaunchSettings(preset=preset, stop_time=STOP_TIME), names,
+               points, outputs, block=10, workers=2)
+    # a failed launch is all NaN in the study, and refused by metrics
+    results = [None if np.isnan(row).all() else dict(zip(OUTPUTS, row)) for row in outputs]
+    check_path("sobol study", fmu, launcher, preset, full, results)
+
+
+# ---- single-launch paths ---------------------------------------------------------------------------
+
+singles = st.tuples(presets, parameter_sets)
+
+
+@settings(CI, max_examples=SINGLE_SETS)
+@given(single=singles)
+def test_a_sweep_launch_on_an_output_grid_gives_the_metrics_of_the_set(fmu, launcher, simulator,
+                                                                       single):
+    """The sweep's path for Model Exchange and FMUs the batch library was not built from."""
+    preset, values = single
+    row = evaluate(simulator, LaunchSettings(preset=preset, stop_time=STOP_TIME), values)
+    check_path("grid sweep", fmu, launcher, preset, [values],
+               [None if row["status"] == "failed" else row])
+
+
+def _design_point(fmu, preset: str, values: dict):
+    """The design search's evaluation of `values`: the positive numbers whose preset value is
+    positive are its varied axes (log multiples of that value), the rest its base."""
+    base = resolve(fmu, preset)
+    table = settable(fmu)
+    axes, fixed = [], dict(base)
+    for name, value in values.items():
+        reference = float(base.get(name, table[name].start or 0.0))
+        if table[name].type == "Real" and value > 0.0 and reference > 0.0:
+            axes.append(Axis(name, min(value, reference), max(value, reference), reference))
+        else:
+            fixed[name] = value
+    if not axes:  # the search varies at least one parameter: its reference value
+        axes.append(Axis("spider.mass", 1e-7, 1e-5, float(base.get("spider.mass", 1.6e-6))))
+    evaluator = _Evaluator(fmu, fixed, axes, [parse_requirement(r) for r in REQUIREMENTS])
+    try:
+        z = [math.log10(float(values.get(a.name, a.reference)) / a.reference) for a in axes]
+        point = evaluator(z)
+        launched = {**values, **evaluator.values(z)}  # the axes' values as the search rounds them
+    finally:
+        evaluator.close()
+    return launched, point
+
+
+@settings(CI, max_examples=SINGLE_SETS)
+@given(single=singles)
+def test_the_design_search_evaluates_a_design_to_the_metrics_of_the_set(fmu, launcher, single):
+    preset, values = single
+    launched, point = _design_point(fmu, preset, values)
+    failed = point.note.startswith("the launch failed")
+    result = None if failed else {**point.metrics, "valid": point.valid}
+    check_path("design", fmu, launcher, preset, [launched], [result])
+
+
+@settings(CI, max_examples=SINGLE_SETS)
+@given(single=singles)
+def test_the_dashboard_computes_the_metrics_of_the_set(fmu, launcher, dashboard, single):
+    """The page's server side: a design holds every parameter of the chosen preset."""
+    preset, values = single
+    metrics = dashboard.metrics_of({**PRESETS[preset], **values, STOP_KEY: STOP_TIME})
+    check_path("dashboard", fmu, launcher, preset, [values],
+               [None if metrics is None else metrics.to_dict()])

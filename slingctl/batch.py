@@ -171,13 +171,16 @@ class BatchLauncher:
         column = {name: numbers[:, i] for i, name in enumerate(FIELDS)}
         release = np.array([r.release_time for r in readouts], dtype=float)
         step = np.array([r.final_value for r in readouts], dtype=float) - column["initial"]
-        return {"rise_time": column["rise_end"] - column["rise_start"],
-                "peak": column["peak"] * step,
-                "peak_time": column["peak_time"] - release,
-                "overshoot": np.maximum(column["peak"] - 1.0, 0.0),
-                "settling_time_relative": column["settling_relative"] - release,
-                "settling_time_absolute": column["settling_absolute"] - release,
-                "settling_time_paper": column["settling_paper"] - release}
+        arrays = {"rise_time": column["rise_end"] - column["rise_start"],
+                  "peak": column["peak"] * step,
+                  "peak_time": column["peak_time"] - release,
+                  "overshoot": np.maximum(column["peak"] - 1.0, 0.0),
+                  "settling_time_relative": column["settling_relative"] - release,
+                  "settling_time_absolute": column["settling_absolute"] - release,
+                  "settling_time_paper": column["settling_paper"] - release}
+        for values in arrays.values():  # no step (released at the rest height): no metric
+            values[step == 0.0] = np.nan
+        return arrays
 
     def trajectory(self, values: Mapping, times, stop_time: float | None = None) -> np.ndarray:
         """States (x, vx, y, vy, energy.dissipated) of one launch of `values` at `times`."""

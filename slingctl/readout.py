@@ -142,8 +142,11 @@ def shortest_feature(t, y, how: Readout) -> float:
             if last is not None:
                 times.append(t[k] - t[last])
             last = k
-    finite = [v for v in (metrics.rise_time, metrics.rise_start_time, *times)
-              if math.isfinite(v)]
+    # a time read as zero or less (a crossing put before the release, between the samples the
+    # release falls between) is shorter than the grid can place: one interval
+    spacing = float(t[1] - t[0])
+    finite = [v if v > 0.0 else spacing for v in (metrics.rise_time, metrics.rise_start_time,
+                                                   *times) if math.isfinite(v)]
     return min(finite) if finite else math.nan
 
 

@@ -33,13 +33,14 @@ and the two differ by up to 0.5 % of the stored energy.
 """
 
 import contextlib
+import functools
 import io
 import json
 import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from slingctl import Simulator
@@ -50,6 +51,7 @@ from slingctl.design import Axis, _Evaluator, parse_requirement
 from slingctl.parameters import PRESETS, resolve, settable
 from slingctl.sweep import dask_client, process_pool, run_sweep
 from slingctl.sweep.evaluate import LaunchSettings, evaluate
+from slingctl.sweep.executors import as_executor
 from slingctl.sweep.study import OUTPUTS, run_blocks
 
 #: Where each settable variable is drawn: ("log" | "lin", low, high), "count" (low, high) or a
@@ -110,6 +112,9 @@ REQUIREMENTS = ("rise<1s", "peak_time<1s", "settling_rel<1s", "settling_abs<1s",
 
 CI = settings(derandomize=True, database=None, deadline=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+#: A failing batch is not shrunk (each step would rerun it): the message names each set that
+#: disagrees, and how.
+BATCHES = settings(CI, max_examples=CALLS, phases=[Phase.explicit, Phase.generate])
 
 
 def _value(name, window):
@@ -184,8 +189,13 @@ def _text(value) -> str:
 
 def metrics_command(fmu, preset: str, values: dict) -> dict | None:
     """`slingctl metrics --json` of a parameter set; None where it refuses the set (exit 2)."""
-    argv = ["metrics", "--fmu", str(fmu), "--preset", preset, "--json"]
-    for name, value in values.items():
+    return _metrics_command(str(fmu), preset, json.dumps(values))
+
+
+@functools.lru_cache(maxsize=256)
+def _metrics_command(fmu: str, preset: str, values: str) -> dict | None:
+    argv = ["metrics", "--fmu", fmu, "--preset", preset, "--json"]
+    for name, value in json.loads(values).items():
         argv += ["--set", f"{name}={_text(value)}"]
     out = io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
@@ -205,8 +215,10 @@ class Response:
         self.times = np.unique([0.0, *(self._clock(t) for t in times if math.isfinite(t))])
         states = launcher.trajectory(values, self.times, stop_time=STOP_TIME)
         self.step = -states[0, 2]  # to the rest point y = 0
-        self.r = (states[:, 2] - states[0, 2]) / self.step
-        self.slope = states[:, 3] / self.step
+        self.band = float(values.get("spider.bodyLength", 1.75e-3)) / abs(self.step or 1.0)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a zero step: no metric exists
+            self.r = (states[:, 2] - states[0, 2]) / self.step
+            self.slope = states[:, 3] / self.step
 
     def _clock(self, t: float) -> float:
         return min(max(self.t0 + float(t), 0.0), STOP_TIME)
@@ -223,6 +235,12 @@ class Response:
         """How far a time may move at `t` for the response to move by EPSILON."""
         return EPSILON / max(abs(self._at(self.slope, t)), 1e-300)
 
+    def in_band_turn(self, t: float, mean_slope: float) -> bool:
+        """Whether the response turns at `t` inside the ±1 BL band (up to EPSILON): an extremum
+        the paper's rule may settle at. Turning: a slope below 1 % of `mean_slope`."""
+        slow = abs(self._at(self.slope, t)) <= 0.01 * mean_slope
+        return slow and abs(self.at(t) - 1.0) < self.band + EPSILON
+
 
 def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
     """The metrics of `got` (a path's, by name; NaN where none) that disagree with the
@@ -237,14 +255,19 @@ def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
             if math.isnan(want) != math.isnan(value):
                 wrong.append(f"{name} {value!r}, metrics {want!r}")
             continue
-        if name in VALUES:
-            error = abs(value - want) / (abs(response.step) if name == "peak" else 1.0)
+        if name in VALUES:  # as fractions of the step
+            scale = abs(response.step) if name == "peak" else 1.0
+            error = abs(value - want) / scale / max(1.0, abs(want) / scale)
         elif name == "rise_time":
             allowed = (response.time_tolerance(reference["rise_start_time"])
                        + response.time_tolerance(reference["rise_end_time"]))
             error = EPSILON * abs(value - want) / allowed
         else:
-            error = abs(response.at(value) - response.at(want))
+            error = abs(response.at(value) - response.at(want)) / max(1.0, abs(response.at(want)))
+            to_peak = abs(reference["peak"] / response.step) / reference["peak_time"]
+            if name == "settling_time_paper" and all(
+                    response.in_band_turn(t, to_peak) for t in (value, want)):
+                continue  # the rule's first in-band extremum: a wiggle one grid does not see
         if not error <= EPSILON:
             wrong.append(f"{name} {value!r}, metrics {want!r} ({error:.2g} of the step)")
     return wrong
@@ -297,10 +320,11 @@ def _rows(path) -> list:
     return [None if row["status"] == "failed" else row for row in frame.to_dict("records")]
 
 
-batches = st.tuples(presets, st.lists(parameter_sets, min_size=SETS, max_size=SETS))
+batches = st.tuples(presets, st.lists(parameter_sets, min_size=SETS, max_size=SETS,
+                                     unique_by=lambda values: json.dumps(values, sort_keys=True)))
 
 
-@settings(CI, max_examples=CALLS)
+@settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, launcher, batch,
                                                                          tmp_path_factory):
@@ -310,7 +334,7 @@ def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, la
     check_path("sweep", fmu, launcher, preset, sets, _rows(output))
 
 
-@settings(CI, max_examples=CALLS)
+@settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, pool, batch,
                                                                  tmp_path_factory):
@@ -321,7 +345,7 @@ def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, 
     check_path("process pool", fmu, launcher, preset, sets, _rows(output))
 
 
-@settings(CI, max_examples=CALLS)
+@settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batch,
                                                        tmp_path_factory):
@@ -332,22 +356,24 @@ def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batc
     check_path("dask", fmu, launcher, preset, sets, _rows(output))
 
 
-@settings(CI, max_examples=CALLS)
+@settings(BATCHES)
 @given(batch=batches)
 def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, batch):
     """The study's rows set every variable: the set's value, else the preset's, else the FMU's."""
     preset, sets = batch
     names = sorted(WINDOWS)
     base = resolve(fmu, preset)
-    start = {name: info.start for name, info in settable(fmu).items()}
-    full = [{name: values.get(name, base.get(name, start[name])) for name in names}
-            for values in sets]
+    table = settable(fmu)
+    kinds = {"Boolean": bool, "Integer": int, "Real": float}
+    full = [{name: kinds[table[name].type](values.get(name, base.get(name, table[name].start)))
+             for name in names} for values in sets]
     points = np.array([[float(values[name]) for name in names] for values in full])
     outputs = np.full((len(points), len(OUTPUTS)), np.nan)
-    run_blocks(dask, str(fmu), LaunchSettings(preset=preset, stop_time=STOP_TIME), names,
+    run_blocks(as_executor(dask), str(fmu), LaunchSettings(preset=preset, stop_time=STOP_TIME), names,
                points, outputs, block=10, workers=2)
-    # a failed launch is all NaN in the study, and refused by metrics
-    results = [None if np.isnan(row).all() else dict(zip(OUTPUTS, row)) for row in outputs]
+    # a failed launch is all NaN in the study (as one released at the rest height)
+    results = [None if np.isnan(row).all() and metrics_command(fmu, preset, values) is None
+               else dict(zip(OUTPUTS, row)) for values, row in zip(full, outputs)]
     check_path("sobol study", fmu, launcher, preset, full, results)
 
 

@@ -4,8 +4,8 @@ parameter set (issue 23, item 1).
 The paths: a sweep through the batch library in this process, on a local process pool and on a
 Dask LocalCluster; the Sobol study's blocks; a sweep's launch-by-launch grid path (Model Exchange,
 FMUs without the batch library); the design search's evaluator; the dashboard's server-side
-metrics. Each gets random parameter sets (hypothesis, derandomized: CI tests the same sets every
-run) over every settable variable of the FMU, each drawn in a window inside its declared range
+metrics. Each gets random parameter sets (hypothesis, with a fixed seed: CI tests the same sets
+every run) over every settable variable of the FMU, each drawn in a window inside its declared range
 (:data:`WINDOWS`), on a random preset, and is compared with ``slingctl metrics --preset P --set
 NAME=VALUE ... --json`` run in this process.
 
@@ -40,7 +40,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, given, seed, settings
 from hypothesis import strategies as st
 
 from slingctl import Simulator
@@ -110,7 +110,10 @@ METRICS = ("rise_time",) + TIMES + VALUES
 REQUIREMENTS = ("rise<1s", "peak_time<1s", "settling_rel<1s", "settling_abs<1s",
                 "settling_paper<1s", "peak<1m", "overshoot<100%", "undershoot<100%")
 
-CI = settings(derandomize=True, database=None, deadline=None,
+#: The seed of every test here: CI draws the same sets on every run, and the tests that draw
+#: the same kind of example draw the same sets (so `metrics` runs once for each).
+SEED = 23
+CI = settings(database=None, deadline=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 #: A failing batch is not shrunk (each step would rerun it): the message names each set that
 #: disagrees, and how.
@@ -119,16 +122,20 @@ BATCHES = settings(CI, max_examples=CALLS, phases=[Phase.explicit, Phase.generat
 
 def _value(name, window):
     kind = window[0]
-    if name == "release.y0":
-        return st.one_of(st.just(0.0), st.floats(window[1], -SMALLEST_STEP),
-                         st.floats(SMALLEST_STEP, window[2]))
     if kind == "switch":
         return st.booleans()
     if kind == "count":
         return st.integers(window[1], window[2])
-    if kind == "log":
-        return st.floats(math.log10(window[1]), math.log10(window[2])).map(lambda e: 10.0 ** e)
-    return st.floats(window[1], window[2])
+    if name == "release.y0":
+        numbers = st.one_of(st.just(0.0), st.floats(window[1], -SMALLEST_STEP),
+                            st.floats(SMALLEST_STEP, window[2]))
+    elif kind == "log":
+        numbers = st.floats(math.log10(window[1]), math.log10(window[2])).map(lambda e: 10.0 ** e)
+    else:
+        numbers = st.floats(window[1], window[2])
+    # 12 significant digits, as the design search rounds its designs: its launches are then the
+    # sets themselves
+    return numbers.map(lambda v: float(f"{v:.12g}"))
 
 
 #: A parameter set: any subset of the settable variables, each in its window.
@@ -146,8 +153,10 @@ def launcher(fmu):
     return BatchLauncher(fmu)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="module", autouse=True)
 def simulator(fmu):
+    """A Simulator open for the whole module: every `metrics` command in this process then
+    shares its extraction of the FMU instead of unpacking the file again (30 ms a launch)."""
     with Simulator(fmu) as sim:
         yield sim
 
@@ -192,7 +201,7 @@ def metrics_command(fmu, preset: str, values: dict) -> dict | None:
     return _metrics_command(str(fmu), preset, json.dumps(values))
 
 
-@functools.lru_cache(maxsize=256)
+@functools.cache
 def _metrics_command(fmu: str, preset: str, values: str) -> dict | None:
     argv = ["metrics", "--fmu", fmu, "--preset", preset, "--json"]
     for name, value in json.loads(values).items():
@@ -324,6 +333,7 @@ batches = st.tuples(presets, st.lists(parameter_sets, min_size=SETS, max_size=SE
                                      unique_by=lambda values: json.dumps(values, sort_keys=True)))
 
 
+@seed(SEED)
 @settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, launcher, batch,
@@ -334,6 +344,7 @@ def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, la
     check_path("sweep", fmu, launcher, preset, sets, _rows(output))
 
 
+@seed(SEED)
 @settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, pool, batch,
@@ -345,6 +356,7 @@ def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, 
     check_path("process pool", fmu, launcher, preset, sets, _rows(output))
 
 
+@seed(SEED)
 @settings(BATCHES)
 @given(batch=batches)
 def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batch,
@@ -356,6 +368,7 @@ def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batc
     check_path("dask", fmu, launcher, preset, sets, _rows(output))
 
 
+@seed(SEED)
 @settings(BATCHES)
 @given(batch=batches)
 def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, batch):
@@ -373,8 +386,8 @@ def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, 
                points, outputs, block=10, workers=2)
     # a failed launch is all NaN in the study (as one released at the rest height)
     results = [None if np.isnan(row).all() and metrics_command(fmu, preset, values) is None
-               else dict(zip(OUTPUTS, row)) for values, row in zip(full, outputs)]
-    check_path("sobol study", fmu, launcher, preset, full, results)
+               else dict(zip(OUTPUTS, row)) for values, row in zip(sets, outputs)]
+    check_path("sobol study", fmu, launcher, preset, sets, results)  # the same launches as full
 
 
 # ---- single-launch paths ---------------------------------------------------------------------------
@@ -382,6 +395,7 @@ def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, 
 singles = st.tuples(presets, parameter_sets)
 
 
+@seed(SEED)
 @settings(CI, max_examples=SINGLE_SETS)
 @given(single=singles)
 def test_a_sweep_launch_on_an_output_grid_gives_the_metrics_of_the_set(fmu, launcher, simulator,
@@ -417,6 +431,7 @@ def _design_point(fmu, preset: str, values: dict):
     return launched, point
 
 
+@seed(SEED)
 @settings(CI, max_examples=SINGLE_SETS)
 @given(single=singles)
 def test_the_design_search_evaluates_a_design_to_the_metrics_of_the_set(fmu, launcher, single):
@@ -427,6 +442,7 @@ def test_the_design_search_evaluates_a_design_to_the_metrics_of_the_set(fmu, lau
     check_path("design", fmu, launcher, preset, [launched], [result])
 
 
+@seed(SEED)
 @settings(CI, max_examples=SINGLE_SETS)
 @given(single=singles)
 def test_the_dashboard_computes_the_metrics_of_the_set(fmu, launcher, dashboard, single):

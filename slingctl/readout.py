@@ -16,9 +16,10 @@ final value
 rise limits, relative band
     10 % to 90 % of the step, and 2 % of it (:data:`RISE_LIMITS`, :data:`SETTLING_BAND`).
 grid
-    A launch read on output samples is read again on a finer grid when its rise time, its time
-    to the lower rise limit, or the time between two successive extrema of its response (a swing
-    of more than :data:`SWING` of the step) spans fewer than :data:`RISE_SAMPLES` intervals (:func:`shortest_feature`,
+    A launch read on output samples is read again on a finer grid when its rise time or the
+    time between two successive extrema of its response (a swing of more than :data:`SWING` of
+    the step) spans fewer than :data:`RISE_SAMPLES` intervals, or its time to the lower rise
+    limit fewer than half as many (:func:`shortest_feature`,
     :func:`refined_interval`, :func:`launch_and_read`): a web stiff in its tension line
     oscillates in a fraction of a millisecond after a rise of several, and a grid that only
     resolves the rise reads its peak between two oscillations. The batch library needs no grid
@@ -49,6 +50,9 @@ BODY_LENGTH = "spider.bodyLength"
 RISE_SAMPLES = 16
 #: The smallest swing between successive extrema the grid must resolve, a fraction of the step.
 SWING = 1e-3
+#: The time from the release to the lower rise limit needs this fraction of RISE_SAMPLES: a
+#: line between samples reads the crossing of the t² start in 8 samples to 4e-4 of the step.
+START_FRACTION = 0.5
 #: The finest grid a rerun uses, in samples per launch.
 MAX_SAMPLES = 50_000
 #: Most reruns of one launch on ever finer grids (a grid that aliases an oscillation shows it
@@ -119,9 +123,10 @@ def readout(values: Mapping, variables: Mapping, final_value: float | None = RES
 
 def shortest_feature(t, y, how: Readout) -> float:
     """The shortest time a grid must resolve to read a sampled response: its rise time, the
-    time from the release to the lower rise limit (the response starts as t², whose crossings a
-    line between samples reads badly), and the times between successive extrema after the
-    release that swing by more than :data:`SWING` of the step (NaN if there is none).
+    time from the release to the lower rise limit over :data:`START_FRACTION` (the response
+    starts as t², whose crossings a line between samples reads badly), and the times between
+    successive extrema after the release that swing by more than :data:`SWING` of the step
+    (NaN if there is none).
 
     Parameters
     ----------
@@ -145,8 +150,8 @@ def shortest_feature(t, y, how: Readout) -> float:
     # a time read as zero or less (a crossing put before the release, between the samples the
     # release falls between) is shorter than the grid can place: one interval
     spacing = float(t[1] - t[0])
-    finite = [v if v > 0.0 else spacing for v in (metrics.rise_time, metrics.rise_start_time,
-                                                   *times) if math.isfinite(v)]
+    features = (metrics.rise_time, metrics.rise_start_time / START_FRACTION, *times)
+    finite = [v if v > 0.0 else spacing for v in features if math.isfinite(v)]
     return min(finite) if finite else math.nan
 
 

@@ -196,14 +196,14 @@ def _text(value) -> str:
     return str(value).lower() if isinstance(value, bool) else repr(value)
 
 
-def metrics_command(fmu, preset: str, values: dict) -> dict | None:
+def metrics_command(fmu, preset: str, values: dict, stop_time: float = STOP_TIME) -> dict | None:
     """`slingctl metrics --json` of a parameter set; None where it refuses the set (exit 2)."""
-    return _metrics_command(str(fmu), preset, json.dumps(values))
+    return _metrics_command(str(fmu), preset, json.dumps(values), stop_time)
 
 
 @functools.cache
-def _metrics_command(fmu: str, preset: str, values: str) -> dict | None:
-    argv = ["metrics", "--fmu", fmu, "--preset", preset, "--json"]
+def _metrics_command(fmu: str, preset: str, values: str, stop_time: float) -> dict | None:
+    argv = ["metrics", "--fmu", fmu, "--preset", preset, "--json", "--stop-time", repr(stop_time)]
     for name, value in json.loads(values).items():
         argv += ["--set", f"{name}={_text(value)}"]
     out = io.StringIO()
@@ -258,8 +258,7 @@ def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
     for name in METRICS:
         if name not in got:
             continue
-        want = math.nan if reference[name] is None else float(reference[name])
-        value = float(got[name])
+        want, value = (math.nan if m[name] is None else float(m[name]) for m in (reference, got))
         if math.isnan(want) or math.isnan(value):
             if math.isnan(want) != math.isnan(value):
                 wrong.append(f"{name} {value!r}, metrics {want!r}")
@@ -451,3 +450,51 @@ def test_the_dashboard_computes_the_metrics_of_the_set(fmu, launcher, dashboard,
     metrics = dashboard.metrics_of({**PRESETS[preset], **values, STOP_KEY: STOP_TIME})
     check_path("dashboard", fmu, launcher, preset, [values],
                [None if metrics is None else metrics.to_dict()])
+
+
+# ---- the single launch itself, and the issue's example ------------------------------------------
+
+
+@seed(SEED)
+@settings(CI, max_examples=50)
+@given(single=singles, steps=st.integers(-500, 500))
+def test_metrics_reads_a_set_by_its_own_release_and_body_length(fmu, launcher, single, steps):
+    """Times are from the set's own release: a release `steps` output intervals later, with as
+    much more horizon, changes none of them (a release.time before 0 lets go at 0); the ±1 BL
+    settling time is where the response last leaves the set's own body length about the rest
+    point (read on the dense response)."""
+    preset, values = single
+    values = {**values, "release.time": 0.0}
+    release = steps * 1e-4
+    now = metrics_command(fmu, preset, values)
+    later = metrics_command(fmu, preset, {**values, "release.time": release},
+                            STOP_TIME + max(release, 0.0))
+    assert (now is None) == (later is None)
+    if now is None:
+        return
+    base = resolve(fmu, preset)
+    model, shifted = now["model"]["interpolated"], later["model"]["interpolated"]
+    times = [m[n] for m in (model, shifted) for n in TIMES if m[n] is not None]
+    response = Response(launcher, {**base, **values}, times)
+    assert not disagreements(model, shifted, response)
+    settled = model["settling_time_absolute"]
+    if settled is None or response.step == 0.0:
+        return
+    after = np.linspace(settled, STOP_TIME, 2001)[1:]
+    dense = Response(launcher, {**base, **values}, [settled, *after])
+    assert abs(abs(dense.at(settled) - 1.0) - dense.band) < EPSILON or settled == 0.0
+    assert max(abs(dense.at(t) - 1.0) for t in after) < dense.band + EPSILON
+
+
+def test_a_swept_release_time_leaves_the_metrics_as_metrics_gives_them(fmu, tmp_path, capsys):
+    """Issue 23's example: `sweep --grid release.time=0,0.01` gives each row the peak time
+    `metrics --set release.time=0.01` gives (21.67 ms, from the release; MODEL.md section 6)."""
+    output = tmp_path / "release.csv"
+    assert main(["sweep", "--fmu", str(fmu), "--grid", "release.time=0,0.01", "-o", str(output),
+                 "--no-progress"]) == 0
+    from slingctl.sweep import read_results
+    rows = read_results(output)
+    single = metrics_command(fmu, "sim1", {"release.time": 0.01})["model"]["interpolated"]
+    assert single["peak_time"] == pytest.approx(0.02167, abs=5e-6)
+    for name in TIMES:
+        assert rows[name].to_numpy() == pytest.approx(single[name], abs=1e-6), name

@@ -29,23 +29,26 @@ Simulation 2 with one scale changed:
 =====================  =========  ==========  ==========  =======================
 case                   1 ms       0.5 ms      0.1 ms      default: 0.5 ms, refined
 =====================  =========  ==========  ==========  =======================
-sim1                   3.6e-3     1.1e-3      3.8e-5      1.1e-3
-sim2                   3.2e-3     9.3e-4      7.2e-6      9.3e-4
-consistent             3.7e-3     9.9e-4      3.6e-5      9.9e-4
+sim1                   3.6e-3     1.1e-3      3.8e-5      8.4e-5 (0.342 ms)
+sim2                   3.2e-3     9.3e-4      7.2e-6      1.2e-4 (0.348 ms)
+consistent             3.7e-3     9.9e-4      3.6e-5      8.2e-5 (0.343 ms)
 radial x 0.1           1.2e-4     2.6e-5      1.7e-6      2.6e-5
-radial x 10            4.4e-2     1.1e-2      4.5e-4      1.2e-3 (0.158 ms)
-radial x 100           2.2e-1     1.4e-1      4.5e-3      3.1e-4 (0.054 ms)
-tension x 100          3.7e-3     9.3e-4      7.0e-6      9.3e-4
-drag x 0.01            4.7e-3     1.2e-3      5.8e-6      3.9e-4 (0.458 ms)
-drag x 100             2.5e-2     1.2e-2      3.9e-4      6.7e-4 (0.128 ms)
+radial x 10            4.4e-2     1.1e-2      4.5e-4      3.7e-4 (0.105 ms)
+radial x 100           2.2e-1     1.4e-1      4.5e-3      1.2e-4 (0.0205 ms)
+tension x 100          3.7e-3     9.3e-4      7.0e-6      1.2e-4 (0.348 ms)
+drag x 0.01            4.7e-3     1.2e-3      5.8e-6      5.7e-5 (0.337 ms)
+drag x 100             2.5e-2     1.2e-2      3.9e-4      1.1e-3 (0.127 ms)
 =====================  =========  ==========  ==========  =======================
 
 A fixed 1 ms grid misses the ~1e-3 target by a factor 3-4 at the reference parameters; 0.5 ms
 meets it there (at 400 samples per launch instead of 2,000 for 0.1 ms), but no fixed grid holds it
 over a 0.01x-100x stiffness sweep: a web 100 times stiffer rises in 0.75 ms. So the default grid is
-0.5 ms, and a launch whose rise time spans fewer than :data:`~slingctl.readout.RISE_SAMPLES` (16)
-output intervals is run again on the grid that gives it 16 (the ``output_interval`` column says
-which grid a row used). That keeps every case above within 1.2e-3.
+0.5 ms, and a launch is run again on a finer grid where it needs one, by the rule every grid
+reading follows (:func:`slingctl.readout.launch_and_read`): its rise time or its shortest swing
+spans fewer than :data:`~slingctl.readout.RISE_SAMPLES` (16) output intervals, or its time to the
+10 % crossing fewer than 8 (the ``output_interval`` column says which grid a row used). That keeps
+every case above within 1.1e-3 (the presets rerun at about 0.34 ms, for their 2.7 ms to the 10 %
+crossing).
 """
 
 from __future__ import annotations

@@ -332,39 +332,25 @@ batches = st.tuples(presets, st.lists(parameter_sets, min_size=SETS, max_size=SE
                                      unique_by=lambda values: json.dumps(values, sort_keys=True)))
 
 
+#: Where a sweep runs (the fixture of its executor; None: this process, as a small sweep does),
+#: and its base as a preset's name or as values.
+SWEEPS = {"sweep": (None, "name"), "process pool": ("pool", "values"), "dask": ("dask", "name")}
+
+
+@pytest.mark.parametrize("where", SWEEPS)
 @seed(SEED)
 @settings(BATCHES)
 @given(batch=batches)
-def test_a_sweep_through_the_batch_library_gives_the_metrics_of_each_set(fmu, launcher, batch,
-                                                                         tmp_path_factory):
+def test_a_sweep_gives_the_metrics_of_each_set(fmu, launcher, request, tmp_path_factory, where,
+                                               batch):
+    """Through the batch library: in this process, on a local pool, on Dask."""
     preset, sets = batch
+    executor, base = SWEEPS[where]
     output = tmp_path_factory.mktemp("sweep") / "sweep.csv"
-    run_sweep(sets, output=output, base=preset, progress=False, fmu=fmu)
-    check_path("sweep", fmu, launcher, preset, sets, _rows(output))
-
-
-@seed(SEED)
-@settings(BATCHES)
-@given(batch=batches)
-def test_a_sweep_on_a_process_pool_gives_the_metrics_of_each_set(fmu, launcher, pool, batch,
-                                                                 tmp_path_factory):
-    preset, sets = batch
-    output = tmp_path_factory.mktemp("pool") / "sweep.csv"
-    run_sweep(sets, output=output, base=dict(resolve(fmu, preset)), executor=pool,
-              chunk_size=7, progress=False, fmu=fmu)
-    check_path("process pool", fmu, launcher, preset, sets, _rows(output))
-
-
-@seed(SEED)
-@settings(BATCHES)
-@given(batch=batches)
-def test_a_sweep_on_dask_gives_the_metrics_of_each_set(fmu, launcher, dask, batch,
-                                                       tmp_path_factory):
-    preset, sets = batch
-    output = tmp_path_factory.mktemp("dask") / "sweep.csv"
-    run_sweep(sets, output=output, base=preset, executor=dask, chunk_size=7, progress=False,
-              fmu=fmu)
-    check_path("dask", fmu, launcher, preset, sets, _rows(output))
+    run_sweep(sets, output=output, base=preset if base == "name" else dict(resolve(fmu, preset)),
+              executor=executor and request.getfixturevalue(executor), chunk_size=7,
+              progress=False, fmu=fmu)
+    check_path(where, fmu, launcher, preset, sets, _rows(output))
 
 
 @seed(SEED)

@@ -136,12 +136,14 @@ def sim(fmu_paths):
 
 def test_row_holds_every_metric_with_the_rest_point_as_final_value(sim):
     row = evaluate(sim, LaunchSettings("sim2"), {"web.dragScale": 1.0})
-    trajectory = sim.launch(sim.resolve("sim2"), output_interval=5e-4, outputs=["position.y"])
+    # read again on the grid that gives the 10 % crossing (2.8 ms after the release) 8 intervals
+    assert row["output_interval"] == pytest.approx(0.2 / 574)
+    trajectory = sim.launch(sim.resolve("sim2"), output_interval=row["output_interval"],
+                            outputs=["position.y"])
     expected = step_metrics(trajectory.time, trajectory.y, final_value=0.0).to_dict()
     assert set(row) == set(RESULT_COLUMNS)
     assert row["status"] == "ok" and row["error"] is None and row["reasons"] is None
     assert row["final_value"] == 0.0 and row["step"] == pytest.approx(0.012, rel=1e-12)
-    assert row["output_interval"] == 5e-4
     for name, value in expected.items():
         if name != "reasons":
             assert row[name] == value, name

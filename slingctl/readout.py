@@ -20,7 +20,7 @@ grid
     time between two successive extrema of its response (a swing of more than :data:`SWING` of
     the step) spans fewer than :data:`RISE_SAMPLES` intervals, or its time to the lower rise
     limit fewer than half as many (:func:`shortest_feature`,
-    :func:`refined_interval`, :func:`launch_and_read`): a web stiff in its tension line
+    :func:`refined_interval`, :func:`read_trajectory`): a web stiff in its tension line
     oscillates in a fraction of a millisecond after a rise of several, and a grid that only
     resolves the rise reads its peak between two oscillations. The batch library needs no grid
     (its metrics are events on the solver's continuous output).
@@ -202,7 +202,7 @@ class Reading:
 def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_interval: float,
                     outputs: Sequence[str] | None = None, final_value: float | None = REST_POINT,
                     rise_samples: int = RISE_SAMPLES) -> Reading:
-    """Launch `values` through the FMU and read it, on a finer grid where the rise needs it.
+    """Launch `values` through the FMU and read it (:func:`read_trajectory`).
 
     Parameters
     ----------
@@ -214,11 +214,8 @@ def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_inte
         Horizon and the grid asked for, s.
     outputs : sequence of str, optional
         What to record (default every output); must include ``position.y``.
-    final_value : float or None
-        As for :func:`readout`.
-    rise_samples : int
-        Launch again on the grid :func:`refined_interval` gives (up to :data:`REFINEMENTS`
-        times); 0 never does.
+    final_value, rise_samples
+        As for :func:`read_trajectory`.
 
     Returns
     -------
@@ -226,6 +223,36 @@ def launch_and_read(simulator, values: Mapping, *, stop_time: float, output_inte
     """
     trajectory = simulator.launch(values, stop_time=stop_time, output_interval=output_interval,
                                   outputs=outputs)
+    return read_trajectory(simulator, trajectory, stop_time=stop_time,
+                           output_interval=output_interval, outputs=outputs,
+                           final_value=final_value, rise_samples=rise_samples)
+
+
+def read_trajectory(simulator, trajectory, *, stop_time: float, output_interval: float,
+                    outputs: Sequence[str] | None = None, final_value: float | None = REST_POINT,
+                    rise_samples: int = RISE_SAMPLES) -> Reading:
+    """Read a launch of `simulator` made on the grid `output_interval`, launching it again on a
+    finer grid (up to :data:`REFINEMENTS` times) where :func:`refined_interval` asks for one.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        The FMU's runner that made `trajectory`.
+    trajectory : Trajectory
+        The launch (to `stop_time`, on the grid `output_interval`, recording `outputs`).
+    stop_time, output_interval : float
+        Its horizon and grid, s.
+    outputs : sequence of str, optional
+        What the reruns record (default every output).
+    final_value : float or None
+        As for :func:`readout`.
+    rise_samples : int
+        As for :func:`refined_interval`; 0 never reruns.
+
+    Returns
+    -------
+    Reading
+    """
     how = readout(trajectory.parameters, simulator.variables, final_value)
     interval = output_interval
     for _ in range(REFINEMENTS):

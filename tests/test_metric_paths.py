@@ -47,8 +47,9 @@ from slingctl import Simulator
 from slingctl.batch import BatchLauncher
 from slingctl.cli import main
 from slingctl.dashboard.app import STOP_KEY, Dashboard
-from slingctl.design import Axis, _Evaluator, parse_requirement
+from slingctl.design import Axis, _Evaluator
 from slingctl.parameters import PRESETS, resolve, settable
+from slingctl.requirements import parse_requirement
 from slingctl.sweep import dask_client, process_pool, run_sweep
 from slingctl.sweep.evaluate import LaunchSettings, evaluate
 from slingctl.sweep.executors import as_executor
@@ -133,9 +134,7 @@ def _value(name, window):
         numbers = st.floats(math.log10(window[1]), math.log10(window[2])).map(lambda e: 10.0 ** e)
     else:
         numbers = st.floats(window[1], window[2])
-    # 12 significant digits, as the design search rounds its designs: its launches are then the
-    # sets themselves
-    return numbers.map(lambda v: float(f"{v:.12g}"))
+    return numbers
 
 
 #: A parameter set: any subset of the settable variables, each in its window.
@@ -404,16 +403,15 @@ def _design_point(fmu, preset: str, values: dict):
             axes.append(Axis(name, min(value, reference), max(value, reference), reference))
         else:
             fixed[name] = value
-    if not axes:  # the search varies at least one parameter: its reference value
-        axes.append(Axis("spider.mass", 1e-7, 1e-5, float(base.get("spider.mass", 1.6e-6))))
-    evaluator = _Evaluator(fmu, fixed, axes, [parse_requirement(r) for r in REQUIREMENTS])
+    if not axes:  # the search varies at least one parameter: here at its reference value
+        mass = float(base.get("spider.mass", table["spider.mass"].start))
+        axes.append(Axis("spider.mass", mass / 10.0, mass * 10.0, mass))
+    evaluator = _Evaluator(fmu, fixed, axes, [parse_requirement(r) for r in REQUIREMENTS],
+                           margin=0.0)
     try:
-        z = [math.log10(float(values.get(a.name, a.reference)) / a.reference) for a in axes]
-        point = evaluator(z)
-        launched = {**values, **evaluator.values(z)}  # the axes' values as the search rounds them
+        return evaluator.at({a.name: float(values.get(a.name, a.reference)) for a in axes})
     finally:
         evaluator.close()
-    return launched, point
 
 
 @seed(SEED)
@@ -421,10 +419,10 @@ def _design_point(fmu, preset: str, values: dict):
 @given(single=singles)
 def test_the_design_search_evaluates_a_design_to_the_metrics_of_the_set(fmu, launcher, single):
     preset, values = single
-    launched, point = _design_point(fmu, preset, values)
+    point = _design_point(fmu, preset, values)
     failed = point.note.startswith("the launch failed")
     result = None if failed else {**point.metrics, "valid": point.valid}
-    check_path("design", fmu, launcher, preset, [launched], [result])
+    check_path("design", fmu, launcher, preset, [values], [result])
 
 
 @seed(SEED)

@@ -22,10 +22,12 @@ from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
 from ..fielddata import FieldTrajectory
+from ..progress import SILENT, Progress
+from ..seeds import seed_type
 from .field import load_field
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_summary
 from .runs import METRICS, Launcher, metrics_as_field
 
 DEFAULT_PARAMETERS = ("Kr", "Kt", "Cw", "x0")
@@ -107,7 +109,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--fit-x", action="store_true", help="fit x(t) as well as y(t)")
     parser.add_argument("--noise", type=float, default=1e-4,
                         help="noise of the synthetic check, m (default 1e-4 = 0.1 mm)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+    parser.add_argument("--seed", type=seed_type, default=0,
+                        help="seed of the synthetic noise (default 0)")
     parser.add_argument("--field", default=None,
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 
@@ -136,7 +139,7 @@ def _parameter_rows(result: FitResult, paper: list, derived: dict, derived_paper
 
 def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
         DEFAULT_PARAMETERS), fit_x: bool = False, noise: float = 1e-4, seed: int = 0,
-        field=None) -> dict:
+        field=None, progress: Progress = SILENT) -> dict:
     """Synthetic check, then the fit to the field launch; see the module docstring.
 
     `quick` samples the launches at 0.5 ms instead of 0.1 ms.
@@ -148,7 +151,10 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     measured = load_field(field)
     folder = results_folder("fit", out)
     axes = ("y", "x") if fit_x else ("y",)
-    with Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4 if quick else 1e-4) as launcher:
+    progress("fitting a synthetic launch (the check), then the field launch")
+    with progress.bar(None, "launches") as bar, \
+            Launcher(PAPER_PRESET, fmu=fmu, output_interval=5e-4 if quick else 1e-4,
+                     bar=bar) as launcher:
         model = DisplacementModel(launcher, fitted, measured.t, axes)
         paper = paper_values(launcher, names)
         synthetic = synthetic_check(model, noise, seed, paper)
@@ -167,6 +173,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     residuals = pd.DataFrame({"time": measured.t, "field_y": measured.y, "field_x": measured.x,
                               **{f"{label.lower().replace(' ', '')}_{axis}": curve[axis]
                                  for label, curve in curves.items() for axis in ("y", "x")}})
+    progress("drawing the figure")
     figure = fit_figure(measured, curves, axes)
     files = [write_csv(table, folder / "fit_parameters.csv"),
              write_csv(errors, folder / "fit_metrics.csv"),
@@ -181,7 +188,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
                "condition_number": result.condition, "success": result.success,
                "message": result.message, "evaluations": result.evaluations,
                "metrics": errors.to_dict(orient="records"), "synthetic_check": synthetic}
-    files.append(write_json(folder / "fit.json", summary))
+    files.append(write_summary(folder / "fit.json", summary))
     headlines = [f"{r['name']} = {r['value']:.4g} ± {r['sigma']:.2g} {r['unit']} "
                  f"(Simulation 2: {r['simulation2']:.4g})" for r in summary["parameters"]]
     headlines.append(f"RMS residual {summary['rms_residual'] * 1e3:.3f} mm (Simulation 2: "

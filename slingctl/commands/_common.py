@@ -10,8 +10,10 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
+from ..launchsize import LaunchSize
 from ..serialization import jsonable
 from ..parameters import PRESETS
+from ..progress import SILENT, Progress, for_command
 from ..simulator import Simulator, time_grid
 from ..units import parse_quantity, quantity_type
 
@@ -67,22 +69,47 @@ def check_launch_options(args: argparse.Namespace, sim: Simulator) -> None:
               + len(sim.bool_outputs))
 
 
-def launch(args: argparse.Namespace, sim: Simulator | None = None):
-    """Run the launch the options describe; returns (simulator, trajectory)."""
+def launch_size(args: argparse.Namespace, sim: Simulator, csv: bool = False) -> LaunchSize:
+    """The estimated size of the launch the options describe (checks its grid)."""
+    columns = 1 + len(sim.real_outputs) + len(sim.bool_outputs)
+    samples = len(time_grid(args.stop_time, args.output_interval, columns=columns))
+    return LaunchSize(samples, columns, args.interface, csv)
+
+
+def launch(args: argparse.Namespace, sim: Simulator | None = None, csv: bool = False):
+    """Run the launch the options describe; returns (simulator, trajectory).
+
+    A launch far beyond the usual (:mod:`slingctl.launchsize`; `csv`: its record will be
+    written as CSV) is announced in one line on stderr first and shows its progress there.
+    """
     sim = sim or simulator(args)
     values = sim.resolve(args.preset, None, args.assignments)
-    return sim, sim.launch(values, stop_time=args.stop_time, output_interval=args.output_interval)
+    size = launch_size(args, sim, csv)
+    if size.large:
+        print(f"slingctl {args.command}: note: "
+              f"{size.note(args.stop_time, args.output_interval)}", file=sys.stderr, flush=True)
+    shown = large_launch_progress(args, size) if args.interface == "me" else SILENT
+    with shown.bar(args.stop_time, "launch (model time)", unit="s") as bar:
+        reached = None if bar is None else (lambda time: bar.update(time - bar.n))
+        trajectory = sim.launch(values, stop_time=args.stop_time,
+                                output_interval=args.output_interval, progress=reached)
+    return sim, trajectory
+
+
+def large_launch_progress(args: argparse.Namespace, size: LaunchSize) -> Progress:
+    """The progress of the command for a large launch (`size`), else silence; silent under
+    --json too."""
+    return for_command(args.command, quiet=getattr(args, "json", False) or not size.large)
 
 
 def read_launch(args: argparse.Namespace, sim: Simulator | None = None,
                 final_value: float | None = 0.0):
-    """Run the launch the options describe and read it as every path does
-    (:func:`slingctl.readout.launch_and_read`: on a finer grid than --output-interval where the
-    rise spans too few samples); returns (simulator, Reading)."""
-    from ..readout import launch_and_read
-    sim = sim or simulator(args)
-    values = sim.resolve(args.preset, None, args.assignments)
-    return sim, launch_and_read(sim, values, stop_time=args.stop_time,
+    """Run the launch the options describe (:func:`launch`) and read it as every path does
+    (:func:`slingctl.readout.read_trajectory`: again on a finer grid than --output-interval
+    where the response needs it); returns (simulator, Reading)."""
+    from ..readout import read_trajectory
+    sim, trajectory = launch(args, sim)
+    return sim, read_trajectory(sim, trajectory, stop_time=args.stop_time,
                                 output_interval=args.output_interval, final_value=final_value)
 
 

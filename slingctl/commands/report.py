@@ -8,26 +8,28 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fielddata import default_field_data_path
-from ..fileio import check_writable_folder, output_path
+from ..fileio import output_path
+from ..outputs import Outputs, add_overwrite_option
+from ..progress import for_command
+from ..requirements import parse_requirement
 from . import _common
+from .design import add_margin_option, check_command
 
 #: Parameters a report's design section varies when --vary is not given.
 DESIGN_AXES = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
 
 
-def _progress(line: str) -> None:
-    print(f"slingctl report: {line} ...", file=sys.stderr, flush=True)
-
-
-def _with_design(args, fmu, base, report):
+def _with_design(args, fmu, base, report, progress):
     """The report with the answer of `slingctl design` for --require (and --vary)."""
-    from ..design import design_and_front, parse_axes, parse_requirement
+    from ..design import design_and_front, parse_axes
     from ..report import with_design
     requirements = [parse_requirement(t) for t in args.require]
     axes = parse_axes(args.vary or DESIGN_AXES, fmu, base)
-    _progress("designing to the specification")
-    result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field)
-    return with_design(report, result, front)
+    progress("designing to the specification")
+    result, front = design_and_front(requirements, axes, base, fmu=fmu, field=args.field,
+                                     margin=args.margin, progress=progress)
+    check = check_command(result, args) if not result.reference.feasible else ""
+    return with_design(report, result, front, check)
 
 
 def _field(path: Path):
@@ -41,27 +43,31 @@ def _field(path: Path):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import build_report, check_output_folder, write_report  # heavy: on demand
+    with Outputs("slingctl report", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
+    from ..report import build_report, claim_folder, write_report  # heavy: on demand
     if args.vary and not args.require:
         raise SlingctlError("--vary needs at least one --require")
-    if args.require:
-        from ..design import parse_requirement
-        for text in args.require:
-            parse_requirement(text)  # a bad requirement fails before any launch
-    check_output_folder(args.output)
-    check_writable_folder(Path(args.output).resolve().parent, Path(args.output))
+    for text in args.require:
+        parse_requirement(text)  # a bad requirement fails before any launch
+    progress = for_command("report", quiet=args.json)
+    claim_folder(out, args.output)
     field = _field(args.field)
     with _common.simulator(args) as sim:
         _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
-        _progress(f"launching preset {args.preset}")
+        progress(f"launching preset {args.preset}")
         trajectory = _common.read_launch(args, sim)[1].trajectory
-        report = build_report(sim, trajectory, field, progress=_progress, settings={
+        report = build_report(sim, trajectory, field, progress=progress, settings={
             "preset": args.preset, "assignments": list(args.assignments),
             "stop_time": args.stop_time, "output_interval": args.output_interval})
     if args.require:
-        report = _with_design(args, sim.fmu, trajectory.parameters, report)
-    _progress(f"writing {args.output}")
-    folder = write_report(report, args.output)
+        report = _with_design(args, sim.fmu, trajectory.parameters, report, progress)
+    progress(f"writing {args.output}")
+    folder = write_report(report, args.output, out)
+    out.commit()
     if args.json:
         _common.print_json(report.data)
     else:
@@ -86,7 +92,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     _common.add_field_option(parser, default_field_data_path())
     parser.add_argument("-o", "--output", type=output_path, default=Path("report"),
                         help="folder to write (default: report/); a previous report there "
-                             "is replaced")
+                             "is replaced when the new one is complete")
+    add_overwrite_option(parser)
     parser.add_argument("--require", action="append", default=[], metavar="SPEC",
                         help="add a design section: the smallest change meeting these "
                              "requirements (as `slingctl design`, e.g. 'overshoot<10%%'; "
@@ -94,4 +101,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--vary", action="append", default=[], metavar="NAME[=LO:HI]",
                         help="a parameter the design section varies (default the radial, "
                              "tension and drag scales, 0.1 to 10 x)")
+    add_margin_option(parser)
     parser.set_defaults(run=run)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..errors import SlingctlError
 from ..parameters import PRESETS
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
 DEFAULT_VALUES = 41
@@ -38,6 +39,11 @@ def reference_design(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    with Outputs("slingctl rlocus", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..paramrange import parse_range
     from ..rootlocus import root_locus
     fmu, base = reference_design(args)
@@ -48,10 +54,12 @@ def run(args: argparse.Namespace) -> int:
                             f"{', '.join(f'{z:g}' for z in levels)}")
     if args.plot is not None:
         from ..controlfigures import check_figure_path
-        check_figure_path(args.plot)
+        out.claim(check_figure_path(args.plot), "figure")
+    from ..progress import for_command
     kwargs = {} if levels is None else {"zeta_levels": levels}
     locus = root_locus(span.name, span.values(), base=base, fmu=fmu, log=span.log,
-                       refine=not args.no_refine, **kwargs)
+                       refine=not args.no_refine, progress=for_command("rlocus", args.json),
+                       **kwargs)
     if args.points:
         unknown = [p for p in args.points if p not in locus.poles]
         if unknown:
@@ -60,19 +68,21 @@ def run(args: argparse.Namespace) -> int:
         locus = _only(locus, args.points)
     if args.plot is not None:
         from ..controlfigures import root_locus_figure, save
-        save(root_locus_figure(locus), args.plot)
+        save(root_locus_figure(locus), args.plot, outputs=out)
+        out.commit()
     if args.json:
         _common.print_json(locus.to_dict())
         return 0
     print(f"root locus over {span.name} = {span.low:g} .. {span.high:g} ({span.n} values, "
           f"{'log' if span.log else 'linear'}); reference {locus.reference_value:g}")
-    print("\nreference design: zeta and wn (rad/s) of each operating point's modes")
-    index = _reference_index(locus)
-    for name in locus.poles:
-        cells = []
-        for j, axis in enumerate("xy"):
-            z, w = locus.zeta[name][index, j], locus.wn[name][index, j]
-            cells.append(f"{axis}: zeta {z:.3g} wn {w:.4g}")
+    print(f"\nreference design ({locus.parameter} = {locus.reference_value:g}): zeta and wn "
+          "(rad/s) of each operating point's modes")
+    for name in dict.fromkeys([*locus.reference_zeta, *locus.poles]):
+        if name not in locus.reference_zeta:
+            print(f"  {name:24s} not visited by the reference launch")
+            continue
+        cells = [f"{axis}: zeta {locus.reference_zeta[name][j]:.3g} wn "
+                 f"{locus.reference_wn[name][j]:.4g}" for j, axis in enumerate("xy")]
         print(f"  {name:24s} " + "   ".join(cells))
     print(f"\ndamping-ratio crossings ({len(locus.crossings)}):")
     for c in locus.crossings:
@@ -82,19 +92,14 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _reference_index(locus) -> int:
-    import numpy as np
-    return int(np.argmin(np.abs(np.log(locus.values / locus.reference_value))
-                         if locus.log and locus.reference_value > 0
-                         else np.abs(locus.values - locus.reference_value)))
-
-
 def _only(locus, names):
     from dataclasses import replace
     return replace(locus, poles={n: locus.poles[n] for n in names},
                    zeta={n: locus.zeta[n] for n in names}, wn={n: locus.wn[n] for n in names},
                    reference_poles={n: v for n, v in locus.reference_poles.items()
                                     if n in names},
+                   reference_zeta={n: v for n, v in locus.reference_zeta.items() if n in names},
+                   reference_wn={n: v for n, v in locus.reference_wn.items() if n in names},
                    crossings=[c for c in locus.crossings if c.point in names])
 
 
@@ -125,4 +130,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "root finding")
     parser.add_argument("--plot", metavar="FILE", help="write the s-plane figure (.png, .svg, "
                                                        ".pdf)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

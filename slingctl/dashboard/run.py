@@ -138,7 +138,7 @@ def launch_metrics(simulator: Simulator, values: Mapping, *,
                    output_interval: float = OUTPUT_INTERVAL,
                    stop_time: float = STOP_TIME) -> tuple:
     """One launch and its step metrics only (what the teaching hints need), read as every path
-    reads it (:func:`slingctl.readout.launch_and_read`: on a finer grid where the rise needs it).
+    reads it (:func:`slingctl.readout.launch_and_read`: on a finer grid where it needs one).
 
     Returns
     -------

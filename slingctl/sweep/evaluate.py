@@ -44,7 +44,7 @@ A fixed 1 ms grid misses the ~1e-3 target by a factor 3-4 at the reference param
 meets it there (at 400 samples per launch instead of 2,000 for 0.1 ms), but no fixed grid holds it
 over a 0.01x-100x stiffness sweep: a web 100 times stiffer rises in 0.75 ms. So the default grid is
 0.5 ms, and a launch is run again on a finer grid where it needs one, by the rule every grid
-reading follows (:func:`slingctl.readout.launch_and_read`): its rise time or its shortest swing
+reading follows (:func:`slingctl.readout.read_trajectory`): its rise time or its shortest swing
 spans fewer than :data:`~slingctl.readout.RISE_SAMPLES` (16) output intervals, or its time to the
 10 % crossing fewer than 8 (the ``output_interval`` column says which grid a row used). That keeps
 every case above within 1.1e-3 (the presets rerun at about 0.34 ms, for their 2.7 ms to the 10 %

@@ -12,17 +12,20 @@ The executor is a local process pool, or a Dask cluster (a ``LocalCluster`` or a
 from __future__ import annotations
 
 import concurrent.futures as cf
-import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from .. import __version__, provenance
 from ..errors import SlingctlError
 from ..fileio import write_text
+from ..progress import SILENT, Progress, advance
+from ..seeds import check_seed
+from ..serialization import write_json
 from .evaluate import LaunchSettings
 from .worker import run_block
 
@@ -36,6 +39,8 @@ CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
 BLOCK = 4096
 #: Blocks in flight per worker.
 IN_FLIGHT = 3
+#: The files of a study's folder (the sidecar of the indices included).
+STUDY_FILES = frozenset({"outputs.npy", "indices.csv", "indices.csv.json", "study.json"})
 #: Bootstrap resamples of the confidence intervals: SALib holds about five arrays of
 #: N x resamples values, so this bounds the analysis' memory (some 250 MB at N = 2^17).
 RESAMPLES = 40
@@ -56,7 +61,10 @@ class StudyResult:
     peak_rss : float
         Peak resident memory of this (the client's) process, bytes.
     indices : pandas.DataFrame
-        ``output, factor, S1, S1_conf, ST, ST_conf``.
+        ``output, factor, S1, S1_conf, ST, ST_conf, capped_fraction``.
+    capped : dict
+        Per output of :data:`CAPPED`, the fraction of launches whose metric does not exist
+        (never reaches 90 %, never settles) and entered the indices capped at the horizon.
     """
 
     folder: Path
@@ -65,6 +73,7 @@ class StudyResult:
     seconds: float
     peak_rss: float
     indices: object
+    capped: dict = field(default_factory=dict)
 
     @property
     def rate(self) -> float:
@@ -84,10 +93,10 @@ def peak_rss() -> float:
 
 def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str],
                points: np.ndarray, outputs: np.ndarray, block: int = BLOCK,
-               workers: int = 2) -> None:
+               workers: int = 2, bar=None) -> None:
     """Launch every row of `points` in blocks on `executor` (with `workers` workers), writing
     each block's metrics into `outputs` (an array or memory map of ``len(points)`` rows) as it
-    arrives."""
+    arrives, and advancing `bar` (:meth:`slingctl.progress.Progress.bar`) by its launches."""
     window = IN_FLIGHT * max(1, workers)
     starts = iter(range(0, len(points), block))
     running: dict = {}
@@ -110,6 +119,7 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
                 start = running.pop(future)
                 values = future.result()
                 outputs[start:start + len(values)] = values
+                advance(bar, len(values))
                 submit()
     finally:
         for future in running:
@@ -118,15 +128,15 @@ def run_blocks(executor, fmu: str, settings: LaunchSettings, names: Sequence[str
 
 def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None,
                 preset: str = "sim1", stop_time: float = 0.2, seed: int = 0,
-                block: int = BLOCK) -> StudyResult:
+                block: int = BLOCK, progress: Progress = SILENT) -> StudyResult:
     """Sobol first-order and total indices of the launch metrics from a Saltelli sample.
 
     Parameters
     ----------
     folder : path-like
         Output folder (created): ``outputs.npy`` (launches x :data:`OUTPUTS`, NaN where a
-        metric does not exist), ``indices.csv`` and ``study.json`` (counts, rate, capped
-        fractions, the client's peak memory).
+        metric does not exist), ``indices.csv`` and ``study.json`` (:func:`study_record`).
+        The same arguments give the same bytes in all three.
     n : int
         Base points of the sample (a power of 2): ``n * (len(factors) + 2)`` launches.
     executor : concurrent.futures.Executor or distributed.Client
@@ -139,13 +149,16 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
         Default: those of ``slingctl analysis sensitivity`` (radial and tension moduli, web
         drag, release point).
     preset, stop_time, seed
-        Base parameters, horizon, seed of the sample and of the bootstrap.
+        Base parameters, horizon, seed of the sample and of the bootstrap (0 to 2**32 - 1).
+    progress : Progress
+        Where the launches are shown (default: nowhere).
     """
     from ..analysis import sobol
     from ..analysis.sensitivity import FACTORS
     from .executors import as_executor
 
     factors = tuple(FACTORS if factors is None else factors)
+    seed = check_seed(seed)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     points = sobol.sample(factors, n, seed=seed)
@@ -153,8 +166,9 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
                                         shape=(len(points), len(OUTPUTS)))
     settings = LaunchSettings(preset=preset, stop_time=stop_time)
     started = time.perf_counter()
-    run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
-               [f.parameter for f in factors], points, outputs, block, workers)
+    with progress.bar(len(points), "sobol") as bar:
+        run_blocks(as_executor(executor), str(Path(fmu).resolve()), settings,
+                   [f.parameter for f in factors], points, outputs, block, workers, bar)
     seconds = time.perf_counter() - started
     outputs.flush()
     failed = int(np.sum(np.isnan(outputs[:, OUTPUTS.index("peak")])))
@@ -169,12 +183,23 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
             capped[name] = float(missing.mean())
             values = np.where(missing, stop_time, values)
         columns[name] = values
+    progress("Sobol indices (bootstrap intervals)")
     table = sobol.indices(factors, columns, seed, resamples=RESAMPLES)
+    table["capped_fraction"] = table.output.map(capped).fillna(0.0)
     write_text(folder / "indices.csv", table.to_csv(index=False))
-    result = StudyResult(folder, len(points), failed, seconds, peak_rss(), table)
-    write_text(folder / "study.json", json.dumps({
-        "n": n, "launches": len(points), "factors": [f.parameter for f in factors],
-        "preset": preset, "seconds": seconds, "rate": result.rate, "capped": capped,
-        "client_peak_rss_bytes": result.peak_rss}, indent=2) + "\n")
-    return result
+    write_json(folder / "study.json",
+               study_record(n, len(points), factors, preset, stop_time, seed, fmu, capped))
+    return StudyResult(folder, len(points), failed, seconds, peak_rss(), table, capped)
+
+
+def study_record(n: int, launches: int, factors, preset: str, stop_time: float, seed: int,
+                 fmu, capped: dict) -> dict:
+    """What ``study.json`` holds: everything that made the study, so the same command makes
+    the same bytes (the seed of the sample and of the bootstrap included), and the capped
+    fractions. How long it took is no part of it (it is printed)."""
+    return {"made_by": "slingctl sobol", "slingctl_version": __version__,
+            **provenance.fmu_identity(fmu, "cs"), "n": n, "launches": launches,
+            "factors": [f.parameter for f in factors], "preset": preset,
+            "stop_time_s": stop_time, "seed": seed, "bootstrap_resamples": RESAMPLES,
+            "capped": capped}
 

@@ -125,8 +125,8 @@ def shortest_feature(t, y, how: Readout) -> float:
     """The shortest time a grid must resolve to read a sampled response: its rise time, the
     time from the release to the lower rise limit over :data:`START_FRACTION` (the response
     starts as t², whose crossings a line between samples reads badly), and the times between
-    successive extrema after the release that swing by more than :data:`SWING` of the step
-    (NaN if there is none).
+    successive extrema (the release the first) that swing by more than :data:`SWING` of the
+    step (NaN if there is none).
 
     Parameters
     ----------
@@ -140,13 +140,11 @@ def shortest_feature(t, y, how: Readout) -> float:
         return math.nan
     t = np.asarray(t, dtype=float)
     r = (np.asarray(y, dtype=float) - metrics.initial_value) / metrics.step
-    turns = [k for k in local_extrema(r) if t[k] > how.release_time]
-    times, last = [], None
-    for k in turns:
-        if last is None or abs(r[k] - r[last]) > SWING:
-            if last is not None:
-                times.append(t[k] - t[last])
-            last = k
+    times, last = [], (how.release_time, 0.0)  # the release starts the first swing, at rest
+    for k in local_extrema(r):
+        if t[k] > how.release_time and abs(r[k] - last[1]) > SWING:
+            times.append(t[k] - last[0])
+            last = (t[k], r[k])
     # a time read as zero or less (a crossing put before the release, between the samples the
     # release falls between) is shorter than the grid can place: one interval
     spacing = float(t[1] - t[0])

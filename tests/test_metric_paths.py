@@ -11,21 +11,24 @@ NAME=VALUE ... --json`` run in this process.
 
 Tolerance
 ---------
-Every metric is compared in units of the step ``y_eq - y(0)``: values (peak, overshoot,
-undershoot) directly, times through the set's response ``r(t) = (y(t) - y(0)) / step``, read
-exactly (the batch library's dense output) at both times: a time agrees when the response at the
-path's time is within :data:`EPSILON` of the response at `metrics`' time. On a steep crossing that
-is a tight time tolerance (``EPSILON / r'``: 0.05 µs at the reference's 10 % crossing), on a flat
-peak, two nearly equal peaks or a touch of a band edge a loose one, as the metric itself is
-ill-conditioned there. The rise time, a difference, may differ by the sum of the two crossings'
-time tolerances.
+Every metric is compared in units of the step ``y_eq - y(0)`` (or of the response's largest
+swing from its start, where a web pushed by an input force swings many steps): values (peak,
+overshoot, undershoot) directly, times through the set's response ``r(t) = (y(t) - y(0)) / step``
+read exactly (the batch library's dense output) at both times. A time agrees when the response
+at the path's time is within :data:`EPSILON` of the response at `metrics`' time: on a steep
+crossing a tight time tolerance (``EPSILON / r'``: 30 µs at Simulation 1's 10 % and 90 %
+crossings, 0.25 ms at its ±1 BL settling), on a flat peak, two nearly equal peaks or a touch of
+a band edge a loose one, as the metric itself is conditioned. The rise time, a difference, may
+differ by the sum of its two crossings' tolerances. The paper's settling rule counts every
+extremum: two readings may settle at different in-band extrema where a wiggle shorter than one
+grid's interval comes first, and that alone is accepted for it.
 
-`metrics` reads its 0.1 ms grid (finer where the rise spans fewer than 16 samples, as every grid
-path does), the grid paths read 0.5 ms (sweep, refined likewise), 0.1 ms (design) and 0.25 ms
-(dashboard); the batch paths locate exact events. Over the sets drawn here the largest
-difference was 1.3e-4 of the step (a 0.5 ms grid against the 0.1 ms one, both with 16 samples
-in the rise at the least); :data:`EPSILON` is 1e-3, well above it and far below what a wrong
-reading moves (a 10 ms shift of the release moves the response by tenths of the step).
+`metrics` reads its 0.1 ms grid, the grid paths 0.5 ms (sweep), 0.1 ms (design) and 0.25 ms
+(dashboard), each finer where the response needs it (:mod:`slingctl.readout`); the batch paths
+locate exact events. A line between 8 samples of the t² start reads a crossing to about 4e-4 of
+the step, on each of two grids; over the sets drawn here the largest difference was 5.4e-4.
+:data:`EPSILON` is 2e-3: above both, and far below what a wrong reading moves (a release 10 ms
+late moves Simulation 1's response at its metric times by 0.011 to 0.83 of the step).
 
 The validity flag is compared too, except within :data:`VALIDITY_MARGINS` of a threshold: the
 batch library takes a launch's extremes at the solver's step ends, the grid paths at samples,
@@ -96,7 +99,7 @@ WINDOWS = {
 SMALLEST_STEP = 1e-3
 STOP_TIME = 0.2
 #: Largest difference of a metric between two paths, as a fraction of the step (module doc).
-EPSILON = 1e-3
+EPSILON = 2e-3
 #: How near a validity threshold the paths may disagree: |x| / Lre and the energy gain.
 VALIDITY_MARGINS = {"anchor": 1e-2, "energy": 0.02}
 #: Parameter sets per call of a batch path, and calls: 200 sets per path.
@@ -252,7 +255,14 @@ class Response:
 
 def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
     """The metrics of `got` (a path's, by name; NaN where none) that disagree with the
-    `metrics` command's interpolated `reference`, as text."""
+    `metrics` command's interpolated `reference`, as text.
+
+    Errors are in units of the response's reach: the step, or the response's largest excursion
+    from its start where that is larger (a web pushed by an input force may swing many steps
+    the wrong way, and a reading's error grows with the swing)."""
+    step = response.step
+    reach = max([1.0] + [abs(v) for v in (reference["peak"] and reference["peak"] / step,
+                                          reference["undershoot"]) if v is not None])
     wrong = []
     for name in METRICS:
         if name not in got:
@@ -262,21 +272,21 @@ def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
             if math.isnan(want) != math.isnan(value):
                 wrong.append(f"{name} {value!r}, metrics {want!r}")
             continue
-        if name in VALUES:  # as fractions of the step
-            scale = abs(response.step) if name == "peak" else 1.0
-            error = abs(value - want) / scale / max(1.0, abs(want) / scale)
+        if name in VALUES:  # fractions of the step
+            error = abs(value - want) / (abs(step) if name == "peak" else 1.0)
         elif name == "rise_time":
             allowed = (response.time_tolerance(reference["rise_start_time"])
                        + response.time_tolerance(reference["rise_end_time"]))
             error = EPSILON * abs(value - want) / allowed
         else:
-            error = abs(response.at(value) - response.at(want)) / max(1.0, abs(response.at(want)))
-            to_peak = abs(reference["peak"] / response.step) / reference["peak_time"]
+            error = abs(response.at(value) - response.at(want))
+            to_peak = abs(reference["peak"] / step) / reference["peak_time"]
             if name == "settling_time_paper" and all(
                     response.in_band_turn(t, to_peak) for t in (value, want)):
                 continue  # the rule's first in-band extremum: a wiggle one grid does not see
-        if not error <= EPSILON:
-            wrong.append(f"{name} {value!r}, metrics {want!r} ({error:.2g} of the step)")
+        if not error <= EPSILON * reach:
+            wrong.append(f"{name} {value!r}, metrics {want!r} ({error / reach:.2g} of the "
+                         f"reach, {reach:.3g} steps)")
     return wrong
 
 

@@ -492,3 +492,13 @@ def test_a_swept_release_time_leaves_the_metrics_as_metrics_gives_them(fmu, tmp_
     assert single["peak_time"] == pytest.approx(0.02167, abs=5e-6)
     for name in TIMES:
         assert rows[name].to_numpy() == pytest.approx(single[name], abs=1e-6), name
+
+
+def test_metrics_says_when_it_read_a_finer_grid_than_asked(fmu, capsys):
+    """A web 100 times stiffer rises in under a millisecond: read on a grid that gives the rise
+    16 samples, which the JSON and the table both say."""
+    reading = metrics_command(fmu, "sim1", {"radial.stiffnessScale": 100.0})
+    rise = reading["model"]["interpolated"]["rise_time"]
+    assert reading["output_interval"] <= rise / 16 < 1e-4
+    assert main(["metrics", "--fmu", str(fmu), "--set", "radial.stiffnessScale=100"]) == 0
+    assert "read on a finer grid" in capsys.readouterr().out

@@ -7,7 +7,6 @@ import math
 
 from ..metrics import both_conventions
 from ..provenance import column_units
-from ..readout import RISE_SAMPLES
 from ..validity import check_launch
 from . import _common
 
@@ -78,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_table(columns)
         if reading.output_interval < args.output_interval:
-            print(f"read on a {reading.output_interval * 1e3:.3g} ms grid: the rise spans fewer "
-                  f"than {RISE_SAMPLES} samples of --output-interval")
+            print(f"read on a finer grid, {reading.output_interval * 1e3:.3g} ms: the rise, the "
+                  "start or a swing of this launch spans too few samples of --output-interval")
         print("\nvalidity: " + ("inside what the formulation represents" if validity.valid
                                 else f"NOT VALID: {validity.reason}. To do: {validity.advice}"))
     return 0

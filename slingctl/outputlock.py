@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .errors import SlingctlError
+from .errors import SlingctlError, write_error
 
 if os.name == "nt":  # pragma: no cover - exercised on Windows only
     import msvcrt
@@ -105,10 +105,8 @@ class OutputLock:
         while True:
             try:
                 descriptor = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
-            except OSError as exc:
-                raise SlingctlError(f"cannot write {self.output}: {exc.strerror} (making its "
-                                    f"lock file {self.path.name}): choose a folder you can "
-                                    "write to") from None
+            except OSError as exc:  # named as the output's: the lock file is slingctl's
+                raise write_error(exc, self.output) from None
             if not _try_lock(descriptor):
                 holder = _holder(descriptor)
                 os.close(descriptor)
@@ -117,9 +115,13 @@ class OutputLock:
             if _same_file(descriptor, self.path):
                 break
             os.close(descriptor)  # taken over from a holder that removed it: lock the new one
-        os.ftruncate(descriptor, 0)
-        os.write(descriptor, f"{os.getpid()} {self.command}\n".encode())
         self._descriptor = descriptor
+        try:
+            os.ftruncate(descriptor, 0)
+            os.write(descriptor, f"{os.getpid()} {self.command}\n".encode())
+        except OSError as exc:  # e.g. a full disk: leave no lock file behind
+            self.release()
+            raise write_error(exc, self.output) from None
         return self
 
     def release(self) -> None:

@@ -92,7 +92,7 @@ CASES = [
     ("launch-folder-fmu", ["launch", "--fmu", "folder.fmu"], "is not a readable FMU"),
     ("launch-missing-fmu", ["launch", "--fmu", "missing.fmu"], "FMU not found: missing.fmu"),
     # -- field records
-    ("metrics-binary-csv", ["metrics", "--field", "binary.csv"], "is not a text CSV file"),
+    ("metrics-binary-csv", ["metrics", "--field", "binary.csv"], "is not UTF-8 text"),
     ("metrics-empty-csv", ["metrics", "--field", "empty.csv"], "the file is empty"),
     ("damping-columns-csv", ["damping", "--field", "columns.csv"], "missing column(s) time_s"),
     ("metrics-words-csv", ["metrics", "--field", "words.csv"], "line 3: column x_m holds"),
@@ -102,7 +102,7 @@ CASES = [
     ("report-txt-field", ["report", "--field", "field.txt", "-o", "rep"],
      "unsupported file type '.txt'"),
     ("table2-missing-field", ["table2", "--field", "missing.csv"], "field data file not found"),
-    ("dashboard-binary-field", ["dashboard", "--field", "binary.csv"], "is not a text CSV"),
+    ("dashboard-binary-field", ["dashboard", "--field", "binary.csv"], "is not UTF-8 text"),
     # -- output paths
     ("launch-empty-output", ["launch", "-o", ""], "argument -o/--output: the path is empty"),
     ("launch-folder-output", ["launch", "-o", "a-folder"], "it is a folder"),
@@ -131,6 +131,8 @@ CASES = [
      "damaged.csv.json is damaged"),
     ("describe-no-record", ["sweep", "--describe", "existing.csv"], "has no record"),
     ("describe-damaged", ["sweep", "--describe", "damaged.csv"], "is damaged"),
+    ("describe-missing", ["sweep", "--describe", "missing.csv"],
+     "missing.csv not found: check the path"),
     # -- past the memory limit
     ("launch-memory", ["launch", "--stop-time", "1000", "--output-interval", "1us"],
      "GiB, over the limit of 2 GiB"),
@@ -155,6 +157,13 @@ CASES = [
     ("sweep-local-cluster", ["sweep", *GRID, "--local-cluster", "0", "-o", "s.csv",
                              "--no-progress"], "at least 1 worker"),
     ("launch-negative-stop", ["launch", "--stop-time", "-1"], "stop time must be a positive"),
+    # a negative quantity is the option's value, not an unknown option
+    ("launch-negative-stop-unit", ["launch", "--stop-time", "-1ms"],
+     "stop time must be a positive number of seconds, not -0.001"),
+    ("launch-negative-stop-exponent", ["launch", "--stop-time", "-1e-3"],
+     "stop time must be a positive number of seconds, not -0.001"),
+    ("launch-release-after-stop", ["launch", "--set", "release.time=1s"],
+     "release.time = 1 s is not before the stop time 0.2 s"),
     ("launch-stop-unit", ["launch", "--stop-time", "5kg"], "unit 'kg' does not convert"),
     ("launch-stop-word", ["launch", "--stop-time", "soon"], "'soon' is not a number"),
     ("launch-grid", ["launch", "--stop-time", "1ms", "--output-interval", "0.3ms"],
@@ -185,6 +194,44 @@ CASES = [
     ("sweep-nothing", ["sweep", "-o", "s.csv", *QUICK], "nothing to sweep"),
     ("sweep-lhs-without-samples", ["sweep", "--lhs", "radial.E=1GPa:2GPa", "-o", "s.csv",
                                    *QUICK], "need --samples N"),
+    # -- options that would be ignored, or given twice
+    ("bode-curves-without-json", ["bode", "--curves"], "--curves adds every omega, magnitude "
+     "and phase to the JSON: it needs --json"),
+    ("launch-set-twice", ["launch", "--set", "radial.E=4GPa", "--set", "radial.E = 5GPa"],
+     "radial.E is set twice ('radial.E=4GPa' and 'radial.E = 5GPa'): set each parameter once"),
+    ("closedloop-controller-set-twice", ["closedloop", "--controller-set", "controller.kp=1",
+                                         "--controller-set", "controller.kp=2"],
+     "controller.kp is set twice"),
+    ("describe-with-others", ["sweep", "--describe", "existing.csv", *GRID, "--workers", "2"],
+     "takes no other option but --json: drop --grid, --workers"),
+    ("sweep-seed-without-sample", ["sweep", *GRID, "--seed", "3", "-o", "s.csv", *QUICK],
+     "--seed seeds a sample: it needs --lhs or --sobol"),
+    ("closedloop-run-and-set", ["closedloop", "--run", "loop.ssp", "--set", "web.dragScale=2",
+                                "--stop-time", "0.1"],
+     "--set and --stop-time do not apply to --run, which runs the SSP as it is"),
+    ("fmi-version-with-fmu", ["metrics", "--fmu", "any.fmu", "--fmi-version", "3"],
+     "--fmi-version picks a built FMU and does not apply with --fmu"),
+    ("design-plot-pareto-skipped", ["design", "--require", "overshoot<20%", "--vary",
+                                    "web.dragScale", "--no-pareto", "--plot-pareto", "p.png"],
+     "--plot-pareto draws the Pareto front, which --no-pareto skips"),
+    ("design-plot-map-one-axis", ["design", "--require", "overshoot<20%", "--vary",
+                                  "web.dragScale", "--plot-map", "m.png"],
+     "--plot-map draws maps over two varied parameters"),
+    # -- '-' (standard output) where a command writes files
+    ("launch-stdout-and-json", ["launch", "-o", "-", "--json"],
+     "-o - writes the CSV to standard output, where --json would write too"),
+    ("launch-stdout-overwrite", ["launch", "-o", "-", "--overwrite"],
+     "--overwrite does not apply to -o -, which replaces no file: drop it"),
+    ("sweep-stdout", ["sweep", *GRID, "-o", "-", *QUICK], "'-' means standard output"),
+    ("report-stdout", ["report", "-o", "-"], "'-' means standard output"),
+    ("sobol-stdout", ["sobol", "-o", "-"], "'-' means standard output"),
+    ("fmu-export-stdout", ["fmu", "export", "-"], "'-' means standard output"),
+    ("closedloop-figure-stdout", ["closedloop", "--figure", "-"], "'-' means standard output"),
+    ("bode-plot-stdout", ["bode", "--plot", "-"], "'-' means standard output"),
+    ("rlocus-plot-stdout", ["rlocus", "--vary", "web.dragScale=0.5:2", "--plot", "-"],
+     "'-' means standard output"),
+    ("analysis-out-stdout", ["analysis", "formulations", "--quick", "--out", "-"],
+     "'-' means standard output"),
     # -- usage errors (argparse, in the same one-line form)
     ("launch-preset", ["launch", "--preset", "sim9"], "invalid choice: 'sim9'"),
     ("sweep-resume-overwrite", ["sweep", *GRID, "--resume", "--overwrite"],
@@ -193,13 +240,33 @@ CASES = [
 ]
 
 
+def test_launch_writes_its_csv_to_stdout_with_dash(work, fmu_paths, capsys):
+    """`launch -o -` wrote a file named '-'; standard output claims, locks and stages no file."""
+    assert main(["launch", "--stop-time", "20ms", "-o", "l.csv"]) == 0
+    capsys.readouterr()
+    before = sorted(work.rglob("*"))
+    assert main(["launch", "--stop-time", "20ms", "-o", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.encode() == (work / "l.csv").read_bytes()
+    assert captured.err == "" and sorted(work.rglob("*")) == before  # no '-', sidecar, lock
+
+
+def test_a_negative_quantity_is_a_value_not_an_option(fmu_paths, capsys):
+    import json
+    assert main(["metrics", "--final-value", "-5mm", "--stop-time", "50ms", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["final_value"] == "-5mm"
+    assert out["model"]["on-sample"]["final_value"] == pytest.approx(-5e-3, abs=1e-15)
+
+
 @pytest.mark.parametrize("argv, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_expected_failure_is_one_line_exit_2_and_leaves_files_alone(work, fmu_paths, capsys,
                                                                     argv, message):
     read_only = _read_only_folder(work)
     argv = [a.replace("{ro}", str(read_only)) for a in argv]
     message = message.replace("{ro}", str(read_only))
-    if "--fmu" not in argv and argv[0] not in ("analysis",) and "--describe" not in argv:
+    if "--fmu" not in argv and argv[0] not in ("analysis", "closedloop", "fmu") and \
+            "--describe" not in argv:
         argv += ["--fmu", str(fmu_paths[2])]
     before = _snapshot(work)
     code = _run(argv)

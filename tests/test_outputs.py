@@ -84,8 +84,8 @@ WRITERS = [
     ("rlocus --plot", lambda o: ["rlocus", "--vary", "tension.stiffnessScale=0.5:2:3",
                                  "--plot", str(o.with_suffix(".svg"))], "svg"),
     ("design --plot-map", lambda o: ["design", "--require", "overshoot<10%", "--vary",
-                                     "web.dragScale", "--plot-map", str(o.with_suffix(".pdf"))],
-     "pdf"),
+                                     "web.dragScale", "--vary", "tension.stiffnessScale",
+                                     "--plot-map", str(o.with_suffix(".pdf"))], "pdf"),
     ("analysis", lambda o: ["analysis", "fig45", "--quick", "--out", str(o)], "results"),
     ("fmu export", lambda o: ["fmu", "export", str(o)], "fmus"),
 ]

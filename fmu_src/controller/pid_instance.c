@@ -1,7 +1,7 @@
 /* The controller's side of the shared FMU glue: the fmu_model_* hooks of instance.h on the law
- * of pid.c. A sampled controller has no continuous states: it is a Co-Simulation FMU, and the
- * Model Exchange functions the glue links against refuse (fmi*Instantiate never creates a Model
- * Exchange instance of it). */
+ * of pid.c. A sampled controller has no continuous states: it is a Co-Simulation FMU without
+ * directional derivatives (model_instance.h says so, and the glue refuses those calls). */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -39,24 +39,30 @@ static double sample_time(const InstanceData *d, long k) {
     return d->startTime + (double)k * d->p.samplePeriod;
 }
 
+/* Most samples one doStep takes (about a second of computing); a longer step is discarded. */
+#define MAX_SAMPLES_PER_STEP 1e8
+
 /* Samples at every instant in [currentTime, tEnd) from the inputs held over the step (set at
- * currentTime); the new output is visible at tEnd. A step that does not start on a sample
- * instant but contains one would sample inputs from the wrong time: that is an error. */
+ * currentTime), so the step may be of any size and need not start on a sample instant; the
+ * output of the last of them is visible at tEnd. An instant within instance_time_slack of tEnd
+ * belongs to the next step: a master whose communication points drift from the exact ones by
+ * rounding (it adds up its step sizes) still samples each instant once, in the step it means. */
 Status fmu_model_do_step(Instance *inst, double currentTime, double tEnd) {
     InstanceData *d = &inst->data;
-    const double slack = 1e-9 * d->p.samplePeriod;
-    while (sample_time(d, d->x.samples) < tEnd - slack) {
-        const double t = sample_time(d, d->x.samples);
-        if (fabs(t - currentTime) > slack) {
-            char detail[200];
-            snprintf(detail, sizeof detail,
-                     "at t = %.9g s: the sample instant %.9g s falls inside the step; "
-                     "controller.samplePeriod = %g s must be a multiple of the communication step",
-                     currentTime, t, d->p.samplePeriod);
-            return instance_fail(inst, "doStep failed %s", detail);
-        }
-        pid_sample(&d->p, &d->u, t, &d->x);
+    const double last = tEnd - instance_time_slack(tEnd);
+    const double samples = (last - sample_time(d, d->x.samples)) / d->p.samplePeriod;
+    if (samples > MAX_SAMPLES_PER_STEP || (double)d->x.samples + samples >= (double)LONG_MAX) {
+        char detail[200];
+        snprintf(detail, sizeof detail,
+                 "at t = %.9g s: the step of %g s holds %.3g samples of controller.samplePeriod "
+                 "= %g s (one doStep takes at most %.0e)",
+                 currentTime, tEnd - currentTime, samples, d->p.samplePeriod, MAX_SAMPLES_PER_STEP);
+        instance_log(inst, STATUS_DISCARD, "logStatusDiscard",
+                     "doStep discarded %s: the FMU stays at that time; use shorter steps", detail);
+        return STATUS_DISCARD;
     }
+    while (sample_time(d, d->x.samples) < last)
+        pid_sample(&d->p, &d->u, sample_time(d, d->x.samples), &d->x);
     return STATUS_OK;
 }
 
@@ -75,68 +81,4 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     return pid_check_parameters(&d->p) && (d->mode & MODES_INITIALIZED)
                ? "its parameters do not describe a controller"
                : NULL;
-}
-
-/* ---- Model Exchange: not provided --------------------------------------------------------- */
-
-static Status no_model_exchange(Instance *inst, const char *function) {
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "%s: this FMU is a sampled controller for Co-Simulation only", function);
-    return STATUS_ERROR;
-}
-
-Status instance_set_time(Instance *inst, double time) {
-    (void)time;
-    return no_model_exchange(inst, "setTime");
-}
-
-Status instance_set_states(Instance *inst, const double *states, size_t n) {
-    (void)states;
-    (void)n;
-    return no_model_exchange(inst, "setContinuousStates");
-}
-
-Status instance_get_states(Instance *inst, double *states, size_t n) {
-    (void)states;
-    (void)n;
-    return no_model_exchange(inst, "getContinuousStates");
-}
-
-Status instance_get_derivatives(Instance *inst, double *derivatives, size_t n) {
-    (void)derivatives;
-    (void)n;
-    return no_model_exchange(inst, "getDerivatives");
-}
-
-Status instance_get_event_indicators(Instance *inst, double *indicators, size_t n) {
-    (void)indicators;
-    (void)n;
-    return no_model_exchange(inst, "getEventIndicators");
-}
-
-Status instance_get_nominals(Instance *inst, double *nominals, size_t n) {
-    (void)nominals;
-    (void)n;
-    return no_model_exchange(inst, "getNominalsOfContinuousStates");
-}
-
-bool instance_next_time_event(const Instance *inst, double *time) {
-    (void)inst;
-    (void)time;
-    return false;
-}
-
-Status instance_directional_derivative(Instance *inst, const unsigned *unknowns, size_t nUnknown,
-                                       const unsigned *knowns, size_t nKnown,
-                                       const double *seed, double *sensitivity) {
-    (void)unknowns;
-    (void)nUnknown;
-    (void)knowns;
-    (void)nKnown;
-    (void)seed;
-    (void)sensitivity;
-    instance_log(inst, STATUS_ERROR, "logStatusError",
-                 "getDirectionalDerivative: not provided by the controller "
-                 "(providesDirectionalDerivative is false)");
-    return STATUS_ERROR;
 }

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
@@ -84,6 +85,9 @@ def _sine_tests(args, sim, models, responses) -> list:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.curves and not args.json:
+        raise SlingctlError("--curves adds every omega, magnitude and phase to the JSON: it "
+                            "needs --json (or write the curves as a figure with --plot FILE)")
     with Outputs("slingctl bode", args.overwrite) as out:
         return _run(args, out)
 
@@ -229,7 +233,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "filter time constant, s), comma-separated (default kp=1)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also every omega, magnitude and phase")
-    parser.add_argument("--plot", metavar="FILE",
+    parser.add_argument("--plot", type=output_path, metavar="FILE",
                         help="write the Bode plot (.png, .svg or .pdf)")
     add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     sim, reading = _common.read_launch(args, final_value=final)
     trajectory, band = reading.trajectory, reading.readout.absolute_band
     model = reading.conventions()
-    validity = check_launch(trajectory, sim.variables)
+    validity = check_launch(trajectory, sim.variables, args.preset)
     model_json = {c: m.to_dict() for c, m in model.items()}
     result = {"final_value": args.final_value, "absolute_band": band,
               "output_interval": reading.output_interval,

@@ -34,20 +34,24 @@ enum {
 };
 
 /* What a launch tracks on each accepted step: the metric events, and at each step end the
- * largest |x|, the largest total energy and the smallest dissipated energy (slingctl's validity
- * checks; step ends are as dense as the solver's steps). */
+ * largest |x|, the largest total energy less the work of the input forces and the smallest
+ * dissipated energy (slingctl's validity checks; step ends are as dense as the solver's
+ * steps). The inputs are held over the launch, so their work is force x displacement from the
+ * release point (x0, y0). */
 typedef struct {
     EventMetrics events;
     const InstanceData *d;
-    double xMax, energyMax, dissipatedMin;
+    double x0, y0, xMax, energyMax, dissipatedMin;
 } Launch;
 
 static void track_energy(Launch *launch, const double s[N_STATES], bool held) {
     const InstanceData *d = launch->d;
     ModelOutputs o;
+    const double work = d->u.forceX * (s[IX] - launch->x0) + d->u.forceY * (s[IY] - launch->y0);
     model_outputs(&d->p, &d->d, &d->u, s, held, &o);
     launch->xMax = fmax(launch->xMax, fabs(s[IX]));
-    launch->energyMax = fmax(launch->energyMax, o.energyKinetic + o.energyElastic + s[IEDISS]);
+    launch->energyMax =
+        fmax(launch->energyMax, o.energyKinetic + o.energyElastic + s[IEDISS] - work);
     launch->dissipatedMin = fmin(launch->dissipatedMin, s[IEDISS]);
 }
 
@@ -65,7 +69,8 @@ typedef struct {
 /* instance_log needs a logger function; the messages go to keep_message, so it is never called. */
 static void unused_logger(void) {}
 
-/* Keeps the first error message of a launch. */
+/* Keeps the first error message of a launch (every log category is on: the others are dropped
+ * here). */
 static void keep_message(void *environment, LoggerFunction loggerFunction, const char *instanceName,
                          Status status, const char *category, const char *message) {
     MessageBuffer *buffer = environment;
@@ -109,7 +114,7 @@ static bool set_values(Instance *inst, const double *values, const unsigned *vrs
         }
         if (status > STATUS_WARNING) return false;
     }
-    return instance_setup_experiment(inst, 0.0, false, 0.0) <= STATUS_WARNING &&
+    return instance_setup_experiment(inst, 0.0, false, 0.0, false, 0.0) <= STATUS_WARNING &&
            instance_enter_initialization(inst) <= STATUS_WARNING &&
            instance_exit_initialization(inst) <= STATUS_WARNING;
 }
@@ -127,7 +132,7 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
                                     int withMetrics, double *metrics, char *messages,
                                     size_t messageSize) {
     MessageBuffer buffer = {messages, messageSize};
-    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
+    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, true, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
     size_t failed = 0;
     if (!inst) return nSets;
@@ -147,6 +152,8 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
             eventmetrics_start(em, d->s[IY], yEq[k], fmax(0.0, d->p.releaseTime), stopTime,
                                riseLow, riseHigh, band);
             launch.d = d;
+            launch.x0 = d->s[IX];
+            launch.y0 = d->s[IY];
             launch.xMax = launch.energyMax = -INFINITY;
             launch.dissipatedMin = INFINITY;
             track_energy(&launch, d->s, true);
@@ -203,7 +210,7 @@ EXPORT int slingctl_batch_trajectory(size_t nColumns, const double *values, cons
                                      size_t nTimes, double *states, char *message,
                                      size_t messageSize) {
     MessageBuffer buffer = {message, messageSize};
-    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, false, NULL, NULL,
+    Instance *inst = instance_new("slingctl-batch", KIND_COSIMULATION, true, NULL, NULL,
                                   keep_message, &buffer, unused_logger);
     Sampler sp = {times, nTimes, 0, states};
     int failed = 1;

@@ -58,7 +58,7 @@ from typing import Mapping
 
 from ..errors import SlingctlError
 from ..metrics import step_metrics
-from ..parameters import checked_values, resolve, settable
+from ..parameters import check_release, checked_values, resolve, settable
 from ..readout import RISE_SAMPLES, launch_and_read
 from ..simulator import Simulator
 from ..validity import ENERGIES, check_extremes, check_failure, check_launch, sweep_columns
@@ -114,10 +114,10 @@ class LaunchSettings:
     rise_samples: int = RISE_SAMPLES
 
 
-def flag_columns(sim: Simulator, trajectory) -> dict:
+def flag_columns(sim: Simulator, trajectory, preset: str | None = None) -> dict:
     """The validity flag of a sweep row (``valid``, ``invalid_reason``) from its launch, which
-    recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`)."""
-    return sweep_columns(check_launch(trajectory, sim.variables))
+    recorded :data:`RECORDED` (:func:`slingctl.validity.check_launch`), started from `preset`."""
+    return sweep_columns(check_launch(trajectory, sim.variables, preset))
 
 
 def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> dict:
@@ -149,7 +149,7 @@ def evaluate(sim: Simulator, settings: LaunchSettings, parameters: Mapping) -> d
     except SlingctlError as exc:
         return _failed(str(exc), settings.output_interval)
     return _result(reading.metrics(), reading.output_interval,
-                   flag_columns(sim, reading.trajectory))
+                   flag_columns(sim, reading.trajectory, settings.preset))
 
 
 def _result(metrics, interval, flags: dict) -> dict:
@@ -187,7 +187,9 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
     launched, checked = [], []
     for k, values in enumerate(sets):
         try:
-            checked.append(checked_values(values, known, launcher.fmu))
+            values = checked_values(values, known, launcher.fmu)
+            check_release({**base, **values}, launcher.variables, settings.stop_time)
+            checked.append(values)
             launched.append(k)
         except SlingctlError as exc:
             results[k] = _failed(str(exc), None)
@@ -203,6 +205,6 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
         flags = sweep_columns(check_extremes(
             events["x_max"], (events["energy_stored"], events["energy_max"],
                               events["dissipated_min"]),
-            {**base, **values}, launcher.variables))
+            {**base, **values}, launcher.variables, preset=settings.preset))
         results[k] = _result(how.events(events), None, flags)
     return results

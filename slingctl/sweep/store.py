@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .. import provenance
-from ..errors import SlingctlError
+from ..errors import SlingctlError, write_error
 from ..fileio import atomic_path, check_output_file, replace
 from ..outputlock import OutputLock
 from ..ownership import written_by
@@ -137,7 +137,7 @@ class ResultFile:
         lock = OutputLock(path, command).acquire()
         try:
             work, resumed = _work_file(path, resume, overwrite)
-            done = _open_rows(work, tuple(columns), resumed, record)
+            done = _open_rows(work, tuple(columns), resumed, record, path)
             return cls(path, columns, done, created=not resumed, work=work, lock=lock)
         except BaseException:
             lock.release()
@@ -145,8 +145,11 @@ class ResultFile:
 
     def append(self, rows: Sequence[Sequence[str]]) -> None:
         """Write rows of cells (one chunk) and flush them to the operating system."""
-        self._handle.write(_csv_text(rows))
-        self._handle.flush()
+        try:
+            self._handle.write(_csv_text(rows))
+            self._handle.flush()
+        except OSError as exc:  # e.g. the disk filled up: the rows before these are kept
+            raise write_error(exc, self.path) from None
         self.appended += len(rows)
 
     def close(self) -> None:
@@ -211,9 +214,10 @@ def _work_file(path: Path, resume: bool, overwrite: bool) -> tuple[Path, bool]:
     return path, False
 
 
-def _open_rows(work: Path, columns: tuple[str, ...], resumed: bool,
-               record: dict | None) -> dict[int, list[str]]:
-    """The rows already in `work` (none for a new file, which gets its sidecar and header)."""
+def _open_rows(work: Path, columns: tuple[str, ...], resumed: bool, record: dict | None,
+               path: Path) -> dict[int, list[str]]:
+    """The rows already in `work` (none for a new file, which gets its sidecar and header);
+    a failed write is named as one of `path`, the results file `work` becomes."""
     if resumed:
         if record is not None:
             _check_record(work, record)
@@ -225,9 +229,10 @@ def _open_rows(work: Path, columns: tuple[str, ...], resumed: bool,
         provenance.write(work, record)
     try:
         work.write_text(_csv_text([columns]), encoding="utf-8")
-    except OSError:
+    except OSError as exc:  # e.g. a full disk: leave neither a header nor a sidecar
         provenance.sidecar_path(work).unlink(missing_ok=True)
-        raise
+        work.unlink(missing_ok=True)
+        raise write_error(exc, path) from None
     return {}
 
 
@@ -267,7 +272,7 @@ def _read_rows(path: Path, columns: tuple[str, ...]) -> dict[int, list[str]]:
     lines = text.splitlines()
     if not lines:
         return {}
-    if tuple(_parse(lines[0])) != columns:
+    if tuple(_parse(lines[0].removeprefix("\ufeff"))) != columns:  # a BOM an editor added
         raise SlingctlError(f"{path} has other columns than this sweep's: it holds another "
                             "sweep (use another output file, or --overwrite)")
     rows: dict[int, list[str]] = {}

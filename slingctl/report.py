@@ -31,6 +31,7 @@ from .metrics import StepMetrics, both_conventions
 from .outputs import Outputs
 from .parameters import settable
 from .provenance import with_units
+from .readout import REST_POINT, readout
 from .serialization import jsonable
 from .simulator import Simulator
 from .stability import AXIS_TOLERANCE
@@ -41,7 +42,7 @@ from .units import COLUMN_UNITS
 from .validity import check_launch
 
 #: The model's final value: the rest point, the origin (MODEL.md section 5).
-MODEL_FINAL_VALUE = 0.0
+MODEL_FINAL_VALUE = REST_POINT
 #: Convention of the model-versus-field comparison (the best estimate of each).
 COMPARISON_CONVENTION = "interpolated"
 #: The FMU's derived coefficients (calculated parameters) shown with the parameters.
@@ -294,10 +295,9 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     say = progress or (lambda line: None)
     values = dict(trajectory.parameters)
     parameters = effective_parameters(simulator.fmu, values)
-    band = float(parameters["spider.bodyLength"])
-    t0 = trajectory.release_time
-    model = both_conventions(trajectory.time, trajectory.y, final_value=MODEL_FINAL_VALUE,
-                             absolute_band=band, t0=t0)
+    how = readout(values, simulator.variables, MODEL_FINAL_VALUE)
+    band = how.absolute_band
+    model = how.conventions(trajectory.time, trajectory.y)
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     from .equivalent import equivalent_second_order, judged  # scipy.optimize: once needed

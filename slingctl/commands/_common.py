@@ -134,6 +134,17 @@ def large_launch_progress(args: argparse.Namespace, size: LaunchSize) -> Progres
     return for_command(args.command, quiet=getattr(args, "json", False) or not size.large)
 
 
+def read_launch(args: argparse.Namespace, sim: Simulator | None = None,
+                final_value: float | None = 0.0):
+    """Run the launch the options describe (:func:`launch`) and read it as every path does
+    (:func:`slingctl.readout.read_trajectory`: again on a finer grid than --output-interval
+    where the response needs it); returns (simulator, Reading)."""
+    from ..readout import read_trajectory
+    sim, trajectory = launch(args, sim)
+    return sim, read_trajectory(sim, trajectory, stop_time=args.stop_time,
+                                output_interval=args.output_interval, final_value=final_value)
+
+
 def print_json(data) -> None:
     """Print `data` as indented JSON on stdout."""
     json.dump(jsonable(data), sys.stdout, indent=2, allow_nan=False)

@@ -211,11 +211,35 @@ def _derivative_filter(kp: float, td: float, tf: float,
     return pole, (1.0 - pole) * kp * td
 
 
-def _controller(kp: float, td: float, tf: float, sample_period: float) -> control.StateSpace:
-    """The controller FMU's law (pid.h, no limits) from (y, vy) to the line change: one state,
-    the filtered derivative term of the previous sample."""
+def controller_law(kp: float, td: float, tf: float, sample_period: float,
+                   ti: float = 0.0) -> control.StateSpace:
+    """The controller FMU's law (pid.h, no limits) from (y, vy) to the line change, setpoint
+    0: one state, the filtered derivative term of the previous sample, and with ``ti > 0`` a
+    second, the integral term of the previous sample (``I[k] = I[k-1] - kp Ts/ti y[k]``, used
+    at once, as pid.c adds it before the output).
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain, m of line per m of height.
+    td, tf : float
+        Derivative time and derivative filter time constant, s.
+    sample_period : float
+        Ts, s.
+    ti : float
+        Integral time, s (0: no integral term).
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete at `sample_period`, inputs (y, vy), output the line change (m).
+    """
     a, gain = _derivative_filter(kp, td, tf, sample_period)
-    return control.ss([[a]], [[0.0, -gain]], [[a]], [[-kp, -gain]], sample_period)
+    if ti <= 0.0:
+        return control.ss([[a]], [[0.0, -gain]], [[a]], [[-kp, -gain]], sample_period)
+    g = kp * sample_period / ti
+    return control.ss([[a, 0.0], [0.0, 1.0]], [[0.0, -gain], [-g, 0.0]], [[a, 1.0]],
+                      [[-kp - g, -gain]], sample_period)
 
 
 def _delay(sample_period: float) -> control.StateSpace:
@@ -223,7 +247,7 @@ def _delay(sample_period: float) -> control.StateSpace:
 
 
 def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
-                  sample_period: float) -> control.StateSpace:
+                  sample_period: float, ti: float = 0.0) -> control.StateSpace:
     """The loop broken at the controller output (negative feedback convention).
 
     Parameters
@@ -238,13 +262,15 @@ def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
         Time constant of the derivative filter, s.
     sample_period : float
         The controller's sample period, s.
+    ti : float
+        Integral time, s (0: none).
 
     Returns
     -------
     control.StateSpace
         The discrete loop transfer, one sample of delay included.
     """
-    return -(_controller(kp, td, tf, sample_period) * plant_d) * _delay(sample_period)
+    return -(controller_law(kp, td, tf, sample_period, ti) * plant_d) * _delay(sample_period)
 
 
 def _closed_loop_matrix(plant_d: control.StateSpace, kp: float, td: float, tf: float,

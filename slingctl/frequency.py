@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -39,6 +40,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .errors import SlingctlError
 from .iomodel import IOModel
 from .stability import Stability, at_origin, axis_tolerance, stability
+from .units import parse_quantity
 
 #: The loop of :func:`loop_margins`: measured output and the actuated input.
 LOOP_OUTPUT = "position.y"
@@ -263,41 +265,115 @@ def pid(kp: float = 0.0, ki: float = 0.0, kd: float = 0.0, tf: float = 0.0) -> c
     return controller
 
 
-_TERM = re.compile(r"^\s*(kp|ki|kd|tf)\s*=\s*([-+0-9.eE]+)\s*$")
+_TERM = re.compile(r"^\s*(kp|ki|kd|tf|ti|td|ts)\s*=\s*(.+?)\s*$")
+#: The unit of each controller term (see :func:`pid` and :class:`SampledPID`); a term may be
+#: given with a unit (``tf=0.5ms``).
+TERM_UNITS = {"kp": "1", "ki": "1/s", "kd": "s", "tf": "s", "ti": "s", "td": "s", "ts": "s"}
+#: The terms of a continuous controller (:func:`pid`) and of a sampled one (:class:`SampledPID`,
+#: the controller FMU's parameters, ``ts`` its sample period).
+CONTINUOUS_TERMS = ("kp", "ki", "kd", "tf")
+SAMPLED_TERMS = ("kp", "ti", "td", "tf", "ts")
 
 
-def parse_controller(text: str) -> tuple[dict, control.TransferFunction]:
-    """``"kp=1,ki=0,kd=1e-3,tf=1e-4"`` -> (its gains, :func:`pid` of them).
+@dataclass(frozen=True)
+class SampledPID:
+    """The controller FMU's law (``fmu_src/controller/pid.c``, limits aside), sampled every
+    ``sample_period``: ``u[k] = kp e[k] + I[k] + d[k]`` with ``e = -position.y``, the integral
+    ``I[k] = I[k-1] + kp Ts/ti e[k]`` (none for ti = 0) and the derivative on the measured
+    ``velocity.y`` through a first-order filter, ``d[k] = a d[k-1] - (1 - a) kp td vy[k]``,
+    ``a = exp(-Ts/tf)``. The web holds each output over a sample (zero-order hold) and, in the
+    co-simulation at step Ts, receives it one sample later: :func:`loop_transfer` closes the
+    loop as :func:`slingctl.closedloop.loop_transfer` does, through ``c2d(..., "zoh")`` and
+    a one-sample delay.
+
+    Attributes
+    ----------
+    kp : float
+        Proportional gain, m of line per m of height.
+    ti, td, tf : float
+        Integral time, derivative time and derivative filter time constant, s (ti = 0: no
+        integral).
+    sample_period : float
+        Ts, s.
+    """
+
+    kp: float
+    ti: float
+    td: float
+    tf: float
+    sample_period: float
+
+    def __post_init__(self):
+        for name in ("kp", "ti", "td", "tf", "sample_period"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise SlingctlError(f"controller {name} must be a finite number, not {value!r}")
+        for name in ("ti", "td", "tf"):
+            if getattr(self, name) < 0.0:
+                raise SlingctlError(f"controller {name} is a time, >= 0 s, not "
+                                    f"{getattr(self, name)!r}")
+        if not self.sample_period > 0.0:
+            raise SlingctlError(f"controller ts is a sample period, > 0 s, not "
+                                f"{self.sample_period!r}")
+        if self.tf > 0.0 and self.td == 0.0:  # as pid_check_parameters refuses it
+            raise SlingctlError("controller tf > 0 filters a derivative term that is off "
+                                "(td = 0)")
+
+    def law(self) -> control.StateSpace:
+        """The discrete law from (position.y, velocity.y) to the line change (no delay)."""
+        from .closedloop import controller_law
+        return controller_law(self.kp, self.td, self.tf, self.sample_period, ti=self.ti)
+
+
+def parse_controller(text: str) -> tuple[dict, control.TransferFunction | SampledPID]:
+    """``"kp=1,kd=1e-3,tf=1e-4"`` -> (its terms, :func:`pid` of them); with ``ts=`` the
+    controller FMU's sampled law, ``"kp=0.2,td=77.7ms,tf=0.5ms,ts=0.5ms"`` -> (its terms,
+    :class:`SampledPID`).
 
     Parameters
     ----------
     text : str
-        Comma-separated ``NAME=NUMBER`` terms, names among kp, ki, kd, tf (units as :func:`pid`).
+        Comma-separated ``NAME=VALUE`` terms (a value may carry its unit, e.g. ``tf=0.5ms``):
+        kp, ki, kd, tf for a continuous PID (units as :func:`pid`), or kp, ti, td, tf and ts
+        for the sampled one (all but kp in s).
 
     Returns
     -------
-    tuple of (dict, control.TransferFunction)
-        The gains given, and the controller.
+    tuple of (dict, control.TransferFunction or SampledPID)
+        The terms given (SI), and the controller.
 
     Raises
     ------
     SlingctlError
-        For a term that is not ``kp|ki|kd|tf=NUMBER``, or a term given twice.
+        For a term that is not ``NAME=VALUE`` with a known name, a term given twice, or terms
+        of both kinds.
     """
     gains: dict[str, float] = {}
     for term in text.split(","):
         match = _TERM.match(term)
         if not match:
-            raise SlingctlError(f"controller terms are kp=, ki=, kd=, tf= with numbers, "
-                                f"comma-separated (e.g. kp=1,kd=1e-3,tf=1e-4): not '{term}'")
+            raise SlingctlError(f"controller terms are kp=, ki=, kd=, tf= (continuous) or kp=, "
+                                f"ti=, td=, tf=, ts= (sampled, as the controller FMU), with "
+                                f"values, comma-separated (e.g. kp=1,kd=1e-3,tf=1e-4 or "
+                                f"kp=0.2,td=77.7ms,tf=0.5ms,ts=0.5ms): not '{term}'")
         name, number = match.groups()
         if name in gains:
             raise SlingctlError(f"controller term {name} given twice in '{text}'")
-        try:
-            gains[name] = float(number)
-        except ValueError:
-            raise SlingctlError(f"controller {name}: '{number}' is not a number") from None
-    return gains, pid(**gains)
+        gains[name] = parse_quantity(number, TERM_UNITS[name], f"controller {name}")
+    if "ts" not in gains:
+        wrong = [n for n in gains if n not in CONTINUOUS_TERMS]
+        if wrong:
+            raise SlingctlError(f"controller term {', '.join(wrong)} belongs to the sampled "
+                                f"PID: give its sample period too (ts=, e.g. ts=0.5ms), or use "
+                                f"kp, ki, kd, tf for a continuous one")
+        return gains, pid(**gains)
+    wrong = [n for n in gains if n not in SAMPLED_TERMS]
+    if wrong:
+        raise SlingctlError(f"a sampled controller (ts=) takes the controller FMU's terms kp, "
+                            f"ti, td, tf, ts: not {', '.join(wrong)} (kd = kp td, ki = kp/ti)")
+    return gains, SampledPID(kp=gains.get("kp", 0.0), ti=gains.get("ti", 0.0),
+                             td=gains.get("td", 0.0), tf=gains.get("tf", 0.0),
+                             sample_period=gains["ts"])
 
 
 @dataclass(frozen=True)
@@ -392,28 +468,110 @@ def _listed(poles: np.ndarray) -> str:
     return ", ".join(f"{p:.3g}" for p in poles)
 
 
-def loop_margins(model: IOModel, controller: control.TransferFunction) -> LoopMargins:
+#: What a sampled controller measures, as the controller FMU does (closedloop.MEASURED).
+SAMPLED_MEASURED = (LOOP_OUTPUT, "velocity.y")
+
+
+def loop_plant(model: IOModel, controller) -> "control.StateSpace | None":
+    """The minimal realisation (:func:`slingctl.structure.minimal_realisation`) of what the
+    controller sees: from the line to ``position.y`` (a continuous K), or to ``position.y`` and
+    ``velocity.y`` (a :class:`SampledPID`); None when the line does not act (slack).
+
+    Raises
+    ------
+    SlingctlError
+        For a sampled controller on a model without ``velocity.y`` among its outputs.
+    """
+    from .structure import minimal_realisation
+    measured = SAMPLED_MEASURED if isinstance(controller, SampledPID) else (LOOP_OUTPUT,)
+    missing = [n for n in (LOOP_INPUT, *measured) if n not in model.inputs + model.outputs]
+    if missing:
+        raise SlingctlError(f"the loop needs {', '.join(missing)} in the model at "
+                            f"{model.name} (a sampled PID measures position.y and velocity.y)")
+    minimal = minimal_realisation(model, [LOOP_INPUT], list(measured))
+    return minimal.system if minimal.order else None
+
+
+def loop_transfer(model: IOModel, controller) -> "control.StateSpace | None":
+    """The loop broken at the line input, ``L`` with the closed loop ``1 + L = 0``.
+
+    Continuous ``K(s)`` (:func:`pid`, any ``control`` LTI): ``L = K G`` with ``G`` the minimal
+    realisation from the line to ``position.y``. A :class:`SampledPID`: the plant to
+    (position.y, velocity.y) discretised with a zero-order hold at its sample period, its law
+    and one sample of delay (:func:`slingctl.closedloop.loop_transfer`), discrete.
+
+    Parameters
+    ----------
+    model : IOModel
+        With ``input.tensionRestLengthChange`` among its inputs and ``position.y`` (and for a
+        sampled controller ``velocity.y``) among its outputs.
+    controller : control.TransferFunction, control.StateSpace or SampledPID
+
+    Returns
+    -------
+    control.StateSpace or None
+        None when the line does not act here (the loop is open).
+    """
+    plant = loop_plant(model, controller)
+    if plant is None:
+        return None
+    if isinstance(controller, SampledPID):
+        from .closedloop import loop_transfer as sampled_loop
+        c = controller
+        plant_d = control.c2d(plant, c.sample_period, "zoh")
+        return sampled_loop(plant_d, c.kp, c.td, c.tf, c.sample_period, ti=c.ti)
+    return control.series(plant, control.ss(controller))
+
+
+def closed_loop_poles(model: IOModel, controller) -> np.ndarray:
+    """s-plane poles of the whole closed loop ``u = -K y`` on the model (every state, the
+    controller's too); a sampled loop's z-poles as ``ln z / Ts`` (the delay's pole at 0 has
+    no image) with the modes the loop cannot reach (:func:`slingctl.structure.minimal_realisation`
+    removes them: they keep their open-loop poles)."""
+    if not isinstance(controller, SampledPID):
+        plant = model.pair(LOOP_INPUT, LOOP_OUTPUT)
+        closed = control.feedback(control.series(controller, plant), 1, sign=-1)
+        return np.sort_complex(np.asarray(control.poles(closed), dtype=complex))
+    from .closedloop import _s_plane
+    from .structure import minimal_realisation
+    minimal = minimal_realisation(model, [LOOP_INPUT], list(SAMPLED_MEASURED))
+    loop = loop_transfer(model, controller)
+    z = (np.linalg.eigvals(np.asarray(control.feedback(loop, 1, sign=-1).A, dtype=float))
+         if loop is not None else np.zeros(0))
+    return np.sort_complex(np.concatenate([_s_plane(z, controller.sample_period),
+                                           np.asarray(minimal.removed, dtype=complex)]))
+
+
+def stability_margins(loop) -> tuple:
+    """python-control's ``stability_margins(loop)`` (gm, pm, sm, wpg, wpc, wms), a discrete
+    loop on its frequency response (``method="frd"``: its polynomial form is ill-conditioned)."""
+    if control.isdtime(loop, strict=True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return control.stability_margins(loop, method="frd")
+    return control.stability_margins(loop)
+
+
+def loop_margins(model: IOModel, controller) -> LoopMargins:
     """Gain and phase margins of the tension-line loop at one operating point.
 
     Parameters
     ----------
     model : IOModel
         Must have ``input.tensionRestLengthChange`` among its inputs and ``position.y`` among
-        its outputs.
-    controller : control.TransferFunction
-        ``K(s)``, e.g. from :func:`pid`; the loop is ``u = -K y``.
+        its outputs (and ``velocity.y`` for a :class:`SampledPID`).
+    controller : control.TransferFunction or SampledPID
+        ``K(s)``, e.g. from :func:`pid`, or the sampled law; the loop is ``u = -K y``.
 
     Notes
     -----
-    The margins are those of ``L = K G`` with ``G`` the channel's transfer function
-    (:func:`channel_transfer_function`). ``stability`` is that of the whole closed loop on the
-    linear model (every state and the controller's), so an open-loop mode the loop cannot
-    reach (the reference formulation's anti-damped or undamped x-mode) decides it; the note
-    says so.
+    The margins are those of :func:`loop_transfer`, on the minimal realisation of the plant.
+    ``stability`` is that of the whole closed loop on the linear model
+    (:func:`closed_loop_poles`: every state and the controller's), so an open-loop mode the
+    loop cannot reach (the reference formulation's anti-damped or undamped x-mode) decides it;
+    the note says so.
     """
-    plant = model.pair(LOOP_INPUT, LOOP_OUTPUT)
-    closed = control.feedback(control.series(controller, plant), 1, sign=-1)
-    poles = np.sort_complex(np.asarray(control.poles(closed), dtype=complex))
+    poles = closed_loop_poles(model, controller)
     verdict = stability(poles)
     open_loop = stability(np.linalg.eigvals(model.A))
     notes = []
@@ -425,12 +583,12 @@ def loop_margins(model: IOModel, controller: control.TransferFunction) -> LoopMa
                      "s^-1) stay: this loop does not move them")
     elif verdict.verdict == "unstable":
         notes.append("the closed loop is unstable on the linear model")
-    channel = channel_transfer_function(plant)
-    if not np.any(np.asarray(channel.num[0][0])):
+    loop = loop_transfer(model, controller)
+    if loop is None:
         notes.append("the tension line is slack here: the loop is open")
         return LoopMargins(model.name, math.inf, math.inf, math.inf, math.nan, math.nan, poles,
                            verdict, "; ".join(notes))
-    gm, pm, _, wpc, wgc, _ = control.stability_margins(control.series(controller, channel))
+    gm, pm, _, wpc, wgc, _ = stability_margins(loop)
     gm = _finite_or(gm, math.inf)
     pm = _finite_or(pm, math.inf)
     return LoopMargins(model.name, gm, 20.0 * math.log10(gm) if gm > 0 else -math.inf, pm,

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Mapping
 
@@ -274,14 +274,21 @@ def loop_transfer(plant_d: control.StateSpace, kp: float, td: float, tf: float,
 
 
 def _closed_loop_matrix(plant_d: control.StateSpace, kp: float, td: float, tf: float,
-                        sample_period: float) -> np.ndarray:
-    """State matrix over (y, vy, derivative term, line input held by the web)."""
+                        sample_period: float, ti: float = 0.0) -> np.ndarray:
+    """State matrix over (y, vy, derivative term, [integral term,] line input held by the
+    web): the integral term of the previous sample is a state only when ``ti > 0``."""
     a, gain = _derivative_filter(kp, td, tf, sample_period)
     phi, gamma, c = plant_d.A, plant_d.B[:, 0], plant_d.C
-    A = np.zeros((4, 4))
-    A[:2, :2], A[:2, 3] = phi, gamma
+    n = 5 if ti > 0.0 else 4
+    A = np.zeros((n, n))
+    A[:2, :2], A[:2, -1] = phi, gamma
     A[2, :2], A[2, 2] = -gain * c[1], a
-    A[3, :2], A[3, 2] = -kp * c[0] - gain * c[1], a
+    A[-1, :2], A[-1, 2] = -kp * c[0] - gain * c[1], a
+    if ti > 0.0:   # I[k] = I[k-1] - kp Ts/ti y[k], added to the output at once (pid.c)
+        g = kp * sample_period / ti
+        A[3, :2], A[3, 3] = -g * c[0], 1.0
+        A[-1, :2] -= g * c[0]
+        A[-1, 3] = 1.0
     return A
 
 
@@ -298,7 +305,7 @@ def _mode(poles: np.ndarray, near: complex) -> tuple[float, float]:
 
 
 def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
-            sample_period: float) -> LinearPrediction:
+            sample_period: float, ti: float = 0.0) -> LinearPrediction:
     """The linear arrest with these gains (kp = td = 0: the open loop).
 
     Parameters
@@ -313,6 +320,8 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
         Time constant of the derivative filter, s.
     sample_period : float
         The controller's sample period, s.
+    ti : float
+        Integral time, s (0: no integral term, as in the controller FMU).
 
     Returns
     -------
@@ -320,15 +329,17 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
         Overshoot, peak time (s), line travel (m) and rate (m/s), zeta and wn (rad/s).
     """
     plant_d = control.c2d(arrest_model.plant, sample_period, "zoh")
-    A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period)
-    # (y, vy, filter, line held by the web): the controller as the co-simulation starts it
-    x = np.array([0.0, arrest_model.speed, 0.0, 0.0])
+    A = _closed_loop_matrix(plant_d, kp, td, tf, sample_period, ti)
+    # (y, vy, filter, [integral,] line held by the web): the controller as the co-simulation
+    # starts it
+    x = np.zeros(len(A))
+    x[1] = arrest_model.speed
     n = int(round(LINEAR_HORIZON / sample_period))
-    states = np.empty((n, 4))
+    states = np.empty((n, len(A)))
     for k in range(n):
         states[k] = x
         x = A @ x
-    y, u = states[:, 0], states[:, 3]
+    y, u = states[:, 0], states[:, -1]
     s_ol = np.linalg.eigvals(arrest_model.plant.A)
     near = s_ol[np.argmax(s_ol.imag)]
     poles = _s_plane(np.linalg.eigvals(A), sample_period)
@@ -342,7 +353,7 @@ def predict(arrest_model: Arrest, kp: float, td: float, tf: float,
 
 
 def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
-            sample_period: float) -> tuple[float, float]:
+            sample_period: float, ti: float = 0.0) -> tuple[float, float]:
     """Gain margin (dB) and phase margin (deg) of the loop; inf where a margin does not exist.
 
     Parameters
@@ -357,6 +368,8 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
         Time constant of the derivative filter, s.
     sample_period : float
         The controller's sample period, s.
+    ti : float
+        Integral time, s (0: none).
 
     Returns
     -------
@@ -367,7 +380,7 @@ def margins(arrest_model: Arrest, kp: float, td: float, tf: float,
     with warnings.catch_warnings():   # scipy's conditioning note on the loop's polynomial form
         warnings.simplefilter("ignore")
         gm, pm, *_ = control.stability_margins(
-            loop_transfer(plant_d, kp, td, tf, sample_period), method="frd")
+            loop_transfer(plant_d, kp, td, tf, sample_period, ti), method="frd")
     gm_db = 20.0 * math.log10(gm) if gm is not None and np.isfinite(gm) and gm > 0 else math.inf
     return gm_db, (float(pm) if pm is not None and np.isfinite(pm) else math.inf)
 
@@ -589,6 +602,111 @@ def unsaturated(controller: Mapping) -> dict:
             "controller.outputMax": UNLIMITED_TRAVEL, "controller.rateLimit": UNLIMITED_RATE}
 
 
+#: What :func:`co_simulate` records of each run.
+RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
+#: The controller's parameter values that hold the line (the open loop).
+HELD = {"controller.kp": 0.0, "controller.td": 0.0, "controller.ti": 0.0, "controller.tf": 0.0}
+
+
+@dataclass(frozen=True)
+class Runs:
+    """The co-simulations of a loop and their metrics.
+
+    Attributes
+    ----------
+    open_loop, closed_loop, unlimited : slingctl.master.Result
+        The line held, the loop as given, and the loop without the line's travel and rate
+        limits (:func:`unsaturated`).
+    achieved : dict
+        ``{"open", "closed", "no limits"}`` to :class:`Achieved` (the time at each limit for
+        the first two).
+    body_length : float
+        The settling band's half-width, m.
+    """
+
+    open_loop: object
+    closed_loop: object
+    unlimited: object
+    achieved: dict
+    body_length: float
+
+
+def with_controller(loop: System, values: Mapping) -> System:
+    """`loop` with the controller's parameter values `values` (the web's as they are)."""
+    components = tuple(replace(c, parameters=dict(values)) if c.name == "controller" else c
+                       for c in loop.components)
+    return replace(loop, components=components)
+
+
+def co_simulate(loop: System, step: float, stop_time: float, progress=None) -> Runs:
+    """Run `loop` (as :func:`slingctl.ssp.read_ssp` returns it) in slingctl's master, and the
+    same FMUs with the line held and without limits; read each run's metrics.
+
+    Parameters
+    ----------
+    loop : System
+        Components ``web`` and ``controller``, connected as :data:`CONNECTIONS`.
+    step, stop_time : float
+        Communication step and horizon, s.
+    progress : slingctl.progress.Progress, optional
+        Says each run as it starts.
+
+    Returns
+    -------
+    Runs
+    """
+    from .master import run_system
+    from .parameters import settable
+
+    say = progress or (lambda step: None)
+    web = loop.component("web")
+    controller = dict(loop.component("controller").parameters)
+    check_sample_period(controller.get("controller.samplePeriod",
+                                       settable(controller_fmu())["controller.samplePeriod"].start),
+                        step)
+    say("co-simulating the closed loop")
+    closed = run_system(loop, step, stop_time, RECORD)
+    say("co-simulating the open loop (line held) and the loop without limits")
+    opened = run_system(with_controller(loop, {**controller, **HELD}), step, stop_time, RECORD)
+    free = run_system(with_controller(loop, unsaturated(controller)), step, stop_time, RECORD)
+    band = float(web.parameters.get("spider.bodyLength",
+                                    settable(web.fmu)["spider.bodyLength"].start))
+    limits = Limits.of(controller)
+    sample_period = controller.get("controller.samplePeriod",
+                                   settable(controller_fmu())["controller.samplePeriod"].start)
+    metrics = {label: achieved(r.time, r["web.position.y"], r["controller.output"], band,
+                               sample_period=sample_period, limits=limit)
+               for label, r, limit in (("open", opened, limits), ("closed", closed, limits),
+                                       ("no limits", free, None))}
+    return Runs(opened, closed, free, metrics, band)
+
+
+def plot_runs(top, bottom, runs, body_length: float) -> None:
+    """Draw y(t) on `top` and the line change on `bottom` for each run.
+
+    Parameters
+    ----------
+    top, bottom : matplotlib.axes.Axes
+        The two axes (time shared).
+    runs : sequence of (slingctl.master.Result, str, str, str)
+        Each run with its label, colour and line style.
+    body_length : float
+        Half-width of the band drawn around the rest point, m.
+    """
+    from .figures import _label
+
+    for result, label, colour, style in runs:
+        t = result.time * 1e3
+        top.plot(t, result["web.position.y"] * 1e3, color=colour, ls=style, label=label)
+        bottom.plot(t, result["controller.output"] * 1e3, color=colour, ls=style, label=label)
+    for sign in (1, -1):
+        top.axhline(sign * body_length * 1e3, color="grey", lw=0.6, ls=":")
+    top.axhline(0.0, color="grey", lw=0.6)
+    _label(top, "", "position.y (mm)", "Launch and arrest (band: 1 body length)")
+    _label(bottom, "time (ms)", "line change (mm)", "input.tensionRestLengthChange "
+           "(negative: reeled in)")
+
+
 def figure(open_loop, closed_loop, body_length: float):
     """y(t) and the line change, open against closed loop (two :class:`~slingctl.master.Result`
     with ``web.position.y`` and ``controller.output``).
@@ -604,20 +722,12 @@ def figure(open_loop, closed_loop, body_length: float):
     -------
     matplotlib.figure.Figure
     """
-    from .figures import _figure, _label
+    from .figures import _figure
 
     fig = _figure((7.5, 5.0))
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
-    for result, label, colour in ((open_loop, "open loop (line held)", "tab:blue"),
-                                  (closed_loop, "closed loop (spider reels)", "tab:red")):
-        t = result.time * 1e3
-        top.plot(t, result["web.position.y"] * 1e3, color=colour, label=label)
-        bottom.plot(t, result["controller.output"] * 1e3, color=colour, label=label)
-    for sign in (1, -1):
-        top.axhline(sign * body_length * 1e3, color="grey", lw=0.6, ls=":")
-    top.axhline(0.0, color="grey", lw=0.6)
-    _label(top, "", "position.y (mm)", "Launch and arrest: the tension line reeled by a PID "
-           "(band: 1 body length)")
-    _label(bottom, "time (ms)", "line change (mm)", "input.tensionRestLengthChange "
-           "(negative: reeled in)")
+    plot_runs(top, bottom, ((open_loop, "open loop (line held)", "tab:blue", "-"),
+                            (closed_loop, "closed loop (spider reels)", "tab:red", "-")),
+              body_length)
+    top.set_title("Launch and arrest: the tension line reeled by a PID (band: 1 body length)")
     return fig

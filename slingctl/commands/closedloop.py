@@ -12,13 +12,12 @@ from pathlib import Path
 from .. import closedloop as cl
 from .. import parameters as params
 from ..figures import write_figure
-from ..master import run_system, steps
+from ..master import steps
 from ..outputs import Outputs, add_overwrite_option
 from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
 from . import _common
 
-RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
 #: (row label, Achieved / LinearPrediction field, factor) of the table.
 ROWS = (("overshoot [%]", "overshoot", 1e2), ("rise time [ms]", "rise_time", 1e3),
         ("settling, 1 body length [ms]", "settling_time_absolute", 1e3),
@@ -46,9 +45,10 @@ def _prediction(web_values: dict, controller: dict) -> tuple:
     value = {n: controller.get(n, known[n].start) for n in known}
     gains = (value["controller.kp"], value["controller.td"], value["controller.tf"],
              value["controller.samplePeriod"])
+    ti = value["controller.ti"]
     model = cl.arrest(web_values)
-    return (cl.predict(model, 0.0, 0.0, 0.0, gains[3]), cl.predict(model, *gains),
-            cl.margins(model, *gains), gains)
+    return (cl.predict(model, 0.0, 0.0, 0.0, gains[3]), cl.predict(model, *gains, ti),
+            cl.margins(model, *gains, ti), gains)
 
 
 def _print(result: dict) -> None:
@@ -98,21 +98,10 @@ def run(args: argparse.Namespace) -> int:
             system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp", loop), Path(tmp) / "ssp")
         stop = args.stop_time if args.ssp_in is None else system.stop_time
         steps(stop, step)
-        cl.check_sample_period(controller.get("controller.samplePeriod", sample_period), step)
         open_prediction, closed_prediction, (gm, pm), gains = _prediction(web_values, controller)
-        closed = run_system(system, step, stop, RECORD)
-        held = {**controller, "controller.kp": 0.0, "controller.td": 0.0, "controller.ti": 0.0,
-                "controller.tf": 0.0}
-        opened = run_system(cl.system(web_values, held, stop_time=stop), step, stop, RECORD)
-        free = run_system(cl.system(web_values, cl.unsaturated(controller), stop_time=stop),
-                          step, stop, RECORD)
-        band = float(web_values.get("spider.bodyLength",
-                                    params.settable(cl.web_fmu())["spider.bodyLength"].start))
-        limits = cl.Limits.of(controller)
-        open_run, closed_run, free_run = (
-            cl.achieved(r.time, r["web.position.y"], r["controller.output"], band,
-                        sample_period=gains[3], limits=limit)
-            for r, limit in ((opened, limits), (closed, limits), (free, None)))
+        runs = cl.co_simulate(system, step, stop)
+        open_run, closed_run, free_run = (runs.achieved[k] for k in ("open", "closed",
+                                                                      "no limits"))
         result = {"step": step, "gains": gains, "gain_margin_db": gm, "phase_margin_deg": pm,
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
                             "closed, linear": closed_prediction, "closed, achieved": closed_run,
@@ -120,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
                   "verdict": _verdict(open_run, closed_run, free_run, args.target)}
         if figure:
             with out.staged(figure) as path:
-                write_figure(cl.figure(opened, closed, band), path, "png", dpi=110)
+                write_figure(cl.figure(runs.open_loop, runs.closed_loop, runs.body_length), path,
+                             "png", dpi=110)
         if ssp:
             with out.staged(ssp) as path:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)

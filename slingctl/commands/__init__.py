@@ -5,4 +5,4 @@ A module's parser sets ``run=function(args) -> int``; raise SlingctlError for us
 
 #: Commands that may run a local process pool: with ``--workers`` the command line starts the
 #: pool's fork server before importing them.
-LOCAL_POOL_COMMANDS = ("sweep", "sobol")
+LOCAL_POOL_COMMANDS = ("sweep", "sobol", "closedloop", "synth")

@@ -14,9 +14,10 @@ from .. import parameters as params
 from ..figures import write_figure
 from ..master import steps
 from ..outputs import Outputs, add_overwrite_option
+from ..progress import for_command
 from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
-from . import _common
+from . import _common, _robustness
 
 #: (row label, Achieved / LinearPrediction field, factor) of the table.
 ROWS = (("overshoot [%]", "overshoot", 1e2), ("rise time [ms]", "rise_time", 1e3),
@@ -51,6 +52,15 @@ def _prediction(web_values: dict, controller: dict) -> tuple:
             cl.margins(model, *gains, ti), gains)
 
 
+def print_table(columns: dict) -> None:
+    """What the linear columns assume, then the table of linear against achieved metrics
+    (column label to LinearPrediction or Achieved; the assumptions of "closed, linear")."""
+    print("the linear columns assume: " + "; ".join(columns["closed, linear"].assumptions))
+    print(f"{'metric':30s}" + "".join(f"{c:>19s}" for c in columns))
+    for label, field, factor in ROWS:
+        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
+
+
 def _print(result: dict) -> None:
     kp, td, tf, ts = result["gains"]
     print(f"controller: kp = {kp:.4g}, td = {td * 1e3:.4g} ms, tf = {tf * 1e3:.4g} ms, "
@@ -58,13 +68,11 @@ def _print(result: dict) -> None:
     closed = result["table"]["closed, linear"]
     print(f"loop (linear arrest): gain margin {result['gain_margin_db']:.3g} dB, phase margin "
           f"{result['phase_margin_deg']:.3g} deg, closed loop {closed.stability}")
-    print("the linear columns assume: " + "; ".join(closed.assumptions))
-    columns = result["table"]
-    print(f"{'metric':30s}" + "".join(f"{c:>19s}" for c in columns))
-    for label, field, factor in ROWS:
-        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
+    print_table(result["table"])
     for line in result["verdict"]:
         print(line)
+    if result["monte_carlo"]:
+        _robustness.print_result(result["monte_carlo"])
 
 
 def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, free_run: cl.Achieved,
@@ -81,10 +89,13 @@ def run(args: argparse.Namespace) -> int:
     step = args.step
     sample_period = args.sample_period or step
     cl.check_sample_period(sample_period, step)
+    _robustness.check(args)
     with Outputs("slingctl closedloop", args.overwrite) as out, \
             tempfile.TemporaryDirectory(prefix="slingctl-closedloop-") as tmp:
         figure = out.claim(args.figure, "figure") if args.figure else None
         ssp = out.claim(args.ssp, "SSP file") if args.ssp and not args.ssp_in else None
+        histograms = (out.claim(args.distribution_figure, "figure")
+                      if args.distribution_figure else None)
         if args.ssp_in:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
             web_values = dict(system.component("web").parameters)
@@ -106,11 +117,15 @@ def run(args: argparse.Namespace) -> int:
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
                             "closed, linear": closed_prediction, "closed, achieved": closed_run,
                             "closed, no limits": free_run},
-                  "verdict": _verdict(open_run, closed_run, free_run, args.target)}
+                  "verdict": _verdict(open_run, closed_run, free_run, args.target),
+                  "monte_carlo": _robustness.run(args, system, step, stop,
+                                                 for_command("closedloop", quiet=args.json))}
         if figure:
             with out.staged(figure) as path:
                 write_figure(cl.figure(runs.open_loop, runs.closed_loop, runs.body_length), path,
                              "png", dpi=110)
+        if histograms:
+            _robustness.write_figure(out, histograms, result["monte_carlo"])
         if ssp:
             with out.staged(ssp) as path:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)
@@ -163,4 +178,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="write the open against closed loop figure here")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     add_overwrite_option(parser)
+    _robustness.add_options(parser)
     parser.set_defaults(run=run)

@@ -48,10 +48,6 @@ FORMS = ("pd", "pid", "pi")
 #: Range of the free time constant searched by :func:`tune_pid`, s (log-spaced grid).
 TIME_CONSTANT_RANGE = (1e-6, 10.0)
 TIME_CONSTANT_GRID = 81
-#: Points per decade of the frequency grid the loop phase is unwrapped on, and its decades
-#: below the crossover.
-PHASE_GRID_PER_DECADE = 100
-PHASE_GRID_DECADES = 3
 #: The controller FMU's range of kp (variables.h).
 KP_RANGE = (-1e3, 1e3)
 
@@ -157,19 +153,17 @@ def _loop(plant_d, gains: dict, sample_period: float) -> control.StateSpace:
                             gains["ti"])
 
 
-def loop_response(plant_d, gains: dict, sample_period: float, crossover: float):
-    """Magnitude and unwrapped phase (deg) of the loop at `crossover` (rad/s).
-
-    The phase is unwrapped on a log grid from :data:`PHASE_GRID_DECADES` decades below, so a
-    loop whose phase passes -180 deg on the way is not read modulo 360 deg.
-    """
-    omega = np.logspace(math.log10(crossover) - PHASE_GRID_DECADES, math.log10(crossover),
-                        PHASE_GRID_DECADES * PHASE_GRID_PER_DECADE + 1)
+def loop_response(plant_d, gains: dict, sample_period: float, frequency: float) -> complex:
+    """The loop's frequency response at `frequency` (rad/s), python-control's."""
     with warnings.catch_warnings():   # scipy's conditioning note on the loop's polynomial form
         warnings.simplefilter("ignore")
-        response = control.frequency_response(_loop(plant_d, gains, sample_period), omega)
-    values = np.asarray(response.complex).ravel()
-    return float(abs(values[-1])), float(np.degrees(np.unwrap(np.angle(values)))[-1])
+        response = control.frequency_response(_loop(plant_d, gains, sample_period), [frequency])
+    return complex(np.asarray(response.complex).ravel()[0])
+
+
+def _phase_error(response: complex, target: float) -> float:
+    """How far the phase of `response` lies above `target` (deg), wrapped to [-180, 180)."""
+    return (math.degrees(np.angle(response)) - target + 180.0) % 360.0 - 180.0
 
 
 def tune_pid(model: cl.Arrest, crossover: float, phase_margin: float = 60.0, *,
@@ -219,24 +213,25 @@ def tune_pid(model: cl.Arrest, crossover: float, phase_margin: float = 60.0, *,
         raise SlingctlError(f"the derivative filter time constant must be 0 or more, not {tf:g} s")
     target = phase_margin - 180.0
 
-    def phase(tau: float) -> float:
-        return loop_response(plant_d, _pid_gains(form, tau, 1.0, tf), sample_period,
-                             crossover)[1]
+    def error(tau: float) -> float:
+        return _phase_error(loop_response(plant_d, _pid_gains(form, tau, 1.0, tf),
+                                          sample_period, crossover), target)
 
     taus = np.geomspace(*TIME_CONSTANT_RANGE, TIME_CONSTANT_GRID)
-    phases = np.array([phase(t) for t in taus])
-    above = phases >= target
-    changes = np.flatnonzero(above[1:] != above[:-1])
-    if changes.size == 0:
+    errors = np.array([error(t) for t in taus])
+    # a root where the wrapped error changes sign continuously, not where it wraps
+    crossings = np.flatnonzero((np.sign(errors[1:]) != np.sign(errors[:-1]))
+                               & (np.abs(np.diff(errors)) < 180.0))
+    if crossings.size == 0:
+        margins = errors + phase_margin
         raise SlingctlError(
             f"a {form.upper()} at Ts = {sample_period:g} s reaches phase margins from "
-            f"{phases.min() + 180.0:.1f} to {phases.max() + 180.0:.1f} deg at {crossover:g} "
-            f"rad/s, not {phase_margin:g}: ask for one in that range, another crossover or "
-            "another form")
-    k = int(changes[0])
-    tau = brentq(lambda t: phase(t) - target, taus[k], taus[k + 1], xtol=1e-12, rtol=1e-10)
-    magnitude, _ = loop_response(plant_d, _pid_gains(form, tau, 1.0, tf), sample_period,
-                                 crossover)
+            f"{margins.min():.1f} to {margins.max():.1f} deg at {crossover:g} rad/s, not "
+            f"{phase_margin:g}: ask for one in that range, another crossover or another form")
+    k = int(crossings[0])
+    tau = brentq(error, taus[k], taus[k + 1], xtol=1e-12, rtol=1e-10)
+    magnitude = abs(loop_response(plant_d, _pid_gains(form, tau, 1.0, tf), sample_period,
+                                  crossover))
     gains = _pid_gains(form, tau, 1.0 / magnitude, tf)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -261,11 +256,13 @@ def _state_feedback(method: str, model: cl.Arrest, gain: np.ndarray, sample_peri
     """The state feedback ``u = -gain (y, vy)`` as the controller FMU's PD without filter."""
     k1, k2 = (float(g) for g in np.ravel(gain))
     if k1 == 0.0 or k2 / k1 < 0.0:
+        a = np.asarray(model.plant.A)
         raise SlingctlError(f"the {method} state feedback u = -({k1:.4g} y + {k2:.4g} vy) "
-                            f"needs a derivative time td = k2/k1 "
-                            f"{'that does not exist' if k1 == 0.0 else f'= {k2 / k1:.4g} s'}; "
-                            "the controller FMU runs td >= 0 only: ask for a faster or more "
-                            "damped closed loop")
+                            "needs a negative derivative time td = k2/k1 or none; the "
+                            "controller FMU runs td >= 0 only (k1, k2 of one sign): ask for "
+                            "poles that add both stiffness and damping to the arrest (wn above "
+                            f"its {math.sqrt(-a[1, 0]):.4g} rad/s and zeta wn above its "
+                            f"{-a[1, 1] / 2:.4g} 1/s) or take both away")
     plant_d = _plant(model, sample_period)
     poles = np.linalg.eigvals(plant_d.A - plant_d.B @ np.atleast_2d(gain))
     design = {**design, "gain": [k1, k2], "design_poles_z": _complex_list(poles),

@@ -35,8 +35,8 @@ METHODS = {
 
 
 def _poles(text: str):
-    """--poles: ``zeta=Z,wn=W`` or complex poles ``-200+200j,-200-200j`` (rad/s)."""
-    from ..errors import SlingctlError
+    """--poles: ``zeta=Z,wn=W`` or complex poles ``-200+200j,-200-200j`` (rad/s); a bad one
+    is a usage error."""
     parts = [p.strip() for p in text.split(",") if p.strip()]
     pairs = dict(p.split("=", 1) for p in parts if "=" in p)
     try:
@@ -46,8 +46,9 @@ def _poles(text: str):
             return ("zeta-wn", float(pairs["zeta"]), float(pairs["wn"]))
         return ("poles", [complex(p.replace(" ", "")) for p in parts])
     except ValueError:
-        raise SlingctlError(f"--poles '{text}': give zeta=Z,wn=W (wn in rad/s) or two poles "
-                            "in rad/s, e.g. -200+200j,-200-200j") from None
+        raise argparse.ArgumentTypeError(
+            f"--poles '{text}': give zeta=Z,wn=W (wn in rad/s) or two poles in rad/s, e.g. "
+            "-200+200j,-200-200j") from None
 
 
 def _synthesise(args, model):
@@ -56,11 +57,13 @@ def _synthesise(args, model):
         return sy.tune_pid(model, args.crossover, args.phase_margin, form=args.form, tf=args.tf,
                            sample_period=args.sample_period_s)
     if args.method == "place":
-        spec = _poles(args.poles)
+        spec = args.poles
         poles = sy.poles_from(*spec[1:]) if spec[0] == "zeta-wn" else spec[1]
         return sy.place_poles(model, poles, sample_period=args.sample_period_s)
-    return sy.lqr(model, max_y=args.max_y, max_vy=args.max_vy or model.speed,
-                  max_line=args.max_line or args.travel, sample_period=args.sample_period_s)
+    return sy.lqr(model, max_y=args.max_y,
+                  max_vy=model.speed if args.max_vy is None else args.max_vy,
+                  max_line=args.travel if args.max_line is None else args.max_line,
+                  sample_period=args.sample_period_s)
 
 
 def _verdict(synthesis, runs) -> list[str]:
@@ -224,7 +227,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                 help="derivative filter time constant (default: the sample "
                                      "period)")
         elif name == "place":
-            method.add_argument("--poles", required=True, metavar="SPEC",
+            method.add_argument("--poles", required=True, type=_poles, metavar="SPEC",
                                 help="the closed-loop pole pair: zeta=Z,wn=W (wn in rad/s) "
                                      "or two poles in rad/s, e.g. -200+200j,-200-200j "
                                      "(write --poles=... when the first starts with -)")

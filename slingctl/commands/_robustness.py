@@ -44,8 +44,10 @@ def add_options(parser: argparse.ArgumentParser) -> None:
                        help="write the histograms of the sets' overshoot and settling time")
 
 
-def check(args: argparse.Namespace) -> None:
-    """Refuse Monte Carlo options without --monte-carlo, or a negative count, before work."""
+def check(args: argparse.Namespace, web_fmu, web_values) -> None:
+    """Refuse, before any co-simulation, Monte Carlo options without --monte-carlo, a negative
+    count, a requirement the loop does not report, a toleranced parameter the web does not
+    have (or whose value in `web_values` is 0)."""
     from ..errors import SlingctlError
     if args.monte_carlo < 0:
         raise SlingctlError(f"--monte-carlo takes a number of sets, 0 or more, not "
@@ -58,9 +60,11 @@ def check(args: argparse.Namespace) -> None:
         if given:
             raise SlingctlError(f"{', '.join(given)} belong{'s' if len(given) == 1 else ''} to "
                                 "a Monte Carlo: add --monte-carlo N")
-    if args.monte_carlo:
-        from ..robustness import check_requirements
-        check_requirements(args.require)
+        return
+    from ..robustness import DEFAULT_TOLERANCED, check_requirements
+    from ..tolerance import check_toleranced
+    check_requirements(args.require)
+    check_toleranced(args.tolerance_on or DEFAULT_TOLERANCED, web_fmu, web_values)
 
 
 def _runner(args: argparse.Namespace):

@@ -89,7 +89,6 @@ def run(args: argparse.Namespace) -> int:
     step = args.step
     sample_period = args.sample_period or step
     cl.check_sample_period(sample_period, step)
-    _robustness.check(args)
     with Outputs("slingctl closedloop", args.overwrite) as out, \
             tempfile.TemporaryDirectory(prefix="slingctl-closedloop-") as tmp:
         figure = out.claim(args.figure, "figure") if args.figure else None
@@ -100,8 +99,10 @@ def run(args: argparse.Namespace) -> int:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
             web_values = dict(system.component("web").parameters)
             controller = dict(system.component("controller").parameters)
+            _robustness.check(args, system.component("web").fmu, web_values)
         else:
             web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
+            _robustness.check(args, cl.web_fmu(), web_values)
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period, tf=args.tf)
             controller = _controller_values(args, design)

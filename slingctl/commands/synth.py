@@ -128,7 +128,6 @@ def run(args: argparse.Namespace) -> int:
     args.sample_period_s = args.sample_period or step
     cl.check_sample_period(args.sample_period_s, step)
     steps(args.stop_time, step)
-    _robustness.check(args)
     progress = for_command("synth", quiet=args.json)
     with Outputs("slingctl synth", args.overwrite) as out, \
             tempfile.TemporaryDirectory(prefix="slingctl-synth-") as tmp:
@@ -137,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
         histograms = (out.claim(args.distribution_figure, "figure")
                       if args.distribution_figure else None)
         web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
+        _robustness.check(args, cl.web_fmu(), web_values)
         progress("linearising the arrest")
         model = cl.arrest(web_values)
         progress(f"synthesising ({args.method})")

@@ -28,6 +28,7 @@ EPILOG = """examples:
   slingctl analysis fig67 --quick
   slingctl dashboard --field
   slingctl closedloop --ssp loop.ssp --figure closedloop.png
+  slingctl synth lqr --monte-carlo 20 --distribution-figure lqr-mc.png
   slingctl bode --output position.y --controller kp=0.5,kd=5e-3,tf=5e-4
   slingctl rlocus --vary tension.stiffnessScale=0.01:100
   slingctl design --require 'overshoot<10%' --require 'rise<10ms' --vary web.dragScale

@@ -24,20 +24,14 @@ from hypothesis import given, settings, strategies as st
 from scipy.linalg import expm, solve_discrete_are
 
 from slingctl import closedloop as cl
-from slingctl import parameters as params
 from slingctl import synthesis as sy
 from slingctl.cli import main
 from slingctl.errors import SlingctlError
 from slingctl.linearise import REST_OFFSET
-from test_closedloop import own_linear_arrest_loop, run_libcosim
+from test_closedloop import own_linear_arrest_loop, run_libcosim, web_values  # noqa: F401
 
 TS = cl.SAMPLE_PERIOD
 LINE = "input.tensionRestLengthChange"
-
-
-@pytest.fixture(scope="module")
-def web_values(fmu_paths):
-    return params.resolve(fmu_paths[2], "sim1")
 
 
 @pytest.fixture(scope="module")

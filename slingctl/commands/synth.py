@@ -4,7 +4,6 @@ placement, LQR), verified on the nonlinear web through the SSP co-simulation."""
 from __future__ import annotations
 
 import argparse
-import math
 import shutil
 import tempfile
 from dataclasses import asdict

@@ -152,7 +152,7 @@ def test_the_command_reports_the_monte_carlo(mc, fmu_paths, capsys, tmp_path):
      "only real parameters"),
     (["--monte-carlo", "2", "--require", "undershoot<1%"], "not undershoot"),
     (["--monte-carlo", "-1"], "0 or more"),
-    (["--workers", "2"], "add --monte-carlo N")])
+    (["--workers", "2"], "without --monte-carlo N")])
 def test_bad_monte_carlo_input_is_one_line_exit_2_nothing_written(fmu_paths, capsys, tmp_path,
                                                                   argv, words):
     out_dir = tmp_path / "out"

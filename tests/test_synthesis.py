@@ -267,7 +267,7 @@ def test_synth_lqr_on_the_nonlinear_web_and_in_libcosim(fmu_paths, model, capsys
     (["place", "--poles", "zeta=0.7,wn=169"], "td >= 0 only"),
     (["pidtune", "--crossover", "300", "--form", "pi"], "reaches phase margins from"),
     (["pidtune", "--crossover", "9000"], "Nyquist frequency"),
-    (["lqr", "--require", "overshoot<10%"], "add --monte-carlo N"),
+    (["lqr", "--require", "overshoot<10%"], "without --monte-carlo N"),
     (["lqr", "--monte-carlo", "2", "--require", "peak<1mm"], "not peak"),
     (["lqr", "--max-line", "0"], "positive largest value"),
     (["lqr", "--step", "2e-4", "--sample-period", "5e-4"], "is not a multiple")])

@@ -53,13 +53,17 @@ def check(args: argparse.Namespace, web_fmu, web_values) -> None:
         raise SlingctlError(f"--monte-carlo takes a number of sets, 0 or more, not "
                             f"{args.monte_carlo}")
     if args.monte_carlo == 0:
-        given = [o for o, v in (("--tolerance-on", args.tolerance_on), ("--require", args.require),
+        given = [o for o, v in (("--tolerance", args.tolerance != DEFAULT_TOLERANCE),
+                                ("--tolerance-on", args.tolerance_on), ("--seed", args.seed),
+                                ("--require", args.require),
                                 ("--distribution-figure", args.distribution_figure),
                                 ("--workers", args.workers), ("--scheduler", args.scheduler),
                                 ("--local-cluster", args.local_cluster)) if v]
         if given:
-            raise SlingctlError(f"{', '.join(given)} belong{'s' if len(given) == 1 else ''} to "
-                                "a Monte Carlo: add --monte-carlo N")
+            one = len(given) == 1
+            raise SlingctlError(f"{' and '.join(given)} {'does' if one else 'do'} not apply "
+                                f"without --monte-carlo N: add it, or drop "
+                                f"{'it' if one else 'them'}")
         return
     from ..robustness import DEFAULT_TOLERANCED, check_requirements
     from ..tolerance import check_toleranced

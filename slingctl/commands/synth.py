@@ -135,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
         histograms = (out.claim(args.distribution_figure, "figure")
                       if args.distribution_figure else None)
         web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
+        cl.check_step(web_values, step, args.stop_time)
         _robustness.check(args, cl.web_fmu(), web_values)
         progress("linearising the arrest")
         model = cl.arrest(web_values)

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import control
 import numpy as np
@@ -87,7 +87,7 @@ class Synthesis:
     phase_margin_deg: float
     realised_poles_s: list
     open_loop: cl.LinearPrediction
-    closed_loop: cl.LinearPrediction = field(repr=False)
+    closed_loop: cl.LinearPrediction
 
     def controller_parameters(self, travel: float = cl.TRAVEL,
                               rate: float = cl.RATE_LIMIT) -> dict:

@@ -200,6 +200,17 @@ def test_lqr_is_the_discrete_riccati_solution(model, own, max_y, max_vy, max_lin
     np.testing.assert_allclose(_state_gain(s), control.dlqr(phi, gamma, Q, R)[0], rtol=1e-4)
 
 
+def test_a_placement_the_delay_destabilises_is_refused(model, own):
+    """Poles at 1500 rad/s are placed for the sampled plant, but with the master's one sample
+    of delay the loop is unstable (own delayed closed loop: a pole outside the unit circle)."""
+    poles = sy.poles_from(0.7, 1500.0)
+    K = control.place(own["phi"], own["gamma"], np.exp(poles * TS))
+    A = np.block([[own["phi"], own["gamma"]], [-K, np.zeros((1, 1))]])
+    assert np.abs(np.linalg.eigvals(A)).max() > 1.0
+    with pytest.raises(SlingctlError, match="is unstable once the controller runs as the FMU"):
+        sy.place_poles(model, poles)
+
+
 def test_a_state_feedback_the_fmu_cannot_run_is_refused(model):
     with pytest.raises(SlingctlError, match="td >= 0 only"):
         sy.place_poles(model, sy.poles_from(0.7, 169.0))

@@ -40,6 +40,7 @@ _UNITS: dict[str, dict[str, float]] = {
     "m/s": {"m/s": 1.0, "mm/s": 1e-3, "mm/ms": 1.0, "km/s": 1e3},
     "1/s": {"1/s": 1.0, "1/ms": 1e3, "rad/s": 1.0, "krad/s": 1e3},
     "1": {"1": 1.0, "x": 1.0, "%": 1e-2},
+    "deg": {"deg": 1.0, "rad": math.degrees(1.0)},  # an angle (a phase margin)
 }
 
 #: What each unit is called in messages and column units (the declared SI spelling).

@@ -22,6 +22,8 @@ COMMANDS = {
     "report": ["report", "-o", "rep", "--stop-time", "50ms", *LOGGING],
     "table2": ["table2"],
     "closedloop": ["closedloop", "--stop-time", "0.02", "--set", "release.time=0.005"],
+    "synth": ["synth", "pidtune", "--crossover", "300", "--stop-time", "0.02", "--set",
+              "release.time=0.005"],
 }
 
 

@@ -18,7 +18,8 @@ from slingctl.frequency import parse_controller
 
 #: A value with a unit for each declared unit, and what it is in that unit.
 EXAMPLES = {"s": ("200ms", 0.2), "m": ("3mm", 3e-3), "m/s": ("500mm/s", 0.5),
-            "N": ("0.2mN", 2e-4), "1": ("10%", 0.1), "1/s": ("1.5krad/s", 1500.0)}
+            "N": ("0.2mN", 2e-4), "1": ("10%", 0.1), "1/s": ("1.5krad/s", 1500.0),
+            "deg": ("0.5rad", 28.64788975654116)}
 #: Help text that names a unit: "in s", ", m (", "(N)", "m/s", "as a fraction", "in %".
 NAMES_A_UNIT = re.compile(r"\bin (s|m|m/s|N|Pa|%)\b|, (s|m|m/s|N)\b[ (:]|\((s|m|N)\)|"
                           r"\bm/s\b|\bfraction\b")
@@ -49,6 +50,7 @@ def options():
 def test_the_parsers_are_all_found():
     names = set(parsers())
     assert {"slingctl closedloop", "slingctl sobol", "slingctl bode", "slingctl fmu export",
+            "slingctl synth pidtune", "slingctl synth lqr",
             "slingctl analysis fit"} <= names and len(names) > 20
 
 
@@ -82,6 +84,12 @@ def test_every_quantity_option_converts_a_value_with_a_unit():
       "--sample-period", "1ms", "--stop-time", "150ms", "--target", "10%"],
      ("travel", "rate", "step", "sample_period", "stop_time", "target"),
      (3e-3, 0.5, 5e-4, 1e-3, 0.15, 0.1)),
+    (["synth", "pidtune", "--crossover", "0.3krad/s", "--phase-margin", "1rad", "--rate",
+      "500mm/s", "--step", "0.5ms", "--tf", "0.25ms"],
+     ("crossover", "phase_margin", "rate", "step", "tf"),
+     (300.0, 57.29577951308232, 0.5, 5e-4, 2.5e-4)),
+    (["synth", "lqr", "--max-y", "1.75mm", "--max-vy", "500mm/s", "--max-line", "2mm"],
+     ("max_y", "max_vy", "max_line"), (1.75e-3, 0.5, 2e-3)),
     (["sobol", "--stop-time", "100ms"], ("stop_time",), (0.1,)),
     (["bode", "--preload", "0.2mN"], ("preload",), (2e-4,)),
     (["rlocus", "--vary", "web.dragScale=0.5:2", "--zeta", "50%", "--zeta", "0.7"], ("zeta",),
@@ -101,6 +109,15 @@ def test_the_analysis_options_read_the_units():
 def test_controller_terms_take_units():
     gains, _ = parse_controller("kp=50%,ki=2 1/s,kd=5ms,tf=0.5ms")
     assert gains == pytest.approx({"kp": 0.5, "ki": 2.0, "kd": 5e-3, "tf": 5e-4}, rel=1e-12)
+
+
+def test_synth_pole_terms_take_units():
+    args = build_parser(["synth"]).parse_args(["synth", "place", "--poles",
+                                                "zeta=70%,wn=0.3krad/s"])
+    kind, zeta, wn = args.poles
+    assert kind == "zeta-wn" and (zeta, wn) == pytest.approx((0.7, 300.0), rel=1e-12)
+    with pytest.raises(SystemExit):   # a usage error, one line
+        build_parser(["synth"]).parse_args(["synth", "place", "--poles", "zeta=0.7,wn=3kg"])
 
 
 def test_a_sine_amplitude_takes_the_unit_of_the_input_it_drives(fmu_paths):

@@ -79,6 +79,13 @@ def test_a_command_help_imports_only_that_command_and_nothing_heavy(tmp_path, co
     assert heavy(modules) == []
 
 
+@pytest.mark.parametrize("method", ["pidtune", "place", "lqr"])
+def test_a_synth_method_help_imports_nothing_heavy(tmp_path, method):
+    """``synth METHOD --help``: python-control and scipy are imported only to synthesise."""
+    modules = imported(tmp_path, "synth", method, "--help")
+    assert "synth" in commands_imported(modules) and heavy(modules) == []
+
+
 @pytest.mark.parametrize("argv, unused", [
     (["launch", "-o", "l.csv"], ("control", "scipy", "matplotlib", "pandas")),
     (["metrics", "--json"], ("control", "scipy.stats", "matplotlib", "pandas")),
@@ -151,6 +158,12 @@ BAD_INPUTS = [
     (["closedloop", "--ssp", "missing/loop.ssp"], "folder missing does not exist"),
     (["closedloop", "--figure", "missing/loop.png"], "folder missing does not exist"),
     (["closedloop", "--figure", "loop.svg"], "a figure is written as .png: not loop.svg"),
+    (["closedloop", "--monte-carlo", "2", "--distribution-figure", "mc.svg"],
+     "a figure is written as .png: not mc.svg"),
+    (["synth", "lqr", "--ssp", "missing/loop.ssp"], "folder missing does not exist"),
+    (["synth", "lqr", "--figure", "lqr.svg"], "a figure is written as .png: not lqr.svg"),
+    (["synth", "pidtune", "--crossover", "300", "--monte-carlo", "2",
+      "--distribution-figure", "missing/mc.png"], "folder missing does not exist"),
     (["sweep", "--grid", "web.dragScale=1,2", "-o", "missing/s.csv"],
      "folder missing does not exist"),
     (["sobol", "--n", "4", "-o", "foreign/mine.txt"], "mine.txt"),

@@ -22,9 +22,11 @@ COMMANDS = {
     "sobol": "Sobol indices with confidence intervals from a large Saltelli sample, on local "
              "processes or a Dask cluster",
     "sweep": "launch a grid or sample of parameter sets in parallel, one row of metrics per set",
+    "synth": "synthesise a controller on the linear arrest (pidtune, place, lqr) and verify it "
+             "on the nonlinear web",
     "table2": "reproduce the paper's Table 2 with relative errors",
 }
 
 #: Commands that may run a local process pool: with ``--workers`` the command line starts the
 #: pool's fork server before importing them.
-LOCAL_POOL_COMMANDS = ("sweep", "sobol")
+LOCAL_POOL_COMMANDS = ("sweep", "sobol", "closedloop", "synth")

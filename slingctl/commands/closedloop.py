@@ -13,14 +13,14 @@ from .. import closedloop as cl
 from .. import parameters as params
 from ..errors import SlingctlError
 from ..fileio import check_figure_path, output_path
-from ..master import run_system, steps
+from ..master import steps
 from ..outputs import Outputs, add_overwrite_option
+from ..progress import for_command
 from ..requirements import fraction_type
 from ..ssp import read_ssp, write_ssp
 from ..units import quantity_type
-from . import COMMANDS, _common
+from . import COMMANDS, _common, _robustness
 
-RECORD = {"web": ["position.y", "velocity.y"], "controller": ["output"]}
 #: (row label, Achieved / LinearPrediction field, factor) of the table.
 ROWS = (("overshoot [%]", "overshoot", 1e2), ("rise time [ms]", "rise_time", 1e3),
         ("settling, 1 body length [ms]", "settling_time_absolute", 1e3),
@@ -48,9 +48,19 @@ def _prediction(web_values: dict, controller: dict) -> tuple:
     value = {n: controller.get(n, known[n].start) for n in known}
     gains = (value["controller.kp"], value["controller.td"], value["controller.tf"],
              value["controller.samplePeriod"])
+    ti = value["controller.ti"]
     model = cl.arrest(web_values)
-    return (cl.predict(model, 0.0, 0.0, 0.0, gains[3]), cl.predict(model, *gains),
-            cl.margins(model, *gains), gains)
+    return (cl.predict(model, 0.0, 0.0, 0.0, gains[3]), cl.predict(model, *gains, ti),
+            cl.margins(model, *gains, ti), gains)
+
+
+def print_table(columns: dict) -> None:
+    """What the linear columns assume, then the table of linear against achieved metrics
+    (column label to LinearPrediction or Achieved; the assumptions of "closed, linear")."""
+    print("the linear columns assume: " + "; ".join(columns["closed, linear"].assumptions))
+    print(f"{'metric':30s}" + "".join(f"{c:>19s}" for c in columns))
+    for label, field, factor in ROWS:
+        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
 
 
 def _print(result: dict) -> None:
@@ -60,13 +70,11 @@ def _print(result: dict) -> None:
     closed = result["table"]["closed, linear"]
     print(f"loop (linear arrest): gain margin {result['gain_margin_db']:.3g} dB, phase margin "
           f"{result['phase_margin_deg']:.3g} deg, closed loop {closed.stability}")
-    print("the linear columns assume: " + "; ".join(closed.assumptions))
-    columns = result["table"]
-    print(f"{'metric':30s}" + "".join(f"{c:>19s}" for c in columns))
-    for label, field, factor in ROWS:
-        print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
+    print_table(result["table"])
     for line in result["verdict"]:
         print(line)
+    if result["monte_carlo"]:
+        _robustness.print_result(result["monte_carlo"])
 
 
 def _verdict(open_run: cl.Achieved, closed_run: cl.Achieved, free_run: cl.Achieved,
@@ -106,14 +114,17 @@ def run(args: argparse.Namespace) -> int:
         figure = (out.claim(check_figure_path(args.figure, suffixes=(".png",)), "figure")
                   if args.figure else None)  # it writes PNG
         ssp = out.claim(args.ssp, "SSP file") if args.ssp else None  # --run refuses --ssp
+        histograms = _robustness.claim_figure(out, args)
         if args.ssp_in:
             system = read_ssp(args.ssp_in, Path(tmp) / "ssp")
             web_values = dict(system.component("web").parameters)
             cl.check_step(web_values, step, system.stop_time)
             controller = dict(system.component("controller").parameters)
+            _robustness.check(args, system.component("web").fmu, web_values)
         else:
             web_values = params.resolve(cl.web_fmu(), args.preset, None, args.assignments)
             cl.check_step(web_values, step, args.stop_time)
+            _robustness.check(args, cl.web_fmu(), web_values)
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period, tf=args.tf)
             controller = _controller_values(args, design)
@@ -121,30 +132,24 @@ def run(args: argparse.Namespace) -> int:
             system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp", loop), Path(tmp) / "ssp")
         stop = args.stop_time if args.ssp_in is None else system.stop_time
         steps(stop, step)
-        cl.check_sample_period(controller.get("controller.samplePeriod", sample_period), step)
         open_prediction, closed_prediction, (gm, pm), gains = _prediction(web_values, controller)
-        closed = run_system(system, step, stop, RECORD)
-        held = {**controller, "controller.kp": 0.0, "controller.td": 0.0, "controller.ti": 0.0,
-                "controller.tf": 0.0}
-        opened = run_system(cl.system(web_values, held, stop_time=stop), step, stop, RECORD)
-        free = run_system(cl.system(web_values, cl.unsaturated(controller), stop_time=stop),
-                          step, stop, RECORD)
-        band = float(web_values.get("spider.bodyLength",
-                                    params.settable(cl.web_fmu())["spider.bodyLength"].start))
-        limits = cl.Limits.of(controller)
-        open_run, closed_run, free_run = (
-            cl.achieved(r.time, r["web.position.y"], r["controller.output"], band,
-                        sample_period=gains[3], limits=limit)
-            for r, limit in ((opened, limits), (closed, limits), (free, None)))
+        runs = cl.co_simulate(system, step, stop)
+        open_run, closed_run, free_run = (runs.achieved[k] for k in ("open", "closed",
+                                                                      "no limits"))
         result = {"step": step, "gains": gains, "gain_margin_db": gm, "phase_margin_deg": pm,
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
                             "closed, linear": closed_prediction, "closed, achieved": closed_run,
                             "closed, no limits": free_run},
-                  "verdict": _verdict(open_run, closed_run, free_run, args.target)}
+                  "verdict": _verdict(open_run, closed_run, free_run, args.target),
+                  "monte_carlo": _robustness.run(args, system, step, stop,
+                                                 for_command("closedloop", quiet=args.json))}
         if figure:
             with out.staged(figure) as path:
                 from ..figures import write_figure  # matplotlib: only to draw
-                write_figure(cl.figure(opened, closed, band), path, "png", dpi=110)
+                write_figure(cl.figure(runs.open_loop, runs.closed_loop, runs.body_length), path,
+                             "png", dpi=110)
+        if histograms:
+            _robustness.write_figure(out, histograms, result["monte_carlo"])
         if ssp:
             with out.staged(ssp) as path:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)
@@ -202,4 +207,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="write the open against closed loop figure here")
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     add_overwrite_option(parser)
+    _robustness.add_options(parser)
     parser.set_defaults(run=run)

@@ -147,17 +147,28 @@ def _dc_gain(system: control.StateSpace) -> float:
     return float((D - C @ np.linalg.solve(A, B))[0, 0])
 
 
-def _refined_peak(system, omega: np.ndarray, magnitude: np.ndarray,
-                  dc: float) -> tuple[float, float]:
-    """The largest magnitude and its frequency; ``(|dc|, 0)`` when it only falls."""
+def refined_peak(magnitude_at, omega: np.ndarray, magnitude: np.ndarray,
+                 at_zero: float) -> tuple[float, float]:
+    """The largest magnitude and its frequency, refined between grid points (bounded Brent
+    on log omega); ``(at_zero, 0)`` when the magnitude only falls from the grid's start.
+
+    Parameters
+    ----------
+    magnitude_at : callable
+        ``omega (rad/s) -> |response|``.
+    omega, magnitude : numpy.ndarray
+        The grid and the magnitudes on it.
+    at_zero : float
+        The value reported when the largest is at the grid's start (e.g. ``|DC gain|``).
+    """
     k = int(np.argmax(magnitude))
     if k == 0:
-        return abs(dc), 0.0
+        return at_zero, 0.0
     if k == len(omega) - 1:
         return float(magnitude[k]), float(omega[k])
     lo, hi = math.log(omega[k - 1]), math.log(omega[k + 1])
-    best = minimize_scalar(lambda w: -abs(_response(system, [math.exp(w)])[0]),
-                           bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+    best = minimize_scalar(lambda w: -magnitude_at(math.exp(w)), bounds=(lo, hi),
+                           method="bounded", options={"xatol": 1e-10})
     return float(-best.fun), float(math.exp(best.x))
 
 
@@ -198,7 +209,8 @@ def pair_response(model: IOModel, input_name: str, output_name: str,
         note = f"{input_name} does not act on {output_name} here"
         return PairResponse(model.name, input_name, output_name, omega, magnitude, phase, dc,
                             math.nan, math.nan, math.nan, math.nan, note)
-    peak, peak_frequency = _refined_peak(system, omega, magnitude, dc)
+    peak, peak_frequency = refined_peak(lambda w: abs(_response(system, [w])[0]), omega,
+                                        magnitude, abs(dc))
     if math.isinf(dc):
         note = ("pole at the origin (no restoring stiffness here, within the axis tolerance): "
                 "infinite DC gain, no bandwidth")

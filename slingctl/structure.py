@@ -34,6 +34,7 @@ their 2e4 s^-2 stiffness terms weigh alike):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -359,3 +360,101 @@ def pair_structure(model: IOModel, input_name: str, output_name: str) -> PairStr
     zeros = pair_zeros(model, input_name, output_name)
     return PairStructure(input_name, output_name, minimal, zeros["transmission"],
                          zeros["invariant"], step_info(minimal.system))
+
+
+@dataclass(frozen=True)
+class LaunchPrediction:
+    """A snapshot's linear model run from where the launch was there, while its regime lasts.
+
+    At a snapshot the web moves: ``d(x)/dt = f(x_k) + A (x - x_k)`` to first order, with the
+    FMU's derivatives ``f(x_k)``. Written as the initial-condition response of
+    ``[[A, f], [0, 0]]`` from ``(0, 1)`` (python-control's ``initial_response``), it starts at
+    the launch's state at the point's time and runs for :func:`prediction_horizon`. The rest
+    points are on the launch axis, where the launch itself does not pass (it crosses y = 0
+    with x of a few tenths of a millimetre), so theirs start at the crossing time from the
+    axis state.
+
+    Attributes
+    ----------
+    point : str
+    start : float
+        The point's time in the launch, s.
+    time : numpy.ndarray
+        Times from the release, s.
+    position_y : numpy.ndarray
+        The linear model's position.y, m.
+    launch_y : numpy.ndarray
+        The nonlinear launch's position.y at the same times, m (interpolated).
+    """
+
+    point: str
+    start: float
+    time: np.ndarray
+    position_y: np.ndarray
+    launch_y: np.ndarray
+
+    def to_dict(self, curves: bool = False) -> dict:
+        error = np.abs(self.position_y - self.launch_y)
+        out = {"point": self.point, "start": self.start, "end": float(self.time[-1]),
+               "max_difference": float(error.max()),
+               "peak_linear": float(self.position_y.max()),
+               "peak_launch": float(self.launch_y.max())}
+        if curves:
+            out.update(time=self.time.tolist(), position_y=self.position_y.tolist(),
+                       launch_y=self.launch_y.tolist())
+        return out
+
+
+#: Samples of each launch prediction.
+PREDICTION_SAMPLES = 400
+_Y = STATES.index("position.y")
+
+
+def prediction_horizon(point) -> float:
+    """How long :func:`launch_predictions` runs a point's model, s: half a period of its y-mode
+    (to the first extremum), or for a real pair the faster pole's time constant."""
+    mode = point.mode("y")
+    if mode.label != "real":
+        return math.pi / abs(mode.poles[0].imag)
+    return 1.0 / max(abs(p.real) for p in mode.poles)
+
+
+def launch_predictions(points: Sequence, trajectory) -> list[LaunchPrediction]:
+    """:class:`LaunchPrediction` of every snapshot among `points` (from
+    :func:`slingctl.linearise.linearise` of `trajectory`).
+
+    Parameters
+    ----------
+    points : sequence of OperatingPoint
+    trajectory : Trajectory
+        The nonlinear launch.
+
+    Returns
+    -------
+    list of LaunchPrediction
+    """
+    from .linearise import SNAPSHOT
+    found = []
+    n = len(STATES)
+    for p in points:
+        if p.kind != SNAPSHOT or not math.isfinite(p.time):
+            continue
+        end = min(p.time + prediction_horizon(p), float(trajectory.time[-1]))
+        augmented = np.zeros((n + 1, n + 1))
+        augmented[:n, :n], augmented[:n, n] = p.A, p.derivatives
+        row = np.zeros((1, n + 1))
+        row[0, _Y] = 1.0
+        system = control.ss(augmented, np.zeros((n + 1, 1)), row, [[0.0]])
+        tau = np.linspace(0.0, end - p.time, PREDICTION_SAMPLES)
+        deviation = control.initial_response(system, tau, np.r_[np.zeros(n), 1.0]).outputs
+        time = p.time + tau
+        found.append(LaunchPrediction(
+            p.name, float(p.time), time, p.state[_Y] + np.asarray(deviation).reshape(-1),
+            np.interp(time, trajectory.time, trajectory["position.y"])))
+    return found
+
+
+def step_response(minimal: MinimalRealisation, horizon: float) -> tuple[np.ndarray, np.ndarray]:
+    """python-control's unit-step response of a SISO minimal realisation over `horizon` s."""
+    t = np.linspace(0.0, horizon, PREDICTION_SAMPLES)
+    return t, np.asarray(control.step_response(minimal.system, t).outputs).reshape(-1)

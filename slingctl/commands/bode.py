@@ -7,60 +7,14 @@ import math
 
 from ..errors import SlingctlError
 from ..outputs import Outputs, add_overwrite_option
-from . import _common
+from . import _common, _points
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
 DEFAULT_OUTPUTS = ("position.x", "position.y")
-PRELOADED = "pre-loaded"
 
 
 def _number(value: float, digits: int = 4) -> str:
     return "n/a" if math.isnan(value) else f"{value:.{digits}g}"
-
-
-def _trim_inputs(args, sim) -> dict:
-    from ..parameters import parse_assignment
-    from ..trim import check_inputs
-    return check_inputs(dict(parse_assignment(text, sim.fmu) for text in args.trim))
-
-
-def _equilibria(args, sim, trajectory, inputs, outputs) -> list:
-    """(model, values) of the pre-loaded and trim points asked for."""
-    from ..iomodel import io_model_at
-    found = []
-    if args.preload is not None:
-        from ..sinetest import preloaded_point
-        values, state = preloaded_point(trajectory.parameters, args.preload, fmu=sim.fmu)
-        found.append((PRELOADED, values, state))
-    if args.trim:
-        from ..trim import trim, trim_name
-        held = _trim_inputs(args, sim)
-        values, state = trim(trajectory.parameters, held, fmu=sim.fmu)
-        found.append((trim_name(held), values, state))
-    return [(io_model_at(state, values, fmu=sim.fmu, inputs=inputs, outputs=outputs, name=name),
-             values) for name, values, state in found]
-
-
-def _models(args, sim, trajectory, progress) -> list:
-    """(model, values) per operating point, a switching point replaced by its sides."""
-    from ..iomodel import check_names, io_models, one_sided_models
-    from ..linearise import linearise
-    inputs, outputs = check_names(sim.fmu, args.inputs or DEFAULT_INPUTS,
-                                  args.outputs or DEFAULT_OUTPUTS)
-    progress("linearising at the launch's operating points")
-    points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
-    models = [(m, trajectory.parameters) for m in io_models(
-        points, trajectory.parameters, fmu=sim.fmu, inputs=inputs, outputs=outputs)]
-    models += _equilibria(args, sim, trajectory, inputs, outputs)
-    if args.points:
-        known = [m.name for m, _ in models]
-        unknown = [p for p in args.points if p not in known]
-        if unknown:
-            raise SlingctlError(f"unknown operating point {', '.join(unknown)} (this "
-                                        f"launch has: {', '.join(known)})")
-        models = [(m, v) for m, v in models if m.name in args.points]
-    return [(side, values) for model, values in models
-            for side in one_sided_models(model, values, fmu=sim.fmu)]
 
 
 def _sine_tests(args, sim, models, responses) -> list:
@@ -83,6 +37,12 @@ def _sine_tests(args, sim, models, responses) -> list:
     return tests
 
 
+def sim_fmu(args):
+    """The FMU the launch options name (before the launch: names are checked against it)."""
+    from ..locate import fmu_path
+    return args.fmu if args.fmu is not None else fmu_path(args.fmi_version)
+
+
 def run(args: argparse.Namespace) -> int:
     with Outputs("slingctl bode", args.overwrite) as out:
         return _run(args, out)
@@ -95,8 +55,8 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
         out.claim(check_figure_path(args.plot), "figure")
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
-    from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
-                             parse_controller)
+    from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, SAMPLED_MEASURED, loop_margins,
+                             pair_response, parse_controller)
     gains, controller = parse_controller(args.controller)
     if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
         raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
@@ -105,19 +65,25 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
         bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
         if bad:
             raise SlingctlError(f"{option} takes positive numbers, not {bad[0]:g}")
+    from ..iomodel import check_names
+    inputs, outputs = check_names(sim_fmu(args), args.inputs or DEFAULT_INPUTS,
+                                  args.outputs or DEFAULT_OUTPUTS)
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
-    models = _models(args, sim, trajectory, progress)
+    points = _points.operating_points(args, sim, trajectory, progress)
+    models = _points.models_at(points, sim.fmu, inputs, outputs)
     pairs = [(m, i, o) for m, _ in models for i in m.inputs for o in m.outputs]
     responses = []
     with progress.bar(len(pairs), "frequency responses", unit="pair") as bar:
         for m, i, o in pairs:
             responses.append(pair_response(m, i, o))
             advance(bar)
-    loop = LOOP_INPUT in models[0][0].inputs and LOOP_OUTPUT in models[0][0].outputs
+    loop = LOOP_INPUT in inputs and LOOP_OUTPUT in outputs
+    margins = []
     if loop:
         progress("loop margins per operating point")
-    margins = [loop_margins(m, controller) for m, _ in models] if loop else []
+        loop_models = _points.models_at(points, sim.fmu, (LOOP_INPUT,), SAMPLED_MEASURED)
+        margins = [loop_margins(m, controller) for m, _ in loop_models]
     if args.sine:
         progress("sine tests on the nonlinear FMU")
     sine = _sine_tests(args, sim, models, responses) if args.sine else []
@@ -161,8 +127,9 @@ def _print(models, responses, margins, sine, gains) -> None:
               f"{_number(r.peak_frequency):>9s} {_number(r.resonance_ratio, 3):>7s} "
               f"{_number(r.bandwidth):>10s}  {r.note}")
     if margins:
-        print(f"\nloop {LOOP_OUTPUT} -> {LOOP_INPUT}, u = -K(s) y with K: "
-              f"{', '.join(f'{k}={v:g}' for k, v in gains.items())}")
+        print(f"\nloop {LOOP_OUTPUT} -> {LOOP_INPUT}, u = -K y with K: "
+              f"{', '.join(f'{k}={v:g}' for k, v in gains.items())}"
+              + (" (sampled: zero-order hold, one sample of delay)" if "ts" in gains else ""))
         print(f"{'point':{w}s} {'gain margin':>12s} {'(dB)':>7s} {'phase margin':>13s} "
               f"{'w_gc':>8s} {'w_pc':>8s}  closed loop")
         for m in margins:
@@ -205,16 +172,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--output", dest="outputs", action="append", default=[],
                         metavar="NAME", help="an output (repeatable; default position.x, "
                                              "position.y)")
-    parser.add_argument("--point", dest="points", action="append", default=[], metavar="NAME",
-                        help="only this operating point (repeatable; default every one)")
-    parser.add_argument("--preload", type=float, metavar="N",
-                        help="also the static equilibrium under this constant input.force.y "
-                             f"(N), named '{PRELOADED}': every line taut")
-    parser.add_argument("--trim", action="append", default=[], metavar="NAME=VALUE",
-                        help="also the equilibrium with these inputs held constant "
-                             "(repeatable, one point; units accepted), e.g. "
-                             "input.force.y=0.2mN or input.tensionRestLengthChange=-1mm; "
-                             "named 'trim NAME=VALUE'")
+    _points.add_point_options(parser)
     parser.add_argument("--sine", action="append", default=[], metavar="AMPLITUDE",
                         type=float,
                         help="drive the nonlinear FMU at the --trim/--preload equilibrium with "
@@ -225,8 +183,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                         type=float, metavar="RAD_PER_S",
                         help="a frequency of the --sine test, rad/s (repeatable)")
     parser.add_argument("--controller", default="kp=1", metavar="TERMS",
-                        help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (derivative "
-                             "filter time constant, s), comma-separated (default kp=1)")
+                        help="the tension-line loop's controller, comma-separated terms "
+                             "with optional units: continuous K(s) kp=,ki=,kd=,tf= (kp in m/m, "
+                             "ki in 1/s, kd in s, tf the derivative filter's time constant, s), "
+                             "or with ts= the controller FMU's sampled PID kp=,ti=,td=,tf=,ts= "
+                             "(derivative on velocity.y, zero-order hold, one sample of delay), "
+                             "e.g. kp=0.2,td=77.7ms,tf=0.5ms,ts=0.5ms (default kp=1)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also every omega, magnitude and phase")
     parser.add_argument("--plot", metavar="FILE",

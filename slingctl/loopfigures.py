@@ -174,8 +174,8 @@ def responses_figure(launch, predictions: Sequence, steps: Sequence) -> Figure:
     launch : slingctl.trajectory.Trajectory
         The nonlinear launch.
     predictions : sequence of slingctl.structure.LaunchPrediction
-    steps : sequence of (label, time array, response array, unit)
-        Step responses to draw (SI per unit of input).
+    steps : sequence of (label, time array, response array, note)
+        Step responses to draw, each over its final value.
     """
     fig = Figure(figsize=(11.0, 4.8), layout="constrained")
     left, right = fig.subplots(1, 2)
@@ -189,6 +189,8 @@ def responses_figure(launch, predictions: Sequence, steps: Sequence) -> Figure:
     low, high = np.nanmin(launch["position.y"]), np.nanmax(launch["position.y"])
     span = high - low
     left.set_ylim((low - 0.3 * span) * 1e3, (high + 0.3 * span) * 1e3)
+    if predictions:
+        left.set_xlim(0.0, 1.5e3 * max(p.time[-1] for p in predictions))
     left.set_xlabel("time (ms)")
     left.set_ylabel("position.y (mm)")
     left.legend(fontsize=6.5, loc="lower right")
@@ -197,7 +199,7 @@ def responses_figure(launch, predictions: Sequence, steps: Sequence) -> Figure:
     for k, (label, t, y, unit) in enumerate(steps):
         right.plot(t * 1e3, y, color=f"C{k % 10}", label=f"{label} ({unit})")
     right.set_xlabel("time (ms)")
-    right.set_ylabel("response per unit step (SI)")
+    right.set_ylabel("unit-step response / its final value")
     right.grid(alpha=0.3)
     right.legend(fontsize=6.5)
     _title(right, "Unit-step responses of the minimal realisations")

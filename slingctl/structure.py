@@ -300,10 +300,14 @@ def pair_zeros(model: IOModel, input_name: str, output_name: str) -> dict:
     Returns
     -------
     dict
-        ``{"transmission": array, "invariant": array}`` of complex zeros (finite ones).
+        ``{"transmission": array, "invariant": array}`` of complex zeros (finite ones); both
+        empty when the input does not act on the output (a zero transfer function, of which
+        every s would be a zero).
     """
     minimal = minimal_realisation(model, [input_name], [output_name]).system
     whole = model.pair(input_name, output_name)
+    if not minimal.nstates and not np.any(np.asarray(minimal.D)):
+        return {"transmission": np.zeros(0, complex), "invariant": np.zeros(0, complex)}
     return {"transmission": _finite(control.zeros(minimal) if minimal.nstates else []),
             "invariant": _finite(control.zeros(whole))}
 

@@ -554,14 +554,40 @@ def closed_loop_poles(model: IOModel, controller) -> np.ndarray:
                                            np.asarray(minimal.removed, dtype=complex)]))
 
 
-def stability_margins(loop) -> tuple:
-    """python-control's ``stability_margins(loop)`` (gm, pm, sm, wpg, wpc, wms), a discrete
-    loop on its frequency response (``method="frd"``: its polynomial form is ill-conditioned)."""
-    if control.isdtime(loop, strict=True):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return control.stability_margins(loop, method="frd")
-    return control.stability_margins(loop)
+#: Phase crossovers farther than this multiple of the loop's fastest pole are asymptotic (the
+#: phase of a loop of relative degree 2 tends to -180 deg: round-off makes it "cross" at
+#: 1e9 rad/s, with a gain margin of 1e15), not margins.
+FAR = 1e3
+
+
+def stability_margins(loop, returnall: bool = False) -> tuple:
+    """python-control's ``stability_margins(loop)`` (gm, pm, sm, wpc, wgc, wms), a discrete
+    loop on its frequency response (``method="frd"``: its polynomial form is ill-conditioned),
+    a continuous loop's phase crossovers beyond :data:`FAR` times its fastest pole dropped.
+
+    With `returnall` gm, pm, wpc and wgc are arrays over every crossover kept, as
+    python-control's are; else the smallest gain margin with its crossover and python-control's
+    phase margin (the smallest) with its crossover.
+    """
+    discrete = control.isdtime(loop, strict=True)
+    kwargs = {"method": "frd"} if discrete else {}
+    with warnings.catch_warnings():   # scipy's conditioning notes on the polynomial form
+        warnings.simplefilter("ignore")
+        gms, pms, sm, wpcs, wgcs, wms = control.stability_margins(loop, returnall=True,
+                                                                  **kwargs)
+        _, pm, _, _, wgc, _ = control.stability_margins(loop, **kwargs)
+    gms, wpcs = np.atleast_1d(np.asarray(gms, float)), np.atleast_1d(np.asarray(wpcs, float))
+    if not discrete:
+        poles = np.asarray(control.poles(loop), dtype=complex)
+        limit = FAR * (float(np.abs(poles).max()) if poles.size else 1.0)
+        keep = wpcs <= limit
+        gms, wpcs = gms[keep], wpcs[keep]
+    if returnall:
+        return gms, np.atleast_1d(pms), sm, wpcs, np.atleast_1d(wgcs), wms
+    if not gms.size:
+        return math.inf, pm, sm, math.nan, wgc, wms
+    k = int(np.argmin(gms))
+    return float(gms[k]), pm, sm, float(wpcs[k]), wgc, wms
 
 
 def loop_margins(model: IOModel, controller) -> LoopMargins:

@@ -34,13 +34,15 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .frequency import (POINTS_PER_DECADE, LoopMargins, SampledPID, loop_margins,
-                        loop_transfer, refined_peak)
+from .frequency import (FAR, POINTS_PER_DECADE, LoopMargins, SampledPID, loop_margins,
+                        loop_transfer, refined_peak, stability_margins)
 from .iomodel import IOModel
 from .stability import at_origin, axis_tolerance, stability
 
 #: Default gain multiples of the root locus: 10^-2 to 10^2 of the controller.
 LOCUS_GAINS = np.logspace(-2.0, 2.0, 401)
+#: Points of the disk margin's refinement between the grid neighbours of the worst frequency.
+DISK_REFINE = 401
 #: A sampled loop's grid ends this fraction of the Nyquist frequency below it.
 NYQUIST_FRACTION = 0.999
 
@@ -66,10 +68,14 @@ def _images(poles, dt) -> np.ndarray:
 
 
 def loop_grid(loop) -> np.ndarray:
-    """Log-spaced frequencies (rad/s) for `loop` (module docstring)."""
+    """Log-spaced frequencies (rad/s) for `loop` (module docstring; zeros beyond
+    :data:`slingctl.frequency.FAR` times the fastest pole, round-off images of infinite
+    zeros, left out)."""
     dt = _dt(loop)
-    marks = np.concatenate([_images(control.poles(loop), dt),
-                            _images(control.zeros(loop) if loop.ninputs == 1 else [], dt)])
+    poles = _images(control.poles(loop), dt)
+    zeros = _images(control.zeros(loop), dt)
+    fastest = float(np.abs(poles).max()) if poles.size else 1.0
+    marks = np.concatenate([poles, zeros[np.abs(zeros) <= FAR * fastest]])
     marks = marks[np.isfinite(marks)]
     marks = np.abs(marks[~at_origin(marks, axis_tolerance(marks))]) if marks.size else marks
     low, high = (0.1 * marks.min(), 10.0 * marks.max()) if marks.size else (1.0, 1e4)
@@ -196,23 +202,12 @@ def _complex_list(values) -> list:
 def delay_margin(loop) -> float:
     """The smallest ``PM_i (rad) / wc_i`` over the gain crossovers of `loop`, s (inf without a
     crossover). Valid for a stable closed loop (the caller's to check)."""
-    _, pm, _, _, wgc, _ = stability_margins_all(loop)
+    _, pm, _, _, wgc, _ = stability_margins(loop, returnall=True)
     pairs = [(p, w) for p, w in zip(np.atleast_1d(pm), np.atleast_1d(wgc))
              if np.isfinite(p) and np.isfinite(w) and w > 0.0]
     if not pairs:
         return math.inf
     return min(math.radians(p % 360.0) / w for p, w in pairs)
-
-
-def stability_margins_all(loop) -> tuple:
-    """python-control's ``stability_margins(loop, returnall=True)`` (a discrete loop on its
-    frequency response, as :func:`slingctl.frequency.stability_margins`)."""
-    import warnings
-    if control.isdtime(loop, strict=True):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return control.stability_margins(loop, returnall=True, method="frd")
-    return control.stability_margins(loop, returnall=True)
 
 
 def _unstable_count(poles, dt: float) -> int:
@@ -253,12 +248,11 @@ def analyse_loop(model: IOModel, controller, gains=None) -> LoopAnalysis:
     values = response(loop, omega)
     S, T = 1.0 / (1.0 + values), values / (1.0 + values)
     static = response(loop, 1e-6 * omega[0])[0]     # L towards omega = 0 (inf: an integrator)
-    ms, ms_w = refined_peak(lambda w: abs(1.0 / (1.0 + response(loop, w)[0])), omega,
-                            np.abs(S), float(abs(1.0 / (1.0 + static))))
-    mt, mt_w = refined_peak(lambda w: abs(_t(response(loop, w)[0])), omega, np.abs(T),
-                            float(abs(_t(static))))
-    alpha, dgm, dpm = control.disk_margins(loop, omega)
-    every_alpha = control.disk_margins(loop, omega, returnall=True)[0]
+    ms, ms_w = _supremum(lambda w: abs(1.0 / (1.0 + response(loop, w)[0])), omega, np.abs(S),
+                         float(abs(1.0 / (1.0 + static))))
+    mt, mt_w = _supremum(lambda w: abs(_t(response(loop, w)[0])), omega, np.abs(T),
+                         float(abs(_t(static))))
+    alpha, dgm, dpm, disk_w = _disk_margins(loop, omega)
     reachable = np.asarray(control.poles(control.feedback(loop, 1, sign=-1)), dtype=complex)
     reachable_stable = _unstable_count(reachable, dt) == 0 and (
         bool(dt) or stability(reachable).stable)
@@ -268,18 +262,38 @@ def analyse_loop(model: IOModel, controller, gains=None) -> LoopAnalysis:
     k = np.unique(np.concatenate([np.asarray(LOCUS_GAINS if gains is None else gains,
                                              dtype=float), [1.0]]))
     locus = np.asarray(control.root_locus_map(loop, k).loci, dtype=complex)
-    gm_all = np.atleast_1d(stability_margins_all(loop)[0])
+    gm_all = np.atleast_1d(stability_margins(loop, returnall=True)[0])
     crossings = tuple(sorted(float(g) for g in gm_all if np.isfinite(g) and g > 0.0))
     return LoopAnalysis(
         model.name, margins, sample_period, False,
         delay_margin=float(delay_margin(loop)) if reachable_stable else math.nan,
         disk_margin=float(alpha), disk_gain_margin_db=float(dgm), disk_phase_margin=float(dpm),
-        disk_frequency=float(omega[int(np.argmin(every_alpha))]),
+        disk_frequency=disk_w,
         ms=ms, ms_frequency=ms_w, mt=mt, mt_frequency=mt_w,
         encirclements=int(count), open_loop_unstable=P, closed_loop_unstable=int(count) + P,
         locus_crossings=crossings, omega=omega, loop=values, sensitivity=S, complementary=T,
         locus_gains=k, locus_poles=locus, loop_poles=np.asarray(control.poles(loop), complex),
         loop_zeros=np.asarray(control.zeros(loop), complex), unreached=unreached)
+
+
+def _disk_margins(loop, omega) -> tuple[float, float, float, float]:
+    """python-control's ``disk_margins`` (alpha, dB, deg) on the grid, then again on
+    :data:`DISK_REFINE` points between the grid neighbours of the worst frequency; and that
+    frequency (rad/s)."""
+    every = control.disk_margins(loop, omega, returnall=True)[0]
+    k = int(np.argmin(every))
+    fine = np.logspace(math.log10(omega[max(k - 1, 0)]),
+                       math.log10(omega[min(k + 1, len(omega) - 1)]), DISK_REFINE)
+    alpha, dgm, dpm = control.disk_margins(loop, fine)
+    worst = control.disk_margins(loop, fine, returnall=True)[0]
+    return float(alpha), float(dgm), float(dpm), float(fine[int(np.argmin(worst))])
+
+
+def _supremum(magnitude_at, omega, magnitude, at_zero: float) -> tuple[float, float]:
+    """The largest of a magnitude over omega >= 0 and its frequency: the refined peak on the
+    grid, or the value towards omega = 0 (frequency 0) when that is larger."""
+    peak, frequency = refined_peak(magnitude_at, omega, magnitude, at_zero)
+    return (at_zero, 0.0) if at_zero > peak else (peak, frequency)
 
 
 def _t(value: complex) -> complex:

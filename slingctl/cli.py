@@ -30,6 +30,8 @@ EPILOG = """examples:
   slingctl closedloop --ssp loop.ssp --figure closedloop.png
   slingctl bode --output position.y --controller kp=0.5,kd=5e-3,tf=5e-4
   slingctl rlocus --vary tension.stiffnessScale=0.01:100
+  slingctl loop --preload 0.2mN --controller kp=0.2,td=77.7ms,tf=0.5ms,ts=0.5ms --nyquist n.png
+  slingctl structure --point 'above rest' --output position.y
   slingctl design --require 'overshoot<10%' --require 'rise<10ms' --vary web.dragScale
   slingctl fmu export fmus/
 """

@@ -134,6 +134,8 @@ class LoopAnalysis:
         Poles and zeros of L, in the same plane.
     unreached : numpy.ndarray
         Poles of the whole model the loop cannot move (the x-mode on the launch axis).
+    crossing_poles : numpy.ndarray
+        The closed-loop poles at the gain multiples of ``locus_crossings``.
     """
 
     point: str
@@ -162,6 +164,7 @@ class LoopAnalysis:
     loop_poles: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     loop_zeros: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     unreached: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+    crossing_poles: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
 
     @property
     def plane(self) -> str:
@@ -264,6 +267,8 @@ def analyse_loop(model: IOModel, controller, gains=None) -> LoopAnalysis:
     locus = np.asarray(control.root_locus_map(loop, k).loci, dtype=complex)
     gm_all = np.atleast_1d(stability_margins(loop, returnall=True)[0])
     crossings = tuple(sorted(float(g) for g in gm_all if np.isfinite(g) and g > 0.0))
+    at_crossings = (np.asarray(control.root_locus_map(loop, list(crossings)).loci,
+                               dtype=complex).ravel() if crossings else np.zeros(0, complex))
     return LoopAnalysis(
         model.name, margins, sample_period, False,
         delay_margin=float(delay_margin(loop)) if reachable_stable else math.nan,
@@ -273,7 +278,8 @@ def analyse_loop(model: IOModel, controller, gains=None) -> LoopAnalysis:
         encirclements=int(count), open_loop_unstable=P, closed_loop_unstable=int(count) + P,
         locus_crossings=crossings, omega=omega, loop=values, sensitivity=S, complementary=T,
         locus_gains=k, locus_poles=locus, loop_poles=np.asarray(control.poles(loop), complex),
-        loop_zeros=np.asarray(control.zeros(loop), complex), unreached=unreached)
+        loop_zeros=np.asarray(control.zeros(loop), complex), unreached=unreached,
+        crossing_poles=at_crossings)
 
 
 def _disk_margins(loop, omega) -> tuple[float, float, float, float]:

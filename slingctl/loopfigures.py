@@ -52,12 +52,14 @@ def gain_locus_figure(analyses: Sequence, controller_text: str) -> Figure:
         ax.plot(unit.real, unit.imag, "o", color=colour, ms=6, mec="black", mew=0.5)
         ax.plot(a.loop_poles.real, a.loop_poles.imag, "x", color=colour, ms=8, mew=1.5)
         ax.plot(a.loop_zeros.real, a.loop_zeros.imag, "o", mfc="none", mec=colour, ms=8)
+        ax.plot(a.crossing_poles.real, a.crossing_poles.imag, "+", color="red", ms=10, mew=1.5)
         if plane == "s" and a.unreached.size:
             ax.plot(a.unreached.real, a.unreached.imag, "s", color="0.5", ms=6)
         marks.extend([*a.loop_poles, *a.loop_zeros, *unit, *a.unreached])
     ax.plot([], [], "o", color="0.6", mec="black", mew=0.5, label="k = 1 (the controller)")
     ax.plot([], [], "x", color="0.3", label="open-loop poles of L")
     ax.plot([], [], "o", mfc="none", mec="0.3", label="zeros of L")
+    ax.plot([], [], "+", color="red", label="at the gain margin (k = GM)")
     if plane == "s":
         ax.plot([], [], "s", color="0.5", label="not reached by the line (unchanged)")
         marks = np.asarray(marks, dtype=complex)

@@ -264,3 +264,36 @@ def test_bode_takes_the_sampled_pid(fmu_paths, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["controller"] == {"kp": 0.2, "td": 0.0777, "tf": 0.0005, "ts": 0.0005}
     assert data["margins"][0]["gain_margin_db"] == pytest.approx(13.23, abs=0.01)
+
+
+def _reads(value, text: str) -> None:
+    """`value` printed to the digits of `text` is `text`."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    assert f"{value:.{decimals}f}" == text, (value, text)
+
+
+def test_the_numbers_readme_and_docs_quote(points):
+    """README "Loop analysis, sampled controllers, structure" and docs/linear-models.md."""
+    above, pre = points["above rest"][0], points["pre-loaded"][0]
+    k1 = analyse_loop(above, pid(kp=1.0))
+    _reads(k1.margins.phase_margin, "36.9")
+    _reads(k1.margins.gain_crossover, "227")
+    _reads(k1.delay_margin * 1e3, "2.834")
+    _reads(k1.disk_margin, "0.596")
+    _reads(k1.ms, "1.98")
+    continuous = analyse_loop(above, pid(kp=0.2, kd=1.554e-2, tf=5e-4))
+    _reads(continuous.margins.phase_margin, "84.8")
+    _reads(continuous.delay_margin * 1e3, "3.04")
+    _reads(continuous.disk_margin, "1.51")
+    _reads(continuous.disk_gain_margin_db, "17.0")
+    _reads(continuous.disk_phase_margin, "73.9")
+    _reads(continuous.ms, "1.13")
+    sampled = analyse_loop(above, SampledPID(KP, 0.0, TD, TF, TS))
+    _reads(sampled.margins.gain_margin_db, "13.2")
+    _reads(sampled.margins.phase_margin, "69.6")
+    _reads(sampled.delay_margin * 1e3, "2.49")
+    _reads(sampled.ms, "1.42")
+    _reads(sampled.locus_crossings[0], "4.59")
+    at_preload = analyse_loop(pre, SampledPID(KP, 0.0, TD, TF, TS))
+    _reads(at_preload.margins.gain_margin_db, "13.9")
+    _reads(at_preload.locus_crossings[0], "4.93")

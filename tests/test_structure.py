@@ -105,7 +105,7 @@ def test_the_naive_conversion_gives_a_gain_margin_the_loop_has_not(sim1_models, 
     (-1.07 dB) for K = 1. The minimal realisation (and the FD y-block) has none."""
     model = sim1_models["equilibrium"]
     naive = control.stability_margins(pid(kp=1.0) * control.tf(model.pair(LINE, "position.y")))
-    assert 0.5 < naive[0] < 1.0
+    assert f"{naive[0]:.2f}" == "0.88" and f"{20 * math.log10(naive[0]):.2f}" == "-1.07"
     A, b = fd_web.plant(model.state)
     y_block = control.ss(A[2:, 2:], b[2:, None], [[1.0, 0.0]], [[0.0]])
     assert not np.isfinite(control.stability_margins(y_block)[0])
@@ -173,9 +173,14 @@ def test_launch_predictions_are_expm_of_the_fd_model_and_follow_the_launch(sim1_
         tau = p.time[-1] - p.start
         expected = point.state[2] + (expm(augmented * tau) @ np.r_[np.zeros(4), 1.0])[2]
         assert p.position_y[-1] == pytest.approx(expected, abs=1e-6 * 12e-3)
-    # the arrest's linear model from the rest point: the launch's peak within 5 %
+    # the arrest's linear model from the rest point: the launch's peak within 5 % (the README
+    # and docs/linear-models.md: 3.19 mm against 3.07 mm), the radial-2-slack one's to 0.01 mm
     arrest = predictions["above rest"]
     assert arrest.position_y.max() == pytest.approx(arrest.launch_y.max(), rel=0.05)
+    assert f"{arrest.position_y.max() * 1e3:.2f}" == "3.19"
+    assert f"{arrest.launch_y.max() * 1e3:.2f}" == "3.07"
+    slack = predictions["arrest, radial 2 slack"]
+    assert slack.position_y.max() == pytest.approx(slack.launch_y.max(), abs=1e-5)
     # the release's, for the first millisecond: within 1 % of the release distance
     release = predictions["release"]
     early = release.time < 1e-3

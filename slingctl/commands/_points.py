@@ -27,6 +27,12 @@ def add_point_options(parser: argparse.ArgumentParser) -> None:
                              "named 'trim NAME=VALUE'")
 
 
+def named_fmu(args):
+    """The FMU the launch options name (before the launch: names are checked against it)."""
+    from ..locate import fmu_path
+    return args.fmu if args.fmu is not None else fmu_path(args.fmi_version)
+
+
 def _trim_inputs(args, sim) -> dict:
     from ..parameters import parse_assignment
     from ..trim import check_inputs

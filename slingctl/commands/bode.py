@@ -37,12 +37,6 @@ def _sine_tests(args, sim, models, responses) -> list:
     return tests
 
 
-def sim_fmu(args):
-    """The FMU the launch options name (before the launch: names are checked against it)."""
-    from ..locate import fmu_path
-    return args.fmu if args.fmu is not None else fmu_path(args.fmi_version)
-
-
 def run(args: argparse.Namespace) -> int:
     with Outputs("slingctl bode", args.overwrite) as out:
         return _run(args, out)
@@ -66,7 +60,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
         if bad:
             raise SlingctlError(f"{option} takes positive numbers, not {bad[0]:g}")
     from ..iomodel import check_names
-    inputs, outputs = check_names(sim_fmu(args), args.inputs or DEFAULT_INPUTS,
+    inputs, outputs = check_names(_points.named_fmu(args), args.inputs or DEFAULT_INPUTS,
                                   args.outputs or DEFAULT_OUTPUTS)
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)

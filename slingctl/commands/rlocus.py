@@ -108,7 +108,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "rlocus", help="parameter root locus: each regime's poles as one parameter varies",
         description="Run the launch at each value of one parameter, linearise it, and follow "
         "the poles of every operating point on the s-plane; report where a mode's damping "
-        "ratio crosses chosen levels (refined by root finding on the linearisation).",
+        "ratio crosses chosen levels (refined by root finding on the linearisation). This is "
+        "the parameter root locus; the Evans gain root locus of the tension-line loop is "
+        "slingctl loop --rlocus.",
         epilog="examples:\n  slingctl rlocus --vary tension.stiffnessScale=0.01:100\n"
                "  slingctl rlocus --vary radial.E=1GPa:10GPa:19 --scale lin --zeta 0.3\n"
                "  slingctl rlocus --vary web.dragScale=0.1:10 --point 'above rest' "

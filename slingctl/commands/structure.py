@@ -25,13 +25,12 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..errors import SlingctlError
     from ..iomodel import check_names
     from ..progress import advance, for_command
-    from .bode import sim_fmu
     if args.plot is not None:  # before any work
         from ..controlfigures import check_figure_path
         out.claim(check_figure_path(args.plot), "figure")
     if not (math.isfinite(args.horizon) and args.horizon > 0.0):
         raise SlingctlError(f"--horizon is a time > 0 s, not {args.horizon:g}")
-    inputs, outputs = check_names(sim_fmu(args), args.inputs or DEFAULT_INPUTS,
+    inputs, outputs = check_names(_points.named_fmu(args), args.inputs or DEFAULT_INPUTS,
                                   args.outputs or DEFAULT_OUTPUTS)
     progress = for_command("structure", quiet=args.json)
     progress("loading python-control")
@@ -66,7 +65,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
             t, y = step_response(p.minimal, args.horizon)
             final = p.step["SteadyStateValue"]
             steps.append((f"{model.name}: {p.input.removeprefix('input.')} -> {p.output}",
-                          t, y / final, f"final {final:.4g} SI"))
+                          t, y / final, f"final value {final:.4g} {_unit(p.input, p.output)}"))
         save(responses_figure(trajectory, predictions, steps), args.plot, outputs=out)
         out.commit()
     if args.json:
@@ -88,6 +87,12 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     if args.plot is not None:
         print(f"\nwrote {args.plot}")
     return 0
+
+
+def _unit(input_name: str, output_name: str) -> str:
+    """The unit of a pair's gain: output per input (m/N, m/m), "SI" for other outputs."""
+    per = "m" if input_name == "input.tensionRestLengthChange" else "N"
+    return f"m/{per}" if output_name.startswith("position.") else f"SI/{per}"
 
 
 def _zeros(values) -> str:

@@ -84,7 +84,7 @@ controllers = st.fixed_dictionaries({
     "kd": st.floats(0.0, 0.05), "tf": st.floats(2e-4, 2e-3)})
 
 
-@settings(max_examples=12, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+@settings(max_examples=12, deadline=None, database=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(gains=controllers, name=st.sampled_from(["above rest", "pre-loaded",
                                                   "arrest, radials taut"]))

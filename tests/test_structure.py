@@ -64,7 +64,7 @@ def _x_mode_measure(A, b):
     return abs(w.conj() @ b) / (np.linalg.norm(w) * np.linalg.norm(b))
 
 
-@settings(max_examples=15, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+@settings(max_examples=15, deadline=None, database=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(y=st.floats(2e-5, 4e-3), vy=st.floats(-1.0, 1.0),
        x=st.one_of(st.just(0.0), st.floats(2e-4, 1e-3), st.floats(-1e-3, -2e-4)),

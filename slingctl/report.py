@@ -25,7 +25,7 @@ import numpy as np
 
 from . import __version__, figures
 from .equivalent import does_not_apply, equivalent_second_order, judged
-from .errors import SlingctlError
+from .errors import write_error
 from .fielddata import FieldTrajectory
 from .linearise import linearise
 from .metrics import StepMetrics, both_conventions
@@ -286,7 +286,7 @@ def build_report(simulator: Simulator, trajectory: Trajectory, field: FieldTraje
     measured = both_conventions(field.t, field.y, absolute_band=band) if field else None
     say("linearising at the operating points")
     points = linearise(values, trajectory, fmu=simulator.fmu)
-    validity = check_launch(trajectory, simulator.variables)
+    validity = check_launch(trajectory, simulator.variables, settings.get("preset"))
     estimates = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                         operating_points=points)
     field_estimates = equivalent_second_order(field, final_value=None) if field else []
@@ -342,16 +342,18 @@ def with_design(report: Report, result, front=None, check: str = "") -> Report:
     check : str
         The command that launches the answer again (none if empty).
     """
-    from .design import front_sentences
+    from .design import front_sentences, front_summary
     sentence = result.sentence()
     blocks = [Heading("Design to a specification"),
               Paragraph(sentence[0].upper() + sentence[1:] + ".")]
+    worst = result.worst_case_sentence()
+    if worst:
+        blocks.append(Paragraph(worst[0].upper() + worst[1:] + "."))
     if check:
         blocks.append(Paragraph(f"To launch it again: {check} (its interpolated column)."))
     if front is not None:
-        blocks += [Paragraph(f"Launch against halt: of {len(front.designs)} valid designs of the "
-                             f"search grid, {len(front.front)} are non-dominated in rise time "
-                             "and settling time (+-1 body length)."),
+        blocks += [Paragraph("Launch against halt (rise time and settling time, +-1 body "
+                             f"length) over the search grid: {front_summary(front)}."),
                    Items(tuple(front_sentences(front)))]
     data = {**report.data, "design": jsonable({
         **result.to_dict(), "pareto": front.to_dict() if front is not None else None})}
@@ -703,5 +705,5 @@ def write_report(report: Report, folder: str | os.PathLike,
             for name, png in report.figures.items():
                 (staging / f"{name}.png").write_bytes(png)
         except OSError as exc:
-            raise SlingctlError(f"cannot write the report to {folder}: {exc}") from None
+            raise write_error(exc, folder) from None
     return Path(folder)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from fmpy import simulate_fmu
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
@@ -52,9 +51,8 @@ def paper_values(launcher: Launcher, names) -> list[float]:
 def derived_coefficients(launcher: Launcher, overrides: dict) -> dict:
     """Kr, Kt, Cw in N/m and kg/s as the FMU computes them for a parameter set."""
     names = [variable for variable, _ in DERIVED.values()]
-    result = simulate_fmu(str(launcher.simulator.fmu), stop_time=1e-3, output_interval=1e-3,
-                          output=names, start_values=launcher.values(overrides))
-    return {symbol: float(result[variable][0]) for symbol, (variable, _) in DERIVED.items()}
+    values = launcher.simulator.calculated_parameters(launcher.values(overrides), names)
+    return {symbol: values[variable] for symbol, (variable, _) in DERIVED.items()}
 
 
 def metric_errors(field: dict, fitted: dict, paper: dict) -> pd.DataFrame:
@@ -115,6 +113,18 @@ def add_arguments(parser) -> None:
                         help="field trajectory, .csv or .mat (default: the shared recording)")
 
 
+def check_rises(measured: FieldTrajectory) -> None:
+    """Refuse a recording whose y ends below its first frame: the model launches along +y
+    (MODEL.md section 1), so no parameter set can follow it (a camera's y axis pointing down
+    gives one)."""
+    rise = float(measured.y[-1] - measured.y[0])
+    if not rise > 0.0:
+        raise SlingctlError(f"{measured.source}: y ends {abs(rise) * 1e3:.4g} mm "
+                            f"{'below' if rise < 0 else 'at'} its first frame, but the model "
+                            "launches along +y: no parameter set can follow it. If the "
+                            "recording's y axis points down, negate its y column")
+
+
 def _rms(values) -> float:
     return float(np.sqrt(np.mean(np.square(values))))
 
@@ -149,6 +159,7 @@ def run(out=None, *, quick: bool = False, fmu=None, parameters: str = ",".join(
     names = [n.strip() for n in parameters.split(",") if n.strip()]
     fitted = fit_parameters(names)
     measured = load_field(field)
+    check_rises(measured)
     folder = results_folder("fit", out)
     axes = ("y", "x") if fit_x else ("y",)
     progress("fitting a synthetic launch (the check), then the field launch")

@@ -21,6 +21,8 @@ COMMANDS = {
               "s.csv", "--stop-time", "50ms", *LOGGING],
     "report": ["report", "-o", "rep", "--stop-time", "50ms", *LOGGING],
     "table2": ["table2"],
+    "loop": ["loop", "--point", "above rest", "--stop-time", "50ms", *LOGGING],
+    "structure": ["structure", "--point", "above rest", "--stop-time", "50ms", *LOGGING],
     "closedloop": ["closedloop", "--stop-time", "0.02", "--set", "release.time=0.005"],
 }
 

@@ -8,6 +8,7 @@ import argparse
 import math
 
 from ..errors import SlingctlError
+from ..fileio import output_path
 from ..outputs import Outputs, add_overwrite_option
 from . import _common, _points
 
@@ -155,7 +156,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help=f"gain multiples k of the root locus, log-spaced (default "
                              f"{DEFAULT_GAINS})")
     for name, what in FIGURES:
-        parser.add_argument(f"--{name}", metavar="FILE",
+        parser.add_argument(f"--{name}", type=output_path, metavar="FILE",
                             help=f"write the {what} (.png, .svg or .pdf)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also L, S, T on the frequency grid and the locus")

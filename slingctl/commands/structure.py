@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..fileio import output_path
 from ..outputs import Outputs, add_overwrite_option
 from ..units import quantity_type
 from . import _common, _points
@@ -165,7 +166,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                              f"(default {DEFAULT_HORIZON:g})")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also the launch predictions' samples")
-    parser.add_argument("--plot", metavar="FILE",
+    parser.add_argument("--plot", type=output_path, metavar="FILE",
                         help="write the linear responses beside the launch (.png, .svg, .pdf)")
     add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -20,9 +20,12 @@ steady state of the web (:attr:`slingctl.iomodel.IOModel.note` says so).
 Loop margins: the spider reels its tension line from the measured height. The loop is closed
 from ``position.y`` to ``input.tensionRestLengthChange`` as ``u = -K(s) y`` (negative feedback,
 paying out line, u > 0, raises the spider, so a positive gain pulls it back), with the loop
-transfer function ``L = K G`` and python-control's gain and phase margins of ``L``.
-:func:`pid` makes ``K`` (PID with a first-order derivative filter), :func:`parse_controller`
-reads it from text.
+transfer function ``L = K G`` (:func:`loop_transfer`, ``G`` the minimal realisation of
+:func:`slingctl.structure.minimal_realisation`) and python-control's gain and phase margins
+of ``L``. :func:`pid` makes a continuous ``K`` (PID with a first-order derivative filter),
+:class:`SampledPID` the controller FMU's sampled law (zero-order hold, one sample of delay),
+:func:`parse_controller` either from text. :mod:`slingctl.loopanalysis` adds the rest of the
+loop analysis.
 """
 
 from __future__ import annotations

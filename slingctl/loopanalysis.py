@@ -116,7 +116,7 @@ class LoopAnalysis:
     disk_margin, disk_gain_margin_db, disk_phase_margin, disk_frequency : float
         alpha, dB, deg and the frequency of the worst disk (rad/s).
     ms, ms_frequency, mt, mt_frequency : float
-        Peaks of |S| and |T| and their frequencies (rad/s).
+        Peaks of ``|S|`` and ``|T|`` and their frequencies (rad/s).
     encirclements, open_loop_unstable, closed_loop_unstable : int
         N (clockwise, of -1), P and Z = N + P.
     locus_crossings : tuple of float

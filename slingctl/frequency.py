@@ -20,9 +20,12 @@ steady state of the web (:attr:`slingctl.iomodel.IOModel.note` says so).
 Loop margins: the spider reels its tension line from the measured height. The loop is closed
 from ``position.y`` to ``input.tensionRestLengthChange`` as ``u = -K(s) y`` (negative feedback,
 paying out line, u > 0, raises the spider, so a positive gain pulls it back), with the loop
-transfer function ``L = K G`` and python-control's gain and phase margins of ``L``.
-:func:`pid` makes ``K`` (PID with a first-order derivative filter), :func:`parse_controller`
-reads it from text.
+transfer function ``L = K G`` (:func:`loop_transfer`, ``G`` the minimal realisation of
+:func:`slingctl.structure.minimal_realisation`) and python-control's gain and phase margins
+of ``L``. :func:`pid` makes a continuous ``K`` (PID with a first-order derivative filter),
+:class:`SampledPID` the controller FMU's sampled law (zero-order hold, one sample of delay),
+:func:`parse_controller` either from text. :mod:`slingctl.loopanalysis` adds the rest of the
+loop analysis.
 """
 
 from __future__ import annotations
@@ -147,17 +150,28 @@ def _dc_gain(system: control.StateSpace) -> float:
     return float((D - C @ np.linalg.solve(A, B))[0, 0])
 
 
-def _refined_peak(system, omega: np.ndarray, magnitude: np.ndarray,
-                  dc: float) -> tuple[float, float]:
-    """The largest magnitude and its frequency; ``(|dc|, 0)`` when it only falls."""
+def refined_peak(magnitude_at, omega: np.ndarray, magnitude: np.ndarray,
+                 at_zero: float) -> tuple[float, float]:
+    """The largest magnitude and its frequency, refined between grid points (bounded Brent
+    on log omega); ``(at_zero, 0)`` when the magnitude only falls from the grid's start.
+
+    Parameters
+    ----------
+    magnitude_at : callable
+        ``omega (rad/s) -> |response|``.
+    omega, magnitude : numpy.ndarray
+        The grid and the magnitudes on it.
+    at_zero : float
+        The value reported when the largest is at the grid's start (e.g. ``|DC gain|``).
+    """
     k = int(np.argmax(magnitude))
     if k == 0:
-        return abs(dc), 0.0
+        return at_zero, 0.0
     if k == len(omega) - 1:
         return float(magnitude[k]), float(omega[k])
     lo, hi = math.log(omega[k - 1]), math.log(omega[k + 1])
-    best = minimize_scalar(lambda w: -abs(_response(system, [math.exp(w)])[0]),
-                           bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
+    best = minimize_scalar(lambda w: -magnitude_at(math.exp(w)), bounds=(lo, hi),
+                           method="bounded", options={"xatol": 1e-10})
     return float(-best.fun), float(math.exp(best.x))
 
 
@@ -198,7 +212,8 @@ def pair_response(model: IOModel, input_name: str, output_name: str,
         note = f"{input_name} does not act on {output_name} here"
         return PairResponse(model.name, input_name, output_name, omega, magnitude, phase, dc,
                             math.nan, math.nan, math.nan, math.nan, note)
-    peak, peak_frequency = _refined_peak(system, omega, magnitude, dc)
+    peak, peak_frequency = refined_peak(lambda w: abs(_response(system, [w])[0]), omega,
+                                        magnitude, abs(dc))
     if math.isinf(dc):
         note = ("pole at the origin (no restoring stiffness here, within the axis tolerance): "
                 "infinite DC gain, no bandwidth")
@@ -542,14 +557,40 @@ def closed_loop_poles(model: IOModel, controller) -> np.ndarray:
                                            np.asarray(minimal.removed, dtype=complex)]))
 
 
-def stability_margins(loop) -> tuple:
-    """python-control's ``stability_margins(loop)`` (gm, pm, sm, wpg, wpc, wms), a discrete
-    loop on its frequency response (``method="frd"``: its polynomial form is ill-conditioned)."""
-    if control.isdtime(loop, strict=True):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return control.stability_margins(loop, method="frd")
-    return control.stability_margins(loop)
+#: Phase crossovers farther than this multiple of the loop's fastest pole are asymptotic (the
+#: phase of a loop of relative degree 2 tends to -180 deg: round-off makes it "cross" at
+#: 1e9 rad/s, with a gain margin of 1e15), not margins.
+FAR = 1e3
+
+
+def stability_margins(loop, returnall: bool = False) -> tuple:
+    """python-control's ``stability_margins(loop)`` (gm, pm, sm, wpc, wgc, wms), a discrete
+    loop on its frequency response (``method="frd"``: its polynomial form is ill-conditioned),
+    a continuous loop's phase crossovers beyond :data:`FAR` times its fastest pole dropped.
+
+    With `returnall` gm, pm, wpc and wgc are arrays over every crossover kept, as
+    python-control's are; else the smallest gain margin with its crossover and python-control's
+    phase margin (the smallest) with its crossover.
+    """
+    discrete = control.isdtime(loop, strict=True)
+    kwargs = {"method": "frd"} if discrete else {}
+    with warnings.catch_warnings():   # scipy's conditioning notes on the polynomial form
+        warnings.simplefilter("ignore")
+        gms, pms, sm, wpcs, wgcs, wms = control.stability_margins(loop, returnall=True,
+                                                                  **kwargs)
+        _, pm, _, _, wgc, _ = control.stability_margins(loop, **kwargs)
+    gms, wpcs = np.atleast_1d(np.asarray(gms, float)), np.atleast_1d(np.asarray(wpcs, float))
+    if not discrete:
+        poles = np.asarray(control.poles(loop), dtype=complex)
+        limit = FAR * (float(np.abs(poles).max()) if poles.size else 1.0)
+        keep = wpcs <= limit
+        gms, wpcs = gms[keep], wpcs[keep]
+    if returnall:
+        return gms, np.atleast_1d(pms), sm, wpcs, np.atleast_1d(wgcs), wms
+    if not gms.size:
+        return math.inf, pm, sm, math.nan, wgc, wms
+    k = int(np.argmin(gms))
+    return float(gms[k]), pm, sm, float(wpcs[k]), wgc, wms
 
 
 def loop_margins(model: IOModel, controller) -> LoopMargins:

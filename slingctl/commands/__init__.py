@@ -15,12 +15,16 @@ COMMANDS = {
     "design": "nearest design meeting a specification, feasibility maps, Pareto front",
     "fmu": "print where the FMUs are, or export them for other tools",
     "launch": "run one launch and write its outputs as CSV",
+    "loop": "loop analysis of the tension-line loop: margins, delay and disk margins, Ms/Mt, "
+            "Nyquist, Nichols, Evans gain root locus",
     "metrics": "step-response metrics of a launch (both conventions)",
     "params": "list parameters, units, defaults, valid ranges",
     "report": "write the launch report (HTML, Markdown, JSON) into a folder",
     "rlocus": "parameter root locus: each regime's poles as one parameter varies",
     "sobol": "Sobol indices with confidence intervals from a large Saltelli sample, on local "
              "processes or a Dask cluster",
+    "structure": "each regime's model: controllability, observability, zeros, minimal "
+                 "realisations, linear responses beside the launch",
     "sweep": "launch a grid or sample of parameter sets in parallel, one row of metrics per set",
     "synth": "synthesise a controller on the linear arrest (pidtune, place, lqr) and verify it "
              "on the nonlinear web",

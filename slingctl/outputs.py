@@ -75,6 +75,13 @@ def _new_folder(beside: Path, name: str) -> Path:
     return folder
 
 
+def partial_folder(folder: str | os.PathLike) -> Path:
+    """Where a resumable command writes the folder `folder` until it is done:
+    ``<folder>.partial`` beside it."""
+    folder = Path(folder)
+    return folder.with_name(folder.name + ".partial")
+
+
 def _files(folder: Path) -> list[Path]:
     """Every file below `folder`, relative to it, sorted."""
     return sorted(p.relative_to(folder) for p in folder.rglob("*") if not p.is_dir())
@@ -235,6 +242,39 @@ class Outputs:
             raise
         self._stage(folder, kind, staging)
 
+    @contextmanager
+    def resumable_folder(self, folder, resume: bool, keep_if: str, what: str) -> Iterator[Path]:
+        """The folder :func:`partial_folder` beside the claimed `folder` (of
+        :meth:`claim_folder`), to write into: it takes `folder`'s place when the command ends
+        well; when it fails, it is kept if it holds `keep_if` (finished work that `resume`
+        continues), else removed.
+
+        Raises
+        ------
+        SlingctlError
+            Without `resume`, for an unfinished `what` already there (removed instead when
+            the command may overwrite).
+        """
+        folder = Path(folder)
+        work = partial_folder(folder)
+        if os.path.lexists(work) and not work.is_dir():
+            raise SlingctlError(f"cannot write the {what} to {work}: it is a file; remove it")
+        if work.is_dir() and not resume:
+            if not self.overwrite:
+                raise SlingctlError(f"{work} holds an unfinished {what}: continue it (--resume) "
+                                    "or start again (--overwrite)")
+            shutil.rmtree(work)
+        made = not work.is_dir()
+        if made:
+            work.mkdir()
+        try:
+            yield work
+        except BaseException:
+            if made and not (work / keep_if).exists():
+                shutil.rmtree(work, ignore_errors=True)
+            raise
+        self._stage(folder, "folder", work)
+
     # -- ending ------------------------------------------------------------------------------
 
     def commit(self) -> None:
@@ -298,7 +338,7 @@ class Outputs:
 
 def _swap_folder(staging: Path, folder: Path) -> None:
     """Put the complete folder `staging` in the place of `folder` (which may exist)."""
-    old = staging.with_suffix(".old")
+    old = staging.with_name(f".{staging.name.lstrip('.')}.old")
     if folder.exists():
         folder.rename(old)
     try:

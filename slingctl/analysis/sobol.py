@@ -1,31 +1,29 @@
-"""Sobol sensitivity indices through SALib, for any model, with a convergence check.
+"""Sobol sensitivity indices for any model, with a convergence check.
 
 The pipeline: factors with ranges (uniform, or uniform in log10 for a log factor) -> a Saltelli
-sample (`SALib.sample.sobol`, first-order and total indices only) -> the model's outputs ->
-`SALib.analyze.sobol` with bootstrap confidence intervals.  A scrambled Sobol sample of N base
-points with a given seed is a prefix of the one with 2N points, so one sample of the largest size
-gives the indices at N, 2N, 4N, ... by analysing its prefixes: the convergence check costs no
-extra model runs.
+sample (SALib's `sobol.sample` scheme, first-order and total indices only, drawn here in blocks
+of base points so a sample of any size streams) -> the model's outputs -> the indices and their
+bootstrap intervals from running sums (:mod:`slingctl.analysis.sobolsums`; the point estimates
+are SALib's `sobol.analyze`). A scrambled Sobol sample of N base points with a given seed is a
+prefix of the one with 2N points, so one sample of the largest size gives the indices at N, 2N,
+4N, ... from its prefixes: the convergence check costs no extra model runs.
 """
 
 from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
-from SALib.analyze import sobol as sobol_analyze
-from SALib.sample import sobol as sobol_sample
 
 from ..errors import SlingctlError
-from ..seeds import check_seed, salib_seed
+from ..seeds import check_seed
+from .sobolsums import CONFIDENCE, RESAMPLES, SobolSums
 
-#: Confidence level of the bootstrap intervals.
-CONFIDENCE = 0.95
-#: Bootstrap resamples per index.
-RESAMPLES = 200
+#: Base points of the sample drawn and analysed at a time (:func:`sample_blocks`).
+BLOCK = 512
 
 
 @dataclass(frozen=True)
@@ -63,37 +61,98 @@ class Factor:
         return 10.0**coordinate if self.log else coordinate
 
 
-def _problem(factors: Sequence[Factor]) -> dict:
-    return {"num_vars": len(factors), "names": [f.name for f in factors],
-            "bounds": [f.bounds() for f in factors]}
-
-
 def rows_per_base_point(factors: Sequence[Factor]) -> int:
     """Model runs per base point of a first- and total-order Saltelli sample: D + 2."""
     return len(factors) + 2
 
 
-def sample(factors: Sequence[Factor], n: int, seed: int = 0) -> np.ndarray:
-    """The Saltelli sample of `n` base points (a power of 2), in physical values.
-
-    Returns
-    -------
-    ndarray
-        ``n * (D + 2)`` rows, one column per factor.
-    """
+def check_sample(factors: Sequence[Factor], n: int) -> None:
+    """Refuse a sample size that is not a power of 2, or a factor with a bad range."""
     if n < 2 or n & (n - 1):
         raise SlingctlError(f"the Sobol sample size must be a power of 2 of at least 2, not {n}")
     for f in factors:
         if not f.low < f.high or (f.log and f.low <= 0):
             raise SlingctlError(f"factor {f.name}: bad range [{f.low:g}, {f.high:g}]")
-    coordinates = sobol_sample.sample(_problem(factors), n, calc_second_order=False,
-                                      seed=check_seed(seed))
-    return np.column_stack([f.value(coordinates[:, i]) for i, f in enumerate(factors)])
+
+
+def sample_blocks(factors: Sequence[Factor], n: int, seed: int = 0, block: int = BLOCK,
+                  start: int = 0) -> Iterator[np.ndarray]:
+    """The Saltelli sample of `n` base points, `block` base points at a time.
+
+    Each base point ``A`` (a row of a scrambled Sobol sequence in 2D dimensions: ``A`` its
+    first D coordinates, ``B`` the others) gives D + 2 rows: ``A``, ``A`` with coordinate i
+    from ``B`` for each factor i, and ``B`` -- SALib's `sobol.sample` without second order,
+    the same numbers for the same seed.
+
+    Parameters
+    ----------
+    factors : sequence of Factor
+    n : int
+        Base points (a power of 2).
+    seed : int
+        Seed of the scrambling.
+    block : int
+        Base points per block (the last may hold fewer).
+    start : int
+        The first base point (a multiple of `block`: where a resumed study goes on).
+
+    Yields
+    ------
+    ndarray
+        ``block * (D + 2)`` rows in physical values, one column per factor.
+    """
+    from scipy.stats import qmc  # not at start-up: scipy.stats takes a second to import
+
+    check_sample(factors, n)
+    d = len(factors)
+    bounds = np.array([f.bounds() for f in factors])
+    low, width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
+    engine = qmc.Sobol(d=2 * d, scramble=True, seed=check_seed(seed))
+    if start:
+        engine.fast_forward(start)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # a block need not be a power of 2
+        for first in range(start, n, block):
+            base = engine.random(min(block, n - first))
+            rows = np.repeat(base[:, None, :d], d + 2, axis=1)
+            rows[:, np.arange(1, d + 1), np.arange(d)] = base[:, d:]
+            rows[:, d + 1] = base[:, d:]
+            coordinates = rows.reshape(-1, d) * width + low
+            yield np.column_stack([f.value(coordinates[:, i]) for i, f in enumerate(factors)])
+
+
+def sample(factors: Sequence[Factor], n: int, seed: int = 0) -> np.ndarray:
+    """The Saltelli sample of `n` base points (a power of 2), in physical values, whole.
+
+    Returns
+    -------
+    ndarray
+        ``n * (D + 2)`` rows, one column per factor (:func:`sample_blocks`).
+    """
+    return np.vstack(list(sample_blocks(factors, n, seed)))
 
 
 def parameter_sets(factors: Sequence[Factor], points: np.ndarray) -> list[dict]:
     """The sample's rows as ``{parameter: value}`` mappings."""
     return [{f.parameter: float(v) for f, v in zip(factors, row)} for row in points]
+
+
+def indices_table(factors: Sequence[Factor], outputs: Sequence[str],
+                  sums: SobolSums) -> pd.DataFrame:
+    """The indices of `sums` as a table: columns ``output, factor, S1, S1_conf, ST, ST_conf``
+    (``*_conf``: half-width of the 95 % interval; NaN for an output that does not vary)."""
+    result = sums.indices()
+    return pd.DataFrame([{"output": output, "factor": f.name,
+                          **{k: float(result[k][o, i]) for k in ("S1", "S1_conf", "ST", "ST_conf")}}
+                         for o, output in enumerate(outputs) for i, f in enumerate(factors)])
+
+
+def _stacked(outputs: Mapping[str, np.ndarray]) -> np.ndarray:
+    values = np.column_stack([np.asarray(v, dtype=float) for v in outputs.values()])
+    for k, output in enumerate(outputs):
+        if not np.all(np.isfinite(values[:, k])):
+            raise SlingctlError(f"output {output} has undefined values: cap or drop them first")
+    return values
 
 
 def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
@@ -108,38 +167,23 @@ def indices(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray],
     seed : int
         Seed of the bootstrap (0 included: the same seed gives the same intervals).
     resamples : int
-        Bootstrap resamples (SALib holds about five arrays of N x resamples values at once).
+        Bootstrap resamples (:class:`slingctl.analysis.sobolsums.SobolSums`).
 
     Returns
     -------
     DataFrame
-        Columns ``output, factor, S1, S1_conf, ST, ST_conf`` (``*_conf``: half-width of the
-        `CONFIDENCE` interval).  An output that does not vary has indices NaN.
+        :func:`indices_table`.
     """
-    problem, rows = _problem(factors), []
-    for output, values in outputs.items():
-        values = np.asarray(values, dtype=float)
-        if not np.all(np.isfinite(values)):
-            raise SlingctlError(f"output {output} has undefined values: cap or drop them first")
-        if np.ptp(values) == 0:
-            result = {k: np.full(len(factors), np.nan) for k in ("S1", "S1_conf", "ST", "ST_conf")}
-        else:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                result = sobol_analyze.analyze(problem, values, calc_second_order=False,
-                                               num_resamples=resamples, conf_level=CONFIDENCE,
-                                               seed=salib_seed(seed))
-        for i, f in enumerate(factors):
-            rows.append({"output": output, "factor": f.name,
-                         **{k: float(result[k][i]) for k in ("S1", "S1_conf", "ST", "ST_conf")}})
-    return pd.DataFrame(rows)
+    n = len(next(iter(outputs.values()))) // rows_per_base_point(factors)
+    return convergence(factors, outputs, [n], seed, resamples).drop(columns=["n", "runs"])
 
 
 def convergence(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray], sizes: Sequence[int],
-                seed: int = 0) -> pd.DataFrame:
+                seed: int = 0, resamples: int = RESAMPLES) -> pd.DataFrame:
     """The indices from the prefixes of one sample: at each base size in `sizes`.
 
-    `outputs` hold the model's values on the rows of ``sample(factors, max(sizes), seed)``.
+    `outputs` hold the model's values on the rows of ``sample(factors, max(sizes), seed)``;
+    they are summed once, block by block, and the indices read at each size on the way.
 
     Returns
     -------
@@ -147,12 +191,15 @@ def convergence(factors: Sequence[Factor], outputs: Mapping[str, np.ndarray], si
         The columns of `indices` plus ``n`` (base points) and ``runs`` (model runs used).
     """
     per_point = rows_per_base_point(factors)
+    values = _stacked(outputs)
+    sums = SobolSums(len(factors), len(outputs), seed, resamples)
     frames = []
     for n in sorted(sizes):
-        prefix = {k: np.asarray(v)[:n * per_point] for k, v in outputs.items()}
-        if any(len(v) < n * per_point for v in prefix.values()):
+        if len(values) < n * per_point:
             raise SlingctlError(f"the outputs hold fewer than the {n * per_point} runs of size {n}")
-        frame = indices(factors, prefix, seed)
+        for first in range(sums.points, n, BLOCK):
+            sums.add(values[first * per_point:min(first + BLOCK, n) * per_point])
+        frame = indices_table(factors, list(outputs), sums)
         frame.insert(0, "runs", n * per_point)
         frame.insert(0, "n", n)
         frames.append(frame)

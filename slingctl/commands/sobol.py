@@ -4,13 +4,14 @@ through a process pool or a Dask cluster to disk (slingctl.sweep.study)."""
 from __future__ import annotations
 
 import argparse
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import SlingctlError
 from ..fileio import output_path
 from ..locate import fmu_path
-from ..outputs import Outputs, add_overwrite_option
+from ..outputs import Outputs, add_overwrite_option, partial_folder
 from ..parameters import PRESETS
 from ..seeds import seed_type
 from . import _common
@@ -20,7 +21,7 @@ EPILOG = """examples:
   slingctl sobol --n 131072 --local-cluster 2 -o study/   # 917,504 launches on a Dask LocalCluster
   slingctl sobol --n 131072 --scheduler tcp://10.0.0.5:8786 --fmu /shared/SlingshotWeb.fmu
 
-On a remote cluster: start `dask-scheduler` on one machine and `dask-worker tcp://HOST:8786
+On a remote cluster: start `dask scheduler` on one machine and `dask worker tcp://HOST:8786
 --nthreads 1` on each worker machine (as many per machine as it has cores), each with slingctl
 installed and the FMU (built with its batch library) at the same path; the results stay on the
 machine that runs this command.
@@ -45,13 +46,26 @@ def run(args: argparse.Namespace) -> int:
     if args.n < 2 or args.n & (args.n - 1):
         raise SlingctlError(f"--n must be a power of 2 (e.g. 131072 = 2^17), not {args.n}")
     fmu = args.fmu or fmu_path(args.fmi_version)
-    with Outputs("slingctl sobol", args.overwrite) as out:
-        folder = out.claim_folder(args.output, STUDY_FILES, "study.json", "Sobol study")
-        with _executor(args) as (executor, workers), out.staged_folder(folder) as staging:
-            result = sobol_study(staging, n=args.n, executor=executor, fmu=fmu,
-                                 workers=workers, preset=args.preset, stop_time=args.stop_time,
-                                 seed=args.seed, progress=for_command("sobol", quiet=args.json))
-    summary = {"folder": str(folder), "launches": result.launches,
+    work = partial_folder(args.output)
+    resuming = args.resume and work.is_dir()  # its start was allowed to replace the old study
+    try:
+        with Outputs("slingctl sobol", args.overwrite or resuming) as out:
+            folder = out.claim_folder(args.output, STUDY_FILES, "study.json", "Sobol study")
+            with _executor(args) as (executor, workers), \
+                    out.resumable_folder(folder, args.resume, "state.json", "Sobol study") as work:
+                result = sobol_study(work, n=args.n, executor=executor, fmu=fmu,
+                                     workers=workers, preset=args.preset,
+                                     stop_time=args.stop_time, seed=args.seed,
+                                     resume=args.resume, keep_outputs=args.keep_outputs,
+                                     progress=for_command("sobol", quiet=args.json))
+    except KeyboardInterrupt:
+        if not (work / "state.json").exists():
+            raise
+        print(f"slingctl sobol: interrupted; the finished launches are summed in {work} "
+              f"({args.output} keeps any earlier study until this one is done): run the same "
+              "command with --resume to continue", file=sys.stderr)
+        return 130
+    summary = {"folder": str(folder), "launches": result.launches, "resumed": result.resumed,
                "seconds": result.seconds, "rate": result.rate,
                "client_peak_rss_bytes": result.peak_rss, "capped": result.capped}
     if args.json:
@@ -61,8 +75,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"capped at the {args.stop_time * 1e3:g} ms horizon for the indices (the metric "
               "does not exist: never reaches 90 %, never settles): " + ", ".join(
                   f"{name} {100 * share:.1f} %" for name, share in result.capped.items()))
-        print(f"wrote {folder}/indices.csv, outputs.npy, study.json: {result.launches} "
-              f"launches in {result.seconds:.1f} s ({result.rate:.0f}/s), client peak memory "
+        files = "indices.csv, study.json, state.json" + (", outputs.npy" if args.keep_outputs
+                                                        else "")
+        resumed = f" ({result.resumed} of them done before)" if result.resumed else ""
+        print(f"wrote {folder}/{files}: {result.launches} launches{resumed}, this run's in "
+              f"{result.seconds:.1f} s ({result.rate:.0f}/s), client peak memory "
               f"{result.peak_rss / 2**20:.0f} MiB")
     return 0
 
@@ -73,7 +90,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                             description="Sobol first-order and total indices (95 % bootstrap "
                             "intervals) of rise time, peak, peak time, overshoot and the settling "
                             "times for the factors of `slingctl analysis sensitivity` (moduli, web "
-                            "drag, release point), from n x 7 launches streamed to disk.",
+                            "drag, release point), from n x 7 launches summed as they arrive.",
                             epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--n", type=int, default=1024,
                         help="base sample size, a power of 2 (launches: 7 n; default 1024)")
@@ -88,7 +105,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "study.json)")
     parser.add_argument("-o", "--output", type=output_path, default=Path("sobol-study"),
                         help="output folder (default: sobol-study/); an earlier study there is "
-                             "replaced only with --overwrite, when the new one is complete")
+                             "replaced only with --overwrite, when the new one is complete; "
+                             "until then the new one is in FOLDER.partial/")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the interrupted study in FOLDER.partial/ (made with "
+                             "the same options) from its last saved sums")
+    parser.add_argument("--keep-outputs", action="store_true",
+                        help="also write every launch's metrics to outputs.npy (8 bytes per "
+                             "launch and metric; not needed for the indices)")
     add_overwrite_option(parser)
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
     _common.add_runner_options(parser)

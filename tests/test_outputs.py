@@ -311,11 +311,19 @@ def test_a_failing_sobol_study_keeps_the_old_study(fmu_paths, tmp_path, capsys, 
 
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
-    monkeypatch.setattr("slingctl.analysis.sobol.indices", broken)  # after every launch
+    monkeypatch.setattr("slingctl.analysis.sobol.indices_table", broken)  # after every launch
     assert main(["sobol", "--n", "8", "--seed", "3", "--workers", "1", "-o", str(folder),
                  "--overwrite"]) == 2
     assert "No space left" in _error(capsys)
     assert {p: p.read_bytes() for p in folder.iterdir()} == old
+    # the launches are kept, summed, for --resume (which replaces the old study when done)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["study", "study.partial"]
+    assert sorted(p.name for p in (tmp_path / "study.partial").iterdir()) == [
+        "state.json", "study.json"]
+    monkeypatch.undo()
+    assert main(["sobol", "--n", "8", "--seed", "3", "--workers", "1", "-o", str(folder),
+                 "--resume"]) == 0
+    assert json.loads((folder / "study.json").read_text())["seed"] == 3
     assert sorted(p.name for p in tmp_path.iterdir()) == ["study"]
 
 

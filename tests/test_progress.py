@@ -47,7 +47,7 @@ def test_long_commands_show_progress_and_are_quiet_under_json(fmu_paths, capsys,
 def test_sobol_prints_and_records_the_capped_fractions(fmu_paths, capsys, tmp_path):
     folder = tmp_path / "study"
     out, err = _run(capsys, ["sobol", "--n", "16", "--workers", "1", "--fmu", str(fmu_paths[2]),
-                             "-o", str(folder)])
+                             "-o", str(folder), "--keep-outputs"])
     assert "sobol: " in err and "100%" in err  # the launches' bar
     outputs = np.load(folder / "outputs.npy")
     counted = {name: float(np.mean(~np.isfinite(outputs[:, OUTPUTS.index(name)])))

@@ -22,6 +22,7 @@ size.
 
 from __future__ import annotations
 
+import math
 import warnings
 from statistics import NormalDist
 
@@ -36,6 +37,8 @@ CONFIDENCE = 0.95
 RESAMPLES = 200
 #: Base points whose bootstrap weights one generator draws (the weights' own blocks).
 WEIGHT_BLOCK = 512
+#: The distribution function of Poisson(1) at 0, 1, ..., 19 (the rest, 1e-19, is left out).
+_POISSON_CDF = np.cumsum([np.exp(-1.0) / math.factorial(k) for k in range(20)])
 #: The sums kept per output before the three of each factor (see :class:`SobolSums`).
 _COMMON = ("count", "a", "b", "a2", "b2")
 
@@ -87,11 +90,16 @@ class SobolSums:
 
     def weights(self, first: int, count: int) -> np.ndarray:
         """The bootstrap weights of base points ``first .. first + count - 1``: ``(count,
-        R + 1)``, column 0 all ones (the estimate itself)."""
+        R + 1)``, column 0 all ones (the estimate itself).
+
+        The Poisson(1) counts are uniform draws through the inverse of its distribution
+        function (a few times faster than numpy's Poisson sampler, the client's largest cost
+        per block), from one generator per :data:`WEIGHT_BLOCK` base points.
+        """
         blocks = range(first // WEIGHT_BLOCK, (first + count - 1) // WEIGHT_BLOCK + 1)
-        drawn = np.vstack([
-            np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(b,)))
-            .poisson(1.0, size=(WEIGHT_BLOCK, self.resamples)) for b in blocks])
+        drawn = np.vstack([np.searchsorted(
+            _POISSON_CDF, np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(b,)))
+            .random((WEIGHT_BLOCK, self.resamples))).astype(float) for b in blocks])
         offset = first - blocks[0] * WEIGHT_BLOCK
         return np.column_stack([np.ones(count), drawn[offset:offset + count]])
 

@@ -16,7 +16,7 @@ REPORT_BUGS_TO = "the slingshot-web issue tracker (README.md, 'Reporting a bug')
 EXTRAS = {"dash": "dashboard", "plotly": "dashboard", "kaleido": "dashboard",
           "dask": "dask", "distributed": "dask"}
 #: What the default install carries (pyproject.toml): missing, the installation is broken.
-DEPENDENCIES = ("fmpy", "control", "numpy", "scipy", "matplotlib", "pandas", "tqdm", "SALib")
+DEPENDENCIES = ("fmpy", "control", "numpy", "scipy", "matplotlib", "pandas", "tqdm")
 
 
 class SlingctlError(Exception):

@@ -1,9 +1,7 @@
 """Seeds: every random draw of slingctl comes from a seed the user gave or the output records.
 
-A seed is a whole number from 0 to 2**32 - 1; 0 is a seed like any other. SALib reads a seed of
-0 as "no seed" (``if seed:``) and then draws its bootstrap from numpy's global generator, so
-its intervals change from run to run: :func:`salib_seed` hands it the same stream in a form it
-cannot mistake for none.
+A seed is a whole number from 0 to 2**32 - 1; 0 is a seed like any other (SALib, for one, reads
+a seed of 0 as "no seed": slingctl hands its seeds to numpy and scipy only).
 """
 
 from __future__ import annotations
@@ -39,10 +37,3 @@ def seed_type(text: str) -> int:
     except (ValueError, SlingctlError):
         raise argparse.ArgumentTypeError(f"'{text}' is not a seed: give a whole number from 0 "
                                          f"to {SEED_LIMIT - 1}") from None
-
-
-def salib_seed(seed: int):
-    """The seed to give SALib for `seed`: a ``numpy.random.SeedSequence``, the same random
-    stream as ``default_rng(seed)``, never taken for "no seed" (as SALib takes 0)."""
-    import numpy as np  # not at start-up: the commands' parsers import this module
-    return np.random.SeedSequence(check_seed(seed))

@@ -68,7 +68,7 @@ def test_the_sensitivity_analysis_is_the_same_bytes_for_the_same_seed(fmu_paths,
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, SEED_LIMIT - 1))
 def test_indices_and_samples_repeat_for_every_seed(seed):
-    """The bootstrap intervals (SALib takes a seed of 0 for none) and the samples."""
+    """The bootstrap intervals (0 a seed like any other) and the samples."""
     factors = [sobol.Factor("a", "a", 0.0, 1.0), sobol.Factor("b", "b", 1.0, 10.0, log=True)]
     points = sobol.sample(factors, 16, seed=seed)
     np.testing.assert_array_equal(points, sobol.sample(factors, 16, seed=seed))

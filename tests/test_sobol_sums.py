@@ -3,6 +3,7 @@ sample and analysis on the same outputs: the sample bit for bit, the point estim
 rounding, the streamed (Poisson) bootstrap intervals as wide as SALib's (multinomial) and
 covering the analytic Ishigami indices as often; and sums that do not grow with the sample."""
 
+import json
 import math
 import warnings
 
@@ -15,22 +16,13 @@ from SALib.sample import sobol as salib_sample
 from slingctl.analysis import sobol
 from slingctl.analysis.sobolsums import SobolSums
 from slingctl.errors import SlingctlError
-
-A, B = 7.0, 0.1
-ISHIGAMI = [sobol.Factor(f"x{i}", f"x{i}", -math.pi, math.pi) for i in (1, 2, 3)]
-
-
-def ishigami(points):
-    x1, x2, x3 = points.T
-    return np.sin(x1) + A * np.sin(x2) ** 2 + B * x3 ** 4 * np.sin(x1)
+from test_analysis_sensitivity import ISHIGAMI, ishigami, ishigami_indices
 
 
 def exact_ishigami():
-    """Analytic S1 and ST of the three factors (Ishigami and Homma 1990), concatenated."""
-    v1, v2 = 0.5 * (1 + B * math.pi ** 4 / 5) ** 2, A ** 2 / 8
-    v13 = B ** 2 * math.pi ** 8 * (1 / 18 - 1 / 50)
-    total = v1 + v2 + v13
-    return np.array([v1, v2, 0.0, v1 + v13, v2, v13]) / total
+    """Analytic S1 and ST of the three factors, concatenated."""
+    exact = ishigami_indices()
+    return np.r_[exact["S1"], exact["ST"]]
 
 
 def problem(factors):
@@ -145,7 +137,6 @@ def test_the_sums_hold_the_same_numbers_for_any_number_of_launches():
 
 
 def test_the_sums_survive_their_record_bit_for_bit():
-    import json
     rng = np.random.default_rng(1)
     sums = SobolSums(2, 3, seed=9, resamples=17)
     sums.add(rng.normal(size=(40, 3)))

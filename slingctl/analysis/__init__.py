@@ -13,9 +13,9 @@ Each analysis module defines
 They are run as ``slingctl analysis <name>`` or as the scripts in the repository's
 ``analysis/`` folder (both through `script`).  Shared pieces, one job each: `runs` (launches
 read as step responses about the rest point), `shape` (the numbers behind the paper's words
-about its curves), `claims` (the paper's Fig. 6/7 statements as checks), `sobol` (the SALib
-pipeline), `fitting` (least squares with Jacobian uncertainties), `field` (the measured launch)
-and `output` (the results folder).
+about its curves), `claims` (the paper's Fig. 6/7 statements as checks), `sobol` (the Saltelli
+sample and its indices) with `sobolsums` (their running sums), `fitting` (least squares with
+Jacobian uncertainties), `field` (the measured launch) and `output` (the results folder).
 """
 
 from __future__ import annotations

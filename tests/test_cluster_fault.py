@@ -141,7 +141,8 @@ def test_a_study_loses_a_worker_and_ends_in_the_same_bytes(cluster, fmu_paths, t
     assert result.launches == 256 * 7
     assert _files(tmp_path / "disturbed") == _files(tmp_path / "undisturbed")
     assert "Remove worker" in cluster.log("scheduler")
-    assert "Traceback" not in capfd.readouterr().err  # the client says nothing of it
+    err = capfd.readouterr().err
+    assert "distributed" not in err and "Traceback" not in err  # the client says nothing of it
 
 
 def test_a_sweep_loses_a_worker_and_ends_in_the_same_bytes(cluster, fmu_paths, tmp_path):

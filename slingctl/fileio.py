@@ -15,20 +15,34 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-from .errors import SlingctlError
+from .errors import SlingctlError, write_error
+
+
+#: The output path that means standard output (``slingctl launch -o -``).
+STDOUT = "-"
+_NOT_STDOUT = (f"'{STDOUT}' means standard output, which only `slingctl launch -o -` writes "
+               "to: give a file or folder name (./- for a file named '-')")
 
 
 def output_path(text: str) -> Path:
-    """An argparse ``type=`` for an output path: an empty string is refused, not read as ".".
+    """An argparse ``type=`` for an output path: an empty string is refused, not read as ".",
+    and so is ``-`` (standard output, which only ``launch`` writes to).
 
     Raises
     ------
     argparse.ArgumentTypeError
-        For an empty or blank path (a usage error: one line, exit status 2).
+        For an empty or blank path, or ``-`` (a usage error: one line, exit status 2).
     """
     if not text.strip():
         raise argparse.ArgumentTypeError("the path is empty: give a file or folder name")
+    if text == STDOUT:
+        raise argparse.ArgumentTypeError(_NOT_STDOUT)
     return Path(text)
+
+
+def output_path_or_stdout(text: str) -> Path | str:
+    """:func:`output_path`, or :data:`STDOUT` for ``-``."""
+    return STDOUT if text == STDOUT else output_path(text)
 
 
 def check_writable_folder(folder: Path, target: Path) -> None:
@@ -70,6 +84,8 @@ def _file_path(path: str | os.PathLike, what: str) -> Path:
     the write probe)."""
     if str(path).strip() == "":
         raise SlingctlError(f"the {what} path is empty: give a file name, e.g. -o results.csv")
+    if str(path) == STDOUT:
+        raise SlingctlError(f"cannot write the {what} to {_NOT_STDOUT}")
     path = Path(path)
     if path.is_dir():
         raise SlingctlError(f"cannot write the {what} {path}: it is a folder; give a file "
@@ -140,8 +156,7 @@ def create_temporary(path: Path) -> Path:
         except FileExistsError:
             continue
         except OSError as exc:
-            raise SlingctlError(f"cannot write {path}: {exc.strerror}: choose a folder you can "
-                                "write to") from None
+            raise write_error(exc, path) from None
     raise SlingctlError(f"cannot write {path}: no free temporary name in {path.parent}")
 
 
@@ -153,6 +168,9 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     try:
         yield tmp
         replace(tmp, path)
+    except OSError as exc:  # e.g. the disk filled up: say so of `path`, not of the temporary
+        tmp.unlink(missing_ok=True)
+        raise write_error(exc, path) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -163,3 +181,30 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
+
+
+@contextmanager
+def new_folder(folder: str | os.PathLike) -> Iterator[Path]:
+    """Create `folder` (and missing parents) for the block; remove what it created if the
+    block fails, so a failed command leaves no empty folders behind.
+
+    Raises
+    ------
+    SlingctlError
+        If the folder cannot be created (the path, the system's words, what to do).
+    """
+    folder = Path(folder)
+    created = [p for p in (folder, *folder.parents) if not p.exists()]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise write_error(exc, folder) from None
+    try:
+        yield folder
+    except BaseException:
+        for path in created:  # deepest first
+            try:
+                path.rmdir()
+            except OSError:  # not empty (it holds what the block kept) or gone
+                break
+        raise

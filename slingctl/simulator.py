@@ -18,14 +18,14 @@ from typing import Callable, Mapping, Sequence
 
 import fmpy
 import numpy as np
-from fmpy import calloc, free, simulate_fmu
-from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import simulate_fmu
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 
 from . import parameters as params
 from .archives import extract
 from .errors import SlingctlError
+from .fmulog import STATUS_CATEGORIES, FmuLog
 from .locate import fmu_path, native_library
 from .modeldesc import model_description, variables
 from .pyloop import PythonLoop
@@ -55,38 +55,6 @@ def check_memory(samples: int, columns: int) -> None:
                             f"{need / 1024**3:,.1f} GiB, over the limit of "
                             f"{MEMORY_LIMIT / 1024**3:g} GiB per launch: shorten the stop time, "
                             "widen the output interval or record fewer outputs")
-
-
-#: The FMU's log categories of its warnings, discarded steps and errors.
-_STATUS_CATEGORIES = ("logStatusWarning", "logStatusDiscard", "logStatusError")
-
-
-class _LogBuffer:
-    """Collects the FMU's log messages so errors can quote them."""
-
-    def __init__(self) -> None:
-        self.messages: list[str] = []
-
-    def add(self, message: bytes | str | None) -> None:
-        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-        self.messages = (self.messages + [text])[-20:]
-
-    def last(self) -> str:
-        return self.messages[-1] if self.messages else "no message from the FMU"
-
-    def fmi2_callbacks(self) -> fmi2CallbackFunctions:
-        def log(env, name, status, category, message):
-            self.add(message)
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(log)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        return callbacks
-
-    def fmi3_logger(self):
-        def log(env, status, category, message):
-            self.add(message)
-        return log
 
 
 def _output_names(fmu: Path) -> tuple[list[str], list[str]]:
@@ -347,7 +315,7 @@ class Simulator:
         self.interface = interface
         self.variables = variables(self.fmu)
         self.real_outputs, self.bool_outputs = _output_names(self.fmu)
-        self._log = _LogBuffer()
+        self._log = FmuLog()
         #: Serialises the public calls that drive the instance: a Simulator may be shared by
         #: threads (the dashboard's sessions, linearise's cached one).
         self._lock = threading.RLock()
@@ -385,7 +353,7 @@ class Simulator:
             instance.instantiate(logMessage=self._log.fmi3_logger())
         # the messages an error quotes, without logEvents' chatter (with loggingOn = false an
         # FMI 3 FMU logs nothing, an FMI 2 FMU no Discard)
-        instance.setDebugLogging(True, list(_STATUS_CATEGORIES))
+        instance.setDebugLogging(True, list(STATUS_CATEGORIES))
         return instance
 
     def close(self) -> None:
@@ -516,6 +484,7 @@ class Simulator:
         reals_wanted, bools_wanted = self._select(outputs)
         times = launch_grid(stop_time, output_interval,
                             columns=1 + len(reals_wanted) + len(bools_wanted))
+        params.check_release(values, self.variables, stop_time)
         if self.interface == "me":
             return self._launch_me(values, times, stop_time, output_interval, reals_wanted,
                                    bools_wanted, progress)

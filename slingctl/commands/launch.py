@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from .. import provenance
-from ..fileio import output_path
+from ..errors import SlingctlError
+from ..fileio import STDOUT, output_path_or_stdout
 from ..outputs import Outputs, add_overwrite_option
 from ..serialization import write_json
 from . import _common
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.output == STDOUT:
+        return _to_stdout(args)
     with Outputs("slingctl launch", args.overwrite) as out:
         csv = out.claim(args.output, "CSV file")
         sidecar = out.claim(provenance.sidecar_path(csv), "sidecar", sidecar=True)
@@ -35,6 +39,18 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _to_stdout(args: argparse.Namespace) -> int:
+    """``-o -``: the CSV on standard output; no file is claimed, locked or written (no
+    sidecar: the record is for files)."""
+    if args.json:
+        raise SlingctlError("-o - writes the CSV to standard output, where --json would "
+                            "write too: drop one of them")
+    _common.refuse_options(args, ("--overwrite",), "to -o -, which replaces no file")
+    _, trajectory = _common.launch(args)
+    trajectory.write_csv(sys.stdout)
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("launch", help="run one launch and write its outputs as CSV",
                             description="Run one launch and write time and every FMU output as "
@@ -44,7 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                             "--set radial.E=3.5GPa -o sim2.csv",
                             formatter_class=argparse.RawDescriptionHelpFormatter)
     _common.add_launch_options(parser)
-    parser.add_argument("-o", "--output", type=output_path, default=Path("launch.csv"),
-                        help="CSV file to write (default: launch.csv)")
+    parser.add_argument("-o", "--output", type=output_path_or_stdout,
+                        default=Path("launch.csv"),
+                        help="CSV file to write (default: launch.csv); - writes the CSV to "
+                             "standard output (without the sidecar)")
     add_overwrite_option(parser)
     parser.set_defaults(run=run)

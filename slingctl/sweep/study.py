@@ -34,8 +34,8 @@ from typing import Callable, Iterable, Iterator, Mapping, Sequence
 import numpy as np
 
 from .. import __version__, provenance
-from ..errors import SlingctlError
-from ..fileio import write_text
+from ..errors import SlingctlError, write_error
+from ..fileio import new_folder, write_text
 from ..progress import SILENT, Progress, advance
 from ..seeds import check_seed
 from ..serialization import write_json
@@ -184,10 +184,24 @@ class LaunchOutputs:
                 raise SlingctlError(f"cannot resume {path}: it holds an array of {found[0]}, "
                                     f"not {tuple(shape)}")
         else:
-            self.file = open(path, "w+b")
-            np.lib.format.write_array_header_1_0(self.file, header)
-            self.file.truncate(self.file.tell() + 8 * shape[0] * shape[1])
+            self.file = self._reserved(path, header)
         self.offset, self.columns = self.file.tell(), shape[1]
+
+    @staticmethod
+    def _reserved(path: Path, header: dict):
+        """The new file `path` with its header, its disk space reserved up front where the
+        system can (a full disk is then a one-line error here, not one in the middle)."""
+        try:
+            handle = open(path, "w+b")
+            np.lib.format.write_array_header_1_0(handle, header)
+            size = handle.tell() + 8 * header["shape"][0] * header["shape"][1]
+            handle.truncate(size)
+            if hasattr(os, "posix_fallocate"):
+                os.posix_fallocate(handle.fileno(), 0, size)
+        except OSError as exc:
+            path.unlink(missing_ok=True)
+            raise write_error(exc, path) from None
+        return handle
 
     def write(self, first: int, values: np.ndarray) -> None:
         """Write the rows of launches ``first ..``."""
@@ -427,11 +441,11 @@ def sobol_study(folder, *, n: int, executor, fmu, workers: int = 2, factors=None
     from ..analysis.sensitivity import FACTORS
     factors = tuple(FACTORS if factors is None else factors)
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    study = Study(folder, factors=factors, n=n, seed=seed, outputs=OUTPUTS,
-                  caps={name: stop_time for name in CAPPED},
-                  record=study_record(fmu, preset, stop_time), block=block,
-                  keep_outputs=keep_outputs, resume=resume)
+    with new_folder(folder):  # removed again if not even study.json can be written
+        study = Study(folder, factors=factors, n=n, seed=seed, outputs=OUTPUTS,
+                      caps={name: stop_time for name in CAPPED},
+                      record=study_record(fmu, preset, stop_time), block=block,
+                      keep_outputs=keep_outputs, resume=resume)
     settings = LaunchSettings(preset=preset, stop_time=stop_time)
     task = partial(run_block, str(Path(fmu).resolve()), settings,
                    tuple(f.parameter for f in factors), outputs=OUTPUTS)

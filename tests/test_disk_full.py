@@ -47,7 +47,7 @@ COMMANDS = [
      "FULL/sob:"),
     (["launch", "-o", "FULL/l.csv", "--stop-time", "50ms"], "FULL/l.csv:", 2),
     (["sobol", "--n", "8", "--workers", "1", "-o", "FULL/sob", "--stop-time", "0.05"],
-     "FULL/sob/outputs.npy:", 1),
+     "FULL/sob.partial/study.json:", 1),  # a study works in its resumable FOLDER.partial
 ]
 COMMANDS = [(*c, 0) if len(c) == 2 else c for c in COMMANDS]
 

@@ -165,6 +165,9 @@ def test_an_interrupted_study_resumes_to_the_same_bytes(tmp_path):
     assert _files(folder) == _files(tmp_path / "whole")
     with pytest.raises(SlingctlError, match=r"made with n 256 \(now 512\)"):
         ishigami_study(folder, 512, block=16, keep_outputs=True, resume=True)
+    (folder / "state.json").write_text('{"sums": {"factors": 5}}')
+    with pytest.raises(SlingctlError, match="its state.json cannot be read"):
+        ishigami_study(folder, 256, block=16, keep_outputs=True, resume=True)
 
 
 def test_a_failed_launch_stops_the_study_naming_its_values(tmp_path):

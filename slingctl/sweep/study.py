@@ -34,6 +34,7 @@ from typing import Callable, Iterable, Iterator, Mapping, Sequence
 import numpy as np
 
 from .. import __version__, provenance
+from ..analysis.sobolsums import RESAMPLES, SobolSums
 from ..errors import SlingctlError, write_error
 from ..fileio import new_folder, write_text
 from ..progress import SILENT, Progress, advance
@@ -56,8 +57,6 @@ IN_FLIGHT = 3
 CHECKPOINT_SECONDS = 10.0
 #: The files of a study's folder.
 STUDY_FILES = frozenset({"outputs.npy", "indices.csv", "study.json", "state.json"})
-#: Bootstrap resamples of the confidence intervals (each adds one column to the sums).
-RESAMPLES = 200
 
 
 @dataclass(frozen=True)
@@ -249,7 +248,6 @@ class Study:
                  outputs: Sequence[str], caps: Mapping[str, float], block: int = BLOCK,
                  keep_outputs: bool = False, resume: bool = False) -> None:
         from ..analysis import sobol
-        from ..analysis.sobolsums import SobolSums
         sobol.check_sample(factors, n)
         if block < 1:
             raise SlingctlError(f"a block needs at least 1 base point, not {block}")
@@ -265,7 +263,7 @@ class Study:
         state = self.folder / "state.json"
         if resume and state.exists():
             self._check_record()
-            self._load(json.loads(state.read_text(encoding="utf-8")))
+            self._load(state)
         else:
             write_json(self.folder / "study.json", self.record)
         self.resumed = self.done
@@ -302,10 +300,14 @@ class Study:
                                 + "; ".join(changed) + ": run it with the same options, or "
                                 "start again with --overwrite")
 
-    def _load(self, state: dict) -> None:
-        from ..analysis.sobolsums import SobolSums
-        self.sums = SobolSums.from_record(state["sums"])
-        self.capped = {name: int(state["capped_launches"][name]) for name in self.caps}
+    def _load(self, path: Path) -> None:
+        try:
+            state = json.loads(path.read_text(encoding="utf-8"))
+            self.sums = SobolSums.from_record(state["sums"])
+            self.capped = {name: int(state["capped_launches"][name]) for name in self.caps}
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise SlingctlError(f"cannot resume the study in {self.folder}: its state.json "
+                                f"cannot be read ({exc!r}): start again with --overwrite") from None
 
     def blocks(self) -> Iterator[tuple[int, np.ndarray]]:
         """``(first launch, rows)`` of every block still to launch."""

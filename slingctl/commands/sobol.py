@@ -20,11 +20,13 @@ EPILOG = """examples:
   slingctl sobol --n 1024 -o study/                       # 7,168 launches on all local cores
   slingctl sobol --n 131072 --local-cluster 2 -o study/   # 917,504 launches on a Dask LocalCluster
   slingctl sobol --n 131072 --scheduler tcp://10.0.0.5:8786 --fmu /shared/SlingshotWeb.fmu
+  slingctl sobol --n 131072 --local-cluster 2 -o study/ --resume  # go on after Ctrl-C
 
 On a remote cluster: start `dask scheduler` on one machine and `dask worker tcp://HOST:8786
 --nthreads 1` on each worker machine (as many per machine as it has cores), each with slingctl
 installed and the FMU (built with its batch library) at the same path; the results stay on the
-machine that runs this command.
+machine that runs this command. A worker lost on the way costs only the time to run its blocks
+again elsewhere: the results are the same.
 """
 
 

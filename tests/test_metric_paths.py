@@ -56,7 +56,7 @@ from slingctl.requirements import parse_requirement
 from slingctl.sweep import dask_client, process_pool, run_sweep
 from slingctl.sweep.evaluate import LaunchSettings, evaluate
 from slingctl.sweep.executors import as_executor
-from slingctl.sweep.study import OUTPUTS, run_blocks
+from slingctl.sweep.study import OUTPUTS, block_task, run_blocks
 
 #: Where each settable variable is drawn: ("log" | "lin", low, high), "count" (low, high) or a
 #: "switch". Every window lies inside the FMU's declared range; log windows span 0.1x to 10x
@@ -376,8 +376,13 @@ def test_a_sobol_study_block_gives_the_metrics_of_each_set(fmu, launcher, dask, 
              for name in names} for values in sets]
     points = np.array([[float(values[name]) for name in names] for values in full])
     outputs = np.full((len(points), len(OUTPUTS)), np.nan)
-    run_blocks(as_executor(dask), str(fmu), LaunchSettings(preset=preset, stop_time=STOP_TIME), names,
-               points, outputs, block=10, workers=2)
+
+    def take(first, values):
+        outputs[first:first + len(values)] = values
+    run_blocks(as_executor(dask), block_task(fmu, LaunchSettings(preset=preset,
+                                                                 stop_time=STOP_TIME), names),
+               [(first, points[first:first + 10]) for first in range(0, len(points), 10)], take,
+               workers=2)
     # a failed launch is all NaN in the study (as one released at the rest height)
     results = [None if np.isnan(row).all() and metrics_command(fmu, preset, values) is None
                else dict(zip(OUTPUTS, row)) for values, row in zip(sets, outputs)]

@@ -92,6 +92,14 @@ void model_stretches(const ModelParameters *p, const ModelInputs *u, double x, d
     for (int i = 0; i < N_LINES; i++) stretch[i] = g.stretch[i];
 }
 
+/* Stiffness of each radial spring: they share Kr, (1 + a) Kr/2 and (1 - a) Kr/2 with the
+ * asymmetry a (0, the reference, gives each exactly Kr/2). */
+static void radial_stiffnesses(const ModelParameters *p, const ModelDerived *d, double k[2]) {
+    const double half = 0.5 * d->Kr, a = p->radialStiffnessAsymmetry;
+    k[0] = half * (1.0 + a);
+    k[1] = half * (1.0 - a);
+}
+
 /* Forces on the spider at a state, split by origin. */
 typedef struct {
     double radial1[2], radial2[2], tension[2], webDrag[2], spiderDrag[2];
@@ -108,9 +116,11 @@ static double projected_quadratic_slope(const ModelParameters *p, double v) {
 static Forces forces(const ModelParameters *p, const ModelDerived *d, const Geometry *g,
                      double vx, double vy) {
     Forces f;
-    const double kx = p->radialXFactor, half = 0.5 * d->Kr;
-    const double f1 = half * pull(g->stretch[LINE_RADIAL1]);
-    const double f2 = half * pull(g->stretch[LINE_RADIAL2]);
+    const double kx = p->radialXFactor;
+    double k[2];
+    radial_stiffnesses(p, d, k);
+    const double f1 = k[0] * pull(g->stretch[LINE_RADIAL1]);
+    const double f2 = k[1] * pull(g->stretch[LINE_RADIAL2]);
     const double ft = g->Kt * pull(g->stretch[LINE_TENSION]);
     f.radial1[0] = -kx * f1 * g->c1;
     f.radial1[1] = -f1 * g->s1;
@@ -195,7 +205,9 @@ void model_outputs(const ModelParameters *p, const ModelDerived *d, const ModelI
     {
         const double e1 = pull(g.stretch[LINE_RADIAL1]), e2 = pull(g.stretch[LINE_RADIAL2]);
         const double et = pull(g.stretch[LINE_TENSION]);
-        o->energyElastic = 0.25 * d->Kr * (e1 * e1 + e2 * e2) + 0.5 * g.Kt * et * et;
+        const double a = p->radialStiffnessAsymmetry;
+        o->energyElastic = 0.25 * d->Kr * ((1.0 + a) * e1 * e1 + (1.0 - a) * e2 * e2) +
+                           0.5 * g.Kt * et * et;
     }
     o->powerDissipation = held ? 0.0 : drag_power(&f, s[IVX], s[IVY]);
 }
@@ -218,9 +230,10 @@ static void line_gradients(const ModelParameters *p, const ModelDerived *d, cons
     const double refH[2][2] = {{1.0, 0.0}, {0.0, -1.0}};
     const double r1[2] = {x + Lre, y}, r2[2] = {x - Lre, y}, rt[2] = {x, Lte + y};
     const double ht[2] = {x, p->trueTensionDirection ? Lte + y : Lte - y};
-    double G1[2][2], G2[2][2], Gt[2][2];
-    line_force_gradient(0.5 * d->Kr, g->stretch[LINE_RADIAL1], r1, g->lr1, r1, I, G1);
-    line_force_gradient(0.5 * d->Kr, g->stretch[LINE_RADIAL2], r2, g->lr2, r2, I, G2);
+    double G1[2][2], G2[2][2], Gt[2][2], k[2];
+    radial_stiffnesses(p, d, k);
+    line_force_gradient(k[0], g->stretch[LINE_RADIAL1], r1, g->lr1, r1, I, G1);
+    line_force_gradient(k[1], g->stretch[LINE_RADIAL2], r2, g->lr2, r2, I, G2);
     line_force_gradient(g->Kt, g->stretch[LINE_TENSION], rt, g->lt, ht,
                         p->trueTensionDirection ? I : refH, Gt);
     for (int j = 0; j < 2; j++) {

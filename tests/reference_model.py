@@ -23,6 +23,7 @@ DEFAULTS = {
     "radial.length": 0.045,
     "radial.stiffnessScale": 1.0,
     "radial.xFactor": 0.08,
+    "radial.stiffnessAsymmetry": 0.0,
     "capture.segmentsPerRadial": 13,
     "capture.segmentLength": 6.5e-3,
     "tension.E": 3.5e9,
@@ -175,6 +176,13 @@ def tautness(p, x, y):
     return np.heaviside(stretches(p, x, y), 0.5)
 
 
+def _radial_stiffnesses(p):
+    """Stiffness of radial 1 and radial 2: (1 + a) Kr/2 and (1 - a) Kr/2, a the asymmetry."""
+    a = p["radial.stiffnessAsymmetry"]
+    half = 0.5 * derived(p)["radial.stiffness"]
+    return (1.0 + a) * half, (1.0 - a) * half
+
+
 def _line_forces(p, x, y, taut):
     """Radial and tension forces on the spider, keyed by force output name."""
     l_re = p["radial.restLength"]
@@ -182,8 +190,9 @@ def _line_forces(p, x, y, taut):
     c = derived(p)
     lr1, lr2, lt = lengths(p, x, y)
     d1, d2, dt = stretches(p, x, y)
-    f1 = 0.5 * c["radial.stiffness"] * d1 * taut[0]
-    f2 = 0.5 * c["radial.stiffness"] * d2 * taut[1]
+    k1, k2 = _radial_stiffnesses(p)
+    f1 = k1 * d1 * taut[0]
+    f2 = k2 * d2 * taut[1]
     ft = c["tension.stiffness"] * dt * taut[2]
     kx = p["radial.xFactor"]
     ct = (l_te + y) / lt if p["formulation.trueTensionDirection"] else (l_te - y) / lt
@@ -283,10 +292,9 @@ def kinetic_energy(p, state):
 
 
 def elastic_energy(p, state):
-    """Elastic energy [J] of the taut lines: ½(Kr/2)Δ1²Θ1 + ½(Kr/2)Δ2²Θ2 + ½KtΔt²Θt."""
-    c = derived(p)
-    k = np.array([0.5 * c["radial.stiffness"], 0.5 * c["radial.stiffness"],
-                  c["tension.stiffness"]])
+    """Elastic energy [J] of the taut lines: ½k1Δ1²Θ1 + ½k2Δ2²Θ2 + ½KtΔt²Θt (k1 = k2 = Kr/2
+    for symmetric radials)."""
+    k = np.array([*_radial_stiffnesses(p), derived(p)["tension.stiffness"]])
     d = stretches(p, state[0], state[2])
     return float(np.sum(0.5 * k * d ** 2 * np.heaviside(d, 0.5)))
 

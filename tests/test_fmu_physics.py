@@ -26,6 +26,9 @@ SINGLE_SWITCHES = {
     "signedQuadraticDrag": (("formulation.signedQuadraticDrag", True),),
     "xFactor1": (("radial.xFactor", 1.0),),
 }
+#: Radial 1 carries 1.3 Kr/2 and radial 2 0.7 Kr/2 (not a switch of MODEL.md section 4: the
+#: field analysis's asymmetric radials, `slingctl analysis models`).
+ASYMMETRIC = (("radial.stiffnessAsymmetry", 0.3),)
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y", "energy.dissipated")
 DERIVATIVES = tuple(f"der({name})" for name in STATES)
 OUTPUTS = STATES + ("acceleration.x", "acceleration.y") + rm.FORCE_NAMES + (
@@ -116,6 +119,14 @@ def test_cs_each_formulation_switch_matches_reference(fmu_paths, fmi, switch):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
+@pytest.mark.parametrize("overrides", [ASYMMETRIC, CONSISTENT + ASYMMETRIC],
+                         ids=["reference", "consistent"])
+def test_cs_asymmetric_radials_match_reference(fmu_paths, fmi, overrides):
+    result = _cs(fmu_paths[fmi], SIMULATIONS["sim2"] + overrides)
+    assert _max_position_error(result, _reference(SIMULATIONS["sim2"] + overrides)) < TRAJECTORY_TOL
+
+
+@pytest.mark.parametrize("fmi", FMI_VERSIONS)
 def test_cs_consistent_formulation_matches_reference(fmu_paths, fmi):
     result = _cs(fmu_paths[fmi], CONSISTENT)
     assert _max_position_error(result, _reference(CONSISTENT)) < TRAJECTORY_TOL
@@ -172,7 +183,8 @@ def test_energy_conserved_without_drag(fmu_paths, fmi):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
-@pytest.mark.parametrize("overrides", [(), CONSISTENT], ids=["reference", "consistent"])
+@pytest.mark.parametrize("overrides", [(), CONSISTENT, ASYMMETRIC],
+                         ids=["reference", "consistent", "asymmetric"])
 def test_energy_outputs_match_reference_at_fmu_states(fmu_paths, fmi, overrides):
     """energy.kinetic, energy.elastic to 1e-12 · E0; power.dissipation to 1e-12 of its peak."""
     result = _cs(fmu_paths[fmi], overrides)
@@ -211,7 +223,8 @@ def test_mass_times_acceleration_is_sum_of_forces(fmu_paths, fmi, overrides):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
-@pytest.mark.parametrize("overrides", [(), CONSISTENT], ids=["reference", "consistent"])
+@pytest.mark.parametrize("overrides", [(), CONSISTENT, ASYMMETRIC],
+                         ids=["reference", "consistent", "asymmetric"])
 def test_force_outputs_match_reference_at_fmu_states(fmu_paths, fmi, overrides):
     """Every force output equals the reference force at the FMU's state to 1e-10 · Σ|F|."""
     result = _cs(fmu_paths[fmi], overrides)

@@ -13,7 +13,8 @@ from slingctl.linearise import (STATES, analytic_jacobian, classify_modes,
 from slingctl.parameters import PRESETS
 from slingctl.simulator import Simulator
 
-FORMULATIONS = {"reference": {}, "consistent": PRESETS["consistent"]}
+FORMULATIONS = {"reference": {}, "consistent": PRESETS["consistent"],
+                "asymmetric radials": {"radial.stiffnessAsymmetry": 0.3}}
 #: Regimes as (radial 1, radial 2, tension taut).
 REGIMES = {"launch": (True, True, False), "arrest": (True, True, True),
            "radial1-slack": (False, True, False), "radial2-slack": (True, False, False),

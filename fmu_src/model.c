@@ -37,6 +37,9 @@ const char *model_check_consistency(const ModelParameters *p, const ModelInputs 
     const double Lre = p->radialRestLength, Lte = p->tensionRestLength;
     const char *inputProblem = model_check_inputs(p, u);
     if (inputProblem) return inputProblem;
+    if (!(Lre + p->radial1RestLengthChange >= 1e-6) || !(Lre + p->radial2RestLengthChange >= 1e-6))
+        return "radial.restLength + radial1.restLengthChange (and radial2) must stay above "
+               "1e-6 m: reduce the rest-length change";
     if (hypot(Lre + p->x0, p->y0) < minLength || hypot(Lre - p->x0, p->y0) < minLength)
         return "the release point (release.x0, release.y0) lies on a radial anchor: "
                "move it inside the web";
@@ -63,6 +66,12 @@ typedef struct {
     double tensionRest, Kt;    /* current rest length and stiffness of the tension line */
 } Geometry;
 
+/* Rest lengths of radial 1 and radial 2 (Lre in the reference; their anchors stay at -+Lre). */
+static void radial_rest_lengths(const ModelParameters *p, double rest[2]) {
+    rest[0] = p->radialRestLength + p->radial1RestLengthChange;
+    rest[1] = p->radialRestLength + p->radial2RestLengthChange;
+}
+
 static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const ModelInputs *u,
                          double x, double y) {
     Geometry g;
@@ -79,8 +88,10 @@ static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const 
     g.tensionRest = tension_rest_length(p, u);
     /* K = E A / L: a line paid out or reeled in changes its stiffness with its rest length */
     g.Kt = d->Kt * Lte / g.tensionRest;
-    g.stretch[LINE_RADIAL1] = g.lr1 - Lre;
-    g.stretch[LINE_RADIAL2] = g.lr2 - Lre;
+    double rest[2];
+    radial_rest_lengths(p, rest);
+    g.stretch[LINE_RADIAL1] = g.lr1 - rest[0];
+    g.stretch[LINE_RADIAL2] = g.lr2 - rest[1];
     g.stretch[LINE_TENSION] = g.lt - g.tensionRest;
     return g;
 }
@@ -93,11 +104,14 @@ void model_stretches(const ModelParameters *p, const ModelInputs *u, double x, d
 }
 
 /* Stiffness of each radial spring: they share Kr, (1 + a) Kr/2 and (1 - a) Kr/2 with the
- * asymmetry a (0, the reference, gives each exactly Kr/2). */
+ * asymmetry a, and K = E A / L follows a changed rest length (the reference, a = 0 and rest
+ * lengths Lre, gives each exactly Kr/2). */
 static void radial_stiffnesses(const ModelParameters *p, const ModelDerived *d, double k[2]) {
-    const double half = 0.5 * d->Kr, a = p->radialStiffnessAsymmetry;
-    k[0] = half * (1.0 + a);
-    k[1] = half * (1.0 - a);
+    const double half = 0.5 * d->Kr, a = p->radialStiffnessAsymmetry, Lre = p->radialRestLength;
+    double rest[2];
+    radial_rest_lengths(p, rest);
+    k[0] = half * (1.0 + a) * (Lre / rest[0]);
+    k[1] = half * (1.0 - a) * (Lre / rest[1]);
 }
 
 /* Forces on the spider at a state, split by origin. */
@@ -205,8 +219,10 @@ void model_outputs(const ModelParameters *p, const ModelDerived *d, const ModelI
     {
         const double e1 = pull(g.stretch[LINE_RADIAL1]), e2 = pull(g.stretch[LINE_RADIAL2]);
         const double et = pull(g.stretch[LINE_TENSION]);
-        const double a = p->radialStiffnessAsymmetry;
-        o->energyElastic = 0.25 * d->Kr * ((1.0 + a) * e1 * e1 + (1.0 - a) * e2 * e2) +
+        double k[2];
+        radial_stiffnesses(p, d, k);
+        /* in this order the reference web (k = Kr/2) rounds exactly as 0.25 Kr (e1^2 + e2^2) */
+        o->energyElastic = 0.5 * d->Kr * ((k[0] / d->Kr) * e1 * e1 + (k[1] / d->Kr) * e2 * e2) +
                            0.5 * g.Kt * et * et;
     }
     o->powerDissipation = held ? 0.0 : drag_power(&f, s[IVX], s[IVY]);

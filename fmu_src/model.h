@@ -18,7 +18,7 @@ typedef struct {
     double mass, spiderDiameter, bodyLength, spiderDragCoefficient;
     int radialCount;
     double radialE, radialDiameter, radialRestLength, radialLength, radialStiffnessScale,
-        radialXFactor, radialStiffnessAsymmetry;
+        radialXFactor, radialStiffnessAsymmetry, radial1RestLengthChange, radial2RestLengthChange;
     int captureSegments;
     double captureSegmentLength;
     double tensionE, tensionDiameter, tensionRestLength, tensionStiffnessScale;

@@ -32,6 +32,8 @@ VAR(14,  REAL,    "radial.length",                     PARAMETER,   FIXED,      
 VAR(15,  REAL,    "radial.stiffnessScale",             PARAMETER,   FIXED,      EXACT,      "1",     1.0,       0.0,     1e4,    p.radialStiffnessScale, "Multiple of the derived radial stiffness Kr (the paper sweeps 0.01x to 100x)")
 VAR(16,  REAL,    "radial.xFactor",                    PARAMETER,   FIXED,      EXACT,      "1",     0.08,      0.0,     10.0,   p.radialXFactor,        "Factor kx on the radial x-forces (0.08 in the reference; 1 is consistent)")
 VAR(17,  REAL,    "radial.stiffnessAsymmetry",         PARAMETER,   FIXED,      EXACT,      "1",     0.0,       -1.0,    1.0,    p.radialStiffnessAsymmetry, "Asymmetry a of the two radial springs: radial 1 (left) carries (1+a) Kr/2 and radial 2 (1-a) Kr/2 (0 in the reference)")
+VAR(18,  REAL,    "radial1.restLengthChange",          PARAMETER,   FIXED,      EXACT,      "m",     0.0,       -1.0,    1.0,    p.radial1RestLengthChange, "Change of the rest length of radial 1 from Lre (negative: taut at the rest point; the anchor stays at -Lre; 0 in the reference)")
+VAR(19,  REAL,    "radial2.restLengthChange",          PARAMETER,   FIXED,      EXACT,      "m",     0.0,       -1.0,    1.0,    p.radial2RestLengthChange, "Change of the rest length of radial 2 from Lre (negative: taut at the rest point; the anchor stays at +Lre; 0 in the reference)")
 
 /* capture spiral */
 VAR(20,  INTEGER, "capture.segmentsPerRadial",         PARAMETER,   FIXED,      EXACT,      "",      13,        0,       1000,   p.captureSegments,      "Capture-line segments per radial Ncap (web drag only)")

@@ -46,12 +46,19 @@ class FitParameter:
         Fit its natural log (a positive scale factor).
     unit : str
         Unit of the value, for reports.
+    lower, upper : float
+        Range the fit keeps the value in (physical units; positive for a log-fitted one).
+    also : tuple of str
+        Further FMU parameters that take the same value (one value for both radials).
     """
 
     name: str
     parameter: str
     log: bool
     unit: str
+    lower: float
+    upper: float
+    also: tuple = ()
 
     def coordinate(self, value: float) -> float:
         """The fitted coordinate of a value."""
@@ -61,19 +68,37 @@ class FitParameter:
         """The value of a fitted coordinate."""
         return math.exp(coordinate) if self.log else coordinate
 
+    def bounds(self) -> tuple[float, float]:
+        """The range of the fitted coordinate."""
+        return self.coordinate(self.lower), self.coordinate(self.upper)
+
 
 #: The `FitParameter.parameter` of the release time.
 TIME_SHIFT = "time shift"
 #: Extra horizon of a launch beyond the last frame, s: room for a release before the first frame.
 SHIFT_ROOM = 5e-3
 
+#: Most a radial's rest length may shrink in a fit, m: to half the anchor distance of the
+#: reference (0.5 x 33.95 mm, a pre-strain of 100 %).
+RADIAL_SHORTENING = 0.5 * 0.03395
+#: Most it may grow, m (10 % of the reference anchor distance: slack at the rest point).
+RADIAL_LENGTHENING = 0.1 * 0.03395
+
 FIT_PARAMETERS = {
-    "Kr": FitParameter("Kr", "radial.stiffnessScale", True, "x Kr,ref"),
-    "Kt": FitParameter("Kt", "tension.stiffnessScale", True, "x Kt,ref"),
-    "Cw": FitParameter("Cw", "web.dragScale", True, "x Cw,ref"),
-    "x0": FitParameter("x0", "release.x0", False, "m"),
-    "y0": FitParameter("y0", "release.y0", False, "m"),
-    "t0": FitParameter("t0", TIME_SHIFT, False, "s"),
+    "Kr": FitParameter("Kr", "radial.stiffnessScale", True, "x Kr,ref", 1e-3, 1e3),
+    "Kt": FitParameter("Kt", "tension.stiffnessScale", True, "x Kt,ref", 1e-3, 1e3),
+    "Cw": FitParameter("Cw", "web.dragScale", True, "x Cw,ref", 1e-3, 1e3),
+    "x0": FitParameter("x0", "release.x0", False, "m", -5e-3, 5e-3),
+    "y0": FitParameter("y0", "release.y0", False, "m", -30e-3, -5e-3),
+    "t0": FitParameter("t0", TIME_SHIFT, False, "s", -0.6 * SHIFT_ROOM, 0.6 * SHIFT_ROOM),
+    "kx": FitParameter("kx", "radial.xFactor", True, "1", 1e-3, 10.0),
+    "a": FitParameter("a", "radial.stiffnessAsymmetry", False, "1", -0.95, 0.95),
+    "dL": FitParameter("dL", "radial1.restLengthChange", False, "m", -RADIAL_SHORTENING,
+                       RADIAL_LENGTHENING, also=("radial2.restLengthChange",)),
+    "dL1": FitParameter("dL1", "radial1.restLengthChange", False, "m", -RADIAL_SHORTENING,
+                        RADIAL_LENGTHENING),
+    "dL2": FitParameter("dL2", "radial2.restLengthChange", False, "m", -RADIAL_SHORTENING,
+                        RADIAL_LENGTHENING),
 }
 
 
@@ -98,37 +123,57 @@ class DisplacementModel:
         Times from the release at which to compare, s.
     axes : sequence of {"y", "x"}
         Which displacements form the model output (concatenated in this order).
+    batch : slingctl.batch.BatchLauncher, optional
+        Launch through the batch library, sampled at the times themselves from the solver's
+        continuous output; without it, through the launcher's FMU on its output grid,
+        interpolated linearly.
     """
 
     def __init__(self, launcher: Launcher, fitted: Sequence[FitParameter], times,
-                 axes: Sequence[str] = ("y",)) -> None:
+                 axes: Sequence[str] = ("y",), batch=None) -> None:
         self.launcher, self.fitted, self.axes = launcher, list(fitted), tuple(axes)
         self.times = np.asarray(times, dtype=float)
+        self.batch = batch
         interval = launcher.output_interval
         self.stop_time = interval * math.ceil((self.times[-1] + SHIFT_ROOM) / interval)
 
     def overrides(self, values: Sequence[float]) -> dict:
         """The FMU parameter values of fitted values (the time shift is none)."""
-        return {p.parameter: float(v) for p, v in zip(self.fitted, values)
-                if p.parameter != TIME_SHIFT}
+        return {name: float(v) for p, v in zip(self.fitted, values)
+                if p.parameter != TIME_SHIFT for name in (p.parameter, *p.also)}
 
     def shift(self, values: Sequence[float]) -> float:
         """The release time t0 among fitted values (0 if it is not fitted)."""
         return next((float(v) for p, v in zip(self.fitted, values)
                      if p.parameter == TIME_SHIFT), 0.0)
 
+    def positions(self, values: Sequence[float], times) -> dict:
+        """``{"x": ..., "y": ...}`` positions at `times` from the release (the release point
+        before it) for fitted values."""
+        parameters = self.launcher.values(self.overrides(values))
+        times = np.asarray(times, dtype=float)
+        if self.batch is None:
+            trajectory = self.launcher.simulator.launch(
+                parameters, stop_time=self.stop_time,
+                output_interval=self.launcher.output_interval,
+                outputs=["position.x", "position.y"])  # np.interp holds the release value
+            return {axis: np.interp(times, trajectory.time, getattr(trajectory, axis))
+                    for axis in ("x", "y")}
+        after = times > 0.0
+        sampled, where = np.unique(times[after], return_inverse=True)
+        states = self.batch.trajectory(parameters, sampled, stop_time=self.stop_time)
+        result = {}
+        for axis, column, release in (("x", 0, "release.x0"), ("y", 2, "release.y0")):
+            track = np.full(times.shape, self.launcher.parameter(release, parameters))
+            track[after] = states[where, column]
+            result[axis] = track
+        return result
+
     def displacements(self, values: Sequence[float]) -> dict:
         """``{axis: displacement at self.times}`` for fitted values (physical, not coordinates)."""
-        launcher = self.launcher
-        trajectory = launcher.simulator.launch(
-            launcher.values(self.overrides(values)), stop_time=self.stop_time,
-            output_interval=launcher.output_interval, outputs=["position.x", "position.y"])
-        shift, result = self.shift(values), {}
-        for axis in self.axes:
-            track = getattr(trajectory, axis)  # np.interp holds the release value before 0
-            start = np.interp(-shift, trajectory.time, track)
-            result[axis] = np.interp(self.times - shift, trajectory.time, track) - start
-        return result
+        shift = self.shift(values)
+        track = self.positions(values, np.append(self.times - shift, -shift))
+        return {axis: track[axis][:-1] - track[axis][-1] for axis in self.axes}
 
     def __call__(self, values: Sequence[float]) -> np.ndarray:
         """The model output vector for fitted values."""
@@ -152,7 +197,12 @@ class FitResult:
     residuals : ndarray
         Data minus model at the optimum.
     rms : float
-        Root mean square residual, s = sqrt(|r|² / (n - p)) (the noise estimate).
+        s = sqrt(|r / noise|² / (n - p)): without a noise, the root mean square residual in the
+        data's unit (the noise estimate); with one, the factor by which the residuals exceed it.
+    chi2 : float
+        |r / noise|², the weighted sum of squares (|r|² without a noise).
+    at_bound : ndarray of bool
+        Which values ended on the edge of their range (their sigma is then not a standard error).
     condition : float
         Condition number of JᵀJ.
     success : bool
@@ -168,6 +218,8 @@ class FitResult:
     correlation: np.ndarray
     residuals: np.ndarray
     rms: float
+    chi2: float
+    at_bound: np.ndarray
     condition: float
     success: bool
     message: str
@@ -179,7 +231,13 @@ class FitResult:
                 for n, v, s in zip(self.names, self.values, self.sigma)]
 
 
-def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> FitResult:
+#: A value this close to an edge of its range (relative to the range's width in the fitted
+#: coordinate) counts as on it.
+BOUND_MARGIN = 1e-6
+
+
+def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, noise=None,
+        bounded: bool = False, singular_ok: bool = False) -> FitResult:
     """Fit the model to data by least squares (trust-region reflective).
 
     Parameters
@@ -189,6 +247,15 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> F
         Measured values in the order of the model output.
     start : sequence of float
         Starting values (physical).
+    noise : array, optional
+        Standard deviation of each data value's measurement noise: the residuals are divided
+        by it (default 1: unweighted).
+    bounded : bool
+        Keep each value in its parameter's range (`FitParameter.lower`, ``upper``; the start is
+        clipped into it); without, the search is unbounded.
+    singular_ok : bool
+        Return a fit whose parameters the data cannot tell apart (singular JᵀJ) with NaN
+        uncertainties instead of refusing it.
 
     Returns
     -------
@@ -196,31 +263,39 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float]) -> F
     """
     fitted = model.fitted
     data = np.asarray(data, dtype=float)
+    weights = 1.0 / np.broadcast_to(1.0 if noise is None else np.asarray(noise, float), data.shape)
+    n, p = data.size, len(fitted)
+    if n <= p:
+        raise SlingctlError(f"{n} data values cannot determine {p} parameters")
     evaluations = 0
 
     def residuals(theta):
         nonlocal evaluations
         evaluations += 1
-        return data - model([p.value(c) for p, c in zip(fitted, theta)])
+        return (data - model([q.value(c) for q, c in zip(fitted, theta)])) * weights
 
-    theta0 = np.array([p.coordinate(v) for p, v in zip(fitted, start)])
-    result = least_squares(residuals, theta0, method="trf", diff_step=DIFF_STEP, x_scale="jac")
-    n, p = data.size, theta0.size
-    if n <= p:
-        raise SlingctlError(f"{n} data values cannot determine {p} parameters")
-    s2 = float(result.fun @ result.fun) / (n - p)
+    low, high = (np.array([q.bounds() for q in fitted]).T if bounded
+                 else np.full((2, p), np.inf) * [[-1.0], [1.0]])
+    theta0 = np.clip([q.coordinate(v) for q, v in zip(fitted, start)], low, high)
+    result = least_squares(residuals, theta0, method="trf", diff_step=DIFF_STEP, x_scale="jac",
+                           bounds=(low, high))
+    chi2 = float(result.fun @ result.fun)
     normal = result.jac.T @ result.jac
     try:
-        covariance = s2 * np.linalg.inv(normal)
+        covariance = chi2 / (n - p) * np.linalg.inv(normal)
     except np.linalg.LinAlgError:
-        raise SlingctlError("the fitted parameters are not identifiable from these data "
-                            "(singular Jacobian): fit fewer of them") from None
+        if not singular_ok:
+            raise SlingctlError("the fitted parameters are not identifiable from these data "
+                                "(singular Jacobian): fit fewer of them") from None
+        covariance = np.full((p, p), np.nan)
     sigma_theta = np.sqrt(np.diag(covariance))
     values = np.array([q.value(c) for q, c in zip(fitted, result.x)])
     sigma = np.where([q.log for q in fitted], values * sigma_theta, sigma_theta)
+    margin = BOUND_MARGIN * (high - low) if bounded else 0.0
     return FitResult(names=[q.name for q in fitted], values=values, sigma=sigma,
                      covariance=covariance,
                      correlation=covariance / np.outer(sigma_theta, sigma_theta),
-                     residuals=result.fun, rms=math.sqrt(s2),
+                     residuals=result.fun / weights, rms=math.sqrt(chi2 / (n - p)), chi2=chi2,
+                     at_bound=(result.x <= low + margin) | (result.x >= high - margin),
                      condition=float(np.linalg.cond(normal)), success=bool(result.success),
                      message=str(result.message), evaluations=evaluations)

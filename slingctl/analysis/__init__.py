@@ -15,7 +15,9 @@ They are run as ``slingctl analysis <name>`` or as the scripts in the repository
 read as step responses about the rest point), `shape` (the numbers behind the paper's words
 about its curves), `claims` (the paper's Fig. 6/7 statements as checks), `sobol` (the SALib
 pipeline), `fitting` (least squares with Jacobian uncertainties), `field` (the measured launch)
-and `output` (the results folder).
+and `output` (the results folder); the `models` analysis has `noise`, `likelihood`,
+`candidates`, `jointfit`, `selection`, `profiles`, `recovery`, `crossvalidation`,
+`consequences`, `modelreport` and `modelfigures`.
 """
 
 from __future__ import annotations
@@ -38,6 +40,9 @@ ANALYSES = {
            "the field launch, with uncertainties, residuals and metric errors",
     "formulations": "Reference versus consistent formulation: each artefact switched on its "
                     "own and all together, effect on the metrics",
+    "models": "Candidate models fitted to both axes of the field launch, weighted by its noise: "
+              "AIC/BIC selection, profiles, synthetic recovery, cross-validation, and what the "
+              "selected model changes in the control conclusions",
 }
 
 

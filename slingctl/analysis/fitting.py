@@ -78,16 +78,19 @@ TIME_SHIFT = "time shift"
 #: Extra horizon of a launch beyond the last frame, s: room for a release before the first frame.
 SHIFT_ROOM = 5e-3
 
-#: Most a radial's rest length may shrink in a fit, m: to half the anchor distance of the
-#: reference (0.5 x 33.95 mm, a pre-strain of 100 %).
-RADIAL_SHORTENING = 0.5 * 0.03395
-#: Most it may grow, m (10 % of the reference anchor distance: slack at the rest point).
+#: Range of the stiffness and drag scales in a fit: the paper's sweeps, 0.01x to 100x.
+SCALE_RANGE = (1e-2, 1e2)
+#: Most pre-strain a radial line may have at the rest point in a fit: of the order of the
+#: breaking strain of dragline silk (20-30 %), so its rest length is at least Lre / 1.3.
+MAX_PRESTRAIN = 0.3
+#: Most a radial's rest length may shrink or grow in a fit, m (from the reference Lre, 33.95 mm).
+RADIAL_SHORTENING = 0.03395 * MAX_PRESTRAIN / (1.0 + MAX_PRESTRAIN)
 RADIAL_LENGTHENING = 0.1 * 0.03395
 
 FIT_PARAMETERS = {
-    "Kr": FitParameter("Kr", "radial.stiffnessScale", True, "x Kr,ref", 1e-3, 1e3),
-    "Kt": FitParameter("Kt", "tension.stiffnessScale", True, "x Kt,ref", 1e-3, 1e3),
-    "Cw": FitParameter("Cw", "web.dragScale", True, "x Cw,ref", 1e-3, 1e3),
+    "Kr": FitParameter("Kr", "radial.stiffnessScale", True, "x Kr,ref", *SCALE_RANGE),
+    "Kt": FitParameter("Kt", "tension.stiffnessScale", True, "x Kt,ref", *SCALE_RANGE),
+    "Cw": FitParameter("Cw", "web.dragScale", True, "x Cw,ref", *SCALE_RANGE),
     "x0": FitParameter("x0", "release.x0", False, "m", -5e-3, 5e-3),
     "y0": FitParameter("y0", "release.y0", False, "m", -30e-3, -5e-3),
     "t0": FitParameter("t0", TIME_SHIFT, False, "s", -0.6 * SHIFT_ROOM, 0.6 * SHIFT_ROOM),
@@ -127,25 +130,32 @@ class DisplacementModel:
         Launch through the batch library, sampled at the times themselves from the solver's
         continuous output; without it, through the launcher's FMU on its output grid,
         interpolated linearly.
+    release_time : float
+        The release time t0 when it is not among the fitted parameters, s.
+    fixed : mapping, optional
+        FMU parameter values held on top of the launcher's (e.g. a profiled parameter).
     """
 
     def __init__(self, launcher: Launcher, fitted: Sequence[FitParameter], times,
-                 axes: Sequence[str] = ("y",), batch=None) -> None:
+                 axes: Sequence[str] = ("y",), batch=None, release_time: float = 0.0,
+                 fixed=None) -> None:
         self.launcher, self.fitted, self.axes = launcher, list(fitted), tuple(axes)
         self.times = np.asarray(times, dtype=float)
-        self.batch = batch
+        self.batch, self.release_time = batch, float(release_time)
+        self.fixed = dict(fixed or {})
         interval = launcher.output_interval
         self.stop_time = interval * math.ceil((self.times[-1] + SHIFT_ROOM) / interval)
 
     def overrides(self, values: Sequence[float]) -> dict:
-        """The FMU parameter values of fitted values (the time shift is none)."""
-        return {name: float(v) for p, v in zip(self.fitted, values)
-                if p.parameter != TIME_SHIFT for name in (p.parameter, *p.also)}
+        """The FMU parameter values of fitted values and the held ones (the time shift is
+        none)."""
+        return {**self.fixed, **{name: float(v) for p, v in zip(self.fitted, values)
+                                 if p.parameter != TIME_SHIFT for name in (p.parameter, *p.also)}}
 
     def shift(self, values: Sequence[float]) -> float:
-        """The release time t0 among fitted values (0 if it is not fitted)."""
+        """The release time t0 among fitted values (`release_time` if it is not fitted)."""
         return next((float(v) for p, v in zip(self.fitted, values)
-                     if p.parameter == TIME_SHIFT), 0.0)
+                     if p.parameter == TIME_SHIFT), self.release_time)
 
     def positions(self, values: Sequence[float], times) -> dict:
         """``{"x": ..., "y": ...}`` positions at `times` from the release (the release point

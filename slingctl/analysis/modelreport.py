@@ -1,0 +1,269 @@
+"""The field analysis in numbers and words: its JSON summary, its Markdown, and the generated
+sections of the model page and the README (`docs_section`, `readme_paragraph`), which a test
+compares with what the analysis computes."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..tables import markdown_table
+
+#: Markers around the generated text in docs/model.md and README.md.
+DOCS_MARKERS = ("<!-- analysis models: begin -->", "<!-- analysis models: end -->")
+README_MARKERS = ("<!-- analysis models readme: begin -->", "<!-- analysis models readme: end -->")
+#: Model names used in the tables.
+CONTROL_COLUMNS = ("field", "Simulation 2", "selected")
+
+
+def _best(entries, column: str) -> str:
+    return min(entries, key=lambda e: e[column])["key"]
+
+
+def _mean_scores(validation) -> dict:
+    keys = dict.fromkeys(r["key"] for r in validation)
+    return {k: float(np.mean([r["score"] for r in validation if r["key"] == k])) for k in keys}
+
+
+def summary(*, folder: Path, quick: bool, field, noise: dict, baselines: dict, entries: list,
+            selected: str, synthetic: list, validation: list, control: dict, field_reading: dict,
+            y_rms_limit: float, criterion: str) -> dict:
+    """The JSON document of the analysis (SI units throughout)."""
+    chosen = next(e for e in entries if e["key"] == selected)
+    runner = entries[1] if len(entries) > 1 else None
+    scores = _mean_scores(validation)
+    return {
+        "folder": str(folder), "quick": quick, "field": str(field.source),
+        "frames": int(field.t.size),
+        "noise": {axis: estimate.to_dict() for axis, estimate in noise.items()},
+        "baselines": baselines, "criterion": criterion, "selected": selected,
+        "selected_label": chosen["label"],
+        "runner_up": runner["key"] if runner else None,
+        "margin": runner[criterion] - chosen[criterion] if runner else math.inf,
+        "best_by": {"aic": _best(entries, "aic"), "bic": _best(entries, "bic"),
+                    "aic_ar1": _best(entries, "aic_ar1"), "bic_ar1": _best(entries, "bic_ar1"),
+                    "cross_validation": min(scores, key=scores.get)},
+        "cross_validation_score": scores,
+        "checks": {"x_rms_below_no_motion": chosen["x_rms"] < baselines["no_motion_x_rms"],
+                   "x_rms_below_constant": chosen["x_rms"] < baselines["constant_x_rms"],
+                   "y_rms_within_limit": chosen["y_rms"] <= y_rms_limit,
+                   "y_rms_limit": y_rms_limit},
+        "candidates": entries, "synthetic": synthetic,
+        "synthetic_recovered": sum(s["recovered"] for s in synthetic),
+        "cross_validation": validation,
+        "control": {"field": field_reading, **control},
+    }
+
+
+def _mm(value: float, digits: int = 3) -> str:
+    return f"{value * 1e3:.{digits}f}"
+
+
+def _number(value: float, fmt: str = ".3g") -> str:
+    return "n/a" if value is None or not math.isfinite(value) else f"{value:{fmt}}"
+
+
+def candidate_table(document: dict) -> str:
+    """Every candidate: free parameters, x and y RMS, differences of the criteria from the
+    best, cross-validation score."""
+    scores = document["cross_validation_score"]
+    header = ["candidate", "free", "x RMS (mm)", "y RMS (mm)", "s", "ΔBIC", "ΔAIC",
+              "ΔBIC AR(1)", "CV score"]
+    rows = [[e["key"], str(e["free"]), _mm(e["x_rms"]), _mm(e["y_rms"]), f"{e['scale']:.0f}",
+             f"{e['delta_bic']:.1f}", f"{e['delta_aic']:.1f}", f"{e['delta_bic_ar1']:.1f}",
+             f"{scores[e['key']]:.0f}"] for e in document["candidates"]]
+    return markdown_table(header, rows)
+
+
+def parameter_table(entry: dict) -> str:
+    """The fitted parameters of one candidate with their standard errors and profiles."""
+    profiles = {p["name"]: p for p in entry["profiles"]}
+    header = ["parameter", "value", "standard error", "unit", "profile"]
+    rows = []
+    for p in entry["parameters"]:
+        prof = profiles.get(p["name"])
+        reading = ("on the edge of its range" if p["at_bound"] else "")
+        if prof:
+            reading = "; ".join(x for x in (reading, "flat" if prof["flat"] else "",
+                                            "Gaussian" if prof["gaussian"] else
+                                            "not Gaussian") if x)
+        rows.append([p["name"], f"{p['value']:.4g}", _number(p["sigma"], ".2g"), p["unit"],
+                     reading])
+    return markdown_table(header, rows)
+
+
+def control_table(document: dict) -> str:
+    """Step metrics, equivalent damping and frequency, release modes: field, Simulation 2,
+    selected model."""
+    c = document["control"]
+    rows = []
+
+    def metric(name, label, factor, fmt):
+        rows.append([label] + [_number(c[k]["metrics"][name] * factor, fmt)
+                               for k in CONTROL_COLUMNS])
+
+    metric("rise_time", "rise time 10-90 % (ms)", 1e3, ".2f")
+    metric("overshoot", "overshoot (%)", 100, ".1f")
+    metric("settling_time_absolute", "settling ±1 BL (ms)", 1e3, ".1f")
+    for method in ("overshoot", "least-squares"):
+        rows.append([f"ζ ({method})"] + [_number(c[k]["equivalent"][method]["zeta"], ".3f")
+                                         for k in CONTROL_COLUMNS])
+        rows.append([f"ωn ({method}, rad/s)"] + [_number(c[k]["equivalent"][method]["wn"],
+                                                         ".0f") for k in CONTROL_COLUMNS])
+    for axis in ("y", "x"):
+        rows.append([f"release {axis}-mode ζ"] + ["n/a"] + [
+            _number(c[k]["release"][axis]["zeta"], ".3f") for k in CONTROL_COLUMNS[1:]])
+    return markdown_table(["", *CONTROL_COLUMNS], rows)
+
+
+def _selection_sentences(document: dict) -> list[str]:
+    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    base = document["baselines"]
+    best_by = document["best_by"]
+    text = [f"The smallest BIC selects **{chosen['key']}** ({chosen['label']}): x RMS "
+            f"{_mm(chosen['x_rms'])} mm, y RMS {_mm(chosen['y_rms'])} mm, "
+            f"{document['margin']:.1f} BIC units ahead of {document['runner_up']}. "
+            f"A web that does not move sideways scores {_mm(base['no_motion_x_rms'])} mm in x, "
+            f"one that jumps to a constant x {_mm(base['constant_x_rms'])} mm."]
+    agree = [name for name, key in best_by.items() if key == document["selected"]]
+    disagree = {name: key for name, key in best_by.items() if key != document["selected"]}
+    if disagree:
+        text.append("The choice is not robust: " + "; ".join(
+            f"{_criterion_name(name)} prefers {key}" for name, key in disagree.items())
+            + (f" (agreeing: {', '.join(_criterion_name(n) for n in agree)})." if agree
+               else "."))
+    scale = [e["scale"] for e in document["candidates"]]
+    rho = [min(e["rho_x"], e["rho_y"]) for e in document["candidates"]]
+    text.append(f"Every candidate misses the recording by {min(scale):.0f} to {max(scale):.0f} "
+                f"times its tracking noise (the scale s), and the residuals are smooth in time "
+                f"(lag-one autocorrelation at least {min(rho):.2f} on both axes): they are "
+                f"model error, not noise, so the likelihood's N = {2 * document['frames']} "
+                f"independent values overstate the evidence, and the AR(1) column is the "
+                f"sharper test.")
+    return text
+
+
+def _criterion_name(name: str) -> str:
+    return {"aic": "AIC", "bic": "BIC", "aic_ar1": "AIC with AR(1) residuals",
+            "bic_ar1": "BIC with AR(1) residuals",
+            "cross_validation": "cross-validation"}[name]
+
+
+def _identifiability_sentences(document: dict) -> list[str]:
+    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    ident = chosen["identifiability"]
+    profiles = {p["name"]: p for p in chosen["profiles"]}
+    flat = [n for n, p in profiles.items() if p["flat"]]
+    not_gaussian = [n for n, p in profiles.items() if not p["gaussian"]]
+    text = []
+    if ident["at_bound"]:
+        text.append(f"On the edge of their ranges (not determined inside them): "
+                    f"{', '.join(ident['at_bound'])}.")
+    if ident["correlated"]:
+        text.append("Correlated above 0.95: " + ", ".join(
+            f"{c['pair'][0]}-{c['pair'][1]} ({c['correlation']:+.3f})"
+            for c in ident["correlated"]) + ".")
+    if flat:
+        text.append(f"Flat profiles (the deviance stays below 1 over the scanned range): "
+                    f"{', '.join(flat)}.")
+    if not_gaussian:
+        text.append(f"Profiles that the Gaussian approximation does not describe: "
+                    f"{', '.join(not_gaussian)}; their standard errors are not confidence "
+                    f"intervals.")
+    others = sorted({n for e in document["candidates"] for n in
+                     e["identifiability"]["at_bound"]})
+    if others:
+        text.append(f"Across all candidates, parameters that end on an edge of their range: "
+                    f"{', '.join(others)}.")
+    return text
+
+
+def _check_sentences(document: dict) -> list[str]:
+    synthetic = document["synthetic"]
+    recovered = document["synthetic_recovered"]
+    missed = [f"{s['truth']} (picked {s['selected']})" for s in synthetic if not s["recovered"]]
+    text = [f"Synthetic check: of {len(synthetic)} recordings simulated from candidates with "
+            f"white noise as large as their field residuals, the BIC picked the true one "
+            f"{recovered} times" + (f"; it missed {', '.join(missed)}." if missed else ".")]
+    rows = [r for r in document["cross_validation"]
+            if r["split"] == min(x["split"] for x in document["cross_validation"])]
+    best = min(rows, key=lambda r: r["score"])
+    chosen = next(r for r in rows if r["key"] == document["selected"])
+    text.append(f"Cross-validation (fit before {best['split'] * 1e3:.0f} ms, predict the rest): "
+                f"the best prediction is {best['key']}'s (x {_mm(best['x_rms_test'])} mm, "
+                f"y {_mm(best['y_rms_test'])} mm RMS after the split); the selected model "
+                f"predicts x {_mm(chosen['x_rms_test'])} mm, y {_mm(chosen['y_rms_test'])} mm.")
+    return text
+
+
+def _control_sentences(document: dict) -> list[str]:
+    c = document["control"]
+    paper, chosen = c["Simulation 2"], c["selected"]
+    text = [f"Simulation 2 reads as ζ = {paper['equivalent']['overshoot']['zeta']:.2f} from its "
+            f"overshoot, the field as {c['field']['equivalent']['overshoot']['zeta']:.2f}, the "
+            f"selected model as {chosen['equivalent']['overshoot']['zeta']:.2f}."]
+    for name, reading in (("Simulation 2", paper), ("the selected model", chosen)):
+        text.append(f"Design question for {name} (overshoot < 10 %, settling ±1 BL < 40 ms, "
+                    f"rise < 10 ms): {reading['design']['sentence']}.")
+    return text
+
+
+def docs_section(document: dict) -> str:
+    """The generated part of the model page (between `DOCS_MARKERS`)."""
+    noise = document["noise"]
+    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    parts = [
+        DOCS_MARKERS[0],
+        f"Measurement noise ({noise['x']['method']}): x {noise['x']['sigma'] * 1e6:.2f} µm, "
+        f"y {noise['y']['sigma'] * 1e6:.2f} µm.",
+        "",
+        candidate_table(document), "",
+        *_selection_sentences(document), "",
+        f"The selected model's parameters (profiles: deviance against the Gaussian "
+        f"approximation):", "", parameter_table(chosen), "",
+        *_identifiability_sentences(document), "",
+        *_check_sentences(document), "",
+        control_table(document), "",
+        *_control_sentences(document),
+        DOCS_MARKERS[1]]
+    return "\n".join(parts) + "\n"
+
+
+def readme_paragraph(document: dict) -> str:
+    """The generated README paragraph (between `README_MARKERS`)."""
+    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    c = document["control"]
+    return "\n".join([
+        README_MARKERS[0],
+        f"`slingctl analysis models` fits {len(document['candidates'])} candidate models to both "
+        f"axes of the field recording, weighted by its tracking noise (x "
+        f"{document['noise']['x']['sigma'] * 1e6:.1f} µm, y "
+        f"{document['noise']['y']['sigma'] * 1e6:.1f} µm). The BIC selects {chosen['key']} "
+        f"(x RMS {_mm(chosen['x_rms'])} mm against {_mm(document['baselines']['no_motion_x_rms'])} "
+        f"mm for no sideways motion, y RMS {_mm(chosen['y_rms'])} mm), but every model misses "
+        f"the recording by {min(e['scale'] for e in document['candidates']):.0f}+ times the "
+        f"noise and the other criteria disagree; it reads as ζ = "
+        f"{c['selected']['equivalent']['overshoot']['zeta']:.2f} (Simulation 2 "
+        f"{c['Simulation 2']['equivalent']['overshoot']['zeta']:.2f}, the field "
+        f"{c['field']['equivalent']['overshoot']['zeta']:.2f}). What this does and does not "
+        f"support: [docs/model.md](docs/model.md#what-the-field-recording-says).",
+        README_MARKERS[1]]) + "\n"
+
+
+def results_markdown(document: dict) -> str:
+    """``models.md``: the generated model-page section with a title."""
+    return "# Candidate models fitted to the field recording\n\n" + docs_section(document)
+
+
+def headlines(document: dict) -> list[str]:
+    """A few lines for the terminal."""
+    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    return [f"selected {chosen['key']} by {document['criterion'].upper()} "
+            f"({document['margin']:.1f} ahead of {document['runner_up']}): x RMS "
+            f"{_mm(chosen['x_rms'])} mm, y RMS {_mm(chosen['y_rms'])} mm",
+            "best by " + ", ".join(f"{_criterion_name(k)}: {v}"
+                                   for k, v in document["best_by"].items()),
+            f"synthetic check: {document['synthetic_recovered']} of "
+            f"{len(document['synthetic'])} truths recovered"]

@@ -1,0 +1,154 @@
+"""What the field recording says about the physics: candidate models fitted to both axes, and
+model selection with its checks.
+
+Steps (each in its own module):
+
+1. the measurement noise of x and y from the recording (`noise`);
+2. every candidate (`candidates`) fitted to x and y together, weighted by that noise, from
+   several starts (`jointfit`), with its log-likelihood, AIC and BIC (`likelihood`);
+3. the ranking and the selected model, what each fit cannot identify (`selection`), and the
+   profile likelihoods of the selected model's parameters (`profiles`; in a full run also of
+   every other candidate's unidentified ones);
+4. the synthetic check (`recovery`) and the cross-validation in time (`crossvalidation`);
+5. the control reading of Simulation 2 and of the selected model (`consequences`).
+
+Written: ``models.json`` (everything), ``models_candidates.csv``, ``models_parameters.csv``,
+``models_crossvalidation.csv``, ``models_synthetic.csv``, ``models.md`` and the figures
+``models_fits``, ``models_criteria``, ``models_profiles`` (PNG and SVG).  `--quick` profiles
+with fewer points, checks the synthetic recovery of three truths (the selected model, the
+reference and the consistent formulation) among five competitors instead of every candidate
+against every other, and cross-validates at one split instead of three; the fits themselves
+are the same.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..errors import SlingctlError
+from ..fileio import write_text
+from ..locate import fmu_path
+from ..parameters import resolve
+from . import modelfigures, modelreport
+from .candidates import by_key, candidates
+from .consequences import consequences, field_reading
+from .crossvalidation import SPLITS, cross_validate
+from .field import load_field
+from .fitting import FIT_PARAMETERS
+from .jointfit import AXES, FieldData, FieldFitter, rms
+from .output import results_folder, save_figure, write_csv, write_json
+from .profiles import profile
+from .recovery import recover
+from .selection import CRITERION, identifiability, ranking
+
+#: The issue's bounds on the selected model: x RMS below the no-motion baseline, y RMS at most.
+Y_RMS_LIMIT = 0.65e-3
+#: The truths of a quick synthetic check besides the selected model.
+QUICK_TRUTHS = ("reference", "consistent")
+
+
+def add_arguments(parser) -> None:
+    """--field, --candidates, --seed."""
+    parser.add_argument("--field", default=None,
+                        help="field trajectory, .csv or .mat (default: the shared recording)")
+    parser.add_argument("--candidates", default=None,
+                        help="comma-separated candidate keys to fit (default: all; "
+                             "`reference,consistent+kx+dL` ...)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+
+
+def chosen_candidates(keys: str | None) -> list:
+    """The candidates of a ``--candidates`` list (all without one); SlingctlError for an
+    unknown key."""
+    known = {c.key: c for c in candidates()}
+    if keys is None:
+        return list(known.values())
+    wanted = [k.strip() for k in keys.split(",") if k.strip()]
+    unknown = [k for k in wanted if k not in known]
+    if unknown or not wanted:
+        raise SlingctlError(f"unknown candidate(s) {', '.join(unknown) or 'none given'}; "
+                            f"choose from {', '.join(known)}")
+    return by_key(wanted)
+
+
+def baselines(trajectory) -> dict:
+    """x RMS of the models that explain nothing: no motion at all (x stays at the first
+    frame's) and the best constant (the spider jumps to one x and stays)."""
+    return {"no_motion_x_rms": rms(trajectory.x),
+            "constant_x_rms": float(np.std(trajectory.x))}
+
+
+def parameter_rows(key: str, fitted) -> list[dict]:
+    """One row per fitted parameter: value, standard error, range, on an edge."""
+    r = fitted.result
+    return [{"candidate": key, "name": n, "fmu_parameter": FIT_PARAMETERS[n].parameter,
+             "unit": FIT_PARAMETERS[n].unit, "value": float(v), "sigma": float(s),
+             "lower": FIT_PARAMETERS[n].lower, "upper": FIT_PARAMETERS[n].upper,
+             "at_bound": bool(b)} for n, v, s, b in zip(r.names, r.values, r.sigma, r.at_bound)]
+
+
+def candidate_entry(row: dict, fitted, profiles: list) -> dict:
+    """A candidate's entry of the JSON: its ranking row, parameters, correlations, what it
+    cannot identify, its profiles."""
+    r = fitted.result
+    return {**row, **fitted.candidate.to_dict(), "starts": fitted.starts,
+            "release_time": fitted.shift, "parameters": parameter_rows(row["key"], fitted),
+            "correlation": {"names": list(r.names), "matrix": r.correlation.tolist()},
+            "condition_number": r.condition, "identifiability": identifiability(fitted),
+            "profiles": profiles}
+
+
+def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str | None = None,
+        seed: int = 0) -> dict:
+    """Fit, rank and check the candidates; see the module docstring."""
+    chosen = chosen_candidates(candidates)
+    measured = load_field(field)
+    data = FieldData.of(measured)
+    fmu = fmu_path() if fmu is None else fmu
+    folder = results_folder("models", out)
+    fits = {}
+    with FieldFitter(data, fmu) as fitter:
+        for candidate in chosen:
+            fits[candidate.key] = fitter.fit(candidate, list(fits.values()))
+        rows = ranking(fits, measured)
+        selected = rows[0]["key"]
+        profiles = {selected: [profile(fitter, fits[selected], n, quick)
+                               for n in fits[selected].result.names]}
+        if not quick:
+            for key, fitted in fits.items():
+                if key != selected:
+                    profiles[key] = [profile(fitter, fitted, n)
+                                     for n in identifiability(fitted)["unidentified"]]
+        truths = [selected] + [k for k in QUICK_TRUTHS if k in fits and k != selected]
+        competitors = list(dict.fromkeys(truths + [r["key"] for r in rows[:3]]))
+        synthetic = recover(fitter, fits, truths if quick else list(fits),
+                            competitors if quick else list(fits), seed)
+        validation = cross_validate(fitter, fits, SPLITS[quick])
+    paper = resolve(fmu, "sim2")
+    control = {"Simulation 2": consequences(paper, fmu),
+               "selected": consequences(fits[selected].parameters, fmu)}
+    entries = [candidate_entry(row, fits[row["key"]], profiles.get(row["key"], []))
+               for row in rows]
+    summary = modelreport.summary(
+        folder=folder, quick=quick, field=measured, noise=data.noise, baselines=baselines(measured),
+        entries=entries, selected=selected, synthetic=synthetic, validation=validation,
+        control=control, field_reading=field_reading(measured), y_rms_limit=Y_RMS_LIMIT,
+        criterion=CRITERION)
+    figures = {"models_fits": modelfigures.fits_figure(measured, fits, selected),
+               "models_criteria": modelfigures.criteria_figure(entries, summary["baselines"],
+                                                               Y_RMS_LIMIT),
+               "models_profiles": modelfigures.profiles_figure(selected, profiles[selected])}
+    files = [write_csv(pd.DataFrame([{k: v for k, v in e.items() if not isinstance(
+                 v, (list, dict))} for e in entries]), folder / "models_candidates.csv"),
+             write_csv(pd.DataFrame([p for e in entries for p in e["parameters"]]),
+                       folder / "models_parameters.csv"),
+             write_csv(pd.DataFrame(validation), folder / "models_crossvalidation.csv"),
+             write_csv(pd.DataFrame([{k: v for k, v in s.items() if not isinstance(v, dict)}
+                                     for s in synthetic]), folder / "models_synthetic.csv"),
+             write_text(folder / "models.md", modelreport.results_markdown(summary))]
+    for stem, figure in figures.items():
+        files += save_figure(figure, folder, stem)
+    files.append(write_json(folder / "models.json", summary))
+    return {**summary, "files": [str(f) for f in files],
+            "headlines": modelreport.headlines(summary)}

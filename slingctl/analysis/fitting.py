@@ -213,6 +213,8 @@ class FitResult:
         |r / noise|², the weighted sum of squares (|r|² without a noise).
     at_bound : ndarray of bool
         Which values ended on the edge of their range (their sigma is then not a standard error).
+    jacobian : ndarray
+        Derivatives of the weighted residuals by the fitted coordinates at the optimum.
     condition : float
         Condition number of JᵀJ.
     success : bool
@@ -230,6 +232,7 @@ class FitResult:
     rms: float
     chi2: float
     at_bound: np.ndarray
+    jacobian: np.ndarray
     condition: float
     success: bool
     message: str
@@ -307,5 +310,6 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, n
                      correlation=covariance / np.outer(sigma_theta, sigma_theta),
                      residuals=result.fun / weights, rms=math.sqrt(chi2 / (n - p)), chi2=chi2,
                      at_bound=(result.x <= low + margin) | (result.x >= high - margin),
-                     condition=float(np.linalg.cond(normal)), success=bool(result.success),
+                     jacobian=result.jac, condition=float(np.linalg.cond(normal)),
+                     success=bool(result.success),
                      message=str(result.message), evaluations=evaluations)

@@ -27,7 +27,7 @@ from ..locate import fmu_path
 from .candidates import Candidate
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
-from .likelihood import Information, information
+from .likelihood import Information, ar1_covariance, ar1_information, information
 from .noise import NoiseEstimate, smoothing_noise
 from .runs import Launcher
 
@@ -89,8 +89,15 @@ class CandidateFit:
         ``{"x": ..., "y": ...}`` of the model at the fitted frames, m.
     x_rms, y_rms : float
         Root mean square residual of each axis, m.
-    information : Information
-        Log-likelihood, AIC and BIC.
+    likelihood : Information
+        Log-likelihood, AIC and BIC with autocorrelated errors (the selection's).
+    independent : Information
+        The same with independent errors.
+    covariance : ndarray
+        Covariance of the fitted coordinates (log for the scales) under the autocorrelated
+        errors: the least-squares sandwich (JᵀJ)⁻¹ JᵀΣJ (JᵀJ)⁻¹ with Σ their covariance
+        (`likelihood.ar1_covariance`).  It exceeds the independent-error covariance of
+        ``result`` by about (1 + rho) / (1 - rho).
     starts : int
         Starts tried.
     """
@@ -102,13 +109,28 @@ class CandidateFit:
     displacements: dict
     x_rms: float
     y_rms: float
-    information: Information
+    likelihood: Information
+    independent: Information
+    covariance: np.ndarray
     starts: int
 
     @property
     def values(self) -> dict:
         """Fitted value of each free parameter, by name."""
         return dict(zip(self.result.names, map(float, self.result.values)))
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Standard error of each fitted value (its unit) under the autocorrelated errors."""
+        sigma = np.sqrt(np.diag(self.covariance))
+        return np.where([FIT_PARAMETERS[n].log for n in self.result.names],
+                        self.result.values * sigma, sigma)
+
+    @property
+    def correlation(self) -> np.ndarray:
+        """Correlation matrix of the fitted coordinates under the autocorrelated errors."""
+        sigma = np.sqrt(np.diag(self.covariance))
+        return self.covariance / np.outer(sigma, sigma)
 
 
 class FieldFitter:
@@ -209,10 +231,15 @@ class FieldFitter:
         displacements = model.displacements(result.values)
         half = values.size // 2
         residual = values - np.concatenate([displacements[a] for a in AXES])
+        by_axis, noise_by_axis = (residual[:half], residual[half:]), (noise[0], noise[half])
+        parameters = len(result.names)
+        likelihood = ar1_information(by_axis, noise_by_axis, parameters)
         return CandidateFit(
             candidate, result, launcher.values(model.overrides(result.values)),
-            model.shift(result.values), displacements, rms(residual[:half]),
-            rms(residual[half:]), information(residual, noise, len(result.names)), starts)
+            model.shift(result.values), displacements, rms(by_axis[0]), rms(by_axis[1]),
+            likelihood, information(residual, noise, parameters),
+            sandwich(result.jacobian, ar1_covariance((half, half), likelihood.rho,
+                                                     likelihood.scale)), starts)
 
     def close(self) -> None:
         """Unload every launcher's FMU."""
@@ -225,6 +252,16 @@ class FieldFitter:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def sandwich(jacobian: np.ndarray, covariance: np.ndarray) -> np.ndarray:
+    """Covariance of least-squares estimates whose residuals have `covariance`:
+    (JᵀJ)⁻¹ JᵀΣJ (JᵀJ)⁻¹ (NaN where JᵀJ is singular)."""
+    try:
+        inverse = np.linalg.inv(jacobian.T @ jacobian)
+    except np.linalg.LinAlgError:
+        return np.full((jacobian.shape[1],) * 2, np.nan)
+    return inverse @ jacobian.T @ covariance @ jacobian @ inverse
 
 
 def start_from(candidate: Candidate, parameters: dict, shift: float,

@@ -1,22 +1,26 @@
-"""Gaussian likelihood of a fit's residuals and the information criteria built on it.
+"""Gaussian likelihoods of a fit's residuals and the information criteria built on them.
 
-The residuals r_i of a fit (data minus model, m) are taken as independent Gaussian errors whose
-standard deviations are the measurement noise sigma_i of their axis times one common factor s:
-the noise fixes how the two axes are weighted, and s (fitted by maximum likelihood,
-s² = chi² / N with chi² = sum (r_i / sigma_i)²) admits that a model's error is larger than the
-tracking's.  The maximised log-likelihood is
+The residuals r_i of a fit (data minus model, m) have, per axis, the measurement noise sigma_a
+of that axis (`noise`) times one common factor s: the noise fixes how the two axes are weighted,
+and s (fitted by maximum likelihood) admits that a model's error is larger than the tracking's.
+Two error models:
 
-    log L = -N/2 (log 2 pi + 1) - sum log sigma_i - N log s,
+independent (`information`)
+    r_i ~ N(0, (s sigma_i)²) independently; with chi² = sum (r_i / sigma_i)², s² = chi² / N and
+    log L = -N/2 (log 2 pi + 1) - sum log sigma_i - N log s;  k = (model parameters) + 1.
+autocorrelated (`ar1_information`)
+    each axis's residuals a stationary first-order autoregressive process with standard
+    deviation s sigma_a and lag-one correlation rho_a: w_t = r_t / sigma_a,
+    w_t = rho_a w_(t-1) + e_t, e_t ~ N(0, s² (1 - rho_a²)), the first value from the stationary
+    distribution.  With Q_a = (1 - rho_a²) w_1² + sum (w_t - rho_a w_(t-1))², s² =
+    sum_a Q_a / (1 - rho_a²) / N and log L = sum_a [-n_a/2 log(2 pi s² (1 - rho_a²)) +
+    1/2 log(1 - rho_a²)] - N/2 - sum log sigma_i, maximised over the rho_a;  k = (model
+    parameters) + 1 + (axes).  rho = 0 is the independent model, so the two compare by their
+    likelihoods: model error is smooth in time, and where it dominates the autocorrelated
+    model is far more likely.
 
-with k = (fitted parameters) + 1 (for s):  AIC = 2 k - 2 log L,  BIC = k log N - 2 log L.
-Differences between models fitted to the same data do not depend on the sigma_i.
-
-A fit's residuals are model error more than noise, and model error is smooth in time: the
-independence above overstates how much N values say.  `ar1_information` is the check: each
-axis's residuals as a stationary first-order autoregressive process, r_t = rho r_(t-1) + e_t
-with e_t ~ N(0, v), rho and v of each axis fitted by maximum likelihood (4 more parameters), the
-exact Gaussian likelihood of that process (the first value with the stationary variance
-v / (1 - rho²)).
+AIC = 2 k - 2 log L,  BIC = k log N - 2 log L.  Differences between models fitted to the same
+data do not depend on the sigma_i.
 """
 
 from __future__ import annotations
@@ -25,9 +29,9 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import minimize
 
-#: Largest |rho| of the autoregressive check.
+#: Largest |rho| of the autocorrelated model.
 MAX_RHO = 0.999
 
 
@@ -46,7 +50,9 @@ class Information:
     n : int
         Data values.
     k : int
-        Fitted parameters, the scale s included.
+        Fitted parameters, the scale s (and the rho) included.
+    rho : tuple of float
+        Lag-one correlation of each axis (empty for independent errors).
     """
 
     log_likelihood: float
@@ -56,6 +62,7 @@ class Information:
     scale: float
     n: int
     k: int
+    rho: tuple = ()
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -82,28 +89,49 @@ def weights(criteria) -> np.ndarray:
     return w / w.sum()
 
 
-def ar1_log_likelihood(residuals) -> tuple[float, float]:
-    """The maximised exact log-likelihood of residuals as an AR(1) process, and its rho."""
-    r = np.asarray(residuals, dtype=float)
-    n = r.size
+def ar1_information(residuals_by_axis, noise_by_axis, parameters: int) -> Information:
+    """The `Information` of residuals (one array per axis) with each axis's noise, as
+    autocorrelated errors (see the module docstring); its ``rho`` holds each axis's rho."""
+    weighted = [np.asarray(r, dtype=float) / float(s)
+                for r, s in zip(residuals_by_axis, noise_by_axis)]
+    n = sum(w.size for w in weighted)
+    log_sigma = sum(w.size * math.log(float(s)) for w, s in zip(weighted, noise_by_axis))
 
-    def negative(rho):
-        innovations = np.append(r[0] * math.sqrt(1.0 - rho * rho), r[1:] - rho * r[:-1])
-        v = float(innovations @ innovations) / n
-        return -(-0.5 * n * (math.log(2.0 * math.pi * v) + 1.0) + 0.5 * math.log(1.0 - rho * rho))
+    def scale2(rhos):
+        return sum(_innovations(w, rho) / (1.0 - rho * rho) for w, rho in zip(weighted, rhos)) / n
 
-    best = minimize_scalar(negative, bounds=(-MAX_RHO, MAX_RHO), method="bounded",
-                           options={"xatol": 1e-6})
-    return -float(best.fun), float(best.x)
+    def negative(z):
+        rhos = MAX_RHO * np.tanh(z)
+        s2 = scale2(rhos)
+        return -(sum(-0.5 * w.size * math.log(2.0 * math.pi * s2 * (1.0 - rho * rho))
+                     + 0.5 * math.log(1.0 - rho * rho) for w, rho in zip(weighted, rhos))
+                 - 0.5 * n)
+
+    best = minimize(negative, np.zeros(len(weighted)), method="Nelder-Mead",
+                    options={"xatol": 1e-9, "fatol": 1e-10, "maxiter": 4000})
+    rhos = MAX_RHO * np.tanh(best.x)
+    log_likelihood = -float(best.fun) - log_sigma
+    k = parameters + 1 + len(weighted)
+    return Information(log_likelihood, 2.0 * k - 2.0 * log_likelihood,
+                       k * math.log(n) - 2.0 * log_likelihood,
+                       float(sum(w @ w for w in weighted)), math.sqrt(scale2(rhos)), n, k,
+                       tuple(float(r) for r in rhos))
 
 
-def ar1_information(residuals_by_axis, parameters: int) -> dict:
-    """AIC and BIC of residuals (one array per axis) as independent AR(1) processes per axis,
-    with `parameters` model parameters plus rho and v of each axis."""
-    arrays = [np.asarray(r, dtype=float) for r in residuals_by_axis]
-    results = [ar1_log_likelihood(r) for r in arrays]
-    log_likelihood = sum(ll for ll, _ in results)
-    n, k = sum(r.size for r in arrays), parameters + 2 * len(arrays)
-    return {"log_likelihood": log_likelihood, "aic": 2.0 * k - 2.0 * log_likelihood,
-            "bic": k * math.log(n) - 2.0 * log_likelihood, "rho": [rho for _, rho in results],
-            "k": k, "n": n}
+def ar1_covariance(lengths, rho, scale: float) -> np.ndarray:
+    """Covariance of the weighted residuals (r / sigma, axes one after the other, `lengths`
+    values each) under autocorrelated errors: s² rho_a^|i - j| within an axis, 0 across."""
+    total = int(sum(lengths))
+    result = np.zeros((total, total))
+    start = 0
+    for n, r in zip(lengths, rho):
+        lag = np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
+        result[start:start + n, start:start + n] = scale * scale * float(r) ** lag
+        start += n
+    return result
+
+
+def _innovations(w: np.ndarray, rho: float) -> float:
+    """Q = (1 - rho²) w_1² + sum (w_t - rho w_(t-1))²."""
+    e = w[1:] - rho * w[:-1]
+    return float((1.0 - rho * rho) * w[0] * w[0] + e @ e)

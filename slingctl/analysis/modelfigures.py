@@ -7,27 +7,26 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from .jointfit import AXES
 
-#: Curves drawn over the recording besides the selected model: the two formulations as fitted.
-SHOWN = ("reference", "consistent")
+#: Colours of the curves, the selected model's first.
+COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:brown")
 
 
-def fits_figure(field, fits: dict, selected: str) -> Figure:
-    """x(t) and y(t) of the recording with the selected model and the plain formulations
-    (top), and their residuals (bottom)."""
+def fits_figure(field, fits: dict, keys) -> Figure:
+    """x(t) and y(t) of the recording with the candidates `keys` (the selected one first;
+    at most five) over it (top), and their residuals (bottom)."""
     fig = Figure(figsize=(13, 7), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True)
     ms = field.t * 1e3
-    shown = [selected] + [k for k in SHOWN if k in fits and k != selected]
-    colours = ("tab:red", "tab:blue", "tab:green")
+    keys = list(keys)[:len(COLOURS)]
     for j, axis in enumerate(("y", "x")):
         data = getattr(field, axis)
         axes[0, j].plot(ms, data * 1e3, "o", ms=3, color="black", label="field")
-        for key, colour in zip(shown, colours):
+        for i, (key, colour) in enumerate(zip(keys, COLOURS)):
             curve = fits[key].displacements[axis]
-            label = f"{key} (selected)" if key == selected else key
-            axes[0, j].plot(ms, curve * 1e3, color=colour, label=label)
+            label = f"{key} (selected)" if i == 0 else key
+            axes[0, j].plot(ms, curve * 1e3, color=colour, lw=2.0 if i == 0 else 1.1,
+                            label=label)
             axes[1, j].plot(ms, (data - curve) * 1e3, "o-", ms=2, lw=0.8, color=colour)
         axes[0, j].set(ylabel=f"{axis} - {axis}(first frame) (mm)", title=f"{axis}(t)")
         axes[1, j].set(ylabel="field - model (mm)", xlabel="time from the first frame (ms)")

@@ -42,8 +42,8 @@ def summary(*, folder: Path, quick: bool, field, noise: dict, baselines: dict, e
         "selected_label": chosen["label"],
         "runner_up": runner["key"] if runner else None,
         "margin": runner[criterion] - chosen[criterion] if runner else math.inf,
-        "best_by": {"aic": _best(entries, "aic"), "bic": _best(entries, "bic"),
-                    "aic_ar1": _best(entries, "aic_ar1"), "bic_ar1": _best(entries, "bic_ar1"),
+        "best_by": {"bic": _best(entries, "bic"), "aic": _best(entries, "aic"),
+                    "bic_iid": _best(entries, "bic_iid"), "aic_iid": _best(entries, "aic_iid"),
                     "cross_validation": min(scores, key=scores.get)},
         "cross_validation_score": scores,
         "checks": {"x_rms_below_no_motion": chosen["x_rms"] < baselines["no_motion_x_rms"],
@@ -66,13 +66,14 @@ def _number(value: float, fmt: str = ".3g") -> str:
 
 
 def candidate_table(document: dict) -> str:
-    """Every candidate: free parameters, x and y RMS, differences of the criteria from the
-    best, cross-validation score."""
+    """Every candidate: fitted parameters, x and y RMS, the error model's scale and
+    correlations, differences of the criteria from the best, cross-validation score."""
     scores = document["cross_validation_score"]
-    header = ["candidate", "free", "x RMS (mm)", "y RMS (mm)", "s", "ΔBIC", "ΔAIC",
-              "ΔBIC AR(1)", "CV score"]
-    rows = [[e["key"], str(e["free"]), _mm(e["x_rms"]), _mm(e["y_rms"]), f"{e['scale']:.0f}",
-             f"{e['delta_bic']:.1f}", f"{e['delta_aic']:.1f}", f"{e['delta_bic_ar1']:.1f}",
+    header = ["candidate", "k", "x RMS (mm)", "y RMS (mm)", "s", "ρx", "ρy", "ΔBIC", "ΔAIC",
+              "ΔBIC indep.", "CV score"]
+    rows = [[e["key"], str(e["fitted_parameters"]), _mm(e["x_rms"]), _mm(e["y_rms"]),
+             f"{e['scale']:.0f}", f"{e['rho_x']:.3f}", f"{e['rho_y']:.3f}",
+             f"{e['delta_bic']:.1f}", f"{e['delta_aic']:.1f}", f"{e['delta_bic_iid']:.1f}",
              f"{scores[e['key']]:.0f}"] for e in document["candidates"]]
     return markdown_table(header, rows)
 
@@ -119,35 +120,38 @@ def control_table(document: dict) -> str:
 
 
 def _selection_sentences(document: dict) -> list[str]:
-    chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
+    candidates = document["candidates"]
+    chosen = next(e for e in candidates if e["key"] == document["selected"])
     base = document["baselines"]
-    best_by = document["best_by"]
-    text = [f"The smallest BIC selects **{chosen['key']}** ({chosen['label']}): x RMS "
+    gain = min(e["log_likelihood"] - e["log_likelihood_iid"] for e in candidates)
+    scale = [e["scale"] for e in candidates]
+    text = [f"Every candidate misses the recording by {min(scale):.0f} to {max(scale):.0f} "
+            f"times its tracking noise (the scale s), and its residuals are smooth in time "
+            f"(ρ, their lag-one correlation, at least "
+            f"{min(min(e['rho_x'], e['rho_y']) for e in candidates):.2f}): they are model error, "
+            f"not noise. The likelihood with autocorrelated errors is higher than the one with "
+            f"independent errors by at least {gain:.0f} in log L for every candidate, so it is "
+            f"the one that selects (ΔBIC, ΔAIC); the independent one (ΔBIC indep.) counts the "
+            f"{2 * document['frames']} values as independent evidence and overstates it.",
+            f"The smallest BIC selects **{chosen['key']}** ({chosen['label']}): x RMS "
             f"{_mm(chosen['x_rms'])} mm, y RMS {_mm(chosen['y_rms'])} mm, "
             f"{document['margin']:.1f} BIC units ahead of {document['runner_up']}. "
             f"A web that does not move sideways scores {_mm(base['no_motion_x_rms'])} mm in x, "
             f"one that jumps to a constant x {_mm(base['constant_x_rms'])} mm."]
+    best_by = document["best_by"]
     agree = [name for name, key in best_by.items() if key == document["selected"]]
     disagree = {name: key for name, key in best_by.items() if key != document["selected"]}
     if disagree:
-        text.append("The choice is not robust: " + "; ".join(
+        text.append("Other readings differ: " + "; ".join(
             f"{_criterion_name(name)} prefers {key}" for name, key in disagree.items())
             + (f" (agreeing: {', '.join(_criterion_name(n) for n in agree)})." if agree
                else "."))
-    scale = [e["scale"] for e in document["candidates"]]
-    rho = [min(e["rho_x"], e["rho_y"]) for e in document["candidates"]]
-    text.append(f"Every candidate misses the recording by {min(scale):.0f} to {max(scale):.0f} "
-                f"times its tracking noise (the scale s), and the residuals are smooth in time "
-                f"(lag-one autocorrelation at least {min(rho):.2f} on both axes): they are "
-                f"model error, not noise, so the likelihood's N = {2 * document['frames']} "
-                f"independent values overstate the evidence, and the AR(1) column is the "
-                f"sharper test.")
     return text
 
 
 def _criterion_name(name: str) -> str:
-    return {"aic": "AIC", "bic": "BIC", "aic_ar1": "AIC with AR(1) residuals",
-            "bic_ar1": "BIC with AR(1) residuals",
+    return {"aic": "AIC", "bic": "BIC", "aic_iid": "AIC with independent errors",
+            "bic_iid": "BIC with independent errors",
             "cross_validation": "cross-validation"}[name]
 
 
@@ -185,8 +189,9 @@ def _check_sentences(document: dict) -> list[str]:
     recovered = document["synthetic_recovered"]
     missed = [f"{s['truth']} (picked {s['selected']})" for s in synthetic if not s["recovered"]]
     text = [f"Synthetic check: of {len(synthetic)} recordings simulated from candidates with "
-            f"white noise as large as their field residuals, the BIC picked the true one "
-            f"{recovered} times" + (f"; it missed {', '.join(missed)}." if missed else ".")]
+            f"noise as large and as smooth as their field residuals (the fitted s and ρ), the "
+            f"BIC picked the true one {recovered} times"
+            + (f"; it missed {', '.join(missed)}." if missed else ".")]
     rows = [r for r in document["cross_validation"]
             if r["split"] == min(x["split"] for x in document["cross_validation"])]
     best = min(rows, key=lambda r: r["score"])

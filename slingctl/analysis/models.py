@@ -13,7 +13,8 @@ Steps (each in its own module):
 5. the control reading of Simulation 2 and of the selected model (`consequences`).
 
 Written: ``models.json`` (everything), ``models_candidates.csv``, ``models_parameters.csv``,
-``models_crossvalidation.csv``, ``models_synthetic.csv``, ``models.md`` and the figures
+``models_curves.csv`` (the recording and every fit at its frames), ``models_crossvalidation.csv``,
+``models_synthetic.csv``, ``models.md`` and the figures
 ``models_fits``, ``models_criteria``, ``models_profiles`` (PNG and SVG).  `--quick` profiles
 with fewer points, checks the synthetic recovery of three truths (the selected model, the
 reference and the consistent formulation) among five competitors instead of every candidate
@@ -80,12 +81,23 @@ def baselines(trajectory) -> dict:
 
 
 def parameter_rows(key: str, fitted) -> list[dict]:
-    """One row per fitted parameter: value, standard error, range, on an edge."""
+    """One row per fitted parameter: value, standard errors (autocorrelated and independent
+    errors), range, on an edge."""
     r = fitted.result
     return [{"candidate": key, "name": n, "fmu_parameter": FIT_PARAMETERS[n].parameter,
              "unit": FIT_PARAMETERS[n].unit, "value": float(v), "sigma": float(s),
-             "lower": FIT_PARAMETERS[n].lower, "upper": FIT_PARAMETERS[n].upper,
-             "at_bound": bool(b)} for n, v, s, b in zip(r.names, r.values, r.sigma, r.at_bound)]
+             "sigma_iid": float(si), "lower": FIT_PARAMETERS[n].lower,
+             "upper": FIT_PARAMETERS[n].upper, "at_bound": bool(b)}
+            for n, v, s, si, b in zip(r.names, r.values, fitted.sigma, r.sigma, r.at_bound)]
+
+
+def curves(trajectory, fits) -> pd.DataFrame:
+    """The recording and every candidate's fitted displacement at its frames (m): columns
+    ``time``, ``field_x``, ``field_y``, ``<candidate>_x``, ``<candidate>_y``."""
+    columns = {"time": trajectory.t, **{f"field_{a}": getattr(trajectory, a) for a in AXES}}
+    for key, fitted in fits.items():
+        columns.update({f"{key}_{a}": fitted.displacements[a] for a in AXES})
+    return pd.DataFrame(columns)
 
 
 def candidate_entry(row: dict, fitted, profiles: list) -> dict:
@@ -94,7 +106,7 @@ def candidate_entry(row: dict, fitted, profiles: list) -> dict:
     r = fitted.result
     return {**row, **fitted.candidate.to_dict(), "starts": fitted.starts,
             "release_time": fitted.shift, "parameters": parameter_rows(row["key"], fitted),
-            "correlation": {"names": list(r.names), "matrix": r.correlation.tolist()},
+            "correlation": {"names": list(r.names), "matrix": fitted.correlation.tolist()},
             "condition_number": r.condition, "identifiability": identifiability(fitted),
             "profiles": profiles}
 
@@ -111,7 +123,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
     with FieldFitter(data, fmu) as fitter:
         for candidate in chosen:
             fits[candidate.key] = fitter.fit(candidate, list(fits.values()))
-        rows = ranking(fits, measured)
+        rows = ranking(fits)
         selected = rows[0]["key"]
         profiles = {selected: [profile(fitter, fits[selected], n, quick)
                                for n in fits[selected].result.names]}
@@ -135,7 +147,9 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
         entries=entries, selected=selected, synthetic=synthetic, validation=validation,
         control=control, field_reading=field_reading(measured), y_rms_limit=Y_RMS_LIMIT,
         criterion=CRITERION)
-    figures = {"models_fits": modelfigures.fits_figure(measured, fits, selected),
+    shown = dict.fromkeys([selected, *summary["best_by"].values(), "reference", "consistent"])
+    figures = {"models_fits": modelfigures.fits_figure(measured, fits,
+                                                       [k for k in shown if k in fits]),
                "models_criteria": modelfigures.criteria_figure(entries, summary["baselines"],
                                                                Y_RMS_LIMIT),
                "models_profiles": modelfigures.profiles_figure(selected, profiles[selected])}
@@ -143,6 +157,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
                  v, (list, dict))} for e in entries]), folder / "models_candidates.csv"),
              write_csv(pd.DataFrame([p for e in entries for p in e["parameters"]]),
                        folder / "models_parameters.csv"),
+             write_csv(curves(measured, fits), folder / "models_curves.csv"),
              write_csv(pd.DataFrame(validation), folder / "models_crossvalidation.csv"),
              write_csv(pd.DataFrame([{k: v for k, v in s.items() if not isinstance(v, dict)}
                                      for s in synthetic]), folder / "models_synthetic.csv"),

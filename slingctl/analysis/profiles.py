@@ -1,12 +1,13 @@
 """Profile likelihoods of a candidate's parameters, beside their Gaussian approximation.
 
-A parameter's profile holds it at a grid of values and refits the others (from the optimum and
-then from the neighbouring grid point).  With the noise scale s profiled too (`likelihood`),
-the profile deviance is D(v) = -2 (log L(v) - log L(best)) = N log(chi²(v) / chi²(best)); the
-Gaussian approximation of the fit predicts D = ((c - c_best) / sigma_c)² in the fitted
-coordinate c (log for the scales).  The grid is `OFFSETS` standard errors either side, or, for a
-parameter on the edge of its range or without a finite standard error, `RANGE_FRACTIONS` of
-its range, inside the range.
+A parameter's profile holds it at a grid of values and refits the others by least squares
+(from the optimum and then from the neighbouring grid point).  The profile deviance is
+D(v) = -2 (log L(v) - log L(best)) with the selection's likelihood (autocorrelated errors,
+`likelihood.ar1_information`, its scale and rho refitted at each point); the Gaussian
+approximation predicts D = ((c - c_best) / sigma_c)² in the fitted coordinate c (log for the
+scales), sigma_c the standard error under the same errors (`jointfit.CandidateFit.covariance`).
+The grid is `OFFSETS` standard errors either side, or, for a parameter on the edge of its range
+or without a finite standard error, `RANGE_FRACTIONS` of its range, inside the range.
 
 Read from it:
 
@@ -53,15 +54,14 @@ def profile(fitter: FieldFitter, best: CandidateFit, name: str, quick: bool = Fa
     index = result.names.index(name)
     parameter = FIT_PARAMETERS[name]
     centre = parameter.coordinate(result.values[index])
-    sigma = float(math.sqrt(result.covariance[index, index]))
+    sigma = float(math.sqrt(best.covariance[index, index]))
     low, high = parameter.bounds()
     by_sigma = math.isfinite(sigma) and sigma > 0 and not result.at_bound[index]
     steps = (np.array(OFFSETS[quick]) * sigma if by_sigma
              else np.array(RANGE_FRACTIONS[quick]) * (high - low))
     coordinates = np.unique(np.clip(np.append(centre + steps, centre), low, high))
     start = [float(v) for v in result.values]
-    deviance, chi2 = {}, best.result.chi2
-    n = best.information.n
+    deviance, best_log_likelihood = {}, best.likelihood.log_likelihood
     for side in (coordinates[coordinates < centre][::-1], coordinates[coordinates > centre]):
         previous = start
         for c in side:
@@ -72,7 +72,7 @@ def profile(fitter: FieldFitter, best: CandidateFit, name: str, quick: bool = Fa
             except SlingctlError:
                 deviance[float(c)] = math.nan
                 continue
-            deviance[float(c)] = n * math.log(held.result.chi2 / chi2)
+            deviance[float(c)] = 2.0 * (best_log_likelihood - held.likelihood.log_likelihood)
             previous = _full_start(candidate.free, held, name, value)
     deviance[float(centre)] = 0.0
     grid = sorted(deviance)

@@ -1,8 +1,10 @@
 """Synthetic check of the model selection: recordings simulated from each candidate, recovered?
 
-For a "true" candidate, its fitted x and y at the field frames plus white Gaussian noise of the
-size its field fit leaves (each axis's measurement noise times the fit's scale s, so the
-synthetic recording is as far from its model as the real one is from the fit) are fitted by
+For a "true" candidate, its fitted x and y at the field frames plus noise drawn from the error
+model its field fit has (`likelihood.ar1_information`: on each axis a stationary first-order
+autoregressive process with the standard deviation s sigma_a and the correlation rho_a of its
+field residuals, so the synthetic recording is as far from its model, and as smoothly, as the
+real one is from the fit) are fitted by
 every competing candidate, each from its own field optimum (and from the truth's where the
 truth is nested in it).  The selection rule is applied to the fits: the check passes where it
 picks the true candidate.  The truth's own fit also says how far each recovered parameter is
@@ -21,8 +23,16 @@ from .selection import CRITERION
 
 def simulate(best: CandidateFit, fitter: FieldFitter, rng: np.random.Generator) -> np.ndarray:
     """A synthetic recording (data vector, x then y) from a fitted candidate."""
-    clean = np.concatenate([best.displacements[a] for a in AXES])
-    return clean + rng.normal(0.0, 1.0, clean.size) * fitter.data.sigma() * best.information.scale
+    parts = []
+    for axis, rho in zip(AXES, best.likelihood.rho):
+        clean = best.displacements[axis]
+        sd = best.likelihood.scale * fitter.data.noise[axis].sigma
+        noise = np.empty(clean.size)
+        noise[0] = rng.normal(0.0, sd)
+        for t in range(1, clean.size):
+            noise[t] = rho * noise[t - 1] + rng.normal(0.0, sd * np.sqrt(1.0 - rho * rho))
+        parts.append(clean + noise)
+    return np.concatenate(parts)
 
 
 def recover(fitter: FieldFitter, fits: Mapping[str, CandidateFit], truths: Sequence[str],
@@ -49,7 +59,7 @@ def recover(fitter: FieldFitter, fits: Mapping[str, CandidateFit], truths: Seque
             if nested_in(truth, best.candidate, launcher):
                 starts.append(start_from(best.candidate, truth.parameters, truth.shift, launcher))
             fitted = fitter.fit(best.candidate, data=data, extra_starts=starts, search=False)
-            criteria[key] = getattr(fitted.information, CRITERION)
+            criteria[key] = getattr(fitted.likelihood, CRITERION)
             if key == truth_key:
                 own = fitted
         selected = min(criteria, key=criteria.get)
@@ -59,5 +69,6 @@ def recover(fitter: FieldFitter, fits: Mapping[str, CandidateFit], truths: Seque
                 errors[name] = float((value - truth.values[name]) / sigma)
         report.append({"truth": truth_key, "selected": selected,
                        "recovered": selected == truth_key, "criteria": criteria,
-                       "parameter_errors": errors, "noise_scale": truth.information.scale})
+                       "parameter_errors": errors, "noise_scale": truth.likelihood.scale,
+                       "noise_rho": list(truth.likelihood.rho)})
     return report

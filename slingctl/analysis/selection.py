@@ -1,11 +1,12 @@
 """Which candidate the recording supports, by how much, and what it cannot pin down.
 
-The rule: the smallest BIC (`CRITERION`) of the noise-weighted Gaussian likelihood
-(`likelihood.information`) selects; AIC and the autoregressive check
-(`likelihood.ar1_information`) are reported beside it, with the weights exp(-Δ/2)/sum of each.
+The rule: the smallest BIC (`CRITERION`) of the noise-weighted likelihood with autocorrelated
+errors (`likelihood.ar1_information`, evaluated at each candidate's least-squares optimum)
+selects; its AIC and both criteria with independent errors (`likelihood.information`) are
+reported beside it, each with its weights exp(-Δ/2)/sum.
 A parameter counts as not identified by a fit when it ends on the edge of its range, when its
-standard error is not finite, or when its correlation with another parameter exceeds
-`CORRELATION_LIMIT` in magnitude (the pair is named).
+standard error is not finite, or when its correlation with another parameter (under the
+autocorrelated errors) exceeds `CORRELATION_LIMIT` in magnitude (the pair is named).
 """
 
 from __future__ import annotations
@@ -16,34 +17,30 @@ from typing import Mapping
 import numpy as np
 
 from .jointfit import AXES, CandidateFit
-from .likelihood import ar1_information, weights
+from .likelihood import weights
 
 CRITERION = "bic"
 CORRELATION_LIMIT = 0.95
 
 
-def residuals_by_axis(fitted: CandidateFit, trajectory) -> list[np.ndarray]:
-    """Data minus model of each axis (x, y) over the fitted frames."""
-    return [getattr(trajectory, a) - fitted.displacements[a] for a in AXES]
-
-
-def ranking(fits: Mapping[str, CandidateFit], trajectory) -> list[dict]:
-    """One row per candidate, best `CRITERION` first: x/y RMS, log-likelihood, AIC, BIC, their
-    differences from the best and weights, and the autoregressive check's AIC and BIC."""
+def ranking(fits: Mapping[str, CandidateFit]) -> list[dict]:
+    """One row per candidate, best `CRITERION` first: x/y RMS, the log-likelihood, AIC and BIC
+    with autocorrelated errors (``rho_x``, ``rho_y``, ``scale``) and with independent ones
+    (``*_iid``), their differences from the best and their weights."""
     keys = list(fits)
-    ar1 = {k: ar1_information(residuals_by_axis(fits[k], trajectory),
-                              len(fits[k].result.names)) for k in keys}
-    columns = {"aic": [fits[k].information.aic for k in keys],
-               "bic": [fits[k].information.bic for k in keys],
-               "aic_ar1": [ar1[k]["aic"] for k in keys], "bic_ar1": [ar1[k]["bic"] for k in keys]}
+    columns = {"aic": [fits[k].likelihood.aic for k in keys],
+               "bic": [fits[k].likelihood.bic for k in keys],
+               "aic_iid": [fits[k].independent.aic for k in keys],
+               "bic_iid": [fits[k].independent.bic for k in keys]}
     rows = []
     for i, key in enumerate(keys):
         f = fits[key]
-        row = {"key": key, "label": f.candidate.label, "free": len(f.result.names),
+        row = {"key": key, "label": f.candidate.label, "fitted_parameters": len(f.result.names),
                "x_rms": f.x_rms, "y_rms": f.y_rms,
-               "log_likelihood": f.information.log_likelihood, "chi2": f.information.chi2,
-               "scale": f.information.scale, "rho_x": ar1[key]["rho"][0],
-               "rho_y": ar1[key]["rho"][1]}
+               "log_likelihood": f.likelihood.log_likelihood, "scale": f.likelihood.scale,
+               "rho_x": f.likelihood.rho[0], "rho_y": f.likelihood.rho[1],
+               "log_likelihood_iid": f.independent.log_likelihood,
+               "scale_iid": f.independent.scale, "chi2": f.independent.chi2}
         for name, values in columns.items():
             row[name] = values[i]
             row[f"delta_{name}"] = values[i] - min(values)
@@ -56,14 +53,14 @@ def identifiability(fitted: CandidateFit) -> dict:
     """What a fit cannot pin down: ``at_bound`` and ``no_sigma`` (parameter names),
     ``correlated`` (pairs with |correlation| above the limit, with it) and ``unidentified``
     (every parameter named in any of them)."""
-    r = fitted.result
+    r, correlation = fitted.result, fitted.correlation
     names = list(r.names)
     at_bound = [n for n, b in zip(names, r.at_bound) if b]
-    no_sigma = [n for n, s in zip(names, r.sigma) if not math.isfinite(s)]
-    correlated = [{"pair": [names[i], names[j]], "correlation": float(r.correlation[i, j])}
+    no_sigma = [n for n, s in zip(names, fitted.sigma) if not math.isfinite(s)]
+    correlated = [{"pair": [names[i], names[j]], "correlation": float(correlation[i, j])}
                   for i in range(len(names)) for j in range(i + 1, len(names))
-                  if math.isfinite(r.correlation[i, j])
-                  and abs(r.correlation[i, j]) > CORRELATION_LIMIT]
+                  if math.isfinite(correlation[i, j])
+                  and abs(correlation[i, j]) > CORRELATION_LIMIT]
     unidentified = sorted(set(at_bound) | set(no_sigma) |
                           {n for c in correlated for n in c["pair"]}, key=names.index)
     return {"at_bound": at_bound, "no_sigma": no_sigma, "correlated": correlated,

@@ -31,6 +31,10 @@ EXPECTED = {
                        "fit.json"]},
     "formulations": {"figures": ["formulations"],
                      "tables": ["formulations.csv", "formulations.md", "formulations.json"]},
+    "models": {"figures": ["models_fits", "models_criteria", "models_profiles"],
+               "tables": ["models_candidates.csv", "models_parameters.csv", "models_curves.csv",
+                          "models_crossvalidation.csv", "models_synthetic.csv", "models.md",
+                          "models.json"]},
 }
 
 
@@ -86,6 +90,7 @@ def test_command_runs_an_analysis(fmu_paths, tmp_path, capsys):
     (["analysis", "fit", "--parameters", "Kr,Kr"], "parameters to fit must be distinct"),
     (["analysis", "fit", "--field", "missing.csv"], "field data file not found"),
     (["analysis", "sensitivity", "--n-max", "48"], "power of 2"),
+    (["analysis", "models", "--candidates", "reference,nonsense"], "unknown candidate(s) nonsense"),
 ])
 def test_command_reports_bad_input_in_one_line(argv, message, fmu_paths, tmp_path, capsys):
     assert main(argv + ["--out", str(tmp_path / "never")]) == 2

@@ -31,6 +31,7 @@ from ..errors import SlingctlError
 from ..fileio import write_text
 from ..locate import fmu_path
 from ..parameters import resolve
+from ..progress import SILENT, Progress, advance
 from . import modelfigures, modelreport
 from .candidates import by_key, candidates
 from .consequences import consequences, field_reading
@@ -47,6 +48,8 @@ from .selection import CRITERION, identifiability, ranking
 Y_RMS_LIMIT = 0.65e-3
 #: The truths of a quick synthetic check besides the selected model.
 QUICK_TRUTHS = ("reference", "consistent")
+#: Refits of the selected candidate from a better point its profiles found.
+POLISH_ROUNDS = 2
 
 
 def add_arguments(parser) -> None:
@@ -111,8 +114,27 @@ def candidate_entry(row: dict, fitted, profiles: list) -> dict:
             "profiles": profiles}
 
 
+def select_and_profile(fitter: FieldFitter, fits: dict, quick: bool) -> tuple:
+    """The ranking, the selected candidate and its profiles.  A profile that finds a better
+    optimum than the fit's (`profiles.profile`'s ``better``) refits the candidate from there
+    and ranks and profiles again (at most `POLISH_ROUNDS` times)."""
+    for polish in range(POLISH_ROUNDS + 1):
+        rows = ranking(fits)
+        selected = rows[0]["key"]
+        profiles = [profile(fitter, fits[selected], n, quick)
+                    for n in fits[selected].result.names]
+        better = [p["better"] for p in profiles if p["better"] is not None]
+        if not better or polish == POLISH_ROUNDS:
+            break
+        refit = fitter.fit(fits[selected].candidate, extra_starts=better, search=False)
+        if not refit.result.chi2 < fits[selected].result.chi2:
+            break
+        fits[selected] = refit
+    return rows, selected, {selected: profiles}
+
+
 def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str | None = None,
-        seed: int = 0) -> dict:
+        seed: int = 0, progress: Progress = SILENT) -> dict:
     """Fit, rank and check the candidates; see the module docstring."""
     chosen = chosen_candidates(candidates)
     measured = load_field(field)
@@ -121,22 +143,27 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
     folder = results_folder("models", out)
     fits = {}
     with FieldFitter(data, fmu) as fitter:
-        for candidate in chosen:
-            fits[candidate.key] = fitter.fit(candidate, list(fits.values()))
-        rows = ranking(fits)
-        selected = rows[0]["key"]
-        profiles = {selected: [profile(fitter, fits[selected], n, quick)
-                               for n in fits[selected].result.names]}
+        progress(f"fitting {len(chosen)} candidates to x and y")
+        with progress.bar(len(chosen), "fits", unit="candidate") as bar:
+            for candidate in chosen:
+                fits[candidate.key] = fitter.fit(candidate, list(fits.values()))
+                advance(bar)
+        progress("profiling the selected candidate's parameters")
+        rows, selected, profiles = select_and_profile(fitter, fits, quick)
         if not quick:
+            progress("profiling what the other candidates cannot identify")
             for key, fitted in fits.items():
                 if key != selected:
                     profiles[key] = [profile(fitter, fitted, n)
                                      for n in identifiability(fitted)["unidentified"]]
         truths = [selected] + [k for k in QUICK_TRUTHS if k in fits and k != selected]
         competitors = list(dict.fromkeys(truths + [r["key"] for r in rows[:3]]))
+        progress("synthetic check: recordings simulated from the candidates, fitted again")
         synthetic = recover(fitter, fits, truths if quick else list(fits),
                             competitors if quick else list(fits), seed)
+        progress("cross-validation: fitting the start of the launch, predicting the rest")
         validation = cross_validate(fitter, fits, SPLITS[quick])
+    progress("control reading and design answer of Simulation 2 and the selected model")
     paper = resolve(fmu, "sim2")
     control = {"Simulation 2": consequences(paper, fmu),
                "selected": consequences(fits[selected].parameters, fmu)}
@@ -147,6 +174,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
         entries=entries, selected=selected, synthetic=synthetic, validation=validation,
         control=control, field_reading=field_reading(measured), y_rms_limit=Y_RMS_LIMIT,
         criterion=CRITERION)
+    progress("writing the tables and figures")
     shown = dict.fromkeys([selected, *summary["best_by"].values(), "reference", "consistent"])
     figures = {"models_fits": modelfigures.fits_figure(measured, fits,
                                                        [k for k in shown if k in fits]),

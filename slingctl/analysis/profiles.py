@@ -1,13 +1,15 @@
 """Profile likelihoods of a candidate's parameters, beside their Gaussian approximation.
 
 A parameter's profile holds it at a grid of values and refits the others by least squares
-(from the optimum and then from the neighbouring grid point).  The profile deviance is
-D(v) = -2 (log L(v) - log L(best)) with the selection's likelihood (autocorrelated errors,
-`likelihood.ar1_information`, its scale and rho refitted at each point); the Gaussian
-approximation predicts D = ((c - c_best) / sigma_c)² in the fitted coordinate c (log for the
-scales), sigma_c the standard error under the same errors (`jointfit.CandidateFit.covariance`).
-The grid is `OFFSETS` standard errors either side, or, for a parameter on the edge of its range
-or without a finite standard error, `RANGE_FRACTIONS` of its range, inside the range.
+(from the optimum and then from the neighbouring grid point).  Its deviance is that of the
+least-squares objective, N log(chi²(v) / chi²(best)) (the likelihood with independent errors,
+scale refitted), divided by (sigma_c / sigma_c,indep)²: the factor by which the autocorrelated
+errors widen the standard error (`jointfit.CandidateFit.covariance` against the fit's own).  So
+scaled, the Gaussian approximation is D = ((c - c_best) / sigma_c)² in the fitted coordinate c
+(log for the scales) with the standard error sigma_c the analysis reports, and the profile's
+departures from that parabola are the objective's own shape.  The grid is `OFFSETS` standard
+errors either side, or, for a parameter on the edge of its range or without a finite standard
+error, `RANGE_FRACTIONS` of its range, inside the range.
 
 Read from it:
 
@@ -18,7 +20,10 @@ Read from it:
     D stays below 1 over the whole scanned range: the recording does not pin the parameter;
 ``gaussian``
     D agrees with the quadratic within `GAUSSIAN_TOLERANCE` (relative) wherever the quadratic
-    is at least 1 (False for a flat profile or a value on an edge).
+    is at least 1 (False for a flat profile or a value on an edge);
+``better``
+    the full start vector of a held fit whose objective is below the optimum's (the optimum
+    was not the best; None if there is none).
 """
 
 from __future__ import annotations
@@ -55,13 +60,17 @@ def profile(fitter: FieldFitter, best: CandidateFit, name: str, quick: bool = Fa
     parameter = FIT_PARAMETERS[name]
     centre = parameter.coordinate(result.values[index])
     sigma = float(math.sqrt(best.covariance[index, index]))
+    scaling = result.covariance[index, index] / best.covariance[index, index]
     low, high = parameter.bounds()
     by_sigma = math.isfinite(sigma) and sigma > 0 and not result.at_bound[index]
+    if not math.isfinite(scaling):
+        scaling = 1.0
     steps = (np.array(OFFSETS[quick]) * sigma if by_sigma
              else np.array(RANGE_FRACTIONS[quick]) * (high - low))
     coordinates = np.unique(np.clip(np.append(centre + steps, centre), low, high))
     start = [float(v) for v in result.values]
-    deviance, best_log_likelihood = {}, best.likelihood.log_likelihood
+    deviance, n = {}, best.independent.n
+    better, lowest = None, best.result.chi2
     for side in (coordinates[coordinates < centre][::-1], coordinates[coordinates > centre]):
         previous = start
         for c in side:
@@ -72,8 +81,10 @@ def profile(fitter: FieldFitter, best: CandidateFit, name: str, quick: bool = Fa
             except SlingctlError:
                 deviance[float(c)] = math.nan
                 continue
-            deviance[float(c)] = 2.0 * (best_log_likelihood - held.likelihood.log_likelihood)
+            deviance[float(c)] = n * math.log(held.result.chi2 / best.result.chi2) * scaling
             previous = _full_start(candidate.free, held, name, value)
+            if held.result.chi2 < lowest:
+                better, lowest = previous, held.result.chi2
     deviance[float(centre)] = 0.0
     grid = sorted(deviance)
     d = np.array([deviance[c] for c in grid])
@@ -86,7 +97,7 @@ def profile(fitter: FieldFitter, best: CandidateFit, name: str, quick: bool = Fa
     return {"name": name, "grid": "sigma" if by_sigma else "range",
             "values": [parameter.value(c) for c in grid], "deviance": d.tolist(),
             "gaussian_deviance": quadratic.tolist(), "flat": flat, "gaussian": gaussian,
-            "interval": _interval(np.array(grid), d, centre, parameter)}
+            "interval": _interval(np.array(grid), d, centre, parameter), "better": better}
 
 
 def _full_start(free, held: CandidateFit, name: str, value: float) -> list[float]:

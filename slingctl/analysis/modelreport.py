@@ -9,7 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import SlingctlError
+from ..fileio import write_text
 from ..tables import markdown_table
+from .crossvalidation import SPLITS
+from .fitting import FIT_PARAMETERS
 
 #: Markers around the generated text in docs/model.md and README.md.
 DOCS_MARKERS = ("<!-- analysis models: begin -->", "<!-- analysis models: end -->")
@@ -188,12 +192,17 @@ def _check_sentences(document: dict) -> list[str]:
     synthetic = document["synthetic"]
     recovered = document["synthetic_recovered"]
     missed = [f"{s['truth']} (picked {s['selected']})" for s in synthetic if not s["recovered"]]
+    errors = [abs(z) for s in synthetic for z in s["parameter_errors"].values()
+              if math.isfinite(z)]
     text = [f"Synthetic check: of {len(synthetic)} recordings simulated from candidates with "
             f"noise as large and as smooth as their field residuals (the fitted s and ρ), the "
             f"BIC picked the true one {recovered} times"
-            + (f"; it missed {', '.join(missed)}." if missed else ".")]
-    rows = [r for r in document["cross_validation"]
-            if r["split"] == min(x["split"] for x in document["cross_validation"])]
+            + (f"; it missed {', '.join(missed)}." if missed else ".")
+            + (f" Refitted by their own candidate, the recovered values are up to "
+               f"{max(errors):.1f} standard errors from the values they were simulated with"
+               + (": with errors this smooth the standard errors understate the uncertainty."
+                  if max(errors) > 3 else ".") if errors else "")]
+    rows = [r for r in document["cross_validation"] if r["split"] == SPLITS[True][0]]
     best = min(rows, key=lambda r: r["score"])
     chosen = next(r for r in rows if r["key"] == document["selected"])
     text.append(f"Cross-validation (fit before {best['split'] * 1e3:.0f} ms, predict the rest): "
@@ -215,14 +224,53 @@ def _control_sentences(document: dict) -> list[str]:
     return text
 
 
+#: What a candidate's extra free parameters mean, for the robust findings.
+FEATURES = {"kx": "kx free", "a": "a stiffness asymmetry",
+            "dL": "the radial rest lengths free (dL, or dL1 and dL2)"}
+
+
+def _features(entry: dict) -> set:
+    free = set(entry["free"])
+    found = {name for name in ("kx", "a") if name in free}
+    if free & {"dL", "dL1", "dL2"}:
+        found.add("dL")
+    return found
+
+
+def _robust_sentences(document: dict) -> list[str]:
+    by_key = {e["key"]: e for e in document["candidates"]}
+    best = {by_key[k]["key"]: by_key[k] for k in document["best_by"].values()}
+    shared = set.intersection(*(_features(e) for e in best.values()))
+    formulations = {e["preset"] for e in best.values()}
+    text = [f"Best candidates by the five readings (BIC, AIC, both with independent errors, "
+            f"cross-validation): {', '.join(best)}."]
+    if shared:
+        text.append("Every one of them has " + " and ".join(FEATURES[f] for f in sorted(shared))
+                    + ".")
+    text.append("They agree on the formulation." if len(formulations) == 1 else
+                "They do not agree on the formulation (reference and consistent both appear).")
+    reference, chosen = by_key.get("reference"), by_key[document["selected"]]
+    if reference:
+        text.append(f"y RMS: {_mm(chosen['y_rms'])} mm for the selected model, "
+                    f"{_mm(reference['y_rms'])} mm for the reference formulation fitted the "
+                    f"same way; x RMS {_mm(chosen['x_rms'])} mm and {_mm(reference['x_rms'])} mm.")
+    return text
+
+
+def _range_sentence() -> str:
+    parts = [f"{name} {p.lower:g} to {p.upper:g} {p.unit}" for name, p in FIT_PARAMETERS.items()]
+    return "Ranges of the fitted parameters: " + "; ".join(parts) + "."
+
+
 def docs_section(document: dict) -> str:
     """The generated part of the model page (between `DOCS_MARKERS`)."""
     noise = document["noise"]
     chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
     parts = [
         DOCS_MARKERS[0],
+        f"{len(document['candidates'])} candidates, {document['frames']} frames per axis. "
         f"Measurement noise ({noise['x']['method']}): x {noise['x']['sigma'] * 1e6:.2f} µm, "
-        f"y {noise['y']['sigma'] * 1e6:.2f} µm.",
+        f"y {noise['y']['sigma'] * 1e6:.2f} µm. {_range_sentence()}",
         "",
         candidate_table(document), "",
         *_selection_sentences(document), "",
@@ -230,6 +278,7 @@ def docs_section(document: dict) -> str:
         f"approximation):", "", parameter_table(chosen), "",
         *_identifiability_sentences(document), "",
         *_check_sentences(document), "",
+        *_robust_sentences(document), "",
         control_table(document), "",
         *_control_sentences(document),
         DOCS_MARKERS[1]]
@@ -255,6 +304,23 @@ def readme_paragraph(document: dict) -> str:
         f"{c['field']['equivalent']['overshoot']['zeta']:.2f}). What this does and does not "
         f"support: [docs/model.md](docs/model.md#what-the-field-recording-says).",
         README_MARKERS[1]]) + "\n"
+
+
+def replace_section(path: Path, markers, text: str) -> Path:
+    """Replace the part of the file `path` between `markers` (both included) by `text`."""
+    content = Path(path).read_text(encoding="utf-8")
+    start, end = content.find(markers[0]), content.find(markers[1])
+    if start < 0 or end < start:
+        raise SlingctlError(f"{path} has no section marked {markers[0]} ... {markers[1]}")
+    return write_text(path, content[:start] + text.rstrip("\n") +
+                      content[end + len(markers[1]):])
+
+
+def update_docs(document: dict, root: Path) -> list[Path]:
+    """Write the generated sections into ``docs/model.md`` and ``README.md`` under `root`."""
+    root = Path(root)
+    return [replace_section(root / "docs" / "model.md", DOCS_MARKERS, docs_section(document)),
+            replace_section(root / "README.md", README_MARKERS, readme_paragraph(document))]
 
 
 def results_markdown(document: dict) -> str:

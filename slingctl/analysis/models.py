@@ -24,6 +24,8 @@ are the same.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
@@ -33,7 +35,7 @@ from ..locate import fmu_path
 from ..parameters import resolve
 from ..progress import SILENT, Progress, advance
 from . import modelfigures, modelreport
-from .candidates import by_key, candidates
+from .candidates import by_key, candidates as all_candidates
 from .consequences import consequences, field_reading
 from .crossvalidation import SPLITS, cross_validate
 from .field import load_field
@@ -60,12 +62,15 @@ def add_arguments(parser) -> None:
                         help="comma-separated candidate keys to fit (default: all; "
                              "`reference,consistent+kx+dL` ...)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
+    parser.add_argument("--update-docs", type=Path, default=None, metavar="CHECKOUT",
+                        help="also write the result into CHECKOUT/docs/model.md and "
+                             "CHECKOUT/README.md (their generated sections)")
 
 
 def chosen_candidates(keys: str | None) -> list:
     """The candidates of a ``--candidates`` list (all without one); SlingctlError for an
     unknown key."""
-    known = {c.key: c for c in candidates()}
+    known = {c.key: c for c in all_candidates()}
     if keys is None:
         return list(known.values())
     wanted = [k.strip() for k in keys.split(",") if k.strip()]
@@ -109,6 +114,7 @@ def candidate_entry(row: dict, fitted, profiles: list) -> dict:
     r = fitted.result
     return {**row, **fitted.candidate.to_dict(), "starts": fitted.starts,
             "release_time": fitted.shift, "parameters": parameter_rows(row["key"], fitted),
+            "fmu_parameters": dict(fitted.parameters),
             "correlation": {"names": list(r.names), "matrix": fitted.correlation.tolist()},
             "condition_number": r.condition, "identifiability": identifiability(fitted),
             "profiles": profiles}
@@ -134,9 +140,14 @@ def select_and_profile(fitter: FieldFitter, fits: dict, quick: bool) -> tuple:
 
 
 def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str | None = None,
-        seed: int = 0, progress: Progress = SILENT) -> dict:
+        seed: int = 0, update_docs: Path | None = None, progress: Progress = SILENT) -> dict:
     """Fit, rank and check the candidates; see the module docstring."""
     chosen = chosen_candidates(candidates)
+    if update_docs is not None:
+        for page in (Path(update_docs) / "docs" / "model.md", Path(update_docs) / "README.md"):
+            if not page.is_file():
+                raise SlingctlError(f"--update-docs: {page} does not exist; give the "
+                                    "checkout's root folder")
     measured = load_field(field)
     data = FieldData.of(measured)
     fmu = fmu_path() if fmu is None else fmu
@@ -193,5 +204,7 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
     for stem, figure in figures.items():
         files += save_figure(figure, folder, stem)
     files.append(write_json(folder / "models.json", summary))
+    if update_docs is not None:
+        modelreport.update_docs(summary, update_docs)
     return {**summary, "files": [str(f) for f in files],
             "headlines": modelreport.headlines(summary)}

@@ -7,8 +7,8 @@ is the FMU's displacement from its release point at the frame times, released at
 has several minima (kx and the radial rest lengths trade the x- and y-frequencies against each
 other), so a candidate is fitted from several starts and the best fit kept: its preset, the
 optimum of every candidate it contains (`nested_in`: the same model with fewer parameters
-free, so the larger model fits at least as well), and from the best of those with each new
-probed parameter set to each of its `PROBES`.
+free, so the larger model fits at least as well), and from the best of those and from the
+preset with each new probed parameter set to each of its `PROBES`.
 """
 
 from __future__ import annotations
@@ -210,6 +210,8 @@ class FieldFitter:
             starts += [start_from(candidate, c.parameters, c.shift, launcher) for c in parents]
             best_parent = min(parents, key=lambda c: c.result.chi2, default=None)
             starts += probe_starts(candidate, best_parent, launcher)
+            if best_parent is not None:
+                starts += probe_starts(candidate, None, launcher)
         kept = [i for i, n in enumerate(candidate.free) if n not in hold]
         starts = _distinct([[s[i] for i in kept] for s in starts])
         best = None
@@ -292,8 +294,8 @@ def nested_in(fitted: CandidateFit, candidate: Candidate, launcher: Launcher) ->
 
 def probe_starts(candidate: Candidate, parent: CandidateFit | None,
                  launcher: Launcher) -> list[list[float]]:
-    """Starts from the best contained fit (or the preset) with the candidate's probed
-    parameters that it does not fit set to their `PROBES`, every combination."""
+    """Starts from a contained fit (None: the preset) with the candidate's probed parameters
+    that it does not fit set to their `PROBES`, every combination."""
     have = fitted_names(parent.candidate) if parent is not None else set()
     base = (start_from(candidate, parent.parameters, parent.shift, launcher) if parent
             else start_from(candidate, launcher.values(), 0.0, launcher))

@@ -249,6 +249,15 @@ def _robust_sentences(document: dict) -> list[str]:
                     + ".")
     text.append("They agree on the formulation." if len(formulations) == 1 else
                 "They do not agree on the formulation (reference and consistent both appear).")
+    for feature, axis, words in (("dL", "y", "freeing the radial rest lengths"),
+                                 ("kx", "x", "kx free")):
+        with_it = [e for e in document["candidates"] if feature in _features(e)]
+        without = [e for e in document["candidates"] if feature not in _features(e)]
+        if with_it and without:
+            a = min(without, key=lambda e: e[f"{axis}_rms"])
+            b = min(with_it, key=lambda e: e[f"{axis}_rms"])
+            text.append(f"Best {axis} RMS without {words}: {_mm(a[f'{axis}_rms'])} mm "
+                        f"({a['key']}); with it: {_mm(b[f'{axis}_rms'])} mm ({b['key']}).")
     reference, chosen = by_key.get("reference"), by_key[document["selected"]]
     if reference:
         text.append(f"y RMS: {_mm(chosen['y_rms'])} mm for the selected model, "
@@ -258,8 +267,13 @@ def _robust_sentences(document: dict) -> list[str]:
 
 
 def _range_sentence() -> str:
-    parts = [f"{name} {p.lower:g} to {p.upper:g} {p.unit}" for name, p in FIT_PARAMETERS.items()]
+    parts = [f"{name} {p.lower:.3g} to {p.upper:.3g} {p.unit}"
+             for name, p in FIT_PARAMETERS.items()]
     return "Ranges of the fitted parameters: " + "; ".join(parts) + "."
+
+
+def _bullets(sentences) -> list[str]:
+    return [f"- {sentence}" for sentence in sentences]
 
 
 def docs_section(document: dict) -> str:
@@ -273,14 +287,14 @@ def docs_section(document: dict) -> str:
         f"y {noise['y']['sigma'] * 1e6:.2f} µm. {_range_sentence()}",
         "",
         candidate_table(document), "",
-        *_selection_sentences(document), "",
-        f"The selected model's parameters (profiles: deviance against the Gaussian "
-        f"approximation):", "", parameter_table(chosen), "",
-        *_identifiability_sentences(document), "",
-        *_check_sentences(document), "",
-        *_robust_sentences(document), "",
+        *_bullets(_selection_sentences(document)), "",
+        "The selected model's parameters (profiles: deviance against the Gaussian "
+        "approximation):", "", parameter_table(chosen), "",
+        *_bullets(_identifiability_sentences(document)), "",
+        *_bullets(_check_sentences(document)), "",
+        *_bullets(_robust_sentences(document)), "",
         control_table(document), "",
-        *_control_sentences(document),
+        *_bullets(_control_sentences(document)),
         DOCS_MARKERS[1]]
     return "\n".join(parts) + "\n"
 
@@ -289,6 +303,9 @@ def readme_paragraph(document: dict) -> str:
     """The generated README paragraph (between `README_MARKERS`)."""
     chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
     c = document["control"]
+    others = sorted({k for k in document["best_by"].values() if k != document["selected"]})
+    disagreement = (f" and other readings of the evidence prefer {', '.join(others)}"
+                    if others else "")
     return "\n".join([
         README_MARKERS[0],
         f"`slingctl analysis models` fits {len(document['candidates'])} candidate models to both "
@@ -298,7 +315,7 @@ def readme_paragraph(document: dict) -> str:
         f"(x RMS {_mm(chosen['x_rms'])} mm against {_mm(document['baselines']['no_motion_x_rms'])} "
         f"mm for no sideways motion, y RMS {_mm(chosen['y_rms'])} mm), but every model misses "
         f"the recording by {min(e['scale'] for e in document['candidates']):.0f}+ times the "
-        f"noise and the other criteria disagree; it reads as ζ = "
+        f"noise{disagreement}; it reads as ζ = "
         f"{c['selected']['equivalent']['overshoot']['zeta']:.2f} (Simulation 2 "
         f"{c['Simulation 2']['equivalent']['overshoot']['zeta']:.2f}, the field "
         f"{c['field']['equivalent']['overshoot']['zeta']:.2f}). What this does and does not "

@@ -57,6 +57,14 @@ static double pull_slope(double stretch) {
     return stretch > 0.0 ? 1.0 : (stretch < 0.0 ? 0.0 : 0.5);
 }
 
+/* A line's stretch l - L from l^2 - L^2 written out in the position (lengthSquaredExcess):
+ * (l^2 - L^2) / (l + L) is the same number without the cancellation of l - L, which near the
+ * rest length loses every digit but the last few (l - L jumps in steps of the rounding of l, some
+ * 7e-18 m, and is exactly 0 over whole stretches of states where the true stretch is not). */
+static double stretch_of(double lengthSquaredExcess, double length, double restLength) {
+    return lengthSquaredExcess / (length + restLength);
+}
+
 /* Geometry of the three lines at a position. */
 typedef struct {
     double lr1, lr2, lt;       /* line lengths */
@@ -88,11 +96,18 @@ static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const 
     g.tensionRest = tension_rest_length(p, u);
     /* K = E A / L: a line paid out or reeled in changes its stiffness with its rest length */
     g.Kt = d->Kt * Lte / g.tensionRest;
+    /* rest lengths Lre + d: l^2 - (Lre + d)^2 = (l^2 - Lre^2) - d (2 Lre + d) */
+    const double d1 = p->radial1RestLengthChange, d2 = p->radial2RestLengthChange;
     double rest[2];
     radial_rest_lengths(p, rest);
-    g.stretch[LINE_RADIAL1] = g.lr1 - rest[0];
-    g.stretch[LINE_RADIAL2] = g.lr2 - rest[1];
-    g.stretch[LINE_TENSION] = g.lt - g.tensionRest;
+    g.stretch[LINE_RADIAL1] = stretch_of(x * (2.0 * Lre + x) + y * y - d1 * (2.0 * Lre + d1),
+                                         g.lr1, rest[0]);
+    g.stretch[LINE_RADIAL2] = stretch_of(y * y - x * (2.0 * Lre - x) - d2 * (2.0 * Lre + d2),
+                                         g.lr2, rest[1]);
+    g.stretch[LINE_TENSION] =
+        stretch_of(x * x + (y - u->tensionRestLengthChange) * (2.0 * Lte + y +
+                                                                u->tensionRestLengthChange),
+                   g.lt, g.tensionRest);
     return g;
 }
 

@@ -22,9 +22,9 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from . import claims as claims_module
-from ..fileio import write_text
 from ..progress import SILENT, Progress
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import (results_folder, save_figure, write_csv, write_json, write_markdown,
+                     write_summary)
 from .runs import HORIZON, REST_POINT, Launcher
 from .shape import shape_features
 
@@ -203,7 +203,7 @@ def run(out=None, *, quick: bool = False, fmu=None, progress: Progress = SILENT)
     files += save_figure(figure6(curves), folder, "fig6")
     files += save_figure(figure7(frame), folder, "fig7")
     files.append(write_json(folder / "claims.json", results))
-    files.append(write_text(folder / "claims.md", claims_module.markdown(results)))
+    files.append(write_markdown(folder / "claims.md", claims_module.markdown(results)))
     counts = claims_module.tally(results)
     summary = {"folder": str(folder), "quick": quick, "multiples": multiples(quick),
                "runs": len(frame), "claims": counts,
@@ -212,7 +212,7 @@ def run(out=None, *, quick: bool = False, fmu=None, progress: Progress = SILENT)
                "not_valid": int((~frame.valid.astype(bool)).sum())}
     files.append(folder / "summary.json")
     summary["files"] = [str(f) for f in files]
-    write_json(folder / "summary.json", summary)
+    write_summary(folder / "summary.json", summary)
     summary["headlines"] = [f"{name}: {n['holds']} hold, {n['fails']} do not hold"
                             for name, n in counts.items()]
     return summary

@@ -1,6 +1,11 @@
 """The field analysis in numbers and words: its JSON summary, its Markdown, and the generated
 sections of the model page and the README (`docs_section`, `readme_paragraph`), which a test
-compares with what the analysis computes."""
+compares with what the analysis computes.
+
+Rewrite those sections from a run's ``models.json`` with
+``python -m slingctl.analysis.modelreport results/models/models.json .`` (the second argument
+is the checkout).
+"""
 
 from __future__ import annotations
 
@@ -267,7 +272,7 @@ def _robust_sentences(document: dict) -> list[str]:
 
 
 def _range_sentence() -> str:
-    parts = [f"{name} {p.lower:.3g} to {p.upper:.3g} {p.unit}"
+    parts = [f"{name} {p.lower:.3g} to {p.upper:.3g}" + ("" if p.unit == "1" else f" {p.unit}")
              for name, p in FIT_PARAMETERS.items()]
     return "Ranges of the fitted parameters: " + "; ".join(parts) + "."
 
@@ -355,3 +360,22 @@ def headlines(document: dict) -> list[str]:
                                    for k, v in document["best_by"].items()),
             f"synthetic check: {document['synthetic_recovered']} of "
             f"{len(document['synthetic'])} truths recovered"]
+
+
+def main(argv=None) -> int:
+    """``python -m slingctl.analysis.modelreport MODELS_JSON CHECKOUT``: `update_docs`."""
+    import json
+    import sys
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 2:
+        print("usage: python -m slingctl.analysis.modelreport MODELS_JSON CHECKOUT",
+              file=sys.stderr)
+        return 2
+    document = json.loads(Path(args[0]).read_text(encoding="utf-8"))
+    for path in update_docs(document, Path(args[1])):
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -24,13 +24,10 @@ are the same.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
 from ..errors import SlingctlError
-from ..fileio import write_text
 from ..locate import fmu_path
 from ..parameters import resolve
 from ..progress import SILENT, Progress, advance
@@ -41,7 +38,7 @@ from .crossvalidation import SPLITS, cross_validate
 from .field import load_field
 from .fitting import FIT_PARAMETERS
 from .jointfit import AXES, FieldData, FieldFitter, rms
-from .output import results_folder, save_figure, write_csv, write_json
+from .output import results_folder, save_figure, write_csv, write_markdown, write_summary
 from .profiles import profile
 from .recovery import recover
 from .selection import CRITERION, identifiability, ranking
@@ -62,9 +59,6 @@ def add_arguments(parser) -> None:
                         help="comma-separated candidate keys to fit (default: all; "
                              "`reference,consistent+kx+dL` ...)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
-    parser.add_argument("--update-docs", type=Path, default=None, metavar="CHECKOUT",
-                        help="also write the result into CHECKOUT/docs/model.md and "
-                             "CHECKOUT/README.md (their generated sections)")
 
 
 def chosen_candidates(keys: str | None) -> list:
@@ -140,14 +134,9 @@ def select_and_profile(fitter: FieldFitter, fits: dict, quick: bool) -> tuple:
 
 
 def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str | None = None,
-        seed: int = 0, update_docs: Path | None = None, progress: Progress = SILENT) -> dict:
+        seed: int = 0, progress: Progress = SILENT) -> dict:
     """Fit, rank and check the candidates; see the module docstring."""
     chosen = chosen_candidates(candidates)
-    if update_docs is not None:
-        for page in (Path(update_docs) / "docs" / "model.md", Path(update_docs) / "README.md"):
-            if not page.is_file():
-                raise SlingctlError(f"--update-docs: {page} does not exist; give the "
-                                    "checkout's root folder")
     measured = load_field(field)
     data = FieldData.of(measured)
     fmu = fmu_path() if fmu is None else fmu
@@ -200,11 +189,9 @@ def run(out=None, *, quick: bool = False, fmu=None, field=None, candidates: str 
              write_csv(pd.DataFrame(validation), folder / "models_crossvalidation.csv"),
              write_csv(pd.DataFrame([{k: v for k, v in s.items() if not isinstance(v, dict)}
                                      for s in synthetic]), folder / "models_synthetic.csv"),
-             write_text(folder / "models.md", modelreport.results_markdown(summary))]
+             write_markdown(folder / "models.md", modelreport.results_markdown(summary))]
     for stem, figure in figures.items():
         files += save_figure(figure, folder, stem)
-    files.append(write_json(folder / "models.json", summary))
-    if update_docs is not None:
-        modelreport.update_docs(summary, update_docs)
+    files.append(write_summary(folder / "models.json", summary))
     return {**summary, "files": [str(f) for f in files],
             "headlines": modelreport.headlines(summary)}

@@ -18,10 +18,11 @@ from scipy.stats import multivariate_normal, norm
 from slingctl.analysis import models, modelreport
 from slingctl.analysis.candidates import by_key, candidates
 from slingctl.analysis.field import load_field
-from slingctl.analysis.fitting import FIT_PARAMETERS
-from slingctl.analysis.jointfit import AXES, FieldData, FieldFitter, start_from
+from slingctl.analysis.fitting import FIT_PARAMETERS, DisplacementModel, fit_parameters
+from slingctl.analysis.jointfit import AXES, FieldData, FieldFitter
 from slingctl.analysis.likelihood import ar1_information, information
 from slingctl.analysis.noise import smoothing_noise
+from slingctl.analysis.runs import Launcher
 
 ROOT = Path(__file__).resolve().parents[1]
 FRAME_RATE = 1057.0
@@ -29,7 +30,7 @@ FRAME_RATE = 1057.0
 
 # ---- the noise estimate -------------------------------------------------------------------
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, database=None)  # writes nothing into the checkout
 @given(sigma=st.floats(2e-6, 5e-5), seed=st.integers(0, 2**32 - 1),
        amplitudes=st.lists(st.floats(1e-4, 5e-3), min_size=1, max_size=3),
        frequencies=st.lists(st.floats(2.0, 30.0), min_size=3, max_size=3))
@@ -86,7 +87,7 @@ def _iid_density(residuals, noise):
     return norm(0.0, scale * noise).logpdf(residuals).sum(), scale
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=15, deadline=None, database=None)  # writes nothing into the checkout
 @given(seed=st.integers(0, 2**32 - 1), rho=st.tuples(st.floats(0.0, 0.98), st.floats(0.0, 0.98)),
        k=st.integers(1, 9))
 def test_likelihoods_are_the_densities_at_their_maximum(seed, rho, k):
@@ -111,6 +112,24 @@ def test_likelihoods_are_the_densities_at_their_maximum(seed, rho, k):
     assert independent.log_likelihood == pytest.approx(density, rel=1e-12)
     assert independent.scale == pytest.approx(scale, rel=1e-12)
     assert independent.bic == pytest.approx((k + 1) * math.log(182) - 2 * density, rel=1e-12)
+
+
+# ---- the two launch paths of the displacement model ----------------------------------------
+
+@pytest.mark.parametrize("shift", [-1.2e-3, 0.7e-3])
+def test_batch_path_equals_the_fmu_launch_path(fitter, fmu_paths, shift):
+    """The displacement model through the batch library (sampled at the frames) and through the
+    FMU's own launch on a 10 µs grid, interpolated: the same to 50 nm, for a pretensioned
+    consistent web released before and after the first frame (one dL on both radials)."""
+    candidate = by_key(["consistent+dL"])[0]
+    values = [1.0, 1.4, 1.7, -3e-4, -12.6e-3, shift, -5e-3]
+    batch = fitter.model(candidate)(values)
+    with Launcher(candidate.preset, fmu=fmu_paths[2], output_interval=1e-5) as launcher:
+        direct = DisplacementModel(launcher, fit_parameters(candidate.free),
+                                   fitter.data.trajectory.t, AXES)(values)
+        assert launcher.values(fitter.model(candidate).overrides(values))[
+            "radial2.restLengthChange"] == -5e-3
+    assert np.max(np.abs(batch - direct)) < 5e-8
 
 
 # ---- synthetic recovery (direct) ----------------------------------------------------------

@@ -28,7 +28,7 @@ from .candidates import Candidate
 from .fitting import (FIT_PARAMETERS, TIME_SHIFT, DisplacementModel, FitResult, fit,
                       fit_parameters)
 from .likelihood import Information, ar1_covariance, ar1_information, information
-from .noise import NoiseEstimate, smoothing_noise
+from .noise import smoothing_noise
 from .runs import Launcher
 
 #: The axes of the data vector, in order.

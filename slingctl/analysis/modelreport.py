@@ -304,6 +304,21 @@ def docs_section(document: dict) -> str:
     return "\n".join(parts) + "\n"
 
 
+def _multiples(reading: dict) -> str:
+    multiples = reading["design"]["multiples"]
+    if multiples is None:
+        return "no design in the ranges"
+    names = {"radial.stiffnessScale": "radial", "tension.stiffnessScale": "tension",
+             "web.dragScale": "drag"}
+    return ", ".join(f"{names.get(k, k)} x {v:.3g}" for k, v in multiples.items())
+
+
+def _design_words(control: dict) -> str:
+    return (f"the design question of the design section below asks of it "
+            f"{_multiples(control['selected'])} of its own values (of Simulation 2: "
+            f"{_multiples(control['Simulation 2'])})")
+
+
 def readme_paragraph(document: dict) -> str:
     """The generated README paragraph (between `README_MARKERS`)."""
     chosen = next(e for e in document["candidates"] if e["key"] == document["selected"])
@@ -317,14 +332,16 @@ def readme_paragraph(document: dict) -> str:
         f"axes of the field recording, weighted by its tracking noise (x "
         f"{document['noise']['x']['sigma'] * 1e6:.1f} µm, y "
         f"{document['noise']['y']['sigma'] * 1e6:.1f} µm). The BIC selects {chosen['key']} "
-        f"(x RMS {_mm(chosen['x_rms'])} mm against {_mm(document['baselines']['no_motion_x_rms'])} "
+        f"({chosen['label']}: x RMS {_mm(chosen['x_rms'])} mm against "
+        f"{_mm(document['baselines']['no_motion_x_rms'])} "
         f"mm for no sideways motion, y RMS {_mm(chosen['y_rms'])} mm), but every model misses "
         f"the recording by {min(e['scale'] for e in document['candidates']):.0f}+ times the "
         f"noise{disagreement}; it reads as ζ = "
         f"{c['selected']['equivalent']['overshoot']['zeta']:.2f} (Simulation 2 "
         f"{c['Simulation 2']['equivalent']['overshoot']['zeta']:.2f}, the field "
-        f"{c['field']['equivalent']['overshoot']['zeta']:.2f}). What this does and does not "
-        f"support: [docs/model.md](docs/model.md#what-the-field-recording-says).",
+        f"{c['field']['equivalent']['overshoot']['zeta']:.2f}), and {_design_words(c)}. What "
+        f"this does and does not support: "
+        f"[docs/model.md](docs/model.md#what-the-field-recording-says).",
         README_MARKERS[1]]) + "\n"
 
 

@@ -14,9 +14,7 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
-import numpy as np
-
-from .jointfit import AXES, CandidateFit
+from .jointfit import CandidateFit
 from .likelihood import weights
 
 CRITERION = "bic"

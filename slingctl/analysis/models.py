@@ -56,8 +56,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--field", default=None,
                         help="field trajectory, .csv or .mat (default: the shared recording)")
     parser.add_argument("--candidates", default=None,
-                        help="comma-separated candidate keys to fit (default: all; "
-                             "`reference,consistent+kx+dL` ...)")
+                        help="comma-separated candidate keys to fit (default: all, e.g. "
+                             "reference,consistent+kx+dL); a candidate starts from the optima "
+                             "of the fitted candidates nested in it, so fewer candidates "
+                             "fit from fewer starts")
     parser.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise")
 
 

@@ -21,7 +21,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Collection, Iterator
 
-from .errors import SlingctlError
+from .errors import SlingctlError, write_error
 from .fileio import check_output_file, check_writable_folder, create_temporary, replace, \
     sync_folder
 from .outputlock import OutputLock
@@ -63,16 +63,53 @@ def check_results_folder(out: str | os.PathLike | None) -> None:
             return
 
 
-def _new_folder(beside: Path, name: str) -> Path:
-    """An empty folder `beside`/.`name`.XXXX.part with the mode the umask gives."""
+def _new_folder(beside: Path, name: str, output: Path) -> Path:
+    """An empty folder `beside`/.`name`.XXXX.part with the mode the umask gives, to become
+    (part of) `output`."""
     try:
         folder = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".part", dir=beside))
     except OSError as exc:
-        raise SlingctlError(f"cannot write into {beside}: {exc.strerror}") from None
+        raise write_error(exc, output) from None
     umask = os.umask(0)
     os.umask(umask)
     folder.chmod(0o777 & ~umask)  # mkdtemp makes it private; an output folder is not
     return folder
+
+
+@contextmanager
+def _named_as(staging: Path, output: Path, whole: bool) -> Iterator[None]:
+    """Errors of the block say `output`, the file or folder the user asked for, never
+    `staging`, the temporary it is written as.
+
+    An ``OSError`` becomes the one-line :func:`slingctl.errors.write_error` of `output` (of
+    the same file inside `output` for a folder): every one of them when the block only writes
+    `staging` (`whole`), else only those of a file inside `staging`. A
+    :class:`~slingctl.errors.SlingctlError` that names `staging` names `output` instead.
+    """
+    try:
+        yield
+    except OSError as exc:
+        meant = _meant(exc, staging, output)
+        if meant is None and not whole:
+            raise
+        raise write_error(exc, meant or output) from None
+    except SlingctlError as exc:
+        text = str(exc)
+        if str(staging) not in text:
+            raise
+        raise SlingctlError(text.replace(str(staging), str(output))) from None
+
+
+def _meant(exc: OSError, staging: Path, output: Path) -> Path | None:
+    """The output that the file `exc` names stands for, if it is `staging` or inside it."""
+    for name in (exc.filename, exc.filename2):
+        if name in (None, ""):
+            continue
+        try:
+            return output / Path(name).relative_to(staging)
+        except (TypeError, ValueError):
+            continue
+    return None
 
 
 def _files(folder: Path) -> list[Path]:
@@ -213,7 +250,8 @@ class Outputs:
         path = Path(path)
         temporary = create_temporary(path)
         try:
-            yield temporary
+            with _named_as(temporary, path, whole=True):
+                yield temporary
         except BaseException:
             temporary.unlink(missing_ok=True)
             raise
@@ -227,9 +265,10 @@ class Outputs:
         folder = Path(folder)
         kind = self._kinds.get(folder, "folder")
         beside = folder if kind == "results" else folder.absolute().parent
-        staging = _new_folder(beside, folder.name or "results")
+        staging = _new_folder(beside, folder.name or "results", folder)
         try:
-            yield staging
+            with _named_as(staging, folder, whole=False):
+                yield staging
         except BaseException:
             shutil.rmtree(staging, ignore_errors=True)
             raise

@@ -249,6 +249,22 @@ class FitResult:
 BOUND_MARGIN = 1e-6
 
 
+def coordinate_bounds(fitted: Sequence[FitParameter], variables) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the fitted coordinates: each FMU parameter's declared range (in log for a
+    scale factor), so that the search only tries values the FMU accepts; none for the time
+    shift."""
+    low, high = [], []
+    for p in fitted:
+        info = variables.get(p.parameter)
+        lo = -math.inf if info is None or info.min is None else float(info.min)
+        hi = math.inf if info is None or info.max is None else float(info.max)
+        if p.log:
+            lo, hi = (math.log(lo) if lo > 0 else -math.inf), math.log(hi)
+        low.append(lo)
+        high.append(hi)
+    return np.array(low), np.array(high)
+
+
 def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, noise=None,
         bounded: bool = False, singular_ok: bool = False) -> FitResult:
     """Fit the model to data by least squares (trust-region reflective).
@@ -264,8 +280,9 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, n
         Standard deviation of each data value's measurement noise: the residuals are divided
         by it (default 1: unweighted).
     bounded : bool
-        Keep each value in its parameter's range (`FitParameter.lower`, ``upper``; the start is
-        clipped into it); without, the search is unbounded.
+        Keep each value in its parameter's fit range (`FitParameter.lower`, ``upper``) too;
+        without, only in the FMU's declared range (`coordinate_bounds`). The start is
+        clipped into the range.
     singular_ok : bool
         Return a fit whose parameters the data cannot tell apart (singular JᵀJ) with NaN
         uncertainties instead of refusing it.
@@ -273,6 +290,12 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, n
     Returns
     -------
     FitResult
+
+    Raises
+    ------
+    SlingctlError
+        If the model cannot be launched at a point of the search (the message gives the
+        point as the search's, not the user's), or the data cannot determine the parameters.
     """
     fitted = model.fitted
     data = np.asarray(data, dtype=float)
@@ -285,11 +308,22 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, n
     def residuals(theta):
         nonlocal evaluations
         evaluations += 1
-        return (data - model([q.value(c) for q, c in zip(fitted, theta)])) * weights
+        values = [q.value(c) for q, c in zip(fitted, theta)]
+        try:
+            return (data - model(values)) * weights
+        except SlingctlError as exc:  # the optimiser's trial, not a value the user gave
+            trial = ", ".join(f"{q.name} = {v:.4g}" for q, v in zip(fitted, values))
+            raise SlingctlError(f"the fit failed: the model could not be launched at a trial "
+                                f"point of the search ({trial}): {exc}. The data may be no "
+                                "launch the model can follow; fit fewer parameters "
+                                "(--parameters)") from None
 
-    low, high = (np.array([q.bounds() for q in fitted]).T if bounded
-                 else np.full((2, p), np.inf) * [[-1.0], [1.0]])
-    theta0 = np.clip([q.coordinate(v) for q, v in zip(fitted, start)], low, high)
+    low, high = coordinate_bounds(fitted, model.launcher.simulator.variables)
+    if bounded:
+        own = np.array([q.bounds() for q in fitted]).T
+        low, high = np.maximum(low, own[0]), np.minimum(high, own[1])
+    theta0 = np.clip([q.coordinate(v) for q, v in zip(fitted, start)],
+                     np.nextafter(low, np.inf), np.nextafter(high, -np.inf))
     result = least_squares(residuals, theta0, method="trf", diff_step=DIFF_STEP, x_scale="jac",
                            bounds=(low, high))
     chi2 = float(result.fun @ result.fun)
@@ -304,7 +338,8 @@ def fit(model: DisplacementModel, data: np.ndarray, start: Sequence[float], *, n
     sigma_theta = np.sqrt(np.diag(covariance))
     values = np.array([q.value(c) for q, c in zip(fitted, result.x)])
     sigma = np.where([q.log for q in fitted], values * sigma_theta, sigma_theta)
-    margin = BOUND_MARGIN * (high - low) if bounded else 0.0
+    width = high - low
+    margin = np.where(np.isfinite(width), BOUND_MARGIN * width, 0.0)
     return FitResult(names=[q.name for q in fitted], values=values, sigma=sigma,
                      covariance=covariance,
                      correlation=covariance / np.outer(sigma_theta, sigma_theta),

@@ -8,6 +8,7 @@ import zipfile
 from pathlib import Path
 
 from ..errors import SlingctlError
+from ..fileio import new_folder, output_path
 from ..locate import FMU_FILES, fmu_path
 from ..outputs import Outputs, add_overwrite_option
 
@@ -30,12 +31,8 @@ def run_export(args: argparse.Namespace) -> int:
     folder = Path(args.folder)
     if folder.exists() and not folder.is_dir():
         raise SlingctlError(f"cannot export into {folder}: it is not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise SlingctlError(f"cannot create {folder}: {exc.strerror}") from None
     written = []
-    with Outputs("slingctl fmu export", args.overwrite) as out:
+    with new_folder(folder), Outputs("slingctl fmu export", args.overwrite) as out:
         targets = {version: out.claim(folder / source.name, "FMU")
                    for version, source in sources.items()}
         for version, source in sources.items():
@@ -59,6 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     path.set_defaults(run=run_path)
     export = actions.add_parser("export", help="copy both FMUs into a folder and list their "
                                 "platforms")
-    export.add_argument("folder", metavar="DIR", help="folder to copy the FMUs into (created)")
+    export.add_argument("folder", metavar="DIR", type=output_path,
+                        help="folder to copy the FMUs into (created)")
     add_overwrite_option(export)
     export.set_defaults(run=run_export)

@@ -45,14 +45,17 @@ DERIVATIVES = {"der(position.x)": "velocity.x", "der(velocity.x)": "acceleration
 
 RADIAL = ("radial.count", "radial.E", "radial.diameter", "radial.restLength",
           "radial.stiffnessScale")
+#: What shapes each radial beyond Kr: the stiffness asymmetry and the radial's own rest length.
+RADIAL1 = (*RADIAL, "radial.stiffnessAsymmetry", "radial1.restLengthChange")
+RADIAL2 = (*RADIAL, "radial.stiffnessAsymmetry", "radial2.restLengthChange")
 TENSION = ("tension.E", "tension.diameter", "tension.restLength", "tension.stiffnessScale")
 WEB_DRAG = ("radial.count", "radial.length", "capture.segmentsPerRadial",
             "capture.segmentLength", "air.viscosity", "web.dragScale")
 SPIDER_DRAG = ("spider.diameter", "spider.dragCoefficient", "air.density")
 RELEASE = ("release.x0", "release.y0")
 DIRECTION = "formulation.trueTensionDirection"
-ACCELERATION = (*RELEASE, *RADIAL, *TENSION, DIRECTION, "spider.mass", "release.time",
-                LENGTH_CHANGE)
+ACCELERATION = (*RELEASE, *RADIAL1, "radial2.restLengthChange", *TENSION, DIRECTION,
+                "spider.mass", "release.time", LENGTH_CHANGE)
 
 #: Direct dependencies of each initial unknown on parameters and inputs. At release the spider
 #: is at rest, so the drags, the kinetic energy and the dissipation are 0 whatever the
@@ -64,21 +67,22 @@ INITIAL = {
     "velocity.y": (), "energy.dissipated": (),
     "acceleration.x": (*ACCELERATION, "radial.xFactor", "input.force.x"),
     "acceleration.y": (*ACCELERATION, "input.force.y"),
-    "force.radial1.x": (*RELEASE, *RADIAL, "radial.xFactor"),
-    "force.radial1.y": (*RELEASE, *RADIAL),
-    "force.radial2.x": (*RELEASE, *RADIAL, "radial.xFactor"),
-    "force.radial2.y": (*RELEASE, *RADIAL),
+    "force.radial1.x": (*RELEASE, *RADIAL1, "radial.xFactor"),
+    "force.radial1.y": (*RELEASE, *RADIAL1),
+    "force.radial2.x": (*RELEASE, *RADIAL2, "radial.xFactor"),
+    "force.radial2.y": (*RELEASE, *RADIAL2),
     "force.tension.x": (*RELEASE, *TENSION, DIRECTION, LENGTH_CHANGE),
     "force.tension.y": (*RELEASE, *TENSION, DIRECTION, LENGTH_CHANGE),
     "force.webDrag.x": (), "force.webDrag.y": (), "force.spiderDrag.x": (),
     "force.spiderDrag.y": (),
-    "stretch.radial1": (*RELEASE, "radial.restLength"),
-    "stretch.radial2": (*RELEASE, "radial.restLength"),
+    "stretch.radial1": (*RELEASE, "radial.restLength", "radial1.restLengthChange"),
+    "stretch.radial2": (*RELEASE, "radial.restLength", "radial2.restLengthChange"),
     "stretch.tension": (*RELEASE, "tension.restLength", LENGTH_CHANGE),
-    "taut.radial1": (*RELEASE, "radial.restLength"),
-    "taut.radial2": (*RELEASE, "radial.restLength"),
+    "taut.radial1": (*RELEASE, "radial.restLength", "radial1.restLengthChange"),
+    "taut.radial2": (*RELEASE, "radial.restLength", "radial2.restLengthChange"),
     "taut.tension": (*RELEASE, "tension.restLength", LENGTH_CHANGE),
-    "energy.kinetic": (), "energy.elastic": (*RELEASE, *RADIAL, *TENSION, LENGTH_CHANGE),
+    "energy.kinetic": (), "energy.elastic": (*RELEASE, *RADIAL1, "radial2.restLengthChange",
+                                             *TENSION, LENGTH_CHANGE),
     "power.dissipation": (),
 }
 

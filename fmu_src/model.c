@@ -37,6 +37,9 @@ const char *model_check_consistency(const ModelParameters *p, const ModelInputs 
     const double Lre = p->radialRestLength, Lte = p->tensionRestLength;
     const char *inputProblem = model_check_inputs(p, u);
     if (inputProblem) return inputProblem;
+    if (!(Lre + p->radial1RestLengthChange >= 1e-6) || !(Lre + p->radial2RestLengthChange >= 1e-6))
+        return "radial.restLength + radial1.restLengthChange (and radial2) must stay above "
+               "1e-6 m: reduce the rest-length change";
     if (hypot(Lre + p->x0, p->y0) < minLength || hypot(Lre - p->x0, p->y0) < minLength)
         return "the release point (release.x0, release.y0) lies on a radial anchor: "
                "move it inside the web";
@@ -71,6 +74,12 @@ typedef struct {
     double tensionRest, Kt;    /* current rest length and stiffness of the tension line */
 } Geometry;
 
+/* Rest lengths of radial 1 and radial 2 (Lre in the reference; their anchors stay at -+Lre). */
+static void radial_rest_lengths(const ModelParameters *p, double rest[2]) {
+    rest[0] = p->radialRestLength + p->radial1RestLengthChange;
+    rest[1] = p->radialRestLength + p->radial2RestLengthChange;
+}
+
 static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const ModelInputs *u,
                          double x, double y) {
     Geometry g;
@@ -87,8 +96,14 @@ static Geometry geometry(const ModelParameters *p, const ModelDerived *d, const 
     g.tensionRest = tension_rest_length(p, u);
     /* K = E A / L: a line paid out or reeled in changes its stiffness with its rest length */
     g.Kt = d->Kt * Lte / g.tensionRest;
-    g.stretch[LINE_RADIAL1] = stretch_of(x * (2.0 * Lre + x) + y * y, g.lr1, Lre);
-    g.stretch[LINE_RADIAL2] = stretch_of(y * y - x * (2.0 * Lre - x), g.lr2, Lre);
+    /* rest lengths Lre + d, anchors at -+Lre: l1^2 - (Lre + d1)^2 = (x - d1)(2 Lre + d1 + x) + y^2
+     * and l2^2 - (Lre + d2)^2 = y^2 - (x + d2)(2 Lre + d2 - x), products whose small factor
+     * vanishes at the line's own rest length (no cancellation; d = 0 rounds as before) */
+    const double d1 = p->radial1RestLengthChange, d2 = p->radial2RestLengthChange;
+    double rest[2];
+    radial_rest_lengths(p, rest);
+    g.stretch[LINE_RADIAL1] = stretch_of((x - d1) * (2.0 * Lre + d1 + x) + y * y, g.lr1, rest[0]);
+    g.stretch[LINE_RADIAL2] = stretch_of(y * y - (x + d2) * (2.0 * Lre + d2 - x), g.lr2, rest[1]);
     g.stretch[LINE_TENSION] =
         stretch_of(x * x + (y - u->tensionRestLengthChange) * (2.0 * Lte + y +
                                                                 u->tensionRestLengthChange),
@@ -101,6 +116,17 @@ void model_stretches(const ModelParameters *p, const ModelInputs *u, double x, d
     const ModelDerived unused = {0.0, 1.0, 0.0, 0.0};
     const Geometry g = geometry(p, &unused, u, x, y);
     for (int i = 0; i < N_LINES; i++) stretch[i] = g.stretch[i];
+}
+
+/* Stiffness of each radial spring: they share Kr, (1 + a) Kr/2 and (1 - a) Kr/2 with the
+ * asymmetry a, and K = E A / L follows a changed rest length (the reference, a = 0 and rest
+ * lengths Lre, gives each exactly Kr/2). */
+static void radial_stiffnesses(const ModelParameters *p, const ModelDerived *d, double k[2]) {
+    const double half = 0.5 * d->Kr, a = p->radialStiffnessAsymmetry, Lre = p->radialRestLength;
+    double rest[2];
+    radial_rest_lengths(p, rest);
+    k[0] = half * (1.0 + a) * (Lre / rest[0]);
+    k[1] = half * (1.0 - a) * (Lre / rest[1]);
 }
 
 /* Forces on the spider at a state, split by origin. */
@@ -119,9 +145,11 @@ static double projected_quadratic_slope(const ModelParameters *p, double v) {
 static Forces forces(const ModelParameters *p, const ModelDerived *d, const Geometry *g,
                      double vx, double vy) {
     Forces f;
-    const double kx = p->radialXFactor, half = 0.5 * d->Kr;
-    const double f1 = half * pull(g->stretch[LINE_RADIAL1]);
-    const double f2 = half * pull(g->stretch[LINE_RADIAL2]);
+    const double kx = p->radialXFactor;
+    double k[2];
+    radial_stiffnesses(p, d, k);
+    const double f1 = k[0] * pull(g->stretch[LINE_RADIAL1]);
+    const double f2 = k[1] * pull(g->stretch[LINE_RADIAL2]);
     const double ft = g->Kt * pull(g->stretch[LINE_TENSION]);
     f.radial1[0] = -kx * f1 * g->c1;
     f.radial1[1] = -f1 * g->s1;
@@ -206,7 +234,11 @@ void model_outputs(const ModelParameters *p, const ModelDerived *d, const ModelI
     {
         const double e1 = pull(g.stretch[LINE_RADIAL1]), e2 = pull(g.stretch[LINE_RADIAL2]);
         const double et = pull(g.stretch[LINE_TENSION]);
-        o->energyElastic = 0.25 * d->Kr * (e1 * e1 + e2 * e2) + 0.5 * g.Kt * et * et;
+        double k[2];
+        radial_stiffnesses(p, d, k);
+        /* in this order the reference web (k = Kr/2) rounds exactly as 0.25 Kr (e1^2 + e2^2) */
+        o->energyElastic = 0.5 * d->Kr * ((k[0] / d->Kr) * e1 * e1 + (k[1] / d->Kr) * e2 * e2) +
+                           0.5 * g.Kt * et * et;
     }
     o->powerDissipation = held ? 0.0 : drag_power(&f, s[IVX], s[IVY]);
 }
@@ -229,9 +261,10 @@ static void line_gradients(const ModelParameters *p, const ModelDerived *d, cons
     const double refH[2][2] = {{1.0, 0.0}, {0.0, -1.0}};
     const double r1[2] = {x + Lre, y}, r2[2] = {x - Lre, y}, rt[2] = {x, Lte + y};
     const double ht[2] = {x, p->trueTensionDirection ? Lte + y : Lte - y};
-    double G1[2][2], G2[2][2], Gt[2][2];
-    line_force_gradient(0.5 * d->Kr, g->stretch[LINE_RADIAL1], r1, g->lr1, r1, I, G1);
-    line_force_gradient(0.5 * d->Kr, g->stretch[LINE_RADIAL2], r2, g->lr2, r2, I, G2);
+    double G1[2][2], G2[2][2], Gt[2][2], k[2];
+    radial_stiffnesses(p, d, k);
+    line_force_gradient(k[0], g->stretch[LINE_RADIAL1], r1, g->lr1, r1, I, G1);
+    line_force_gradient(k[1], g->stretch[LINE_RADIAL2], r2, g->lr2, r2, I, G2);
     line_force_gradient(g->Kt, g->stretch[LINE_TENSION], rt, g->lt, ht,
                         p->trueTensionDirection ? I : refH, Gt);
     for (int j = 0; j < 2; j++) {

@@ -23,6 +23,9 @@ DEFAULTS = {
     "radial.length": 0.045,
     "radial.stiffnessScale": 1.0,
     "radial.xFactor": 0.08,
+    "radial.stiffnessAsymmetry": 0.0,
+    "radial1.restLengthChange": 0.0,
+    "radial2.restLengthChange": 0.0,
     "capture.segmentsPerRadial": 13,
     "capture.segmentLength": 6.5e-3,
     "tension.E": 3.5e9,
@@ -151,10 +154,20 @@ def stretches(p, x, y):
     """
     l_re = p["radial.restLength"]
     l_te = p["tension.restLength"]
-    rest = np.array([l_re, l_re, l_te])
-    excess = np.array([y * y + x * (2.0 * l_re + x), y * y + x * (x - 2.0 * l_re),
+    d1, d2 = p["radial1.restLengthChange"], p["radial2.restLengthChange"]
+    rest = np.array([*_radial_rest_lengths(p), l_te])
+    # a radial of rest length Lre + d: l² − (Lre + d)² = (l² − Lre²) − d (2 Lre + d)
+    excess = np.array([y * y + x * (2.0 * l_re + x) - d1 * (2.0 * l_re + d1),
+                       y * y + x * (x - 2.0 * l_re) - d2 * (2.0 * l_re + d2),
                        x * x + y * (2.0 * l_te + y)])
     return excess / (lengths(p, x, y) + rest)
+
+
+def _radial_rest_lengths(p):
+    """Rest lengths of radial 1 and radial 2: Lre plus each one's change (anchors stay at
+    ∓Lre)."""
+    l_re = p["radial.restLength"]
+    return l_re + p["radial1.restLengthChange"], l_re + p["radial2.restLengthChange"]
 
 
 def tautness(p, x, y):
@@ -175,6 +188,16 @@ def tautness(p, x, y):
     return np.heaviside(stretches(p, x, y), 0.5)
 
 
+def _radial_stiffnesses(p):
+    """Stiffness of radial 1 and radial 2: (1 + a) Kr/2 and (1 - a) Kr/2, a the asymmetry,
+    each as K = E A / L for its own rest length L (Kr is for Lre)."""
+    a = p["radial.stiffnessAsymmetry"]
+    half = 0.5 * derived(p)["radial.stiffness"]
+    l_re = p["radial.restLength"]
+    rest1, rest2 = _radial_rest_lengths(p)
+    return (1.0 + a) * half * l_re / rest1, (1.0 - a) * half * l_re / rest2
+
+
 def _line_forces(p, x, y, taut):
     """Radial and tension forces on the spider, keyed by force output name."""
     l_re = p["radial.restLength"]
@@ -182,8 +205,9 @@ def _line_forces(p, x, y, taut):
     c = derived(p)
     lr1, lr2, lt = lengths(p, x, y)
     d1, d2, dt = stretches(p, x, y)
-    f1 = 0.5 * c["radial.stiffness"] * d1 * taut[0]
-    f2 = 0.5 * c["radial.stiffness"] * d2 * taut[1]
+    k1, k2 = _radial_stiffnesses(p)
+    f1 = k1 * d1 * taut[0]
+    f2 = k2 * d2 * taut[1]
     ft = c["tension.stiffness"] * dt * taut[2]
     kx = p["radial.xFactor"]
     ct = (l_te + y) / lt if p["formulation.trueTensionDirection"] else (l_te - y) / lt
@@ -283,10 +307,9 @@ def kinetic_energy(p, state):
 
 
 def elastic_energy(p, state):
-    """Elastic energy [J] of the taut lines: ½(Kr/2)Δ1²Θ1 + ½(Kr/2)Δ2²Θ2 + ½KtΔt²Θt."""
-    c = derived(p)
-    k = np.array([0.5 * c["radial.stiffness"], 0.5 * c["radial.stiffness"],
-                  c["tension.stiffness"]])
+    """Elastic energy [J] of the taut lines: ½k1Δ1²Θ1 + ½k2Δ2²Θ2 + ½KtΔt²Θt (k1 = k2 = Kr/2
+    for symmetric radials)."""
+    k = np.array([*_radial_stiffnesses(p), derived(p)["tension.stiffness"]])
     d = stretches(p, state[0], state[2])
     return float(np.sum(0.5 * k * d ** 2 * np.heaviside(d, 0.5)))
 

@@ -13,6 +13,8 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 import reference_model as rm
 
@@ -26,6 +28,13 @@ SINGLE_SWITCHES = {
     "signedQuadraticDrag": (("formulation.signedQuadraticDrag", True),),
     "xFactor1": (("radial.xFactor", 1.0),),
 }
+#: Radial 1 carries 1.3 Kr/2 and radial 2 0.7 Kr/2 (not a switch of MODEL.md section 4: the
+#: field analysis's asymmetric radials, `slingctl analysis models`).
+ASYMMETRIC = (("radial.stiffnessAsymmetry", 0.3),)
+#: Radials of their own rest lengths (the field analysis's rest-length changes): radial 1 1 mm
+#: longer than Lre (slack at the rest point), radial 2 1 mm shorter (taut there); every regime
+#: of REGIMES lies in _random_state's box.
+REST_LENGTHS = (("radial1.restLengthChange", 1e-3), ("radial2.restLengthChange", -1e-3))
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y", "energy.dissipated")
 DERIVATIVES = tuple(f"der({name})" for name in STATES)
 OUTPUTS = STATES + ("acceleration.x", "acceleration.y") + rm.FORCE_NAMES + (
@@ -116,6 +125,16 @@ def test_cs_each_formulation_switch_matches_reference(fmu_paths, fmi, switch):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
+@pytest.mark.parametrize("overrides", [ASYMMETRIC, CONSISTENT + ASYMMETRIC, REST_LENGTHS,
+                                       CONSISTENT + ASYMMETRIC + REST_LENGTHS],
+                         ids=["reference", "consistent", "rest lengths",
+                              "consistent rest lengths"])
+def test_cs_asymmetric_radials_match_reference(fmu_paths, fmi, overrides):
+    result = _cs(fmu_paths[fmi], SIMULATIONS["sim2"] + overrides)
+    assert _max_position_error(result, _reference(SIMULATIONS["sim2"] + overrides)) < TRAJECTORY_TOL
+
+
+@pytest.mark.parametrize("fmi", FMI_VERSIONS)
 def test_cs_consistent_formulation_matches_reference(fmu_paths, fmi):
     result = _cs(fmu_paths[fmi], CONSISTENT)
     assert _max_position_error(result, _reference(CONSISTENT)) < TRAJECTORY_TOL
@@ -172,7 +191,8 @@ def test_energy_conserved_without_drag(fmu_paths, fmi):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
-@pytest.mark.parametrize("overrides", [(), CONSISTENT], ids=["reference", "consistent"])
+@pytest.mark.parametrize("overrides", [(), CONSISTENT, ASYMMETRIC, ASYMMETRIC + REST_LENGTHS],
+                         ids=["reference", "consistent", "asymmetric", "rest lengths"])
 def test_energy_outputs_match_reference_at_fmu_states(fmu_paths, fmi, overrides):
     """energy.kinetic, energy.elastic to 1e-12 · E0; power.dissipation to 1e-12 of its peak."""
     result = _cs(fmu_paths[fmi], overrides)
@@ -211,7 +231,8 @@ def test_mass_times_acceleration_is_sum_of_forces(fmu_paths, fmi, overrides):
 
 
 @pytest.mark.parametrize("fmi", FMI_VERSIONS)
-@pytest.mark.parametrize("overrides", [(), CONSISTENT], ids=["reference", "consistent"])
+@pytest.mark.parametrize("overrides", [(), CONSISTENT, ASYMMETRIC, ASYMMETRIC + REST_LENGTHS],
+                         ids=["reference", "consistent", "asymmetric", "rest lengths"])
 def test_force_outputs_match_reference_at_fmu_states(fmu_paths, fmi, overrides):
     """Every force output equals the reference force at the FMU's state to 1e-10 · Σ|F|."""
     result = _cs(fmu_paths[fmi], overrides)
@@ -286,7 +307,8 @@ REGIMES = {
     "radial2-slack-arrest": (True, False, True),
 }
 FORMULATIONS = {"reference": (), "consistent": CONSISTENT,
-                "signedQuadratic": SINGLE_SWITCHES["signedQuadraticDrag"]}
+                "signedQuadratic": SINGLE_SWITCHES["signedQuadraticDrag"],
+                "rest lengths": ASYMMETRIC + REST_LENGTHS}
 ME_TIME = 0.05
 
 
@@ -442,3 +464,47 @@ def test_derivatives_and_directional_derivatives(model_exchange, fmi, formulatio
     jacobian = me.jacobian()
     _assert_jacobians_close(jacobian, rm.jacobian_fd(p, state, FD_STEPS), 1e-6)
     _assert_jacobians_close(jacobian, me.jacobian_fd(state), 1e-6)
+
+
+#: Valid radial shapes (the fit ranges of `slingctl analysis models`): asymmetry a, rest-length
+#: changes from 30 % prestrain to 10 % slack [m].
+RADIAL_SHAPES = st.fixed_dictionaries({
+    "radial.stiffnessAsymmetry": st.floats(-0.95, 0.95),
+    "radial1.restLengthChange": st.floats(-0.03395 * 0.3 / 1.3, 0.1 * 0.03395),
+    "radial2.restLengthChange": st.floats(-0.03395 * 0.3 / 1.3, 0.1 * 0.03395)})
+
+
+@settings(max_examples=100, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fmi=st.sampled_from(FMI_VERSIONS), consistent=st.booleans(), shape=RADIAL_SHAPES,
+       seed=st.integers(0, 2**32 - 1))
+def test_derivatives_of_random_radial_shapes_match_reference(fmu_paths, unzipdirs, fmi,
+                                                             consistent, shape, seed):
+    """Random stiffness asymmetry and rest-length changes, at a random state away from every
+    kink: der(...) equals the reference RHS to 1e-10 of its scale, getDirectionalDerivative the
+    reference's central differences to 1e-6 (as test_derivatives_and_directional_derivatives)."""
+    overrides = (CONSISTENT if consistent else ()) + tuple(shape.items())
+    p = rm.parameters(dict(overrides))
+    rng = np.random.default_rng(seed)
+    x, y = rng.uniform(-2e-3, 2e-3), rng.uniform(-10e-3, 6e-3)
+    state = np.array([x, rng.uniform(-0.5, 0.5), y, rng.uniform(-1.5, 1.5), 0.0])
+    assume(np.abs(rm.stretches(p, x, y)).min() > REGIME_MARGIN)
+    assume(min(abs(state[1]), abs(state[3])) > 0.01)
+    me = _ModelExchange(fmu_paths[fmi], unzipdirs[fmi], overrides)
+    try:
+        me.set_state(ME_TIME, state)
+        residual = np.abs(me.derivatives() - rm.rhs(p, state))
+        assert np.all(residual <= 1e-10 * _rhs_scale(p, state))
+        _assert_jacobians_close(me.jacobian(), rm.jacobian_fd(p, state, FD_STEPS), 1e-6)
+    finally:
+        me.close()
+
+
+@settings(max_examples=20, deadline=None)
+@given(fmi=st.sampled_from(FMI_VERSIONS), shape=RADIAL_SHAPES)
+def test_cs_random_radial_shapes_match_reference(fmu_paths, fmi, shape):
+    """A Simulation 2 launch (50 ms) with random stiffness asymmetry and rest-length changes:
+    the FMU's positions equal the reference's to 1e-11 m."""
+    overrides = SIMULATIONS["sim2"] + tuple(shape.items())
+    result = _cs(fmu_paths[fmi], overrides, stop=0.05)
+    assert _max_position_error(result, _reference(overrides, stop=0.05)) < 1e-11

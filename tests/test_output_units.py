@@ -92,7 +92,7 @@ def _unitless_numbers(node, units: dict, where: str = "", unit: str | None = Non
 @pytest.mark.parametrize("name", ["report/report.json", "sobol/study.json", "fig45/fig45.json",
                                   "fig67/summary.json", "fit/fit.json",
                                   "formulations/formulations.json",
-                                  "sensitivity/sensitivity.json"])
+                                  "sensitivity/sensitivity.json", "models/models.json"])
 def test_every_number_of_a_json_document_has_a_unit(outputs, name):
     """claims.json is not among them: each claim's numbers are its evidence, named as the
     claim words it (claims.md), not quantities of one kind."""

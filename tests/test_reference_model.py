@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import reference_model as rm
@@ -125,6 +127,50 @@ def test_consistent_line_forces_are_minus_elastic_energy_gradient(state):
         grad = (rm.elastic_energy(p, s + e) - rm.elastic_energy(p, s - e)) / (2 * h)
         total = sum(f[n] for n in rm.FORCE_NAMES if n.endswith(axis))
         assert total == pytest.approx(-grad, rel=1e-6)
+
+
+#: Valid radial shapes of the field analysis: asymmetry a, rest-length changes (m) of radials 1
+#: and 2 (from 30 % prestrain to 10 % slack, the fit ranges of `slingctl analysis models`).
+ASYMMETRY = st.floats(-0.95, 0.95)
+REST_LENGTH_CHANGE = st.floats(-0.03395 * 0.3 / 1.3, 0.1 * 0.03395)
+
+
+@settings(max_examples=40, deadline=None)
+@given(a=ASYMMETRY, d1=REST_LENGTH_CHANGE, d2=REST_LENGTH_CHANGE,
+       x=st.floats(-2e-3, 2e-3), y=st.floats(-10e-3, 6e-3))
+def test_line_forces_of_own_rest_lengths_are_minus_elastic_energy_gradient(a, d1, d2, x, y):
+    """Radials of their own stiffness and rest length (consistent formulation, no drag): the
+    line forces are minus the gradient of the elastic energy, to 1e-6 of the largest force."""
+    p = rm.parameters(rm.CONSISTENT, NO_DRAG, {"radial.stiffnessAsymmetry": a,
+                                               "radial1.restLengthChange": d1,
+                                               "radial2.restLengthChange": d2})
+    h = 1e-9
+    assume(np.abs(rm.stretches(p, x, y)).min() > 10 * h)  # one regime within the differences
+    s = np.array([x, 0.1, y, 0.3, 0.0])
+    f = rm.forces(p, s)
+    scale = max(abs(v) for v in f.values())
+    assume(scale > 0.0)
+    for axis, index in (("x", 0), ("y", 2)):
+        e = np.zeros(5)
+        e[index] = h
+        grad = (rm.elastic_energy(p, s + e) - rm.elastic_energy(p, s - e)) / (2 * h)
+        total = sum(f[n] for n in rm.FORCE_NAMES if n.endswith(axis))
+        assert abs(total + grad) <= 1e-6 * scale
+
+
+@given(a=ASYMMETRY, d1=REST_LENGTH_CHANGE, d2=REST_LENGTH_CHANGE)
+def test_radials_are_slack_exactly_beyond_their_own_rest_lengths(a, d1, d2):
+    """At the rest point (0, 0) radial i is as long as Lre: its stretch is -d_i, its force
+    (1 ± a) Kr/2 · Lre/(Lre + d_i) times that when taut, and 0 when slack."""
+    p = rm.parameters({"radial.stiffnessAsymmetry": a, "radial1.restLengthChange": d1,
+                       "radial2.restLengthChange": d2})
+    l_re, kr = p["radial.restLength"], rm.derived(p)["radial.stiffness"]
+    assert rm.stretches(p, 0.0, 0.0)[:2] == pytest.approx([-d1, -d2], rel=1e-12, abs=1e-18)
+    f = rm.forces(p, np.zeros(5))
+    for name, sign, d in (("force.radial1.x", -1.0, d1), ("force.radial2.x", 1.0, d2)):
+        k = (1.0 - sign * a) * 0.5 * kr * l_re / (l_re + d)
+        expected = sign * p["radial.xFactor"] * k * max(-d, 0.0)
+        assert f[name] == pytest.approx(expected, rel=1e-12, abs=1e-300)
 
 
 def test_reference_x_drag_anti_damps_below_rest_point():

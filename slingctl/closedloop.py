@@ -178,8 +178,16 @@ class Design:
     def controller_parameters(self, travel: float = TRAVEL, rate: float = RATE_LIMIT) -> dict:
         """The controller FMU's parameter values for this design and these limits."""
         return {"controller.kp": self.kp, "controller.td": self.td, "controller.tf": self.tf,
-                "controller.samplePeriod": self.sample_period, "controller.outputMin": -travel,
-                "controller.outputMax": travel, "controller.rateLimit": rate}
+                **loop_parameters(self.sample_period, travel, rate)}
+
+
+def loop_parameters(sample_period: float, travel: float = TRAVEL,
+                    rate: float = RATE_LIMIT) -> dict:
+    """The controller FMU's parameter values that belong to the loop, not to a controller's
+    gains: its sample period (s) and the spider's line limits, travel either way (m) and rate
+    (m/s)."""
+    return {"controller.samplePeriod": sample_period, "controller.outputMin": -travel,
+            "controller.outputMax": travel, "controller.rateLimit": rate}
 
 
 def arrest(values: Mapping, fmu: Path | None = None) -> Arrest:

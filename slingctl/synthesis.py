@@ -93,9 +93,7 @@ class Synthesis:
                               rate: float = cl.RATE_LIMIT) -> dict:
         """The controller FMU's parameter values for this controller and these limits."""
         return {"controller.kp": self.kp, "controller.ti": self.ti, "controller.td": self.td,
-                "controller.tf": self.tf, "controller.samplePeriod": self.sample_period,
-                "controller.outputMin": -travel, "controller.outputMax": travel,
-                "controller.rateLimit": rate}
+                "controller.tf": self.tf, **cl.loop_parameters(self.sample_period, travel, rate)}
 
 
 def _plant(model: cl.Arrest, sample_period: float) -> control.StateSpace:

@@ -202,6 +202,8 @@ CASES = [
     ("closedloop-controller-set-twice", ["closedloop", "--controller-set", "controller.kp=1",
                                          "--controller-set", "controller.kp=2"],
      "controller.kp is set twice"),
+    ("closedloop-no-design-tf", ["closedloop", "--no-design", "--tf", "1ms"],
+     "--tf does not apply with --no-design (it is the design's filter"),
     ("describe-with-others", ["sweep", "--describe", "existing.csv", *GRID, "--workers", "2"],
      "takes no other option but --json: drop --grid, --workers"),
     ("sweep-seed-without-sample", ["sweep", *GRID, "--seed", "3", "-o", "s.csv", *QUICK],

@@ -79,6 +79,17 @@ def _runner(args: argparse.Namespace):
     return nullcontext(None)
 
 
+def command_options(args: argparse.Namespace) -> list[str]:
+    """The Monte Carlo options as given, each value with every digit, for a command line that
+    draws the same sets (the runner options leave the results as they are: none)."""
+    import shlex
+    if not args.monte_carlo:
+        return []
+    return [f"--monte-carlo {args.monte_carlo}", f"--tolerance {float(args.tolerance)!r}",
+            *(f"--tolerance-on {shlex.quote(name)}" for name in args.tolerance_on),
+            f"--seed {args.seed}", *(f"--require {shlex.quote(text)}" for text in args.require)]
+
+
 def run(args: argparse.Namespace, loop, step: float, stop_time: float, progress) -> dict | None:
     """The Monte Carlo the options ask for (None without --monte-carlo)."""
     if not args.monte_carlo:

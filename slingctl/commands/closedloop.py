@@ -36,10 +36,49 @@ def _cell(source, field: str, factor: float) -> str:
     return "n/a" if not math.isfinite(value) else f"{value * factor:.4g}"
 
 
-def _controller_values(args, design: cl.Design | None) -> dict:
-    values = design.controller_parameters(args.travel, args.rate) if design else {}
-    values.update(params.resolve(cl.controller_fmu(), "sim1", None, args.controller_set))
-    return values
+def _controller_values(args, design: cl.Design | None, sample_period: float) -> dict:
+    """The controller's parameter values: the design's gains (none with --no-design), the
+    loop's sample period and line limits (--sample-period, --travel, --rate, with or without a
+    design), then --controller-set over them."""
+    values = (design.controller_parameters(args.travel, args.rate) if design
+              else cl.loop_parameters(sample_period, args.travel, args.rate))
+    return params.resolve(cl.controller_fmu(), "sim1", values, args.controller_set)
+
+
+#: Units the printed controller shows its parameters in, by their SI unit: (unit, factor).
+SHOWN_UNITS = {"s": ("ms", 1e3), "m": ("mm", 1e3), "1": ("", 1.0)}
+
+
+def controller_text(controller: dict) -> str:
+    """Every controller parameter `controller` sets, in the FMU's order, with 12 significant
+    digits (``kp = 0.2, td = 77.7001953125 ms, ...``): typed back, it runs the same loop to
+    about 1e-12 (:func:`rerun_command` gives every digit)."""
+    known = params.settable(cl.controller_fmu())
+    parts = []
+    for name in (n for n in known if n in controller):
+        unit, factor = SHOWN_UNITS.get(known[name].unit, (known[name].unit, 1.0))
+        parts.append(f"{name.removeprefix('controller.')} = "
+                     f"{float(controller[name]) * factor:.12g}{' ' + unit if unit else ''}")
+    return ", ".join(parts)
+
+
+def rerun_command(args, controller: dict, step: float, stop_time: float) -> str:
+    """The `slingctl closedloop --no-design` command that runs the same loop again: the web's
+    --preset and --set options, the step and horizon, the closed loop's target and Monte Carlo
+    options as given, and every controller parameter that is set, each with every digit (a
+    float's shortest exact spelling), so that it reproduces every achieved number exactly."""
+    import shlex
+    known = params.settable(cl.controller_fmu())
+    words = ["slingctl closedloop --no-design", f"--preset {args.preset}",
+             *(f"--set {shlex.quote(a)}" for a in args.assignments),
+             f"--step {float(step)!r}", f"--stop-time {float(stop_time)!r}"]
+    target = getattr(args, "target", cl.TARGET_OVERSHOOT)
+    if target != cl.TARGET_OVERSHOOT:
+        words.append(f"--target {float(target)!r}")
+    words += _robustness.command_options(args)
+    words += [f"--controller-set {name}={float(controller[name])!r}"
+              for name in known if name in controller]
+    return " ".join(words)
 
 
 def _prediction(web_values: dict, controller: dict) -> tuple:
@@ -63,10 +102,17 @@ def print_table(columns: dict) -> None:
         print(f"{label:30s}" + "".join(f"{_cell(s, field, factor):>19s}" for s in columns.values()))
 
 
+def print_controller(result: dict) -> None:
+    """The controller line and, for a loop made from options, the command that runs it
+    again."""
+    print(f"controller: {controller_text(result['controller'])}; communication step "
+          f"{result['step'] * 1e3:.12g} ms")
+    if result["command"]:
+        print(f"run it again: {result['command']}")
+
+
 def _print(result: dict) -> None:
-    kp, td, tf, ts = result["gains"]
-    print(f"controller: kp = {kp:.4g}, td = {td * 1e3:.4g} ms, tf = {tf * 1e3:.4g} ms, "
-          f"Ts = {ts * 1e3:.4g} ms; communication step {result['step'] * 1e3:.4g} ms")
+    print_controller(result)
     closed = result["table"]["closed, linear"]
     print(f"loop (linear arrest): gain margin {result['gain_margin_db']:.3g} dB, phase margin "
           f"{result['phase_margin_deg']:.3g} deg, closed loop {closed.stability}")
@@ -105,6 +151,9 @@ def run(args: argparse.Namespace) -> int:
     if args.ssp_in:
         _common.refuse_options(args, LOOP_OPTIONS, "to --run, which runs the SSP as it is "
                                "(its parameters and stop time)")
+    if args.no_design:
+        _common.refuse_options(args, ("--tf",), "with --no-design (it is the design's filter; "
+                               "set the controller's with --controller-set controller.tf=...)")
     _check_limits(args)
     step = args.step
     sample_period = args.sample_period or step
@@ -127,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
             _robustness.check(args, cl.web_fmu(), web_values)
             design = None if args.no_design else cl.design(
                 web_values, target=args.target, sample_period=sample_period, tf=args.tf)
-            controller = _controller_values(args, design)
+            controller = _controller_values(args, design, sample_period)
             loop = cl.system(web_values, controller, stop_time=args.stop_time)
             system = read_ssp(write_ssp(Path(tmp) / "closedloop.ssp", loop), Path(tmp) / "ssp")
         stop = args.stop_time if args.ssp_in is None else system.stop_time
@@ -136,7 +185,9 @@ def run(args: argparse.Namespace) -> int:
         runs = cl.co_simulate(system, step, stop)
         open_run, closed_run, free_run = (runs.achieved[k] for k in ("open", "closed",
                                                                       "no limits"))
-        result = {"step": step, "gains": gains, "gain_margin_db": gm, "phase_margin_deg": pm,
+        result = {"step": step, "gains": gains, "controller": controller,
+                  "command": "" if args.ssp_in else rerun_command(args, controller, step, stop),
+                  "gain_margin_db": gm, "phase_margin_deg": pm,
                   "table": {"open, linear": open_prediction, "open, achieved": open_run,
                             "closed, linear": closed_prediction, "closed, achieved": closed_run,
                             "closed, no limits": free_run},
@@ -155,7 +206,7 @@ def run(args: argparse.Namespace) -> int:
                 shutil.copyfile(Path(tmp) / "closedloop.ssp", path)
     if args.json:
         _common.print_json({**result, "table": {k: asdict(v) for k, v in result["table"].items()},
-                            "web": web_values, "controller": controller})
+                            "web": web_values})
     else:
         _print(result)
     return 0
@@ -175,25 +226,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--set", dest="assignments", action="append", default=[],
                         metavar="NAME=VALUE", help="set a web parameter (repeatable)")
     parser.add_argument("--controller-set", action="append", default=[], metavar="NAME=VALUE",
-                        help="set a controller parameter, overriding the design (repeatable), "
-                             "e.g. controller.kp=0.5")
+                        help="set a controller parameter, overriding the design and --travel, "
+                             "--rate, --sample-period (repeatable), e.g. controller.kp=0.5 or "
+                             "controller.outputMax=4mm")
     parser.add_argument("--no-design", action="store_true",
-                        help="use the controller's defaults and --controller-set, no design")
+                        help="no design: the controller's gains are its defaults (none) and "
+                             "--controller-set; --travel, --rate and --sample-period still "
+                             "apply (they are the loop's), --tf is refused. The command's "
+                             "'run it again' line is this form of the run")
     parser.add_argument("--target", type=fraction_type("--target", positive=True),
                         default=cl.TARGET_OVERSHOOT, metavar="OVERSHOOT",
                         help="design target: overshoot, e.g. 10%% or the fraction 0.1 "
                              "(default 10 %%)")
     parser.add_argument("--travel", type=quantity_type("m", "--travel"), default=cl.TRAVEL,
-                        help="line travel limit either way, in m or with a unit, e.g. 3mm "
-                             "(default 3e-3)")
+                        help="the spider's line travel limit either way, in m or with a unit, "
+                             "e.g. 3mm (default 3e-3); the loop's, with or without a design")
     parser.add_argument("--rate", type=quantity_type("m/s", "--rate"), default=cl.RATE_LIMIT,
-                        help="line rate limit, in m/s or with a unit, e.g. 500mm/s (default 0.5)")
+                        help="the spider's line rate limit, in m/s or with a unit, e.g. "
+                             "500mm/s (default 0.5); the loop's, with or without a design")
     parser.add_argument("--step", type=quantity_type("s", "--step"), default=cl.SAMPLE_PERIOD,
                         help="communication step, in s or with a unit, e.g. 0.5ms "
                              "(default 5e-4)")
     parser.add_argument("--sample-period", type=quantity_type("s", "--sample-period"),
                         help="controller sample period, in s or with a unit: a multiple of "
-                             "--step (default: --step)")
+                             "--step (default: --step); the loop's, with or without a design")
     parser.add_argument("--tf", type=quantity_type("s", "--tf"), metavar="TIME",
                         help="the design's derivative filter time constant, in s or with a "
                              "unit, e.g. 0.5ms (default: the sample period)")

@@ -83,13 +83,10 @@ def _verdict(synthesis, runs) -> list[str]:
 
 
 def _print(result: dict, synthesis) -> None:
-    from .closedloop import print_table
+    from .closedloop import print_controller, print_table
     print(f"synthesis ({synthesis.method}) on the linear arrest: "
           + ", ".join(f"{k} = {v}" for k, v in _design_text(synthesis).items()))
-    print(f"controller: kp = {synthesis.kp:.4g}, td = {synthesis.td * 1e3:.4g} ms, ti = "
-          f"{synthesis.ti * 1e3:.4g} ms, tf = {synthesis.tf * 1e3:.4g} ms, Ts = "
-          f"{synthesis.sample_period * 1e3:.4g} ms; communication step "
-          f"{result['step'] * 1e3:.4g} ms")
+    print_controller(result)
     for line in synthesis.realised:
         print(f"realised: {line}")
     print(f"loop (linear arrest): gain margin {synthesis.gain_margin_db:.3g} dB, phase margin "
@@ -125,6 +122,7 @@ def run(args: argparse.Namespace) -> int:
     from ..master import steps
     from ..ssp import read_ssp, write_ssp
     from ..synthesis import figure
+    from .closedloop import rerun_command
 
     step = args.step
     args.sample_period_s = args.sample_period or step
@@ -149,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
                             cl.system(web_values, controller, stop_time=args.stop_time))
         loop = read_ssp(written, Path(tmp) / "ssp")
         runs = cl.co_simulate(loop, step, args.stop_time, progress)
-        result = {"method": args.method, "step": step,
+        result = {"method": args.method, "step": step, "controller": controller,
+                  "command": rerun_command(args, controller, step, args.stop_time),
                   "table": {"open, linear": synthesis.open_loop,
                             "open, achieved": runs.achieved["open"],
                             "closed, linear": synthesis.closed_loop,
@@ -171,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
                           if k not in ("open_loop", "closed_loop")}
         _common.print_json({**result, "synthesis": synthesis_data,
                             "table": {k: asdict(v) for k, v in result["table"].items()},
-                            "web": web_values, "controller": controller})
+                            "web": web_values})
     else:
         _print(result, synthesis)
     return 0

@@ -2,7 +2,7 @@
 
 Build (from the project root, after ``python build_fmu.py``)::
 
-    python -m sphinx -W --keep-going -b html docs build/docs
+    python -m sphinx -W --keep-going -b html docs build/docs/html
 
 The site is fully offline: MathJax is bundled (sphinx-mathjax-offline), no intersphinx, no web
 fonts, no widget JavaScript from a CDN. The lessons are MyST-markdown notebooks that myst-nb

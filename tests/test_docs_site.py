@@ -58,6 +58,22 @@ def text_of(path: Path) -> str:
     return re.sub(r"\s+", " ", " ".join(parser.parts))
 
 
+def test_every_documented_build_command_writes_where_the_dashboard_serves():
+    """Issue 26 item 9: the Getting started page built the site into build/docs, the dashboard's
+    /docs/ serves build/docs/html (404). Every docs build command the README and docs show must
+    write where :data:`slingctl.dashboard.docsite.SITE` looks."""
+    from slingctl.dashboard import docsite
+    texts = [ROOT / "README.md", ROOT / "docs" / "conf.py", *sorted((ROOT / "docs").glob("*.md"))]
+    served = docsite.SITE.relative_to(ROOT).as_posix()
+    found = []
+    for path in texts:
+        for match in re.finditer(r"sphinx -W --keep-going -b html docs (\S+)", path.read_text()):
+            found.append((path.name, match.group(1)))
+    assert len(found) >= 3
+    assert all(target == served for _, target in found), found
+    assert served in docsite.BUILD_COMMAND
+
+
 def test_every_page_is_built(site):
     missing = [page for page in PAGES if not (site / f"{page}.html").is_file()]
     assert not missing, f"pages not built: {missing}"

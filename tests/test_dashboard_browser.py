@@ -19,7 +19,7 @@ import pytest
 from playwright.sync_api import sync_playwright
 from werkzeug.serving import make_server
 
-from slingctl.dashboard import controls, tables
+from slingctl.dashboard import controls, tables, teaching, teachview
 from slingctl.dashboard.app import Dashboard, create_app
 from slingctl.dashboard.browser import launch_chromium
 from slingctl.dashboard.run import analyse, preset_parameters
@@ -540,4 +540,222 @@ def test_a_refusal_does_not_stop_the_last_accepted_design_from_being_drawn(held,
     assert "5000 GPa refused" in page.inner_text("#refusals")  # ... and the refusal stays
     container = page.locator(box("radial.E")).locator("xpath=..")
     assert "refused" in container.get_attribute("class").split()
+    context.close()
+
+
+# --- issue 26 item 1: the page shows the design it plotted -----------------------------------
+
+KNOBS = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
+EDITED = (*KNOBS, "radial.E")
+#: Values typed in the random sequences: the box's display unit; negative ones and 20000 lie
+#: outside every edited parameter's declared range (refused).
+TYPED = (0.5, 2, 3, 5, 0.25, 1, 1.5, -5, 20000)
+CONTROLS_BY_NAME = {c.name: c for c in controls.CONTROLS}
+
+
+class PageModel:
+    """What the page must show after a sequence of actions: the boxes as typed, the refused
+    ones, and the last accepted design (every box and switch, display units)."""
+
+    def __init__(self, sim, preset="sim1"):
+        self.sim, self.variables = sim, sim.variables
+        self.load(preset)
+
+    def load(self, preset, multiples=None):
+        shown = controls.display_values(preset_parameters(self.sim, preset))
+        self.preset = preset
+        self.boxes = {**shown["numbers"], **(multiples or {})}
+        self.switches = sorted(shown["switches"])
+        self.refused = set()
+        self.design = dict(self.boxes)
+
+    def type(self, name, value):
+        self.boxes[name] = value
+        info, control = self.variables[name], CONTROLS_BY_NAME[name]
+        si = controls.to_si(control, value)
+        if info.min <= si <= info.max:
+            self.refused.discard(name)
+        else:
+            self.refused.add(name)
+        if not self.refused:
+            self.design = dict(self.boxes)
+
+    def cli_args(self):
+        """`slingctl metrics` options of the accepted design (SI values, every control)."""
+        args = ["--preset", "sim1"]
+        for name, value in self.design.items():
+            args += ["--set", f"{name}={controls.to_si(CONTROLS_BY_NAME[name], value)!r}"]
+        for name, _ in controls.SWITCHES:
+            args += ["--set", f"{name}={'true' if name in self.switches else 'false'}"]
+        return args
+
+
+class Settled:
+    """Counts the page's callback requests, to wait until every answer has arrived."""
+
+    def __init__(self, page):
+        self.page, self.pending = page, 0
+        page.on("request", lambda r: self._count(r, 1))
+        page.on("requestfinished", lambda r: self._count(r, -1))
+        page.on("requestfailed", lambda r: self._count(r, -1))
+
+    def _count(self, request, step):
+        if "_dash-update-component" in request.url:
+            self.pending += step
+
+    def wait(self, quiet_ms=600):
+        quiet = 0
+        for _ in range(WAIT_MS // 100):
+            self.page.wait_for_timeout(100)
+            quiet = quiet + 100 if self.pending == 0 else 0
+            if quiet >= quiet_ms:
+                return
+        pytest.fail("the page's requests did not settle")
+
+
+def cli_metrics(fmu, args):
+    """Interpolated metrics and validity of `slingctl metrics ... --json` at the page's grid."""
+    proc = subprocess.run([sys.executable, "-m", "slingctl", "metrics", "--fmu", str(fmu),
+                           "--output-interval", "0.25ms", "--json", *args], cwd=ROOT,
+                          capture_output=True, text=True, check=True)
+    out = json.loads(proc.stdout)
+    metrics = {k: float("nan") if v is None else v for k, v in out["model"]["interpolated"].items()}
+    return metrics, out["validity"]["valid"]
+
+
+def slider_place(page, name):
+    thumb = page.locator(element(controls.slider_id(name)) + " [role=slider]")
+    return float(thumb.get_attribute("aria-valuenow"))
+
+
+CURRENT_Y_MAX = """() => { const d = document.querySelector('#response .js-plotly-plot').data
+    .find(t => t.meta && t.meta.kind === 'y' && t.meta.run === 'current');
+    return Math.max(...d.y); }"""
+
+
+def assert_page_shows(page, model, fmu, cache):
+    """Boxes, refusal marks, sliders, the preset, the metrics table and the plotted y(t)
+    against the model, and the table and plot against `slingctl metrics` of its design."""
+    for name, value in model.boxes.items():
+        assert float(page.input_value(box(name))) == pytest.approx(value, rel=1e-12), name
+        classes = page.locator(box(name)).locator("xpath=..").get_attribute("class").split()
+        assert ("refused" in classes) == (name in model.refused), name
+    assert (page.inner_text("#refusals").strip() != "") == bool(model.refused)
+    for name in KNOBS:  # a slider stands at its accepted box, or at the plotted design
+        value = model.boxes[name] if name not in model.refused else model.design[name]
+        assert slider_place(page, name) == pytest.approx(controls.slider_position(value),
+                                                         abs=0.006), name
+    shown_preset = page.inner_text("#" + controls.PRESET_ID).strip()
+    assert shown_preset == controls.PRESET_LABELS[model.preset]
+    key = tuple(model.cli_args())
+    if key not in cache:
+        cache[key] = cli_metrics(fmu, model.cli_args())
+    metrics, _ = cache[key]
+    assert page.inner_text(OVERSHOOT) == tables.format_value(metrics["overshoot"], 100, "%")
+    assert page.inner_text("#metrics--rise_time--current") == tables.format_value(
+        metrics["rise_time"], 1e3, "ms")
+    assert page.evaluate(CURRENT_Y_MAX) == pytest.approx(metrics["peak"] * 1e3, rel=2e-3)
+
+
+def choose_preset(page, preset):
+    page.click("#" + controls.PRESET_ID)
+    page.get_by_role("option", name=controls.PRESET_LABELS[preset], exact=True).click()
+
+
+@pytest.mark.parametrize("seed", [26, 2026])
+def test_random_edits_resets_presets_and_lessons_keep_the_page_on_its_design(
+        server, browser, fmu_paths, seed):
+    """Issue 26 item 1: after Reset or a lesson, typing the value typed before sent nothing
+    (the box said 5, the plots showed x1). A seeded random sequence of box edits (accepted
+    and refused, one after the other without waiting), slider steps, Reset, presets and
+    lesson buttons; after each, the boxes, refusal marks, sliders, preset, tables and the
+    plotted y(t) agree with what was typed and with `slingctl metrics` of that design."""
+    import random
+    rng = random.Random(seed)
+    sim = Simulator(fmu_paths[2])
+    model, cache = PageModel(sim), {}
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    settled = Settled(page)
+    last_typed = {}
+    for step in range(14):
+        action = rng.choice(["edit", "edit", "again", "fast", "reset", "preset", "lesson",
+                             "slider"])
+        if action in ("edit", "again"):
+            name = rng.choice(EDITED)
+            value = (last_typed.get(name) if action == "again" and name in last_typed
+                     else rng.choice(TYPED))
+            set_box(page, name, value)
+            model.type(name, value)
+            last_typed[name] = value
+        elif action == "fast":  # two boxes, the second before the first is answered
+            for name in rng.sample(KNOBS, 2):
+                value = rng.choice(TYPED[:7])
+                set_box(page, name, value)
+                model.type(name, value)
+                last_typed[name] = value
+        elif action == "reset":
+            page.click("#" + controls.RESET_ID)
+            model.load(model.preset)
+        elif action == "preset":
+            preset = rng.choice([p for p in ("sim1", "sim2", "consistent") if p != model.preset])
+            choose_preset(page, preset)
+            model.load(preset)
+        elif action == "lesson":
+            key, _, _, multiples = rng.choice(teaching.LESSONS)
+            tab(page, "Teaching")
+            page.click(element({"role": teachview.LESSON_ID, "name": key}))
+            settled.wait()
+            tab(page, "Step response")
+            model.load(teaching.CHALLENGE_PRESET, {n: multiples.get(n, 1.0)
+                                                   for n in teaching.LESSON_CONTROLS})
+        else:
+            name = rng.choice(KNOBS)
+            if name in model.refused or slider_place(page, name) > 1.8:
+                continue
+            thumb = page.locator(element(controls.slider_id(name)) + " [role=slider]")
+            thumb.focus()
+            thumb.press("PageUp")
+            settled.wait()
+            model.type(name, multiple3(10 ** slider_place(page, name)))
+        settled.wait()
+        try:
+            assert_page_shows(page, model, fmu_paths[2], cache)
+        except AssertionError as exc:
+            raise AssertionError(f"seed {seed}, step {step} ({action}): {exc}") from exc
+    context.close()
+
+
+def multiple3(value):
+    """A slider position's multiple as the page writes it (three significant digits)."""
+    return float(f"{value:.3g}")
+
+
+@pytest.mark.parametrize("between", ["reset", "lesson"])
+def test_a_value_typed_again_after_reset_or_a_lesson_is_plotted(server, browser, fmu_paths,
+                                                                 between):
+    """Issue 26 item 1, as reported: Kr box 5, Enter -> Reset (or Challenge start) -> Kr box 5,
+    Enter sent no request: the box said 5, the plots showed x1."""
+    sim = Simulator(fmu_paths[2])
+    model, cache = PageModel(sim), {}
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    settled = Settled(page)
+    set_box(page, "radial.stiffnessScale", 5)
+    model.type("radial.stiffnessScale", 5)
+    settled.wait()
+    if between == "reset":
+        page.click("#" + controls.RESET_ID)
+        model.load("sim1")
+    else:
+        tab(page, "Teaching")
+        page.click(element({"role": teachview.LESSON_ID, "name": "start"}))
+        settled.wait()
+        tab(page, "Step response")
+        model.load(teaching.CHALLENGE_PRESET)
+    settled.wait()
+    set_box(page, "radial.stiffnessScale", 5)
+    model.type("radial.stiffnessScale", 5)
+    settled.wait()
+    assert_page_shows(page, model, fmu_paths[2], cache)
     context.close()

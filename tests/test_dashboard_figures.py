@@ -246,12 +246,12 @@ def test_equivalents_table_says_where_a_method_does_not_apply(dashboard, sim1):
     # the least-squares fit leaves 7.5 % of the step unexplained for Simulation 1
     assert rows["least-squares"][1].text.startswith("does not apply: rms residual 7.")
     assert rows["least-squares"][1].kind == "na"
-    creeping = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+    creeping = dashboard.analyse({**dashboard.challenge, "stop_time": 0.2,
                                   "web.dragScale": 4.0})
     assert math.isnan(creeping.equivalents[2].zeta)  # a first-order lag: no zeta to give
     assert dict(tables.view_tables(creeping)["equivalents"].rows)["least-squares"][1] \
         .text.startswith("does not apply: the record creeps like a first-order lag")
-    critical = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+    critical = dashboard.analyse({**dashboard.challenge, "stop_time": 0.2,
                                   "web.dragScale": 2.0})
     assert dict(tables.view_tables(critical)["equivalents"].rows)["least-squares"][1] \
         .text.startswith("ζ = 1.0")
@@ -426,7 +426,7 @@ def test_second_order_requirements(sim1):
 
 
 def test_hints_are_launches_and_applying_one_gives_what_it_says(dashboard):
-    start = teaching.lesson_design("start", dashboard.consistent)
+    start = teaching.lesson_design("start", dashboard.challenge)
     design = {**start, "stop_time": 0.2}
     run = dashboard.analyse(design)
     found = teaching.hints(run, design, dashboard.metrics_of)
@@ -445,9 +445,9 @@ def test_hints_are_launches_and_applying_one_gives_what_it_says(dashboard):
 
 def test_lessons_start_from_the_consistent_formulation(dashboard):
     for key, _, _, _ in teaching.LESSONS:
-        design = teaching.lesson_design(key, dashboard.consistent)
+        design = teaching.lesson_design(key, dashboard.challenge)
         assert design["formulation.dragOpposesVelocity"] and design["radial.xFactor"] == 1.0
-    runs = {key: dashboard.analyse({**teaching.lesson_design(key, dashboard.consistent),
+    runs = {key: dashboard.analyse({**teaching.lesson_design(key, dashboard.challenge),
                                     "stop_time": 0.2})
             for key in ("start", "under", "critical", "over", "solution")}
     assert all(r.validity.valid for r in runs.values())

@@ -137,7 +137,8 @@ class Dashboard:
         self.simulator = simulator or Simulator()
         self.variables = settable(self.simulator.fmu)
         self.reference = preset_parameters(self.simulator, "sim1")
-        self.consistent = controls.controlled(preset_parameters(self.simulator, "consistent"))
+        self.challenge = controls.controlled(preset_parameters(self.simulator,
+                                                               teaching.CHALLENGE_PRESET))
         self.field = (analyse_field(field, float(self.reference["spider.bodyLength"]))
                       if field is not None else None)
         self.output_interval = output_interval
@@ -192,7 +193,7 @@ class Dashboard:
 
     def lesson_inputs(self, lesson: str, number_ids: list[dict]) -> tuple[list, list]:
         """Box values and switches of a lesson preset (:data:`teaching.LESSONS`)."""
-        return self._inputs(teaching.lesson_design(lesson, self.consistent), number_ids)
+        return self._inputs(teaching.lesson_design(lesson, self.challenge), number_ids)
 
     @staticmethod
     def _inputs(parameters: Mapping, number_ids: list[dict]) -> tuple[list, list]:
@@ -420,21 +421,22 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
     docsite.register(app.server)                   # /docs/: the lessons the Teaching tab links
     numbers = {"role": controls.NUMBER, "name": ALL}
 
+    # a preset, Reset and a lesson set the boxes in one callback: a lesson also shows its
+    # preset in the dropdown (without choosing it again, which would undo the lesson)
     @app.callback(Output(numbers, "value", allow_duplicate=True),
                   Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
+                  Output(controls.PRESET_ID, "value"),
                   Input(controls.PRESET_ID, "value"), Input(controls.RESET_ID, "n_clicks"),
-                  State(numbers, "id"), prevent_initial_call=True)
-    def _preset(preset, _reset, ids):
-        return dashboard.preset_inputs(preset, ids)
-
-    @app.callback(Output(numbers, "value", allow_duplicate=True),
-                  Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
                   Input({"role": teachview.LESSON_ID, "name": ALL}, "n_clicks"),
                   State(numbers, "id"), prevent_initial_call=True)
-    def _lesson(clicks, ids):
-        if not any(clicks):
-            return no_update, no_update
-        return dashboard.lesson_inputs(ctx.triggered_id["name"], ids)
+    def _preset(preset, _reset, lessons, ids):
+        if isinstance(ctx.triggered_id, dict):
+            if not any(lessons):
+                return no_update, no_update, no_update
+            return (*dashboard.lesson_inputs(ctx.triggered_id["name"], ids),
+                    teaching.CHALLENGE_PRESET if preset != teaching.CHALLENGE_PRESET
+                    else no_update)
+        return (*dashboard.preset_inputs(preset, ids), no_update)
 
     app.clientside_callback(teachview.APPLY_HINT_JS,
                             Output(numbers, "value", allow_duplicate=True),
@@ -448,8 +450,12 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                             Input({"role": controls.SLIDER, "name": MATCH}, "value"),
                             State({"role": controls.NUMBER, "name": MATCH}, "value"),
                             prevent_initial_call=True)
-    app.clientside_callback(controls.BOX_TO_SLIDER_JS, Input(numbers, "value"),
+    app.clientside_callback(controls.box_to_slider_js(dashboard.variables),
+                            Input(numbers, "value"),
                             State({"role": controls.SLIDER, "name": ALL}, "value"),
+                            prevent_initial_call=True)
+    app.clientside_callback(controls.COMMIT_BOX_JS, Input(numbers, "n_submit"),
+                            Input(numbers, "n_blur"), State(numbers, "value"),
                             prevent_initial_call=True)
 
     @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output(LOCUS, "data"),

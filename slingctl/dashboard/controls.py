@@ -8,6 +8,7 @@ The multiples of the reference stiffness and drag also have a log slider each.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from decimal import Decimal
@@ -156,24 +157,67 @@ function (place, shown) {
 """ % _SLIDER_JS
 
 #: Browser-side callback, boxes -> sliders, with no output (so the redraw, which waits for the
-#: outputs of the boxes' values, does not wait for it): a positive multiple typed into a box
-#: moves its slider (clipped to it), after the current task, unless the slider already stands
-#: where the box came from (the box followed the slider); anything else leaves the slider.
+#: outputs of the boxes' values, does not wait for it): a multiple typed into a box that the
+#: FMU accepts (inside its declared range) moves its slider (clipped to
+#: it), after the current task, unless the slider already stands where the box came from (the
+#: box followed the slider); a refused value leaves the slider at the plotted design.
 BOX_TO_SLIDER_JS = """
 function (shown, places) {
-    %s
+    %(helpers)s
+    const ranges = %(ranges)s;
     const ctx = window.dash_clientside.callback_context;
     const names = ctx.states_list[0].map(s => s.id.name);
     for (const trigger of ctx.triggered) {
         const id = JSON.parse(trigger.prop_id.slice(0, trigger.prop_id.lastIndexOf(".")));
-        const k = names.indexOf(id.name), value = trigger.value;
+        const k = names.indexOf(id.name), value = trigger.value, range = ranges[id.name];
         if (k < 0 || typeof value !== "number" || !(value > 0)) continue;
+        if (range && !(value >= range[0] && value <= range[1])) continue;
         if (places[k] !== null && multiple(places[k]) === value) continue;
         const slider = ctx.states_list[0][k].id;
         setTimeout(() => window.dash_clientside.set_props(slider, {value: position(value)}));
     }
 }
-""" % _SLIDER_JS
+"""
+
+#: Browser-side callback on Enter and on leaving a box (``n_submit``, ``n_blur``), with no
+#: output: the box's value is what its text says. dcc.Input (dash 4.5) reads the value it
+#: compares the text with from the render where ``n_submit`` (or ``n_blur``) last changed, so
+#: after Reset, a lesson, a hint or a slider set the box, typing back the value typed before
+#: sends nothing: the box says 5, the plots show x1. This callback sets the value from the text
+#: (an empty or unreadable text is None: refused) whenever the two differ, and only then, so
+#: an edit dcc.Input did send is not sent twice.
+COMMIT_BOX_JS = """
+function (submits, blurs) {
+    const ctx = window.dash_clientside.callback_context;
+    const ids = ctx.states_list[0].map(s => s.id), values = ctx.states_list[0].map(s => s.value);
+    for (const trigger of ctx.triggered) {
+        const key = trigger.prop_id.slice(0, trigger.prop_id.lastIndexOf("."));
+        const element = document.getElementById(key);
+        if (!element) continue;
+        const k = ids.findIndex(id => id.name === JSON.parse(key).name);
+        const text = element.value.trim();
+        const typed = (text === "" || element.validity.badInput || !isFinite(Number(text)))
+            ? null : Number(text);
+        const held = (typeof values[k] === "number" && isFinite(values[k])) ? values[k] : null;
+        if (k >= 0 && typed !== held) {
+            window.dash_clientside.set_props(ids[k], {value: typed});
+        }
+    }
+}
+"""
+
+
+def box_to_slider_js(variables: Mapping[str, VariableInfo]) -> str:
+    """:data:`BOX_TO_SLIDER_JS` with the FMU's declared range of each multiple with a slider.
+
+    Parameters
+    ----------
+    variables : mapping of str to VariableInfo
+        The FMU's settable parameters (``slingctl.parameters.settable``).
+    """
+    ranges = {c.name: [to_display(c, variables[c.name].min), to_display(c, variables[c.name].max)]
+              for c in CONTROLS if c.log_slider}
+    return BOX_TO_SLIDER_JS % {"helpers": _SLIDER_JS, "ranges": json.dumps(ranges)}
 
 
 def display_values(parameters: Mapping) -> dict:

@@ -76,6 +76,9 @@ TARGETS = (
 TARGETS_BY_KEY = {t.key: t for t in TARGETS}
 MASS_RULE = "Rule: the same spider — its mass stays as in the challenge"
 
+#: The preset the challenge's web is built on: Simulation 1's web in the consistent
+#: formulation (the "challenge web"; every lesson preset changes its multiples only).
+CHALLENGE_PRESET = "consistent"
 #: Lesson presets: key, label, what it shows, multiples of Simulation 1's web in the
 #: consistent formulation.
 LESSONS = (

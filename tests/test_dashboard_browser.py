@@ -388,13 +388,16 @@ def test_the_page_keeps_the_browsers_own_trim_and_number_parsing(server, browser
 
 
 def test_a_change_on_the_teaching_tab_is_one_round_trip(server, browser):
-    """The hint buttons are drawn anew with each redraw, which fires their Apply callback with
-    nothing clicked; it runs in the browser, so a change asks the server once."""
+    """The hint's Apply button is drawn anew (or removed) with each redraw, which fires its
+    callback with nothing clicked; it runs in the browser, and the Search button is part of
+    the page (a button drawn anew would fire the search), so a change asks the server once."""
     context = browser.new_context(viewport={"width": 1500, "height": 1300})
     requests = []
     page = open_page(context, server, requests)
     tab(page, "Teaching")
-    page.wait_for_selector("#hints button", timeout=WAIT_MS)
+    page.wait_for_selector("#" + teachview.HINT_SEARCH_ID, timeout=WAIT_MS)
+    page.click("#" + teachview.HINT_SEARCH_ID)
+    page.wait_for_selector("#hints button.apply", timeout=WAIT_MS)
     page.wait_for_timeout(1000)
     updates = [r for r in requests if "_dash-update-component" in r.url]
     before = len(updates)
@@ -420,7 +423,7 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     start = controls.controlled(preset_parameters(sim, "consistent"))
     run = analyse(sim, start)
     wait_for_text(page, "#targets--overshoot--value",
-                  f"{run.metrics.overshoot * 100:.1f} %")
+                  f"{run.metrics.overshoot * 100:.2f} %")
     y = page.evaluate("""() => document.querySelector('#teach-response .js-plotly-plot').data
         .find(t => t.meta.kind === 'y' && t.meta.run === 'current').y.length""")
     assert y > 100  # y(t) is drawn beside the targets
@@ -430,12 +433,20 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     assert region == 1
     assert page.locator("#teach-splane .js-fill").count() >= 1  # drawn, shaded
 
-    # a computed hint, applied, moves its target to the value it announced
-    hint = page.inner_text("#hint-overshoot")
-    announced = re.search(r"overshoot [\d.]+ % → ([\d.]+) %", hint).group(1)
-    page.locator("#hints button").first.click()
-    wait_for_text(page, "#targets--overshoot--value", f"{announced} %")
-    assert float(announced) < run.metrics.overshoot * 100
+    # the hint: `slingctl design`'s nearest design; applied, every target is met (issue 26
+    # item 5: the old single-knob hints cycled) and nothing is left to hint
+    page.click("#" + teachview.HINT_SEARCH_ID)
+    page.wait_for_selector("#hint-text", timeout=WAIT_MS)
+    hint = page.inner_text("#hint-text")
+    assert "tension-line stiffness" in hint and "at the cost of" in hint
+    announced = float(re.search(r"overshoot [\d.]+ % → ([\d.]+) %", hint).group(1))
+    page.locator("#hints button.apply").click()
+    page.wait_for_function("document.querySelector('#targets').innerText"
+                           ".includes('3 of 3 met')", timeout=WAIT_MS)
+    wait_for_text(page, "#hints", "Every target is met.")
+    shown = percent(page.inner_text("#targets--overshoot--value"))
+    assert shown == pytest.approx(announced, abs=0.006) and shown < 10
+    announced = f"{shown:.1f}"
 
     # predict, then reveal
     page.get_by_label("predict, then reveal").check()
@@ -449,8 +460,44 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
                            ".startsWith('Revealed')", timeout=WAIT_MS)
     text = page.inner_text("#prediction")
     assert f"overshoot: predicted 20 %, actual {announced} %, error " \
-        f"{20 - float(announced):+.1f} %" in text
+        f"{20 - float(announced):+.1f} pp" in text
     assert "settling: predicted 30 ms" in text
+    context.close()
+
+
+def test_predict_mode_hides_the_run_on_every_tab(server, browser):
+    """Issue 26 item 9: "predict, then reveal" hid only the Teaching tab; the Step response
+    tab's plot and tables and the root locus showed the answer."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1300})
+    page = open_page(context, server)
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    tab(page, "Teaching")
+    page.wait_for_selector("#teach-splane .js-plotly-plot", timeout=WAIT_MS)
+    page.get_by_label("predict, then reveal").check()
+    page.wait_for_function("document.querySelector('#prediction').innerText.includes('Reveal')",
+                           timeout=WAIT_MS)
+    shown_kinds = """(id) => document.querySelector('#' + id + ' .js-plotly-plot').data
+        .filter(t => t.meta && t.meta.run === 'current' && t.visible !== false)
+        .map(t => t.meta.kind)"""
+    assert "locus" not in page.evaluate(shown_kinds, "teach-splane")
+    tab(page, "Step response")
+    page.wait_for_function(f"!({shown_kinds})('response').includes('y')", timeout=WAIT_MS)
+    assert set(page.evaluate(shown_kinds, "response")) <= {"axis"}
+    assert set(page.evaluate(shown_kinds, "splane")) <= {"zeta-grid", "wn-grid", "axis"}
+    assert page.locator(OVERSHOOT).count() == 0
+    assert "Hidden until Reveal" in page.inner_text("#metrics")
+    tab(page, "Motion")
+    page.wait_for_selector("#path .js-plotly-plot", timeout=WAIT_MS)
+    page.wait_for_timeout(500)
+    assert set(page.evaluate(shown_kinds, "path")) <= {"axis"}
+    tab(page, "Teaching")
+    page.click("#reveal")
+    tab(page, "Step response")
+    page.wait_for_selector(OVERSHOOT, timeout=WAIT_MS)
+    assert "y" in page.evaluate(shown_kinds, "response")
+    assert page.is_checked("#" + teachview.PREDICT_ID + " input")  # the mode outlives tabs
+    assert not errors
     context.close()
 
 

@@ -6,6 +6,7 @@ import base64
 import io
 import json
 import math
+import re
 import zipfile
 
 import numpy as np
@@ -396,7 +397,7 @@ def test_app_builds_and_serves_its_scripts_locally(dashboard):
 def test_teaching_targets_limits_margins_and_the_mass_rule(dashboard, sim1):
     verdicts = {v.target.key: v for v in teaching.assess(sim1)}
     assert not verdicts["overshoot"].met and verdicts["overshoot"].kind == "fail"
-    assert verdicts["overshoot"].margin == "-15.6 %"
+    assert verdicts["overshoot"].margin == "-15.55 pp"  # percentage points (issue 26 item 10)
     assert not verdicts["settling"].met and verdicts["rise"].met
     tuned = dashboard.analyse({**dashboard.initial_design(), **TUNED})
     assert all(v.met for v in teaching.assess(tuned))
@@ -425,22 +426,43 @@ def test_second_order_requirements(sim1):
     assert np.abs(s).min() >= need.sigma_min / 1.0 - 1e-9
 
 
-def test_hints_are_launches_and_applying_one_gives_what_it_says(dashboard):
-    start = teaching.lesson_design("start", dashboard.challenge)
-    design = {**start, "stop_time": 0.2}
+def test_the_hint_converges_and_says_what_it_trades(dashboard):
+    """Issue 26 item 5: applying the old hints cycled (drag x1.5 <-> x2.25) and none changed
+    Kt. The hint is `slingctl design`'s answer: applied, every target is met and nothing is
+    left to hint; its before/after numbers are the two launches' metrics."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
     run = dashboard.analyse(design)
-    found = teaching.hints(run, design, dashboard.metrics_of)
-    failing = {v.target.key for v in teaching.assess(run) if not v.met}
-    assert failing == {"overshoot", "settling"} and {h.target for h in found} <= failing
-    assert found
-    for hint in found:
-        applied = dashboard.analyse({**design, hint.name: hint.value})
-        for key, (before, after) in hint.effects.items():
-            metric = {t.key: t.metric for t in teaching.TARGETS}[key]
-            assert getattr(applied.metrics, metric) == pytest.approx(after, rel=1e-12)
-        before, after = hint.effects[hint.target]
-        assert after < before  # it moves its target the right way
-        assert f"×{hint.value:g}" in hint.text()
+    hint = dashboard.hint(design)
+    assert hint.result.answer is not None and hint.launches > 100
+    changed = {name for name, value in hint.values.items() if value != design[name]}
+    assert "tension.stiffnessScale" in changed
+    applied = dashboard.analyse({**design, **hint.values})
+    assert all(v.met for v in teaching.assess(applied))   # converged: nothing left to hint
+    block = teachview.hint_block(None, applied.metrics, 0, False)
+    assert block[0].children == "Every target is met."
+    text = hint.text(run.metrics)
+    for target, before, after in hint.effects(run.metrics):
+        assert after == pytest.approx(getattr(applied.metrics, target.metric), rel=2e-3)
+        assert f"{target.key} {target.shown(before, 2)} → {target.shown(after, 2)}" in text
+    assert "at the cost of rise" in text          # what it trades: a slower rise
+    assert "✘" not in text
+    assert dashboard.hint(design) is hint          # remembered: a second ask costs nothing
+
+
+def test_a_closest_miss_marks_the_targets_it_misses(dashboard):
+    """With the radial lines at a tenth the rise target is out of reach of every knob within
+    x0.1-x10 of this design: the hint is the closest miss, and marks what it misses."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2,
+              "radial.stiffnessScale": 0.02}
+    run = dashboard.analyse(design)
+    hint = dashboard.hint(design)
+    assert hint.result.answer is None
+    text = hint.text(run.metrics)
+    assert text.startswith("No design within") and "✘" in text
+    missed = [t.key for t, _, after in hint.effects(run.metrics) if not teaching.meets(t, after)]
+    assert missed
+    for key in missed:
+        assert re.search(rf"\b{key} [^,;]* → [^,;]*✘", text), key
 
 
 def test_lessons_start_from_the_consistent_formulation(dashboard):
@@ -460,7 +482,7 @@ def test_lessons_start_from_the_consistent_formulation(dashboard):
 
 def test_prediction_text(sim1):
     text = teachview.prediction_text(sim1, 20, 50)
-    assert "overshoot: predicted 20 %, actual 25.6 %, error -5.6 %" in text
+    assert "overshoot: predicted 20 %, actual 25.6 %, error -5.6 pp" in text
     assert "settling: predicted 50 ms, actual 66.9 ms, error -16.9 ms" in text
 
 
@@ -517,7 +539,8 @@ def test_no_target_is_met_by_a_run_that_is_not_physical(dashboard):
     rows = dict(teaching.targets_table(verdicts).rows)
     assert rows["overshoot"][4].text == "✘ not physical"
     assert teaching.equivalent(wild) is None
-    assert teaching.hints(wild, {}, dashboard.metrics_of) == []
+    block = teachview.hint_block(None, wild.metrics, 3, False, wild.validity.valid)
+    assert "not a physical launch" in block[0].children
 
 
 def test_poles_table_gives_damp_per_pole_and_what_each_point_is(sim1, fmu_paths):

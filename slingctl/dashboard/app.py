@@ -32,9 +32,9 @@ from ..parameters import settable
 from ..rootlocus import poles_vs_parameter
 from ..simulator import Simulator
 from ..validity import check_failure
-from . import controls, docsite, export, figures, ordering, tables, teaching, teachview
-from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
-                  preset_parameters)
+from . import (controls, docsite, export, figures, hints, ordering, tables, teaching,
+               teachview)
+from .run import OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, preset_parameters
 
 DESIGN, PINNED, REVEALED, DRAWN, LOCUS = "design", "pinned", "revealed", "drawn", "locus"
 #: The page's tabs and the figures each shows; only the visible tab's views are redrawn.
@@ -50,8 +50,10 @@ STATIC_LAYOUT = ("title", "height", "template", "margin", "legend", "uirevision"
 EXPLORE_VIEWS = ("response", "splane", "metrics", "equivalents", "poles", "pins")
 MOTION_VIEWS = ("path", "forces")
 TEACHING_VIEWS = ("teach-response", "teach-splane", "targets", "mass-rule", "coefficients",
-                  "requirements", "hints", "prediction")
-VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS
+                  "requirements", "hints")
+#: Views above the tabs, redrawn with every tab's.
+COMMON_VIEWS = ("prediction",)
+VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS + COMMON_VIEWS
 FIGURE_VIEWS = {name for names in TABS.values() for name in names}
 PAGE_STYLE = """
 body { font-family: Arial, sans-serif; margin: 0; color: #222; background: #fafafa; }
@@ -145,6 +147,7 @@ class Dashboard:
         self._lock = threading.Lock()
         self._cache: OrderedDict = OrderedDict()
         self._loci: OrderedDict = OrderedDict()
+        self._hints = hints.HintCache()
 
     # -- runs ------------------------------------------------------------------------------------
 
@@ -166,15 +169,19 @@ class Dashboard:
         """The analysed launches of a design and of the pinned designs."""
         return self.analyse(design), [self.analyse(p) for p in pinned or []]
 
-    def metrics_of(self, design: Mapping):
-        """Step metrics of a design's launch (no linearisation), None if it fails."""
-        values, stop = _split(design)
-        try:
-            with self._lock:
-                return launch_metrics(self.simulator, values, stop_time=stop,
-                                      output_interval=self.output_interval)[3]
-        except SlingctlError:
-            return None
+    def hint(self, design: Mapping) -> hints.Hint:
+        """The hint search of a design (:func:`.hints.search`, remembered; it launches with
+        its own simulator, so other sessions do not wait for it)."""
+        values, _ = _split(design)
+        return self._hints.get(values) or self._hints.put(
+            hints.search(self.simulator.fmu, values))
+
+    def hint_view(self, design: Mapping) -> list:
+        """The Hints block after a search of `design` (its run analysed, or remembered)."""
+        run = self.analyse(design)
+        failing = sum(not v.met for v in teaching.assess(run))
+        return teachview.hint_block(self.hint(design), run.metrics, failing, False,
+                                    run.validity.valid)
 
     @property
     def reference_mass(self) -> float:
@@ -240,6 +247,8 @@ class Dashboard:
         computed = time.perf_counter()
         time_range = controls.ZOOMS.get(zoom, controls.ZOOMS["all"])[1]
         views = dict.fromkeys(VIEWS, no_update)
+        # predict mode hides the run on every tab until it is revealed
+        hidden = predict and (revealed is None or dict(revealed) != dict(design))
         if tab == "explore":
             views.update(self._explore(run, pins, design, pinned or [], time_range, points))
         elif tab == "motion":
@@ -247,9 +256,11 @@ class Dashboard:
                                                   time_range=time_range),
                          forces=figures.forces_figure(run, time_range=time_range))
         else:
-            hidden = predict and (revealed is None or dict(revealed) != dict(design))
-            views.update(self._teaching(run, pins, design, time_range, hidden, predict,
-                                        predictions, locus_control))
+            views.update(self._teaching(run, pins, design, time_range, hidden, locus_control))
+        if hidden and tab != "teaching":
+            views.update(_hidden(views, TABS[tab], run))
+        views["prediction"] = ("Enter your predictions, then press Reveal." if hidden else
+                               teachview.prediction_text(run, *predictions) if predict else "")
         if patch:
             views = {k: _patched(v) if k in FIGURE_VIEWS and v is not no_update else v
                      for k, v in views.items()}
@@ -289,27 +300,24 @@ class Dashboard:
                     self._loci.popitem(last=False)
             return self._loci[key]
 
-    def _teaching(self, run, pins, design, time_range, hidden, predict, predictions,
-                  locus_control) -> dict:
+    def _teaching(self, run, pins, design, time_range, hidden, locus_control) -> dict:
         verdicts = teaching.assess(run)
         failing = [v for v in verdicts if not v.met]
-        found = [] if hidden else teaching.hints(run, design, self.metrics_of)
         si = self.simulator.calculated_parameters(
             _split(design)[0],
             [name for name, *_ in teachview.COEFFICIENTS])
-        prediction = ("Enter your predictions, then press Reveal." if hidden else
-                      teachview.prediction_text(run, *predictions) if predict else "")
         return {
             "teach-response": teachview.response(run, pins, time_range, hidden),
             "teach-splane": teachview.splane(run, pins, hidden,
-                                             self.locus(design, locus_control)),
+                                             None if hidden else self.locus(design,
+                                                                            locus_control)),
             "targets": tables.page_html(teaching.targets_table(verdicts, hidden)),
             "mass-rule": teachview.mass_rule(run, self.reference_mass),
             "coefficients": tables.page_html(teachview.coefficients_table(run, si)),
             "requirements": tables.page_html(teaching.requirements_table(run, verdicts,
                                                                          hidden)),
-            "hints": teachview.hint_buttons(found, len(failing), hidden, run.validity.valid),
-            "prediction": prediction}
+            "hints": teachview.hint_block(self._hints.get(_split(design)[0]), run.metrics,
+                                          len(failing), hidden, run.validity.valid)}
 
     @staticmethod
     def pin(trigger: str | None, design: Mapping, pinned: list | None) -> list:
@@ -349,6 +357,21 @@ def _message(validity) -> list:
     return [html.B(f"{title}: "), html.Span(validity.reason.rstrip(". ") + ".",
                                                           id="message-reason"),
             html.Br(), html.B("What to do: "), html.Span(validity.advice, id="message-advice")]
+
+
+def _hidden(views: Mapping, figure_names, run: Run) -> dict:
+    """A tab's views in predict mode before the reveal: its figures without the run's
+    results, its result tables replaced by a note (the pinned designs' table stays)."""
+    ranges = {"response": figures.hidden_step_range(run)}
+    out = {name: figures.hide_current(views[name], teachview.HIDDEN_TITLE, ranges.get(name))
+           for name in figure_names}
+    out.update({name: f'<p class="note">{teachview.HIDDEN_NOTE}</p>'  # a table place's HTML
+                for name in HIDDEN_TABLES if views.get(name, no_update) is not no_update})
+    return out
+
+
+#: Tables of the run's results, hidden in predict mode.
+HIDDEN_TABLES = ("metrics", "equivalents", "poles")
 
 
 def _patched(figure: dict) -> Patch:
@@ -395,7 +418,7 @@ def layout(dashboard: Dashboard) -> html.Div:
                      className="sidebar"),
             html.Div([
                 html.Div(id="refusals"), html.Div(id="message", className="message"),
-                html.Div(id="status"),
+                html.Div(id="status"), teachview.predict_row(),
                 dcc.Loading(html.Div([dcc.Download(id="download-html"),
                                       dcc.Download(id="download-png")]), type="dot"),
                 dcc.Tabs([dcc.Tab(explore, label="Step response", value="explore"),
@@ -497,6 +520,12 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         now_drawn = sorted({*(drawn or []), tab})
         return (design, now_drawn if now_drawn != drawn else no_update,
                 locus if locus != last_locus else no_update, *cleared, *out)
+
+    @app.callback(Output("hints", "children", allow_duplicate=True),
+                  Input(teachview.HINT_SEARCH_ID, "n_clicks"), State(DESIGN, "data"),
+                  prevent_initial_call=True)
+    def _hint(clicks, design):
+        return dashboard.hint_view(design) if clicks else no_update
 
     @app.callback(Output(REVEALED, "data"), Input(teachview.REVEAL_ID, "n_clicks"),
                   State(DESIGN, "data"), prevent_initial_call=True)

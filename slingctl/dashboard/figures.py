@@ -114,6 +114,42 @@ def _scatter(x, y, name: str, kind: str, which: str, **style) -> dict:
             "meta": {"kind": kind, "run": which}, **style}
 
 
+#: Trace kinds that frame a figure rather than show a run's result (kept in predict mode).
+FRAME_KINDS = ("axis", "zeta-grid", "wn-grid", "region")
+
+
+def hide_current(fig: dict, note: str, value_range=None) -> dict:
+    """Predict mode: the current run's results in `fig` made invisible (the frame, the
+    pinned runs and the field record stay) and a note across the plot that says why (an
+    annotation: a redraw's patch carries it, unlike the title). `value_range` replaces the
+    y-axis range, which was fitted to the hidden values. Changes and returns `fig`."""
+    pairs = set()
+    for trace in fig["data"]:
+        if trace["meta"]["run"] == CURRENT and trace["meta"]["kind"] not in FRAME_KINDS:
+            trace["visible"] = False
+            pairs.add((trace.get("xaxis", "x"), trace.get("yaxis", "y")))
+    # one transparent point per subplot, so that an axis left without a visible trace still
+    # ranges itself (plotly.js draws NaN paths otherwise)
+    fig["data"] = fig["data"] + [
+        _scatter([0.0], [0.0], "", "axis", CURRENT, xaxis=x, yaxis=y, mode="markers",
+                 showlegend=False, hoverinfo="skip", marker={"opacity": 0})
+        for x, y in sorted(pairs)]
+    fig["layout"]["annotations"] = [*fig["layout"].get("annotations", []), {
+        "xref": "paper", "yref": "paper", "x": 0.5, "y": 0.5, "text": note,
+        "showarrow": False, "font": {"size": 15, "color": "#555555"},
+        "bgcolor": "rgba(255,255,255,0.85)"}]
+    if value_range is not None:
+        fig["layout"]["yaxis"] = {**fig["layout"]["yaxis"], "range": list(value_range)}
+    return fig
+
+
+def hidden_step_range(run: Run) -> tuple[float, float]:
+    """A y(t) axis range that tells nothing of the hidden run: -10 % to 200 % of the step
+    (known from the release point), mm."""
+    step = run.metrics.step * MM
+    return -0.1 * step, 2.0 * step
+
+
 def pin_line(k: int) -> dict:
     """Line style of the k-th pinned run (grey, dashed or dotted)."""
     return {**LINE[PINNED], "dash": PIN_DASHES[k % len(PIN_DASHES)]}

@@ -138,7 +138,7 @@ def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = O
 def launch_metrics(simulator: Simulator, values: Mapping, *,
                    output_interval: float = OUTPUT_INTERVAL,
                    stop_time: float = STOP_TIME) -> tuple:
-    """One launch and its step metrics only (what the teaching hints need).
+    """One launch and its step metrics (before the linearisation of :func:`analyse`).
 
     Returns
     -------

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Mapping
 
 from ..equivalent import does_not_apply
 from ..metrics import zeta_from_overshoot
@@ -22,15 +22,14 @@ from .run import Run
 
 #: Relative change of the spider's mass still counted as "unchanged".
 MASS_TOLERANCE = 1e-9
+#: Decimals of the targets table (a 9.97 % overshoot is met: it must not read 10.0 %).
+SHOWN_DIGITS = 2
 #: A met target within this fraction of its limit is drawn as "close".
 CLOSE_FRACTION = 0.1
-#: What a hint tries: each of these controls times each factor, one launch each.
+#: The web's knobs: what a hint may change (:mod:`.hints`) and the root locus follows.
 HINT_CONTROLS = (("radial.stiffnessScale", "radial stiffness"),
                  ("tension.stiffnessScale", "tension-line stiffness"),
                  ("web.dragScale", "web drag"))
-HINT_FACTORS = (1.5, 1 / 1.5)
-#: Significant digits of a hint's new value (the page's box then holds exactly what was tried).
-HINT_DIGITS = 3
 
 
 @dataclass(frozen=True)
@@ -60,9 +59,14 @@ class Target:
     unit: str
     factor: float
 
-    def shown(self, value: float) -> str:
+    @property
+    def difference_unit(self) -> str:
+        """The unit of a difference of two values: percentage points for a percentage."""
+        return "pp" if self.unit == "%" else self.unit
+
+    def shown(self, value: float, digits: int = 1) -> str:
         """A value of the metric in the display unit ("—" when it does not exist)."""
-        return f"{value * self.factor:.1f} {self.unit}" if math.isfinite(value) else "—"
+        return f"{value * self.factor:.{digits}f} {self.unit}" if math.isfinite(value) else "—"
 
 
 TARGETS = (
@@ -121,7 +125,8 @@ class Verdict:
         """Limit minus value in the display unit, signed ("—" when undefined)."""
         if not math.isfinite(self.value):
             return "—"
-        return f"{(self.target.limit - self.value) * self.target.factor:+.1f} {self.target.unit}"
+        return (f"{(self.target.limit - self.value) * self.target.factor:+.{SHOWN_DIGITS}f} "
+                f"{self.target.difference_unit}")
 
     @property
     def kind(self) -> str:
@@ -138,7 +143,7 @@ def assess(run: Run) -> list[Verdict]:
     out = []
     for target in TARGETS:
         value = float(getattr(run.metrics, target.metric))
-        met = run.validity.valid and _meets(target, value)
+        met = run.validity.valid and meets(target, value)
         why = ("" if run.validity.valid else NOT_PHYSICAL)
         out.append(Verdict(target, value, met, why or run.metrics.reasons.get(target.metric, "")))
     return out
@@ -160,10 +165,11 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
     for v in verdicts:
         failed = "✘ not physical" if v.why == NOT_PHYSICAL else "✘ not met"
         status = "?" if hidden else ("✔ met" if v.met else failed)
-        value = "?" if hidden else (v.target.shown(v.value) if math.isfinite(v.value)
+        value = "?" if hidden else (v.target.shown(v.value, SHOWN_DIGITS)
+                                    if math.isfinite(v.value)
                                     else v.why or "—")
         rows.append((v.target.key, (
-            tables.Cell(v.target.text), tables.Cell(f"< {v.target.shown(v.target.limit)}"),
+            tables.Cell(v.target.text), tables.Cell(f"< {v.target.shown(v.target.limit, SHOWN_DIGITS)}"),
             tables.Cell(value), tables.Cell("?" if hidden else v.margin),
             tables.Cell(status, kind="" if hidden else v.kind))))
     met = "?" if hidden else sum(v.met for v in verdicts)
@@ -266,96 +272,9 @@ def requirements_table(run: Run, verdicts: list[Verdict], hidden: bool = False) 
                         "the launch.")
 
 
-# -- hints -----------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Hint:
-    """One computed suggestion: set `name` to `value`, and what that did in a launch.
-
-    Attributes
-    ----------
-    target : str
-        The failing target's key this hint moves.
-    name, label : str
-        The control (an FMU scale parameter) and what the page calls it.
-    old, value : float
-        Its current and suggested multiple.
-    effects : dict
-        ``{target key: (value before, value after)}`` for every target, SI.
-    """
-
-    target: str
-    name: str
-    label: str
-    old: float
-    value: float
-    effects: dict
-
-    def text(self) -> str:
-        """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 10.9 %; the others: ..."."""
-        by_key = TARGETS_BY_KEY
-        main = by_key[self.target]
-        before, after = self.effects[self.target]
-        parts = [f"{self.label} ×{self.old:g} → ×{self.value:g}: {main.text.split(' (')[0]} "
-                 f"{main.shown(before)} → {main.shown(after)}"]
-        others = [f"{by_key[k].key} {by_key[k].shown(b)} → {by_key[k].shown(a)}"
-                  + ("" if _meets(by_key[k], a) else " ✘")
-                  for k, (b, a) in self.effects.items() if k != self.target]
-        return parts[0] + "; the others: " + ", ".join(others)
-
-
-def _meets(target: Target, value: float) -> bool:
+def meets(target: Target, value: float) -> bool:
+    """Whether a metric's value meets its target (a NaN never does)."""
     return math.isfinite(value) and value < target.limit
-
-
-def _badness(target: Target, value: float) -> float:
-    """How far a value is from meeting its target (inf when the metric does not exist)."""
-    return value / target.limit if math.isfinite(value) else math.inf
-
-
-def hints(run: Run, design: Mapping, metrics_of: Callable[[Mapping], object]) -> list[Hint]:
-    """For each failing target, the single control change that moves it most.
-
-    Parameters
-    ----------
-    run : Run
-        The current launch.
-    design : mapping
-        Its design (the page's values; the tried designs change one scale of it).
-    metrics_of : callable
-        Design -> StepMetrics of its launch (or None if the launch fails): one call per
-        control and factor of :data:`HINT_CONTROLS` x :data:`HINT_FACTORS`.
-
-    Returns
-    -------
-    list of Hint
-        One per failing target for which some change improves it (at most one per target);
-        none for a run that is not valid.
-    """
-    failing = [v for v in assess(run) if not v.met]
-    if not failing or not run.validity.valid:  # no hint starts from a run that is no web
-        return []
-    tried = []
-    for name, label in HINT_CONTROLS:
-        old = float(design[name])
-        for factor in HINT_FACTORS:
-            value = float(f"{old * factor:.{HINT_DIGITS}g}")
-            metrics = metrics_of({**design, name: value})
-            if metrics is not None:
-                tried.append((name, label, old, value, metrics))
-    out = []
-    for verdict in failing:
-        target = verdict.target
-        best = min(tried, key=lambda c: _badness(target, getattr(c[4], target.metric)),
-                   default=None)
-        if best is None or not (_badness(target, getattr(best[4], target.metric))
-                                < _badness(target, verdict.value)):
-            continue
-        name, label, old, value, metrics = best
-        effects = {t.key: (float(getattr(run.metrics, t.metric)),
-                           float(getattr(metrics, t.metric))) for t in TARGETS}
-        out.append(Hint(target.key, name, label, old, value, effects))
-    return out
 
 
 def lesson_design(key: str, consistent: Mapping) -> dict:

@@ -23,7 +23,7 @@ LESSONS_URL = docsite.PREFIX + docsite.LESSONS_PAGE
 LESSON_ID = "lesson"
 HINT = "hint"
 #: Browser-side callback, a hint's Apply button -> the boxes: the button's id carries the
-#: control and its new value. The buttons are drawn anew with each redraw, which fires the
+#: knobs' new values (``"name=value;name=value"``). The buttons are drawn anew with each redraw, which fires the
 #: callback (Dash does for a changed set of ALL-matched inputs) with nothing clicked: no update,
 #: and no round trip to the server.
 APPLY_HINT_JS = """
@@ -32,9 +32,12 @@ function (clicks, ids, values) {
     if (!clicks.some(Boolean) || !chosen) {
         return window.dash_clientside.no_update;
     }
-    return ids.map((id, k) => id.name === chosen.name ? chosen.value : values[k]);
+    const suggested = Object.fromEntries(chosen.value.split(";").map(
+        part => [part.slice(0, part.indexOf("=")), Number(part.slice(part.indexOf("=") + 1))]));
+    return ids.map((id, k) => id.name in suggested ? suggested[id.name] : values[k]);
 }
 """
+HINT_SEARCH_ID = "hint-search"
 PREDICT_ID, PREDICT_OVERSHOOT, PREDICT_SETTLING = "predict", "predict-overshoot", \
     "predict-settling"
 REVEAL_ID = "reveal"
@@ -43,6 +46,31 @@ COEFFICIENTS = (("radial.stiffness", "Kr", "radial.stiffnessScale", "N/m"),
                 ("tension.stiffness", "Kt", "tension.stiffnessScale", "N/m"),
                 ("web.dragCoefficient", "Cw", "web.dragScale", "kg/s"))
 REGION_COLOUR = "#2ca02c"
+#: A figure's note while predict mode hides the run.
+HIDDEN_TITLE = "Predict first: this run is hidden until Reveal"
+#: A table's place while predict mode hides the run.
+HIDDEN_NOTE = "Hidden until Reveal (predict mode, Teaching tab)."
+
+
+def predict_row() -> html.Div:
+    """The "predict, then reveal" controls and the verdict line, above the tabs: the mode hides
+    the run on every tab, and the controls stay mounted (a control inside a tab forgets its
+    value when the tab is left)."""
+    return html.Div([
+        html.Div([
+            dcc.Checklist(id=PREDICT_ID, options=[{"label": " predict, then reveal",
+                                                   "value": "on"}], value=[],
+                          inline=True),
+            html.Label("overshoot (%)", htmlFor=PREDICT_OVERSHOOT),
+            html.Div(dcc.Input(id=PREDICT_OVERSHOOT, type="number", step="any"),
+                     className="guess"),
+            html.Label("settling ±1 BL (ms)", htmlFor=PREDICT_SETTLING),
+            html.Div(dcc.Input(id=PREDICT_SETTLING, type="number", step="any"),
+                     className="guess"),
+            html.Button("Reveal", id=REVEAL_ID),
+        ], className="predict-row"),
+        html.Div(id="prediction", className="prediction"),
+    ])
 
 
 def panel() -> html.Div:
@@ -59,19 +87,6 @@ def panel() -> html.Div:
                        target="_blank"), "."]),
         html.Div([html.Span("Lessons: ", className="label"), *lessons], className="buttons"),
         html.Div([
-            dcc.Checklist(id=PREDICT_ID, options=[{"label": " predict, then reveal",
-                                                   "value": "on"}], value=[],
-                          inline=True),
-            html.Label("overshoot (%)", htmlFor=PREDICT_OVERSHOOT),
-            html.Div(dcc.Input(id=PREDICT_OVERSHOOT, type="number", step="any"),
-                     className="guess"),
-            html.Label("settling ±1 BL (ms)", htmlFor=PREDICT_SETTLING),
-            html.Div(dcc.Input(id=PREDICT_SETTLING, type="number", step="any"),
-                     className="guess"),
-            html.Button("Reveal", id=REVEAL_ID),
-        ], className="predict-row"),
-        html.Div(id="prediction", className="prediction"),
-        html.Div([
             html.Div(dcc.Graph(id="teach-response", config={"displaylogo": False}),
                      className="cell"),
             html.Div([tables.table_place("targets"), html.P(id="mass-rule", className="rule"),
@@ -81,7 +96,10 @@ def panel() -> html.Div:
             html.Div(dcc.Graph(id="teach-splane", config={"displaylogo": False}),
                      className="cell"),
             html.Div([tables.table_place("requirements"), html.H4("Hints from the model"),
-                      html.Div(id="hints")], className="cell"),
+                      html.Button("Search", id=HINT_SEARCH_ID,
+                                  title="slingctl design over the three knobs (×0.1 to ×10 "
+                                  "each): a few hundred launches, a few seconds"),
+                      dcc.Loading(html.Div(id="hints"), type="dot")], className="cell"),
         ], className="graphs"),
         html.Details([html.Summary("What each choice does to ζ and ωn"),
                       *[html.Div([html.H4(title), html.P(text)], className="explanation")
@@ -126,13 +144,8 @@ def response(run: Run, pinned, time_range, hidden: bool) -> dict:
         {"type": "line", "xref": "x", "x0": by_key["rise"].limit * figures.MS,
          "x1": by_key["rise"].limit * figures.MS, "yref": "paper", "y0": 0, "y1": 1,
          "line": {**line, "color": "#9467bd"}, "name": "risen by", "showlegend": True}]
-    if hidden:
-        for trace in fig["data"]:
-            if trace["meta"]["run"] == figures.CURRENT and trace["meta"]["kind"] != "axis":
-                trace["visible"] = False
-        fig["layout"]["title"] = {"text": "Predict first: this run is hidden until Reveal",
-                                  "x": 0.02}
-    return fig
+    return (figures.hide_current(fig, HIDDEN_TITLE, figures.hidden_step_range(run)) if hidden
+            else fig)
 
 
 def _region(need: teaching.Requirements, radius: float) -> dict:
@@ -231,9 +244,21 @@ def coefficients_table(run: Run, si: Mapping) -> tables.Table:
                         (("symbol", ""), ("si", "value"), ("multiple", "multiple")), rows)
 
 
-def hint_buttons(found: list[teaching.Hint], failing: int, hidden: bool,
-                 valid: bool = True) -> list:
-    """The hints as text with an Apply button each."""
+def hint_block(hint, current, failing: int, hidden: bool, valid: bool = True) -> list:
+    """The Hints block: the search's answer for this design with an Apply button, or the
+    button that starts the search (:mod:`.hints`).
+
+    Parameters
+    ----------
+    hint : hints.Hint or None
+        The remembered search of this design (None: not searched yet).
+    current : StepMetrics
+        This run's metrics.
+    failing : int
+        Targets this run misses.
+    hidden, valid : bool
+        Predict mode before the reveal; whether the run is a physical launch.
+    """
     if hidden:
         return [html.P("Hints appear after the reveal.", className="note")]
     if not valid:
@@ -241,14 +266,16 @@ def hint_buttons(found: list[teaching.Hint], failing: int, hidden: bool,
                        className="note")]
     if not failing:
         return [html.P("Every target is met.", className="note")]
-    if not found:
-        return [html.P("No single change of ×1.5 or ÷1.5 improves a failing target: combine "
-                       "controls.", className="note")]
-    return [html.Div([html.Button("Apply", id={"role": HINT, "name": h.name, "value": h.value},
-                                  className="apply"),
-                      html.Span(h.text(), className="hint-text",
-                                id=f"hint-{h.target}")], className="hint")
-            for h in found]
+    if hint is None:
+        return [html.P("Search: the nearest design that meets every target, changing radial "
+                       "stiffness, tension-line stiffness and drag together, and what the "
+                       "change buys and costs.", className="note")]
+    text = html.Span(hint.text(current), className="hint-text", id="hint-text")
+    if not hint.changes():
+        return [html.Div(text, className="hint")]
+    value = ";".join(f"{name}={v!r}" for name, v in hint.values.items())
+    return [html.Div([html.Button("Apply", id={"role": HINT, "name": "design", "value": value},
+                                  className="apply"), text], className="hint")]
 
 
 def mass_rule(run: Run, reference_mass: float) -> str:
@@ -263,9 +290,9 @@ def prediction_text(run: Run, overshoot, settling) -> str:
     """The student's predictions against the revealed run, with the errors."""
     parts = []
     m = run.metrics
-    for label, guess, value, factor, unit in (
-            ("overshoot", overshoot, m.overshoot, 100.0, "%"),
-            ("settling", settling, m.settling_time_absolute, 1e3, "ms")):
+    for label, guess, value, factor, unit, difference in (
+            ("overshoot", overshoot, m.overshoot, 100.0, "%", "pp"),
+            ("settling", settling, m.settling_time_absolute, 1e3, "ms", "ms")):
         if not isinstance(guess, (int, float)):
             parts.append(f"{label}: no prediction entered")
             continue
@@ -274,5 +301,5 @@ def prediction_text(run: Run, overshoot, settling) -> str:
             parts.append(f"{label}: predicted {guess:g} {unit}, the run never settles")
             continue
         parts.append(f"{label}: predicted {guess:g} {unit}, actual {actual:.1f} {unit}, "
-                     f"error {guess - actual:+.1f} {unit}")
+                     f"error {guess - actual:+.1f} {difference}")
     return "Revealed — " + "; ".join(parts)

@@ -11,6 +11,8 @@ import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from dash import Patch, no_update
 from plotly.io.json import to_json_plotly
 
@@ -408,12 +410,24 @@ def test_teaching_targets_limits_margins_and_the_mass_rule(dashboard, sim1):
     assert "broken" in teachview.mass_rule(heavier, dashboard.reference_mass)
 
 
+@settings(max_examples=15, deadline=None)
+@given(zeta=st.floats(0.02, 1.98))
+def test_rise_factor_is_the_exact_rise_of_a_second_order_step(zeta):
+    """Issue 26 item 4: the rise requirement used the fit 1 - 0.4167 zeta + 2.917 zeta^2; it is
+    the exact 10-90 % rise, here against python-control's step_info of the same system."""
+    import control
+    t = np.linspace(0.0, 40.0, 40_001)  # omega_n t, steps of 1e-3 (step_info reads samples)
+    info = control.step_info(control.tf([1.0], [1.0, 2.0 * zeta, 1.0]), T=t)
+    assert teaching.rise_factor(zeta) == pytest.approx(info["RiseTime"], abs=1.5e-3)
+
+
 def test_second_order_requirements(sim1):
     need = teaching.requirements(sim1)
     assert need.zeta_min == pytest.approx(0.5912, abs=1e-4)  # 10 % overshoot
     # the +-1 BL band is 1.75/12 of the step: exp(-sigma * 40 ms) = 1.75/12
     assert need.sigma_min == pytest.approx(math.log(12 / 1.75) / 0.040, rel=1e-9)
-    assert need.wn_min(0.5) == pytest.approx((1 - 0.4167 * 0.5 + 2.917 * 0.25) / 0.010)
+    # the exact 10-90 % rise (issue 26 item 4: the fit asked 130 rad/s at 0.4, 177 at 0.59)
+    assert [round(need.wn_min(z)) for z in (0.40, 0.59, 1.0)] == [146, 183, 336]
     zeta, wn, method = teaching.equivalent(sim1)
     assert method == "overshoot" and zeta == pytest.approx(0.398, abs=0.002)
     assert not need.allows(zeta, wn) and need.allows(0.7, 250)

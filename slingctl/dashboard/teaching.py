@@ -11,11 +11,15 @@ drag anti-damps x and, from about three times the reference drag, creates energy
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Mapping
 
-from ..equivalent import does_not_apply
+import numpy as np
+from scipy.optimize import brentq
+
+from ..equivalent import does_not_apply, second_order_step_response
 from ..metrics import zeta_from_overshoot
 from . import tables
 from .run import Run
@@ -180,10 +184,34 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
 
 # -- the second-order reading ----------------------------------------------------------------
 
+#: Damping ratios of the rise-time table (:func:`rise_factor`), and the ωn·t grid each row's
+#: crossings are bracketed on before root finding.
+RISE_TABLE_ZETAS = np.round(np.arange(0.0, 2.0001, 0.01), 2)
+_RISE_GRID = np.linspace(0.0, 60.0, 6001)
+
+
+def _rise_time(zeta: float) -> float:
+    """ωn·tr, the exact 10–90 % rise of the unit second-order step at damping ratio `zeta`:
+    the first crossings of 0.1 and 0.9, bracketed on a grid and refined by Brent's method."""
+    def crossing(level):
+        y = second_order_step_response(_RISE_GRID, zeta, 1.0) - level
+        k = int(np.argmax(y >= 0.0))
+        return brentq(lambda a: second_order_step_response([a], zeta, 1.0)[0] - level,
+                       _RISE_GRID[k - 1], _RISE_GRID[k], xtol=1e-12)
+    return crossing(0.9) - crossing(0.1)
+
+
+@functools.cache
+def _rise_table() -> np.ndarray:
+    return np.array([_rise_time(float(z)) for z in RISE_TABLE_ZETAS])
+
+
 def rise_factor(zeta: float) -> float:
-    """ωn·tr of a second-order step's 10–90 % rise, ``1 - 0.4167 ζ + 2.917 ζ²``
-    (the usual fit, good to a few % for 0.3 < ζ < 0.8)."""
-    return 1.0 - 0.4167 * zeta + 2.917 * zeta**2
+    """ωn·tr of a second-order step's 10–90 % rise at damping ratio `zeta` (0 to 2), exact:
+    interpolated in a table computed once from the step response (:func:`_rise_time`;
+    between its 0.01 steps the interpolation is good to 1e-4 relative). The usual fit
+    ``1 - 0.4167 ζ + 2.917 ζ²`` is 11 % low at ζ = 0.4 and 4 % high at ζ = 1."""
+    return float(np.interp(zeta, RISE_TABLE_ZETAS, _rise_table()))
 
 
 @dataclass(frozen=True)
@@ -198,7 +226,7 @@ class Requirements:
         ζωn (1/s) whose envelope ``exp(-ζωn t)`` falls inside the ±1 BL band by the settling
         limit: ``ln(step / BL) / ts``.
     rise_time : float
-        The rise limit, s: ωn ≥ :func:`rise_factor` (ζ) / tr.
+        The rise limit, s: ωn ≥ :func:`rise_factor` (ζ) / tr (exact, not the usual fit).
     """
 
     zeta_min: float

@@ -11,10 +11,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 import traceback
 
-from . import __version__, commands, poolserver
+from . import __version__, commands, console, poolserver
 from .errors import bug_report, user_message
 
 EPILOG = """examples:
@@ -35,8 +36,22 @@ EPILOG = """examples:
 """
 
 
+#: A negative number with an optional exponent and unit (``-1``, ``-2.5e-3``, ``-1ms``, ``-5 mm``).
+NEGATIVE_QUANTITY = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\W\d_][\w./*^·µ]*$"
+                               r"|^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line: ``PROG: error: ... (see --help)``."""
+    """An ArgumentParser whose usage errors are one line: ``PROG: error: ... (see --help)``.
+
+    A negative quantity is a value, not an option: ``--stop-time -1ms`` gives -1ms to
+    --stop-time (which says why it is wrong), ``--final-value -5mm`` is accepted.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern knows only plain numbers (-1, -.5); this one also -1e-3, -1ms
+        self._negative_number_matcher = NEGATIVE_QUANTITY
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
@@ -72,8 +87,27 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def given_options(args: argparse.Namespace) -> list[str]:
+    """The options of the command's parser that the command line set (their value is not the
+    default), by their long name, in the parser's order."""
+    parser = args.commands[args.command]
+    return [action.option_strings[-1] for action in parser._actions
+            if action.option_strings and action.dest not in ("help", "version")
+            and getattr(args, action.dest, action.default) != action.default]
+
+
+def _check_fmu_options(args: argparse.Namespace) -> None:
+    """--fmi-version picks a built FMU: beside --fmu (whose own version counts) it would be
+    ignored, so it is refused."""
+    if getattr(args, "fmu", None) is not None and "--fmi-version" in given_options(args):
+        args.commands[args.command].error("--fmi-version picks a built FMU and does not apply "
+                                          "with --fmu (the FMU's own FMI version is used): "
+                                          "drop one of them")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
+    console.use_fallbacks()  # a terminal that lacks ζ or µ gets zeta or u, not a traceback
     argv = sys.argv[1:] if argv is None else argv
     if _command_word(argv) in commands.LOCAL_POOL_COMMANDS and any(
             word.split("=")[0] == "--workers" for word in argv):
@@ -82,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     args, unknown = parser.parse_known_args(argv)
     if unknown:  # said by the command's own parser: "slingctl metrics: error: ..."
         args.commands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
+    _check_fmu_options(args)
     try:
         return int(args.run(args) or 0)
     except BrokenPipeError:  # e.g. `slingctl params | head`

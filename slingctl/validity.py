@@ -299,3 +299,38 @@ def check_failure(message: str) -> Validity:
 def sweep_columns(validity: Validity) -> dict:
     """A sweep row's flag columns: ``valid`` (bool) and ``invalid_reason`` (None if valid)."""
     return {"valid": validity.valid, "invalid_reason": validity.reason or None}
+
+
+#: Young's modulus of spider silk, Pa: the paper's range (MODEL.md section 3, "The paper's
+#: Young's-modulus range for silk is 1-10 GPa").
+SILK_MODULUS = (1e9, 10e9)
+SILK_SOURCE = "MODEL.md section 3: the paper's Young's-modulus range for silk"
+#: The lines whose stiffness the bound applies to: (modulus, stiffness multiple, what it is).
+SILK_LINES = (("radial.E", "radial.stiffnessScale", "radial lines'"),
+              ("tension.E", "tension.stiffnessScale", "tension line's"))
+
+
+def outside_silk(parameters: Mapping, defaults: Mapping) -> list[str]:
+    """The lines whose stiffness no silk can give, one sentence each (empty: all can).
+
+    A line's stiffness is ``scale x E A / L`` (MODEL.md section 2): its effective modulus
+    ``scale x E`` must lie within :data:`SILK_MODULUS`. This is a flag on the design, apart
+    from :func:`check_launch` (the model still describes such a web; no spider builds it).
+
+    Parameters
+    ----------
+    parameters : mapping
+        The launch's parameter values (SI).
+    defaults : mapping
+        As for :func:`check_launch`, for the values not set.
+    """
+    values = _Values(parameters, defaults)
+    low, high = SILK_MODULUS
+    out = []
+    for modulus, scale, what in SILK_LINES:
+        effective = values.get(modulus) * values.get(scale, 1.0)
+        if not low <= effective <= high:
+            out.append(f"the {what} stiffness needs a silk modulus of {effective / 1e9:.3g} GPa "
+                       f"({scale} x {modulus}), outside {low / 1e9:g}-{high / 1e9:g} GPa "
+                       f"({SILK_SOURCE}): no spider's silk makes this web")
+    return out

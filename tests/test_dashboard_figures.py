@@ -588,3 +588,49 @@ def test_poles_table_gives_damp_per_pole_and_what_each_point_is(sim1, fmu_paths)
     assert rows["equilibrium--x-like"]["kind"].text == "switching point"
     assert rows["equilibrium--x-like"]["stability"].text == "marginal"
     assert "Snapshot: the web moves" in table.note and "within 0.0001 of" in table.note
+
+
+# --- issue 26 item 6: advice and flags --------------------------------------------------------
+
+def test_a_slow_launch_is_not_a_solver_failure(dashboard):
+    """Kr x0.01 in the challenge web was "the launch failed ... the solver gave up": it is a
+    slow launch (it does not rise halfway by 200 ms); the page says so and asks for a longer
+    stop time, and at 2 s the same web rises and has its operating points."""
+    design = {**dashboard.challenge, "stop_time": 0.2, "radial.stiffnessScale": 0.01}
+    message, kind, views, *_ = dashboard.redraw(design, [])
+    assert kind == "message flagged" and views == "views"
+    text = " ".join(str(getattr(part, "children", "")) for part in message)
+    assert "Slow launch" in text and "larger stop time" in text and "solver" not in text
+    longer = dashboard.analyse({**design, "stop_time": 2.0})
+    assert not longer.slow and longer.operating_points
+
+
+def test_a_design_no_silk_can_build_is_flagged_and_its_numbers_marked(dashboard):
+    message, kind, *_ = dashboard.redraw({**dashboard.initial_design(),
+                                          "tension.stiffnessScale": 100.0}, [])
+    assert kind == "message flagged"
+    assert "350 GPa" in " ".join(str(getattr(p, "children", "")) for p in message)
+    run = dashboard.analyse({**dashboard.initial_design(), "web.dragScale": 20.0})
+    table = tables.view_tables(run)["metrics"]
+    titles = dict(table.columns)
+    assert titles["current"].startswith("this run ✘")
+    assert all(cells[1].kind == "fail" and "not a physical launch" in cells[1].title
+               for _, cells in table.rows)
+    clean = tables.view_tables(dashboard.analyse(dashboard.initial_design()))["metrics"]
+    assert all(cells[1].kind == "" for _, cells in clean.rows)
+
+
+def test_the_explanations_state_only_relations_the_model_keeps(dashboard, sim1):
+    """"ωn ≈ √(Kr/m)" gave 721 rad/s against the release's 290; the Kt relation holds."""
+    text = " ".join(body for _, body in teachview.EXPLANATIONS)
+    assert "ωn ≈ √(Kr/m)" not in text and "ωn ∝ √(Kr/m)" in text
+    si = dashboard.simulator.calculated_parameters(
+        {k: v for k, v in dashboard.initial_design().items() if k != "stop_time"},
+        ["radial.stiffness", "tension.stiffness"])
+    mass = dashboard.reference_mass
+    release = next(p for p in sim1.operating_points if p.name == "release").mode("y")
+    arrest = next(p for p in sim1.operating_points if p.name == "above rest").mode("y")
+    assert math.sqrt(si["radial.stiffness"] / mass) == pytest.approx(721, abs=1)
+    assert release.wn == pytest.approx(290, abs=3)          # ∝, not ≈
+    assert "arrest's ωn ≈ √(Kt/m)" in text
+    assert arrest.wn == pytest.approx(math.sqrt(si["tension.stiffness"] / mass), rel=0.02)

@@ -210,3 +210,31 @@ def test_metrics_command_reports_validity(fmu_paths, capsys):
     assert "past a radial anchor" in out["validity"]["reason"]
     assert main(["metrics", "--fmu", str(fmu_paths[2])]) == 0
     assert "validity: inside what the formulation represents" in capsys.readouterr().out
+
+
+# --- issue 26 item 6: a design no silk can build is flagged, with the bound's source ---------
+
+@settings(max_examples=40, deadline=None)
+@given(radial=st.floats(0.01, 100.0), tension=st.floats(0.01, 100.0),
+       modulus=st.sampled_from([3.5e9, 4.5e9, 1.2e9]))
+def test_outside_silk_flags_exactly_the_stiffness_no_silk_has(radial, tension, modulus):
+    from slingctl.validity import SILK_MODULUS, outside_silk
+    flags = outside_silk({"radial.stiffnessScale": radial, "tension.stiffnessScale": tension,
+                          "radial.E": modulus, "tension.E": modulus}, {})
+    low, high = SILK_MODULUS
+    expected = [what for what, scale in (("radial", radial), ("tension", tension))
+                if not low <= scale * modulus <= high]
+    assert [f.split()[1] for f in flags] == expected
+    assert all("MODEL.md section 3" in f and "1-10 GPa" in f for f in flags)
+
+
+def test_the_issue_designs_are_flagged_and_the_reference_is_not(fmu_paths):
+    from slingctl.parameters import settable
+    from slingctl.validity import outside_silk
+    variables = settable(fmu_paths[2])
+    assert outside_silk({}, variables) == []
+    for change, line, gpa in (({"radial.stiffnessScale": 100}, "radial", "450"),
+                              ({"tension.stiffnessScale": 0.01}, "tension", "0.035"),
+                              ({"tension.stiffnessScale": 100}, "tension", "350")):
+        (flag,) = outside_silk(change, variables)
+        assert flag.startswith(f"the {line}") and f"{gpa} GPa" in flag

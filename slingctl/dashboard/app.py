@@ -90,6 +90,7 @@ td.fail { background: #fde3e3; color: #9b111e; font-weight: bold; } td.na { colo
 #refusals { color: #b00020; font-weight: bold; min-height: 1em; white-space: pre-line; }
 #message { min-height: 1em; margin: 4px 0; }
 #message.invalid { background: #fff4d6; border: 2px solid #e0a800; padding: 8px 12px; }
+#message.flagged { background: #fff4d6; border: 2px dashed #e0a800; padding: 8px 12px; }
 #message.failed { background: #fde3e3; border: 2px solid #d62728; padding: 8px 12px; }
 #status { color: #555; font-size: 12px; min-height: 1em; }
 .teaching { background: white; padding: 6px 18px; }
@@ -268,10 +269,12 @@ class Dashboard:
         status = (f"launch and analysis {1e3 * (computed - start):.0f} ms, views "
                   f"{1e3 * (drawn - computed):.0f} ms"
                   + (f" — compare mode: {len(pins)} pinned run(s), grey" if pins else ""))
-        if run.validity.valid:
-            message, kind = "", "message"
-        else:
+        if not run.validity.valid:
             message, kind = _message(run.validity), "message invalid"
+        elif run.slow or run.flags:
+            message, kind = _flags_message(run, _split(design)[1]), "message flagged"
+        else:
+            message, kind = "", "message"
         return (message, kind, "views", status, *[views[name] for name in VIEWS])
 
     def _explore(self, run, pins, design, pinned, time_range, points) -> dict:
@@ -292,8 +295,11 @@ class Dashboard:
         key = (name, tuple(sorted(values.items())))
         with self._lock:
             if key not in self._loci:
-                poles = poles_vs_parameter(name, teachview.LOCUS_MULTIPLES,
-                                           base={**values}, fmu=self.simulator.fmu)
+                try:
+                    poles = poles_vs_parameter(name, teachview.LOCUS_MULTIPLES,
+                                               base={**values}, fmu=self.simulator.fmu)
+                except SlingctlError:  # a multiple's launch has no operating points: no locus
+                    poles = {}
                 self._loci[key] = teachview.locus_traces(poles, dict(
                     teaching.HINT_CONTROLS)[name])
                 while len(self._loci) > CACHE_SIZE:
@@ -357,6 +363,25 @@ def _message(validity) -> list:
     return [html.B(f"{title}: "), html.Span(validity.reason.rstrip(". ") + ".",
                                                           id="message-reason"),
             html.Br(), html.B("What to do: "), html.Span(validity.advice, id="message-advice")]
+
+
+def _flags_message(run: Run, stop: float) -> list:
+    """The message for a valid run that is slow, or that no silk can build."""
+    parts = []
+    if run.slow:
+        parts += [html.B("Slow launch: "), html.Span(
+            f"the spider does not rise halfway to the rest point within the stop time "
+            f"({stop * 1e3:g} ms), so the launch has no operating points and no rise time.",
+            id="message-slow"), html.Br(), html.B("What to do: "),
+            html.Span("run it longer: a larger stop time (Run, below the controls).",
+                      id="message-slow-advice"), html.Br()]
+    if run.flags:
+        parts += [html.B("Not a spider's web: "),
+                  html.Span("; ".join(run.flags) + ".", id="message-flags"), html.Br(),
+                  html.B("What to do: "),
+                  html.Span("bring the stiffness multiple back so that multiple × E lies in "
+                            "the silk's range.", id="message-flags-advice")]
+    return parts
 
 
 def _hidden(views: Mapping, figure_names, run: Run) -> dict:

@@ -404,7 +404,7 @@ def splane_figure(run: Run, *, pinned=None, groups=DEFAULT_POINTS) -> dict:
     """
     points = shown_points(run, groups) or list(run.operating_points[:1])
     pinned_points = [(k, shown_points(pin, groups)) for k, pin in enumerate(pins(pinned))]
-    poles = np.concatenate([p.poles for p in points]
+    poles = np.concatenate([np.zeros(0, complex)] + [p.poles for p in points]
                            + [p.poles for _, pts in pinned_points for p in pts])
     x_range, y_range = splane_window(poles)
     data, annotations = splane_grid(x_range, y_range)

@@ -17,7 +17,8 @@ from ..metrics import StepMetrics, step_metrics
 from ..parameters import settable
 from ..simulator import Simulator
 from ..trajectory import Trajectory
-from ..validity import Validity, check_launch
+from ..errors import SlingctlError
+from ..validity import Validity, check_launch, outside_silk
 
 #: Launch horizon of the page, s (MODEL.md section 5: simulations end at 200 ms).
 STOP_TIME = 0.2
@@ -51,6 +52,12 @@ class Run:
     validity : Validity
         Whether the launch stays inside what its formulation represents
         (:func:`slingctl.validity.check_launch`).
+    flags : tuple of str
+        What no spider or silk can be, though the model runs it
+        (:func:`slingctl.validity.outside_silk`).
+    slow : str
+        Why the launch has no operating points (it does not rise halfway to the rest point
+        by the stop time: a slow launch, not a failure), else empty.
     """
 
     parameters: Mapping
@@ -59,6 +66,8 @@ class Run:
     operating_points: tuple
     equivalents: tuple
     validity: Validity
+    flags: tuple = ()
+    slow: str = ""
 
     @property
     def body_length(self) -> float:
@@ -127,12 +136,16 @@ def analyse(simulator: Simulator, values: Mapping, *, output_interval: float = O
     """
     checked, parameters, trajectory, metrics = launch_metrics(
         simulator, values, output_interval=output_interval, stop_time=stop_time)
-    points = linearise(checked, trajectory, fmu=simulator.fmu)
+    try:
+        points, slow = linearise(checked, trajectory, fmu=simulator.fmu), ""
+    except SlingctlError as exc:  # e.g. a launch too slow to rise halfway by the stop time
+        points, slow = [], str(exc)
     equivalents = equivalent_second_order(trajectory, final_value=MODEL_FINAL_VALUE,
                                           operating_points=points)
     return Run(parameters=parameters, trajectory=trajectory, metrics=metrics,
                operating_points=tuple(points), equivalents=tuple(equivalents),
-               validity=check_launch(trajectory, simulator.variables))
+               validity=check_launch(trajectory, simulator.variables),
+               flags=tuple(outside_silk(parameters, simulator.variables)), slow=slow)
 
 
 def launch_metrics(simulator: Simulator, values: Mapping, *,

@@ -233,8 +233,35 @@ def view_tables(run: Run, *, field: FieldRun | None = None, pinned=None) -> dict
     runs.update({pin_key(k): pin for k, pin in enumerate(figures.pins(pinned))})
     if field is not None:
         runs[FIELD] = field
-    return {"metrics": metrics_table({k: r.metrics for k, r in runs.items()}),
+    marks = {k: mark for k, r in runs.items() if (mark := run_mark(r))}
+    return {"metrics": marked(metrics_table({k: r.metrics for k, r in runs.items()}), marks),
             "equivalents": equivalents_table(runs)}
+
+
+def run_mark(run) -> str:
+    """Why a run's numbers describe no spider's web ("" when they do): not a physical launch
+    (:mod:`slingctl.validity`), or a stiffness no silk has."""
+    if isinstance(run, FieldRun):
+        return ""
+    if not run.validity.valid:
+        return f"✘ not a physical launch: {run.validity.reason}"
+    return f"⚠ {'; '.join(run.flags)}" if run.flags else ""
+
+
+def marked(table: Table, marks: Mapping[str, str]) -> Table:
+    """`table` with the cells of each marked column (``{column key: why}``) drawn as failing,
+    the reason as their tooltip, and the column's title saying so."""
+    if not marks:
+        return table
+    keys = [key for key, _ in table.columns]
+    columns = tuple((key, f"{title} {marks[key][0]}" if key in marks else title)
+                    for key, title in table.columns)
+    rows = tuple((row, tuple(Cell(c.text, marks[keys[i]], "fail") if keys[i] in marks else c
+                             for i, c in enumerate(cells)))
+                 for row, cells in table.rows)
+    notes = [f"{column_title(key)}: {why}" for key, why in marks.items()]
+    return Table(table.key, table.caption, columns, rows,
+                 " ".join([*notes, table.note]).strip())
 
 
 def _with_unit(control: controls.Control, value: float) -> str:

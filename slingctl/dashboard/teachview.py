@@ -110,9 +110,10 @@ def panel() -> html.Div:
 #: What each design choice does to the damping ratio and natural frequency.
 EXPLANATIONS = (
     ("Radial stiffness Kr",
-     "Stiffer radial lines pull harder for the same stretch: the launch's ωn ≈ √(Kr/m) "
-     "rises and the rise time falls. The drag stays, so ζ ∝ Cw/√(Kr·m) falls: more "
-     "overshoot."),
+     "Stiffer radial lines pull harder for the same stretch: the launch's ωn ∝ √(Kr/m) "
+     "rises and the rise time falls (∝, not ≈: only the part of Kr along y acts, set by the "
+     "release geometry, so the release ωn is 290 rad/s where √(Kr/m) is 721). The drag "
+     "stays, so ζ ∝ Cw/√(Kr·m) falls: more overshoot."),
     ("Tension line Kt",
      "The tension line is slack during the launch and pulls once the spider has passed the "
      "rest point: it sets the arrest's ωn ≈ √(Kt/m) and stops the spider in a shorter "

@@ -27,7 +27,7 @@ from slingctl.fielddata import default_field_data_path
 from slingctl.simulator import Simulator
 
 #: The figures of the page's PNG download.
-GRAPHS = ("response", "splane", "path", "forces")
+GRAPHS = ("response", "splane", "path", "forces", "teach-response", "teach-splane")
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT = 90  # s for the server to print its address
 WAIT_MS = 60_000  # for the page to react
@@ -315,7 +315,7 @@ def test_snapshot_figures_fit_their_cells(server, browser, width, tmp_path):
         return {cell: [c.left, c.right], svgs: [...cell.querySelectorAll('.main-svg')]
                 .map(s => { const b = s.getBoundingClientRect(); return [b.left, b.right]; })};
     })""")
-    assert len(boxes) == 4
+    assert len(boxes) == len(GRAPHS)  # every tab's figures, the Teaching tab's too
     for box_ in boxes:
         left, right = box_["cell"]
         assert right - left > 300

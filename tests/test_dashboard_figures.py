@@ -3,6 +3,7 @@ hold slingctl's own numbers (a fresh launch, step_metrics, linearise), and its c
 state between calls."""
 
 import base64
+import html
 import io
 import json
 import math
@@ -28,7 +29,7 @@ from slingctl.parameters import settable
 from slingctl.simulator import Simulator
 
 #: The figures of the page's PNG download.
-GRAPHS = ("response", "splane", "path", "forces")
+GRAPHS = ("response", "splane", "path", "forces", "teach-response", "teach-splane")
 # Kr x2, Kt x3, Cw x2.5: meets every teaching target (overshoot 5.5 %, settled 10.5 ms,
 # rise 9.45 ms for the reference web)
 TUNED = {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}
@@ -508,7 +509,7 @@ def test_snapshot_is_self_contained(tmp_path, dashboard, sim1, stiff):
     page = path.read_text(encoding="utf-8")
     assert page.count("<script src=") == 0
     assert "plotly.js v" in page  # inlined, once
-    assert page.count('class="plotly-graph-div"') == len(figures.view_figures(stiff))
+    assert page.count('class="plotly-graph-div"') == len(figures.view_figures(stiff)) + 2
     assert tables.format_value(stiff.metrics.overshoot, 100, "%") in page
     assert "Design targets" in page and "Design</h4>" in page
 
@@ -634,3 +635,18 @@ def test_the_explanations_state_only_relations_the_model_keeps(dashboard, sim1):
     assert release.wn == pytest.approx(290, abs=3)          # ∝, not ≈
     assert "arrest's ωn ≈ √(Kt/m)" in text
     assert arrest.wn == pytest.approx(math.sqrt(si["tension.stiffness"] / mass), rel=0.02)
+
+
+def test_exports_carry_the_teaching_tab_and_its_hint(dashboard):
+    """Issue 26 item 9: the HTML and PNG exports skipped the Teaching tab's figures and hints."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
+    hint = dashboard.hint(design)
+    run = dashboard.analyse(design)
+    page = dashboard.snapshot(design, [], "web.dragScale")["content"]
+    assert 'id="snapshot-teach-response"' in page and 'id="snapshot-teach-splane"' in page
+    assert "What the targets ask of a second-order system" in page
+    assert html.escape(hint.text(run.metrics)) in page
+    download = dashboard.pngs(design, [], "web.dragScale")
+    with zipfile.ZipFile(io.BytesIO(base64.b64decode(download["content"]))) as archive:
+        assert sorted(archive.namelist()) == sorted([f"{n}.png" for n in GRAPHS] + ["hint.txt"])
+        assert archive.read("hint.txt").decode().strip() == hint.text(run.metrics)

@@ -333,17 +333,27 @@ class Dashboard:
             return []
         return ([*(pinned or []), dict(design)])[-MAX_PINS:]
 
-    def snapshot(self, design: Mapping, pinned: list | None) -> dict:
-        """dcc.Download data of the current view's offline HTML snapshot."""
+    def _hint_text(self, design: Mapping, run: Run) -> str:
+        hint = self._hints.get(_split(design)[0])
+        return hint.text(run.metrics) if hint is not None else ""
+
+    def snapshot(self, design: Mapping, pinned: list | None, locus_control: str = "") -> dict:
+        """dcc.Download data of the offline HTML snapshot: every tab's figures and tables,
+        the Teaching tab's included (its hint, if one was searched for)."""
         run, pins = self._runs(design, pinned)
+        locus = self.locus(design, locus_control) if locus_control else None
         page = export.snapshot_html(run, field=self.field, pinned=pins,
-                                    reference_mass=self.reference_mass)
+                                    reference_mass=self.reference_mass,
+                                    hint_text=self._hint_text(design, run), locus=locus)
         return dcc.send_string(page, "slingshot-web-snapshot.html")
 
-    def pngs(self, design: Mapping, pinned: list | None) -> dict:
-        """dcc.Download data of a zip of a PNG of each figure of the current view."""
+    def pngs(self, design: Mapping, pinned: list | None, locus_control: str = "") -> dict:
+        """dcc.Download data of a zip of a PNG of each figure of every tab (and the hint)."""
         run, pins = self._runs(design, pinned)
-        archive = export.png_zip(figures.view_figures(run, field=self.field, pinned=pins))
+        locus = self.locus(design, locus_control) if locus_control else None
+        figs = {**figures.view_figures(run, field=self.field, pinned=pins),
+                **export.teaching_figures(run, pins, locus)}
+        archive = export.png_zip(figs, notes={"hint.txt": self._hint_text(design, run)})
         return dcc.send_bytes(archive, "slingshot-web-figures.zip")
 
 
@@ -563,14 +573,16 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return dashboard.pin(ctx.triggered_id, design, pinned)
 
     @app.callback(Output("download-html", "data"), Input("export-html", "n_clicks"),
-                  State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
-    def _snapshot(_clicks, design, pinned):
-        return dashboard.snapshot(design, pinned)
+                  State(DESIGN, "data"), State(PINNED, "data"), State(LOCUS, "data"),
+                  prevent_initial_call=True)
+    def _snapshot(_clicks, design, pinned, locus):
+        return dashboard.snapshot(design, pinned, locus)
 
     @app.callback(Output("download-png", "data"), Input("export-png", "n_clicks"),
-                  State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
-    def _pngs(_clicks, design, pinned):
-        return dashboard.pngs(design, pinned)
+                  State(DESIGN, "data"), State(PINNED, "data"), State(LOCUS, "data"),
+                  prevent_initial_call=True)
+    def _pngs(_clicks, design, pinned, locus):
+        return dashboard.pngs(design, pinned, locus)
 
     return app
 

@@ -38,8 +38,15 @@ table.data th { background: #f3f3f3; }
 """
 
 
+def teaching_figures(run: Run, pinned=None, locus: list | None = None) -> dict[str, dict]:
+    """The Teaching tab's figures: y(t) against the targets and the allowed s-plane region."""
+    return {"teach-response": teachview.response(run, figures.pins(pinned), None, False),
+            "teach-splane": teachview.splane(run, figures.pins(pinned), False, locus)}
+
+
 def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
-                  reference_mass: float | None = None) -> str:
+                  reference_mass: float | None = None, hint_text: str = "",
+                  locus: list | None = None) -> str:
     """The current view as one self-contained HTML page.
 
     Parameters
@@ -51,7 +58,12 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
     pinned : Run or sequence of Run, optional
         Pinned launches overlaid (compare mode).
     reference_mass : float, optional
-        The teaching challenge's spider mass, kg; with it the design targets are included.
+        The teaching challenge's spider mass, kg; with it the Teaching tab is included: its
+        figures, the design targets and the second-order requirements.
+    hint_text : str
+        The Teaching tab's hint, if one was searched for.
+    locus : list, optional
+        The Teaching s-plane's root-locus traces.
 
     Returns
     -------
@@ -61,14 +73,18 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
     """
     # each figure fills its grid cell and follows the window's width (responsive); the grid
     # has its columns before the first figure is drawn (auto-fill keeps empty tracks)
+    figs = figures.view_figures(run, field=field, pinned=pinned)
+    if reference_mass is not None:
+        figs.update(teaching_figures(run, pinned, locus))
     plots = [pio.to_html(fig, full_html=False, include_plotlyjs=k == 0, validate=False,
                          config={"displaylogo": False, "responsive": True},
                          default_width="100%", div_id=f"snapshot-{name}")
-             for k, (name, fig) in enumerate(figures.view_figures(
-                 run, field=field, pinned=pinned).items())]
+             for k, (name, fig) in enumerate(figs.items())]
     blocks = list(tables.view_tables(run, field=field, pinned=pinned).values())
     if reference_mass is not None:
-        blocks.append(teaching.targets_table(teaching.assess(run)))
+        verdicts = teaching.assess(run)
+        blocks += [teaching.targets_table(verdicts),
+                   teaching.requirements_table(run, verdicts)]
     blocks.append(tables.design_table(run.parameters))
     stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     title = "Slingshot-web launch: snapshot"
@@ -80,7 +96,9 @@ def snapshot_html(run: Run, *, field: FieldRun | None = None, pinned=None,
             f"<div class=\"grid\">{''.join(plots)}</div>"
             f"<div class=\"tables\">{''.join(tables.html_table(t) for t in blocks)}</div>"
             + (f"<p>{html_text.escape(teachview.mass_rule(run, reference_mass))}</p>"
-               if reference_mass is not None else "") +
+               if reference_mass is not None else "")
+            + (f"<h4>Hint from the model</h4><p class=\"hint\">{html_text.escape(hint_text)}</p>"
+               if hint_text else "") +
             "</body></html>\n")
 
 
@@ -124,11 +142,15 @@ def write_pngs(folder: str | os.PathLike, figs: Mapping[str, dict]) -> list[Path
     return paths
 
 
-def png_zip(figs: Mapping[str, dict]) -> bytes:
-    """A zip archive holding ``<name>.png`` for each figure."""
+def png_zip(figs: Mapping[str, dict], notes: Mapping[str, str] | None = None) -> bytes:
+    """A zip archive holding ``<name>.png`` for each figure, and each non-empty text of
+    `notes` (``{file name: text}``, e.g. the Teaching tab's hint)."""
     buffer = io.BytesIO()
     with tempfile.TemporaryDirectory() as scratch, \
             zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
         for path in write_pngs(scratch, figs):
             archive.write(path, path.name)
+        for name, text in (notes or {}).items():
+            if text:
+                archive.writestr(name, text + "\n")
     return buffer.getvalue()

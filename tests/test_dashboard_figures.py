@@ -24,6 +24,7 @@ from slingctl.dashboard.decimate import COLUMNS, decimate, minmax_indices
 from slingctl.dashboard.run import OUTPUT_INTERVAL, STOP_TIME, preset_parameters
 from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.linearise import linearise
+from slingctl import metrics as metrics_module
 from slingctl.metrics import step_metrics
 from slingctl.parameters import settable
 from slingctl.simulator import Simulator
@@ -650,3 +651,26 @@ def test_exports_carry_the_teaching_tab_and_its_hint(dashboard):
     with zipfile.ZipFile(io.BytesIO(base64.b64decode(download["content"]))) as archive:
         assert sorted(archive.namelist()) == sorted([f"{n}.png" for n in GRAPHS] + ["hint.txt"])
         assert archive.read("hint.txt").decode().strip() == hint.text(run.metrics)
+
+
+def test_the_arrest_reading_links_the_regime_zeta_to_the_overshoot(dashboard, sim1):
+    """Issue 26 item 7: the arrest mode's zeta = 0.224 gives 48.6 % by the step formula
+    against the launch's 25.6 %: the arrest is entered at the crossing speed, and a linear
+    arrest entered at 0.732 m/s peaks at 26.5 % of the step. The peak is checked against
+    python-control's initial response of the point's own 4x4 Jacobian."""
+    import control
+    reading = teaching.arrest_reading(sim1)
+    assert (round(reading.zeta, 3), round(reading.speed, 3)) == (0.224, 0.732)
+    assert (round(reading.step_formula * 100, 1), round(reading.launch * 100, 1),
+            round(reading.entered * 100, 1)) == (48.6, 25.6, 26.5)
+    point = next(p for p in sim1.operating_points if p.name == "above rest")
+    system = control.ss(point.A, np.zeros((4, 1)), np.eye(4), np.zeros((4, 1)))
+    t = np.linspace(0.0, 0.03, 30001)
+    response = control.initial_response(system, T=t, X0=[0.0, 0.0, 0.0, reading.speed])
+    peak = float(np.max(response.outputs[2]))
+    assert reading.entered == pytest.approx(peak / 0.012, rel=2e-3)
+    assert metrics_module.zeta_from_overshoot(reading.step_formula) == pytest.approx(
+        reading.zeta, rel=1e-9)
+    text = dict(zip(VIEWS, dashboard.redraw(dashboard.initial_design(), [], "teaching")[4:]))[
+        "arrest"]
+    assert "48.6 %" in text and "25.6 %" in text and "26.5 %" in text and "0.732 m/s" in text

@@ -50,7 +50,7 @@ STATIC_LAYOUT = ("title", "height", "template", "margin", "legend", "uirevision"
 EXPLORE_VIEWS = ("response", "splane", "metrics", "equivalents", "poles", "pins")
 MOTION_VIEWS = ("path", "forces")
 TEACHING_VIEWS = ("teach-response", "teach-splane", "targets", "mass-rule", "coefficients",
-                  "requirements", "hints")
+                  "requirements", "arrest", "hints")
 #: Views above the tabs, redrawn with every tab's.
 COMMON_VIEWS = ("prediction",)
 VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS + COMMON_VIEWS
@@ -322,6 +322,7 @@ class Dashboard:
             "coefficients": tables.page_html(teachview.coefficients_table(run, si)),
             "requirements": tables.page_html(teaching.requirements_table(run, verdicts,
                                                                          hidden)),
+            "arrest": teachview.arrest_text(run, hidden),
             "hints": teachview.hint_block(self._hints.get(_split(design)[0]), run.metrics,
                                           len(failing), hidden, run.validity.valid)}
 

@@ -263,6 +263,65 @@ def equivalent(run: Run) -> tuple[float, float, str] | None:
     return None
 
 
+@dataclass(frozen=True)
+class ArrestReading:
+    """Why the arrest mode's ζ does not give the launch's overshoot by the step formula.
+
+    The step formula ``OS = exp(-ζπ/√(1-ζ²))`` is for a system released from rest at a
+    distance. The arrest starts at the rest point already moving at the launch's crossing
+    speed v: a linear mode (ωn, ζ) entered there at v overshoots the rest point by
+    ``v/ωn · exp(-ζ·arccos ζ/√(1-ζ²))``, its first peak.
+
+    Attributes
+    ----------
+    zeta, wn : float
+        The arrest y-mode's damping ratio and natural frequency (the ``above rest`` point).
+    speed : float
+        The crossing speed the arrest is entered at, m/s.
+    step_formula : float
+        ``exp(-ζπ/√(1-ζ²))``: the overshoot the arrest's ζ gives by the step formula.
+    entered : float
+        The linear arrest entered at `speed`: its peak over the step.
+    launch : float
+        The launch's overshoot.
+    """
+
+    zeta: float
+    wn: float
+    speed: float
+    step_formula: float
+    entered: float
+    launch: float
+
+    def text(self) -> str:
+        """The link in one paragraph, every number computed."""
+        return (f"The arrest mode (every line taut, just above the rest point) has ζ = "
+                f"{self.zeta:.3f}, ωn = {self.wn:.0f} rad/s. By the step formula exp(−ζπ/√(1−ζ²)) "
+                f"that ζ would overshoot {self.step_formula * 100:.1f} %; the launch overshoots "
+                f"{self.launch * 100:.1f} %. The formula is for a system released from rest; the arrest "
+                f"starts at the rest point already moving at the crossing speed, "
+                f"{self.speed:.3f} m/s. A linear arrest entered there peaks at "
+                f"v/ωn·exp(−ζ·arccos ζ/√(1−ζ²)) = {self.entered * 100:.1f} % of the step: the web's "
+                "overshoot is the arrest of the launch's speed, not a released step.")
+
+
+def arrest_reading(run: Run) -> ArrestReading | None:
+    """The :class:`ArrestReading` of a run (None without an underdamped arrest mode or a
+    crossing of the rest point)."""
+    point = next((p for p in run.operating_points if p.name == "above rest"), None)
+    if point is None or not run.validity.valid:
+        return None
+    mode = point.mode("y")
+    speed = float(point.state[3])
+    if mode is None or not 0.0 < mode.zeta < 1.0 or not speed > 0.0:
+        return None
+    zeta, wn = float(mode.zeta), float(mode.wn)
+    root = math.sqrt(1.0 - zeta**2)
+    peak = speed / wn * math.exp(-zeta * math.acos(zeta) / root)
+    return ArrestReading(zeta, wn, speed, math.exp(-zeta * math.pi / root),
+                         peak / abs(run.metrics.step), float(run.metrics.overshoot))
+
+
 def requirements_table(run: Run, verdicts: list[Verdict], hidden: bool = False) -> tables.Table:
     """Each target's second-order requirement beside the run's equivalent ζ, ωn, ζωn."""
     need = requirements(run)

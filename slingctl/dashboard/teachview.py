@@ -95,7 +95,8 @@ def panel() -> html.Div:
         html.Div([
             html.Div(dcc.Graph(id="teach-splane", config={"displaylogo": False}),
                      className="cell"),
-            html.Div([tables.table_place("requirements"), html.H4("Hints from the model"),
+            html.Div([tables.table_place("requirements"),
+                      html.P(id="arrest", className="rule"), html.H4("Hints from the model"),
                       html.Button("Search", id=HINT_SEARCH_ID,
                                   title="slingctl design over the three knobs (×0.1 to ×10 "
                                   "each): a few hundred launches, a few seconds"),
@@ -277,6 +278,15 @@ def hint_block(hint, current, failing: int, hidden: bool, valid: bool = True) ->
     value = ";".join(f"{name}={v!r}" for name, v in hint.values.items())
     return [html.Div([html.Button("Apply", id={"role": HINT, "name": "design", "value": value},
                                   className="apply"), text], className="hint")]
+
+
+def arrest_text(run: Run, hidden: bool) -> str:
+    """Why the arrest mode's ζ and the step formula disagree (:class:`.teaching.ArrestReading`),
+    computed for this run ("" when it has no underdamped arrest)."""
+    if hidden:
+        return "The arrest's ζ against the step formula: after the reveal."
+    reading = teaching.arrest_reading(run)
+    return reading.text() if reading is not None else ""
 
 
 def mass_rule(run: Run, reference_mass: float) -> str:

@@ -303,8 +303,8 @@ def _from_bilinear(points: Sequence[OperatingPoint] | None) -> SecondOrderEstima
     missing = [n for n in (LAUNCH_POINT, ARREST_POINT) if n not in by_name]
     if missing:
         return SecondOrderEstimate("bilinear", math.nan, math.nan, applies,
-                                   f"needs the operating points {' and '.join(missing)}: pass "
-                                   "operating_points=linearise(...)")
+                                   f"needs the operating points {' and '.join(missing)} of a "
+                                   "linearised launch (a measured record has none)")
     modes = [by_name[n].mode("y") for n in (LAUNCH_POINT, ARREST_POINT)]
     if not all(0.0 <= m.zeta < 1.0 for m in modes):
         return SecondOrderEstimate("bilinear", math.nan, math.nan, applies,

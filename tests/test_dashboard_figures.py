@@ -674,3 +674,15 @@ def test_the_arrest_reading_links_the_regime_zeta_to_the_overshoot(dashboard, si
     text = dict(zip(VIEWS, dashboard.redraw(dashboard.initial_design(), [], "teaching")[4:]))[
         "arrest"]
     assert "48.6 %" in text and "25.6 %" in text and "26.5 %" in text and "0.732 m/s" in text
+
+
+def test_the_page_writes_no_negative_zero_and_no_api_call(dashboard, sim1):
+    """Issue 26 item 10: the poles table showed ζ "-0.000" (a pole 1e-5 right of the axis) and
+    the field's bilinear cell said "pass operating_points=linearise(...)"."""
+    assert figures.number(-4e-5, ".3f") == "0.000" and figures.number(-0.02, ".3f") == "-0.020"
+    out = dict(zip(VIEWS, dashboard.redraw(dashboard.initial_design(), [], "explore",
+                                           points=list(figures.POINT_GROUPS))[4:]))
+    page = out["poles"] + out["equivalents"] + json.dumps(
+        [t.get("hovertext") for t in out["splane"]["data"]], ensure_ascii=False)
+    assert "-0.000" not in page and "−0.000" not in page
+    assert "operating_points=" not in page and "linearise(" not in page

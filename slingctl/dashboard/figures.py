@@ -489,10 +489,17 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
     return data, annotations
 
 
+def number(value: float, style: str) -> str:
+    """`value` formatted by `style`, a value that rounds to zero without a sign ("0.000",
+    never "-0.000")."""
+    text = format(value, style)
+    return format(0.0, style) if float(text) == 0.0 else text
+
+
 def _hover(point, mode, p, which: str) -> str:
     wn, zeta = pole_damping(p)   # this pole's, as control.damp
     return (f"<b>{point.name}</b> ({which} run, {point.kind})<br>{point.regime}<br>{mode.label} "
-            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {zeta:.3f}<br>s = {p.real:.2f} "
+            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {number(zeta, '.3f')}<br>s = {p.real:.2f} "
             f"{'+' if p.imag >= 0 else '−'} {abs(p.imag):.2f}j")
 
 

@@ -148,7 +148,7 @@ def equivalents_table(columns: Mapping) -> Table:
         for estimates, validity in verdicts:
             e = estimates[k]
             verdict = does_not_apply(e, validity is None or validity.valid)
-            text = verdict or f"ζ = {e.zeta:.3f}, ωn = {e.wn:.0f} rad/s"
+            text = verdict or f"ζ = {figures.number(e.zeta, '.3f')}, ωn = {e.wn:.0f} rad/s"
             cells.append(Cell(text, e.note, "na" if verdict else ""))
         rows.append((estimate.method, tuple(cells)))
     return Table("equivalents", "Equivalent second-order system", _header("method", columns),
@@ -159,7 +159,7 @@ def equivalents_table(columns: Mapping) -> Table:
 def _per_pole(mode, which: int, style: str) -> str:
     """ωn (which = 0) or ζ (1) per pole as control.damp: one value for a complex pair."""
     shown = mode.damp[:1] if mode.label != "real" else mode.damp
-    return ", ".join("n/a" if math.isnan(d[which]) else format(d[which], style) for d in shown)
+    return ", ".join("n/a" if math.isnan(d[which]) else figures.number(d[which], style) for d in shown)
 
 
 def poles_table(run: Run, groups) -> Table:

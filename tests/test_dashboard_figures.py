@@ -463,6 +463,9 @@ def test_the_hint_converges_and_says_what_it_trades(dashboard):
     assert "at the cost of rise" in text          # what it trades: a slower rise
     assert "✘" not in text
     assert dashboard.hint(design) is hint          # remembered: a second ask costs nothing
+    # one challenge, one answer: the Teaching tab's "A solution" is this design
+    solution = next(m for key, _, _, m in teaching.LESSONS if key == "solution")
+    assert hint.values == solution
 
 
 def test_a_closest_miss_marks_the_targets_it_misses(dashboard):
@@ -492,6 +495,13 @@ def test_lessons_start_from_the_consistent_formulation(dashboard):
     overshoot = {k: r.metrics.overshoot for k, r in runs.items()}
     assert overshoot["under"] > overshoot["start"] > 0.2
     assert overshoot["critical"] < 0.005 and overshoot["over"] < 0.005
+    # the buttons' texts: "ζ ≈ 0.26, overshoot about 44 %", "overshoot 25 %, rings for 90 ms",
+    # "no overshoot, ζ ≈ 1"
+    assert teaching.equivalent(runs["under"])[0] == pytest.approx(0.26, abs=0.005)
+    assert overshoot["under"] == pytest.approx(0.44, abs=0.01)
+    assert overshoot["start"] == pytest.approx(0.25, abs=0.005)
+    assert runs["start"].metrics.settling_time_absolute == pytest.approx(0.090, abs=0.001)
+    assert teaching.equivalent(runs["critical"])[0] == pytest.approx(1.0, abs=0.01)
     assert all(v.met for v in teaching.assess(runs["solution"]))
     assert not all(v.met for v in teaching.assess(runs["start"]))
 

@@ -94,12 +94,13 @@ LESSONS = (
      "25 %, rings for 90 ms", {}),
     ("under", "Under-damped", "half the web drag: ζ ≈ 0.26, overshoot about 44 %",
      {"web.dragScale": 0.5}),
-    ("critical", "Critically damped", "twice the web drag: no overshoot, the fastest approach "
-     "without one", {"web.dragScale": 2.0}),
+    ("critical", "Critically damped", "twice the web drag: no overshoot, ζ ≈ 1",
+     {"web.dragScale": 2.0}),
     ("over", "Over-damped", "four times the web drag: the spider creeps to the rest point",
      {"web.dragScale": 4.0}),
-    ("solution", "A solution", "radial ×2, tension line ×3, drag ×2.5: every target met",
-     {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}),
+    ("solution", "A solution", "radial ×1.54, tension line ×1.17, drag ×1.95: the nearest "
+     "design that meets every target (slingctl design; Lesson 3's answer)",
+     {"radial.stiffnessScale": 1.54, "tension.stiffnessScale": 1.17, "web.dragScale": 1.95}),
 )
 #: Controls a lesson sets (the others stay at the consistent preset's values).
 LESSON_CONTROLS = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")

@@ -142,6 +142,7 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
     span = high - low
     ax.set_xlim(low - 0.05 * span, high + 0.1 * span)
     ax.set_ylim(-radius, radius)
+    ax.set_aspect("equal", adjustable="box")  # one scale: zeta rays true, wn circles round
     _s_plane_grid(ax, radius)
     values = np.asarray(locus.values, dtype=float)
     norm = (LogNorm(values.min(), values.max()) if locus.log and values.min() > 0
@@ -157,16 +158,18 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
         reference = locus.reference_poles.get(point)
         if reference is not None:
             ax.plot(reference.real, reference.imag, "o", mfc="none", mec="black", ms=9, mew=1.2)
+    labels = []
     for c in locus.crossings:
         if c.kind != "exact":
             continue
         p = np.array(c.poles)
         ax.plot(p.real, p.imag, "x", color="red", ms=8, mew=1.5)
         top = p[np.argmax(p.imag)]
-        ax.annotate(f"zeta={c.level:g} at x{c.multiple:.3g}" if math.isfinite(c.multiple)
-                    else f"zeta={c.level:g} at {c.value:.3g}", (top.real, top.imag),
-                    textcoords="offset points", xytext=(6, 2), fontsize=6.5, color="red",
-                    ha="left", va="center")
+        labels.append(ax.annotate(
+            f"zeta={c.level:g} at x{c.multiple:.3g}" if math.isfinite(c.multiple)
+            else f"zeta={c.level:g} at {c.value:.3g}", (top.real, top.imag),
+            textcoords="offset points", xytext=(6, 2), fontsize=6.5, color="red", ha="left",
+            va="center"))
     ax.plot([], [], "x", color="red", label="damping-ratio crossing")
     fig.colorbar(scatter, ax=ax, label=locus.parameter)
     ax.plot([], [], "o", mfc="none", mec="black", label=f"reference ({locus.parameter} = "
@@ -177,7 +180,27 @@ def root_locus_figure(locus, title: str | None = None) -> Figure:
     hidden = f" ({beyond} poles beyond |s| = {radius:.0f} not shown)" if beyond else ""
     ax.set_title((title or f"Root locus of the web's regimes as {locus.parameter} varies")
                  + hidden, fontsize=10)
+    _unstack(fig, labels)
     return fig
+
+
+def _unstack(fig: Figure, labels: list, step: float = 8.0) -> None:
+    """Move annotations up, `step` points at a time, until none overlaps an earlier one or
+    another text of its axes (crossings of several points at one damping level fall close
+    together, and near the grid's labels)."""
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()  # the final layout (constrained, colour bar), so the boxes are the shown ones
+    renderer = canvas.get_renderer()
+    placed = [t.get_window_extent(renderer) for ax in fig.axes for t in ax.texts
+              if t not in labels and t.get_text()]
+    for label in sorted(labels, key=lambda a: a.xy[1]):
+        for _ in range(40):
+            box = label.get_window_extent(renderer)
+            if not any(box.overlaps(other) for other in placed):
+                break
+            x, y = label.xyann
+            label.xyann = (x, y + step)
+        placed.append(label.get_window_extent(renderer))
 
 
 def feasibility_figure(maps: Sequence, reference: Mapping, answer: Mapping | None) -> Figure:

@@ -228,6 +228,7 @@ def poles_figure(operating_points: Sequence) -> Figure:
     span = max(0.1 * radius, float(poles.real.max() - poles.real.min()))
     ax.set_xlim(poles.real.min() - 0.3 * span, poles.real.max() + 0.2 * span)
     ax.set_ylim(-radius, radius)
+    ax.set_aspect("equal", adjustable="box")  # one scale: zeta rays true, wn circles round
     _s_plane_grid(ax, radius)
     colours = {}
     for op in operating_points:

@@ -806,3 +806,17 @@ def test_a_value_typed_again_after_reset_or_a_lesson_is_plotted(server, browser,
     settled.wait()
     assert_page_shows(page, model, fmu_paths[2], cache)
     context.close()
+
+
+def test_a_projector_shows_y_and_the_s_plane_side_by_side(server, browser):
+    """Issue 26 item 10: at 1280x720 (a projector) the figures stacked, so y(t) and the
+    s-plane were never seen together."""
+    context = browser.new_context(viewport={"width": 1280, "height": 720})
+    page = open_page(context, server)
+    boxes = [page.locator(f"#{name} .main-svg").first.bounding_box()
+             for name in ("response", "splane")]
+    (a, b) = boxes
+    assert abs(a["y"] - b["y"]) < 2 and a["x"] + a["width"] <= b["x"] + 1
+    assert b["x"] + b["width"] <= 1280 and max(a["y"], b["y"]) < 720 / 2
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+    context.close()

@@ -696,3 +696,15 @@ def test_the_page_writes_no_negative_zero_and_no_api_call(dashboard, sim1):
         [t.get("hovertext") for t in out["splane"]["data"]], ensure_ascii=False)
     assert "-0.000" not in page and "−0.000" not in page
     assert "operating_points=" not in page and "linearise(" not in page
+
+
+def test_pinned_poles_keep_their_points_symbols(sim1, stiff):
+    """Issue 26 item 10: every pinned pole was the same open circle."""
+    fig = figures.splane_figure(stiff, pinned=[sim1])
+    (pinned,) = [t for t in fig["data"] if t["meta"]["kind"] == "poles"
+                 and t["meta"]["run"] == "pinned"]
+    current = {t["meta"]["points"][0]: t["marker"]["symbol"] for t in fig["data"]
+               if t["meta"]["kind"] == "poles" and t["meta"]["run"] == "current"}
+    symbols = pinned["marker"]["symbol"]
+    assert len(set(symbols)) == len(current) > 1
+    assert set(symbols) == {f"{s}-open" for s in current.values()}

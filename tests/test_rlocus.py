@@ -149,3 +149,33 @@ def test_the_printed_reference_design_is_the_reference(fmu_paths, capsys, low, h
         assert points_json[name]["reference_zeta"] == {"x": x.zeta, "y": y.zeta}
         assert points_json[name]["reference_wn"] == {"x": x.wn, "y": y.wn}
     assert all(printed[name] is None for name in set(printed) - set(points))
+
+
+def test_lesson_s_planes_are_true_to_scale_and_locus_labels_do_not_overlap(fmu_paths):
+    """Issue 26 item 10: the lessons' s-planes had unequal axis scales (zeta rays distorted,
+    wn circles as ellipses) and the root locus's crossing labels overlapped."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from slingctl import Simulator
+    from slingctl.linearise import linearise
+    from slingctl.controlfigures import root_locus_figure
+    from slingctl.figures import poles_figure
+    from slingctl.rootlocus import root_locus as locus_of
+    locus = locus_of("tension.stiffnessScale", np.logspace(-1, 1, 9), base="sim2",
+                       zeta_levels=(0.2, 0.5), fmu=fmu_paths[2])
+    with Simulator(fmu_paths[2]) as sim:
+        points = linearise(trajectory=sim.launch(preset="sim1"))
+    for fig in (root_locus_figure(locus), poles_figure(points)):
+        FigureCanvasAgg(fig).draw()
+        ax = fig.axes[0]
+        width, height = ax.get_window_extent().width, ax.get_window_extent().height
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert (width / (x1 - x0)) == pytest.approx(height / (y1 - y0), rel=1e-3)
+    fig = root_locus_figure(locus)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    boxes = [t.get_window_extent(renderer) for t in fig.axes[0].texts if "zeta=" in t.get_text()]
+    assert len(boxes) >= 3
+    for i, a in enumerate(boxes):
+        assert not any(a.overlaps(b) for b in boxes[i + 1:])

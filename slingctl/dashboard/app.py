@@ -76,7 +76,7 @@ button { padding: 5px 10px; cursor: pointer; }
 .views { flex: 1; min-width: 0; }
 .views.stale .tab-content, .views.stale #tabs-content { opacity: 0.35; filter: grayscale(1);
   pointer-events: none; }
-.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(460px, 1fr)); gap: 10px;
+.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(390px, 1fr)); gap: 10px;
   margin-top: 8px; }
 .graphs > div { background: white; border: 1px solid #e3e3e3; min-width: 0; }
 .graphs > .cell { padding: 4px 8px; }

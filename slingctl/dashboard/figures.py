@@ -519,11 +519,15 @@ def _pole_trace(point, which: str) -> dict:
 
 
 def _pinned_poles(points: list, k: int) -> dict:
+    """A pinned run's poles: each point's own symbol, open, grey (the current run's are
+    filled and coloured by regime), so a pinned release pole reads as a release pole."""
     poles = np.array([p for point in points for mode in point.modes for p in mode.poles])
     texts = [_hover(point, mode, p, pin_name(k)) for point in points for mode in point.modes
              for p in mode.poles]
-    trace = _scatter(poles.real, poles.imag, f"{pin_name(k)} (open circles)", "poles", PINNED,
-                     mode="markers", marker={"symbol": "circle-open", "size": 12 + 3 * k,
+    symbols = [POINT_SYMBOLS.get(point_group(point.name), "circle") + "-open"
+               for point in points for mode in point.modes for _ in mode.poles]
+    trace = _scatter(poles.real, poles.imag, f"{pin_name(k)} (open, grey)", "poles", PINNED,
+                     mode="markers", marker={"symbol": symbols, "size": 12 + 3 * k,
                                              "color": "#7f7f7f", "line": {"width": 2}},
                      hovertext=texts, hoverinfo="text")
     trace["meta"].update(pin=k, points=[p.name for p in points])

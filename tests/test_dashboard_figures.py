@@ -708,3 +708,13 @@ def test_pinned_poles_keep_their_points_symbols(sim1, stiff):
     symbols = pinned["marker"]["symbol"]
     assert len(set(symbols)) == len(current) > 1
     assert set(symbols) == {f"{s}-open" for s in current.values()}
+
+
+def test_the_readme_quotes_the_hint_the_page_gives(dashboard):
+    """The README's quoted hint from "Challenge start" is the page's, number for number."""
+    from pathlib import Path
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
+    text = dashboard.hint(design).text(dashboard.analyse(design).metrics)
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    quoted = re.search(r'"(radial stiffness ×1 → [^"]*)"', readme).group(1)
+    assert quoted in text

@@ -7,6 +7,10 @@
 #ifndef SLINGSHOT_SOLVER_H
 #define SLINGSHOT_SOLVER_H
 
+/* with a function prefix (fmu_prefix.h) */
+#include "fmu_prefix.h"
+#define solver_advance FMU_NAME(solver_advance)
+
 #include "dense.h"
 #include "model.h"
 
@@ -43,7 +47,7 @@ typedef enum {
     SOLVER_OK = 0,
     SOLVER_STEP_TOO_SMALL, /* the error test cannot be met: stiff or singular right-hand side */
     SOLVER_NOT_FINITE,     /* the state or its derivative became NaN or infinite */
-    SOLVER_TOO_MANY_STEPS  /* the steps are too small to reach tEnd within 2e6 of them */
+    SOLVER_TOO_MANY_STEPS  /* 2e6 steps were taken and tEnd is not reached */
 } SolverStatus;
 
 /* Integrates s from *t exactly to tEnd (> *t). On success *t == tEnd, or with pastEnd

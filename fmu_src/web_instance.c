@@ -11,13 +11,10 @@
 
 static bool held(const Instance *inst) { return inst->data.time < inst->data.p.releaseTime; }
 
-static bool before_initialization(const Instance *inst) {
-    return inst->data.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION);
-}
-
-/* Before initialisation the state follows the release parameters. */
+/* Until exitInitializationMode succeeds (in every state the instance can be in then, also the
+ * error state an initialization ends in) the state follows the release parameters. */
 static void sync_release_state(Instance *inst) {
-    if (before_initialization(inst)) model_release_state(&inst->data.p, inst->data.s);
+    if (!inst->data.initialized) model_release_state(&inst->data.p, inst->data.s);
 }
 
 void fmu_model_reset(InstanceData *d) {
@@ -29,11 +26,13 @@ void fmu_model_parameters_changed(InstanceData *d) { d->d = model_derive(&d->p);
 
 const char *fmu_model_check_inputs(const InstanceData *d) { return model_check_inputs(&d->p, &d->u); }
 
-/* Which tolerance the solver uses: the importer's, when it defines one (setupExperiment /
- * enterInitializationMode with toleranceDefined), whatever solver.tolerance is set to before or
- * after it; solver.tolerance only when the importer defines none. Chosen at
- * exitInitializationMode, and logged there. */
+/* Which tolerance the solver uses in Co-Simulation: the importer's, when it defines one
+ * (setupExperiment / enterInitializationMode with toleranceDefined), whatever solver.tolerance is
+ * set to before or after it; solver.tolerance only when the importer defines none. Chosen at
+ * exitInitializationMode, and logged there. In Model Exchange the importer integrates: its
+ * tolerance is its own solver's, and the FMU neither uses nor judges it. */
 Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
+    if (inst->data.kind != KIND_COSIMULATION) return STATUS_OK;
     if (isfinite(tolerance) && tolerance >= 1e-14 && tolerance <= 1e-2) {
         inst->data.importerTolerance = tolerance;
         inst->data.importerToleranceDefined = true;
@@ -49,8 +48,8 @@ Status fmu_model_set_tolerance(Instance *inst, double tolerance) {
 static void choose_tolerance(Instance *inst) {
     InstanceData *d = &inst->data;
     d->relTol = d->importerToleranceDefined ? d->importerTolerance : d->p.tolerance;
-    instance_log(inst, STATUS_OK, "logEvents",
-                 "relative tolerance %g (%s)", d->relTol,
+    if (d->kind != KIND_COSIMULATION) return; /* no internal solver: nothing to say */
+    instance_log(inst, STATUS_OK, "logEvents", "relative tolerance %g (%s)", d->relTol,
                  d->importerToleranceDefined ? "the importer's; solver.tolerance is not used"
                                              : "solver.tolerance; the importer defined none");
 }
@@ -119,8 +118,9 @@ static void events(void *context, const double s[N_STATES], double g[N_LINES]) {
     model_stretches(&d->p, &d->u, s[IX], s[IY], g);
 }
 
-/* The sentence that says why a doStep could not be completed and what to do about it. */
-static void solver_failure(SolverStatus status, double t, double h, double tEnd,
+/* The sentence that says why a doStep could not be completed and what to do about it: the
+ * solver integrated from `from` to t, where it stopped with the step size h. */
+static void solver_failure(SolverStatus status, double from, double t, double h, double tEnd,
                            double tolerance, char *text, size_t size) {
     switch (status) {
     case SOLVER_NOT_FINITE:
@@ -131,11 +131,11 @@ static void solver_failure(SolverStatus status, double t, double h, double tEnd,
         break;
     case SOLVER_TOO_MANY_STEPS:
         snprintf(text, size,
-                 "at t = %.9g s: the internal steps have shrunk to %.3g s, so the %.3g s left "
-                 "of this communication step would need about %.2g of them (one doStep takes "
-                 "at most 2e6). Use communication steps of at most %.3g s, or check the "
-                 "stiffness and mass parameters.",
-                 t, h, tEnd - t, (tEnd - t) / h, 1e6 * h);
+                 "at t = %.9g s: it has taken the 2e6 internal steps one doStep may take, and "
+                 "they covered only %.3g s of the %.3g s asked for (the last was %.3g s). Use "
+                 "communication steps of at most %.3g s, or check the stiffness and mass "
+                 "parameters.",
+                 t, t - from, tEnd - from, h, 0.5 * (t - from));
         break;
     default:
         snprintf(text, size,
@@ -212,6 +212,7 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
     double t = currentTime;
     if (t < d->p.releaseTime) t = fmin(tEnd, d->p.releaseTime); /* the spider holds still */
     if (t < tEnd) {
+        const double from = t;
         double failedStep = 0.0;
         const SolverStatus status =
             advance_dense(d, &t, tEnd, observe, observerContext, &failedStep);
@@ -219,8 +220,8 @@ Status web_do_step_observed(Instance *inst, double currentTime, double tEnd,
             /* the instance stays at the communication point, where it is consistent: the master
              * may retry with a shorter step (lastSuccessfulTime is the communication point) */
             char detail[512];
-            solver_failure(status, t, failedStep, tEnd, d->relTol, detail, sizeof detail);
-            instance_log(inst, STATUS_DISCARD, "logStatusWarning",
+            solver_failure(status, from, t, failedStep, tEnd, d->relTol, detail, sizeof detail);
+            instance_log(inst, STATUS_DISCARD, "logStatusDiscard",
                          "doStep from t = %.9g s discarded: the FMU stays at that time. The "
                          "solver failed %s",
                          currentTime, detail);
@@ -308,14 +309,41 @@ bool instance_next_time_event(const Instance *inst, double *time) {
 
 /* ---- directional derivatives ---------------------------------------------------------------- */
 
-enum { VR_INPUT0 = 200, VR_STATE0 = 300, VR_DERIVATIVE0 = 400, VR_AX = 310, VR_AY = 311,
-       VR_POWER = 352, N_INPUTS = 3 };
+/* The variables of the state vector, of its derivatives and of the inputs, in the order of
+ * model.h's state vector and of model_input_jacobian's columns (fx, fy, dL). */
+enum { N_INPUTS = 3 };
+static const unsigned STATE_VR[N_STATES] = {MODEL_STATE_OUTPUTS};
+static const unsigned DERIVATIVE_VR[N_STATES] = {VR_DER_POSITION_X, VR_DER_VELOCITY_X,
+                                                 VR_DER_POSITION_Y, VR_DER_VELOCITY_Y,
+                                                 VR_DER_ENERGY_DISSIPATED};
+static const unsigned INPUT_VR[N_INPUTS] = {VR_INPUT_FORCE_X, VR_INPUT_FORCE_Y,
+                                            VR_INPUT_TENSION_REST_LENGTH_CHANGE};
+
+/* The position of vr in list[0..n), or -1. */
+static int index_in(const unsigned *list, int n, unsigned vr) {
+    for (int i = 0; i < n; i++)
+        if (list[i] == vr) return i;
+    return -1;
+}
+
+static int state_index(unsigned vr) { return index_in(STATE_VR, N_STATES, vr); }
+
+/* The row of the state derivatives an unknown is, where it is one (the accelerations and the
+ * dissipated power repeat derivatives), else -1. */
+static int derivative_row(unsigned vr) {
+    switch (vr) {
+    case VR_ACCELERATION_X: return IVX;
+    case VR_ACCELERATION_Y: return IVY;
+    case VR_POWER_DISSIPATION: return IEDISS;
+    default: return index_in(DERIVATIVE_VR, N_STATES, vr);
+    }
+}
 
 /* Where a Real variable may stand in a directional derivative. */
 typedef enum { ROLE_NONE, ROLE_PARAMETER, ROLE_INPUT, ROLE_STATE, ROLE_UNKNOWN } Role;
 
 static Role role_of(unsigned vr) {
-    if (vr >= VR_STATE0 && vr < VR_STATE0 + N_STATES) return ROLE_STATE;
+    if (state_index(vr) >= 0) return ROLE_STATE;
     switch (vr) {
 #define ROLE_PARAMETER_ ROLE_PARAMETER
 #define ROLE_INPUT_ ROLE_INPUT
@@ -342,19 +370,14 @@ static Role role_of(unsigned vr) {
 static bool analytic_partial(const Instance *inst, double J[N_STATES][N_STATES],
                              double B[N_STATES][N_INPUTS], unsigned unknown, unsigned known,
                              double *partial) {
-    const bool isState = role_of(known) == ROLE_STATE;
-    const int col = (int)(isState ? known - VR_STATE0 : known - VR_INPUT0);
-    int row;
-    if (unknown >= VR_STATE0 && unknown < VR_STATE0 + N_STATES) {
-        *partial = (isState && col == (int)(unknown - VR_STATE0)) ? 1.0 : 0.0;
+    const int stateCol = state_index(known), inputCol = index_in(INPUT_VR, N_INPUTS, known);
+    const int row = derivative_row(unknown);
+    if (state_index(unknown) >= 0) {
+        *partial = stateCol >= 0 && stateCol == state_index(unknown) ? 1.0 : 0.0;
         return true;
     }
-    if (unknown >= VR_DERIVATIVE0 && unknown < VR_DERIVATIVE0 + N_STATES) row = (int)(unknown - VR_DERIVATIVE0);
-    else if (unknown == VR_AX) row = IVX;
-    else if (unknown == VR_AY) row = IVY;
-    else if (unknown == VR_POWER) row = IEDISS;
-    else return false;
-    *partial = held(inst) ? 0.0 : (isState ? J[row][col] : B[row][col]);
+    if (row < 0 || (stateCol < 0 && inputCol < 0)) return false;
+    *partial = held(inst) ? 0.0 : (stateCol >= 0 ? J[row][stateCol] : B[row][inputCol]);
     return true;
 }
 
@@ -365,10 +388,10 @@ static Status moved_value(const Instance *inst, unsigned known, double base, dou
     Status st = STATUS_OK;
     trial.emit = NULL; /* a refused trial value is not the importer's error */
     if (role_of(known) == ROLE_STATE) {
-        trial.data.s[known - VR_STATE0] = base + delta;
+        trial.data.s[state_index(known)] = base + delta;
         trial.data.outputsValid = false;
     } else {
-        st = instance_set_real(&trial, known, base + delta);
+        st = instance_trial_set_real(&trial, known, base + delta);
     }
     return st == STATUS_OK ? instance_get_reals(&trial, &unknown, 1, value) : st;
 }
@@ -381,10 +404,9 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
     double base, scale, h, up, down;
     const bool state = role_of(known) == ROLE_STATE;
     if (state) {
-        base = inst->data.s[known - VR_STATE0];
-        scale = inst->data.absTol[known - VR_STATE0] > 0.0
-                    ? inst->data.absTol[known - VR_STATE0] / inst->data.relTol
-                    : 1e-3;
+        const int k = state_index(known);
+        base = inst->data.s[k];
+        scale = inst->data.absTol[k] > 0.0 ? inst->data.absTol[k] / inst->data.relTol : 1e-3;
     } else {
         if (instance_get_reals(inst, &known, 1, &base) != STATUS_OK) return STATUS_ERROR;
         scale = 1e-3;
@@ -413,7 +435,7 @@ static Status partial_by_difference(Instance *inst, unsigned unknown, unsigned k
 
 static Status check_known(Instance *inst, unsigned known) {
     const Role role = role_of(known);
-    const bool initializing = inst->data.mode == MODE_INITIALIZATION;
+    const bool initializing = !inst->data.initialized;
     if (role == ROLE_INPUT || (role == ROLE_STATE && !initializing) ||
         (role == ROLE_PARAMETER && initializing))
         return STATUS_OK;
@@ -514,7 +536,7 @@ const char *fmu_model_invalid_state(const InstanceData *d) {
     if (!isfinite(d->solver.hNext) || d->solver.hNext < 0.0)
         return "the time or the solver's step is not valid";
     if (!ahead_valid(d)) return "the solver's last step does not hold the communication point";
-    if (d->mode & MODES_INITIALIZED) {
+    if (d->initialized) {
         for (int i = 0; i < N_STATES; i++)
             if (!(d->absTol[i] > 0.0)) return "a solver tolerance is not positive";
         if (!(d->relTol >= 1e-14 && d->relTol <= 1e-2)) return "the relative tolerance is not valid";

@@ -12,6 +12,8 @@ from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYP
 
 #: How many of the latest messages are kept.
 KEPT = 20
+#: The FMU's log categories of its warnings, discarded steps and errors.
+STATUS_CATEGORIES = ("logStatusWarning", "logStatusDiscard", "logStatusError")
 
 
 class FmuLog:

@@ -113,19 +113,34 @@ class Trajectory:
         return pd.DataFrame({n: self.values[n] for n in self.values},
                             index=pd.Index(self.time, name="time"))
 
-    def to_csv(self, path: str | os.PathLike) -> Path:
-        """Write time and every output as CSV, atomically (no partial file on failure)."""
+    def to_csv(self, path: str | os.PathLike, progress=None) -> Path:
+        """Write time and every output as CSV, atomically (no partial file on failure).
+
+        `progress` as in :meth:`write_csv`.
+        """
         with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as handle:
-            self.write_csv(handle)
+            self.write_csv(handle, progress)
         return Path(path)
 
-    def write_csv(self, handle) -> None:
-        """Write time and every output as CSV to an open text `handle` (e.g. sys.stdout)."""
+    def write_csv(self, handle, progress=None) -> None:
+        """Write time and every output as CSV to an open text `handle` (e.g. sys.stdout).
+
+        `progress`, if given, is called with the number of rows written since its last call,
+        every :data:`PROGRESS_ROWS` rows and at the end.
+        """
         writer = csv.writer(handle)
         writer.writerow(["time"] + self.names)
         columns = [self.time] + [self.values[n] for n in self.names]
-        for row in zip(*columns):
+        for number, row in enumerate(zip(*columns), start=1):
             writer.writerow([_cell(v) for v in row])
+            if progress is not None and number % PROGRESS_ROWS == 0:
+                progress(PROGRESS_ROWS)
+        if progress is not None:
+            progress(len(self.time) % PROGRESS_ROWS)
+
+
+#: Rows between two calls of a CSV writer's progress callback.
+PROGRESS_ROWS = 10_000
 
 
 def _cell(value) -> str:

@@ -7,6 +7,7 @@ import math
 
 from ..errors import SlingctlError
 from ..fileio import output_path
+from ..outputs import Outputs, add_overwrite_option
 from . import _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -87,15 +88,20 @@ def run(args: argparse.Namespace) -> int:
     if args.curves and not args.json:
         raise SlingctlError("--curves adds every omega, magnitude and phase to the JSON: it "
                             "needs --json (or write the curves as a figure with --plot FILE)")
+    with Outputs("slingctl bode", args.overwrite) as out:
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Outputs) -> int:
     from ..progress import advance, for_command
+    if args.plot is not None:  # before any work
+        from ..controlfigures import check_figure_path
+        out.claim(check_figure_path(args.plot), "figure")
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
                              parse_controller)
     gains, controller = parse_controller(args.controller)
-    if args.plot is not None:
-        from ..controlfigures import check_figure_path
-        check_figure_path(args.plot)
     if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
         raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
                             "(or --preload N) for the point to drive")
@@ -122,7 +128,9 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         progress(f"drawing {args.plot}")
         from ..controlfigures import bode_figure, save
-        save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot)
+        save(bode_figure(responses, title=f"Frequency response ({args.preset})"), args.plot,
+             outputs=out)
+        out.commit()
     if args.json:
         _common.print_json({"points": [{"name": m.name, "kind": m.kind, "regime": m.regime,
                                         "state": m.state.tolist(), "note": m.note}
@@ -227,4 +235,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="with --json, also every omega, magnitude and phase")
     parser.add_argument("--plot", type=output_path, metavar="FILE",
                         help="write the Bode plot (.png, .svg or .pdf)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

@@ -8,8 +8,9 @@ import zipfile
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fileio import atomic_path, new_folder, output_path
+from ..fileio import new_folder, output_path
 from ..locate import FMU_FILES, fmu_path
+from ..outputs import Outputs, add_overwrite_option
 
 
 def platforms(fmu: Path) -> list[str]:
@@ -31,11 +32,13 @@ def run_export(args: argparse.Namespace) -> int:
     if folder.exists() and not folder.is_dir():
         raise SlingctlError(f"cannot export into {folder}: it is not a folder")
     written = []
-    with new_folder(folder):
+    with new_folder(folder), Outputs("slingctl fmu export", args.overwrite) as out:
+        targets = {version: out.claim(folder / source.name, "FMU")
+                   for version, source in sources.items()}
         for version, source in sources.items():
-            with atomic_path(folder / source.name) as tmp:
+            with out.staged(targets[version]) as tmp:
                 shutil.copyfile(source, tmp)
-            written.append(f"{folder / source.name} (FMI {version}.0: "
+            written.append(f"{targets[version]} (FMI {version}.0: "
                            f"{', '.join(platforms(source))})")
     print("exported " + " and ".join(written))
     return 0
@@ -53,5 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     path.set_defaults(run=run_path)
     export = actions.add_parser("export", help="copy both FMUs into a folder and list their "
                                 "platforms")
-    export.add_argument("folder", metavar="DIR", type=output_path, help="folder to copy the FMUs into (created)")
+    export.add_argument("folder", metavar="DIR", type=output_path,
+                        help="folder to copy the FMUs into (created)")
+    add_overwrite_option(export)
     export.set_defaults(run=run_export)

@@ -8,30 +8,46 @@ from pathlib import Path
 
 from .. import provenance
 from ..errors import SlingctlError
-from ..fileio import STDOUT, check_output_file, output_path_or_stdout
+from ..fileio import STDOUT, output_path_or_stdout
+from ..outputs import Outputs, add_overwrite_option
+from ..serialization import write_json
 from . import _common
 
 
 def run(args: argparse.Namespace) -> int:
     if args.output == STDOUT:
-        if args.json:
-            raise SlingctlError("-o - writes the CSV to standard output, where --json would "
-                                "write too: drop one of them")
-        _, trajectory = _common.launch(args)
-        trajectory.write_csv(sys.stdout)  # no sidecar: the record is for files
-        return 0
-    check_output_file(args.output, "CSV file")
-    sim, trajectory = _common.launch(args)
-    record = provenance.record(
-        "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
-        preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
-        stop_time_s=args.stop_time, output_interval_s=args.output_interval)
-    path = provenance.write_with_sidecar(args.output, record, trajectory.to_csv)
+        return _to_stdout(args)
+    with Outputs("slingctl launch", args.overwrite) as out:
+        csv = out.claim(args.output, "CSV file")
+        sidecar = out.claim(provenance.sidecar_path(csv), "sidecar", sidecar=True)
+        sim = _common.simulator(args)
+        sim, trajectory = _common.launch(args, sim, csv=True)
+        record = provenance.record(
+            "slingctl launch", sim.fmu, args.interface, ["time", *trajectory.names],
+            preset=args.preset, set=list(args.assignments), values=dict(trajectory.parameters),
+            stop_time_s=args.stop_time, output_interval_s=args.output_interval)
+        shown = _common.large_launch_progress(args, _common.launch_size(args, sim, csv=True))
+        with out.staged(csv) as tmp, shown.bar(len(trajectory.time), "CSV", unit="row") as bar:
+            trajectory.to_csv(tmp, progress=None if bar is None else bar.update)
+        with out.staged(sidecar) as tmp:
+            write_json(tmp, record)
     if args.json:
-        _common.print_json({"csv": str(path), "samples": len(trajectory.time),
+        _common.print_json({"csv": str(csv), "samples": len(trajectory.time),
                             "outputs": trajectory.names, "parameters": trajectory.parameters})
     else:
-        print(f"wrote {path} ({len(trajectory.time)} samples x {len(trajectory.names)} outputs)")
+        print(f"wrote {csv} ({len(trajectory.time)} samples x {len(trajectory.names)} outputs)")
+    return 0
+
+
+def _to_stdout(args: argparse.Namespace) -> int:
+    """``-o -``: the CSV on standard output; no file is claimed, locked or written (no
+    sidecar: the record is for files)."""
+    if args.json:
+        raise SlingctlError("-o - writes the CSV to standard output, where --json would "
+                            "write too: drop one of them")
+    _common.refuse_options(args, ("--overwrite",), "to -o -, which replaces no file")
+    _, trajectory = _common.launch(args)
+    trajectory.write_csv(sys.stdout)
     return 0
 
 
@@ -48,4 +64,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                         default=Path("launch.csv"),
                         help="CSV file to write (default: launch.csv); - writes the CSV to "
                              "standard output (without the sidecar)")
+    add_overwrite_option(parser)
     parser.set_defaults(run=run)

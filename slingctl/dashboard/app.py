@@ -399,9 +399,10 @@ def _hidden(views: Mapping, figure_names, run: Run) -> dict:
     """A tab's views in predict mode before the reveal: its figures without the run's
     results, its result tables replaced by a note (the pinned designs' table stays)."""
     ranges = {"response": figures.hidden_step_range(run)}
-    out = {name: figures.hide_current(views[name], teachview.HIDDEN_TITLE, ranges.get(name))
+    out = {name: figures.hide_current(views[name], teachview.HIDDEN_FIGURE_NOTE,
+                                      ranges.get(name))
            for name in figure_names}
-    out.update({name: f'<p class="note">{teachview.HIDDEN_NOTE}</p>'  # a table place's HTML
+    out.update({name: f'<p class="note">{teachview.HIDDEN_TABLE_NOTE}</p>'  # a table place's HTML
                 for name in HIDDEN_TABLES if views.get(name, no_update) is not no_update})
     return out
 

@@ -499,7 +499,8 @@ def number(value: float, style: str) -> str:
 def _hover(point, mode, p, which: str) -> str:
     wn, zeta = pole_damping(p)   # this pole's, as control.damp
     return (f"<b>{point.name}</b> ({which} run, {point.kind})<br>{point.regime}<br>{mode.label} "
-            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {number(zeta, '.3f')}<br>s = {p.real:.2f} "
+            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {number(zeta, '.3f')}<br>"
+            f"s = {p.real:.2f} "
             f"{'+' if p.imag >= 0 else '−'} {abs(p.imag):.2f}j")
 
 

@@ -159,7 +159,8 @@ def equivalents_table(columns: Mapping) -> Table:
 def _per_pole(mode, which: int, style: str) -> str:
     """ωn (which = 0) or ζ (1) per pole as control.damp: one value for a complex pair."""
     shown = mode.damp[:1] if mode.label != "real" else mode.damp
-    return ", ".join("n/a" if math.isnan(d[which]) else figures.number(d[which], style) for d in shown)
+    return ", ".join("n/a" if math.isnan(d[which]) else figures.number(d[which], style)
+                     for d in shown)
 
 
 def poles_table(run: Run, groups) -> Table:

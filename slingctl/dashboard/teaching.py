@@ -174,7 +174,8 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
                                     if math.isfinite(v.value)
                                     else v.why or "—")
         rows.append((v.target.key, (
-            tables.Cell(v.target.text), tables.Cell(f"< {v.target.shown(v.target.limit, SHOWN_DIGITS)}"),
+            tables.Cell(v.target.text),
+            tables.Cell(f"< {v.target.shown(v.target.limit, SHOWN_DIGITS)}"),
             tables.Cell(value), tables.Cell("?" if hidden else v.margin),
             tables.Cell(status, kind="" if hidden else v.kind))))
     met = "?" if hidden else sum(v.met for v in verdicts)
@@ -299,10 +300,12 @@ class ArrestReading:
         return (f"The arrest mode (every line taut, just above the rest point) has ζ = "
                 f"{self.zeta:.3f}, ωn = {self.wn:.0f} rad/s. By the step formula exp(−ζπ/√(1−ζ²)) "
                 f"that ζ would overshoot {self.step_formula * 100:.1f} %; the launch overshoots "
-                f"{self.launch * 100:.1f} %. The formula is for a system released from rest; the arrest "
+                f"{self.launch * 100:.1f} %. The formula is for a system released from rest; "
+                "the arrest "
                 f"starts at the rest point already moving at the crossing speed, "
                 f"{self.speed:.3f} m/s. A linear arrest entered there peaks at "
-                f"v/ωn·exp(−ζ·arccos ζ/√(1−ζ²)) = {self.entered * 100:.1f} % of the step: the web's "
+                f"v/ωn·exp(−ζ·arccos ζ/√(1−ζ²)) = {self.entered * 100:.1f} % of the step: the "
+                "web's "
                 "overshoot is the arrest of the launch's speed, not a released step.")
 
 

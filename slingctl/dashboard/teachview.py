@@ -23,9 +23,9 @@ LESSONS_URL = docsite.PREFIX + docsite.LESSONS_PAGE
 LESSON_ID = "lesson"
 HINT = "hint"
 #: Browser-side callback, a hint's Apply button -> the boxes: the button's id carries the
-#: knobs' new values (``"name=value;name=value"``). The buttons are drawn anew with each redraw, which fires the
-#: callback (Dash does for a changed set of ALL-matched inputs) with nothing clicked: no update,
-#: and no round trip to the server.
+#: knobs' new values (``"name=value;name=value"``). The buttons are drawn anew with each
+#: redraw, which fires the callback (Dash does for a changed set of ALL-matched inputs) with
+#: nothing clicked: no update, and no round trip to the server.
 APPLY_HINT_JS = """
 function (clicks, ids, values) {
     const chosen = window.dash_clientside.callback_context.triggered_id;
@@ -47,9 +47,9 @@ COEFFICIENTS = (("radial.stiffness", "Kr", "radial.stiffnessScale", "N/m"),
                 ("web.dragCoefficient", "Cw", "web.dragScale", "kg/s"))
 REGION_COLOUR = "#2ca02c"
 #: A figure's note while predict mode hides the run.
-HIDDEN_TITLE = "Predict first: this run is hidden until Reveal"
+HIDDEN_FIGURE_NOTE = "Predict first: this run is hidden until Reveal"
 #: A table's place while predict mode hides the run.
-HIDDEN_NOTE = "Hidden until Reveal (predict mode, Teaching tab)."
+HIDDEN_TABLE_NOTE = "Hidden until Reveal (predict mode, Teaching tab)."
 
 
 def predict_row() -> html.Div:
@@ -146,8 +146,9 @@ def response(run: Run, pinned, time_range, hidden: bool) -> dict:
         {"type": "line", "xref": "x", "x0": by_key["rise"].limit * figures.MS,
          "x1": by_key["rise"].limit * figures.MS, "yref": "paper", "y0": 0, "y1": 1,
          "line": {**line, "color": "#9467bd"}, "name": "risen by", "showlegend": True}]
-    return (figures.hide_current(fig, HIDDEN_TITLE, figures.hidden_step_range(run)) if hidden
-            else fig)
+    if not hidden:
+        return fig
+    return figures.hide_current(fig, HIDDEN_FIGURE_NOTE, figures.hidden_step_range(run))
 
 
 def _region(need: teaching.Requirements, radius: float) -> dict:

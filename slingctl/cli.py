@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
 import re
 import sys
 import traceback
 
-from . import __version__, commands, console, poolserver
+from . import __version__, commands, console
+from .commands import COMMANDS, LOCAL_POOL_COMMANDS
 from .errors import bug_report, user_message
 
 EPILOG = """examples:
@@ -29,6 +29,7 @@ EPILOG = """examples:
   slingctl analysis fig67 --quick
   slingctl dashboard --field
   slingctl closedloop --ssp loop.ssp --figure closedloop.png
+  slingctl synth lqr --monte-carlo 20 --distribution-figure lqr-mc.png
   slingctl bode --output position.y --controller kp=0.5,kd=5e-3,tf=5e-4
   slingctl rlocus --vary tension.stiffnessScale=0.01:100
   slingctl design --require 'overshoot<10%' --require 'rise<10ms' --vary web.dragScale
@@ -63,17 +64,17 @@ def _command_word(argv: list[str] | None) -> str | None:
     return words[0].replace("-", "_") if words else None
 
 
-def _command_modules(argv: list[str] | None) -> list[str]:
-    """The command modules to register: only the one `argv` names (importing every command
-    costs seconds of start-up), else (no argv, --help, a mistyped name) all of them."""
-    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__)
-                   if not m.name.startswith("_"))
-    first = _command_word(argv)
-    return [first] if first in names else names
-
-
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The top-level parser with the subcommands of :func:`_command_modules` registered."""
+    """The top-level parser with the commands registered.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command line to parse: only the command it names is imported and registered in full
+        (importing every command costs seconds of start-up), the others by their one-line help
+        (:data:`slingctl.commands.COMMANDS`), enough for ``--help``, ``--version`` and a
+        mistyped command. Without `argv` every command is registered in full (for the docs).
+    """
     parser = OneLineParser(
         prog="slingctl", description="Slingshot-spider web launches as step responses: "
         "simulate the FMU, report control metrics, poles and damping.",
@@ -81,8 +82,12 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"slingctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                 parser_class=OneLineParser)
-    for name in _command_modules(argv):
-        importlib.import_module(f"{commands.__name__}.{name}").register(sub)
+    named = _command_word(argv)
+    for name, summary in COMMANDS.items():
+        if argv is None or name == named:
+            importlib.import_module(f"{commands.__name__}.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=summary)
     parser.set_defaults(commands=sub.choices)
     return parser
 
@@ -109,8 +114,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; an expected failure prints one line and exits with status 2."""
     console.use_fallbacks()  # a terminal that lacks ζ or µ gets zeta or u, not a traceback
     argv = sys.argv[1:] if argv is None else argv
-    if _command_word(argv) in commands.LOCAL_POOL_COMMANDS and any(
+    if _command_word(argv) in LOCAL_POOL_COMMANDS and any(
             word.split("=")[0] == "--workers" for word in argv):
+        from . import poolserver
         poolserver.start()  # its imports overlap with the command's (see slingctl.poolserver)
     parser = build_parser(argv)
     args, unknown = parser.parse_known_args(argv)

@@ -21,9 +21,9 @@ An operating point may carry constant inputs (a pre-load): put them in the param
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from functools import cached_property
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-import control
 import numpy as np
 
 from . import parameters as params
@@ -31,6 +31,10 @@ from .errors import SlingctlError
 from .linearise import (ONE_SIDED, STATE_SCALES, STATES, SWITCHING, OperatingPoint, _fd_steps,
                         _fmu_path, _instance, _ModelExchange, _checked_state, kind_note,
                         linearise, point_kind, regime_label, relative_difference)
+from .modeldesc import variables
+
+if TYPE_CHECKING:  # imported on use: python-control takes seconds to import
+    import control
 
 #: The FMU's inputs, in the order of B's columns.
 INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
@@ -65,9 +69,6 @@ class IOModel:
         FMU variable names of B's columns and C's rows.
     A, B, C, D : numpy.ndarray
         The matrices of ``dx/dt = A x + B u``, ``y = C x + D u`` (deviations, SI units).
-    system : control.StateSpace
-        The same, with the FMU names as signal names (dots as underscores, see
-        :func:`signal_name`).
     fd_max_rel_error : dict
         ``{"A", "B", "C", "D"}``: the largest relative difference of each block from central
         differences (see the module docstring).
@@ -84,11 +85,22 @@ class IOModel:
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
-    system: control.StateSpace
     fd_max_rel_error: dict
+
+    @cached_property
+    def system(self) -> control.StateSpace:
+        """The same model as a python-control StateSpace, with the FMU names as signal names
+        (dots as underscores, see :func:`signal_name`); built on first use, as python-control
+        takes seconds to import and only the frequency-domain commands need it."""
+        import control
+        return control.ss(self.A, self.B, self.C, self.D,
+                          inputs=[signal_name(n) for n in self.inputs],
+                          outputs=[signal_name(n) for n in self.outputs],
+                          states=[signal_name(n) for n in STATES], name=signal_name(self.name))
 
     def pair(self, input_name: str, output_name: str) -> control.StateSpace:
         """The single-input single-output system from `input_name` to `output_name`."""
+        import control
         i, o = _index(self.inputs, input_name, "input"), _index(self.outputs, output_name, "output")
         return control.ss(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
                           inputs=[signal_name(input_name)], outputs=[signal_name(output_name)],
@@ -144,8 +156,8 @@ def check_names(fmu, inputs: Sequence[str], outputs: Sequence[str]) -> tuple[tup
     tuple of (tuple, tuple)
         The inputs and the outputs.
     """
-    me = _instance(fmu)
-    real_outputs = list(me.sim.real_outputs)
+    real_outputs = [v.name for v in variables(_fmu_path(fmu)).values()
+                    if v.causality == "output" and v.type == "Real"]  # no FMU instance needed
     for kind, names, known in (("input", inputs, INPUTS), ("output", outputs, real_outputs)):
         if not names:
             raise SlingctlError(f"give at least one {kind}")
@@ -289,13 +301,10 @@ def _model(me: _ModelExchange, state: np.ndarray, inputs, outputs, name: str,
     scales = np.concatenate([STATE_SCALES, [INPUT_SCALES[n] for n in inputs]])
     errors = _block_errors(analytic, numeric, len(STATES), scales)
     errors["all"] = relative_difference(analytic, numeric, scales)
-    system = control.ss(A, B, C, D, inputs=[signal_name(n) for n in inputs],
-                        outputs=[signal_name(n) for n in outputs],
-                        states=[signal_name(n) for n in STATES], name=signal_name(name))
     kind = ONE_SIDED if side else point_kind(state, derivatives, A, stretches)
     return IOModel(name=name, regime=regime_label(stretches), kind=kind,
                    note=side or kind_note(kind, state, derivatives), state=state, inputs=inputs,
-                   outputs=outputs, A=A, B=B, C=C, D=D, system=system, fd_max_rel_error=errors)
+                   outputs=outputs, A=A, B=B, C=C, D=D, fd_max_rel_error=errors)
 
 
 def one_sided_models(model: IOModel, values: Mapping, *, fmu=None) -> list[IOModel]:

@@ -182,6 +182,7 @@ def fraction_type(option: str, positive: bool = False):
                 f"not {text.strip()}")
         return value
     convert.__name__ = "fraction"
+    convert.unit = "1"  # a quantity option (see slingctl.units.quantity_type)
     return convert
 
 

@@ -1,9 +1,11 @@
 """Units: values given with a unit converted to the SI unit an FMU variable or an option declares.
 
 One table serves every option that takes a quantity (``--set radial.E=4.5GPa``,
-``--stop-time 200ms``, ``--final-value 5mm``, the sweep's axes). Spellings are normalised first:
-the micro sign, the Greek mu and ``u`` are one prefix, and ``·``, ``*`` and ``.`` are one
-product (``µPa·s`` as the dashboard writes it, ``uPa.s``, ``mPa*s``).
+``--stop-time 200ms``, ``--final-value 5mm``, ``--rate 500mm/s``, ``--target 10%``, the sweep's
+axes, the controller's terms); every option holding a real number is a :func:`quantity_type`.
+Spellings are normalised first: the micro sign, the Greek mu and ``u`` are one prefix, and
+``·``, ``*`` and ``.`` are one product (``µPa·s`` as the dashboard writes it, ``uPa.s``,
+``mPa*s``).
 """
 
 from __future__ import annotations
@@ -35,7 +37,10 @@ _UNITS: dict[str, dict[str, float]] = {
     "kg/s": {"kg/s": 1.0, "g/s": 1e-3, "mg/s": 1e-6},
     "kg/m": {"kg/m": 1.0, "g/m": 1e-3},
     "kg/m3": {"kg/m3": 1.0, "g/cm3": 1e3},
-    "1": {"1": 1.0, "x": 1.0},
+    "m/s": {"m/s": 1.0, "mm/s": 1e-3, "mm/ms": 1.0, "km/s": 1e3},
+    "1/s": {"1/s": 1.0, "1/ms": 1e3, "rad/s": 1.0, "krad/s": 1e3},
+    "1": {"1": 1.0, "x": 1.0, "%": 1e-2},
+    "deg": {"deg": 1.0, "rad": math.degrees(1.0)},  # an angle (a phase margin)
 }
 
 #: What each unit is called in messages and column units (the declared SI spelling).
@@ -118,6 +123,23 @@ def quantity_type(declared: str, option: str):
         except SlingctlError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
     convert.__name__ = f"quantity in {declared}"
+    convert.unit = declared  # marks the option as a quantity (tests find every one by it)
+    return convert
+
+
+def later_quantity_type(option: str):
+    """An argparse ``type=`` for a quantity whose unit is known only later (a ``--sine``
+    amplitude is in the unit of each input it drives): ``(number, unit as given)``, converted
+    with :func:`to_declared_unit` once the unit is known. A value that is not a number with an
+    optional unit is an argparse usage error."""
+    def convert(text: str) -> tuple[float, str]:
+        match = _NUMBER_WITH_UNIT.match(str(text))
+        if not match or not math.isfinite(float(match.group(1))):
+            raise argparse.ArgumentTypeError(f"{option}: '{text}' is not a number (with an "
+                                             "optional unit, e.g. 0.2mN or 0.5mm)")
+        return float(match.group(1)), match.group(2)
+    convert.__name__ = "quantity"
+    convert.unit = None  # a quantity option whose unit the command decides
     return convert
 
 
@@ -130,4 +152,10 @@ COLUMN_UNITS = {
     "peak_time": "s", "overshoot": "1", "undershoot": "1", "settling_time_relative": "s",
     "settling_time_absolute": "s", "settling_time_paper": "s", "final_value": "m",
     "initial_value": "m", "step": "m", "overshoot_percent": "%", "undershoot_percent": "%",
+    "seed": "", "workers": "1",
 }
+
+#: Names made from another name, and their unit (None: the unit of the name they are made from).
+DERIVED_NAMES = {"delta_": None, "_sigma": None, "_conf": None, "_capped": ""}
+#: How a column whose unit changes from row to row names the column holding it.
+PER_ROW = "per row: "

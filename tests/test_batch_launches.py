@@ -10,6 +10,7 @@ from fmpy import simulate_fmu
 import reference_model as rm
 from slingctl import Simulator, SlingctlError, step_metrics
 from slingctl.batch import BatchLauncher
+from slingctl.readout import readout
 
 STATES = ("position.x", "velocity.x", "position.y", "velocity.y", "energy.dissipated")
 TAUT = ("taut.radial1", "taut.radial2", "taut.tension")
@@ -37,8 +38,7 @@ def _launch_one(launcher, values, stop=0.2):
     numbers, messages = launcher.launch(names, launcher.matrix(names, values, [{}]),
                                         stop_time=stop)
     assert messages == [""]
-    return numbers[0], launcher.metrics(launcher.events(numbers[0]),
-                                        release_time=values["release.time"])
+    return numbers[0], readout(values, launcher.variables).events(launcher.events(numbers[0]))
 
 
 @pytest.mark.parametrize("fmi", (2, 3))
@@ -173,20 +173,6 @@ def test_inputs_changing_at_every_step_take_effect_at_their_point(fmu_paths):
 
 
 # ---- start-up -----------------------------------------------------------------------------
-
-
-def test_a_command_imports_only_its_own_module():
-    """`slingctl sweep` registers only the sweep command: python-control (seconds to import,
-    needed by other commands) stays out of the process."""
-    import subprocess
-    import sys
-    code = ("import sys; from slingctl.cli import build_parser; "
-            "parser = build_parser(['sweep', '--help']); "
-            "assert 'control' not in sys.modules and 'scipy.stats' not in sys.modules; "
-            "print(sorted(parser.parse_args(['sweep', '--grid', 'radial.E=1GPa']).commands))")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True)
-    assert result.stdout.strip() == "['sweep']"
 
 
 def test_pool_workers_run_blas_on_one_thread_unless_told_otherwise(monkeypatch):

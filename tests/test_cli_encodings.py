@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from slingctl.analysis import ANALYSES
-from slingctl.cli import _command_modules
+from slingctl.commands import COMMANDS
 
 ROOT = Path(__file__).resolve().parents[1]
 FIELD = ROOT.parent / "shared" / "data" / "TCR71A_kinematics.csv"
@@ -65,7 +65,7 @@ RUNS = [
     (["analysis", "sensitivity", "--quick", "--out", "sens"], 0, ("+-", "±")),
     (["--help"], 0, None),
     (["--version"], 0, None),
-    *[([name.replace("_", "-"), "--help"], 0, None) for name in _command_modules(None)],
+    *[([name.replace("_", "-"), "--help"], 0, None) for name in sorted(COMMANDS)],
     *[(["analysis", name, "--help"], 0, None) for name in ANALYSES],
 ]
 

@@ -21,8 +21,8 @@ from slingctl.provenance import sidecar_path
 from slingctl.sweep import (axis, dask_client, factorial, latin_hypercube, log_multiples,
                             product, run_sweep, sobol)
 from slingctl.batch import BatchLauncher
-from slingctl.sweep.evaluate import (RESULT_COLUMNS, LaunchSettings, evaluate, evaluate_batch,
-                                     refined_interval)
+from slingctl.readout import refined_interval
+from slingctl.sweep.evaluate import RESULT_COLUMNS, LaunchSettings, evaluate, evaluate_batch
 from slingctl.sweep.store import ResultFile, format_cell
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -195,12 +195,14 @@ def sim(fmu_paths):
 
 def test_row_holds_every_metric_with_the_rest_point_as_final_value(sim):
     row = evaluate(sim, LaunchSettings("sim2"), {"web.dragScale": 1.0})
-    trajectory = sim.launch(sim.resolve("sim2"), output_interval=5e-4, outputs=["position.y"])
+    # read again on the grid that gives the 10 % crossing (2.8 ms after the release) 8 intervals
+    assert row["output_interval"] == pytest.approx(0.2 / 574)
+    trajectory = sim.launch(sim.resolve("sim2"), output_interval=row["output_interval"],
+                            outputs=["position.y"])
     expected = step_metrics(trajectory.time, trajectory.y, final_value=0.0).to_dict()
     assert set(row) == set(RESULT_COLUMNS)
     assert row["status"] == "ok" and row["error"] is None and row["reasons"] is None
     assert row["final_value"] == 0.0 and row["step"] == pytest.approx(0.012, rel=1e-12)
-    assert row["output_interval"] == 5e-4
     for name, value in expected.items():
         if name != "reasons":
             assert row[name] == value, name
@@ -227,12 +229,12 @@ def test_a_failing_set_is_a_failed_row_with_its_message(sim, parameters, message
 
 
 def test_refinement_gives_the_rise_time_its_samples():
-    settings = LaunchSettings(stop_time=0.2, output_interval=5e-4, rise_samples=16)
-    assert refined_interval(0.0096, settings) is None       # 19 intervals: enough
-    assert refined_interval(0.0016, settings) == pytest.approx(0.2 / 2000)
-    assert refined_interval(1e-9, settings) == pytest.approx(0.2 / 50_000)  # capped
-    assert refined_interval(math.nan, settings) is None
-    assert refined_interval(0.0016, LaunchSettings(rise_samples=0)) is None
+    grid = (0.2, 5e-4, 16)  # stop time, output interval, rise samples
+    assert refined_interval(0.0096, *grid) is None       # 19 intervals: enough
+    assert refined_interval(0.0016, *grid) == pytest.approx(0.2 / 2000)
+    assert refined_interval(1e-9, *grid) == pytest.approx(0.2 / 50_000)  # capped
+    assert refined_interval(math.nan, *grid) is None
+    assert refined_interval(0.0016, 0.2, 5e-4, 0) is None
 
 
 @pytest.mark.parametrize("parameters", [{}, {"radial.stiffnessScale": 100.0},

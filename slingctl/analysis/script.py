@@ -8,10 +8,11 @@ from pathlib import Path
 
 from ..errors import user_message
 from ..fileio import output_path
-from ..locate import fmu_path
+from ..locate import FMU_HELP, fmu_path
 from ..outputs import Outputs, add_overwrite_option
 from ..progress import Progress
 from . import ANALYSES, load
+from .field import load_field
 from .output import record_outputs
 
 
@@ -24,8 +25,7 @@ def parser_for(name: str, prog: str):
                         help=f"results folder (default: results/{name}/)")
     parser.add_argument("--quick", action="store_true",
                         help="small samples and coarse grids: a smoke run in seconds")
-    parser.add_argument("--fmu", type=Path, default=None,
-                        help="FMU to run (default: build/SlingshotWeb.fmu)")
+    parser.add_argument("--fmu", type=Path, default=None, help=FMU_HELP)
     add_overwrite_option(parser)
     module.add_arguments(parser)
     return parser
@@ -41,6 +41,8 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
     args = parser_for(name, prog).parse_args(argv)
     module = load(name)
     accepted = inspect.signature(module.run).parameters
+    if "field" in accepted:  # a missing or damaged recording: one line before any folder
+        load_field(args.field)
     options = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
     with Outputs(prog, args.overwrite) as out:
         folder = out.claim_results(args.out if args.out is not None else Path("results") / name)
@@ -49,7 +51,7 @@ def run_analysis(name: str, argv: list[str], prog: str) -> dict:
                       **({"progress": Progress(prog)} if "progress" in accepted else {})}
             summary = module.run(**chosen)
             files = [*summary["files"], *record_outputs(
-                summary["files"], prog, args.fmu or fmu_path(), options)]
+                summary["files"], prog, args.fmu or fmu_path(), options, module.UNITS)]
     summary.update(folder=str(folder),
                    files=[str(folder / Path(f).relative_to(staging)) for f in files])
     print(f"{name}: wrote {len(summary['files'])} files to {summary['folder']}/")

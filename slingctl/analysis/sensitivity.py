@@ -27,7 +27,10 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..errors import SlingctlError
+from ..locate import fmu_path
+from ..modeldesc import variables
 from ..progress import SILENT, Progress
+from ..provenance import unit_of
 from ..seeds import seed_type
 from ..sweep import run_sweep
 from . import sobol
@@ -59,6 +62,12 @@ OUTPUTS = ("rise_time", "peak", "peak_time", "overshoot", "settling_time_absolut
            "settling_time_paper")
 #: Outputs that do not exist for some runs: capped at the horizon.
 CAPPED = ("rise_time", "settling_time_absolute", "settling_time_paper")
+#: Units of the columns and keys this analysis names (`slingctl.provenance.unit_of`; Sobol
+#: indices are fractions of the variance, ``X_conf`` is in the unit of X).
+UNITS = {**sobol.INDEX_UNITS, "n": "1", "runs": "1", "sizes": "1", "n_max": "1", "levels": "1",
+         "launches": "1", "confidence": "1", "capped_value": "s", "capped_fraction": "1",
+         "converged_if_change_below": "1", "change_S1": "1", "change_ST": "1",
+         "widest_S1_conf": "1", "widest_ST_conf": "1"}
 FORMULATIONS = {"reference": "sim1", "consistent": "consistent"}
 #: Indices count as converged when none moves more than this between the two largest sizes.
 CONVERGED = 0.05
@@ -201,9 +210,12 @@ def run(out=None, *, quick: bool = False, fmu=None, n_max: int | None = None,
                             + markdown(table, fractions, steps[-1], runs)),
              *save_figure(indices_figure(table), folder, "indices"),
              *save_figure(convergence_figure(history), folder, "convergence")]
+    declared = variables(fmu or fmu_path())
+    factor_units = [unit_of(f.parameter, declared) for f in FACTORS]
     summary = {"folder": str(folder), "formulation": formulation, "sizes": steps,
                "launches": runs, "seed": seed, "confidence": sobol.CONFIDENCE,
-               "factors": [vars(f) for f in FACTORS], "capped_fraction": fractions,
+               "factors": [{**vars(f), "unit": unit} for f, unit in zip(FACTORS, factor_units)],
+               "capped_fraction": fractions,
                "capped_value": HORIZON, "converged_if_change_below": CONVERGED,
                "indices": table.to_dict(orient="records"),
                "convergence": change.reset_index().to_dict(orient="records"),

@@ -9,8 +9,10 @@ import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import CSV_COLUMNS, FieldTrajectory, load_field_data
+from ..fielddata import (CSV_COLUMNS, FieldTrajectory, load_field_data,
+                         shared_recording_text)
 from ..launchsize import LaunchSize
+from ..locate import FMI_VERSION_HELP, FMU_HELP
 from ..serialization import jsonable
 from ..parameters import PRESETS
 from ..progress import SILENT, Progress, for_command
@@ -27,9 +29,7 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
                        metavar="NAME=VALUE",
                        help="set a parameter, with an optional unit, e.g. radial.E=4.5GPa "
                             "or release.x0=-1.8mm (repeatable)")
-    group.add_argument("--fmu", type=Path, help="FMU to run (default: build/SlingshotWeb.fmu)")
-    group.add_argument("--fmi-version", choices=["2", "3"], default="2",
-                       help="which built FMU to use when --fmu is not given (default: 2)")
+    add_fmu_options(group)
     group.add_argument("--interface", choices=["cs", "me"], default="cs",
                        help="co-simulation (FMU's own solver) or model exchange (CVode)")
     group.add_argument("--stop-time", type=quantity_type("s", "--stop-time"), default=0.2,
@@ -39,6 +39,22 @@ def add_launch_options(parser: argparse.ArgumentParser, json_output: bool = True
                        "(default 1e-4)")
     if json_output:
         group.add_argument("--json", action="store_true", help="print machine-readable JSON")
+
+
+def add_fmu_options(container, fmi_version: bool = True) -> None:
+    """--fmu PATH and (unless `fmi_version` is false) --fmi-version {2,3}.
+
+    Parameters
+    ----------
+    container : argparse.ArgumentParser or argparse._ArgumentGroup
+        Where the options are added.
+    fmi_version : bool
+        Also add --fmi-version (commands that run only the FMI 2 FMU leave it out).
+    """
+    container.add_argument("--fmu", type=Path, help=FMU_HELP)
+    if fmi_version:
+        container.add_argument("--fmi-version", choices=["2", "3"], default="2",
+                               help=FMI_VERSION_HELP)
 
 
 def add_runner_options(container) -> None:
@@ -118,6 +134,17 @@ def large_launch_progress(args: argparse.Namespace, size: LaunchSize) -> Progres
     return for_command(args.command, quiet=getattr(args, "json", False) or not size.large)
 
 
+def read_launch(args: argparse.Namespace, sim: Simulator | None = None,
+                final_value: float | None = 0.0):
+    """Run the launch the options describe (:func:`launch`) and read it as every path does
+    (:func:`slingctl.readout.read_trajectory`: again on a finer grid than --output-interval
+    where the response needs it); returns (simulator, Reading)."""
+    from ..readout import read_trajectory
+    sim, trajectory = launch(args, sim)
+    return sim, read_trajectory(sim, trajectory, stop_time=args.stop_time,
+                                output_interval=args.output_interval, final_value=final_value)
+
+
 def print_json(data) -> None:
     """Print `data` as indented JSON on stdout."""
     json.dump(jsonable(data), sys.stdout, indent=2, allow_nan=False)
@@ -152,8 +179,9 @@ def final_value(args: argparse.Namespace) -> float | None:
 
 
 def add_field_option(parser: argparse.ArgumentParser, default: Path | None = None) -> None:
-    """--field PATH: a measured launch (.csv or .mat) to compare with."""
-    shown = f" (default: the shared recording {default})" if default else (
+    """--field PATH: a measured launch (.csv or .mat) to compare with (`default`: the shared
+    recording's path, or None for no default)."""
+    shown = f" (default: {shared_recording_text()})" if default else (
         ", e.g. ../shared/data/TCR71A_kinematics.csv")
     parser.add_argument("--field", type=Path, metavar="PATH", default=default,
                         help=f"also analyse a measured launch (.csv or .mat){shown}")

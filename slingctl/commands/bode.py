@@ -6,9 +6,10 @@ import argparse
 import math
 
 from ..errors import SlingctlError
-from ..fileio import output_path
+from ..fileio import check_figure_path, output_path
 from ..outputs import Outputs, add_overwrite_option
-from . import _common
+from ..units import later_quantity_type, quantity_type, to_declared_unit
+from . import COMMANDS, _common
 
 DEFAULT_INPUTS = ("input.force.x", "input.force.y", "input.tensionRestLengthChange")
 DEFAULT_OUTPUTS = ("position.x", "position.y")
@@ -42,12 +43,10 @@ def _equilibria(args, sim, trajectory, inputs, outputs) -> list:
              values) for name, values, state in found]
 
 
-def _models(args, sim, trajectory, progress) -> list:
+def _models(args, sim, trajectory, inputs, outputs, progress) -> list:
     """(model, values) per operating point, a switching point replaced by its sides."""
-    from ..iomodel import check_names, io_models, one_sided_models
+    from ..iomodel import io_models, one_sided_models
     from ..linearise import linearise
-    inputs, outputs = check_names(sim.fmu, args.inputs or DEFAULT_INPUTS,
-                                  args.outputs or DEFAULT_OUTPUTS)
     progress("linearising at the launch's operating points")
     points = linearise(trajectory.parameters, trajectory, fmu=sim.fmu)
     models = [(m, trajectory.parameters) for m in io_models(
@@ -64,7 +63,20 @@ def _models(args, sim, trajectory, progress) -> list:
             for side in one_sided_models(model, values, fmu=sim.fmu)]
 
 
-def _sine_tests(args, sim, models, responses) -> list:
+def _amplitudes(args, fmu, inputs) -> dict[str, list[float]]:
+    """Each --sine amplitude in the unit of each input it drives (a force in N, the line in
+    m): refused before any work if its unit does not convert, or it is not positive."""
+    from ..modeldesc import variables
+    declared = variables(fmu)
+    amplitudes = {name: [to_declared_unit(number, unit, declared[name].unit, f"--sine for {name}")
+                         for number, unit in args.sine] for name in inputs}
+    bad = [number for number, _ in args.sine if not number > 0.0]
+    if bad:
+        raise SlingctlError(f"--sine takes positive numbers, not {bad[0]:g}")
+    return amplitudes
+
+
+def _sine_tests(args, sim, models, responses, amplitudes) -> list:
     """The nonlinear FMU driven at each equilibrium with each amplitude of --sine."""
     from ..sinetest import measure
     from ..linearise import EQUILIBRIUM
@@ -76,7 +88,7 @@ def _sine_tests(args, sim, models, responses) -> list:
             if r.point != model.name or not r.peak_frequency > 0.0:
                 continue
             omegas = args.sine_omegas or [r.peak_frequency]
-            for amplitude in args.sine:
+            for amplitude in amplitudes[r.input]:
                 tests += [{"point": model.name, "input": r.input, "output": r.output,
                            **p.to_dict()} for p in measure(values, model.state, r.input,
                                                            r.output, omegas, amplitude,
@@ -93,10 +105,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, out: Outputs) -> int:
+    from ..iomodel import check_names
+    from ..locate import fmu_path
     from ..progress import advance, for_command
     if args.plot is not None:  # before any work
-        from ..controlfigures import check_figure_path
         out.claim(check_figure_path(args.plot), "figure")
+    fmu = args.fmu or fmu_path(args.fmi_version)
+    inputs, outputs = check_names(fmu, args.inputs or DEFAULT_INPUTS,  # before the launch
+                                  args.outputs or DEFAULT_OUTPUTS)
+    amplitudes = _amplitudes(args, fmu, inputs)
     progress = for_command("bode", quiet=args.json)
     progress("loading python-control")
     from ..frequency import (LOOP_INPUT, LOOP_OUTPUT, loop_margins, pair_response,
@@ -105,13 +122,12 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     if (args.sine or args.sine_omegas) and args.preload is None and not args.trim:
         raise SlingctlError("--sine drives the FMU at an equilibrium: give --trim NAME=VALUE "
                             "(or --preload N) for the point to drive")
-    for option, values in (("--sine", args.sine), ("--sine-omega", args.sine_omegas)):
-        bad = [v for v in values if not (math.isfinite(v) and v > 0.0)]
-        if bad:
-            raise SlingctlError(f"{option} takes positive numbers, not {bad[0]:g}")
+    bad = [v for v in args.sine_omegas if not (math.isfinite(v) and v > 0.0)]
+    if bad:
+        raise SlingctlError(f"--sine-omega takes positive numbers, not {bad[0]:g}")
     progress(f"launching preset {args.preset}")
     sim, trajectory = _common.launch(args)
-    models = _models(args, sim, trajectory, progress)
+    models = _models(args, sim, trajectory, inputs, outputs, progress)
     pairs = [(m, i, o) for m, _ in models for i in m.inputs for o in m.outputs]
     responses = []
     with progress.bar(len(pairs), "frequency responses", unit="pair") as bar:
@@ -124,7 +140,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     margins = [loop_margins(m, controller) for m, _ in models] if loop else []
     if args.sine:
         progress("sine tests on the nonlinear FMU")
-    sine = _sine_tests(args, sim, models, responses) if args.sine else []
+    sine = _sine_tests(args, sim, models, responses, amplitudes) if args.sine else []
     if args.plot is not None:
         progress(f"drawing {args.plot}")
         from ..controlfigures import bode_figure, save
@@ -188,7 +204,7 @@ def _print(models, responses, margins, sine, gains) -> None:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "bode", help="frequency response per regime, loop margins of the tension-line loop",
+        "bode", help=COMMANDS["bode"],
         description="Bode data (magnitude, phase, resonance peak and frequency, -3 dB "
         "bandwidth) of each operating point's input/output model, and the gain and phase "
         "margins of the loop from position.y to input.tensionRestLengthChange closed with a "
@@ -211,26 +227,31 @@ def register(sub: argparse._SubParsersAction) -> None:
                                              "position.y)")
     parser.add_argument("--point", dest="points", action="append", default=[], metavar="NAME",
                         help="only this operating point (repeatable; default every one)")
-    parser.add_argument("--preload", type=float, metavar="N",
-                        help="also the static equilibrium under this constant input.force.y "
-                             f"(N), named '{PRELOADED}': every line taut")
+    parser.add_argument("--preload", type=quantity_type("N", "--preload"), metavar="FORCE",
+                        help="also the static equilibrium under this constant input.force.y, "
+                             f"in N or with a unit (e.g. 0.2mN), named '{PRELOADED}': every "
+                             "line taut")
     parser.add_argument("--trim", action="append", default=[], metavar="NAME=VALUE",
                         help="also the equilibrium with these inputs held constant "
                              "(repeatable, one point; units accepted), e.g. "
                              "input.force.y=0.2mN or input.tensionRestLengthChange=-1mm; "
                              "named 'trim NAME=VALUE'")
     parser.add_argument("--sine", action="append", default=[], metavar="AMPLITUDE",
-                        type=float,
+                        type=later_quantity_type("--sine"),
                         help="drive the nonlinear FMU at the --trim/--preload equilibrium with "
-                             "a sinusoid of this amplitude (N or m, the input's SI unit; "
-                             "repeatable: the gain per amplitude), at the linear peak "
-                             "frequency or --sine-omega")
+                             "a sinusoid of this amplitude, in the input's unit (N for a "
+                             "force, m for the line) or with a unit, e.g. 0.1mN (repeatable: "
+                             "the gain per amplitude), at the linear peak frequency or "
+                             "--sine-omega")
     parser.add_argument("--sine-omega", dest="sine_omegas", action="append", default=[],
-                        type=float, metavar="RAD_PER_S",
-                        help="a frequency of the --sine test, rad/s (repeatable)")
+                        type=quantity_type("1/s", "--sine-omega"), metavar="RAD_PER_S",
+                        help="a frequency of the --sine test, in rad/s or with a unit, e.g. "
+                             "1krad/s (repeatable)")
     parser.add_argument("--controller", default="kp=1", metavar="TERMS",
-                        help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (derivative "
-                             "filter time constant, s), comma-separated (default kp=1)")
+                        help="K(s) of the tension-line loop: kp=,ki=,kd=,tf= (kp in m/m, ki "
+                             "in 1/s, kd in s, tf the derivative filter's time constant in s; "
+                             "each with an optional unit, e.g. tf=0.5ms), comma-separated "
+                             "(default kp=1)")
     parser.add_argument("--curves", action="store_true",
                         help="with --json, also every omega, magnitude and phase")
     parser.add_argument("--plot", type=output_path, metavar="FILE",

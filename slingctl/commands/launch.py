@@ -11,7 +11,7 @@ from ..errors import SlingctlError
 from ..fileio import STDOUT, output_path_or_stdout
 from ..outputs import Outputs, add_overwrite_option
 from ..serialization import write_json
-from . import _common
+from . import COMMANDS, _common
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +52,7 @@ def _to_stdout(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("launch", help="run one launch and write its outputs as CSV",
+    parser = sub.add_parser("launch", help=COMMANDS["launch"],
                             description="Run one launch and write time and every FMU output as "
                             "CSV, with the sidecar FILE.json recording what made it (version, "
                             "FMU identity, preset, --set, horizon, grid, column units).",

@@ -7,12 +7,12 @@ import sys
 from pathlib import Path
 
 from ..errors import SlingctlError
-from ..fielddata import default_field_data_path
+from ..fielddata import NOT_SHIPPED, default_field_data_path
 from ..fileio import output_path
 from ..outputs import Outputs, add_overwrite_option
 from ..progress import for_command
 from ..requirements import parse_requirement
-from . import _common
+from . import COMMANDS, _common
 from .design import add_margin_option, check_command
 
 #: Parameters a report's design section varies when --vary is not given.
@@ -36,8 +36,8 @@ def _field(path: Path):
     """The field recording; None, with a note, when the default shared recording is absent (an
     installed slingctl outside the project checkout): the report then leaves out the comparison."""
     if Path(path) == default_field_data_path() and not Path(path).exists():
-        print(f"slingctl report: note: no field recording at {path}: the report has no field "
-              "comparison and no Table 2 (pass --field PATH)", file=sys.stderr)
+        print(f"slingctl report: note: {NOT_SHIPPED}: the report has no field comparison and "
+              "no Table 2 (pass --field PATH)", file=sys.stderr)
         return None
     return _common.load_field(path)
 
@@ -59,7 +59,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
     with _common.simulator(args) as sim:
         _common.check_launch_options(args, sim)  # a mistake: one line, before any progress
         progress(f"launching preset {args.preset}")
-        _, trajectory = _common.launch(args, sim)
+        trajectory = _common.read_launch(args, sim)[1].trajectory
         report = build_report(sim, trajectory, field, progress=progress, settings={
             "preset": args.preset, "assignments": list(args.assignments),
             "stop_time": args.stop_time, "output_interval": args.output_interval})
@@ -78,7 +78,7 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
-        "report", help="write the launch report (HTML, Markdown, JSON) into a folder",
+        "report", help=COMMANDS["report"],
         description="Run one launch and write a report into a folder: report.html "
         "(self-contained), report.md with its figures as PNG files, and report.json with every "
         "number: parameters, derived coefficients, step-response metrics in both conventions, "

@@ -19,7 +19,7 @@ import pytest
 from playwright.sync_api import sync_playwright
 from werkzeug.serving import make_server
 
-from slingctl.dashboard import controls, tables
+from slingctl.dashboard import controls, tables, teaching, teachview
 from slingctl.dashboard.app import Dashboard, create_app
 from slingctl.dashboard.browser import launch_chromium
 from slingctl.dashboard.run import analyse, preset_parameters
@@ -27,7 +27,7 @@ from slingctl.fielddata import default_field_data_path
 from slingctl.simulator import Simulator
 
 #: The figures of the page's PNG download.
-GRAPHS = ("response", "splane", "path", "forces")
+GRAPHS = ("response", "splane", "path", "forces", "teach-response", "teach-splane")
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT = 90  # s for the server to print its address
 WAIT_MS = 60_000  # for the page to react
@@ -315,7 +315,7 @@ def test_snapshot_figures_fit_their_cells(server, browser, width, tmp_path):
         return {cell: [c.left, c.right], svgs: [...cell.querySelectorAll('.main-svg')]
                 .map(s => { const b = s.getBoundingClientRect(); return [b.left, b.right]; })};
     })""")
-    assert len(boxes) == 4
+    assert len(boxes) == len(GRAPHS)  # every tab's figures, the Teaching tab's too
     for box_ in boxes:
         left, right = box_["cell"]
         assert right - left > 300
@@ -388,13 +388,16 @@ def test_the_page_keeps_the_browsers_own_trim_and_number_parsing(server, browser
 
 
 def test_a_change_on_the_teaching_tab_is_one_round_trip(server, browser):
-    """The hint buttons are drawn anew with each redraw, which fires their Apply callback with
-    nothing clicked; it runs in the browser, so a change asks the server once."""
+    """The hint's Apply button is drawn anew (or removed) with each redraw, which fires its
+    callback with nothing clicked; it runs in the browser, and the Search button is part of
+    the page (a button drawn anew would fire the search), so a change asks the server once."""
     context = browser.new_context(viewport={"width": 1500, "height": 1300})
     requests = []
     page = open_page(context, server, requests)
     tab(page, "Teaching")
-    page.wait_for_selector("#hints button", timeout=WAIT_MS)
+    page.wait_for_selector("#" + teachview.HINT_SEARCH_ID, timeout=WAIT_MS)
+    page.click("#" + teachview.HINT_SEARCH_ID)
+    page.wait_for_selector("#hints button.apply", timeout=WAIT_MS)
     page.wait_for_timeout(1000)
     updates = [r for r in requests if "_dash-update-component" in r.url]
     before = len(updates)
@@ -420,7 +423,7 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     start = controls.controlled(preset_parameters(sim, "consistent"))
     run = analyse(sim, start)
     wait_for_text(page, "#targets--overshoot--value",
-                  f"{run.metrics.overshoot * 100:.1f} %")
+                  f"{run.metrics.overshoot * 100:.2f} %")
     y = page.evaluate("""() => document.querySelector('#teach-response .js-plotly-plot').data
         .find(t => t.meta.kind === 'y' && t.meta.run === 'current').y.length""")
     assert y > 100  # y(t) is drawn beside the targets
@@ -430,12 +433,20 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
     assert region == 1
     assert page.locator("#teach-splane .js-fill").count() >= 1  # drawn, shaded
 
-    # a computed hint, applied, moves its target to the value it announced
-    hint = page.inner_text("#hint-overshoot")
-    announced = re.search(r"overshoot [\d.]+ % → ([\d.]+) %", hint).group(1)
-    page.locator("#hints button").first.click()
-    wait_for_text(page, "#targets--overshoot--value", f"{announced} %")
-    assert float(announced) < run.metrics.overshoot * 100
+    # the hint: `slingctl design`'s nearest design; applied, every target is met (issue 26
+    # item 5: the old single-knob hints cycled) and nothing is left to hint
+    page.click("#" + teachview.HINT_SEARCH_ID)
+    page.wait_for_selector("#hint-text", timeout=WAIT_MS)
+    hint = page.inner_text("#hint-text")
+    assert "tension-line stiffness" in hint and "at the cost of" in hint
+    announced = float(re.search(r"overshoot [\d.]+ % → ([\d.]+) %", hint).group(1))
+    page.locator("#hints button.apply").click()
+    page.wait_for_function("document.querySelector('#targets').innerText"
+                           ".includes('3 of 3 met')", timeout=WAIT_MS)
+    wait_for_text(page, "#hints", "Every target is met.")
+    shown = percent(page.inner_text("#targets--overshoot--value"))
+    assert shown == pytest.approx(announced, abs=0.006) and shown < 10
+    announced = f"{shown:.1f}"
 
     # predict, then reveal
     page.get_by_label("predict, then reveal").check()
@@ -449,8 +460,44 @@ def test_teaching_tab_hints_and_predict_then_reveal(server, browser, fmu_paths):
                            ".startsWith('Revealed')", timeout=WAIT_MS)
     text = page.inner_text("#prediction")
     assert f"overshoot: predicted 20 %, actual {announced} %, error " \
-        f"{20 - float(announced):+.1f} %" in text
+        f"{20 - float(announced):+.1f} pp" in text
     assert "settling: predicted 30 ms" in text
+    context.close()
+
+
+def test_predict_mode_hides_the_run_on_every_tab(server, browser):
+    """Issue 26 item 9: "predict, then reveal" hid only the Teaching tab; the Step response
+    tab's plot and tables and the root locus showed the answer."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1300})
+    page = open_page(context, server)
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    tab(page, "Teaching")
+    page.wait_for_selector("#teach-splane .js-plotly-plot", timeout=WAIT_MS)
+    page.get_by_label("predict, then reveal").check()
+    page.wait_for_function("document.querySelector('#prediction').innerText.includes('Reveal')",
+                           timeout=WAIT_MS)
+    shown_kinds = """(id) => document.querySelector('#' + id + ' .js-plotly-plot').data
+        .filter(t => t.meta && t.meta.run === 'current' && t.visible !== false)
+        .map(t => t.meta.kind)"""
+    assert "locus" not in page.evaluate(shown_kinds, "teach-splane")
+    tab(page, "Step response")
+    page.wait_for_function(f"!({shown_kinds})('response').includes('y')", timeout=WAIT_MS)
+    assert set(page.evaluate(shown_kinds, "response")) <= {"axis"}
+    assert set(page.evaluate(shown_kinds, "splane")) <= {"zeta-grid", "wn-grid", "axis"}
+    assert page.locator(OVERSHOOT).count() == 0
+    assert "Hidden until Reveal" in page.inner_text("#metrics")
+    tab(page, "Motion")
+    page.wait_for_selector("#path .js-plotly-plot", timeout=WAIT_MS)
+    page.wait_for_timeout(500)
+    assert set(page.evaluate(shown_kinds, "path")) <= {"axis"}
+    tab(page, "Teaching")
+    page.click("#reveal")
+    tab(page, "Step response")
+    page.wait_for_selector(OVERSHOOT, timeout=WAIT_MS)
+    assert "y" in page.evaluate(shown_kinds, "response")
+    assert page.is_checked("#" + teachview.PREDICT_ID + " input")  # the mode outlives tabs
+    assert not errors
     context.close()
 
 
@@ -540,4 +587,236 @@ def test_a_refusal_does_not_stop_the_last_accepted_design_from_being_drawn(held,
     assert "5000 GPa refused" in page.inner_text("#refusals")  # ... and the refusal stays
     container = page.locator(box("radial.E")).locator("xpath=..")
     assert "refused" in container.get_attribute("class").split()
+    context.close()
+
+
+# --- issue 26 item 1: the page shows the design it plotted -----------------------------------
+
+KNOBS = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
+EDITED = (*KNOBS, "radial.E")
+#: Values typed in the random sequences: the box's display unit; negative ones and 20000 lie
+#: outside every edited parameter's declared range (refused).
+TYPED = (0.5, 2, 3, 5, 0.25, 1, 1.5, -5, 20000)
+CONTROLS_BY_NAME = {c.name: c for c in controls.CONTROLS}
+
+
+class PageModel:
+    """What the page must show after a sequence of actions: the boxes as typed, the refused
+    ones, and the last accepted design (every box and switch, display units)."""
+
+    def __init__(self, sim, preset="sim1"):
+        self.sim, self.variables = sim, sim.variables
+        self.load(preset)
+
+    def load(self, preset, multiples=None):
+        shown = controls.display_values(preset_parameters(self.sim, preset))
+        self.preset = preset
+        self.boxes = {**shown["numbers"], **(multiples or {})}
+        self.switches = sorted(shown["switches"])
+        self.refused = set()
+        self.design = dict(self.boxes)
+
+    def type(self, name, value):
+        self.boxes[name] = value
+        info, control = self.variables[name], CONTROLS_BY_NAME[name]
+        si = controls.to_si(control, value)
+        if info.min <= si <= info.max:
+            self.refused.discard(name)
+        else:
+            self.refused.add(name)
+        if not self.refused:
+            self.design = dict(self.boxes)
+
+    def cli_args(self):
+        """`slingctl metrics` options of the accepted design (SI values, every control)."""
+        args = ["--preset", "sim1"]
+        for name, value in self.design.items():
+            args += ["--set", f"{name}={controls.to_si(CONTROLS_BY_NAME[name], value)!r}"]
+        for name, _ in controls.SWITCHES:
+            args += ["--set", f"{name}={'true' if name in self.switches else 'false'}"]
+        return args
+
+
+class Settled:
+    """Counts the page's callback requests, to wait until every answer has arrived."""
+
+    def __init__(self, page):
+        self.page, self.pending = page, 0
+        page.on("request", lambda r: self._count(r, 1))
+        page.on("requestfinished", lambda r: self._count(r, -1))
+        page.on("requestfailed", lambda r: self._count(r, -1))
+
+    def _count(self, request, step):
+        if "_dash-update-component" in request.url:
+            self.pending += step
+
+    def wait(self, quiet_ms=600):
+        quiet = 0
+        for _ in range(WAIT_MS // 100):
+            self.page.wait_for_timeout(100)
+            quiet = quiet + 100 if self.pending == 0 else 0
+            if quiet >= quiet_ms:
+                return
+        pytest.fail("the page's requests did not settle")
+
+
+def cli_metrics(fmu, args):
+    """Interpolated metrics and validity of `slingctl metrics ... --json` at the page's grid."""
+    proc = subprocess.run([sys.executable, "-m", "slingctl", "metrics", "--fmu", str(fmu),
+                           "--output-interval", "0.25ms", "--json", *args], cwd=ROOT,
+                          capture_output=True, text=True, check=True)
+    out = json.loads(proc.stdout)
+    metrics = {k: float("nan") if v is None else v for k, v in out["model"]["interpolated"].items()}
+    return metrics, out["validity"]["valid"]
+
+
+def slider_place(page, name):
+    thumb = page.locator(element(controls.slider_id(name)) + " [role=slider]")
+    return float(thumb.get_attribute("aria-valuenow"))
+
+
+CURRENT_Y_MAX = """() => { const d = document.querySelector('#response .js-plotly-plot').data
+    .find(t => t.meta && t.meta.kind === 'y' && t.meta.run === 'current');
+    return Math.max(...d.y); }"""
+
+
+def assert_page_shows(page, model, fmu, cache):
+    """Boxes, refusal marks, sliders, the preset, the metrics table and the plotted y(t)
+    against the model, and the table and plot against `slingctl metrics` of its design."""
+    for name, value in model.boxes.items():
+        assert float(page.input_value(box(name))) == pytest.approx(value, rel=1e-12), name
+        classes = page.locator(box(name)).locator("xpath=..").get_attribute("class").split()
+        assert ("refused" in classes) == (name in model.refused), name
+    assert (page.inner_text("#refusals").strip() != "") == bool(model.refused)
+    for name in KNOBS:  # a slider stands at its accepted box, or at the plotted design
+        value = model.boxes[name] if name not in model.refused else model.design[name]
+        assert slider_place(page, name) == pytest.approx(controls.slider_position(value),
+                                                         abs=0.006), name
+    shown_preset = page.inner_text("#" + controls.PRESET_ID).strip()
+    assert shown_preset == controls.PRESET_LABELS[model.preset]
+    key = tuple(model.cli_args())
+    if key not in cache:
+        cache[key] = cli_metrics(fmu, model.cli_args())
+    metrics, _ = cache[key]
+    assert page.inner_text(OVERSHOOT) == tables.format_value(metrics["overshoot"], 100, "%")
+    assert page.inner_text("#metrics--rise_time--current") == tables.format_value(
+        metrics["rise_time"], 1e3, "ms")
+    assert page.evaluate(CURRENT_Y_MAX) == pytest.approx(metrics["peak"] * 1e3, rel=2e-3)
+
+
+def choose_preset(page, preset):
+    page.click("#" + controls.PRESET_ID)
+    page.get_by_role("option", name=controls.PRESET_LABELS[preset], exact=True).click()
+
+
+@pytest.mark.parametrize("seed", [26, 2026])
+def test_random_edits_resets_presets_and_lessons_keep_the_page_on_its_design(
+        server, browser, fmu_paths, seed):
+    """Issue 26 item 1: after Reset or a lesson, typing the value typed before sent nothing
+    (the box said 5, the plots showed x1). A seeded random sequence of box edits (accepted
+    and refused, one after the other without waiting), slider steps, Reset, presets and
+    lesson buttons; after each, the boxes, refusal marks, sliders, preset, tables and the
+    plotted y(t) agree with what was typed and with `slingctl metrics` of that design."""
+    import random
+    rng = random.Random(seed)
+    sim = Simulator(fmu_paths[2])
+    model, cache = PageModel(sim), {}
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    settled = Settled(page)
+    last_typed = {}
+    for step in range(14):
+        action = rng.choice(["edit", "edit", "again", "fast", "reset", "preset", "lesson",
+                             "slider"])
+        if action in ("edit", "again"):
+            name = rng.choice(EDITED)
+            value = (last_typed.get(name) if action == "again" and name in last_typed
+                     else rng.choice(TYPED))
+            set_box(page, name, value)
+            model.type(name, value)
+            last_typed[name] = value
+        elif action == "fast":  # two boxes, the second before the first is answered
+            for name in rng.sample(KNOBS, 2):
+                value = rng.choice(TYPED[:7])
+                set_box(page, name, value)
+                model.type(name, value)
+                last_typed[name] = value
+        elif action == "reset":
+            page.click("#" + controls.RESET_ID)
+            model.load(model.preset)
+        elif action == "preset":
+            preset = rng.choice([p for p in ("sim1", "sim2", "consistent") if p != model.preset])
+            choose_preset(page, preset)
+            model.load(preset)
+        elif action == "lesson":
+            key, _, _, multiples = rng.choice(teaching.LESSONS)
+            tab(page, "Teaching")
+            page.click(element({"role": teachview.LESSON_ID, "name": key}))
+            settled.wait()
+            tab(page, "Step response")
+            model.load(teaching.CHALLENGE_PRESET, {n: multiples.get(n, 1.0)
+                                                   for n in teaching.LESSON_CONTROLS})
+        else:
+            name = rng.choice(KNOBS)
+            if name in model.refused or slider_place(page, name) > 1.8:
+                continue
+            thumb = page.locator(element(controls.slider_id(name)) + " [role=slider]")
+            thumb.focus()
+            thumb.press("PageUp")
+            settled.wait()
+            model.type(name, multiple3(10 ** slider_place(page, name)))
+        settled.wait()
+        try:
+            assert_page_shows(page, model, fmu_paths[2], cache)
+        except AssertionError as exc:
+            raise AssertionError(f"seed {seed}, step {step} ({action}): {exc}") from exc
+    context.close()
+
+
+def multiple3(value):
+    """A slider position's multiple as the page writes it (three significant digits)."""
+    return float(f"{value:.3g}")
+
+
+@pytest.mark.parametrize("between", ["reset", "lesson"])
+def test_a_value_typed_again_after_reset_or_a_lesson_is_plotted(server, browser, fmu_paths,
+                                                                 between):
+    """Issue 26 item 1, as reported: Kr box 5, Enter -> Reset (or Challenge start) -> Kr box 5,
+    Enter sent no request: the box said 5, the plots showed x1."""
+    sim = Simulator(fmu_paths[2])
+    model, cache = PageModel(sim), {}
+    context = browser.new_context(viewport={"width": 1500, "height": 1100})
+    page = open_page(context, server)
+    settled = Settled(page)
+    set_box(page, "radial.stiffnessScale", 5)
+    model.type("radial.stiffnessScale", 5)
+    settled.wait()
+    if between == "reset":
+        page.click("#" + controls.RESET_ID)
+        model.load("sim1")
+    else:
+        tab(page, "Teaching")
+        page.click(element({"role": teachview.LESSON_ID, "name": "start"}))
+        settled.wait()
+        tab(page, "Step response")
+        model.load(teaching.CHALLENGE_PRESET)
+    settled.wait()
+    set_box(page, "radial.stiffnessScale", 5)
+    model.type("radial.stiffnessScale", 5)
+    settled.wait()
+    assert_page_shows(page, model, fmu_paths[2], cache)
+    context.close()
+
+
+def test_a_projector_shows_y_and_the_s_plane_side_by_side(server, browser):
+    """Issue 26 item 10: at 1280x720 (a projector) the figures stacked, so y(t) and the
+    s-plane were never seen together."""
+    context = browser.new_context(viewport={"width": 1280, "height": 720})
+    page = open_page(context, server)
+    boxes = [page.locator(f"#{name} .main-svg").first.bounding_box()
+             for name in ("response", "splane")]
+    (a, b) = boxes
+    assert abs(a["y"] - b["y"]) < 2 and a["x"] + a["width"] <= b["x"] + 1
+    assert b["x"] + b["width"] <= 1280 and max(a["y"], b["y"]) < 720 / 2
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
     context.close()

@@ -3,13 +3,17 @@ hold slingctl's own numbers (a fresh launch, step_metrics, linearise), and its c
 state between calls."""
 
 import base64
+import html
 import io
 import json
 import math
+import re
 import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from dash import Patch, no_update
 from plotly.io.json import to_json_plotly
 
@@ -20,12 +24,13 @@ from slingctl.dashboard.decimate import COLUMNS, decimate, minmax_indices
 from slingctl.dashboard.run import OUTPUT_INTERVAL, STOP_TIME, preset_parameters
 from slingctl.fielddata import default_field_data_path, load_field_data
 from slingctl.linearise import linearise
+from slingctl import metrics as metrics_module
 from slingctl.metrics import step_metrics
 from slingctl.parameters import settable
 from slingctl.simulator import Simulator
 
 #: The figures of the page's PNG download.
-GRAPHS = ("response", "splane", "path", "forces")
+GRAPHS = ("response", "splane", "path", "forces", "teach-response", "teach-splane")
 # Kr x2, Kt x3, Cw x2.5: meets every teaching target (overshoot 5.5 %, settled 10.5 ms,
 # rise 9.45 ms for the reference web)
 TUNED = {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}
@@ -246,12 +251,12 @@ def test_equivalents_table_says_where_a_method_does_not_apply(dashboard, sim1):
     # the least-squares fit leaves 7.5 % of the step unexplained for Simulation 1
     assert rows["least-squares"][1].text.startswith("does not apply: rms residual 7.")
     assert rows["least-squares"][1].kind == "na"
-    creeping = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+    creeping = dashboard.analyse({**dashboard.challenge, "stop_time": 0.2,
                                   "web.dragScale": 4.0})
     assert math.isnan(creeping.equivalents[2].zeta)  # a first-order lag: no zeta to give
     assert dict(tables.view_tables(creeping)["equivalents"].rows)["least-squares"][1] \
         .text.startswith("does not apply: the record creeps like a first-order lag")
-    critical = dashboard.analyse({**dashboard.consistent, "stop_time": 0.2,
+    critical = dashboard.analyse({**dashboard.challenge, "stop_time": 0.2,
                                   "web.dragScale": 2.0})
     assert dict(tables.view_tables(critical)["equivalents"].rows)["least-squares"][1] \
         .text.startswith("ζ = 1.0")
@@ -396,7 +401,7 @@ def test_app_builds_and_serves_its_scripts_locally(dashboard):
 def test_teaching_targets_limits_margins_and_the_mass_rule(dashboard, sim1):
     verdicts = {v.target.key: v for v in teaching.assess(sim1)}
     assert not verdicts["overshoot"].met and verdicts["overshoot"].kind == "fail"
-    assert verdicts["overshoot"].margin == "-15.6 %"
+    assert verdicts["overshoot"].margin == "-15.55 pp"  # percentage points (issue 26 item 10)
     assert not verdicts["settling"].met and verdicts["rise"].met
     tuned = dashboard.analyse({**dashboard.initial_design(), **TUNED})
     assert all(v.met for v in teaching.assess(tuned))
@@ -407,12 +412,24 @@ def test_teaching_targets_limits_margins_and_the_mass_rule(dashboard, sim1):
     assert "broken" in teachview.mass_rule(heavier, dashboard.reference_mass)
 
 
+@settings(max_examples=15, deadline=None)
+@given(zeta=st.floats(0.02, 1.98))
+def test_rise_factor_is_the_exact_rise_of_a_second_order_step(zeta):
+    """Issue 26 item 4: the rise requirement used the fit 1 - 0.4167 zeta + 2.917 zeta^2; it is
+    the exact 10-90 % rise, here against python-control's step_info of the same system."""
+    import control
+    t = np.linspace(0.0, 40.0, 40_001)  # omega_n t, steps of 1e-3 (step_info reads samples)
+    info = control.step_info(control.tf([1.0], [1.0, 2.0 * zeta, 1.0]), T=t)
+    assert teaching.rise_factor(zeta) == pytest.approx(info["RiseTime"], abs=1.5e-3)
+
+
 def test_second_order_requirements(sim1):
     need = teaching.requirements(sim1)
     assert need.zeta_min == pytest.approx(0.5912, abs=1e-4)  # 10 % overshoot
     # the +-1 BL band is 1.75/12 of the step: exp(-sigma * 40 ms) = 1.75/12
     assert need.sigma_min == pytest.approx(math.log(12 / 1.75) / 0.040, rel=1e-9)
-    assert need.wn_min(0.5) == pytest.approx((1 - 0.4167 * 0.5 + 2.917 * 0.25) / 0.010)
+    # the exact 10-90 % rise (issue 26 item 4: the fit asked 130 rad/s at 0.4, 177 at 0.59)
+    assert [round(need.wn_min(z)) for z in (0.40, 0.59, 1.0)] == [146, 183, 336]
     zeta, wn, method = teaching.equivalent(sim1)
     assert method == "overshoot" and zeta == pytest.approx(0.398, abs=0.002)
     assert not need.allows(zeta, wn) and need.allows(0.7, 250)
@@ -425,42 +442,73 @@ def test_second_order_requirements(sim1):
     assert np.abs(s).min() >= need.sigma_min / 1.0 - 1e-9
 
 
-def test_hints_are_launches_and_applying_one_gives_what_it_says(dashboard):
-    start = teaching.lesson_design("start", dashboard.consistent)
-    design = {**start, "stop_time": 0.2}
+def test_the_hint_converges_and_says_what_it_trades(dashboard):
+    """Issue 26 item 5: applying the old hints cycled (drag x1.5 <-> x2.25) and none changed
+    Kt. The hint is `slingctl design`'s answer: applied, every target is met and nothing is
+    left to hint; its before/after numbers are the two launches' metrics."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
     run = dashboard.analyse(design)
-    found = teaching.hints(run, design, dashboard.metrics_of)
-    failing = {v.target.key for v in teaching.assess(run) if not v.met}
-    assert failing == {"overshoot", "settling"} and {h.target for h in found} <= failing
-    assert found
-    for hint in found:
-        applied = dashboard.analyse({**design, hint.name: hint.value})
-        for key, (before, after) in hint.effects.items():
-            metric = {t.key: t.metric for t in teaching.TARGETS}[key]
-            assert getattr(applied.metrics, metric) == pytest.approx(after, rel=1e-12)
-        before, after = hint.effects[hint.target]
-        assert after < before  # it moves its target the right way
-        assert f"×{hint.value:g}" in hint.text()
+    hint = dashboard.hint(design)
+    assert hint.result.answer is not None and hint.launches > 100
+    changed = {name for name, value in hint.values.items() if value != design[name]}
+    assert "tension.stiffnessScale" in changed
+    applied = dashboard.analyse({**design, **hint.values})
+    assert all(v.met for v in teaching.assess(applied))   # converged: nothing left to hint
+    block = teachview.hint_block(None, applied.metrics, 0, False)
+    assert block[0].children == "Every target is met."
+    text = hint.text(run.metrics)
+    for target, before, after in hint.effects(run.metrics):
+        assert after == pytest.approx(getattr(applied.metrics, target.metric), rel=2e-3)
+        assert f"{target.key} {target.shown(before, 2)} → {target.shown(after, 2)}" in text
+    assert "at the cost of rise" in text          # what it trades: a slower rise
+    assert "✘" not in text
+    assert dashboard.hint(design) is hint          # remembered: a second ask costs nothing
+    # one challenge, one answer: the Teaching tab's "A solution" is this design
+    solution = next(m for key, _, _, m in teaching.LESSONS if key == "solution")
+    assert hint.values == solution
+
+
+def test_a_closest_miss_marks_the_targets_it_misses(dashboard):
+    """With the radial lines at a tenth the rise target is out of reach of every knob within
+    x0.1-x10 of this design: the hint is the closest miss, and marks what it misses."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2,
+              "radial.stiffnessScale": 0.02}
+    run = dashboard.analyse(design)
+    hint = dashboard.hint(design)
+    assert hint.result.answer is None
+    text = hint.text(run.metrics)
+    assert text.startswith("No design within") and "✘" in text
+    missed = [t.key for t, _, after in hint.effects(run.metrics) if not teaching.meets(t, after)]
+    assert missed
+    for key in missed:
+        assert re.search(rf"\b{key} [^,;]* → [^,;]*✘", text), key
 
 
 def test_lessons_start_from_the_consistent_formulation(dashboard):
     for key, _, _, _ in teaching.LESSONS:
-        design = teaching.lesson_design(key, dashboard.consistent)
+        design = teaching.lesson_design(key, dashboard.challenge)
         assert design["formulation.dragOpposesVelocity"] and design["radial.xFactor"] == 1.0
-    runs = {key: dashboard.analyse({**teaching.lesson_design(key, dashboard.consistent),
+    runs = {key: dashboard.analyse({**teaching.lesson_design(key, dashboard.challenge),
                                     "stop_time": 0.2})
             for key in ("start", "under", "critical", "over", "solution")}
     assert all(r.validity.valid for r in runs.values())
     overshoot = {k: r.metrics.overshoot for k, r in runs.items()}
     assert overshoot["under"] > overshoot["start"] > 0.2
     assert overshoot["critical"] < 0.005 and overshoot["over"] < 0.005
+    # the buttons' texts: "ζ ≈ 0.26, overshoot about 44 %", "overshoot 25 %, rings for 90 ms",
+    # "no overshoot, ζ ≈ 1"
+    assert teaching.equivalent(runs["under"])[0] == pytest.approx(0.26, abs=0.005)
+    assert overshoot["under"] == pytest.approx(0.44, abs=0.01)
+    assert overshoot["start"] == pytest.approx(0.25, abs=0.005)
+    assert runs["start"].metrics.settling_time_absolute == pytest.approx(0.090, abs=0.001)
+    assert teaching.equivalent(runs["critical"])[0] == pytest.approx(1.0, abs=0.01)
     assert all(v.met for v in teaching.assess(runs["solution"]))
     assert not all(v.met for v in teaching.assess(runs["start"]))
 
 
 def test_prediction_text(sim1):
     text = teachview.prediction_text(sim1, 20, 50)
-    assert "overshoot: predicted 20 %, actual 25.6 %, error -5.6 %" in text
+    assert "overshoot: predicted 20 %, actual 25.6 %, error -5.6 pp" in text
     assert "settling: predicted 50 ms, actual 66.9 ms, error -16.9 ms" in text
 
 
@@ -472,7 +520,7 @@ def test_snapshot_is_self_contained(tmp_path, dashboard, sim1, stiff):
     page = path.read_text(encoding="utf-8")
     assert page.count("<script src=") == 0
     assert "plotly.js v" in page  # inlined, once
-    assert page.count('class="plotly-graph-div"') == len(figures.view_figures(stiff))
+    assert page.count('class="plotly-graph-div"') == len(figures.view_figures(stiff)) + 2
     assert tables.format_value(stiff.metrics.overshoot, 100, "%") in page
     assert "Design targets" in page and "Design</h4>" in page
 
@@ -517,7 +565,8 @@ def test_no_target_is_met_by_a_run_that_is_not_physical(dashboard):
     rows = dict(teaching.targets_table(verdicts).rows)
     assert rows["overshoot"][4].text == "✘ not physical"
     assert teaching.equivalent(wild) is None
-    assert teaching.hints(wild, {}, dashboard.metrics_of) == []
+    block = teachview.hint_block(None, wild.metrics, 3, False, wild.validity.valid)
+    assert "not a physical launch" in block[0].children
 
 
 def test_poles_table_gives_damp_per_pole_and_what_each_point_is(sim1, fmu_paths):
@@ -551,3 +600,121 @@ def test_poles_table_gives_damp_per_pole_and_what_each_point_is(sim1, fmu_paths)
     assert rows["equilibrium--x-like"]["kind"].text == "switching point"
     assert rows["equilibrium--x-like"]["stability"].text == "marginal"
     assert "Snapshot: the web moves" in table.note and "within 0.0001 of" in table.note
+
+
+# --- issue 26 item 6: advice and flags --------------------------------------------------------
+
+def test_a_slow_launch_is_not_a_solver_failure(dashboard):
+    """Kr x0.01 in the challenge web was "the launch failed ... the solver gave up": it is a
+    slow launch (it does not rise halfway by 200 ms); the page says so and asks for a longer
+    stop time, and at 2 s the same web rises and has its operating points."""
+    design = {**dashboard.challenge, "stop_time": 0.2, "radial.stiffnessScale": 0.01}
+    message, kind, views, *_ = dashboard.redraw(design, [])
+    assert kind == "message flagged" and views == "views"
+    text = " ".join(str(getattr(part, "children", "")) for part in message)
+    assert "Slow launch" in text and "larger stop time" in text and "solver" not in text
+    longer = dashboard.analyse({**design, "stop_time": 2.0})
+    assert not longer.slow and longer.operating_points
+
+
+def test_a_design_no_silk_can_build_is_flagged_and_its_numbers_marked(dashboard):
+    message, kind, *_ = dashboard.redraw({**dashboard.initial_design(),
+                                          "tension.stiffnessScale": 100.0}, [])
+    assert kind == "message flagged"
+    assert "350 GPa" in " ".join(str(getattr(p, "children", "")) for p in message)
+    run = dashboard.analyse({**dashboard.initial_design(), "web.dragScale": 20.0})
+    table = tables.view_tables(run)["metrics"]
+    titles = dict(table.columns)
+    assert titles["current"].startswith("this run ✘")
+    assert all(cells[1].kind == "fail" and "not a physical launch" in cells[1].title
+               for _, cells in table.rows)
+    clean = tables.view_tables(dashboard.analyse(dashboard.initial_design()))["metrics"]
+    assert all(cells[1].kind == "" for _, cells in clean.rows)
+
+
+def test_the_explanations_state_only_relations_the_model_keeps(dashboard, sim1):
+    """"ωn ≈ √(Kr/m)" gave 721 rad/s against the release's 290; the Kt relation holds."""
+    text = " ".join(body for _, body in teachview.EXPLANATIONS)
+    assert "ωn ≈ √(Kr/m)" not in text and "ωn ∝ √(Kr/m)" in text
+    si = dashboard.simulator.calculated_parameters(
+        {k: v for k, v in dashboard.initial_design().items() if k != "stop_time"},
+        ["radial.stiffness", "tension.stiffness"])
+    mass = dashboard.reference_mass
+    release = next(p for p in sim1.operating_points if p.name == "release").mode("y")
+    arrest = next(p for p in sim1.operating_points if p.name == "above rest").mode("y")
+    assert math.sqrt(si["radial.stiffness"] / mass) == pytest.approx(721, abs=1)
+    assert release.wn == pytest.approx(290, abs=3)          # ∝, not ≈
+    assert "arrest's ωn ≈ √(Kt/m)" in text
+    assert arrest.wn == pytest.approx(math.sqrt(si["tension.stiffness"] / mass), rel=0.02)
+
+
+def test_exports_carry_the_teaching_tab_and_its_hint(dashboard):
+    """Issue 26 item 9: the HTML and PNG exports skipped the Teaching tab's figures and hints."""
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
+    hint = dashboard.hint(design)
+    run = dashboard.analyse(design)
+    page = dashboard.snapshot(design, [], "web.dragScale")["content"]
+    assert 'id="snapshot-teach-response"' in page and 'id="snapshot-teach-splane"' in page
+    assert "What the targets ask of a second-order system" in page
+    assert html.escape(hint.text(run.metrics)) in page
+    download = dashboard.pngs(design, [], "web.dragScale")
+    with zipfile.ZipFile(io.BytesIO(base64.b64decode(download["content"]))) as archive:
+        assert sorted(archive.namelist()) == sorted([f"{n}.png" for n in GRAPHS] + ["hint.txt"])
+        assert archive.read("hint.txt").decode().strip() == hint.text(run.metrics)
+
+
+def test_the_arrest_reading_links_the_regime_zeta_to_the_overshoot(dashboard, sim1):
+    """Issue 26 item 7: the arrest mode's zeta = 0.224 gives 48.6 % by the step formula
+    against the launch's 25.6 %: the arrest is entered at the crossing speed, and a linear
+    arrest entered at 0.732 m/s peaks at 26.5 % of the step. The peak is checked against
+    python-control's initial response of the point's own 4x4 Jacobian."""
+    import control
+    reading = teaching.arrest_reading(sim1)
+    assert (round(reading.zeta, 3), round(reading.speed, 3)) == (0.224, 0.732)
+    assert (round(reading.step_formula * 100, 1), round(reading.launch * 100, 1),
+            round(reading.entered * 100, 1)) == (48.6, 25.6, 26.5)
+    point = next(p for p in sim1.operating_points if p.name == "above rest")
+    system = control.ss(point.A, np.zeros((4, 1)), np.eye(4), np.zeros((4, 1)))
+    t = np.linspace(0.0, 0.03, 30001)
+    response = control.initial_response(system, T=t, X0=[0.0, 0.0, 0.0, reading.speed])
+    peak = float(np.max(response.outputs[2]))
+    assert reading.entered == pytest.approx(peak / 0.012, rel=2e-3)
+    assert metrics_module.zeta_from_overshoot(reading.step_formula) == pytest.approx(
+        reading.zeta, rel=1e-9)
+    text = dict(zip(VIEWS, dashboard.redraw(dashboard.initial_design(), [], "teaching")[4:]))[
+        "arrest"]
+    assert "48.6 %" in text and "25.6 %" in text and "26.5 %" in text and "0.732 m/s" in text
+
+
+def test_the_page_writes_no_negative_zero_and_no_api_call(dashboard, sim1):
+    """Issue 26 item 10: the poles table showed ζ "-0.000" (a pole 1e-5 right of the axis) and
+    the field's bilinear cell said "pass operating_points=linearise(...)"."""
+    assert figures.number(-4e-5, ".3f") == "0.000" and figures.number(-0.02, ".3f") == "-0.020"
+    out = dict(zip(VIEWS, dashboard.redraw(dashboard.initial_design(), [], "explore",
+                                           points=list(figures.POINT_GROUPS))[4:]))
+    page = out["poles"] + out["equivalents"] + json.dumps(
+        [t.get("hovertext") for t in out["splane"]["data"]], ensure_ascii=False)
+    assert "-0.000" not in page and "−0.000" not in page
+    assert "operating_points=" not in page and "linearise(" not in page
+
+
+def test_pinned_poles_keep_their_points_symbols(sim1, stiff):
+    """Issue 26 item 10: every pinned pole was the same open circle."""
+    fig = figures.splane_figure(stiff, pinned=[sim1])
+    (pinned,) = [t for t in fig["data"] if t["meta"]["kind"] == "poles"
+                 and t["meta"]["run"] == "pinned"]
+    current = {t["meta"]["points"][0]: t["marker"]["symbol"] for t in fig["data"]
+               if t["meta"]["kind"] == "poles" and t["meta"]["run"] == "current"}
+    symbols = pinned["marker"]["symbol"]
+    assert len(set(symbols)) == len(current) > 1
+    assert set(symbols) == {f"{s}-open" for s in current.values()}
+
+
+def test_the_readme_quotes_the_hint_the_page_gives(dashboard):
+    """The README's quoted hint from "Challenge start" is the page's, number for number."""
+    from pathlib import Path
+    design = {**teaching.lesson_design("start", dashboard.challenge), "stop_time": 0.2}
+    text = dashboard.hint(design).text(dashboard.analyse(design).metrics)
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    quoted = re.search(r'"(radial stiffness ×1 → [^"]*)"', readme).group(1)
+    assert quoted in text

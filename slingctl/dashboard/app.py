@@ -32,9 +32,9 @@ from ..parameters import settable
 from ..rootlocus import poles_vs_parameter
 from ..simulator import Simulator
 from ..validity import check_failure
-from . import controls, docsite, export, figures, ordering, tables, teaching, teachview
-from .run import (OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, launch_metrics,
-                  preset_parameters)
+from . import (controls, docsite, export, figures, hints, ordering, tables, teaching,
+               teachview)
+from .run import OUTPUT_INTERVAL, STOP_TIME, Run, analyse, analyse_field, preset_parameters
 
 DESIGN, PINNED, REVEALED, DRAWN, LOCUS = "design", "pinned", "revealed", "drawn", "locus"
 #: The page's tabs and the figures each shows; only the visible tab's views are redrawn.
@@ -50,8 +50,10 @@ STATIC_LAYOUT = ("title", "height", "template", "margin", "legend", "uirevision"
 EXPLORE_VIEWS = ("response", "splane", "metrics", "equivalents", "poles", "pins")
 MOTION_VIEWS = ("path", "forces")
 TEACHING_VIEWS = ("teach-response", "teach-splane", "targets", "mass-rule", "coefficients",
-                  "requirements", "hints", "prediction")
-VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS
+                  "requirements", "arrest", "hints")
+#: Views above the tabs, redrawn with every tab's.
+COMMON_VIEWS = ("prediction",)
+VIEWS = EXPLORE_VIEWS + MOTION_VIEWS + TEACHING_VIEWS + COMMON_VIEWS
 FIGURE_VIEWS = {name for names in TABS.values() for name in names}
 PAGE_STYLE = """
 body { font-family: Arial, sans-serif; margin: 0; color: #222; background: #fafafa; }
@@ -74,7 +76,7 @@ button { padding: 5px 10px; cursor: pointer; }
 .views { flex: 1; min-width: 0; }
 .views.stale .tab-content, .views.stale #tabs-content { opacity: 0.35; filter: grayscale(1);
   pointer-events: none; }
-.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(460px, 1fr)); gap: 10px;
+.graphs { display: grid; grid-template-columns: repeat(auto-fit, minmax(390px, 1fr)); gap: 10px;
   margin-top: 8px; }
 .graphs > div { background: white; border: 1px solid #e3e3e3; min-width: 0; }
 .graphs > .cell { padding: 4px 8px; }
@@ -88,6 +90,7 @@ td.fail { background: #fde3e3; color: #9b111e; font-weight: bold; } td.na { colo
 #refusals { color: #b00020; font-weight: bold; min-height: 1em; white-space: pre-line; }
 #message { min-height: 1em; margin: 4px 0; }
 #message.invalid { background: #fff4d6; border: 2px solid #e0a800; padding: 8px 12px; }
+#message.flagged { background: #fff4d6; border: 2px dashed #e0a800; padding: 8px 12px; }
 #message.failed { background: #fde3e3; border: 2px solid #d62728; padding: 8px 12px; }
 #status { color: #555; font-size: 12px; min-height: 1em; }
 .teaching { background: white; padding: 6px 18px; }
@@ -137,13 +140,15 @@ class Dashboard:
         self.simulator = simulator or Simulator()
         self.variables = settable(self.simulator.fmu)
         self.reference = preset_parameters(self.simulator, "sim1")
-        self.consistent = controls.controlled(preset_parameters(self.simulator, "consistent"))
+        self.challenge = controls.controlled(preset_parameters(self.simulator,
+                                                               teaching.CHALLENGE_PRESET))
         self.field = (analyse_field(field, float(self.reference["spider.bodyLength"]))
                       if field is not None else None)
         self.output_interval = output_interval
         self._lock = threading.Lock()
         self._cache: OrderedDict = OrderedDict()
         self._loci: OrderedDict = OrderedDict()
+        self._hints = hints.HintCache()
 
     # -- runs ------------------------------------------------------------------------------------
 
@@ -165,15 +170,19 @@ class Dashboard:
         """The analysed launches of a design and of the pinned designs."""
         return self.analyse(design), [self.analyse(p) for p in pinned or []]
 
-    def metrics_of(self, design: Mapping):
-        """Step metrics of a design's launch (no linearisation), None if it fails."""
-        values, stop = _split(design)
-        try:
-            with self._lock:
-                return launch_metrics(self.simulator, values, stop_time=stop,
-                                      output_interval=self.output_interval)[3]
-        except SlingctlError:
-            return None
+    def hint(self, design: Mapping) -> hints.Hint:
+        """The hint search of a design (:func:`.hints.search`, remembered; it launches with
+        its own simulator, so other sessions do not wait for it)."""
+        values, _ = _split(design)
+        return self._hints.get(values) or self._hints.put(
+            hints.search(self.simulator.fmu, values))
+
+    def hint_view(self, design: Mapping) -> list:
+        """The Hints block after a search of `design` (its run analysed, or remembered)."""
+        run = self.analyse(design)
+        failing = sum(not v.met for v in teaching.assess(run))
+        return teachview.hint_block(self.hint(design), run.metrics, failing, False,
+                                    run.validity.valid)
 
     @property
     def reference_mass(self) -> float:
@@ -192,7 +201,7 @@ class Dashboard:
 
     def lesson_inputs(self, lesson: str, number_ids: list[dict]) -> tuple[list, list]:
         """Box values and switches of a lesson preset (:data:`teaching.LESSONS`)."""
-        return self._inputs(teaching.lesson_design(lesson, self.consistent), number_ids)
+        return self._inputs(teaching.lesson_design(lesson, self.challenge), number_ids)
 
     @staticmethod
     def _inputs(parameters: Mapping, number_ids: list[dict]) -> tuple[list, list]:
@@ -239,6 +248,8 @@ class Dashboard:
         computed = time.perf_counter()
         time_range = controls.ZOOMS.get(zoom, controls.ZOOMS["all"])[1]
         views = dict.fromkeys(VIEWS, no_update)
+        # predict mode hides the run on every tab until it is revealed
+        hidden = predict and (revealed is None or dict(revealed) != dict(design))
         if tab == "explore":
             views.update(self._explore(run, pins, design, pinned or [], time_range, points))
         elif tab == "motion":
@@ -246,9 +257,11 @@ class Dashboard:
                                                   time_range=time_range),
                          forces=figures.forces_figure(run, time_range=time_range))
         else:
-            hidden = predict and (revealed is None or dict(revealed) != dict(design))
-            views.update(self._teaching(run, pins, design, time_range, hidden, predict,
-                                        predictions, locus_control))
+            views.update(self._teaching(run, pins, design, time_range, hidden, locus_control))
+        if hidden and tab != "teaching":
+            views.update(_hidden(views, TABS[tab], run))
+        views["prediction"] = ("Enter your predictions, then press Reveal." if hidden else
+                               teachview.prediction_text(run, *predictions) if predict else "")
         if patch:
             views = {k: _patched(v) if k in FIGURE_VIEWS and v is not no_update else v
                      for k, v in views.items()}
@@ -256,10 +269,12 @@ class Dashboard:
         status = (f"launch and analysis {1e3 * (computed - start):.0f} ms, views "
                   f"{1e3 * (drawn - computed):.0f} ms"
                   + (f" — compare mode: {len(pins)} pinned run(s), grey" if pins else ""))
-        if run.validity.valid:
-            message, kind = "", "message"
-        else:
+        if not run.validity.valid:
             message, kind = _message(run.validity), "message invalid"
+        elif run.slow or run.flags:
+            message, kind = _flags_message(run, _split(design)[1]), "message flagged"
+        else:
+            message, kind = "", "message"
         return (message, kind, "views", status, *[views[name] for name in VIEWS])
 
     def _explore(self, run, pins, design, pinned, time_range, points) -> dict:
@@ -280,35 +295,36 @@ class Dashboard:
         key = (name, tuple(sorted(values.items())))
         with self._lock:
             if key not in self._loci:
-                poles = poles_vs_parameter(name, teachview.LOCUS_MULTIPLES,
-                                           base={**values}, fmu=self.simulator.fmu)
+                try:
+                    poles = poles_vs_parameter(name, teachview.LOCUS_MULTIPLES,
+                                               base={**values}, fmu=self.simulator.fmu)
+                except SlingctlError:  # a multiple's launch has no operating points: no locus
+                    poles = {}
                 self._loci[key] = teachview.locus_traces(poles, dict(
                     teaching.HINT_CONTROLS)[name])
                 while len(self._loci) > CACHE_SIZE:
                     self._loci.popitem(last=False)
             return self._loci[key]
 
-    def _teaching(self, run, pins, design, time_range, hidden, predict, predictions,
-                  locus_control) -> dict:
+    def _teaching(self, run, pins, design, time_range, hidden, locus_control) -> dict:
         verdicts = teaching.assess(run)
         failing = [v for v in verdicts if not v.met]
-        found = [] if hidden else teaching.hints(run, design, self.metrics_of)
         si = self.simulator.calculated_parameters(
             _split(design)[0],
             [name for name, *_ in teachview.COEFFICIENTS])
-        prediction = ("Enter your predictions, then press Reveal." if hidden else
-                      teachview.prediction_text(run, *predictions) if predict else "")
         return {
             "teach-response": teachview.response(run, pins, time_range, hidden),
             "teach-splane": teachview.splane(run, pins, hidden,
-                                             self.locus(design, locus_control)),
+                                             None if hidden else self.locus(design,
+                                                                            locus_control)),
             "targets": tables.page_html(teaching.targets_table(verdicts, hidden)),
             "mass-rule": teachview.mass_rule(run, self.reference_mass),
             "coefficients": tables.page_html(teachview.coefficients_table(run, si)),
             "requirements": tables.page_html(teaching.requirements_table(run, verdicts,
                                                                          hidden)),
-            "hints": teachview.hint_buttons(found, len(failing), hidden, run.validity.valid),
-            "prediction": prediction}
+            "arrest": teachview.arrest_text(run, hidden),
+            "hints": teachview.hint_block(self._hints.get(_split(design)[0]), run.metrics,
+                                          len(failing), hidden, run.validity.valid)}
 
     @staticmethod
     def pin(trigger: str | None, design: Mapping, pinned: list | None) -> list:
@@ -318,17 +334,27 @@ class Dashboard:
             return []
         return ([*(pinned or []), dict(design)])[-MAX_PINS:]
 
-    def snapshot(self, design: Mapping, pinned: list | None) -> dict:
-        """dcc.Download data of the current view's offline HTML snapshot."""
+    def _hint_text(self, design: Mapping, run: Run) -> str:
+        hint = self._hints.get(_split(design)[0])
+        return hint.text(run.metrics) if hint is not None else ""
+
+    def snapshot(self, design: Mapping, pinned: list | None, locus_control: str = "") -> dict:
+        """dcc.Download data of the offline HTML snapshot: every tab's figures and tables,
+        the Teaching tab's included (its hint, if one was searched for)."""
         run, pins = self._runs(design, pinned)
+        locus = self.locus(design, locus_control) if locus_control else None
         page = export.snapshot_html(run, field=self.field, pinned=pins,
-                                    reference_mass=self.reference_mass)
+                                    reference_mass=self.reference_mass,
+                                    hint_text=self._hint_text(design, run), locus=locus)
         return dcc.send_string(page, "slingshot-web-snapshot.html")
 
-    def pngs(self, design: Mapping, pinned: list | None) -> dict:
-        """dcc.Download data of a zip of a PNG of each figure of the current view."""
+    def pngs(self, design: Mapping, pinned: list | None, locus_control: str = "") -> dict:
+        """dcc.Download data of a zip of a PNG of each figure of every tab (and the hint)."""
         run, pins = self._runs(design, pinned)
-        archive = export.png_zip(figures.view_figures(run, field=self.field, pinned=pins))
+        locus = self.locus(design, locus_control) if locus_control else None
+        figs = {**figures.view_figures(run, field=self.field, pinned=pins),
+                **export.teaching_figures(run, pins, locus)}
+        archive = export.png_zip(figs, notes={"hint.txt": self._hint_text(design, run)})
         return dcc.send_bytes(archive, "slingshot-web-figures.zip")
 
 
@@ -348,6 +374,41 @@ def _message(validity) -> list:
     return [html.B(f"{title}: "), html.Span(validity.reason.rstrip(". ") + ".",
                                                           id="message-reason"),
             html.Br(), html.B("What to do: "), html.Span(validity.advice, id="message-advice")]
+
+
+def _flags_message(run: Run, stop: float) -> list:
+    """The message for a valid run that is slow, or that no silk can build."""
+    parts = []
+    if run.slow:
+        parts += [html.B("Slow launch: "), html.Span(
+            f"the spider does not rise halfway to the rest point within the stop time "
+            f"({stop * 1e3:g} ms), so the launch has no operating points and no rise time.",
+            id="message-slow"), html.Br(), html.B("What to do: "),
+            html.Span("run it longer: a larger stop time (Run, below the controls).",
+                      id="message-slow-advice"), html.Br()]
+    if run.flags:
+        parts += [html.B("Not a spider's web: "),
+                  html.Span("; ".join(run.flags) + ".", id="message-flags"), html.Br(),
+                  html.B("What to do: "),
+                  html.Span("bring the stiffness multiple back so that multiple × E lies in "
+                            "the silk's range.", id="message-flags-advice")]
+    return parts
+
+
+def _hidden(views: Mapping, figure_names, run: Run) -> dict:
+    """A tab's views in predict mode before the reveal: its figures without the run's
+    results, its result tables replaced by a note (the pinned designs' table stays)."""
+    ranges = {"response": figures.hidden_step_range(run)}
+    out = {name: figures.hide_current(views[name], teachview.HIDDEN_FIGURE_NOTE,
+                                      ranges.get(name))
+           for name in figure_names}
+    out.update({name: f'<p class="note">{teachview.HIDDEN_TABLE_NOTE}</p>'  # a table place's HTML
+                for name in HIDDEN_TABLES if views.get(name, no_update) is not no_update})
+    return out
+
+
+#: Tables of the run's results, hidden in predict mode.
+HIDDEN_TABLES = ("metrics", "equivalents", "poles")
 
 
 def _patched(figure: dict) -> Patch:
@@ -394,7 +455,7 @@ def layout(dashboard: Dashboard) -> html.Div:
                      className="sidebar"),
             html.Div([
                 html.Div(id="refusals"), html.Div(id="message", className="message"),
-                html.Div(id="status"),
+                html.Div(id="status"), teachview.predict_row(),
                 dcc.Loading(html.Div([dcc.Download(id="download-html"),
                                       dcc.Download(id="download-png")]), type="dot"),
                 dcc.Tabs([dcc.Tab(explore, label="Step response", value="explore"),
@@ -420,21 +481,22 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
     docsite.register(app.server)                   # /docs/: the lessons the Teaching tab links
     numbers = {"role": controls.NUMBER, "name": ALL}
 
+    # a preset, Reset and a lesson set the boxes in one callback: a lesson also shows its
+    # preset in the dropdown (without choosing it again, which would undo the lesson)
     @app.callback(Output(numbers, "value", allow_duplicate=True),
                   Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
+                  Output(controls.PRESET_ID, "value"),
                   Input(controls.PRESET_ID, "value"), Input(controls.RESET_ID, "n_clicks"),
-                  State(numbers, "id"), prevent_initial_call=True)
-    def _preset(preset, _reset, ids):
-        return dashboard.preset_inputs(preset, ids)
-
-    @app.callback(Output(numbers, "value", allow_duplicate=True),
-                  Output(controls.SWITCHES_ID, "value", allow_duplicate=True),
                   Input({"role": teachview.LESSON_ID, "name": ALL}, "n_clicks"),
                   State(numbers, "id"), prevent_initial_call=True)
-    def _lesson(clicks, ids):
-        if not any(clicks):
-            return no_update, no_update
-        return dashboard.lesson_inputs(ctx.triggered_id["name"], ids)
+    def _preset(preset, _reset, lessons, ids):
+        if isinstance(ctx.triggered_id, dict):
+            if not any(lessons):
+                return no_update, no_update, no_update
+            return (*dashboard.lesson_inputs(ctx.triggered_id["name"], ids),
+                    teaching.CHALLENGE_PRESET if preset != teaching.CHALLENGE_PRESET
+                    else no_update)
+        return (*dashboard.preset_inputs(preset, ids), no_update)
 
     app.clientside_callback(teachview.APPLY_HINT_JS,
                             Output(numbers, "value", allow_duplicate=True),
@@ -448,8 +510,12 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
                             Input({"role": controls.SLIDER, "name": MATCH}, "value"),
                             State({"role": controls.NUMBER, "name": MATCH}, "value"),
                             prevent_initial_call=True)
-    app.clientside_callback(controls.BOX_TO_SLIDER_JS, Input(numbers, "value"),
+    app.clientside_callback(controls.box_to_slider_js(dashboard.variables),
+                            Input(numbers, "value"),
                             State({"role": controls.SLIDER, "name": ALL}, "value"),
+                            prevent_initial_call=True)
+    app.clientside_callback(controls.COMMIT_BOX_JS, Input(numbers, "n_submit"),
+                            Input(numbers, "n_blur"), State(numbers, "value"),
                             prevent_initial_call=True)
 
     @app.callback(Output(DESIGN, "data"), Output(DRAWN, "data"), Output(LOCUS, "data"),
@@ -492,6 +558,12 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return (design, now_drawn if now_drawn != drawn else no_update,
                 locus if locus != last_locus else no_update, *cleared, *out)
 
+    @app.callback(Output("hints", "children", allow_duplicate=True),
+                  Input(teachview.HINT_SEARCH_ID, "n_clicks"), State(DESIGN, "data"),
+                  prevent_initial_call=True)
+    def _hint(clicks, design):
+        return dashboard.hint_view(design) if clicks else no_update
+
     @app.callback(Output(REVEALED, "data"), Input(teachview.REVEAL_ID, "n_clicks"),
                   State(DESIGN, "data"), prevent_initial_call=True)
     def _reveal(_clicks, design):
@@ -503,14 +575,16 @@ def create_app(dashboard: Dashboard) -> dash.Dash:
         return dashboard.pin(ctx.triggered_id, design, pinned)
 
     @app.callback(Output("download-html", "data"), Input("export-html", "n_clicks"),
-                  State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
-    def _snapshot(_clicks, design, pinned):
-        return dashboard.snapshot(design, pinned)
+                  State(DESIGN, "data"), State(PINNED, "data"), State(LOCUS, "data"),
+                  prevent_initial_call=True)
+    def _snapshot(_clicks, design, pinned, locus):
+        return dashboard.snapshot(design, pinned, locus)
 
     @app.callback(Output("download-png", "data"), Input("export-png", "n_clicks"),
-                  State(DESIGN, "data"), State(PINNED, "data"), prevent_initial_call=True)
-    def _pngs(_clicks, design, pinned):
-        return dashboard.pngs(design, pinned)
+                  State(DESIGN, "data"), State(PINNED, "data"), State(LOCUS, "data"),
+                  prevent_initial_call=True)
+    def _pngs(_clicks, design, pinned, locus):
+        return dashboard.pngs(design, pinned, locus)
 
     return app
 

@@ -114,6 +114,42 @@ def _scatter(x, y, name: str, kind: str, which: str, **style) -> dict:
             "meta": {"kind": kind, "run": which}, **style}
 
 
+#: Trace kinds that frame a figure rather than show a run's result (kept in predict mode).
+FRAME_KINDS = ("axis", "zeta-grid", "wn-grid", "region")
+
+
+def hide_current(fig: dict, note: str, value_range=None) -> dict:
+    """Predict mode: the current run's results in `fig` made invisible (the frame, the
+    pinned runs and the field record stay) and a note across the plot that says why (an
+    annotation: a redraw's patch carries it, unlike the title). `value_range` replaces the
+    y-axis range, which was fitted to the hidden values. Changes and returns `fig`."""
+    pairs = set()
+    for trace in fig["data"]:
+        if trace["meta"]["run"] == CURRENT and trace["meta"]["kind"] not in FRAME_KINDS:
+            trace["visible"] = False
+            pairs.add((trace.get("xaxis", "x"), trace.get("yaxis", "y")))
+    # one transparent point per subplot, so that an axis left without a visible trace still
+    # ranges itself (plotly.js draws NaN paths otherwise)
+    fig["data"] = fig["data"] + [
+        _scatter([0.0], [0.0], "", "axis", CURRENT, xaxis=x, yaxis=y, mode="markers",
+                 showlegend=False, hoverinfo="skip", marker={"opacity": 0})
+        for x, y in sorted(pairs)]
+    fig["layout"]["annotations"] = [*fig["layout"].get("annotations", []), {
+        "xref": "paper", "yref": "paper", "x": 0.5, "y": 0.5, "text": note,
+        "showarrow": False, "font": {"size": 15, "color": "#555555"},
+        "bgcolor": "rgba(255,255,255,0.85)"}]
+    if value_range is not None:
+        fig["layout"]["yaxis"] = {**fig["layout"]["yaxis"], "range": list(value_range)}
+    return fig
+
+
+def hidden_step_range(run: Run) -> tuple[float, float]:
+    """A y(t) axis range that tells nothing of the hidden run: -10 % to 200 % of the step
+    (known from the release point), mm."""
+    step = run.metrics.step * MM
+    return -0.1 * step, 2.0 * step
+
+
 def pin_line(k: int) -> dict:
     """Line style of the k-th pinned run (grey, dashed or dotted)."""
     return {**LINE[PINNED], "dash": PIN_DASHES[k % len(PIN_DASHES)]}
@@ -368,7 +404,7 @@ def splane_figure(run: Run, *, pinned=None, groups=DEFAULT_POINTS) -> dict:
     """
     points = shown_points(run, groups) or list(run.operating_points[:1])
     pinned_points = [(k, shown_points(pin, groups)) for k, pin in enumerate(pins(pinned))]
-    poles = np.concatenate([p.poles for p in points]
+    poles = np.concatenate([np.zeros(0, complex)] + [p.poles for p in points]
                            + [p.poles for _, pts in pinned_points for p in pts])
     x_range, y_range = splane_window(poles)
     data, annotations = splane_grid(x_range, y_range)
@@ -453,10 +489,18 @@ def splane_grid(x_range, y_range) -> tuple[list[dict], list[dict]]:
     return data, annotations
 
 
+def number(value: float, style: str) -> str:
+    """`value` formatted by `style`, a value that rounds to zero without a sign ("0.000",
+    never "-0.000")."""
+    text = format(value, style)
+    return format(0.0, style) if float(text) == 0.0 else text
+
+
 def _hover(point, mode, p, which: str) -> str:
     wn, zeta = pole_damping(p)   # this pole's, as control.damp
     return (f"<b>{point.name}</b> ({which} run, {point.kind})<br>{point.regime}<br>{mode.label} "
-            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {zeta:.3f}<br>s = {p.real:.2f} "
+            f"mode, {mode.stability}: ωn = {wn:.1f} rad/s, ζ = {number(zeta, '.3f')}<br>"
+            f"s = {p.real:.2f} "
             f"{'+' if p.imag >= 0 else '−'} {abs(p.imag):.2f}j")
 
 
@@ -476,11 +520,15 @@ def _pole_trace(point, which: str) -> dict:
 
 
 def _pinned_poles(points: list, k: int) -> dict:
+    """A pinned run's poles: each point's own symbol, open, grey (the current run's are
+    filled and coloured by regime), so a pinned release pole reads as a release pole."""
     poles = np.array([p for point in points for mode in point.modes for p in mode.poles])
     texts = [_hover(point, mode, p, pin_name(k)) for point in points for mode in point.modes
              for p in mode.poles]
-    trace = _scatter(poles.real, poles.imag, f"{pin_name(k)} (open circles)", "poles", PINNED,
-                     mode="markers", marker={"symbol": "circle-open", "size": 12 + 3 * k,
+    symbols = [POINT_SYMBOLS.get(point_group(point.name), "circle") + "-open"
+               for point in points for mode in point.modes for _ in mode.poles]
+    trace = _scatter(poles.real, poles.imag, f"{pin_name(k)} (open, grey)", "poles", PINNED,
+                     mode="markers", marker={"symbol": symbols, "size": 12 + 3 * k,
                                              "color": "#7f7f7f", "line": {"width": 2}},
                      hovertext=texts, hoverinfo="text")
     trace["meta"].update(pin=k, points=[p.name for p in points])

@@ -11,26 +11,29 @@ drag anti-damps x and, from about three times the reference drag, creates energy
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Mapping
 
-from ..equivalent import does_not_apply
+import numpy as np
+from scipy.optimize import brentq
+
+from ..equivalent import does_not_apply, second_order_step_response
 from ..metrics import zeta_from_overshoot
 from . import tables
 from .run import Run
 
 #: Relative change of the spider's mass still counted as "unchanged".
 MASS_TOLERANCE = 1e-9
+#: Decimals of the targets table (a 9.97 % overshoot is met: it must not read 10.0 %).
+SHOWN_DIGITS = 2
 #: A met target within this fraction of its limit is drawn as "close".
 CLOSE_FRACTION = 0.1
-#: What a hint tries: each of these controls times each factor, one launch each.
+#: The web's knobs: what a hint may change (:mod:`.hints`) and the root locus follows.
 HINT_CONTROLS = (("radial.stiffnessScale", "radial stiffness"),
                  ("tension.stiffnessScale", "tension-line stiffness"),
                  ("web.dragScale", "web drag"))
-HINT_FACTORS = (1.5, 1 / 1.5)
-#: Significant digits of a hint's new value (the page's box then holds exactly what was tried).
-HINT_DIGITS = 3
 
 
 @dataclass(frozen=True)
@@ -60,9 +63,14 @@ class Target:
     unit: str
     factor: float
 
-    def shown(self, value: float) -> str:
+    @property
+    def difference_unit(self) -> str:
+        """The unit of a difference of two values: percentage points for a percentage."""
+        return "pp" if self.unit == "%" else self.unit
+
+    def shown(self, value: float, digits: int = 1) -> str:
         """A value of the metric in the display unit ("—" when it does not exist)."""
-        return f"{value * self.factor:.1f} {self.unit}" if math.isfinite(value) else "—"
+        return f"{value * self.factor:.{digits}f} {self.unit}" if math.isfinite(value) else "—"
 
 
 TARGETS = (
@@ -76,6 +84,9 @@ TARGETS = (
 TARGETS_BY_KEY = {t.key: t for t in TARGETS}
 MASS_RULE = "Rule: the same spider — its mass stays as in the challenge"
 
+#: The preset the challenge's web is built on: Simulation 1's web in the consistent
+#: formulation (the "challenge web"; every lesson preset changes its multiples only).
+CHALLENGE_PRESET = "consistent"
 #: Lesson presets: key, label, what it shows, multiples of Simulation 1's web in the
 #: consistent formulation.
 LESSONS = (
@@ -83,12 +94,13 @@ LESSONS = (
      "25 %, rings for 90 ms", {}),
     ("under", "Under-damped", "half the web drag: ζ ≈ 0.26, overshoot about 44 %",
      {"web.dragScale": 0.5}),
-    ("critical", "Critically damped", "twice the web drag: no overshoot, the fastest approach "
-     "without one", {"web.dragScale": 2.0}),
+    ("critical", "Critically damped", "twice the web drag: no overshoot, ζ ≈ 1",
+     {"web.dragScale": 2.0}),
     ("over", "Over-damped", "four times the web drag: the spider creeps to the rest point",
      {"web.dragScale": 4.0}),
-    ("solution", "A solution", "radial ×2, tension line ×3, drag ×2.5: every target met",
-     {"radial.stiffnessScale": 2.0, "tension.stiffnessScale": 3.0, "web.dragScale": 2.5}),
+    ("solution", "A solution", "radial ×1.54, tension line ×1.17, drag ×1.95: the nearest "
+     "design that meets every target (slingctl design; Lesson 3's answer)",
+     {"radial.stiffnessScale": 1.54, "tension.stiffnessScale": 1.17, "web.dragScale": 1.95}),
 )
 #: Controls a lesson sets (the others stay at the consistent preset's values).
 LESSON_CONTROLS = ("radial.stiffnessScale", "tension.stiffnessScale", "web.dragScale")
@@ -118,7 +130,8 @@ class Verdict:
         """Limit minus value in the display unit, signed ("—" when undefined)."""
         if not math.isfinite(self.value):
             return "—"
-        return f"{(self.target.limit - self.value) * self.target.factor:+.1f} {self.target.unit}"
+        return (f"{(self.target.limit - self.value) * self.target.factor:+.{SHOWN_DIGITS}f} "
+                f"{self.target.difference_unit}")
 
     @property
     def kind(self) -> str:
@@ -135,7 +148,7 @@ def assess(run: Run) -> list[Verdict]:
     out = []
     for target in TARGETS:
         value = float(getattr(run.metrics, target.metric))
-        met = run.validity.valid and _meets(target, value)
+        met = run.validity.valid and meets(target, value)
         why = ("" if run.validity.valid else NOT_PHYSICAL)
         out.append(Verdict(target, value, met, why or run.metrics.reasons.get(target.metric, "")))
     return out
@@ -157,10 +170,12 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
     for v in verdicts:
         failed = "✘ not physical" if v.why == NOT_PHYSICAL else "✘ not met"
         status = "?" if hidden else ("✔ met" if v.met else failed)
-        value = "?" if hidden else (v.target.shown(v.value) if math.isfinite(v.value)
+        value = "?" if hidden else (v.target.shown(v.value, SHOWN_DIGITS)
+                                    if math.isfinite(v.value)
                                     else v.why or "—")
         rows.append((v.target.key, (
-            tables.Cell(v.target.text), tables.Cell(f"< {v.target.shown(v.target.limit)}"),
+            tables.Cell(v.target.text),
+            tables.Cell(f"< {v.target.shown(v.target.limit, SHOWN_DIGITS)}"),
             tables.Cell(value), tables.Cell("?" if hidden else v.margin),
             tables.Cell(status, kind="" if hidden else v.kind))))
     met = "?" if hidden else sum(v.met for v in verdicts)
@@ -171,10 +186,34 @@ def targets_table(verdicts: list[Verdict], hidden: bool = False) -> tables.Table
 
 # -- the second-order reading ----------------------------------------------------------------
 
+#: Damping ratios of the rise-time table (:func:`rise_factor`), and the ωn·t grid each row's
+#: crossings are bracketed on before root finding.
+RISE_TABLE_ZETAS = np.round(np.arange(0.0, 2.0001, 0.01), 2)
+_RISE_GRID = np.linspace(0.0, 60.0, 6001)
+
+
+def _rise_time(zeta: float) -> float:
+    """ωn·tr, the exact 10–90 % rise of the unit second-order step at damping ratio `zeta`:
+    the first crossings of 0.1 and 0.9, bracketed on a grid and refined by Brent's method."""
+    def crossing(level):
+        y = second_order_step_response(_RISE_GRID, zeta, 1.0) - level
+        k = int(np.argmax(y >= 0.0))
+        return brentq(lambda a: second_order_step_response([a], zeta, 1.0)[0] - level,
+                       _RISE_GRID[k - 1], _RISE_GRID[k], xtol=1e-12)
+    return crossing(0.9) - crossing(0.1)
+
+
+@functools.cache
+def _rise_table() -> np.ndarray:
+    return np.array([_rise_time(float(z)) for z in RISE_TABLE_ZETAS])
+
+
 def rise_factor(zeta: float) -> float:
-    """ωn·tr of a second-order step's 10–90 % rise, ``1 - 0.4167 ζ + 2.917 ζ²``
-    (the usual fit, good to a few % for 0.3 < ζ < 0.8)."""
-    return 1.0 - 0.4167 * zeta + 2.917 * zeta**2
+    """ωn·tr of a second-order step's 10–90 % rise at damping ratio `zeta` (0 to 2), exact:
+    interpolated in a table computed once from the step response (:func:`_rise_time`;
+    between its 0.01 steps the interpolation is good to 1e-4 relative). The usual fit
+    ``1 - 0.4167 ζ + 2.917 ζ²`` is 11 % low at ζ = 0.4 and 4 % high at ζ = 1."""
+    return float(np.interp(zeta, RISE_TABLE_ZETAS, _rise_table()))
 
 
 @dataclass(frozen=True)
@@ -189,7 +228,7 @@ class Requirements:
         ζωn (1/s) whose envelope ``exp(-ζωn t)`` falls inside the ±1 BL band by the settling
         limit: ``ln(step / BL) / ts``.
     rise_time : float
-        The rise limit, s: ωn ≥ :func:`rise_factor` (ζ) / tr.
+        The rise limit, s: ωn ≥ :func:`rise_factor` (ζ) / tr (exact, not the usual fit).
     """
 
     zeta_min: float
@@ -224,6 +263,67 @@ def equivalent(run: Run) -> tuple[float, float, str] | None:
         if e is not None and not does_not_apply(e, run.validity.valid):
             return e.zeta, e.wn, method
     return None
+
+
+@dataclass(frozen=True)
+class ArrestReading:
+    """Why the arrest mode's ζ does not give the launch's overshoot by the step formula.
+
+    The step formula ``OS = exp(-ζπ/√(1-ζ²))`` is for a system released from rest at a
+    distance. The arrest starts at the rest point already moving at the launch's crossing
+    speed v: a linear mode (ωn, ζ) entered there at v overshoots the rest point by
+    ``v/ωn · exp(-ζ·arccos ζ/√(1-ζ²))``, its first peak.
+
+    Attributes
+    ----------
+    zeta, wn : float
+        The arrest y-mode's damping ratio and natural frequency (the ``above rest`` point).
+    speed : float
+        The crossing speed the arrest is entered at, m/s.
+    step_formula : float
+        ``exp(-ζπ/√(1-ζ²))``: the overshoot the arrest's ζ gives by the step formula.
+    entered : float
+        The linear arrest entered at `speed`: its peak over the step.
+    launch : float
+        The launch's overshoot.
+    """
+
+    zeta: float
+    wn: float
+    speed: float
+    step_formula: float
+    entered: float
+    launch: float
+
+    def text(self) -> str:
+        """The link in one paragraph, every number computed."""
+        return (f"The arrest mode (every line taut, just above the rest point) has ζ = "
+                f"{self.zeta:.3f}, ωn = {self.wn:.0f} rad/s. By the step formula exp(−ζπ/√(1−ζ²)) "
+                f"that ζ would overshoot {self.step_formula * 100:.1f} %; the launch overshoots "
+                f"{self.launch * 100:.1f} %. The formula is for a system released from rest; "
+                "the arrest "
+                f"starts at the rest point already moving at the crossing speed, "
+                f"{self.speed:.3f} m/s. A linear arrest entered there peaks at "
+                f"v/ωn·exp(−ζ·arccos ζ/√(1−ζ²)) = {self.entered * 100:.1f} % of the step: the "
+                "web's "
+                "overshoot is the arrest of the launch's speed, not a released step.")
+
+
+def arrest_reading(run: Run) -> ArrestReading | None:
+    """The :class:`ArrestReading` of a run (None without an underdamped arrest mode or a
+    crossing of the rest point)."""
+    point = next((p for p in run.operating_points if p.name == "above rest"), None)
+    if point is None or not run.validity.valid:
+        return None
+    mode = point.mode("y")
+    speed = float(point.state[3])
+    if mode is None or not 0.0 < mode.zeta < 1.0 or not speed > 0.0:
+        return None
+    zeta, wn = float(mode.zeta), float(mode.wn)
+    root = math.sqrt(1.0 - zeta**2)
+    peak = speed / wn * math.exp(-zeta * math.acos(zeta) / root)
+    return ArrestReading(zeta, wn, speed, math.exp(-zeta * math.pi / root),
+                         peak / abs(run.metrics.step), float(run.metrics.overshoot))
 
 
 def requirements_table(run: Run, verdicts: list[Verdict], hidden: bool = False) -> tables.Table:
@@ -263,96 +363,9 @@ def requirements_table(run: Run, verdicts: list[Verdict], hidden: bool = False) 
                         "the launch.")
 
 
-# -- hints -----------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Hint:
-    """One computed suggestion: set `name` to `value`, and what that did in a launch.
-
-    Attributes
-    ----------
-    target : str
-        The failing target's key this hint moves.
-    name, label : str
-        The control (an FMU scale parameter) and what the page calls it.
-    old, value : float
-        Its current and suggested multiple.
-    effects : dict
-        ``{target key: (value before, value after)}`` for every target, SI.
-    """
-
-    target: str
-    name: str
-    label: str
-    old: float
-    value: float
-    effects: dict
-
-    def text(self) -> str:
-        """E.g. "web drag ×1 → ×1.5: overshoot 25.2 % → 10.9 %; the others: ..."."""
-        by_key = TARGETS_BY_KEY
-        main = by_key[self.target]
-        before, after = self.effects[self.target]
-        parts = [f"{self.label} ×{self.old:g} → ×{self.value:g}: {main.text.split(' (')[0]} "
-                 f"{main.shown(before)} → {main.shown(after)}"]
-        others = [f"{by_key[k].key} {by_key[k].shown(b)} → {by_key[k].shown(a)}"
-                  + ("" if _meets(by_key[k], a) else " ✘")
-                  for k, (b, a) in self.effects.items() if k != self.target]
-        return parts[0] + "; the others: " + ", ".join(others)
-
-
-def _meets(target: Target, value: float) -> bool:
+def meets(target: Target, value: float) -> bool:
+    """Whether a metric's value meets its target (a NaN never does)."""
     return math.isfinite(value) and value < target.limit
-
-
-def _badness(target: Target, value: float) -> float:
-    """How far a value is from meeting its target (inf when the metric does not exist)."""
-    return value / target.limit if math.isfinite(value) else math.inf
-
-
-def hints(run: Run, design: Mapping, metrics_of: Callable[[Mapping], object]) -> list[Hint]:
-    """For each failing target, the single control change that moves it most.
-
-    Parameters
-    ----------
-    run : Run
-        The current launch.
-    design : mapping
-        Its design (the page's values; the tried designs change one scale of it).
-    metrics_of : callable
-        Design -> StepMetrics of its launch (or None if the launch fails): one call per
-        control and factor of :data:`HINT_CONTROLS` x :data:`HINT_FACTORS`.
-
-    Returns
-    -------
-    list of Hint
-        One per failing target for which some change improves it (at most one per target);
-        none for a run that is not valid.
-    """
-    failing = [v for v in assess(run) if not v.met]
-    if not failing or not run.validity.valid:  # no hint starts from a run that is no web
-        return []
-    tried = []
-    for name, label in HINT_CONTROLS:
-        old = float(design[name])
-        for factor in HINT_FACTORS:
-            value = float(f"{old * factor:.{HINT_DIGITS}g}")
-            metrics = metrics_of({**design, name: value})
-            if metrics is not None:
-                tried.append((name, label, old, value, metrics))
-    out = []
-    for verdict in failing:
-        target = verdict.target
-        best = min(tried, key=lambda c: _badness(target, getattr(c[4], target.metric)),
-                   default=None)
-        if best is None or not (_badness(target, getattr(best[4], target.metric))
-                                < _badness(target, verdict.value)):
-            continue
-        name, label, old, value, metrics = best
-        effects = {t.key: (float(getattr(run.metrics, t.metric)),
-                           float(getattr(metrics, t.metric))) for t in TARGETS}
-        out.append(Hint(target.key, name, label, old, value, effects))
-    return out
 
 
 def lesson_design(key: str, consistent: Mapping) -> dict:

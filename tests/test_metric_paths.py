@@ -51,6 +51,7 @@ from slingctl.batch import BatchLauncher
 from slingctl.cli import main
 from slingctl.dashboard.app import STOP_KEY, Dashboard
 from slingctl.design import Axis, _Evaluator
+from slingctl.errors import SlingctlError
 from slingctl.parameters import PRESETS, resolve, settable
 from slingctl.requirements import parse_requirement
 from slingctl.sweep import dask_client, process_pool, run_sweep
@@ -444,9 +445,13 @@ def test_the_design_search_evaluates_a_design_to_the_metrics_of_the_set(fmu, lau
 @settings(CI, max_examples=SINGLE_SETS)
 @given(single=singles)
 def test_the_dashboard_computes_the_metrics_of_the_set(fmu, launcher, dashboard, single):
-    """The page's server side: a design holds every parameter of the chosen preset."""
+    """The page's server side (`Dashboard.analyse`, the run every view draws): a design holds
+    every parameter of the chosen preset."""
     preset, values = single
-    metrics = dashboard.metrics_of({**PRESETS[preset], **values, STOP_KEY: STOP_TIME})
+    try:
+        metrics = dashboard.analyse({**PRESETS[preset], **values, STOP_KEY: STOP_TIME}).metrics
+    except SlingctlError:  # the page says why in one line
+        metrics = None
     check_path("dashboard", fmu, launcher, preset, [values],
                [None if metrics is None else metrics.to_dict()])
 

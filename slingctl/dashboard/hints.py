@@ -38,9 +38,8 @@ def requirements() -> list[Requirement]:
     names = {column: name for name, (column, _) in METRICS.items()}
     out = []
     for target in teaching.TARGETS:
-        unit = "%" if target.unit == "%" else target.unit
         out.append(parse_requirement(f"{names[target.metric]}<{target.limit * target.factor:g}"
-                                     f"{unit}"))
+                                     f"{target.unit}"))
     return out
 
 

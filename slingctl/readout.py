@@ -19,10 +19,11 @@ grid
     A launch read on output samples is read again on a finer grid when its rise time or the
     time between two successive extrema of its response (a swing of more than :data:`SWING` of
     the step) spans fewer than :data:`RISE_SAMPLES` intervals, or its time to the lower rise
-    limit fewer than half as many (:func:`shortest_feature`,
-    :func:`refined_interval`, :func:`read_trajectory`): a web stiff in its tension line
-    oscillates in a fraction of a millisecond after a rise of several, and a grid that only
-    resolves the rise reads its peak between two oscillations. The batch library needs no grid
+    limit fewer than half as many, or its highest or lowest sample is a turn sharper than the
+    grid (:func:`sharp_turns`) (:func:`shortest_feature`, :func:`refined_interval`,
+    :func:`read_trajectory`): a web stiff in its tension line oscillates in a fraction of a
+    millisecond after a rise of several, and a grid that only resolves the rise reads its peak
+    between two oscillations; a line that snaps taut turns the spider within a few samples. The batch library needs no grid
     (its metrics are events on the solver's continuous output).
 """
 
@@ -53,6 +54,11 @@ SWING = 1e-3
 #: The time from the release to the lower rise limit needs this fraction of RISE_SAMPLES: a
 #: line between samples reads the crossing of the t² start in 8 samples to 4e-4 of the step.
 START_FRACTION = 0.5
+#: A peak (or the lowest point) is resolved when the parabolas through its sample and the
+#: neighbours one and two intervals away put its vertex within this fraction of the step.
+TURN_AGREEMENT = 2e-4
+#: A turn sharper than the grid is read again on a grid this many times finer.
+TURN_REFINEMENT = 4
 #: The finest grid a rerun uses, in samples per launch.
 MAX_SAMPLES = 50_000
 #: Most reruns of one launch on ever finer grids (a grid that aliases an oscillation shows it
@@ -126,7 +132,8 @@ def shortest_feature(t, y, how: Readout) -> float:
     time from the release to the lower rise limit over :data:`START_FRACTION` (the response
     starts as t², whose crossings a line between samples reads badly), and the times between
     successive extrema (the release the first) that swing by more than :data:`SWING` of the
-    step (NaN if there is none).
+    step, and :data:`TURN_REFINEMENT` times less than the grid resolves where the highest or
+    lowest sample is a sharp turn (:func:`sharp_turns`) (NaN if there is none).
 
     Parameters
     ----------
@@ -148,9 +155,38 @@ def shortest_feature(t, y, how: Readout) -> float:
     # a time read as zero or less (a crossing put before the release, between the samples the
     # release falls between) is shorter than the grid can place: one interval
     spacing = float(t[1] - t[0])
+    if sharp_turns(r):  # a turn sharper than the grid: a grid TURN_REFINEMENT times finer
+        times.append(spacing * RISE_SAMPLES / TURN_REFINEMENT)
     features = (metrics.rise_time, metrics.rise_start_time / START_FRACTION, *times)
     finite = [v if v > 0.0 else spacing for v in features if math.isfinite(v)]
     return min(finite) if finite else math.nan
+
+
+def _vertex(before: float, at: float, after: float) -> float:
+    """The extreme value of the parabola through three equally spaced samples."""
+    curvature = before - 2.0 * at + after
+    return at if curvature == 0.0 else at - (after - before) ** 2 / (8.0 * curvature)
+
+
+def sharp_turns(r) -> int:
+    """How many of the response's highest and lowest samples (inside the record, two samples
+    from either end) the grid does not resolve: where the parabolas through the sample and its
+    neighbours one and two intervals away disagree on the vertex by more than
+    :data:`TURN_AGREEMENT` (a line that snaps taut or goes slack at the turn).
+
+    Parameters
+    ----------
+    r : array_like
+        The normalised response ``(y - y(0)) / step`` on an even grid.
+    """
+    r = np.asarray(r, dtype=float)
+    sharp = 0
+    for k in {int(np.argmax(r)), int(np.argmin(r))}:
+        if 2 <= k < len(r) - 2:
+            near = _vertex(r[k - 1], r[k], r[k + 1])
+            wide = _vertex(r[k - 2], r[k], r[k + 2])
+            sharp += abs(near - wide) > TURN_AGREEMENT
+    return sharp
 
 
 def refined_interval(shortest: float, stop_time: float, output_interval: float,

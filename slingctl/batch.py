@@ -30,10 +30,10 @@ MESSAGE_SIZE = 512
 #: The numbers per launch that ``slingctl_batch_launch`` writes, in its order.
 FIELDS = ("rise_start", "rise_end", "peak", "peak_time", "minimum", "settling_relative",
           "settling_absolute", "settling_paper", "extrema_after_peak", "initial", "switches",
-          "steps", "x_max", "energy_stored", "energy_max", "dissipated_min")
+          "steps", "x_max", "energy_stored", "energy_max", "dissipated_min", "work_max")
 _KINDS = {"Real": 0, "Integer": 1, "Boolean": 2}
 #: The version of the library's entry points this module calls (``batch.c``).
-INTERFACE_VERSION = 2
+INTERFACE_VERSION = 3
 
 
 @lru_cache(maxsize=1)

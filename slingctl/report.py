@@ -81,7 +81,7 @@ FIGURES = {
 #: the units its rows and columns imply (states x m, vx m/s, y m, vy m/s; inputs forces in N).
 REPORT_UNITS = {
     "stop_time": "s", "settling_band": "m", "initial": "J", "min": "J", "max": "J",
-    "max_relative_drift": "1", "x_max": "m", "energy_gain": "1", "frames": "1",
+    "max_relative_drift": "1", "x_max": "m", "energy_gain": "1", "lowest_dissipation": "1", "frames": "1",
     "duration": "s", "frame_rate": "1/s", "relative_difference": "1", "until": "s",
     "rms_y_error": "m", "max_abs_y_error": "m", "state": "m, m/s, m, m/s",
     "derivatives": "m/s, m/s2, m/s, m/s2",

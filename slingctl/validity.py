@@ -9,11 +9,15 @@ banner, the report, ``slingctl metrics``, sweep rows, the Fig. 6-7 analysis). A 
     lines then pull it outwards and the model's geometry no longer describes a web;
 ``energy``
     kinetic + elastic + dissipated energy, less the work of the input forces, grows beyond the
-    elastic energy stored at the release by more than :data:`ENERGY_GAIN_LIMIT`: the model
-    created energy the web never held. The reference formulation is not exactly conservative
-    (its ``kx`` factor and tension direction move the balance by 2 % for Simulation 1 and 12 %
-    for Simulation 2, far more when an input force stretches the lines), so only a larger gain
-    counts; the consistent formulation balances to 1e-6, input forces included;
+    elastic energy stored at the release by more than :data:`ENERGY_GAIN_LIMIT` of the energy
+    the launch holds (that stored energy, and the largest work of the input forces): the model
+    created energy the web never held. (A web released at rest and pushed by a force holds
+    only the force's work: measured against a stored energy of almost nothing, the solver's
+    error in that work alone would seem to create energy.) The reference formulation is not
+    exactly conservative (its ``kx`` factor and tension direction move the balance by 2 % for
+    Simulation 1 and 12 % for Simulation 2, more when an input force stretches the lines far),
+    so only a larger gain counts; the consistent formulation balances to 1e-6, input forces
+    included;
 ``dissipation``
     the energy dissipated by drag so far becomes negative (by more than
     :data:`DISSIPATION_TOLERANCE` of the stored energy): drag pushed the spider along. The
@@ -37,9 +41,10 @@ import numpy as np
 from .parameters import PRESETS
 from .trajectory import Trajectory
 
-#: Largest gain of total energy over the elastic energy at release, as a fraction of it.
+#: Largest gain of total energy over the elastic energy at release, as a fraction of the energy
+#: the launch holds (that energy and the largest work of the input forces).
 ENERGY_GAIN_LIMIT = 0.25
-#: Largest negative dissipated energy, as a fraction of the elastic energy at release.
+#: Largest negative dissipated energy, as a fraction of the energy the launch holds.
 DISSIPATION_TOLERANCE = 1e-6
 #: The parameters the check reads (from the launch's values, else the FMU's defaults).
 RADIAL_REST_LENGTH = "radial.restLength"
@@ -88,13 +93,16 @@ class Validity:
     x_max : float
         Largest |x| of the launch, m (NaN if it failed or did not record x).
     energy_gain : float
-        Largest (total energy - elastic energy at release) / elastic energy at release
-        (NaN if the energies were not recorded).
+        Largest (total energy - elastic energy at release) / (elastic energy at release +
+        largest |work| of the input forces) (NaN if the energies were not recorded).
+    lowest_dissipation : float
+        Smallest dissipated energy over that same energy the launch holds (NaN likewise).
     """
 
     problems: tuple = ()
     x_max: float = float("nan")
     energy_gain: float = float("nan")
+    lowest_dissipation: float = float("nan")
 
     @property
     def valid(self) -> bool:
@@ -117,10 +125,12 @@ class Validity:
         return " ".join(dict.fromkeys(p.advice for p in self.problems))
 
     def to_dict(self) -> dict:
-        """Plain data: ``valid``, ``reason``, ``advice``, ``x_max``, ``energy_gain`` and
+        """Plain data: ``valid``, ``reason``, ``advice``, ``x_max``, ``energy_gain``,
+        ``lowest_dissipation`` and
         ``problems`` (key, reason, advice of each)."""
         return {"valid": self.valid, "reason": self.reason, "advice": self.advice,
                 "x_max": self.x_max, "energy_gain": self.energy_gain,
+                "lowest_dissipation": self.lowest_dissipation,
                 "problems": [{"key": p.key, "reason": p.reason, "advice": p.advice}
                              for p in self.problems]}
 
@@ -157,7 +167,7 @@ def check_launch(trajectory: Trajectory, defaults: Mapping, preset: str | None =
         # the inputs are held from initialisation on, so their work is force x displacement
         work = force_x * (x - x[0]) + force_y * (y - y[0])
         energies = (float(elastic[0]), float(np.max(kinetic + elastic + dissipated - work)),
-                    float(np.min(dissipated)))
+                    float(np.min(dissipated)), float(np.max(np.abs(work))))
     return check_extremes(x_max, energies, trajectory.parameters, defaults, preset=preset,
                           x_release=float(x[0]))
 
@@ -237,7 +247,8 @@ def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mappin
         Largest |x| of the launch, m.
     energies : tuple of float or None
         Elastic energy at release, largest kinetic + elastic + dissipated energy less the work
-        the input forces did, smallest dissipated energy (J); None skips the energy checks.
+        the input forces did, smallest dissipated energy and largest |work| of the input
+        forces (J); None skips the energy checks.
     parameters : mapping
         The launch's parameter values.
     defaults : mapping
@@ -267,23 +278,28 @@ def check_extremes(x_max: float, energies, parameters: Mapping, defaults: Mappin
         problems.append(Problem(
             "anchor", f"the spider goes past a radial anchor: |x| reaches {x_max * 1e3:.4g} mm "
             f"on a web of Lre = {lre * 1e3:.4g} mm", mechanism + changed))
-    gain = float("nan")
+    gain = lowest_fraction = float("nan")
     forced = [name for name in FORCE_INPUTS if values.get(name, 0.0) != 0.0]
     work = f", less the work of {' and '.join(forced)}," if forced else ""
     if energies is not None:
-        stored, total_max, lowest = energies
-        if stored > 0.0:
-            gain = (total_max - stored) / stored
+        stored, total_max, lowest, work_max = energies
+        held = stored + work_max
+        if held > 0.0:
+            gain, lowest_fraction = (total_max - stored) / held, lowest / held
             if gain > ENERGY_GAIN_LIMIT:
+                growth = (f"grows by {gain:.3g} times the energy the launch holds "
+                          f"({held * 1e6:.3g} µJ: {stored * 1e6:.3g} released, the inputs' work "
+                          f"up to {work_max * 1e6:.3g})" if work_max else
+                          f"grows to {1 + gain:.3g} times the elastic energy released "
+                          f"({stored * 1e6:.3g} µJ)")
                 problems.append(Problem(
-                    "energy", f"the energy{work} grows to {1 + gain:.3g} times the elastic "
-                    f"energy released ({stored * 1e6:.3g} µJ): the model created energy the "
-                    "web never held", mechanism + changed))
-            if lowest < -DISSIPATION_TOLERANCE * stored:
+                    "energy", f"the energy{work} {growth}: the model created energy the web "
+                    "never held", mechanism + changed))
+            if lowest_fraction < -DISSIPATION_TOLERANCE:
                 problems.append(Problem(
                     "dissipation", f"the dissipated energy goes negative ({lowest * 1e6:.3g} "
                     "µJ): drag pushed the spider instead of braking it", mechanism + changed))
-    return Validity(tuple(problems), x_max, gain)
+    return Validity(tuple(problems), x_max, gain, lowest_fraction)
 
 
 def check_failure(message: str) -> Validity:

@@ -96,15 +96,16 @@ def test_the_work_of_input_forces_counts_in_the_energy_balance(sim, fx, fy):
 
 
 def test_a_force_input_is_named_in_the_reason_and_the_advice(sim):
-    # the reference formulation's tension direction creates energy once a force stretches the
-    # tension line far (switching on the true direction alone removes it)
-    v = verdict(sim, "sim1", **{"input.force.y": 1e-3})
+    # pushed down, the reference formulation's spider stretches its lines far and creates
+    # energy: 2.6 times the energy the launch holds (its release and the force's work); the
+    # consistent formulation balances the same push
+    v = verdict(sim, "sim1", **{"input.force.y": -2e-3})
     assert [p.key for p in v.problems] == ["energy"]
     assert "less the work of input.force.y" in v.reason
-    assert "formulation.trueTensionDirection" in v.advice
-    assert "you changed input.force.y = 0.001 N (sim1: 0 N)" in v.advice
-    assert verdict(sim, "sim1", **{"input.force.y": 1e-3,
-                                   "formulation.trueTensionDirection": True}).valid
+    assert "times the energy the launch holds" in v.reason
+    assert "formulation.dragOpposesVelocity" in v.advice
+    assert "you changed input.force.y = -0.002 N (sim1: 0 N)" in v.advice
+    assert verdict(sim, "consistent", **{"input.force.y": -2e-3}).valid
 
 
 def test_the_batch_path_counts_the_input_work_as_the_launch_path_does(sim, fmu_paths):
@@ -122,6 +123,25 @@ def test_the_batch_path_counts_the_input_work_as_the_launch_path_does(sim, fmu_p
                 alone["valid"], alone["invalid_reason"] is None), (preset, values)
             if preset == "consistent":
                 assert row["valid"] is True, row["invalid_reason"]
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(preset=st.sampled_from(["consistent", "1d"]), x0=st.floats(0.0, 1e-6),
+       fy=st.floats(1e-6, 1e-4) | st.floats(-1e-4, -1e-6))
+def test_a_web_released_at_rest_and_pushed_creates_no_energy(sim, fmu_paths, preset, x0, fy):
+    """Released at the rest height, a web stores almost nothing (1e-17 J from x0 = 10 nm); a
+    force's work (1e-10 J) is then what the balance holds, and the solver's error in it is no
+    energy the model created: both paths find the launch valid (the grid and batch paths once
+    flagged it with a 'gain' of 2.9 times the stored energy, on one path and not the other)."""
+    from slingctl.batch import BatchLauncher
+    from slingctl.sweep.evaluate import LaunchSettings, evaluate, evaluate_batch
+    values = {"release.y0": 0.0, "release.x0": x0, "input.force.y": fy}
+    settings = LaunchSettings(preset)
+    alone = evaluate(sim, settings, values)
+    row, = evaluate_batch(BatchLauncher(fmu_paths[2]), settings, [values])
+    assert alone["valid"] is True, alone["invalid_reason"]
+    assert row["valid"] is True, row["invalid_reason"]
 
 
 def test_a_release_at_or_after_the_stop_time_is_refused(sim, fmu_paths, capsys):

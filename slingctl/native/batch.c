@@ -30,7 +30,7 @@ enum { COLUMN_REAL = 0, COLUMN_INTEGER = 1, COLUMN_BOOLEAN = 2 };
 enum {
     M_RISE_START, M_RISE_END, M_PEAK, M_PEAK_TIME, M_MINIMUM, M_SETTLING_RELATIVE,
     M_SETTLING_ABSOLUTE, M_SETTLING_PAPER, M_EXTREMA_AFTER_PEAK, M_INITIAL, M_SWITCHES,
-    M_STEPS, M_X_MAX, M_ENERGY_STORED, M_ENERGY_MAX, M_DISSIPATED_MIN, N_METRICS
+    M_STEPS, M_X_MAX, M_ENERGY_STORED, M_ENERGY_MAX, M_DISSIPATED_MIN, M_WORK_MAX, N_METRICS
 };
 
 /* What a launch tracks on each accepted step: the metric events, and at each step end the
@@ -41,7 +41,7 @@ enum {
 typedef struct {
     EventMetrics events;
     const InstanceData *d;
-    double x0, y0, xMax, energyMax, dissipatedMin;
+    double x0, y0, xMax, energyMax, dissipatedMin, workMax;
 } Launch;
 
 static void track_energy(Launch *launch, const double s[N_STATES], bool held) {
@@ -53,6 +53,7 @@ static void track_energy(Launch *launch, const double s[N_STATES], bool held) {
     launch->energyMax =
         fmax(launch->energyMax, o.energyKinetic + o.energyElastic + s[IEDISS] - work);
     launch->dissipatedMin = fmin(launch->dissipatedMin, s[IEDISS]);
+    launch->workMax = fmax(launch->workMax, fabs(work));
 }
 
 static void observe_launch(void *context, const DenseStep *step) {
@@ -86,7 +87,7 @@ EXPORT const char *slingctl_batch_guid(void) { return MODEL_GUID; }
 EXPORT size_t slingctl_batch_metric_count(void) { return N_METRICS; }
 
 /* The version of the entry points' arguments (slingctl checks it before calling them). */
-EXPORT int slingctl_batch_interface_version(void) { return 2; }
+EXPORT int slingctl_batch_interface_version(void) { return 3; }
 
 /* Resets `inst` and sets one parameter set; returns false (message logged) if one is refused. */
 static bool set_values(Instance *inst, const double *values, const unsigned *vrs,
@@ -156,6 +157,7 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
             launch.y0 = d->s[IY];
             launch.xMax = launch.energyMax = -INFINITY;
             launch.dissipatedMin = INFINITY;
+            launch.workMax = 0.0;
             track_energy(&launch, d->s, true);
             out[M_INITIAL] = d->s[IY];
             out[M_ENERGY_STORED] = d->o.energyElastic;
@@ -180,6 +182,7 @@ EXPORT size_t slingctl_batch_launch(size_t nSets, size_t nColumns, const double 
         out[M_X_MAX] = launch.xMax;
         out[M_ENERGY_MAX] = launch.energyMax;
         out[M_DISSIPATED_MIN] = launch.dissipatedMin;
+        out[M_WORK_MAX] = launch.workMax;
         out[M_SWITCHES] = (double)inst->data.solver.switches;
         out[M_STEPS] = (double)inst->data.solver.steps;
     }

@@ -204,7 +204,7 @@ def evaluate_batch(launcher, settings: LaunchSettings, sets) -> list[dict]:
         events = launcher.events(row)
         flags = sweep_columns(check_extremes(
             events["x_max"], (events["energy_stored"], events["energy_max"],
-                              events["dissipated_min"]),
+                              events["dissipated_min"], events["work_max"]),
             {**base, **values}, launcher.variables, preset=settings.preset))
         results[k] = _result(how.events(events), None, flags)
     return results

@@ -265,7 +265,8 @@ def step_metrics(
         for name in _STEP_DEPENDENT:
             reasons[name] = _ZERO_STEP
     else:
-        r = (y_s - y0_s) / step_s
+        with np.errstate(over="ignore"):  # an overflow is the error raised just below
+            r = (y_s - y0_s) / step_s
         if not np.all(np.isfinite(r)):
             raise ValueError(f"the step final_value - y(0) = {step!r} is too small for these "
                              "samples: y departs from y(0) by more than the largest float "

@@ -21,7 +21,19 @@ crossings, 0.25 ms at its ±1 BL settling), on a flat peak, two nearly equal pea
 a band edge a loose one, as the metric itself is conditioned. The rise time, a difference, may
 differ by the sum of its two crossings' tolerances. The paper's settling rule counts every
 extremum: two readings may settle at different in-band extrema where a wiggle shorter than one
-grid's interval comes first, and that alone is accepted for it.
+grid's interval comes first, and that alone is accepted for it. A settling time (2 % or ±1 BL)
+is a last crossing of the band edge: two readings agree when the response between them stays
+within the band widened by EPSILON, however far apart they are (a swing that touches the edge by
+1e-5 of the step is a crossing on one grid and none on another). The paper's rule starts at the
+main peak: where two readings find equally high peaks (within EPSILON) more than
+:data:`DISTINCT_PEAKS` apart, as on a plateau, they start the rule at different extrema and may
+settle at different ones, or one at none. An event within :data:`END_MARGIN` of the record's
+end may be seen by one path alone.
+
+A launch the batch library cannot integrate (a model that runs away: the reference formulation
+with far-stretched lines creates energy, MODEL.md section 4) has no exact response to compare
+with. `metrics` flags such a launch NOT VALID; a path then agrees when it flags it not valid too,
+or fails it.
 
 `metrics` reads its 0.1 ms grid, the grid paths 0.5 ms (sweep), 0.1 ms (design) and 0.25 ms
 (dashboard), each finer where the response needs it (:mod:`slingctl.readout`); the batch paths
@@ -51,12 +63,14 @@ from slingctl.batch import BatchLauncher
 from slingctl.cli import main
 from slingctl.dashboard.app import STOP_KEY, Dashboard
 from slingctl.design import Axis, _Evaluator
+from slingctl.errors import SlingctlError
 from slingctl.parameters import PRESETS, resolve, settable
 from slingctl.requirements import parse_requirement
 from slingctl.sweep import dask_client, process_pool, run_sweep
 from slingctl.sweep.evaluate import LaunchSettings, evaluate
 from slingctl.sweep.executors import as_executor
 from slingctl.sweep.study import OUTPUTS, run_blocks
+from slingctl.validity import DISSIPATION_TOLERANCE, ENERGY_GAIN_LIMIT
 
 #: Where each settable variable is drawn: ("log" | "lin", low, high), "count" (low, high) or a
 #: "switch". Every window lies inside the FMU's declared range; log windows span 0.1x to 10x
@@ -100,8 +114,17 @@ SMALLEST_STEP = 1e-3
 STOP_TIME = 0.2
 #: Largest difference of a metric between two paths, as a fraction of the step (module doc).
 EPSILON = 2e-3
-#: How near a validity threshold the paths may disagree: |x| / Lre and the energy gain.
-VALIDITY_MARGINS = {"anchor": 1e-2, "energy": 0.02}
+#: Peak times further apart than this (s) are two peaks, not two readings of one: more than the
+#: coarsest grid's interval (0.5 ms) from which a reading refines its vertex.
+DISTINCT_PEAKS = 1e-3
+#: An event this near the end of the record (s, two of the sweep grid's intervals) may be seen by
+#: one path and not by another.
+END_MARGIN = 1e-3
+#: The 2 % band of the relative settling time (LaunchSettings' default), as a fraction of the step.
+RELATIVE_BAND = 0.02
+#: How near a validity threshold the paths may disagree: |x| / Lre, the energy gain and (as a
+#: factor on its threshold) the lowest dissipated energy.
+VALIDITY_MARGINS = {"anchor": 1e-2, "energy": 0.02, "dissipation": 3.0}
 #: Parameter sets per call of a batch path, and calls: 200 sets per path.
 SETS, CALLS = 25, 8
 #: Sets of a path that launches one set per call.
@@ -222,6 +245,7 @@ class Response:
     output of the batch library) at the metric times it is asked for (from the release)."""
 
     def __init__(self, launcher, values: dict, times) -> None:
+        self.launcher, self.values = launcher, values
         self.t0 = max(0.0, float(values.get("release.time", 0.0)))  # the FMU lets go at 0 at once
         self.times = np.unique([0.0, *(self._clock(t) for t in times if math.isfinite(t))])
         states = launcher.trajectory(values, self.times, stop_time=STOP_TIME)
@@ -241,6 +265,18 @@ class Response:
 
     def at(self, t: float) -> float:
         return self._at(self.r, t)
+
+    def widest_swing(self, t_a: float, t_b: float) -> float:
+        """Largest |r - 1| between times `t_a` and `t_b`, read every microsecond or finer."""
+        low, high = sorted((self._clock(t_a), self._clock(t_b)))
+        times = np.linspace(low, high, max(2, min(20001, int((high - low) / 1e-6) + 2)))
+        states = self.launcher.trajectory(self.values, times, stop_time=STOP_TIME)
+        return float(np.max(np.abs((states[:, 2] - states[0, 2]) / self.step - 1.0)))
+
+    def at_the_end(self, t: float) -> bool:
+        """Whether `t` lies within END_MARGIN of the record's end, where one grid sees a turn
+        or a crossing that another's last samples have not reached."""
+        return math.isfinite(t) and self._clock(t) >= STOP_TIME - END_MARGIN
 
     def time_tolerance(self, t: float) -> float:
         """How far a time may move at `t` for the response to move by EPSILON."""
@@ -267,9 +303,12 @@ def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
     for name in METRICS:
         if name not in got:
             continue
+        if name == "settling_time_paper" and _distinct_peaks(reference, got):
+            continue  # the rule starts at another of two equal peaks
         want, value = (math.nan if m[name] is None else float(m[name]) for m in (reference, got))
         if math.isnan(want) or math.isnan(value):
-            if math.isnan(want) != math.isnan(value):
+            found = value if math.isnan(want) else want
+            if math.isnan(want) != math.isnan(value) and not response.at_the_end(found):
                 wrong.append(f"{name} {value!r}, metrics {want!r}")
             continue
         if name in VALUES:  # fractions of the step
@@ -280,14 +319,36 @@ def disagreements(reference: dict, got: dict, response: Response) -> list[str]:
             error = EPSILON * abs(value - want) / allowed
         else:
             error = abs(response.at(value) - response.at(want))
-            to_peak = abs(reference["peak"] / step) / reference["peak_time"]
-            if name == "settling_time_paper" and all(
-                    response.in_band_turn(t, to_peak) for t in (value, want)):
+            if name == "settling_time_paper" and reference["peak_time"] > 0.0 and all(
+                    response.in_band_turn(t, abs(reference["peak"] / step)
+                                          / reference["peak_time"]) for t in (value, want)):
                 continue  # the rule's first in-band extremum: a wiggle one grid does not see
+            band = {"settling_time_relative": RELATIVE_BAND,
+                    "settling_time_absolute": response.band}.get(name)
+            if (band is not None and error > EPSILON * reach
+                    and response.widest_swing(value, want) < band + EPSILON * reach):
+                continue  # two last crossings of an edge the response only touches between
         if not error <= EPSILON * reach:
             wrong.append(f"{name} {value!r}, metrics {want!r} ({error / reach:.2g} of the "
                          f"reach, {reach:.3g} steps)")
     return wrong
+
+
+def _distinct_peaks(reference: dict, got: dict) -> bool:
+    """Whether `got` found its main peak at another extremum than `reference` (the peaks
+    themselves are compared as values: equal within EPSILON where this is asked)."""
+    times = [m.get("peak_time") for m in (reference, got)]
+    return (all(t is not None and math.isfinite(t) for t in times)
+            and abs(times[0] - times[1]) > DISTINCT_PEAKS)
+
+
+def _runs_away(launcher, values: dict) -> bool:
+    """Whether the batch library fails to integrate the launch of `values` (to STOP_TIME)."""
+    try:
+        launcher.trajectory(values, np.array([0.0, STOP_TIME]), stop_time=STOP_TIME)
+    except SlingctlError:
+        return True
+    return False
 
 
 def validity_disagrees(reference: dict, valid: bool, values: dict) -> bool:
@@ -296,8 +357,10 @@ def validity_disagrees(reference: dict, valid: bool, values: dict) -> bool:
     if bool(valid) == verdict["valid"]:
         return False
     rest_length = float(values.get("radial.restLength", 0.03395))
+    lowest = -verdict["lowest_dissipation"] / DISSIPATION_TOLERANCE
     near = (abs(verdict["x_max"] / rest_length - 1.0) < VALIDITY_MARGINS["anchor"]
-            or abs(verdict["energy_gain"] - 0.25) < VALIDITY_MARGINS["energy"])
+            or abs(verdict["energy_gain"] - ENERGY_GAIN_LIMIT) < VALIDITY_MARGINS["energy"]
+            or 1.0 / VALIDITY_MARGINS["dissipation"] < lowest < VALIDITY_MARGINS["dissipation"])
     return not near
 
 
@@ -309,6 +372,12 @@ def check_path(path: str, fmu, launcher, preset: str, sets, results) -> None:
     for values, result in zip(sets, results):
         reference = metrics_command(fmu, preset, values)
         where = f"{path}, preset {preset}, set {values}"
+        if reference is not None and _runs_away(launcher, {**base, **values}):
+            if reference["validity"]["valid"] or (result or {}).get("valid", False):
+                problems.append(f"{where}: the launch runs away (the batch library fails it), "
+                                f"yet metrics says valid {reference['validity']['valid']}, "
+                                f"{path} {None if result is None else result.get('valid')}")
+            continue
         if (reference is None) != (result is None):
             problems.append(f"{where}: refused by {'metrics' if reference is None else path}")
             continue

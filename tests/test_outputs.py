@@ -128,8 +128,15 @@ def test_two_real_sweeps_into_one_file_the_second_is_refused(fmu_paths, tmp_path
         while not (lock_path(path).exists() or _rows(path) >= 1):  # the sweep has begun
             assert first.poll() is None and time.monotonic() < deadline, "no sweep started"
             time.sleep(0.01)
-        second = subprocess.run(command, env=ENV, cwd=tmp_path, capture_output=True, text=True,
-                                timeout=120)
+        # held still while the second starts (a fast machine finishes 1200 launches before
+        # a second Python is up); a stopped writer still holds its lock
+        first.send_signal(signal.SIGSTOP)
+        try:
+            assert first.poll() is None, "the first sweep ended before the second started"
+            second = subprocess.run(command, env=ENV, cwd=tmp_path, capture_output=True,
+                                    text=True, timeout=120)
+        finally:
+            first.send_signal(signal.SIGCONT)
         out, err = first.communicate(timeout=300)
     finally:
         if first.poll() is None:

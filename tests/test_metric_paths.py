@@ -571,3 +571,34 @@ def test_metrics_says_when_it_read_a_finer_grid_than_asked(fmu, capsys):
     assert reading["output_interval"] <= rise / 16 < 1e-4
     assert main(["metrics", "--fmu", str(fmu), "--set", "radial.stiffnessScale=100"]) == 0
     assert "read on a finer grid" in capsys.readouterr().out
+
+
+def test_metrics_reads_a_line_snapping_taut_at_the_peak_on_a_finer_grid(fmu, launcher):
+    """A light spider on a stiff web turns within a few samples of 0.1 ms (its tension line
+    snaps taut, a radial goes slack at the turn): the parabola through the peak's neighbours
+    read it 0.2 % of the step low; `metrics` reads it on a finer grid, to 2e-4 of the step of
+    the exact peak (the batch library's dense output, every microsecond)."""
+    values = {
+        "solver.tolerance": 1.3739800138052442e-07, "spider.diameter": 0.001,
+        "spider.bodyLength": 0.0013742950964206026, "spider.mass": 2.450757271409156e-07,
+        "tension.diameter": 3.0000000000000013e-06, "formulation.signedQuadraticDrag": False,
+        "radial.count": 22, "radial.E": 1725275975.4062493, "radial.xFactor": 0.293475971542883,
+        "tension.E": 1539663470.5538905, "radial.restLength": 0.053986325104422195,
+        "air.density": 5.960464477539063e-08, "capture.segmentLength": 0.014899155591001379,
+        "release.x0": 1e-16, "tension.restLength": 0.16563712647821943,
+        "formulation.dragOpposesVelocity": False, "input.force.y": 1e-08,
+        "radial.stiffnessScale": 12.56046717151556, "input.force.x": 0.0,
+        "air.viscosity": 9.032460648808507e-06, "web.dragScale": 19.484906434443655,
+        "release.y0": -0.015, "formulation.trueTensionDirection": False,
+        "spider.dragCoefficient": 7.931745864532582,
+        "tension.stiffnessScale": 0.04927309595157172,
+        "input.tensionRestLengthChange": -1.175494351e-38, "release.time": -0.004199963893303536,
+        "radial.diameter": 1.8984435453500815e-06, "radial.length": 0.08924649972585484,
+        "capture.segmentsPerRadial": 12}
+    reading = metrics_command(fmu, "sim2", values)
+    model = reading["model"]["interpolated"]
+    dense = launcher.trajectory({**resolve(fmu, "sim2"), **values},
+                                np.arange(0.0, STOP_TIME, 1e-6), stop_time=STOP_TIME)
+    exact = float(np.max(dense[:, 2] - dense[0, 2]))
+    assert reading["output_interval"] < 1e-4
+    assert model["peak"] == pytest.approx(exact, abs=2e-4 * 0.015)

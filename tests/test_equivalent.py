@@ -123,7 +123,7 @@ def test_overdamped_launch_has_no_overshoot_or_decrement_estimate():
 def test_bilinear_needs_operating_points():
     e = by_method(equivalent_second_order(synthetic_launch(ZETA, WN)))["bilinear"]
     assert math.isnan(e.zeta) and math.isnan(e.wn)
-    assert "operating_points" in e.note
+    assert "needs the operating points" in e.note and "measured record has none" in e.note
 
 
 @pytest.fixture(scope="module")

@@ -194,7 +194,7 @@ def test_bode_json_and_plot(fmu_paths, capsys, tmp_path):
     (["--input", "input.force.z"], "unknown input input.force.z"),
     (["--output", "position.q"], "unknown output position.q"),
     (["--controller", "kp=1,gain=3"], "controller terms are"),
-    (["--point", "nowhere"], "unknown operating point nowhere"),
+    (["--point", "nowhere"], "unknown operating point 'nowhere'"),
     (["--preload", "-1"], "pre-load force must be a positive"),
     (["--plot", "bode.txt"], "a figure is written as"),
     (["--trim", "input.force.z=1"], "unknown parameter 'input.force.z'"),

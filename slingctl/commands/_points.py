@@ -64,11 +64,7 @@ def operating_points(args, sim, trajectory, progress, launch_points=None) -> lis
         values, state = trim(trajectory.parameters, held, fmu=sim.fmu)
         found.append((trim_name(held), state, values))
     if args.points:
-        known = [name for name, _, _ in found]
-        unknown = [p for p in args.points if p not in known]
-        if unknown:
-            raise SlingctlError(f"unknown operating point {', '.join(unknown)} (this "
-                                f"launch has: {', '.join(known)})")
+        check_point_names(args.points, [name for name, _, _ in found], "this launch")
         found = [f for f in found if f[0] in args.points]
     return found
 
@@ -81,3 +77,12 @@ def models_at(points, fmu, inputs, outputs) -> list[tuple]:
                values) for name, state, values in points]
     return [(side, values) for model, values in models
             for side in one_sided_models(model, values, fmu=fmu)]
+
+
+def check_point_names(asked, known, where: str) -> None:
+    """Refuse an operating point name in `asked` that is not in `known` (those of `where`),
+    listing the known ones quoted (their names hold commas)."""
+    unknown = [name for name in asked if name not in known]
+    if unknown:
+        raise SlingctlError(f"unknown operating point {', '.join(map(repr, unknown))} "
+                            f"({where} has: {', '.join(map(repr, known))})")

@@ -59,10 +59,8 @@ def _run(args: argparse.Namespace, out: Outputs) -> int:
                        refine=not args.no_refine, progress=for_command("rlocus", args.json),
                        **kwargs)
     if args.points:
-        unknown = [p for p in args.points if p not in locus.poles]
-        if unknown:
-            raise SlingctlError(f"unknown operating point {', '.join(unknown)} (this locus "
-                                f"has: {', '.join(locus.poles)})")
+        from ._points import check_point_names  # here: `report --help` imports this module
+        check_point_names(args.points, list(locus.poles), "this locus")
         locus = _only(locus, args.points)
     if args.plot is not None:
         from ..controlfigures import root_locus_figure, save

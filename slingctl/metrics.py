@@ -370,8 +370,10 @@ def _rise(t, r, low, high, interpolate, values, reasons):
     reasons["rise_time"] = never(low if start is None else high)
 
 
-def _extremum(t, r, i, interpolate):
-    """Time and value of the extremum at sample ``i``, parabola-refined if asked."""
+def extremum(t, r, i, interpolate=True):
+    """Time and value of the extremum at sample ``i`` of ``r(t)``, refined to the vertex of the
+    parabola through it and its two neighbours if `interpolate` (the sample itself at either end
+    of the record, or where the three lie on a line)."""
     if not interpolate or i == 0 or i == len(r) - 1:
         return float(t[i]), float(r[i])
     # the parabola a u^2 + b u + c through the three samples, u = time - t[i] (closed form)
@@ -389,8 +391,8 @@ def _extremum(t, r, i, interpolate):
 
 
 def _peak(t, r, step, interpolate, values):
-    peak_time, r_peak = _extremum(t, r, int(np.argmax(r)), interpolate)
-    _, r_min = _extremum(t, r, int(np.argmin(r)), interpolate)
+    peak_time, r_peak = extremum(t, r, int(np.argmax(r)), interpolate)
+    _, r_min = extremum(t, r, int(np.argmin(r)), interpolate)
     values["peak"] = r_peak * step
     values["peak_time"] = peak_time
     values["overshoot"] = max(0.0, r_peak - 1.0)
@@ -455,7 +457,7 @@ def _first_extremum_in_band(t, r, band, absolute_band, interpolate, reasons):
         reasons[name] = _no_extremum_after_peak(t[i_peak])
         return math.nan
     for i in after:
-        time, value = _extremum(t, r, i, interpolate)
+        time, value = extremum(t, r, i, interpolate)
         if abs(value - 1.0) < band:
             return time
     reasons[name] = _no_extremum_in_band(len(after), absolute_band)

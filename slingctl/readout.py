@@ -35,7 +35,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .metrics import CONVENTIONS, StepMetrics, event_metrics, local_extrema, step_metrics
+from .metrics import (CONVENTIONS, StepMetrics, event_metrics, extremum, local_extrema,
+                      step_metrics)
 from .parameters import release_time
 
 #: The final value of a model launch: the rest point y = 0 (absolute).
@@ -155,20 +156,14 @@ def shortest_feature(t, y, how: Readout) -> float:
     # a time read as zero or less (a crossing put before the release, between the samples the
     # release falls between) is shorter than the grid can place: one interval
     spacing = float(t[1] - t[0])
-    if sharp_turns(r):  # a turn sharper than the grid: a grid TURN_REFINEMENT times finer
+    if sharp_turns(t, r):  # a turn sharper than the grid: a grid TURN_REFINEMENT times finer
         times.append(spacing * RISE_SAMPLES / TURN_REFINEMENT)
     features = (metrics.rise_time, metrics.rise_start_time / START_FRACTION, *times)
     finite = [v if v > 0.0 else spacing for v in features if math.isfinite(v)]
     return min(finite) if finite else math.nan
 
 
-def _vertex(before: float, at: float, after: float) -> float:
-    """The extreme value of the parabola through three equally spaced samples."""
-    curvature = before - 2.0 * at + after
-    return at if curvature == 0.0 else at - (after - before) ** 2 / (8.0 * curvature)
-
-
-def sharp_turns(r) -> int:
+def sharp_turns(t, r) -> int:
     """How many of the response's highest and lowest samples (inside the record, two samples
     from either end) the grid does not resolve: where the parabolas through the sample and its
     neighbours one and two intervals away disagree on the vertex by more than
@@ -176,15 +171,15 @@ def sharp_turns(r) -> int:
 
     Parameters
     ----------
-    r : array_like
-        The normalised response ``(y - y(0)) / step`` on an even grid.
+    t, r : array_like
+        The sample times and the normalised response ``(y - y(0)) / step``.
     """
-    r = np.asarray(r, dtype=float)
+    t, r = np.asarray(t, dtype=float), np.asarray(r, dtype=float)
     sharp = 0
     for k in {int(np.argmax(r)), int(np.argmin(r))}:
         if 2 <= k < len(r) - 2:
-            near = _vertex(r[k - 1], r[k], r[k + 1])
-            wide = _vertex(r[k - 2], r[k], r[k + 2])
+            near = extremum(t, r, k)[1]
+            wide = extremum(t[k - 2:k + 3:2], r[k - 2:k + 3:2], 1)[1]
             sharp += abs(near - wide) > TURN_AGREEMENT
     return sharp
 

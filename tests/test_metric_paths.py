@@ -345,15 +345,6 @@ def _distinct_peaks(reference: dict, got: dict) -> bool:
             and abs(times[0] - times[1]) > DISTINCT_PEAKS)
 
 
-def _runs_away(launcher, values: dict) -> bool:
-    """Whether the batch library fails to integrate the launch of `values` (to STOP_TIME)."""
-    try:
-        launcher.trajectory(values, np.array([0.0, STOP_TIME]), stop_time=STOP_TIME)
-    except SlingctlError:
-        return True
-    return False
-
-
 def validity_disagrees(reference: dict, valid: bool, values: dict) -> bool:
     """Whether a path's validity flag differs from `metrics`' away from the thresholds."""
     verdict = reference["validity"]
@@ -375,21 +366,24 @@ def check_path(path: str, fmu, launcher, preset: str, sets, results) -> None:
     for values, result in zip(sets, results):
         reference = metrics_command(fmu, preset, values)
         where = f"{path}, preset {preset}, set {values}"
-        if reference is not None and _runs_away(launcher, {**base, **values}):
+        if reference is None:
+            if result is not None:
+                problems.append(f"{where}: refused by metrics")
+            continue
+        model = reference["model"]["interpolated"]
+        times = [model[n] for n in TIMES] + [result[n] for n in TIMES if n in (result or {})]
+        try:  # the exact launch, to STOP_TIME whatever the times
+            response = Response(launcher, {**base, **values},
+                                [math.nan if t is None else t for t in times])
+        except SlingctlError:  # it runs away: the batch library fails it
             if reference["validity"]["valid"] or (result or {}).get("valid", False):
                 problems.append(f"{where}: the launch runs away (the batch library fails it), "
                                 f"yet metrics says valid {reference['validity']['valid']}, "
                                 f"{path} {None if result is None else result.get('valid')}")
             continue
-        if (reference is None) != (result is None):
-            problems.append(f"{where}: refused by {'metrics' if reference is None else path}")
+        if result is None:
+            problems.append(f"{where}: refused by {path}")
             continue
-        if reference is None:
-            continue
-        model = reference["model"]["interpolated"]
-        times = [model[n] for n in TIMES] + [result[n] for n in TIMES if n in result]
-        response = Response(launcher, {**base, **values},
-                            [math.nan if t is None else t for t in times])
         wrong = disagreements(model, result, response)
         if "valid" in result and validity_disagrees(reference, result["valid"],
                                                     {**base, **values}):

@@ -86,3 +86,14 @@ def save(name: str, data: dict) -> Path:
     path = RESULTS / f"{name}.json"
     path.write_text(json.dumps(data, indent=2) + "\n")
     return path
+
+
+def finish(name: str, results: dict) -> Path:
+    """Record the machine after the run in `results`, print its load before and after, and
+    :func:`save` them as NAME."""
+    results["machine_after"] = after = machine()
+    print(f"load before {results['machine_before']['load']}, after {after['load']} "
+          f"({after['cpus']} CPUs)")
+    path = save(name, results)
+    print(f"saved {path}")
+    return path

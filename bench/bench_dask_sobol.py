@@ -18,7 +18,7 @@ import json
 import tempfile
 from pathlib import Path
 
-from _common import machine, save, slingctl, timed
+from _common import finish, machine, slingctl, timed
 
 
 def study(n: int, where: list[str], folder: Path) -> dict:
@@ -51,10 +51,8 @@ def main() -> None:
             print(f"Dask LocalCluster(2), {big['launches']} launches: {big['rate']:.0f}/s, "
                   f"{big['wall']:.0f} s process wall, client peak RSS "
                   f"{big['client_peak_rss_mib']:.0f} MiB (target < 1536)")
-    results.update(pool=pool, dask=dask, big=big, machine_after=machine())
-    print(f"load before {results['machine_before']['load']}, after "
-          f"{results['machine_after']['load']} ({machine()['cpus']} CPUs)")
-    print(f"saved {save('bench_dask_sobol', results)}")
+    results.update(pool=pool, dask=dask, big=big)
+    finish("bench_dask_sobol", results)
 
 
 if __name__ == "__main__":

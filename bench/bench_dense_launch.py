@@ -15,7 +15,7 @@ import argparse
 import statistics
 import time
 
-from _common import machine, save
+from _common import finish, machine
 
 from slingctl import Simulator
 
@@ -50,10 +50,7 @@ def main() -> None:
         for name, ms in medians.items():
             print(f"  {name}: {ms:.3f} ms ({ms / alone:.2f} x integration alone; target <= 2)")
         results[f"fmi{version}"] = medians
-    results["machine_after"] = machine()
-    print(f"load before {results['machine_before']['load']}, after "
-          f"{results['machine_after']['load']} ({machine()['cpus']} CPUs)")
-    print(f"saved {save('bench_dense_launch', results)}")
+    finish("bench_dense_launch", results)
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import ROOT, machine, save, slingctl, timed
+from _common import ROOT, finish, machine, slingctl, timed
 
 
 def synthetic_block(rows):
@@ -108,10 +108,7 @@ def main() -> None:
             if rows:
                 show(kind, rows)
             results[kind] = rows
-    results["machine_after"] = machine()
-    print(f"load before {results['machine_before']['load']}, after "
-          f"{results['machine_after']['load']} ({machine()['cpus']} CPUs)")
-    print(f"saved {save('bench_sobol_memory', results)}")
+    finish("bench_sobol_memory", results)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from _common import machine, save, slingctl, timed
+from _common import finish, machine, slingctl, timed
 
 SWEEP = ["sweep", "--preset", "sim2", "--no-progress", "--overwrite"]
 GRID_100 = ["--log-multiples", "radial.stiffnessScale=0.1:10:10",
@@ -83,11 +83,8 @@ def main() -> None:
               "target at most +0.10 s)")
     print(f"100-launch grid sweep {wall['slingctl sweep, grid of 100']:.2f} s process wall "
           "(target <= 1.5 s)")
-    results.update({name: [t["wall"] for t in runs] for name, runs in times.items()},
-                   machine_after=machine())
-    print(f"load before {results['machine_before']['load']}, after "
-          f"{results['machine_after']['load']} ({machine()['cpus']} CPUs)")
-    print(f"saved {save('bench_startup', results)}")
+    results.update({name: [t["wall"] for t in runs] for name, runs in times.items()})
+    finish("bench_startup", results)
 
 
 if __name__ == "__main__":

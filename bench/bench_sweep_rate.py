@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import baseline_rate, build_baseline, machine, save, slingctl, timed
+from _common import baseline_rate, build_baseline, finish, machine, slingctl, timed
 
 
 def grid(launches: int) -> list[str]:
@@ -86,10 +86,8 @@ def main() -> None:
             print(f"one core, {label}: {rate:.0f}/s "
                   f"({rate / cores['one baseline process']:.2f} x one baseline process)")
     results.update(sweep_rate=sweep, baseline_rate=baseline, ratio=ratio, sweeps=sweeps,
-                   baselines=baselines, one_core=cores, machine_after=machine())
-    print(f"load before {results['machine_before']['load']}, after "
-          f"{results['machine_after']['load']} ({machine()['cpus']} CPUs)")
-    print(f"saved {save('bench_sweep_rate', results)}")
+                   baselines=baselines, one_core=cores)
+    finish("bench_sweep_rate", results)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+from processes import stop
 
 import slingctl
 from slingctl.sweep import latin_hypercube, run_sweep
@@ -70,15 +71,7 @@ class Cluster:
         self.processes[process.pid] = process
 
     def close(self):
-        for process in [*self.processes.values(), self.scheduler]:
-            if process.poll() is None:
-                process.terminate()
-        for process in [*self.processes.values(), self.scheduler]:
-            try:
-                process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        stop([*self.processes.values(), self.scheduler], timeout=30)
 
 
 @pytest.fixture(scope="module")

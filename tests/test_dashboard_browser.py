@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import sync_playwright
 from werkzeug.serving import make_server
+from processes import stop
 
 from slingctl.dashboard import controls, tables, teaching, teachview
 from slingctl.dashboard.app import Dashboard, create_app
@@ -58,12 +59,7 @@ def server(fmu_paths):
         assert match, f"unexpected first line: {line!r}"
         yield match.group(1)
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop([proc], timeout=10)
 
 
 @pytest.fixture(scope="module")

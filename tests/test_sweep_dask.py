@@ -11,6 +11,7 @@ from pathlib import Path
 import distributed
 import pytest
 from pandas.testing import assert_frame_equal
+from processes import stop
 
 from slingctl import SlingctlError
 from slingctl.cli import main
@@ -23,19 +24,6 @@ STARTUP_SECONDS = 90  # a loaded 2-core machine imports slingctl slowly
 SETS = (product(axis("web.dragScale", [0.5, 2.0]),
                 log_multiples("radial.stiffnessScale", 0.1, 30, 8))
         + [{"spider.mass": 10.0}, {"spider.mass": 1e-9}])
-
-
-def _stop(processes):
-    """Terminate the processes, then kill any that do not exit within 15 s."""
-    for process in processes:
-        if process.poll() is None:
-            process.terminate()
-    for process in processes:
-        try:
-            process.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=15)
 
 
 def _dask(*arguments, log: Path) -> subprocess.Popen:
@@ -82,8 +70,8 @@ def cluster(fmu_paths, tmp_path_factory):
             client.wait_for_workers(2, timeout=STARTUP_SECONDS)
             yield client
     finally:
-        _stop(processes[1:])
-        _stop(processes[:1])
+        stop(processes[1:])
+        stop(processes[:1])
 
 
 @pytest.fixture(scope="module")
